@@ -1,0 +1,54 @@
+# sscm — reservoir compaction from grain-scale physics.
+# One build; every dependency comes from a Debian package (see README.md and .ci/install-deps).
+cmake_minimum_required(VERSION 3.25)
+project(sscm VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(SSCM_NATIVE "Tune for the building machine (-march=native)" OFF)
+add_compile_options(-Wall -Wextra)
+if(SSCM_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+# The serial HDF5 flavour: the DEM side has no MPI (PETSc's column solver brings its own).
+pkg_check_modules(HDF5S REQUIRED IMPORTED_TARGET hdf5-serial)
+find_package(CLI11 CONFIG QUIET)
+if(NOT CLI11_FOUND)
+  if(NOT EXISTS /usr/include/CLI/CLI.hpp)
+    message(FATAL_ERROR "CLI11 not found: install the Debian package libcli11-dev")
+  endif()
+  add_library(CLI11::CLI11 INTERFACE IMPORTED)
+endif()
+
+# Version string compiled into every output file.
+execute_process(COMMAND git describe --always --dirty --tags
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE SSCM_GIT_VERSION
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT SSCM_GIT_VERSION)
+  set(SSCM_GIT_VERSION "unknown")
+endif()
+
+add_subdirectory(dem)
+
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

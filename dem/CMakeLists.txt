@@ -1,0 +1,24 @@
+# The DEM engine library and its apps. No PETSc here (DESIGN.md).
+add_library(sscm_dem STATIC
+  core/particles.cpp
+  core/neighbour.cpp
+  core/packing_io.cpp
+  bench/b1.cpp
+  config/reader.cpp
+  config/sample.cpp
+  io/csv.cpp
+  io/h5.cpp
+  io/progress.cpp
+  io/snapshot.cpp
+  packing/generator.cpp
+  packing/sample.cpp
+)
+target_include_directories(sscm_dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sscm_dem PUBLIC Eigen3::Eigen fmt::fmt PkgConfig::TOMLPP PkgConfig::HDF5S OpenMP::OpenMP_CXX)
+target_compile_definitions(sscm_dem PUBLIC SSCM_VERSION="${SSCM_GIT_VERSION}")
+
+add_executable(sscm-bench apps/sscm_bench.cpp)
+target_link_libraries(sscm-bench PRIVATE sscm_dem CLI11::CLI11)
+
+add_executable(sscm-rve apps/sscm_rve.cpp)
+target_link_libraries(sscm-rve PRIVATE sscm_dem CLI11::CLI11)

@@ -1,0 +1,96 @@
+// sscm-bench: benchmarks that print figures (not timed tests).
+//   sscm-bench b1 --packing FILE --steps N --out DIR [--threads T] [--skin-um S]
+// B1 is defined in shared/peers/B1.md; DIR/summary.json and DIR/b1_series.csv are written.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include "dem/bench/b1.hpp"
+#include "dem/core/packing_io.hpp"
+#include "dem/io/json.hpp"
+
+#ifndef SSCM_VERSION
+#define SSCM_VERSION "unknown"
+#endif
+
+namespace {
+
+int run_b1(const std::filesystem::path& packing, const std::filesystem::path& out,
+           dem::bench::B1Settings s) {
+  using namespace dem;
+  Particles particles = read_text_packing(packing, bench::B1Physics::density);
+  const std::size_t n = particles.size();
+  auto engine = bench::make_b1_engine(std::move(particles), s);
+  std::filesystem::create_directories(out);
+  std::FILE* csv = std::fopen((out / "b1_series.csv").string().c_str(), "w");
+  if (!csv) throw std::runtime_error("cannot write " + (out / "b1_series.csv").string());
+  std::fprintf(csv, "# B1 (shared/peers/B1.md), sscm %s, %zu spheres, %d thread(s)\n", SSCM_VERSION, n,
+               s.threads);
+  std::fprintf(csv, "step,time_s,mean_wall_stress_MPa,pp_contacts\n");
+  auto record = [&] {
+    std::fprintf(csv, "%lld,%.10e,%.10e,%lld\n", static_cast<long long>(engine.steps()), engine.time(),
+                 engine.mean_wall_stress() * 1e-6, static_cast<long long>(engine.touching_pairs()));
+  };
+  record();
+  double loop_seconds = 0.0;
+  for (std::int64_t done = 0; done < s.steps;) {
+    const std::int64_t chunk = std::min(s.output_every, s.steps - done);
+    const auto t0 = std::chrono::steady_clock::now();
+    engine.run(chunk);
+    loop_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    done += chunk;
+    record();
+  }
+  std::fclose(csv);
+  const double pss = static_cast<double>(n) * static_cast<double>(s.steps) / loop_seconds;
+  io::JsonObject j;
+  j.add("benchmark", "B1")
+      .add("sscm_version", SSCM_VERSION)
+      .add("packing", packing.string())
+      .add("particles", static_cast<std::int64_t>(n))
+      .add("steps", s.steps)
+      .add("threads", s.threads)
+      .add("skin_m", s.skin)
+      .add("box_scale", s.box_scale)
+      .add("loop_seconds", loop_seconds)
+      .add("particle_steps_per_second", pss)
+      .add("mean_wall_stress_MPa", engine.mean_wall_stress() * 1e-6)
+      .add("contacts", engine.touching_pairs())
+      .add("wall_contacts", engine.touching_wall_contacts())
+      .add("neighbour_builds", engine.neighbour_builds());
+  j.write(out / "summary.json");
+  fmt::print("B1: {} spheres, {} steps, {} thread(s): {:.3f} s, {:.4g} particle-steps/s, "
+             "mean wall stress {:.8g} MPa, {} particle-particle contacts\n",
+             n, s.steps, s.threads, loop_seconds, pss, engine.mean_wall_stress() * 1e-6,
+             engine.touching_pairs());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"sscm benchmarks"};
+  app.require_subcommand(1);
+  auto* b1 = app.add_subcommand("b1", "B1 isotropic compression on a shared packing (shared/peers/B1.md)");
+  std::string packing, out;
+  dem::bench::B1Settings s;
+  double skin_um = s.skin * 1e6;
+  b1->add_option("--packing", packing, "text packing: N, then x y z r (m) per line")->required()->check(CLI::ExistingFile);
+  b1->add_option("--steps", s.steps, "time steps")->check(CLI::PositiveNumber);
+  b1->add_option("--out", out, "output folder")->required();
+  b1->add_option("--threads", s.threads, "OpenMP threads")->check(CLI::Range(1, 256));
+  b1->add_option("--skin-um", skin_um, "Verlet skin, micrometres")->check(CLI::PositiveNumber);
+  b1->add_option("--box-scale", s.box_scale, "box sides relative to 2.5 x 2.5 x 6.25 mm")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  s.skin = skin_um * 1e-6;
+  try {
+    if (b1->parsed()) return run_b1(packing, out, s);
+  } catch (const std::exception& e) {
+    std::cerr << "sscm-bench: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,111 @@
+// The digital sample of a run, read from [sample] and [generation]; see sample.hpp.
+#include "dem/config/sample.hpp"
+
+#include <fmt/format.h>
+
+#include <climits>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "dem/config/reader.hpp"
+
+namespace dem::config {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Default name: the folder holding the case file (cases/lab/phi215/sample.toml -> "phi215").
+std::string default_name(const std::string& file) {
+  const std::filesystem::path path(file);
+  std::string name = path.parent_path().filename().string();
+  if (name.empty() || name == "." || name == "..") name = path.stem().string();
+  return name.empty() ? std::string("sample") : name;
+}
+
+}  // namespace
+
+SampleSpec parse_sample(const toml::table& root, const std::string& file) {
+  TableReader top(root, file, "");
+  std::optional<TableReader> sample_table = top.subtable("sample");
+  std::optional<TableReader> generation_table = top.subtable("generation");
+  // Unknown tables first: "[Sample]" should be reported as such, not as a missing [sample].
+  top.finish();
+  if (!sample_table) top.fail("sample", "missing required table [sample]");
+  TableReader& sample = *sample_table;
+  const toml::table no_generation;
+  TableReader generation =
+      generation_table ? *generation_table : TableReader(no_generation, file, "generation");
+
+  // Read everything, then reject unknown keys, then check ranges: an unknown key (a unit typo)
+  // usually explains an odd or missing value, so it is the more useful message.
+  const std::string name = sample.string_or("name", default_name(file));
+  const double porosity = sample.number("porosity", "fraction of box volume");
+  const double d_min_um = sample.number("d_min_um", "micrometres");
+  const double d_max_um = sample.number("d_max_um", "micrometres");
+  const std::vector<double> box_mm = sample.numbers("box_mm", 3, "millimetres");
+  const double size_factor = sample.number_or("size_factor", 1.0);
+  const std::int64_t seed = sample.integer_or("seed", 1);
+  const double density_kg_m3 = sample.number_or("density_kg_m3", 2650.0, "kg/m^3");
+  const double relax_tolerance = generation.number_or("relax_tolerance", 1e-2);
+  const std::int64_t relax_max_steps = generation.integer_or("relax_max_steps", 30000);
+  sample.finish();
+  generation.finish();
+
+  if (name.empty()) sample.fail("name", "must not be empty");
+  sample.check_range("porosity", porosity, 0.0, kMaxSamplePorosity, true, true);
+  sample.check_range("d_min_um", d_min_um, 0.0, kInf, true, true);
+  sample.check_range("d_max_um", d_max_um, 0.0, kInf, true, true);
+  if (d_min_um > d_max_um) {
+    sample.fail("d_min_um",
+                fmt::format("must not exceed d_max_um; got d_min_um = {} > d_max_um = {}",
+                            format_number(d_min_um), format_number(d_max_um)));
+  }
+  sample.check_range("size_factor", size_factor, 0.0, 10.0, true, false);
+  for (std::size_t i = 0; i < box_mm.size(); ++i) {
+    sample.check_range(fmt::format("box_mm[{}]", i), box_mm[i], 0.0, kInf, true, true);
+  }
+  // A side shorter than two largest grains cannot hold a packing representative of the
+  // size distribution. d_max/1000*2 is exact in binary, so box = 2 d_max exactly passes.
+  const double min_side_mm = 2.0 * (d_max_um / 1000.0);
+  for (std::size_t i = 0; i < box_mm.size(); ++i) {
+    const double side_mm = box_mm[i] * size_factor;
+    if (side_mm < min_side_mm) {
+      const std::string box_text = fmt::format("[{}, {}, {}]", format_number(box_mm[0]),
+                                               format_number(box_mm[1]), format_number(box_mm[2]));
+      const std::string scaled =
+          size_factor == 1.0 ? std::string()
+                             : fmt::format(" after size_factor {}", format_number(size_factor));
+      sample.fail("box_mm",
+                  fmt::format("each side must be at least 2*d_max_um = {} mm; got {} (the {} side "
+                              "is {} mm{})",
+                              format_number(min_side_mm), box_text, "xyz"[i],
+                              format_number(side_mm), scaled));
+    }
+  }
+  sample.check_range("seed", static_cast<double>(seed), 0.0, kInf, false, true);
+  sample.check_range("density_kg_m3", density_kg_m3, 0.0, 1e5, true, true);
+  generation.check_range("relax_tolerance", relax_tolerance, 0.0, 1.0, true, true);
+  generation.check_range("relax_max_steps", static_cast<double>(relax_max_steps), 1.0,
+                         static_cast<double>(INT_MAX), false, false);
+
+  SampleSpec spec{};
+  spec.name = name;
+  spec.porosity = porosity;
+  spec.d_min_m = d_min_um * 1e-6;
+  spec.d_max_m = d_max_um * 1e-6;
+  for (std::size_t i = 0; i < 3; ++i) spec.box_m[i] = box_mm[i] * 1e-3 * size_factor;
+  spec.seed = static_cast<std::uint64_t>(seed);
+  spec.density_kg_m3 = density_kg_m3;
+  spec.relax_tolerance = relax_tolerance;
+  spec.relax_max_steps = static_cast<int>(relax_max_steps);
+  return spec;
+}
+
+SampleSpec load_sample(const std::filesystem::path& path) {
+  const toml::table root = load_case_file(path);
+  return parse_sample(root, path.string());
+}
+
+}  // namespace dem::config

@@ -1,0 +1,63 @@
+// Linear spring-dashpot contact with an incremental tangential spring and a Coulomb slider.
+//   F_n = k_n * overlap - gamma_n * v_n      (v_n = relative normal velocity, > 0 separating),
+//         clipped at 0: the total normal force is never attractive;
+//   shear displacement s += v_t dt, kept in the tangent plane; F_t = -k_t s;
+//   |F_t| <= mu F_n, the spring being reset to the slider's force when it slips.
+// This is the "hooke/stiffness, tangential history, absolute damping, limitForce" model of
+// LIGGGHTS 3.8 (and LAMMPS gran/hooke/history with an absolute damping coefficient); the B1
+// benchmark (shared/peers/B1.md) compares the two implementations on one packing.
+#pragma once
+#include <cmath>
+
+#include "dem/contact/geometry.hpp"
+
+namespace dem {
+
+struct LinearParams {
+  double normal_stiffness = 0.0;      // k_n, N/m, > 0
+  double tangential_stiffness = 0.0;  // k_t, N/m, >= 0
+  double normal_damping = 0.0;        // gamma_n, N s/m (absolute), >= 0
+  double friction = 0.0;              // mu, >= 0 (0: frictionless, no tangential force)
+};
+
+struct TangentialHistory {
+  Vec3 shear_displacement;  // m, accumulated tangential spring elongation
+};
+
+struct LinearSpringDashpot {
+  using Params = LinearParams;
+  using History = TangentialHistory;
+  static constexpr const char* name = "linear";
+
+  static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g,
+                                         const History& h) {
+    ContactResult<History> out;
+    const Vec3& n = g.normal;
+    const double vn = dot(g.relative_velocity, n);
+    double fn = p.normal_stiffness * g.overlap - p.normal_damping * vn;
+    if (fn < 0.0) fn = 0.0;
+    out.normal_force = fn;
+    out.normal_stiffness = p.normal_stiffness;
+    if (p.friction <= 0.0 || p.tangential_stiffness <= 0.0) return out;  // no shear spring
+
+    const Vec3 vt = g.relative_velocity - vn * n;
+    // Incremental spring: add this step's tangential slip, then drop the component that the
+    // rotation of the contact plane turned out of it.
+    Vec3 s = h.shear_displacement + g.dt * vt;
+    s -= dot(s, n) * n;
+    Vec3 ft = -p.tangential_stiffness * s;
+    const double ft_mag = norm(ft);
+    const double ft_max = p.friction * fn;
+    if (ft_mag > ft_max) {
+      // Sliding: the force sits on the Coulomb cone and the spring holds exactly that force.
+      const double scale = ft_mag > 0.0 ? ft_max / ft_mag : 0.0;
+      ft *= scale;
+      s *= scale;
+    }
+    out.tangential_force = ft;
+    out.history.shear_displacement = s;
+    return out;
+  }
+};
+
+}  // namespace dem

@@ -1,0 +1,534 @@
+// The DEM engine: spheres between six axis-aligned walls, any contact law that follows the
+// interface of dem/contact/geometry.hpp. One step is an ordered list of named stages
+// (STYLE.md item 3):
+//   kick_and_drift(); update_neighbours(); compute_contact_forces(); apply_walls();
+//   apply_local_damping(); kick(); update_servos();
+// Integration is velocity Verlet with rotation (spheres: isotropic inertia, so the angular
+// velocity integrates like the velocity). Local non-viscous damping (PFC) acts on the force of
+// step n with the sign of the half-step velocity v(n - 1/2) — the same choice PFC's leapfrog
+// makes. Contacts (particle pairs in the Verlet list, and particle-wall candidates) carry the
+// law's history; a Verlet rebuild carries the history over, keyed by the particle pair.
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "dem/contact/geometry.hpp"
+#include "dem/core/box.hpp"
+#include "dem/core/neighbour.hpp"
+#include "dem/core/particles.hpp"
+
+namespace dem {
+
+struct EngineSettings {
+  double time_step = 0.0;      // s, > 0
+  double skin = 0.0;           // m, > 0: Verlet skin (rebuild when a sphere moved skin/2)
+  double local_damping = 0.0;  // PFC local damping coefficient in [0, 1); 0.7 is PFC's default
+  int threads = 1;             // OpenMP threads, >= 1; results are bitwise-repeatable per count
+  double density_scaling = 1.0;  // >= 1: masses and inertias multiplied by this factor
+                                 // (quasi-static runs: larger stable time step, same statics)
+  Vec3 gravity;                // m/s^2, body acceleration (acts on the scaled mass)
+};
+
+/// Time step from the stiffest contact and the lightest sphere: safety * sqrt(m_min / k_max)
+/// (the undamped two-body period is 2 pi sqrt(m*/k) with m* >= m_min / 2). s.
+inline double stable_time_step(double min_mass, double max_stiffness, double safety) {
+  if (!(min_mass > 0.0) || !(max_stiffness > 0.0) || !(safety > 0.0))
+    throw std::invalid_argument("stable_time_step: mass, stiffness and safety factor must be > 0");
+  return safety * std::sqrt(min_mass / max_stiffness);
+}
+
+template <class History>
+struct PairContact {
+  std::int32_t i = 0, j = 0;       // particle indices, i < j
+  double reference_overlap = 0.0;  // m, overlap cancelled at generation (0 if none)
+  History history{};
+  Vec3 force;                      // N, last total force on i (j gets -force)
+  double stiffness = 0.0;          // N/m, last normal tangent stiffness (0 when open)
+};
+
+template <class History>
+struct WallContact {
+  std::int32_t i = 0;              // particle index
+  double reference_overlap = 0.0;  // m
+  History history{};
+  Vec3 force;                      // N, last total force on the particle
+  double stiffness = 0.0;          // N/m, last normal tangent stiffness (0 when open)
+};
+
+template <class Law>
+class Engine {
+ public:
+  using Params = typename Law::Params;
+  using History = typename Law::History;
+
+  /// Takes ownership of the particles. Particles are reordered by linked cell for locality
+  /// (their `id` keeps the input order). Computes the forces of the initial state.
+  Engine(Particles particles, Box box, Params particle_params, Params wall_params,
+         EngineSettings settings)
+      : p_(std::move(particles)),
+        box_(box),
+        particle_params_(particle_params),
+        wall_params_(wall_params),
+        settings_(settings) {
+    if (!(settings_.time_step > 0.0)) throw std::invalid_argument("time_step must be > 0 s");
+    if (!(settings_.skin > 0.0)) throw std::invalid_argument("skin must be > 0 m");
+    if (settings_.local_damping < 0.0 || settings_.local_damping >= 1.0)
+      throw std::invalid_argument("local_damping must be in [0, 1)");
+    if (settings_.threads < 1) throw std::invalid_argument("threads must be >= 1");
+    if (!(settings_.density_scaling >= 1.0)) throw std::invalid_argument("density_scaling must be >= 1");
+    if (settings_.density_scaling != 1.0)
+      for (std::size_t a = 0; a < p_.size(); ++a) {
+        p_.mass[a] *= settings_.density_scaling;
+        p_.inv_mass[a] /= settings_.density_scaling;
+        p_.inv_inertia[a] /= settings_.density_scaling;
+      }
+    if (p_.size() > 0) {
+      const double r_max = *std::max_element(p_.radius.begin(), p_.radius.end());
+      p_.permute(spatial_order(p_.position, box_, 2.0 * r_max + settings_.skin));
+    }
+    rebuild_neighbours();
+    compute_forces();
+  }
+
+  /// One time step (see the stage list at the top of the file).
+  void step() {
+    kick_and_drift();
+    update_neighbours();
+    compute_forces();
+    kick();
+    update_servos();
+    ++steps_;
+    time_ = static_cast<double>(steps_) * settings_.time_step;
+  }
+
+  void run(std::int64_t n) {
+    for (std::int64_t k = 0; k < n; ++k) step();
+  }
+
+  // --- control ------------------------------------------------------------------------------
+  void set_axis_control(int axis, const AxisControl& c) {
+    control_.at(axis) = c;
+    if (c.mode == WallControl::velocity)
+      for (int side = 0; side < 2; ++side) wall_velocity_[wall_index(axis, side)] = c.inward_velocity;
+  }
+  const AxisControl& axis_control(int axis) const { return control_.at(axis); }
+
+  /// Cancels every overlap present now with a per-contact reference gap (pairs and walls), so
+  /// the current configuration carries no force; velocities are zeroed.
+  void set_reference_overlaps() {
+    for (auto& c : contacts_) {
+      const double dist = norm(p_.position[c.i] - p_.position[c.j]);
+      c.reference_overlap = std::max(0.0, p_.radius[c.i] + p_.radius[c.j] - dist);
+      c.history = History{};
+    }
+    for (int w = 0; w < 6; ++w)
+      for (auto& c : wall_contacts_[w]) {
+        c.reference_overlap = std::max(0.0, p_.radius[c.i] - wall_gap(w, c.i));
+        c.history = History{};
+      }
+    for (std::size_t a = 0; a < p_.size(); ++a) p_.velocity[a] = p_.angular_velocity[a] = Vec3{};
+    compute_forces();
+  }
+
+  // --- state --------------------------------------------------------------------------------
+  const Particles& particles() const { return p_; }
+  const Box& box() const { return box_; }
+  const std::vector<PairContact<History>>& contacts() const { return contacts_; }
+  const std::vector<WallContact<History>>& wall_contacts(int wall) const { return wall_contacts_.at(wall); }
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  double time_step() const { return settings_.time_step; }
+  const EngineSettings& settings() const { return settings_; }
+  const Params& particle_params() const { return particle_params_; }
+  const Params& wall_params() const { return wall_params_; }
+  std::int64_t neighbour_builds() const { return neighbour_builds_; }
+
+  /// Sum of contact normal forces on a wall, N (compressive positive).
+  double wall_force(int wall) const { return wall_force_.at(wall); }
+  /// Wall stress: normal force over the wall's current area, Pa (compressive positive).
+  double wall_stress(int wall) const { return wall_force_.at(wall) / box_.area(wall / 2); }
+  /// Mean of the six wall stresses, Pa.
+  double mean_wall_stress() const {
+    double s = 0.0;
+    for (int w = 0; w < 6; ++w) s += wall_stress(w);
+    return s / 6.0;
+  }
+  /// Inward velocity of a wall, m/s.
+  double wall_velocity(int wall) const { return wall_velocity_.at(wall); }
+  /// Summed normal stiffness of the contacts on a wall, N/m.
+  double wall_stiffness(int wall) const { return wall_stiffness_.at(wall); }
+
+  /// Particle pairs with positive effective overlap at the last force evaluation.
+  std::int64_t touching_pairs() const { return touching_pairs_; }
+  /// Particle-wall contacts with positive effective overlap.
+  std::int64_t touching_wall_contacts() const { return touching_walls_; }
+  /// Mean magnitude of contact forces (pairs and walls) at the last evaluation, N.
+  double mean_contact_force() const {
+    const auto n = touching_pairs_ + touching_walls_;
+    return n > 0 ? contact_force_sum_ / static_cast<double>(n) : 0.0;
+  }
+  /// Mean magnitude of the net (undamped) force on a particle, N.
+  double mean_unbalanced_force() const {
+    return p_.size() > 0 ? unbalanced_force_sum_ / static_cast<double>(p_.size()) : 0.0;
+  }
+  /// PFC's unbalanced-force ratio: mean net force / mean contact force (0 at equilibrium).
+  /// A sample with no loaded contact carries nothing and is not in equilibrium: 1.
+  double unbalanced_force_ratio() const {
+    const double c = mean_contact_force();
+    return c > 0.0 ? mean_unbalanced_force() / c : 1.0;
+  }
+
+  /// Love-Weber average stress of the sample, Pa, compressive positive, symmetrised:
+  /// sigma = (1/V) [ sum_pairs (x_i - x_j) (x) F_i + sum_walls (x_i - x_contact) (x) F_i ].
+  Eigen::Matrix3d love_weber_stress() const {
+    Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+    auto add = [&s](const Vec3& l, const Vec3& f) {
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) s(a, b) += l[a] * f[b];
+    };
+    for (const auto& c : contacts_) add(p_.position[c.i] - p_.position[c.j], c.force);
+    for (int w = 0; w < 6; ++w)
+      for (const auto& c : wall_contacts_[w]) {
+        const Vec3 n = wall_normal(w);
+        add(wall_gap(w, c.i) * n, c.force);
+      }
+    s /= box_.volume();
+    return 0.5 * (s + s.transpose());
+  }
+
+  /// Kinetic energy (translational + rotational), J.
+  double kinetic_energy() const {
+    double e = 0.0;
+    for (std::size_t a = 0; a < p_.size(); ++a)
+      e += 0.5 * p_.mass[a] * norm2(p_.velocity[a]) +
+           0.5 / p_.inv_inertia[a] * norm2(p_.angular_velocity[a]);
+    return e;
+  }
+
+  /// Largest stable time step estimate, s: for each sphere, 2/omega with omega^2 bounded
+  /// (Gershgorin) by 2 K_i / m_i, K_i the summed normal stiffness of its contacts, i.e.
+  /// dt_crit = min_i sqrt(2 m_i / K_i). Spheres without contacts do not limit it.
+  double critical_time_step() const {
+    std::vector<double> k(p_.size(), 0.0);
+    for (const auto& c : contacts_) {
+      k[c.i] += c.stiffness;
+      k[c.j] += c.stiffness;
+    }
+    for (int w = 0; w < 6; ++w)
+      for (const auto& c : wall_contacts_[w]) k[c.i] += c.stiffness;
+    double dt = INFINITY;
+    for (std::size_t a = 0; a < p_.size(); ++a)
+      if (k[a] > 0.0) dt = std::min(dt, std::sqrt(2.0 * p_.mass[a] / k[a]));
+    return dt;
+  }
+
+ private:
+  // --- stages -------------------------------------------------------------------------------
+  void kick_and_drift() {
+    const double dt = settings_.time_step, half = 0.5 * dt;
+    const std::size_t n = p_.size();
+    double max_disp2 = 0.0;
+#pragma omp parallel for num_threads(settings_.threads) schedule(static) reduction(max : max_disp2)
+    for (std::size_t a = 0; a < n; ++a) {
+      p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
+      p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
+      p_.position[a] += dt * p_.velocity[a];
+      max_disp2 = std::max(max_disp2, norm2(p_.position[a] - position_at_build_[a]));
+    }
+    max_displacement_ = std::sqrt(max_disp2);
+    for (int axis = 0; axis < 3; ++axis) {
+      box_.lo[axis] += dt * wall_velocity_[wall_index(axis, 0)];
+      box_.hi[axis] -= dt * wall_velocity_[wall_index(axis, 1)];
+    }
+  }
+
+  void update_neighbours() {
+    double wall_disp = 0.0;
+    for (int axis = 0; axis < 3; ++axis)
+      wall_disp = std::max({wall_disp, std::abs(box_.lo[axis] - box_at_build_.lo[axis]),
+                            std::abs(box_.hi[axis] - box_at_build_.hi[axis])});
+    // Pairs stay valid while no sphere moved skin/2; sphere-wall candidates while the sphere's
+    // and the wall's displacements together stay below the skin.
+    if (2.0 * max_displacement_ > settings_.skin || max_displacement_ + wall_disp > settings_.skin)
+      rebuild_neighbours();
+  }
+
+  void rebuild_neighbours() {
+    const std::vector<PairIndex> pairs =
+        build_pair_list(p_.position, p_.radius, box_, settings_.skin, settings_.threads);
+    // Merge: both lists are sorted by (i, j); surviving pairs keep reference gap and history.
+    std::vector<PairContact<History>> next(pairs.size());
+    std::size_t old = 0;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      next[k].i = pairs[k].i;
+      next[k].j = pairs[k].j;
+      while (old < contacts_.size() &&
+             PairIndex{contacts_[old].i, contacts_[old].j} < pairs[k])
+        ++old;
+      if (old < contacts_.size() && contacts_[old].i == pairs[k].i && contacts_[old].j == pairs[k].j)
+        next[k] = contacts_[old];
+    }
+    contacts_.swap(next);
+    for (int w = 0; w < 6; ++w) {
+      const auto cand = wall_candidates(p_.position, p_.radius, box_, w / 2, w % 2, settings_.skin);
+      std::vector<WallContact<History>> nw(cand.size());
+      std::size_t o = 0;
+      const auto& prev = wall_contacts_[w];
+      for (std::size_t k = 0; k < cand.size(); ++k) {
+        nw[k].i = cand[k];
+        while (o < prev.size() && prev[o].i < cand[k]) ++o;
+        if (o < prev.size() && prev[o].i == cand[k]) nw[k] = prev[o];
+      }
+      wall_contacts_[w].swap(nw);
+    }
+    position_at_build_ = p_.position;
+    box_at_build_ = box_;
+    max_displacement_ = 0.0;
+    ++neighbour_builds_;
+  }
+
+  void compute_forces() {
+    compute_contact_forces();
+    apply_walls();
+    apply_body_forces();
+    apply_local_damping();
+  }
+
+  void apply_body_forces() {
+    const Vec3 g = settings_.gravity;
+    if (g.x == 0.0 && g.y == 0.0 && g.z == 0.0) return;
+    for (std::size_t a = 0; a < p_.size(); ++a) p_.force[a] += p_.mass[a] * g;
+  }
+
+  // Pair forces. Each thread takes a contiguous range of contacts and accumulates into its own
+  // force/torque buffer (thread 0 into the particle arrays); buffers are then summed in thread
+  // order, so the result depends only on the thread count.
+  void compute_contact_forces() {
+    const int nt = settings_.threads;
+    const std::size_t n = p_.size();
+    if (static_cast<int>(force_buffer_.size()) != nt - 1) {
+      force_buffer_.assign(nt - 1, {});
+      torque_buffer_.assign(nt - 1, {});
+    }
+    std::int64_t touching = 0;
+    double force_sum = 0.0;
+#pragma omp parallel num_threads(nt) reduction(+ : touching, force_sum)
+    {
+#ifdef _OPENMP
+      const int t = omp_get_thread_num();
+#else
+      const int t = 0;
+#endif
+      Vec3* f = p_.force.data();
+      Vec3* tq = p_.torque.data();
+      if (t > 0) {
+        force_buffer_[t - 1].assign(n, Vec3{});
+        torque_buffer_[t - 1].assign(n, Vec3{});
+        f = force_buffer_[t - 1].data();
+        tq = torque_buffer_[t - 1].data();
+      } else {
+        std::fill(p_.force.begin(), p_.force.end(), Vec3{});
+        std::fill(p_.torque.begin(), p_.torque.end(), Vec3{});
+      }
+      const std::size_t nc = contacts_.size();
+      const std::size_t c0 = nc * t / nt, c1 = nc * (t + 1) / nt;
+      const double dt = settings_.time_step;
+      for (std::size_t k = c0; k < c1; ++k) {
+        PairContact<History>& c = contacts_[k];
+        const std::int32_t i = c.i, j = c.j;
+        const Vec3 d = p_.position[i] - p_.position[j];
+        const double ri = p_.radius[i], rj = p_.radius[j];
+        const double reach = ri + rj - c.reference_overlap;
+        const double dist2 = norm2(d);
+        if (dist2 >= reach * reach) {
+          // Open contact: no force, and the law's history starts afresh at the next touch.
+          c.history = History{};
+          c.force = Vec3{};
+          c.stiffness = 0.0;
+          continue;
+        }
+        const double dist = std::sqrt(dist2);
+        const Vec3 normal = (1.0 / dist) * d;
+        const double geometric_overlap = ri + rj - dist;
+        // Lever arms from each centre to the contact point (middle of the overlap lens).
+        const double cri = ri - 0.5 * geometric_overlap, crj = rj - 0.5 * geometric_overlap;
+        ContactGeometry g;
+        g.normal = normal;
+        g.overlap = reach - dist;
+        g.relative_velocity = p_.velocity[i] - p_.velocity[j] -
+                              cross(cri * p_.angular_velocity[i] + crj * p_.angular_velocity[j], normal);
+        g.radius_i = ri;
+        g.radius_j = rj;
+        g.effective_mass = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+        g.dt = dt;
+        const ContactResult<History> r = Law::evaluate(particle_params_, g, c.history);
+        c.history = r.history;
+        const Vec3 force = r.normal_force * normal + r.tangential_force;
+        c.force = force;
+        c.stiffness = r.normal_stiffness;
+        f[i] += force;
+        f[j] -= force;
+        const Vec3 arm_torque = cross(normal, r.tangential_force);
+        tq[i] -= cri * arm_torque;
+        tq[j] -= crj * arm_torque;
+        ++touching;
+        force_sum += norm(force);
+      }
+#pragma omp barrier
+      // Reduction of the per-thread buffers, split by particle range.
+      const std::size_t a0 = n * t / nt, a1 = n * (t + 1) / nt;
+      for (int b = 0; b < nt - 1; ++b)
+        for (std::size_t a = a0; a < a1; ++a) {
+          p_.force[a] += force_buffer_[b][a];
+          p_.torque[a] += torque_buffer_[b][a];
+        }
+    }
+    touching_pairs_ = touching;
+    contact_force_sum_ = force_sum;
+  }
+
+  Vec3 wall_normal(int w) const {
+    Vec3 n{};
+    n[w / 2] = (w % 2 == 0) ? 1.0 : -1.0;
+    return n;
+  }
+  // Distance from the centre of particle a to wall w (positive inside the box), m.
+  double wall_gap(int w, std::int32_t a) const {
+    const int axis = w / 2;
+    return w % 2 == 0 ? p_.position[a][axis] - box_.lo[axis] : box_.hi[axis] - p_.position[a][axis];
+  }
+
+  void apply_walls() {
+    std::int64_t touching = 0;
+    double force_sum = 0.0;
+    const double dt = settings_.time_step;
+    for (int w = 0; w < 6; ++w) {
+      const Vec3 n = wall_normal(w);
+      const Vec3 wall_v = wall_velocity_[w] * n;  // inward speed along the inward normal
+      double wall_force = 0.0, wall_k = 0.0;
+      for (auto& c : wall_contacts_[w]) {
+        const std::int32_t a = c.i;
+        const double gap = wall_gap(w, a);
+        const double overlap = p_.radius[a] - gap - c.reference_overlap;
+        if (overlap <= 0.0) {
+          c.history = History{};
+          c.force = Vec3{};
+          c.stiffness = 0.0;
+          continue;
+        }
+        const double cr = p_.radius[a] - 0.5 * (p_.radius[a] - gap);
+        ContactGeometry g;
+        g.normal = n;
+        g.overlap = overlap;
+        g.relative_velocity = p_.velocity[a] - wall_v - cross(cr * p_.angular_velocity[a], n);
+        g.radius_i = p_.radius[a];
+        g.radius_j = 0.0;
+        g.effective_mass = p_.mass[a];
+        g.dt = dt;
+        const ContactResult<History> r = Law::evaluate(wall_params_, g, c.history);
+        c.history = r.history;
+        const Vec3 force = r.normal_force * n + r.tangential_force;
+        c.force = force;
+        c.stiffness = r.normal_stiffness;
+        p_.force[a] += force;
+        p_.torque[a] -= cr * cross(n, r.tangential_force);
+        wall_force += r.normal_force;
+        wall_k += r.normal_stiffness;
+        ++touching;
+        force_sum += norm(force);
+      }
+      wall_force_[w] = wall_force;
+      wall_stiffness_[w] = wall_k;
+    }
+    touching_walls_ = touching;
+    contact_force_sum_ += force_sum;
+  }
+
+  void apply_local_damping() {
+    const std::size_t n = p_.size();
+    const double alpha = settings_.local_damping;
+    double unbalanced = 0.0;
+#pragma omp parallel for num_threads(settings_.threads) schedule(static) reduction(+ : unbalanced)
+    for (std::size_t a = 0; a < n; ++a) {
+      Vec3& f = p_.force[a];
+      unbalanced += norm(f);
+      if (alpha > 0.0) {
+        Vec3& t = p_.torque[a];
+        const Vec3& v = p_.velocity[a];
+        const Vec3& w = p_.angular_velocity[a];
+        for (int k = 0; k < 3; ++k) {
+          f[k] -= alpha * std::abs(f[k]) * sign(v[k]);
+          t[k] -= alpha * std::abs(t[k]) * sign(w[k]);
+        }
+      }
+    }
+    unbalanced_force_sum_ = unbalanced;
+  }
+
+  void kick() {
+    const double half = 0.5 * settings_.time_step;
+    const std::size_t n = p_.size();
+#pragma omp parallel for num_threads(settings_.threads) schedule(static)
+    for (std::size_t a = 0; a < n; ++a) {
+      p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
+      p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
+    }
+  }
+
+  // Stress servo (PFC): moving a wall by dx changes its force by about K dx, K the summed
+  // contact stiffness on it, so v = alpha A (sigma_target - sigma) / (K dt) removes the fraction
+  // alpha of the stress error per step; |v| is capped at max_velocity (also when K = 0).
+  void update_servos() {
+    for (int axis = 0; axis < 3; ++axis) {
+      const AxisControl& c = control_[axis];
+      if (c.mode != WallControl::stress) continue;
+      for (int side = 0; side < 2; ++side) {
+        const int w = wall_index(axis, side);
+        const double error = c.target_stress - wall_stress(w);
+        const double k = wall_stiffness_[w];
+        double v = k > 0.0 ? c.servo_relaxation * box_.area(axis) * error / (k * settings_.time_step)
+                           : (error > 0.0 ? c.max_velocity : -c.max_velocity);
+        v = std::clamp(v, -c.max_velocity, c.max_velocity);
+        wall_velocity_[w] = v;
+      }
+    }
+  }
+
+  static double sign(double x) { return (x > 0.0) - (x < 0.0); }
+
+  Particles p_;
+  Box box_;
+  Params particle_params_;
+  Params wall_params_;
+  EngineSettings settings_;
+  std::array<AxisControl, 3> control_{};
+  std::array<double, 6> wall_velocity_{};
+  std::array<double, 6> wall_force_{};
+  std::array<double, 6> wall_stiffness_{};
+
+  std::vector<PairContact<History>> contacts_;
+  std::array<std::vector<WallContact<History>>, 6> wall_contacts_;
+  std::vector<Vec3> position_at_build_;
+  Box box_at_build_{};
+  double max_displacement_ = 0.0;
+  std::int64_t neighbour_builds_ = 0;
+
+  std::vector<std::vector<Vec3>> force_buffer_, torque_buffer_;
+  std::int64_t touching_pairs_ = 0, touching_walls_ = 0;
+  double contact_force_sum_ = 0.0, unbalanced_force_sum_ = 0.0;
+
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+};
+
+}  // namespace dem

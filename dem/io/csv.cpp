@@ -1,0 +1,100 @@
+// CSV output of a Series; see csv.hpp for the layout.
+#include "dem/io/csv.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+#include <string_view>
+
+namespace dem::io {
+
+namespace {
+
+void append_comment(fmt::memory_buffer& out, std::string_view comment)
+{
+    // One "# " line per physical line, so a multi-line note cannot break the CSV.
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t end = comment.find('\n', start);
+        std::string_view line = comment.substr(start, end == std::string_view::npos ? end : end - start);
+        if (!line.empty() && line.back() == '\r') {
+            line.remove_suffix(1);
+        }
+        fmt::format_to(std::back_inserter(out), "# {}\n", line);
+        if (end == std::string_view::npos) {
+            break;
+        }
+        start = end + 1;
+    }
+}
+
+void validate(const Series& series)
+{
+    if (series.units.size() != series.names.size() || series.columns.size() != series.names.size()) {
+        throw std::invalid_argument(fmt::format(
+            "write_csv: series has {} names, {} units and {} columns; they must match",
+            series.names.size(), series.units.size(), series.columns.size()));
+    }
+    for (std::size_t c = 0; c < series.names.size(); ++c) {
+        if (series.names[c].find_first_of(",\r\n") != std::string::npos) {
+            throw std::invalid_argument(fmt::format(
+                "write_csv: column name '{}' holds a comma or line break", series.names[c]));
+        }
+        if (series.columns[c].size() != series.rows()) {
+            throw std::invalid_argument(fmt::format(
+                "write_csv: column '{}' has {} values but the first column has {}",
+                series.names[c], series.columns[c].size(), series.rows()));
+        }
+    }
+}
+
+}  // namespace
+
+void write_csv(const std::filesystem::path& path, const Series& series,
+               const std::vector<std::string>& comment_lines)
+{
+    validate(series);
+    if (path.has_parent_path()) {
+        std::filesystem::create_directories(path.parent_path());
+    }
+
+    fmt::memory_buffer out;
+    for (const auto& comment : comment_lines) {
+        append_comment(out, comment);
+    }
+    for (std::size_t c = 0; c < series.names.size(); ++c) {
+        if (c != 0) {
+            out.push_back(',');
+        }
+        out.append(std::string_view(series.names[c]));
+    }
+    out.push_back('\n');
+
+    char number[64];
+    const std::size_t rows = series.rows();
+    for (std::size_t r = 0; r < rows; ++r) {
+        for (std::size_t c = 0; c < series.columns.size(); ++c) {
+            if (c != 0) {
+                out.push_back(',');
+            }
+            // printf's %.10g exactly, as csv.hpp promises.
+            const int length = std::snprintf(number, sizeof number, "%.10g", series.columns[c][r]);
+            out.append(number, number + length);
+        }
+        out.push_back('\n');
+    }
+
+    std::ofstream file(path, std::ios::binary | std::ios::trunc);
+    if (!file) {
+        throw std::runtime_error(fmt::format("write_csv: cannot open '{}' for writing", path.string()));
+    }
+    file.write(out.data(), static_cast<std::streamsize>(out.size()));
+    file.close();
+    if (!file) {
+        throw std::runtime_error(fmt::format("write_csv: writing '{}' failed", path.string()));
+    }
+}
+
+}  // namespace dem::io

@@ -1,0 +1,28 @@
+# One GoogleTest executable per source folder; every TEST is its own CTest entry.
+function(sscm_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE sscm_dem GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE SSCM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             SSCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+sscm_test(test_dem_core
+  dem/core/test_collision.cpp
+  dem/core/test_energy.cpp
+  dem/core/test_rolling.cpp
+  dem/core/test_walls_stress.cpp
+  dem/core/test_neighbour.cpp
+  dem/core/test_determinism.cpp)
+sscm_test(test_dem_config dem/config/test_sample_config.cpp)
+sscm_test(test_dem_io dem/io/test_io.cpp)
+sscm_test(test_dem_packing dem/packing/test_packing.cpp)
+
+# Command-line behaviour: a bad case file gives one clear line naming the key, and exit 1.
+foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)
+  add_test(NAME cli_bad_case_${bad}
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sscm-rve>
+            -DCASE=${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/bad_cases/${bad}.toml
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_${bad}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/expect_one_line_error.cmake)
+endforeach()

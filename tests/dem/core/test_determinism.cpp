@@ -1,0 +1,49 @@
+// Reproducibility: the same input and thread count give bitwise-identical trajectories (the
+// force reduction is ordered by thread, never by arrival). Also, one and two threads agree to
+// round-off (different summation order, same physics).
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "helpers.hpp"
+
+namespace dem::test {
+namespace {
+
+std::vector<Vec3> run(int threads) {
+  const double r_min = 6e-5, r_max = 1.2e-4, k = 1e5;
+  Particles p = lattice_particles(8, r_min, r_max, 0.99, 0.3, 21);
+  const double side = 8 * 2.0 * r_max * 0.99;
+  const double m_min = p.mass[0] * std::pow(r_min / p.radius[0], 3);
+  LinearParams law{k, k / 2.5, 1e-3, 0.3};
+  LinearEngine e(std::move(p), cube_box(0.0, side), law, law,
+                 settings(0.1 * std::sqrt(m_min / k), 0.2 * r_min, threads, 0.3));
+  for (int axis = 0; axis < 3; ++axis) {
+    AxisControl c;
+    c.mode = WallControl::stress;
+    c.target_stress = 1e6;
+    c.max_velocity = 0.01;
+    e.set_axis_control(axis, c);
+  }
+  e.run(3000);
+  return e.particles().position;
+}
+
+TEST(Determinism, SameThreadCountIsBitwiseIdentical) {
+  for (int threads : {1, 2}) {
+    const auto a = run(threads), b = run(threads);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0) << threads << " thread(s)";
+  }
+}
+
+TEST(Determinism, OneAndTwoThreadsAgreeToRoundOff) {
+  const auto a = run(1), b = run(2);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, norm(a[k] - b[k]));
+  // 3000 damped steps: round-off differences stay far below a micrometre.
+  EXPECT_LT(worst, 1e-9);
+}
+
+}  // namespace
+}  // namespace dem::test
