@@ -12,6 +12,7 @@ add_library(sscm_dem STATIC
   io/snapshot.cpp
   packing/generator.cpp
   packing/sample.cpp
+  contact/correlations.cpp
 )
 target_include_directories(sscm_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sscm_dem PUBLIC Eigen3::Eigen fmt::fmt PkgConfig::TOMLPP PkgConfig::HDF5S OpenMP::OpenMP_CXX)

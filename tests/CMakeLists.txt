@@ -17,6 +17,7 @@ sscm_test(test_dem_core
 sscm_test(test_dem_config dem/config/test_sample_config.cpp)
 sscm_test(test_dem_io dem/io/test_io.cpp)
 sscm_test(test_dem_packing dem/packing/test_packing.cpp)
+sscm_test(test_dem_contact dem/contact/test_sscm.cpp dem/contact/test_correlations.cpp)
 
 # Command-line behaviour: a bad case file gives one clear line naming the key, and exit 1.
 foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)

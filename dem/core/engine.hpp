@@ -297,104 +297,167 @@ class Engine {
     ++neighbour_builds_;
   }
 
+  // Forces of the current configuration, in one parallel region. Thread t owns the particle
+  // slice [a0, a1) and the pair contacts [c0, c1):
+  //   zero_buffers; (barrier) compute_contact_forces; (barrier) reduce_buffers; apply_walls;
+  //   apply_body_forces; apply_local_damping.
+  // Pair forces accumulate into a per-thread buffer (thread 0: the particle arrays), zeroed and
+  // summed only over the index span that thread's contacts touch; wall contacts are taken by the
+  // thread that owns the particle. Sums run in thread order: results depend only on the
+  // thread count. Each thread zeroes and reduces its own slice, so cache lines stay on one core.
   void compute_forces() {
-    compute_contact_forces();
-    apply_walls();
-    apply_body_forces();
-    apply_local_damping();
-  }
-
-  void apply_body_forces() {
-    const Vec3 g = settings_.gravity;
-    if (g.x == 0.0 && g.y == 0.0 && g.z == 0.0) return;
-    for (std::size_t a = 0; a < p_.size(); ++a) p_.force[a] += p_.mass[a] * g;
-  }
-
-  // Pair forces. Each thread takes a contiguous range of contacts and accumulates into its own
-  // force/torque buffer (thread 0 into the particle arrays); buffers are then summed in thread
-  // order, so the result depends only on the thread count.
-  void compute_contact_forces() {
     const int nt = settings_.threads;
-    const std::size_t n = p_.size();
     if (static_cast<int>(force_buffer_.size()) != nt - 1) {
       force_buffer_.assign(nt - 1, {});
       torque_buffer_.assign(nt - 1, {});
     }
-    std::int64_t touching = 0;
-    double force_sum = 0.0;
-#pragma omp parallel num_threads(nt) reduction(+ : touching, force_sum)
+    for (auto& b : force_buffer_) b.resize(p_.size());
+    for (auto& b : torque_buffer_) b.resize(p_.size());
+    thread_stats_.assign(nt, ThreadStats{});
+    update_touched_spans();
+#pragma omp parallel num_threads(nt)
     {
 #ifdef _OPENMP
       const int t = omp_get_thread_num();
 #else
       const int t = 0;
 #endif
-      Vec3* f = p_.force.data();
-      Vec3* tq = p_.torque.data();
-      if (t > 0) {
-        force_buffer_[t - 1].assign(n, Vec3{});
-        torque_buffer_[t - 1].assign(n, Vec3{});
-        f = force_buffer_[t - 1].data();
-        tq = torque_buffer_[t - 1].data();
-      } else {
-        std::fill(p_.force.begin(), p_.force.end(), Vec3{});
-        std::fill(p_.torque.begin(), p_.torque.end(), Vec3{});
+      ThreadStats& stats = thread_stats_[t];
+      const std::size_t n = p_.size();
+      const std::size_t a0 = n * t / nt, a1 = n * (t + 1) / nt;
+      const ForceSink sink = zero_buffers(t, a0, a1);
+#pragma omp barrier
+      compute_contact_forces(t, sink, stats);
+#pragma omp barrier
+      reduce_buffers(a0, a1);
+      apply_walls(a0, a1, stats);
+      apply_body_forces(a0, a1);
+      apply_local_damping(a0, a1, stats);
+    }
+    touching_pairs_ = touching_walls_ = 0;
+    contact_force_sum_ = unbalanced_force_sum_ = 0.0;
+    wall_force_.fill(0.0);
+    wall_stiffness_.fill(0.0);
+    for (const ThreadStats& s : thread_stats_) {  // fixed order: deterministic sums
+      touching_pairs_ += s.touching_pairs;
+      touching_walls_ += s.touching_walls;
+      contact_force_sum_ += s.contact_force_sum;
+      unbalanced_force_sum_ += s.unbalanced_force_sum;
+      for (int w = 0; w < 6; ++w) {
+        wall_force_[w] += s.wall_force[w];
+        wall_stiffness_[w] += s.wall_stiffness[w];
       }
-      const std::size_t nc = contacts_.size();
+    }
+  }
+
+  struct ForceSink {
+    Vec3* force;
+    Vec3* torque;
+  };
+  struct alignas(64) ThreadStats {  // whole cache lines per thread: no false sharing
+    std::int64_t touching_pairs = 0, touching_walls = 0;
+    double contact_force_sum = 0.0, unbalanced_force_sum = 0.0;
+    std::array<double, 6> wall_force{}, wall_stiffness{};
+  };
+  struct Span {
+    std::size_t begin = 0, end = 0;  // particle indices [begin, end) written by a thread's pairs
+  };
+
+  // The particle-index span each thread's pair contacts write to (recomputed when the
+  // contact list changes).
+  void update_touched_spans() {
+    const int nt = settings_.threads;
+    if (spans_build_ == neighbour_builds_ && static_cast<int>(touched_span_.size()) == nt) return;
+    touched_span_.assign(nt, Span{});
+    const std::size_t nc = contacts_.size();
+    for (int t = 0; t < nt; ++t) {
       const std::size_t c0 = nc * t / nt, c1 = nc * (t + 1) / nt;
-      const double dt = settings_.time_step;
-      for (std::size_t k = c0; k < c1; ++k) {
-        PairContact<History>& c = contacts_[k];
-        const std::int32_t i = c.i, j = c.j;
-        const Vec3 d = p_.position[i] - p_.position[j];
-        const double ri = p_.radius[i], rj = p_.radius[j];
-        const double reach = ri + rj - c.reference_overlap;
-        const double dist2 = norm2(d);
-        if (dist2 >= reach * reach) {
-          // Open contact: no force, and the law's history starts afresh at the next touch.
+      if (c0 == c1) continue;
+      Span s{static_cast<std::size_t>(contacts_[c0].i), 0};
+      for (std::size_t k = c0; k < c1; ++k) s.end = std::max<std::size_t>(s.end, contacts_[k].j + 1);
+      touched_span_[t] = s;
+    }
+    spans_build_ = neighbour_builds_;
+  }
+
+  ForceSink zero_buffers(int t, std::size_t a0, std::size_t a1) {
+    std::fill(p_.force.begin() + a0, p_.force.begin() + a1, Vec3{});
+    std::fill(p_.torque.begin() + a0, p_.torque.begin() + a1, Vec3{});
+    if (t == 0) return {p_.force.data(), p_.torque.data()};
+    const Span s = touched_span_[t];
+    std::fill(force_buffer_[t - 1].begin() + s.begin, force_buffer_[t - 1].begin() + s.end, Vec3{});
+    std::fill(torque_buffer_[t - 1].begin() + s.begin, torque_buffer_[t - 1].begin() + s.end, Vec3{});
+    return {force_buffer_[t - 1].data(), torque_buffer_[t - 1].data()};
+  }
+
+  void reduce_buffers(std::size_t a0, std::size_t a1) {
+    for (std::size_t b = 0; b < force_buffer_.size(); ++b) {
+      const Span s = touched_span_[b + 1];
+      const std::size_t lo = std::max(a0, s.begin), hi = std::min(a1, s.end);
+      for (std::size_t a = lo; a < hi; ++a) {
+        p_.force[a] += force_buffer_[b][a];
+        p_.torque[a] += torque_buffer_[b][a];
+      }
+    }
+  }
+
+  void compute_contact_forces(int t, ForceSink sink, ThreadStats& stats) {
+    const int nt = settings_.threads;
+    const std::size_t nc = contacts_.size();
+    const std::size_t c0 = nc * t / nt, c1 = nc * (t + 1) / nt;
+    const double dt = settings_.time_step;
+    Vec3* f = sink.force;
+    Vec3* tq = sink.torque;
+    // Local tallies: the stores through f and tq could alias a ThreadStats member, which would
+    // force a memory round trip per contact.
+    std::int64_t touching = 0;
+    double force_sum = 0.0;
+    for (std::size_t k = c0; k < c1; ++k) {
+      PairContact<History>& c = contacts_[k];
+      const std::int32_t i = c.i, j = c.j;
+      const Vec3 d = p_.position[i] - p_.position[j];
+      const double ri = p_.radius[i], rj = p_.radius[j];
+      const double reach = ri + rj - c.reference_overlap;
+      const double dist2 = norm2(d);
+      if (dist2 >= reach * reach) {
+        // Open contact: no force, and the law's history starts afresh at the next touch. (The
+        // stiffness marks a contact that was closed, so open ones cost no memory writes.)
+        if (c.stiffness != 0.0 || c.force.x != 0.0 || c.force.y != 0.0 || c.force.z != 0.0) {
           c.history = History{};
           c.force = Vec3{};
           c.stiffness = 0.0;
-          continue;
         }
-        const double dist = std::sqrt(dist2);
-        const Vec3 normal = (1.0 / dist) * d;
-        const double geometric_overlap = ri + rj - dist;
-        // Lever arms from each centre to the contact point (middle of the overlap lens).
-        const double cri = ri - 0.5 * geometric_overlap, crj = rj - 0.5 * geometric_overlap;
-        ContactGeometry g;
-        g.normal = normal;
-        g.overlap = reach - dist;
-        g.relative_velocity = p_.velocity[i] - p_.velocity[j] -
-                              cross(cri * p_.angular_velocity[i] + crj * p_.angular_velocity[j], normal);
-        g.radius_i = ri;
-        g.radius_j = rj;
-        g.effective_mass = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
-        g.dt = dt;
-        const ContactResult<History> r = Law::evaluate(particle_params_, g, c.history);
-        c.history = r.history;
-        const Vec3 force = r.normal_force * normal + r.tangential_force;
-        c.force = force;
-        c.stiffness = r.normal_stiffness;
-        f[i] += force;
-        f[j] -= force;
-        const Vec3 arm_torque = cross(normal, r.tangential_force);
-        tq[i] -= cri * arm_torque;
-        tq[j] -= crj * arm_torque;
-        ++touching;
-        force_sum += norm(force);
+        continue;
       }
-#pragma omp barrier
-      // Reduction of the per-thread buffers, split by particle range.
-      const std::size_t a0 = n * t / nt, a1 = n * (t + 1) / nt;
-      for (int b = 0; b < nt - 1; ++b)
-        for (std::size_t a = a0; a < a1; ++a) {
-          p_.force[a] += force_buffer_[b][a];
-          p_.torque[a] += torque_buffer_[b][a];
-        }
+      const double dist = std::sqrt(dist2);
+      const Vec3 normal = (1.0 / dist) * d;
+      const double geometric_overlap = ri + rj - dist;
+      // Lever arms from each centre to the contact point (middle of the overlap lens).
+      const double cri = ri - 0.5 * geometric_overlap, crj = rj - 0.5 * geometric_overlap;
+      ContactGeometry g;
+      g.normal = normal;
+      g.overlap = reach - dist;
+      g.relative_velocity = p_.velocity[i] - p_.velocity[j] -
+                            cross(cri * p_.angular_velocity[i] + crj * p_.angular_velocity[j], normal);
+      g.radius_i = ri;
+      g.radius_j = rj;
+      g.effective_mass = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+      g.dt = dt;
+      const ContactResult<History> r = Law::evaluate(particle_params_, g, c.history);
+      c.history = r.history;
+      const Vec3 force = r.normal_force * normal + r.tangential_force;
+      c.force = force;
+      c.stiffness = r.normal_stiffness;
+      f[i] += force;
+      f[j] -= force;
+      const Vec3 arm_torque = cross(normal, r.tangential_force);
+      tq[i] -= cri * arm_torque;
+      tq[j] -= crj * arm_torque;
+      ++touching;
+      force_sum += norm(force);
     }
-    touching_pairs_ = touching;
-    contact_force_sum_ = force_sum;
+    stats.touching_pairs = touching;
+    stats.contact_force_sum += force_sum;
   }
 
   Vec3 wall_normal(int w) const {
@@ -408,15 +471,20 @@ class Engine {
     return w % 2 == 0 ? p_.position[a][axis] - box_.lo[axis] : box_.hi[axis] - p_.position[a][axis];
   }
 
-  void apply_walls() {
-    std::int64_t touching = 0;
-    double force_sum = 0.0;
+  // Sphere-wall contacts: the wall is the partner (normal along the inward wall normal, the wall
+  // velocity enters the relative velocity). Each thread takes the contacts of its own particles
+  // [a0, a1) (lists are sorted by particle) and adds to the particle arrays directly.
+  void apply_walls(std::size_t a0, std::size_t a1, ThreadStats& stats) {
     const double dt = settings_.time_step;
     for (int w = 0; w < 6; ++w) {
       const Vec3 n = wall_normal(w);
       const Vec3 wall_v = wall_velocity_[w] * n;  // inward speed along the inward normal
       double wall_force = 0.0, wall_k = 0.0;
-      for (auto& c : wall_contacts_[w]) {
+      auto& list = wall_contacts_[w];
+      auto first = std::lower_bound(list.begin(), list.end(), a0,
+                                    [](const WallContact<History>& c, std::size_t a) { return static_cast<std::size_t>(c.i) < a; });
+      for (auto it = first; it != list.end() && static_cast<std::size_t>(it->i) < a1; ++it) {
+        WallContact<History>& c = *it;
         const std::int32_t a = c.i;
         const double gap = wall_gap(w, a);
         const double overlap = p_.radius[a] - gap - c.reference_overlap;
@@ -444,35 +512,39 @@ class Engine {
         p_.torque[a] -= cr * cross(n, r.tangential_force);
         wall_force += r.normal_force;
         wall_k += r.normal_stiffness;
-        ++touching;
-        force_sum += norm(force);
+        ++stats.touching_walls;
+        stats.contact_force_sum += norm(force);
       }
-      wall_force_[w] = wall_force;
-      wall_stiffness_[w] = wall_k;
+      stats.wall_force[w] = wall_force;
+      stats.wall_stiffness[w] = wall_k;
     }
-    touching_walls_ = touching;
-    contact_force_sum_ += force_sum;
   }
 
-  void apply_local_damping() {
-    const std::size_t n = p_.size();
+  void apply_body_forces(std::size_t a0, std::size_t a1) {
+    const Vec3 g = settings_.gravity;
+    if (g.x == 0.0 && g.y == 0.0 && g.z == 0.0) return;
+    for (std::size_t a = a0; a < a1; ++a) p_.force[a] += p_.mass[a] * g;
+  }
+
+  // PFC local damping: each force (torque) component reduced by alpha |F_k| against the
+  // velocity's sign. The unbalanced force is recorded before damping.
+  void apply_local_damping(std::size_t a0, std::size_t a1, ThreadStats& stats) {
     const double alpha = settings_.local_damping;
     double unbalanced = 0.0;
-#pragma omp parallel for num_threads(settings_.threads) schedule(static) reduction(+ : unbalanced)
-    for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t a = a0; a < a1; ++a) {
       Vec3& f = p_.force[a];
       unbalanced += norm(f);
       if (alpha > 0.0) {
-        Vec3& t = p_.torque[a];
+        Vec3& tq = p_.torque[a];
         const Vec3& v = p_.velocity[a];
         const Vec3& w = p_.angular_velocity[a];
         for (int k = 0; k < 3; ++k) {
           f[k] -= alpha * std::abs(f[k]) * sign(v[k]);
-          t[k] -= alpha * std::abs(t[k]) * sign(w[k]);
+          tq[k] -= alpha * std::abs(tq[k]) * sign(w[k]);
         }
       }
     }
-    unbalanced_force_sum_ = unbalanced;
+    stats.unbalanced_force_sum = unbalanced;
   }
 
   void kick() {
@@ -524,6 +596,9 @@ class Engine {
   std::int64_t neighbour_builds_ = 0;
 
   std::vector<std::vector<Vec3>> force_buffer_, torque_buffer_;
+  std::vector<ThreadStats> thread_stats_;
+  std::vector<Span> touched_span_;
+  std::int64_t spans_build_ = -1;
   std::int64_t touching_pairs_ = 0, touching_walls_ = 0;
   double contact_force_sum_ = 0.0, unbalanced_force_sum_ = 0.0;
 

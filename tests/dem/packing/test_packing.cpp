@@ -22,6 +22,9 @@ struct Paper {
   double particles, contacts, coordination;
 };
 
+// Test names print the sample, not the bytes of the struct.
+void PrintTo(const Paper& p, std::ostream* os) { *os << p.name; }
+
 class PaperSample : public ::testing::TestWithParam<Paper> {};
 
 TEST_P(PaperSample, CountsPorosityAndForceFreeStart) {

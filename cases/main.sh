@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# The main job (README, first command). For now the richest lab case that exists: the three
+# digital samples of Mehranpour et al. (2021) generated and plotted. It becomes the Zeerijp-3a
+# column once that exists. Outputs under out/ (override with SSCM_OUT).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${SSCM_OUT:-out}
+[ -x build/bin/sscm-rve ] || { echo "main.sh: build first (see README.md)"; exit 1; }
+threads=$(nproc 2>/dev/null || echo 1)
+for sample in phi134 phi215 phi264; do
+  build/bin/sscm-rve pack cases/lab/$sample/sample.toml --out "$out/lab/$sample" --threads "$threads"
+  /usr/bin/python3 cases/lab/plot_packing.py "$out/lab/$sample"
+done
+/usr/bin/python3 cases/lab/samples_table.py "$out/lab" | tee "$out/lab/samples_table.md"

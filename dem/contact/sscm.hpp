@@ -1,0 +1,322 @@
+// Slochteren Sandstone Contact Model (SSCM), eqs. 1-6 of Mehranpour et al. (2021), JGR Solid Earth,
+// in SI units (the reading of shared/data/lab/SSCM_UNITS.md).
+//   eq. 1   elastic grain contact: k_el = A_ini E_g / L for d_el <= delta_c,
+//           (C_el (d_el - delta_c) + A_ini) E_g / L beyond, A_ini = pi (R_r min(R1, R2))^2, L = R1 + R2;
+//           force = its exact integral F_el(d_el) = E_g/L (A_ini d_el + C_el/2 max(0, d_el - delta_c)^2).
+//   eqs 2-4 clay film: stress exp(dT/(gamma T_c)) - 1 in units of a reference stress (1 MPa in the
+//           paper), F_clay(dT) = A_ini sigma_ref (exp(dT/(gamma T_c)) - 1), k_inel = dF_clay/d(dT).
+//   eq. 5   the film and the grain are springs in series, overall overlap delta = d_el + dT; the film
+//           compacts only on the virgin curve (compressing beyond the largest force carried); it is
+//           solved exactly there (see evaluate), so results do not depend on the time step.
+//   eq. 6   crack length in the indented grain C = (kappa F_n^2 / K_IC^2)^(1/3), never shrinking.
+//   Shear:  incremental spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n.
+// No tension: once d_el <= 0 the contact carries no force, normal or shear. There is no dashpot;
+// energy is dissipated by the clay film, friction and whatever damping the engine applies.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "dem/contact/geometry.hpp"
+
+namespace dem {
+
+/// SSCM micromechanical parameters, SI (Table 1 of the paper converts through from_paper_units).
+struct SscmParams {
+  double E_g = 0.0;      // Pa, grain Young's modulus, > 0
+  double R_r = 0.0;      // -, contact radius over the smaller grain radius, in (0, 1]
+  double C_el = 0.0;     // m (m^2 of contact area per m of elastic overlap beyond delta_c), >= 0;
+                         //   Table 1 value x 1e-3 (18 -> 0.018 m)
+  double delta_c = 0.0;  // m, elastic overlap where the contact area starts to grow, >= 0
+  double k_r = 0.0;      // -, normal over shear stiffness ratio, > 0
+  double gamma = 0.0;    // -, clay compaction exponent, > 0 when the clay film is on
+  double T_c = 0.0;      // m, clay film thickness, >= 0 (0: no clay, purely elastic normal law)
+  // Pa sqrt(m), > 0, grain fracture toughness (+inf: grains never crack)
+  double K_IC = std::numeric_limits<double>::infinity();
+  double kappa = 0.0;  // -, crack-length prefactor of eq. 6, >= 0
+  double mu = 0.0;     // -, contact friction coefficient, >= 0
+  /// Pa, > 0. The stress unit of the clay law (eq. 3 gives the clay stress in MPa, i.e. an implicit
+  /// 1 MPa reference). Exposed only as a sensitivity parameter; the paper's value is the default.
+  double clay_reference_stress = 1e6;
+
+  /// Table 1 units to SI: GPa, -, Table 1 C_el (x 1e-3 m), um, -, -, um, MPa sqrt(m), -, -.
+  /// The result is validated (throws std::invalid_argument); clay_reference_stress keeps 1 MPa.
+  static SscmParams from_paper_units(double E_g_GPa, double R_r, double C_el_table, double delta_c_um,
+                                     double k_r, double gamma, double T_c_um, double K_IC_MPa_sqrt_m,
+                                     double kappa, double mu);
+
+  /// Throws std::invalid_argument naming the first parameter out of its physical range.
+  void validate() const;
+};
+
+/// Per-contact SSCM state. Default-constructed = a fresh contact (no clay compaction, no crack).
+struct SscmHistory {
+  Vec3 shear_displacement;             // m, accumulated tangential spring elongation
+  double clay_thickness_change = 0.0;  // m, compaction dT of the clay film, >= 0, never decreases
+  double max_normal_force = 0.0;       // N, largest normal force carried (= F_clay(dT) when clay on)
+  double crack_length = 0.0;           // m, crack length in the indented grain, never decreases
+  /// Which grain the crack grows in: true = particle i, false = the partner. Chosen by the engine
+  /// when the contact forms (the law only carries it). The default suits walls: a wall never cracks.
+  bool i_is_indented = true;
+};
+
+namespace sscm_detail {
+
+// "-1e-06" -> "-1e-6": messages read like the physics, not like printf.
+inline std::string format_number(double v) {
+  std::ostringstream s;
+  s << v;
+  std::string t = s.str();
+  const std::size_t e = t.find('e');
+  if (e == std::string::npos) return t;
+  std::size_t k = e + 1;
+  if (k < t.size() && t[k] == '+') t.erase(k, 1);
+  if (k < t.size() && t[k] == '-') ++k;
+  std::size_t z = k;
+  while (z + 1 < t.size() && t[z] == '0') ++z;
+  t.erase(k, z - k);
+  return t;
+}
+
+inline void require(bool ok, const std::string& what, double got) {
+  if (!ok) throw std::invalid_argument("SSCM: " + what + "; got " + format_number(got));
+}
+
+inline void require_finite(const char* name, double v) {
+  require(std::isfinite(v), std::string(name) + " must be finite", v);
+}
+
+}  // namespace sscm_detail
+
+inline SscmParams SscmParams::from_paper_units(double E_g_GPa, double R_r, double C_el_table,
+                                               double delta_c_um, double k_r, double gamma, double T_c_um,
+                                               double K_IC_MPa_sqrt_m, double kappa, double mu) {
+  SscmParams p;
+  p.E_g = E_g_GPa * 1e9;
+  p.R_r = R_r;
+  p.C_el = C_el_table * 1e-3;
+  p.delta_c = delta_c_um * 1e-6;
+  p.k_r = k_r;
+  p.gamma = gamma;
+  p.T_c = T_c_um * 1e-6;
+  p.K_IC = K_IC_MPa_sqrt_m * 1e6;  // 1 MPa sqrt(m) = 1e6 Pa sqrt(m); forgetting it makes grains of glass
+  p.kappa = kappa;
+  p.mu = mu;
+  p.validate();
+  return p;
+}
+
+inline void SscmParams::validate() const {
+  using sscm_detail::require;
+  using sscm_detail::require_finite;
+  require_finite("E_g", E_g);
+  require(E_g > 0.0, "E_g must be > 0 Pa", E_g);
+  require_finite("R_r", R_r);
+  require(R_r > 0.0 && R_r <= 1.0, "R_r (contact radius / grain radius) must be in (0, 1]", R_r);
+  require_finite("C_el", C_el);
+  require(C_el >= 0.0, "C_el must be >= 0 m", C_el);
+  require_finite("delta_c", delta_c);
+  require(delta_c >= 0.0, "delta_c must be >= 0 m", delta_c);
+  require_finite("k_r", k_r);
+  require(k_r > 0.0, "k_r (normal / shear stiffness) must be > 0", k_r);
+  require_finite("T_c", T_c);
+  require(T_c >= 0.0, "T_c must be >= 0 m", T_c);
+  require_finite("gamma", gamma);
+  require(gamma >= 0.0, "gamma must be >= 0", gamma);
+  require(T_c == 0.0 || gamma > 0.0, "gamma must be > 0 when the clay film is on (T_c > 0)", gamma);
+  require(!std::isnan(K_IC), "K_IC must be a number (+inf: no grain failure)", K_IC);
+  require(K_IC > 0.0, "K_IC must be > 0 Pa sqrt(m) (+inf: no grain failure)", K_IC);
+  require_finite("kappa", kappa);
+  require(kappa >= 0.0, "kappa must be >= 0", kappa);
+  require_finite("mu", mu);
+  require(mu >= 0.0, "mu must be >= 0", mu);
+  require_finite("clay_reference_stress", clay_reference_stress);
+  require(clay_reference_stress > 0.0, "clay_reference_stress must be > 0 Pa", clay_reference_stress);
+}
+
+struct SscmLaw {
+  using Params = SscmParams;
+  using History = SscmHistory;
+  static constexpr const char* name = "sscm";
+
+  /// Initial contact area A_ini = pi (R_r min(R1, R2))^2, m^2. Radii in m; radius_j = 0 is a wall,
+  /// for which the particle's own radius is used: A_ini = pi (R_r R1)^2.
+  static double contact_area(const Params& p, double radius_i, double radius_j) {
+    const double r = radius_j > 0.0 ? std::min(radius_i, radius_j) : radius_i;
+    const double a = p.R_r * r;
+    return std::numbers::pi * a * a;
+  }
+
+  /// Length L of the elastic column, m: R1 + R2 for a pair. A wall (radius_j = 0) acts as the
+  /// mirror plane of a grain of the same size, so its contact is half of that mirrored pair:
+  /// L = R1. On the linear branch this is exact (the mirrored pair sees twice the wall overlap over
+  /// twice the length); beyond delta_c and in the clay film the wall applies the pair law per unit
+  /// of wall overlap, a convention rather than an identity.
+  static double contact_length(double radius_i, double radius_j) {
+    return radius_j > 0.0 ? radius_i + radius_j : radius_i;
+  }
+
+  /// Eq. 1 stiffness k_el(d_el), N/m; area m^2, length m, elastic_overlap m.
+  static double elastic_stiffness(const Params& p, double area, double length, double elastic_overlap) {
+    const double beyond = std::max(0.0, elastic_overlap - p.delta_c);
+    return (p.C_el * beyond + area) * p.E_g / length;
+  }
+
+  /// Exact integral of eq. 1 from 0 to d_el, N; 0 for d_el <= 0 (no tension).
+  static double elastic_force(const Params& p, double area, double length, double elastic_overlap) {
+    if (!(elastic_overlap > 0.0)) return 0.0;
+    const double beyond = std::max(0.0, elastic_overlap - p.delta_c);
+    return p.E_g / length * (area * elastic_overlap + 0.5 * p.C_el * beyond * beyond);
+  }
+
+  /// Clay film force at compaction dT (m), N: A_ini sigma_ref (exp(dT/(gamma T_c)) - 1), eq. 3
+  /// times the area. Precondition: T_c > 0. Only gamma T_c enters (the invariance the tests check).
+  static double clay_force(const Params& p, double area, double thickness_change) {
+    return area * p.clay_reference_stress * std::expm1(thickness_change / (p.gamma * p.T_c));
+  }
+
+  /// Eq. 4, N/m: k_inel = sigma_ref A_ini / (gamma T_c) exp(dT/(gamma T_c)) (sigma_ref = 1e6 Pa in
+  /// the paper), the derivative of clay_force. Precondition: T_c > 0.
+  static double clay_stiffness(const Params& p, double area, double thickness_change) {
+    const double compaction_scale = p.gamma * p.T_c;
+    return p.clay_reference_stress * area / compaction_scale * std::exp(thickness_change / compaction_scale);
+  }
+
+  /// Eq. 6: crack length (m) in the indented grain under normal force F_n (N); 0 when K_IC = +inf.
+  static double crack_length_at_force(const Params& p, double normal_force) {
+    const double x = normal_force / p.K_IC;
+    return std::cbrt(p.kappa * x * x);
+  }
+
+  /// Normal force (N) at which eq. 6 gives a crack as long as the grain radius (m):
+  /// F_c = K_IC sqrt(r^3 / kappa); +inf when kappa = 0 or K_IC = +inf.
+  static double failure_force(const Params& p, double radius) {
+    return p.K_IC * std::sqrt(radius * radius * radius / p.kappa);
+  }
+
+  /// One contact evaluation (precondition: p validated, g.overlap > 0). Pure: returns the force on
+  /// particle i and the new history; result.history.crack_length is the crack in the indented grain
+  /// (history.i_is_indented) for the engine to compare with that grain's radius.
+  ///
+  /// The clay film is solved exactly, not incrementally, so the result depends only on the overlap
+  /// and the history, never on the step size. With the clay locked at dT the trial force is
+  /// F_el(delta - dT). If it exceeds F_n_max, the contact is on the virgin curve: the film compacts
+  /// to the dT' >= dT at which the series springs carry the same force, F_el(delta - dT') =
+  /// F_clay(dT'), and F_n_max becomes that force. Otherwise the film stays locked and the contact
+  /// unloads or reloads elastically. Since F_n_max = F_clay(dT) on the virgin curve, "trial force
+  /// > F_n_max" is exactly the paper's "compressing further and F_n >= F_n_max" rule of eq. 5 (the
+  /// paper's sign words for loading are inconsistent; this is the physical reading).
+  static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g, const History& h) {
+    ContactResult<History> out;
+    out.history = h;
+    const double area = contact_area(p, g.radius_i, g.radius_j);
+    const double length = contact_length(g.radius_i, g.radius_j);
+
+    double thickness_change = h.clay_thickness_change;
+    double elastic_overlap = g.overlap - thickness_change;
+    if (!(elastic_overlap > 0.0)) {
+      // The grains have backed off the compacted film: no force at all. The film stays compacted
+      // (history kept), the shear spring has nothing to hold on to and restarts.
+      out.history.shear_displacement = Vec3{};
+      return out;
+    }
+
+    double normal_force = elastic_force(p, area, length, elastic_overlap);
+    double normal_stiffness = elastic_stiffness(p, area, length, elastic_overlap);
+    if (p.T_c > 0.0 && normal_force > h.max_normal_force) {
+      thickness_change =
+          solve_clay_thickness_change(p, area, length, g.overlap, thickness_change, normal_force);
+      elastic_overlap = g.overlap - thickness_change;
+      normal_force = elastic_force(p, area, length, elastic_overlap);
+      const double k_el = elastic_stiffness(p, area, length, elastic_overlap);
+      const double k_inel = clay_stiffness(p, area, thickness_change);
+      normal_stiffness = k_el / (1.0 + k_el / k_inel);  // series; stays k_el if k_inel overflows
+      out.history.clay_thickness_change = thickness_change;
+    }
+    out.normal_force = normal_force;
+    out.normal_stiffness = normal_stiffness;
+    out.history.max_normal_force = std::max(h.max_normal_force, normal_force);
+    out.history.crack_length = std::max(h.crack_length, crack_length_at_force(p, normal_force));
+
+    if (!(p.mu > 0.0)) {
+      out.history.shear_displacement = Vec3{};
+      return out;
+    }
+    // Incremental shear spring as in linear.hpp: add this step's slip, drop the component the
+    // rotation of the contact plane turned out of it, cap on the Coulomb cone.
+    const Vec3& n = g.normal;
+    const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
+    Vec3 s = h.shear_displacement + g.dt * vt;
+    s -= dot(s, n) * n;
+    const double shear_stiffness = elastic_stiffness(p, area, length, elastic_overlap) / p.k_r;
+    Vec3 ft = -shear_stiffness * s;
+    const double ft_mag = norm(ft);
+    const double ft_max = p.mu * normal_force;
+    if (ft_mag > ft_max) {
+      const double scale = ft_mag > 0.0 ? ft_max / ft_mag : 0.0;
+      ft *= scale;
+      s *= scale;
+    }
+    out.tangential_force = ft;
+    out.history.shear_displacement = s;
+    return out;
+  }
+
+ private:
+  /// Inverse of elastic_force: the elastic overlap (m) carrying normal force F >= 0 (N). Linear
+  /// branch d = F L / (E_g A_ini); beyond delta_c the root u = d - delta_c of
+  /// C_el/2 u^2 + A_ini u - (F L / E_g - A_ini delta_c) = 0, written without cancellation.
+  static double elastic_overlap_at_force(const Params& p, double area, double length, double force) {
+    const double area_overlap = force * length / p.E_g;  // m^3: A_ini d on the linear branch
+    const double excess = area_overlap - area * p.delta_c;
+    if (excess <= 0.0) return area_overlap / area;
+    return p.delta_c + 2.0 * excess / (area + std::sqrt(area * area + 2.0 * p.C_el * excess));
+  }
+
+  /// Virgin-curve compaction: the dT' >= lower (m) at which the grain and the film carry the same
+  /// force, F_el(overlap - dT') = F_clay(dT'). Precondition: T_c > 0 and
+  /// trial_force = F_el(overlap - lower) > F_clay(lower) (the engine-independent loading test).
+  /// The same equation is solved with the common force F as unknown: the overlap the two springs
+  /// take up, h(F) = d_el(F) + gamma T_c ln(1 + F / (A_ini sigma_ref)) - overlap, is increasing
+  /// and concave in F (both springs stiffen), bracketed by [F_clay(lower), trial_force], and has no
+  /// exponential to overflow (solving for dT' directly overshoots into exp(dT'/(gamma T_c)) ~ 1e300
+  /// when the film is thin). Newton from the left end converges monotonically; bisection guards
+  /// the bracket against round-off. Stops when the Newton step is below 1e-15 of F (at most 100
+  /// iterations; a handful in practice).
+  static double solve_clay_thickness_change(const Params& p, double area, double length, double overlap,
+                                            double lower, double trial_force) {
+    constexpr double tolerance = 1e-15;
+    constexpr int max_iterations = 100;
+    const double compaction_scale = p.gamma * p.T_c;                 // m
+    const double clay_force_scale = area * p.clay_reference_stress;  // N
+    double lo = clay_force(p, area, lower), hi = trial_force;
+    double force = lo;
+    for (int it = 0; it < max_iterations; ++it) {
+      const double elastic_overlap = elastic_overlap_at_force(p, area, length, force);
+      const double mismatch =
+          elastic_overlap + compaction_scale * std::log1p(force / clay_force_scale) - overlap;
+      if (mismatch == 0.0) break;
+      if (mismatch < 0.0) {
+        lo = force;
+      } else {
+        hi = force;
+      }
+      // dh/dF: the series compliance 1/k_el + 1/k_inel, with k_inel = (A_ini sigma_ref + F)/(gamma T_c).
+      const double compliance = 1.0 / elastic_stiffness(p, area, length, elastic_overlap) +
+                                compaction_scale / (clay_force_scale + force);
+      double next = force - mismatch / compliance;
+      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+      const bool converged = std::abs(next - force) <= tolerance * next;
+      force = next;
+      if (converged) break;
+    }
+    // ln1p(expm1(x)) may round an ulp below x: the film never decompacts.
+    return std::max(lower, compaction_scale * std::log1p(force / clay_force_scale));
+  }
+};
+
+}  // namespace dem
