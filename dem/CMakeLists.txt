@@ -13,6 +13,9 @@ add_library(sscm_dem STATIC
   packing/generator.cpp
   packing/sample.cpp
   contact/correlations.cpp
+  config/run_case.cpp
+  rve/rve.cpp
+  rve/protocol.cpp
 )
 target_include_directories(sscm_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sscm_dem PUBLIC Eigen3::Eigen fmt::fmt PkgConfig::TOMLPP PkgConfig::HDF5S OpenMP::OpenMP_CXX)
@@ -23,3 +26,4 @@ target_link_libraries(sscm-bench PRIVATE sscm_dem CLI11::CLI11)
 
 add_executable(sscm-rve apps/sscm_rve.cpp)
 target_link_libraries(sscm-rve PRIVATE sscm_dem CLI11::CLI11)
+target_compile_definitions(sscm-rve PRIVATE SSCM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -14,10 +14,11 @@ sscm_test(test_dem_core
   dem/core/test_walls_stress.cpp
   dem/core/test_neighbour.cpp
   dem/core/test_determinism.cpp)
-sscm_test(test_dem_config dem/config/test_sample_config.cpp)
+sscm_test(test_dem_config dem/config/test_sample_config.cpp dem/config/test_run_case.cpp)
 sscm_test(test_dem_io dem/io/test_io.cpp)
 sscm_test(test_dem_packing dem/packing/test_packing.cpp)
 sscm_test(test_dem_contact dem/contact/test_sscm.cpp dem/contact/test_correlations.cpp)
+sscm_test(test_dem_rve dem/rve/test_rve.cpp)
 
 # Command-line behaviour: a bad case file gives one clear line naming the key, and exit 1.
 foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)

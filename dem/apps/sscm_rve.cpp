@@ -1,16 +1,25 @@
 // sscm-rve: the digital sample.
 //   sscm-rve pack CASE.toml --out DIR [--threads T] [--quiet]
-// writes DIR/packing.h5 (+ packing.xdmf for ParaView), DIR/packing.txt (x y z r, m) and
-// DIR/summary.json. A bad case file gives one error line naming the key, and exit status 1.
+//     writes DIR/packing.h5 (+ packing.xdmf for ParaView), DIR/packing.txt (x y z r, m) and
+//     DIR/summary.json;
+//   sscm-rve run CASE.toml --out DIR [--threads T] [--quiet] [--no-plot]
+//     runs the case's loading protocol and writes DIR/summary.json (status, wall_seconds,
+//     particle_steps, the protocol's results), DIR/curves.csv, DIR/results.h5 (curves, failed
+//     grains with their crack directions, the case text, final particle snapshot) and, when the
+//     plot script exists, DIR/curves.png.
+// A bad case file gives one error line naming the key, and exit status 1.
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include "dem/config/run_case.hpp"
 #include "dem/config/sample.hpp"
 #include "dem/core/packing_io.hpp"
 #include "dem/io/h5.hpp"
@@ -18,6 +27,9 @@
 #include "dem/io/progress.hpp"
 #include "dem/io/snapshot.hpp"
 #include "dem/packing/sample.hpp"
+#include "dem/io/csv.hpp"
+#include "dem/rve/protocol.hpp"
+#include "dem/rve/rve.hpp"
 
 namespace {
 
@@ -116,6 +128,147 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
   return 0;
 }
 
+void write_snapshot(const std::filesystem::path& h5, const dem::rve::Rve& rve) {
+  const auto& e = rve.engine();
+  const dem::Particles& p = e.particles();
+  dem::io::ParticleSnapshot snap;
+  snap.time_s = e.time();
+  std::vector<double> force(p.size(), 0.0);
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    snap.id.push_back(p.id[a]);
+    snap.x.push_back(p.position[a].x);
+    snap.y.push_back(p.position[a].y);
+    snap.z.push_back(p.position[a].z);
+    snap.radius.push_back(p.radius[a]);
+    snap.vx.push_back(p.velocity[a].x);
+    snap.vy.push_back(p.velocity[a].y);
+    snap.vz.push_back(p.velocity[a].z);
+    // Magnitude of the summed contact forces' moduli is not a vector sum: report the largest
+    // contact force on each grain, the quantity failure depends on.
+  }
+  for (const auto& c : e.contacts()) {
+    const double f = dem::norm(c.force);
+    force[c.i] = std::max(force[c.i], f);
+    force[c.j] = std::max(force[c.j], f);
+  }
+  snap.force_magnitude = force;
+  dem::io::SnapshotWriter w(h5);
+  w.append(snap);
+}
+
+int run(const std::filesystem::path& case_file, const std::filesystem::path& out, int threads, bool quiet, bool plot) {
+  using namespace dem;
+  rve::RunCase rc = config::load_run_case(case_file);
+  if (threads > 0) rc.numerics.threads = threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::filesystem::create_directories(out);
+  if (!quiet) fmt::print(stderr, "{}: generating the sample ({})\n", rc.name, rc.sample.name);
+  rve::Rve rve(rc);
+  // Progress: stage k of the expected count (when the protocol fixes it), the state, and time.
+  const rve::Protocol& proto = rc.protocol;
+  std::size_t expected_stages = 0;
+  if (proto.type == rve::ProtocolType::uniaxial_depletion)
+    expected_stages = 1 + static_cast<std::size_t>(std::ceil((proto.final_axial - proto.initial_axial) / proto.increment - 1e-9));
+  if (proto.type == rve::ProtocolType::hydrostatic_cycles) expected_stages = 1 + 2 * proto.peaks.size();
+  if (proto.type == rve::ProtocolType::targets) expected_stages = proto.stages.size();
+  const bool show = io::Progress::enabled(quiet);
+  rve.set_progress([&](const rve::RveState& s) {
+    if (!show) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::size_t k = rve.stage_names().size();
+    std::string frac = expected_stages ? fmt::format("stage {}/{}", k, expected_stages) : fmt::format("stage {}", k);
+    std::string left;
+    if (expected_stages && k > 1) left = fmt::format(", ~{:.0f} s left", el / (k - 1) * (expected_stages - k + 1));
+    fmt::print(stderr, "\r[{}] {} ({}): p = {:.2f} MPa, q = {:.2f} MPa, eps_z = {:.5f}, broken {}, {:.2g} steps/s, {:.0f} s{}   ",
+               rc.name, frac, rve.stage_names().back(), s.mean_stress * 1e-6, s.differential_stress * 1e-6, s.strain[2],
+               s.broken_grains, static_cast<double>(s.steps) / el, el, left);
+  });
+  rve.record(true);
+  const rve::ProtocolResult res = rve::run_protocol(rve);
+  if (show) fmt::print(stderr, "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const rve::RveState st = rve.state();
+
+  io::write_csv(out / "curves.csv", rve.curves(),
+                {"sscm-rve run " + case_file.string() + " (sscm " SSCM_VERSION ")",
+                 "stresses are effective, compressive positive; strains engineering, shortening positive, from the generated sample",
+                 "stage index -> name: see results.h5 /curves attribute stage_names or summary.json stages"});
+  {
+    io::H5File h5(out / "results.h5");
+    h5.write_series("/curves", rve.curves());
+    std::string names;
+    for (std::size_t k = 0; k < rve.stage_names().size(); ++k) names += (k ? "\n" : "") + rve.stage_names()[k];
+    h5.write_attribute("/curves", "stage_names", names);
+    h5.write_attribute("/", "case_file", case_file.string());
+    h5.write_attribute("/", "case_text", rc.text);
+    h5.write_attribute("/", "sscm_version", SSCM_VERSION);
+    h5.write_attribute("/", "status", rve::to_string(res.status));
+    const auto& failed = rve.failed_grains();
+    std::vector<double> crack_a, crack_b, pos, radius, time, strain;
+    std::vector<std::int64_t> ids;
+    for (const auto& f : failed) {
+      ids.push_back(f.id);
+      for (int k = 0; k < 3; ++k) {
+        crack_a.push_back(f.crack_a[k]);
+        crack_b.push_back(f.crack_b[k]);
+        pos.push_back(f.position[k]);
+      }
+      radius.push_back(f.radius);
+      time.push_back(f.time);
+      strain.push_back(f.axial_strain);
+    }
+    h5.write_array("/failed_grains", "id", ids, {ids.size()}, "1");
+    h5.write_array("/failed_grains", "crack_a", crack_a, {failed.size(), 3}, "1");
+    h5.write_array("/failed_grains", "crack_b", crack_b, {failed.size(), 3}, "1");
+    h5.write_array("/failed_grains", "position", pos, {failed.size(), 3}, "m");
+    h5.write_array("/failed_grains", "radius", radius, {failed.size()}, "m");
+    h5.write_array("/failed_grains", "time", time, {failed.size()}, "s");
+    h5.write_array("/failed_grains", "axial_strain", strain, {failed.size()}, "1");
+  }
+  write_snapshot(out / "final_particles.h5", rve);
+
+  io::JsonObject j;
+  std::vector<std::string> stages = rve.stage_names();
+  io::JsonObject stage_obj;
+  for (std::size_t k = 0; k < stages.size(); ++k) stage_obj.add(std::to_string(k), stages[k]);
+  j.add("case", rc.name)
+      .add("case_file", case_file.string())
+      .add("sscm_version", SSCM_VERSION)
+      .add("status", rve::to_string(res.status))
+      .add("failed_stage", res.failed_stage)
+      .add("wall_seconds", seconds)
+      .add("particle_steps", rve.particle_steps())
+      .add("particle_steps_per_second", static_cast<double>(rve.particle_steps()) / seconds)
+      .add("steps", st.steps)
+      .add("threads", rc.numerics.threads)
+      .add("grains_initial", rve.initial_grains())
+      .add("grains_final", st.grains)
+      .add("broken_grains", st.broken_grains)
+      .add("final_mean_stress_MPa", st.mean_stress * 1e-6)
+      .add("final_unbalanced_force_ratio", st.unbalanced_force_ratio)
+      .add("equilibrium_unbalanced_ratio", rc.numerics.equilibrium_unbalanced_ratio)
+      .add("equilibrium_stress_tolerance", rc.numerics.equilibrium_stress_tolerance)
+      .add("max_inertial_number", rc.numerics.max_inertial_number)
+      .add("strain_rate_per_s", rc.numerics.strain_rate)
+      .add("density_scaling", rc.numerics.density_scaling)
+      .add("final_time_step_s", st.time_step)
+      .add("results", res.results)
+      .add("stages", stage_obj);
+  j.write(out / "summary.json");
+  if (plot) {
+    const std::filesystem::path script = std::filesystem::path(SSCM_SOURCE_DIR) / "cases" / "lab" / "plot_run.py";
+    if (std::filesystem::exists(script) && std::filesystem::exists("/usr/bin/python3")) {
+      const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + out.string() + "'" + (quiet ? " > /dev/null" : "");
+      if (std::system(cmd.c_str()) != 0) fmt::print(stderr, "{}: the plot script failed (outputs are complete)\n", rc.name);
+    }
+  }
+  if (!quiet)
+    fmt::print("{}: status {}, {} broken grains, {:.1f} s, {:.3g} particle-steps/s -> {}\n", rc.name,
+               rve::to_string(res.status), st.broken_grains, seconds,
+               static_cast<double>(rve.particle_steps()) / seconds, out.string());
+  return res.status == rve::Status::ok ? 0 : 3;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -129,10 +282,18 @@ int main(int argc, char** argv) {
   pack_cmd->add_option("--out", out, "output folder")->required();
   pack_cmd->add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 256));
   pack_cmd->add_flag("--quiet", quiet, "no progress or summary line");
+  bool no_plot = false;
+  int run_threads = 0;
+  auto* run_cmd = app.add_subcommand("run", "run a case's loading protocol (elastic, cycles, triaxial, uniaxial depletion)");
+  run_cmd->add_option("case", case_file, "case file (TOML)")->required();
+  run_cmd->add_option("--out", out, "output folder")->required();
+  run_cmd->add_option("--threads", run_threads, "OpenMP threads (default: the case's numerics.threads)")->check(CLI::Range(1, 256));
+  run_cmd->add_flag("--quiet", quiet, "no progress or summary line");
+  run_cmd->add_flag("--no-plot", no_plot, "do not run the plot script");
   CLI11_PARSE(app, argc, argv);
-  if (!isatty(STDERR_FILENO)) quiet = quiet || false;
   try {
     if (pack_cmd->parsed()) return pack(case_file, out, threads, quiet);
+    if (run_cmd->parsed()) return run(case_file, out, run_threads, quiet, !no_plot);
   } catch (const std::exception& e) {
     std::cerr << "sscm-rve: " << e.what() << "\n";
     return 1;

@@ -13,6 +13,7 @@
 // No tension: once d_el <= 0 the contact carries no force, normal or shear. There is no dashpot;
 // energy is dissipated by the clay film, friction and whatever damping the engine applies.
 #pragma once
+#include <cstdint>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -210,6 +211,13 @@ struct SscmLaw {
   /// unloads or reloads elastically. Since F_n_max = F_clay(dT) on the virgin curve, "trial force
   /// > F_n_max" is exactly the paper's "compressing further and F_n >= F_n_max" rule of eq. 5 (the
   /// paper's sign words for loading are inconsistent; this is the physical reading).
+  /// A contact that forms: the indented grain drawn at random (one bit of a seeded draw).
+  static History fresh_history(std::uint64_t draw) {
+    History h;
+    h.i_is_indented = (draw >> 63) != 0;
+    return h;
+  }
+
   static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g, const History& h) {
     ContactResult<History> out;
     out.history = h;
@@ -240,7 +248,9 @@ struct SscmLaw {
     out.normal_force = normal_force;
     out.normal_stiffness = normal_stiffness;
     out.history.max_normal_force = std::max(h.max_normal_force, normal_force);
-    out.history.crack_length = std::max(h.crack_length, crack_length_at_force(p, normal_force));
+    // C grows with F: only a force above the largest so far can lengthen the crack (skips a cbrt).
+    if (normal_force > h.max_normal_force)
+      out.history.crack_length = std::max(h.crack_length, crack_length_at_force(p, normal_force));
 
     if (!(p.mu > 0.0)) {
       out.history.shear_displacement = Vec3{};
@@ -286,7 +296,8 @@ struct SscmLaw {
   /// exponential to overflow (solving for dT' directly overshoots into exp(dT'/(gamma T_c)) ~ 1e300
   /// when the film is thin). Newton from the left end converges monotonically; bisection guards
   /// the bracket against round-off. Stops when the Newton step is below 1e-15 of F (at most 100
-  /// iterations; a handful in practice).
+  /// iterations; a handful in practice), or when the overlap mismatch is below 1e-12 of the
+  /// overlap (1e-18 m here): beyond that the Newton steps buy nothing and cost a log1p each.
   static double solve_clay_thickness_change(const Params& p, double area, double length, double overlap,
                                             double lower, double trial_force) {
     constexpr double tolerance = 1e-15;
@@ -299,7 +310,7 @@ struct SscmLaw {
       const double elastic_overlap = elastic_overlap_at_force(p, area, length, force);
       const double mismatch =
           elastic_overlap + compaction_scale * std::log1p(force / clay_force_scale) - overlap;
-      if (mismatch == 0.0) break;
+      if (std::abs(mismatch) <= 1e-12 * overlap) break;
       if (mismatch < 0.0) {
         lo = force;
       } else {

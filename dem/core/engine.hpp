@@ -37,6 +37,7 @@ struct EngineSettings {
   double density_scaling = 1.0;  // >= 1: masses and inertias multiplied by this factor
                                  // (quasi-static runs: larger stable time step, same statics)
   Vec3 gravity;                // m/s^2, body acceleration (acts on the scaled mass)
+  std::uint64_t seed = 1;      // seeds the per-contact draws of fresh_history
 };
 
 /// Time step from the stiffest contact and the lightest sphere: safety * sqrt(m_min / k_max)
@@ -54,6 +55,7 @@ struct PairContact {
   History history{};
   Vec3 force;                      // N, last total force on i (j gets -force)
   double stiffness = 0.0;          // N/m, last normal tangent stiffness (0 when open)
+  bool closed = false;             // touching at the last force evaluation
 };
 
 template <class History>
@@ -63,7 +65,27 @@ struct WallContact {
   History history{};
   Vec3 force;                      // N, last total force on the particle
   double stiffness = 0.0;          // N/m, last normal tangent stiffness (0 when open)
+  bool closed = false;             // touching at the last force evaluation
 };
+
+/// A law may give a contact its initial history when it forms, from a seeded random draw
+/// (SSCM: which grain is indented). Laws without `fresh_history` start from History{}.
+template <class Law>
+typename Law::History fresh_history(std::uint64_t draw) {
+  if constexpr (requires { Law::fresh_history(draw); })
+    return Law::fresh_history(draw);
+  else
+    return typename Law::History{};
+}
+
+/// SplitMix64 finaliser: a well-mixed 64-bit hash (for per-contact random draws that do not
+/// depend on thread count or loop order).
+constexpr std::uint64_t mix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
 
 template <class Law>
 class Engine {
@@ -130,13 +152,57 @@ class Engine {
       const double dist = norm(p_.position[c.i] - p_.position[c.j]);
       c.reference_overlap = std::max(0.0, p_.radius[c.i] + p_.radius[c.j] - dist);
       c.history = History{};
+      c.force = Vec3{};  // invariant: an open contact carries no force
+      c.stiffness = 0.0;
+      c.closed = false;
     }
     for (int w = 0; w < 6; ++w)
       for (auto& c : wall_contacts_[w]) {
         c.reference_overlap = std::max(0.0, p_.radius[c.i] - wall_gap(w, c.i));
         c.history = History{};
+        c.force = Vec3{};
+        c.stiffness = 0.0;
+        c.closed = false;
       }
     for (std::size_t a = 0; a < p_.size(); ++a) p_.velocity[a] = p_.angular_velocity[a] = Vec3{};
+    compute_forces();
+  }
+
+  /// Changes the time step (s, > 0); velocity Verlet restarts cleanly from the current forces.
+  void set_time_step(double dt) {
+    if (!(dt > 0.0)) throw std::invalid_argument("time_step must be > 0 s");
+    settings_.time_step = dt;
+  }
+
+  /// Removes the flagged particles (flag per current index) with all their contacts; the
+  /// contacts of the others keep their history. Forces are recomputed.
+  void remove_particles(const std::vector<char>& removed) {
+    const std::vector<std::int64_t> map = p_.remove_if(removed);
+    std::vector<PairContact<History>> kept;
+    kept.reserve(contacts_.size());
+    for (const auto& c : contacts_)
+      if (map[c.i] >= 0 && map[c.j] >= 0) {
+        PairContact<History> k = c;
+        k.i = static_cast<std::int32_t>(map[c.i]);
+        k.j = static_cast<std::int32_t>(map[c.j]);
+        kept.push_back(k);
+      }
+    contacts_.swap(kept);  // order preserved: still sorted by (i, j)
+    for (auto& list : wall_contacts_) {
+      std::vector<WallContact<History>> wk;
+      for (const auto& c : list)
+        if (map[c.i] >= 0) {
+          WallContact<History> k = c;
+          k.i = static_cast<std::int32_t>(map[c.i]);
+          wk.push_back(k);
+        }
+      list.swap(wk);
+    }
+    std::vector<Vec3> at_build;
+    for (std::size_t a = 0; a < map.size(); ++a)
+      if (map[a] >= 0) at_build.push_back(position_at_build_[a]);
+    position_at_build_.swap(at_build);
+    ++neighbour_builds_;  // the contact list changed: per-thread spans must be recomputed
     compute_forces();
   }
 
@@ -422,12 +488,19 @@ class Engine {
       if (dist2 >= reach * reach) {
         // Open contact: no force, and the law's history starts afresh at the next touch. (The
         // stiffness marks a contact that was closed, so open ones cost no memory writes.)
-        if (c.stiffness != 0.0 || c.force.x != 0.0 || c.force.y != 0.0 || c.force.z != 0.0) {
+        if (c.closed) {
           c.history = History{};
           c.force = Vec3{};
           c.stiffness = 0.0;
+          c.closed = false;
         }
         continue;
+      }
+      if (!c.closed) {
+        // A new contact: its draw depends on the pair's ids and the seed only.
+        const auto id_i = static_cast<std::uint64_t>(p_.id[i]), id_j = static_cast<std::uint64_t>(p_.id[j]);
+        c.history = fresh_history<Law>(mix64(settings_.seed ^ mix64((id_i << 32) ^ id_j)));
+        c.closed = true;
       }
       const double dist = std::sqrt(dist2);
       const Vec3 normal = (1.0 / dist) * d;
@@ -489,11 +562,15 @@ class Engine {
         const double gap = wall_gap(w, a);
         const double overlap = p_.radius[a] - gap - c.reference_overlap;
         if (overlap <= 0.0) {
-          c.history = History{};
-          c.force = Vec3{};
-          c.stiffness = 0.0;
+          if (c.closed) {
+            c.history = History{};
+            c.force = Vec3{};
+            c.stiffness = 0.0;
+            c.closed = false;
+          }
           continue;
         }
+        c.closed = true;
         const double cr = p_.radius[a] - 0.5 * (p_.radius[a] - gap);
         ContactGeometry g;
         g.normal = n;

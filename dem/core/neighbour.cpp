@@ -12,7 +12,9 @@ struct Grid {
   std::array<int, 3> n{};
   double inv_cell = 0.0;
 
-  Grid(const std::vector<Vec3>& position, const Box& box, double cell) {
+  Grid(const std::vector<Vec3>& position, const Box& box, double cell) { init(position, box, cell); }
+
+  void init(const std::vector<Vec3>& position, const Box& box, double cell) {
     // Cover the spheres' centres only: every pair lies inside their bounding box, so the grid
     // never grows with an empty region of a large box (spheres outside walls are covered too).
     (void)box;
@@ -22,12 +24,19 @@ struct Grid {
         lo[k] = std::min(lo[k], x[k]);
         hi[k] = std::max(hi[k], x[k]);
       }
+    // Keep the grid bounded even for absurd inputs (a sphere flung far away): at most
+    // ~8 cells per sphere; larger cells stay correct (clamping), just slower.
+    const double max_cells = 8.0 * static_cast<double>(position.size()) + 64.0;
+    for (int pass = 0; pass < 64; ++pass) {
+      double cells = 1.0;
+      for (int k = 0; k < 3; ++k) cells *= std::floor(std::min((hi[k] - lo[k]) / cell, 1e6)) + 1.0;
+      if (cells <= max_cells) break;
+      cell *= 2.0;
+    }
     inv_cell = 1.0 / cell;
     for (int k = 0; k < 3; ++k) {
       origin[k] = lo[k];
       n[k] = std::max(1, static_cast<int>(std::floor((hi[k] - lo[k]) * inv_cell)) + 1);
-      // Keep the grid bounded even for absurd inputs (a sphere flung far away).
-      n[k] = std::min(n[k], 1024);
     }
   }
   int coord(double x, int k) const {

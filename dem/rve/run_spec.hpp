@@ -1,0 +1,83 @@
+// What a `sscm-rve run` case file describes, as validated SI values: the sample, the SSCM
+// parameters (Table 1 units in the file, converted once), the numerics of quasi-static control,
+// and the loading protocol. Parsed and checked by parse_run_case (dem/config/run_case.cpp); the
+// RVE and the protocols assume valid input.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dem/config/sample.hpp"
+#include "dem/contact/sscm.hpp"
+
+namespace dem::rve {
+
+struct Numerics {
+  double time_step_safety = 0.5;          // dt = safety * min_i sqrt(2 m_i / K_i) (a Gershgorin bound, itself conservative), re-evaluated as contacts stiffen
+  std::optional<double> time_step;        // s, fixed time step instead (checked against the critical one)
+  double density_scaling = 100.0;         // >= 1, masses multiplied (quasi-static: statics unchanged)
+  double local_damping = 0.7;             // PFC local damping, [0, 1)
+  double strain_rate = 10.0;              // 1/s, largest wall strain rate while loading (> 0)
+  bool auto_rate = true;                  // lower the rate so that I <= 0.8 max_inertial_number
+                                          // at the current mean stress (floor 0.5 MPa); false:
+                                          // always strain_rate, and I is only checked
+  double max_inertial_number = 1e-3;      // quasi-static threshold (> 0)
+  double equilibrium_unbalanced_ratio = 1e-3;  // mean |net force| / mean |contact force| (> 0)
+  double equilibrium_stress_tolerance = 0.01;  // |sigma - target| / target on stress-controlled axes
+  std::int64_t max_steps_per_stage = 400000;
+  double breakdown_removed_fraction = 0.05;    // removed grains / initial grains that stops the run
+  double skin_fraction = 0.2;             // Verlet skin / r_min
+  int threads = 1;
+  std::int64_t output_every = 500;        // steps between curve samples
+  std::int64_t failure_check_every = 10;  // steps between crack checks
+};
+
+enum class ProtocolType { hydrostatic_cycles, triaxial, uniaxial_depletion, targets };
+
+/// One axis of a `targets` stage: stress-servoed, strain-controlled, or fixed walls.
+struct AxisTarget {
+  enum class Kind { stress, strain, fixed } kind = Kind::fixed;
+  double value = 0.0;  // Pa (stress) or engineering strain, compressive positive (strain)
+};
+
+struct TargetStage {
+  AxisTarget axis[3];
+};
+
+struct Protocol {
+  ProtocolType type = ProtocolType::uniaxial_depletion;
+  // hydrostatic_cycles: load to each peak from `start`, unload to `unload_to` (Pa)
+  double start = 5e6;
+  std::vector<double> peaks;  // Pa, increasing
+  double unload_to = 5e6;
+  // triaxial (axis z is the axial direction)
+  double confining = 20e6;          // Pa
+  enum class Stop { past_peak, strain, stress } stop = Stop::past_peak;
+  double max_axial_strain = 0.05;   // stop (strain) or safety limit
+  double stop_differential = 0.0;   // Pa, for Stop::stress
+  double peak_drop_fraction = 0.05; // past_peak: stop once q fell this fraction below its maximum
+  bool cyclic = false;
+  double cycle_increment = 10e6;    // Pa of differential stress between unloadings
+  double cycle_unload_to = 1e6;     // Pa of differential stress at each unloading
+  // uniaxial_depletion (z axial): consolidate to (initial_axial, initial_lateral), then zero
+  // lateral strain while sigma_z rises to final_axial in steps of `increment`
+  double initial_axial = 35e6, initial_lateral = 22e6, final_axial = 67e6, increment = 1e6;  // Pa
+  // targets
+  std::vector<TargetStage> stages;
+};
+
+struct RunCase {
+  std::filesystem::path file;     // the case file
+  std::string name;               // case name (file stem)
+  std::string text;               // the case file's text, copied into outputs
+  config::SampleSpec sample;
+  SscmParams particle_law;        // particle-particle
+  SscmParams wall_law;            // sphere-wall: elastic part of the particle law, mu = wall friction, no clay, no failure
+  bool correlated_material = false;  // parameters came from the porosity correlations
+  Numerics numerics;
+  Protocol protocol;
+};
+
+}  // namespace dem::rve

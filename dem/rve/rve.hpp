@@ -1,0 +1,120 @@
+// The representative volume: a digital sample of Slochteren sandstone with SSCM contacts between
+// six walls, under servo control, with grain failure and removal (Mehranpour et al. 2021,
+// sections 2-3). The RVE knows nothing of FMI or PETSc (STYLE.md item 8).
+//
+// Quasi-static control. drive() moves each wall pair toward its target (a stress, by PFC's servo;
+// a strain, at the case's strain rate; or held fixed) and stops when the state is an
+// equilibrium: every stress-controlled axis within `equilibrium_stress_tolerance` of its target,
+// every strain-controlled axis at its target, and the unbalanced-force ratio (mean |net force| /
+// mean |contact force|) below `equilibrium_unbalanced_ratio`. While it runs it checks:
+// - the inertial number I = eps_rate d_mean sqrt(rho / p) (rho including density scaling, p the
+//   mean stress, checked once p > 1 MPa) stays below `max_inertial_number`, else not_quasi_static;
+// - the time step stays below the critical one (elastic contact stiffness, Gershgorin bound),
+//   else unstable_time_step (fixed dt) — or dt follows safety * critical (default);
+// - removed grains stay below `breakdown_removed_fraction`, else breakdown;
+// - an equilibrium is reached within `max_steps_per_stage`, else no_equilibrium.
+// Grain failure (eq. 6): a contact whose crack in the indented grain reaches that grain's radius
+// is a critical crack; a grain with two critical cracks fails and is removed with its contacts.
+#pragma once
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dem/contact/sscm.hpp"
+#include "dem/core/engine.hpp"
+#include "dem/io/series.hpp"
+#include "dem/packing/generator.hpp"
+#include "dem/rve/run_spec.hpp"
+
+namespace dem::rve {
+
+enum class Status { ok, not_quasi_static, breakdown, unstable_time_step, no_equilibrium };
+const char* to_string(Status s);
+
+struct FailedGrain {
+  std::int64_t id = 0;
+  double radius = 0.0;       // m
+  Vec3 position;             // m, at failure
+  Vec3 crack_a, crack_b;     // unit vectors from the grain centre to the two critical contacts
+  double time = 0.0;         // s
+  double axial_strain = 0.0; // eps_z at failure
+};
+
+/// The measured state of the sample. Stresses in Pa, compressive positive; strains engineering,
+/// shortening positive, relative to the generated (force-free) sample.
+struct RveState {
+  double time = 0.0;
+  std::int64_t steps = 0;
+  std::array<double, 3> stress{};  // mean of each wall pair, Pa
+  std::array<double, 3> strain{};
+  double volumetric_strain = 0.0;  // (V0 - V) / V0
+  double mean_stress = 0.0;        // Pa
+  double differential_stress = 0.0;  // sigma_z - (sigma_x + sigma_y)/2, Pa
+  double porosity = 0.0;           // 1 - sum V_grain / V_box
+  double coordination = 0.0;       // (2 pair contacts + wall contacts) / grains
+  double unbalanced_force_ratio = 0.0;
+  double inertial_number = 0.0;
+  std::int64_t broken_grains = 0;
+  std::int64_t grains = 0;
+  std::int64_t pair_contacts = 0;
+  double time_step = 0.0;          // s
+};
+
+class Rve {
+ public:
+  using SscmEngine = Engine<SscmLaw>;
+  /// Returns true to end a drive early (checked at every control check).
+  using StopFn = std::function<bool(const RveState&)>;
+  using ProgressFn = std::function<void(const RveState&)>;
+
+  /// Generates the sample of `rc` (seeded), sets the reference gaps (force-free start).
+  explicit Rve(const RunCase& rc);
+
+  /// Drives the walls toward `targets` until equilibrium, a stop request or a failure status.
+  /// `stage` names the stage in the curves. Returns the status (ok for equilibrium or stop).
+  Status drive(const TargetStage& targets, const std::string& stage, const StopFn& stop = {});
+
+  RveState state() const;
+  const io::Series& curves() const { return curves_; }
+  const std::vector<std::string>& stage_names() const { return stage_names_; }
+  const std::vector<FailedGrain>& failed_grains() const { return failed_; }
+  std::int64_t particle_steps() const { return particle_steps_; }
+  std::int64_t initial_grains() const { return initial_grains_; }
+  const RunCase& run_case() const { return rc_; }
+  const SscmEngine& engine() const { return *engine_; }
+  void set_progress(ProgressFn f) { progress_ = std::move(f); }
+  /// Appends the current state to the curves (equilibrium flag 1 when called after drive()).
+  void record(bool equilibrium);
+
+ private:
+  double critical_time_step() const;
+  void adapt_time_step(Status& status);
+  void check_failures();
+  double strain_rate_now() const;
+
+  RunCase rc_;
+  std::unique_ptr<SscmEngine> engine_;
+  std::array<double, 3> length0_{};
+  double volume0_ = 0.0;
+  double mean_diameter_ = 0.0;
+  double density_ = 0.0;
+  std::int64_t initial_grains_ = 0;
+  std::int64_t particle_steps_ = 0;
+  io::Series curves_;
+  std::vector<std::string> stage_names_;
+  int stage_index_ = -1;
+  std::vector<FailedGrain> failed_;
+  // Critical cracks per grain id: (partner id, direction from the grain centre to the contact).
+  std::map<std::int64_t, std::vector<std::pair<std::int64_t, Vec3>>> critical_cracks_;
+  ProgressFn progress_;
+  // The last state with finite values: what state() reports once the integration has blown up
+  // (a fixed time step above the critical one), so no output ever carries NaN or garbage.
+  RveState last_good_{};
+  bool blown_up_ = false;
+  double initial_critical_estimate_ = 0.0;  // s, linear-branch bound for 12 contacts
+  RveState measure() const;
+};
+
+}  // namespace dem::rve
