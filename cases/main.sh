@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job (README, first command). For now the richest lab case that exists: the three
-# digital samples of Mehranpour et al. (2021) generated and plotted. It becomes the Zeerijp-3a
-# column once that exists. Outputs under out/ (override with SSCM_OUT).
+# digital samples of Mehranpour et al. (2021) generated and plotted, and the uniaxial-strain
+# depletion of the 21.5 % sample (35 -> 67 MPa, the paper's Fig. 13/14 path) with its figure.
+# It becomes the Zeerijp-3a column once that exists. Outputs under out/ (override with SSCM_OUT).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${SSCM_OUT:-out}
@@ -12,3 +13,4 @@ for sample in phi134 phi215 phi264; do
   /usr/bin/python3 cases/lab/plot_packing.py "$out/lab/$sample"
 done
 /usr/bin/python3 cases/lab/samples_table.py "$out/lab" | tee "$out/lab/samples_table.md"
+build/bin/sscm-rve run cases/lab/phi215/uniaxial_depletion.toml --out "$out/lab/phi215/uniaxial_depletion"

@@ -9,9 +9,13 @@ import sys
 here = os.path.dirname(os.path.abspath(__file__))
 shared = os.environ.get("SSCM_SHARED", os.path.join(here, "..", "..", "..", "shared"))
 paper = {}
-with open(os.path.join(shared, "data", "lab", "paper_samples.csv")) as f:
-    for row in csv.DictReader(line for line in f if not line.startswith("#")):
-        paper[f"phi{round(float(row['porosity']) * 1000):03d}"] = row
+csv_path = os.path.join(shared, "data", "lab", "paper_samples.csv")
+if os.path.exists(csv_path):
+    with open(csv_path) as f:
+        for row in csv.DictReader(line for line in f if not line.startswith("#")):
+            paper[f"phi{round(float(row['porosity']) * 1000):03d}"] = row
+else:
+    print(f"(paper values not found at {csv_path}; set SSCM_SHARED to the shared folder)", file=sys.stderr)
 print("| sample | particles (paper) | contacts (paper) | coordination, walls counted (paper) | pp only | max force after gaps (N) |")
 print("|---|---|---|---|---|---|")
 for name in ("phi134", "phi215", "phi264"):
@@ -19,10 +23,13 @@ for name in ("phi134", "phi215", "phi264"):
     if not os.path.exists(path):
         continue
     s = json.load(open(path))
-    p = paper[name]
-    dn = 100 * (s["particles"] / float(p["particles"]) - 1)
-    dc = 100 * (s["contacts"] / float(p["contacts"]) - 1)
-    dz = 100 * (s["coordination_number"] / float(p["coordination_number"]) - 1)
-    print(f"| {name} | {s['particles']} ({p['particles']}, {dn:+.1f} %) | {s['contacts']} ({p['contacts']}, {dc:+.1f} %) "
-          f"| {s['coordination_number']:.2f} ({p['coordination_number']}, {dz:+.1f} %) "
+    p = paper.get(name)
+
+    def vs(ours, key, fmt):
+        if p is None:
+            return format(ours, fmt)
+        return f"{format(ours, fmt)} ({p[key]}, {100 * (ours / float(p[key]) - 1):+.1f} %)"
+
+    print(f"| {name} | {vs(s['particles'], 'particles', 'd')} | {vs(s['contacts'], 'contacts', 'd')} "
+          f"| {vs(s['coordination_number'], 'coordination_number', '.2f')} "
           f"| {s['coordination_number_particles_only']:.2f} | {s['max_contact_force_N']:.2g} |")

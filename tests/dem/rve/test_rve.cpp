@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "dem/rve/protocol.hpp"
 #include "dem/rve/rve.hpp"
@@ -126,6 +127,44 @@ TEST(RveFailure, PervasiveFailureStopsWithBreakdown) {
   rc.numerics.breakdown_removed_fraction = 0.05;
   Rve rve(rc);
   EXPECT_EQ(rve.drive(hydrostatic(20e6), "to 20 MPa"), Status::breakdown);
+}
+
+}  // namespace
+}  // namespace dem::rve
+
+namespace dem::rve {
+namespace {
+
+// Hydrostatic load-unload: with the clay film off (T_c = 0) and no failure the SSCM normal law is
+// elastic (a force that depends on the overlap alone) and friction does not slip under isotropic
+// load (paper, section 4.1.1), so unloading returns the strain it took: the permanent volumetric
+// strain is zero to the equilibrium tolerance. With the clay film on, the film's compaction is
+// locked on unloading (eq. 5): a permanent strain remains, a sizeable fraction of the total.
+double permanent_strain(bool clay) {
+  RunCase rc = small_case();
+  if (!clay) rc.particle_law.T_c = 0.0;
+  rc.particle_law.K_IC = INFINITY;
+  rc.numerics.equilibrium_unbalanced_ratio = 2e-4;
+  Rve rve(rc);
+  EXPECT_EQ(rve.drive(hydrostatic(2e6), "start"), Status::ok);
+  const double start = rve.state().volumetric_strain;
+  EXPECT_EQ(rve.drive(hydrostatic(20e6), "load"), Status::ok);
+  const double loaded = rve.state().volumetric_strain - start;
+  EXPECT_EQ(rve.drive(hydrostatic(2e6), "unload"), Status::ok);
+  const double permanent = rve.state().volumetric_strain - start;
+  EXPECT_GT(loaded, 0.0);
+  std::printf("clay %d: loaded %.3e permanent %.3e\n", clay, loaded, permanent);
+  return permanent / loaded;
+}
+
+TEST(RveSscm, ElasticHydrostaticCycleIsReversible) {
+  // 1 % stress tolerance at 2 MPa on a stiffness of ~20 MPa per 1e-3 strain: 5 % of the strain
+  // taken between 2 and 20 MPa bounds what the tolerance alone leaves.
+  EXPECT_NEAR(permanent_strain(false), 0.0, 0.05);
+}
+
+TEST(RveSscm, ClayFilmLeavesPermanentStrain) {
+  EXPECT_GT(permanent_strain(true), 0.2);
 }
 
 }  // namespace

@@ -1,0 +1,35 @@
+#!/usr/bin/python3
+"""Markdown table of `sscm-rve run` results under a folder (default out/lab_runs): one row per
+case with its status, the protocol's headline figures, broken grains and wall time.
+Usage: results_table.py [DIR]"""
+import glob
+import json
+import os
+import sys
+
+root = sys.argv[1] if len(sys.argv) > 1 else "out/lab_runs"
+
+
+def headline(r):
+    if "compaction_rate_per_bar" in r:
+        return (f"compaction {r['compaction_rate_per_bar']:.3g} /bar (mean 35→67 MPa), "
+                f"{r['compaction_rate_per_bar_tangent']:.3g} /bar (tangent at 67)")
+    if "depletion_reached_MPa" in r:
+        return f"reached σ1' = {r['depletion_reached_MPa']:g} MPa"
+    if "peak_differential_stress_MPa" in r:
+        return (f"peak q = {r['peak_differential_stress_MPa']:.1f} MPa at ε_z = {r['axial_strain_at_peak']:.4f}"
+                + ("" if r.get("past_peak") else " (not past peak)"))
+    if "permanent_volumetric_strain" in r:
+        pk = r["peaks_MPa"]
+        return "; ".join(f"{p:g} MPa: ε_v {t:.2e}, permanent {q:.2e} ({100 * f:.0f} %)" for p, t, q, f in
+                         zip(pk, r["volumetric_strain_at_peak"], r["permanent_volumetric_strain"], r["irrecoverable_fraction"]))
+    return ""
+
+
+print("| sample | case | status | result | broken grains | wall s |")
+print("|---|---|---|---|---|---|")
+for f in sorted(glob.glob(os.path.join(root, "*", "*", "summary.json"))):
+    s = json.load(open(f))
+    sample = os.path.basename(os.path.dirname(os.path.dirname(f)))
+    status = s["status"] + (f" (in {s['failed_stage']})" if s["status"] != "ok" else "")
+    print(f"| {sample} | {s['case']} | {status} | {headline(s['results'])} | {s['broken_grains']} | {s['wall_seconds']:.0f} |")
