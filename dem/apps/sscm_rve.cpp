@@ -44,6 +44,24 @@ std::string read_text(const std::filesystem::path& f) {
   return s;
 }
 
+// One particle snapshot (SI) of `p` at time t with a per-grain force magnitude (N).
+dem::io::ParticleSnapshot snapshot_of(const dem::Particles& p, double time, std::vector<double> force) {
+  dem::io::ParticleSnapshot snap;
+  snap.time_s = time;
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    snap.id.push_back(p.id[a]);
+    snap.x.push_back(p.position[a].x);
+    snap.y.push_back(p.position[a].y);
+    snap.z.push_back(p.position[a].z);
+    snap.radius.push_back(p.radius[a]);
+    snap.vx.push_back(p.velocity[a].x);
+    snap.vy.push_back(p.velocity[a].y);
+    snap.vz.push_back(p.velocity[a].z);
+  }
+  snap.force_magnitude = std::move(force);
+  return snap;
+}
+
 int pack(const std::filesystem::path& case_file, const std::filesystem::path& out, int threads, bool quiet) {
   using namespace dem;
   const config::SampleSpec spec = config::load_sample(case_file);
@@ -61,20 +79,10 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
   const Particles& p = pk.particles;
   {
     io::SnapshotWriter w(out / "packing.h5");
-    io::ParticleSnapshot snap;
-    snap.time_s = 0.0;
-    for (std::size_t a = 0; a < p.size(); ++a) {
-      snap.id.push_back(p.id[a]);
-      snap.x.push_back(p.position[a].x);
-      snap.y.push_back(p.position[a].y);
-      snap.z.push_back(p.position[a].z);
-      snap.radius.push_back(p.radius[a]);
-      snap.vx.push_back(0.0);
-      snap.vy.push_back(0.0);
-      snap.vz.push_back(0.0);
-      snap.force_magnitude.push_back(0.0);  // force-free by construction (reference gaps)
-    }
-    w.append(snap);
+    // Generated at rest and force-free by construction (reference gaps).
+    Particles at_rest = p;
+    for (auto& v : at_rest.velocity) v = Vec3{};
+    w.append(snapshot_of(at_rest, 0.0, std::vector<double>(p.size(), 0.0)));
   }
   {
     // Reference gaps and the case, next to the snapshot (the file stays one self-contained record).
@@ -128,32 +136,19 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
   return 0;
 }
 
+// Final state of a run: the largest contact force on each grain is the force-magnitude field
+// (the quantity grain failure depends on).
 void write_snapshot(const std::filesystem::path& h5, const dem::rve::Rve& rve) {
   const auto& e = rve.engine();
   const dem::Particles& p = e.particles();
-  dem::io::ParticleSnapshot snap;
-  snap.time_s = e.time();
   std::vector<double> force(p.size(), 0.0);
-  for (std::size_t a = 0; a < p.size(); ++a) {
-    snap.id.push_back(p.id[a]);
-    snap.x.push_back(p.position[a].x);
-    snap.y.push_back(p.position[a].y);
-    snap.z.push_back(p.position[a].z);
-    snap.radius.push_back(p.radius[a]);
-    snap.vx.push_back(p.velocity[a].x);
-    snap.vy.push_back(p.velocity[a].y);
-    snap.vz.push_back(p.velocity[a].z);
-    // Magnitude of the summed contact forces' moduli is not a vector sum: report the largest
-    // contact force on each grain, the quantity failure depends on.
-  }
   for (const auto& c : e.contacts()) {
     const double f = dem::norm(c.force);
     force[c.i] = std::max(force[c.i], f);
     force[c.j] = std::max(force[c.j], f);
   }
-  snap.force_magnitude = force;
   dem::io::SnapshotWriter w(h5);
-  w.append(snap);
+  w.append(snapshot_of(p, e.time(), std::move(force)));
 }
 
 int run(const std::filesystem::path& case_file, const std::filesystem::path& out, int threads, bool quiet, bool plot) {

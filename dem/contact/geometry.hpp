@@ -30,4 +30,29 @@ struct ContactResult {
   History history;
 };
 
+/// The incremental tangential spring with a Coulomb slider, shared by the laws. One step:
+/// s += v_t dt (v_t: tangential part of the relative velocity), s loses the component that the
+/// rotation of the contact plane turned out of it, F_t = -k_s s; when |F_t| > F_max the force
+/// sits on the Coulomb cone (|F_t| = F_max = mu F_n) and the spring is reset to hold exactly it.
+struct ShearSpringStep {
+  Vec3 force;               // N, on particle i
+  Vec3 shear_displacement;  // m, new spring elongation
+};
+
+inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& shear_displacement,
+                                         double stiffness, double max_force) {
+  const Vec3& n = g.normal;
+  const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
+  Vec3 s = shear_displacement + g.dt * vt;
+  s -= dot(s, n) * n;
+  Vec3 ft = -stiffness * s;
+  const double ft_mag = norm(ft);
+  if (ft_mag > max_force) {
+    const double scale = ft_mag > 0.0 ? max_force / ft_mag : 0.0;
+    ft *= scale;
+    s *= scale;
+  }
+  return {ft, s};
+}
+
 }  // namespace dem

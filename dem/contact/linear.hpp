@@ -40,24 +40,10 @@ struct LinearSpringDashpot {
     out.normal_stiffness = p.normal_stiffness;
     if (p.friction <= 0.0 || p.tangential_stiffness <= 0.0) return out;  // no shear spring
 
-    const Vec3 vt = g.relative_velocity - vn * n;
-    // Incremental spring: add this step's tangential slip, then drop the component that the
-    // rotation of the contact plane turned out of it.
-    Vec3 s = h.shear_displacement + g.dt * vt;
-    s -= dot(s, n) * n;
-    Vec3 ft = -p.tangential_stiffness * s;
-    const double ft_mag = norm(ft);
-    const double ft_max = p.friction * fn;
-    if (ft_mag > ft_max) {
-      // Sliding: the force sits on the Coulomb cone and the spring holds exactly that force.
-      const double scale = ft_mag > 0.0 ? ft_max / ft_mag : 0.0;
-      ft *= scale;
-      s *= scale;
-    }
-    out.tangential_force = ft;
-    out.history.shear_displacement = s;
+    const ShearSpringStep shear = shear_spring_step(g, h.shear_displacement, p.tangential_stiffness, p.friction * fn);
+    out.tangential_force = shear.force;
+    out.history.shear_displacement = shear.shear_displacement;
     return out;
   }
 };
-
 }  // namespace dem

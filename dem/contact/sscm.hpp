@@ -256,23 +256,11 @@ struct SscmLaw {
       out.history.shear_displacement = Vec3{};
       return out;
     }
-    // Incremental shear spring as in linear.hpp: add this step's slip, drop the component the
-    // rotation of the contact plane turned out of it, cap on the Coulomb cone.
-    const Vec3& n = g.normal;
-    const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
-    Vec3 s = h.shear_displacement + g.dt * vt;
-    s -= dot(s, n) * n;
+    // Incremental shear spring with the Coulomb cap (geometry.hpp), stiffness k_el / k_r.
     const double shear_stiffness = elastic_stiffness(p, area, length, elastic_overlap) / p.k_r;
-    Vec3 ft = -shear_stiffness * s;
-    const double ft_mag = norm(ft);
-    const double ft_max = p.mu * normal_force;
-    if (ft_mag > ft_max) {
-      const double scale = ft_mag > 0.0 ? ft_max / ft_mag : 0.0;
-      ft *= scale;
-      s *= scale;
-    }
-    out.tangential_force = ft;
-    out.history.shear_displacement = s;
+    const ShearSpringStep shear = shear_spring_step(g, h.shear_displacement, shear_stiffness, p.mu * normal_force);
+    out.tangential_force = shear.force;
+    out.history.shear_displacement = shear.shear_displacement;
     return out;
   }
 
