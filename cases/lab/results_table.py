@@ -19,6 +19,14 @@ def headline(r):
     if "peak_differential_stress_MPa" in r:
         return (f"peak q = {r['peak_differential_stress_MPa']:.1f} MPa at ε_z = {r['axial_strain_at_peak']:.4f}"
                 + ("" if r.get("past_peak") else " (not past peak)"))
+    if "permanent_volumetric_strain" in r and max(r["permanent_volumetric_strain"] + [0]) < 1e-4:
+        # Elastic: bulk stiffness K = dp / d eps_v over the first and the last loading interval.
+        pk, ev = [r["reference_state_MPa"]] + r["peaks_MPa"], [0.0] + r["volumetric_strain_at_peak"]
+        k_first = (pk[1] - pk[0]) / (ev[1] - ev[0]) * 1e-3
+        k_last = (pk[-1] - pk[-2]) / (ev[-1] - ev[-2]) * 1e-3
+        return (f"elastic; ε_v at {pk[-1]:g} MPa = {ev[-1]:.2e}; K({pk[0]:g}–{pk[1]:g}) = {k_first:.2f} GPa, "
+                f"K({pk[-2]:g}–{pk[-1]:g}) = {k_last:.2f} GPa, ratio {k_last / k_first:.1f}; "
+                f"largest permanent ε_v {max(r['permanent_volumetric_strain'], key=abs):.1e}")
     if "permanent_volumetric_strain" in r:
         pk = r["peaks_MPa"]
         return "; ".join(f"{p:g} MPa: ε_v {t:.2e}, permanent {q:.2e} ({100 * f:.0f} %)" for p, t, q, f in

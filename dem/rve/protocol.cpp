@@ -64,9 +64,9 @@ void triaxial(Runner& r, const Protocol& p) {
       strain_at_peak = s.strain[2] - start.strain[2];
     }
     // Past peak: q has fallen the drop fraction below its maximum and the sample has shortened a
-    // further 0.5 % since that maximum (so start-up transients of the servo are not a peak).
+    // further 0.2 % since that maximum (so start-up transients of the servo are not a peak).
     const double beyond = s.strain[2] - start.strain[2] - strain_at_peak;
-    if (q_max > 0.05 * p.confining && beyond > 0.005 && s.differential_stress < (1.0 - p.peak_drop_fraction) * q_max)
+    if (q_max > 0.05 * p.confining && beyond > 0.002 && s.differential_stress < (1.0 - p.peak_drop_fraction) * q_max)
       past_peak = true;
   };
   auto loading = [&](double strain_limit) {
