@@ -7,9 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${SSCM_OUT:-out}
 [ -x build/bin/sscm-rve ] || { echo "main.sh: build first (see README.md)"; exit 1; }
-threads=$(nproc 2>/dev/null || echo 1)
 for sample in phi134 phi215 phi264; do
-  build/bin/sscm-rve pack cases/lab/$sample/sample.toml --out "$out/lab/$sample" --threads "$threads"
+  build/bin/sscm-rve pack cases/lab/$sample/sample.toml --out "$out/lab/$sample"
   /usr/bin/python3 cases/lab/plot_packing.py "$out/lab/$sample"
 done
 /usr/bin/python3 cases/lab/samples_table.py "$out/lab" | tee "$out/lab/samples_table.md"

@@ -1,13 +1,15 @@
 #!/usr/bin/python3
 """Markdown table of `sscm-rve run` results under a folder (default out/lab_runs): one row per
 case with its status, the protocol's headline figures, broken grains and wall time.
-Usage: results_table.py [DIR]"""
+Usage: results_table.py [DIR] [--readme]  (--readme: also write it into cases/lab/README.md)"""
 import glob
 import json
 import os
 import sys
 
-root = sys.argv[1] if len(sys.argv) > 1 else "out/lab_runs"
+args = [a for a in sys.argv[1:] if not a.startswith("--")]
+root = args[0] if args else "out/lab_runs"
+into_readme = "--readme" in sys.argv  # rewrite the table inside cases/lab/README.md
 
 
 def headline(r):
@@ -34,10 +36,17 @@ def headline(r):
     return ""
 
 
-print("| sample | case | status | result | broken grains | wall s |")
-print("|---|---|---|---|---|---|")
+lines = ["| sample | case | status | result | broken grains | wall s |", "|---|---|---|---|---|---|"]
 for f in sorted(glob.glob(os.path.join(root, "*", "*", "summary.json"))):
     s = json.load(open(f))
     sample = os.path.basename(os.path.dirname(os.path.dirname(f)))
     status = s["status"] + (f" (in {s['failed_stage']})" if s["status"] != "ok" else "")
-    print(f"| {sample} | {s['case']} | {status} | {headline(s['results'])} | {s['broken_grains']} | {s['wall_seconds']:.0f} |")
+    lines.append(f"| {sample} | {s['case']} | {status} | {headline(s['results'])} | {s['broken_grains']} | {s['wall_seconds']:.0f} |")
+print("\n".join(lines))
+if into_readme:
+    readme = os.path.join(os.path.dirname(os.path.abspath(__file__)), "README.md")
+    text = open(readme).read()
+    a = text.index("-->", text.index("<!-- results table")) + 3
+    b = text.index("<!-- end results table -->")
+    open(readme, "w").write(text[:a] + "\n" + "\n".join(lines) + "\n" + text[b:])
+    print("updated", readme)

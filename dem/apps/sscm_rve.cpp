@@ -1,5 +1,6 @@
 // sscm-rve: the digital sample.
-//   sscm-rve pack CASE.toml --out DIR [--threads T] [--quiet]
+//   sscm-rve pack CASE.toml --out DIR [--quiet]   (the relaxation runs on one thread: a sample
+//     does not depend on the machine that made it)
 //     writes DIR/packing.h5 (+ packing.xdmf for ParaView), DIR/packing.txt (x y z r, m) and
 //     DIR/summary.json;
 //   sscm-rve run CASE.toml --out DIR [--threads T] [--quiet] [--no-plot]
@@ -62,11 +63,10 @@ dem::io::ParticleSnapshot snapshot_of(const dem::Particles& p, double time, std:
   return snap;
 }
 
-int pack(const std::filesystem::path& case_file, const std::filesystem::path& out, int threads, bool quiet) {
+int pack(const std::filesystem::path& case_file, const std::filesystem::path& out, bool quiet) {
   using namespace dem;
   const config::SampleSpec spec = config::load_sample(case_file);
   packing::PackingSpec ps = packing::packing_spec(spec);
-  ps.threads = threads;
   const auto t0 = std::chrono::steady_clock::now();
   io::Progress progress("pack " + spec.name + ": relax", static_cast<double>(ps.relax_max_steps), quiet);
   const packing::Packing pk =
@@ -125,8 +125,7 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
       .add("relax_steps", pk.relax_steps)
       .add("relax_unbalanced_force_ratio", pk.relax_unbalanced_ratio)
       .add("relax_converged", pk.relax_converged)
-      .add("wall_seconds", seconds)
-      .add("threads", threads);
+      .add("wall_seconds", seconds);
   j.write(out / "summary.json");
   if (!quiet)
     fmt::print("{}: {} particles, {} contacts, coordination {:.2f} (walls counted; {:.2f} without), porosity {:.4f}, "
@@ -275,12 +274,10 @@ int main(int argc, char** argv) {
   CLI::App app{"sscm-rve: DEM digital samples of Slochteren sandstone"};
   app.require_subcommand(1);
   std::string case_file, out;
-  int threads = 1;
   bool quiet = false;
   auto* pack_cmd = app.add_subcommand("pack", "generate the packing of a case (sample.toml)");
   pack_cmd->add_option("case", case_file, "case file (TOML)")->required();
   pack_cmd->add_option("--out", out, "output folder")->required();
-  pack_cmd->add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 256));
   pack_cmd->add_flag("--quiet", quiet, "no progress or summary line");
   bool no_plot = false;
   int run_threads = 0;
@@ -292,7 +289,7 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--no-plot", no_plot, "do not run the plot script");
   CLI11_PARSE(app, argc, argv);
   try {
-    if (pack_cmd->parsed()) return pack(case_file, out, threads, quiet);
+    if (pack_cmd->parsed()) return pack(case_file, out, quiet);
     if (run_cmd->parsed()) return run(case_file, out, run_threads, quiet, !no_plot);
   } catch (const std::exception& e) {
     std::cerr << "sscm-rve: " << e.what() << "\n";

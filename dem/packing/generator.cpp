@@ -72,7 +72,9 @@ Packing generate(const PackingSpec& s, const std::function<void(std::int64_t, st
   es.time_step = 0.5 * std::sqrt(m_min / (12.0 * law.normal_stiffness));
   es.skin = 0.5 * r_min;
   es.local_damping = 0.7;
-  es.threads = s.threads;
+  // One thread, always: a sample must not depend on how many cores made it (the summation
+  // order of a multi-threaded relaxation would change the packing).
+  es.threads = 1;
   Engine<LinearSpringDashpot> engine(std::move(p), box, law, law, es);
 
   Packing out;

@@ -21,7 +21,6 @@ struct PackingSpec {
   double density = 2650.0;               // kg/m^3
   double relax_tolerance = 1e-2;         // unbalanced-force ratio that ends the relaxation
   std::int64_t relax_max_steps = 30000;
-  int threads = 1;
 };
 
 /// Expected sphere count N = (1 - porosity) V_box / E[pi d^3 / 6] for diameters uniform in

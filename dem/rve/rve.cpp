@@ -31,7 +31,6 @@ double linear_stiffness_bound(const SscmParams& p, double r) {
 
 Rve::Rve(const RunCase& rc) : rc_(rc) {
   packing::PackingSpec ps = packing::packing_spec(rc.sample);
-  ps.threads = rc.numerics.threads;
   packing::Packing pk = packing::generate(ps);
   const auto [r_lo, r_hi] = std::minmax_element(pk.particles.radius.begin(), pk.particles.radius.end());
   const double r_min = *r_lo;

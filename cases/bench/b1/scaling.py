@@ -27,7 +27,7 @@ for name, scale in cases.items():
     pk = os.path.join(args.out, "pack_" + name)
     if not os.path.exists(os.path.join(pk, "packing.txt")):
         subprocess.run([rve, "pack", os.path.join(root, "cases/bench/b1/scaling/sample_%s.toml" % name),
-                        "--out", pk, "--threads", "2", "--quiet"], check=True)
+                        "--out", pk, "--quiet"], check=True)
 cost = {n: [] for n in cases}
 summ = {}
 for r in range(args.repeats):

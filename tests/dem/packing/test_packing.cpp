@@ -31,7 +31,6 @@ TEST_P(PaperSample, CountsPorosityAndForceFreeStart) {
   const Paper paper = GetParam();
   const auto spec = config::load_sample(std::string(SSCM_SOURCE_DIR) + "/cases/lab/" + paper.name + "/sample.toml");
   PackingSpec ps = packing_spec(spec);
-  ps.threads = 2;
   const Packing pk = generate(ps);
   const SampleStats st = sample_stats(pk);
   EXPECT_NEAR(static_cast<double>(st.particles), paper.particles, 0.02 * paper.particles);
