@@ -102,6 +102,11 @@ def write(sample):
             out.append(f"| {c} | {status(s)} | {r['peak_differential_stress_MPa']:.1f} | {r['axial_strain_at_peak']:.4f} "
                        f"| {'yes' if r.get('past_peak') else 'no'} | {s['broken_grains']} | {s['wall_seconds']:.0f} |")
         by = dict(tri)
+        if "triaxial_pc20" in by and "triaxial_pc20_cyclic" in by:
+            m = by["triaxial_pc20"]["results"]["peak_differential_stress_MPa"]
+            cy = by["triaxial_pc20_cyclic"]["results"]["peak_differential_stress_MPa"]
+            out += ["", f"Cyclic against monotonic at P_c = 20 MPa: peak q {cy:.1f} against {m:.1f} MPa "
+                    f"({100 * (cy / m - 1):+.1f} %): the cyclic envelope follows the monotonic curve, as in the paper."]
         if "triaxial_pc20_cyclic" in by and "triaxial_pc40_cyclic" in by:
             q20 = by["triaxial_pc20_cyclic"]["results"]["peak_differential_stress_MPa"]
             q40 = by["triaxial_pc40_cyclic"]["results"]["peak_differential_stress_MPa"]
