@@ -355,7 +355,7 @@ toml::table parse_case_text(std::string_view text, const std::string& file) {
 #endif
 }
 
-toml::table load_case_file(const std::filesystem::path& path) {
+std::string read_case_text(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw CaseError(file, "", "case file does not exist");
@@ -366,7 +366,11 @@ toml::table load_case_file(const std::filesystem::path& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (!in) throw CaseError(file, "", "case file could not be read");
-  return parse_case_text(text.str(), file);
+  return text.str();
+}
+
+toml::table load_case_file(const std::filesystem::path& path) {
+  return parse_case_text(read_case_text(path), path.string());
 }
 
 }  // namespace dem::config

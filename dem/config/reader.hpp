@@ -89,4 +89,7 @@ class TableReader {
 // Reads and parses a case file; unreadable files and syntax errors become CaseError.
 [[nodiscard]] toml::table load_case_file(const std::filesystem::path& path);
 
+// The text of a case file; CaseError if it is missing, not a regular file or unreadable.
+[[nodiscard]] std::string read_case_text(const std::filesystem::path& path);
+
 }  // namespace dem::config

@@ -686,17 +686,7 @@ rve::RunCase parse_run_case_text(std::string text, const std::filesystem::path& 
 }
 
 rve::RunCase load_run_case(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw CaseError(file, "", "case file does not exist");
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw CaseError(file, "", "case file is not a regular file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) throw CaseError(file, "", "case file could not be read");
-  return parse_run_case_text(text.str(), path);
+  return parse_run_case_text(read_case_text(path), path);
 }
 
 }  // namespace dem::config
