@@ -53,10 +53,12 @@ def main(out):
         a.set_xlabel("volumetric strain")
         a.set_ylabel("mean effective stress (MPa)")
         if "permanent_volumetric_strain" in res:
-            a.set_title("hydrostatic cycles: permanent ε_v " + ", ".join(f"{x:.2e}" for x in res["permanent_volumetric_strain"]))
+            perm = ", ".join(f"{100 * x:.2f}" for x in res["permanent_volumetric_strain"])
+            a.set_title(f"hydrostatic cycles\npermanent ε_v (%): {perm}", fontsize=10)
     a = ax[1]
-    a.plot(c["eps_z"], c["broken_grains"], "r-")
-    a.set_xlabel("axial strain ε_z")
+    hydro = "permanent_volumetric_strain" in res
+    a.plot(c["eps_vol"] if hydro else c["eps_z"], c["broken_grains"], "r-")
+    a.set_xlabel("volumetric strain" if hydro else "axial strain ε_z")
     a.set_ylabel("broken (removed) grains")
     a.set_title(f"{s['broken_grains']} of {s['grains_initial']} grains failed")
     a = ax[2]
