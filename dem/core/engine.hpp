@@ -40,14 +40,6 @@ struct EngineSettings {
   std::uint64_t seed = 1;      // seeds the per-contact draws of fresh_history
 };
 
-/// Time step from the stiffest contact and the lightest sphere: safety * sqrt(m_min / k_max)
-/// (the undamped two-body period is 2 pi sqrt(m*/k) with m* >= m_min / 2). s.
-inline double stable_time_step(double min_mass, double max_stiffness, double safety) {
-  if (!(min_mass > 0.0) || !(max_stiffness > 0.0) || !(safety > 0.0))
-    throw std::invalid_argument("stable_time_step: mass, stiffness and safety factor must be > 0");
-  return safety * std::sqrt(min_mass / max_stiffness);
-}
-
 template <class History>
 struct PairContact {
   std::int32_t i = 0, j = 0;       // particle indices, i < j

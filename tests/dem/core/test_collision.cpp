@@ -93,5 +93,48 @@ TEST(LinearCollision, DashpotGivesClosedFormRestitutionAndDuration) {
   }
 }
 
+// Critical time step. Two equal spheres on one linear spring: omega^2 = k / m* = 2 k / m, and
+// velocity Verlet is stable for dt < 2 / omega = sqrt(2 m / k), exactly the engine's Gershgorin
+// estimate sqrt(2 m_i / K_i) with K_i = k. A sphere squeezed between two fixed walls (springs k
+// each): omega^2 = 2 k / m, limit sqrt(2 m / k), while the estimate (K_i = 2 k) gives sqrt(m / k):
+// conservative by sqrt(2), as a Gershgorin bound is when the partner cannot move. Just below the
+// true limit the oscillation stays bounded; just above, Verlet amplifies it every step.
+TEST(LinearCollision, CriticalTimeStepEstimateAndVerletLimit) {
+  const double r = 1e-4, k = 1e5, density = 2650.0;
+  const double m = density * 4.0 / 3.0 * M_PI * r * r * r;
+  const LinearParams law{k, 0.0, 0.0, 0.0};
+  {
+    Particles p;
+    p.add({-r + 1e-7, 0.0, 0.0}, r, density);
+    p.add({r - 1e-7, 0.0, 0.0}, r, density);
+    LinearEngine e(std::move(p), cube_box(-1e-2, 1e-2), law, law, settings(1e-9, 0.5 * r));
+    EXPECT_NEAR(e.critical_time_step(), std::sqrt(2.0 * m / k), 1e-12 * std::sqrt(2.0 * m / k));
+  }
+  auto squeezed = [&](double dt) {
+    Particles p;
+    p.add({0.0, 0.0, 0.0}, r, density);
+    p.velocity[0].x = 1e-3;  // small kick: amplitude 1e-3 / omega ~ 0.5 nm << 1 um precompression
+    Box box = cube_box(-1e-2, 1e-2);
+    box.lo[0] = -r + 1e-6;
+    box.hi[0] = r - 1e-6;
+    return LinearEngine(std::move(p), box, law, law, settings(dt, 0.5 * r));
+  };
+  const double limit = std::sqrt(2.0 * m / k);
+  EXPECT_NEAR(squeezed(1e-9).critical_time_step(), limit / std::sqrt(2.0), 1e-12 * limit);
+  auto largest_speed = [&](double dt) {
+    LinearEngine e = squeezed(dt);
+    double v = 0.0;
+    for (int s = 0; s < 400; ++s) {
+      e.step();
+      v = std::max(v, std::abs(e.particles().velocity[0].x));
+    }
+    return v;
+  };
+  // Below the limit the speed stays near the kick (Verlet's modified energy is bounded).
+  EXPECT_LT(largest_speed(0.95 * limit), 5e-3);
+  // Above it the amplification per step is > 1: after 400 steps the speed has grown by orders.
+  EXPECT_GT(largest_speed(1.05 * limit), 1.0);
+}
+
 }  // namespace
 }  // namespace dem::test
