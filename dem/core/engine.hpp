@@ -277,13 +277,24 @@ class Engine {
   /// (Gershgorin) by 2 K_i / m_i, K_i the summed normal stiffness of its contacts, i.e.
   /// dt_crit = min_i sqrt(2 m_i / K_i). Spheres without contacts do not limit it.
   double critical_time_step() const {
+    return critical_time_step([](const PairContact<History>& c) { return c.stiffness; },
+                              [](int, const WallContact<History>& c) { return c.stiffness; });
+  }
+
+  /// The same bound with the stiffness of each contact given by the caller (N/m; e.g. a law's
+  /// unloading stiffness plus its shear spring): pair_k(PairContact), wall_k(wall, WallContact).
+  template <class PairStiffness, class WallStiffness>
+  double critical_time_step(PairStiffness pair_k, WallStiffness wall_k) const {
     std::vector<double> k(p_.size(), 0.0);
     for (const auto& c : contacts_) {
-      k[c.i] += c.stiffness;
-      k[c.j] += c.stiffness;
+      if (!c.closed) continue;
+      const double kc = pair_k(c);
+      k[c.i] += kc;
+      k[c.j] += kc;
     }
     for (int w = 0; w < 6; ++w)
-      for (const auto& c : wall_contacts_[w]) k[c.i] += c.stiffness;
+      for (const auto& c : wall_contacts_[w])
+        if (c.closed) k[c.i] += wall_k(w, c);
     double dt = INFINITY;
     for (std::size_t a = 0; a < p_.size(); ++a)
       if (k[a] > 0.0) dt = std::min(dt, std::sqrt(2.0 * p_.mass[a] / k[a]));

@@ -32,9 +32,7 @@ double linear_stiffness_bound(const SscmParams& p, double r) {
 Rve::Rve(const RunCase& rc) : rc_(rc) {
   packing::PackingSpec ps = packing::packing_spec(rc.sample);
   packing::Packing pk = packing::generate(ps);
-  const auto [r_lo, r_hi] = std::minmax_element(pk.particles.radius.begin(), pk.particles.radius.end());
-  const double r_min = *r_lo;
-  (void)r_hi;
+  const double r_min = *std::min_element(pk.particles.radius.begin(), pk.particles.radius.end());
   double r_sum = 0.0;
   for (double r : pk.particles.radius) r_sum += r;
   mean_diameter_ = 2.0 * r_sum / static_cast<double>(pk.particles.size());
@@ -49,12 +47,12 @@ Rve::Rve(const RunCase& rc) : rc_(rc) {
   // Before any contact is loaded: twelve linear-branch contacts on the lightest sphere.
   const double m_min = density_ * 4.0 / 3.0 * pi * r_min * r_min * r_min;
   const double k0 = 12.0 * linear_stiffness_bound(rc.particle_law, r_min) * (1.0 + 3.5 / rc.particle_law.k_r);
+  initial_critical_estimate_ = std::sqrt(2.0 * m_min / k0);
   es.time_step = rc.numerics.time_step ? *rc.numerics.time_step
-                                       : rc.numerics.time_step_safety * std::sqrt(2.0 * m_min / k0);
+                                       : rc.numerics.time_step_safety * initial_critical_estimate_;
   initial_grains_ = static_cast<std::int64_t>(pk.particles.size());
   engine_ = std::make_unique<SscmEngine>(std::move(pk.particles), pk.box, rc.particle_law, rc.wall_law, es);
   engine_->set_reference_overlaps();
-  initial_critical_estimate_ = std::sqrt(2.0 * m_min / k0);
   for (int k = 0; k < 3; ++k) length0_[k] = engine_->box().length(k);
   volume0_ = engine_->box().volume();
 
@@ -87,7 +85,7 @@ RveState Rve::measure() const {
   const Box& b = e.box();
   for (int k = 0; k < 3; ++k) {
     s.stress[k] = 0.5 * (e.wall_stress(2 * k) + e.wall_stress(2 * k + 1));
-    s.strain[k] = (length0_[k] - b.length(k)) / length0_[k];
+    s.strain[k] = strain(k);
   }
   s.volumetric_strain = (volume0_ - b.volume()) / volume0_;
   s.mean_stress = (s.stress[0] + s.stress[1] + s.stress[2]) / 3.0;
@@ -120,29 +118,20 @@ void Rve::record(bool equilibrium) {
 // 3.5 = 1 + 2.5 adding the rotational response of a solid sphere (k_t r^2 / I = 2.5 k_t / m);
 // dt_crit = min_i sqrt(2 m_i / K_i) (Gershgorin bound on the largest frequency).
 double Rve::critical_time_step() const {
-  const SscmEngine& e = *engine_;
-  const Particles& p = e.particles();
+  const Particles& p = engine_->particles();
   const SscmParams& law = rc_.particle_law;
-  std::vector<double> k(p.size(), 0.0);
   const double shear_factor = 1.0 + 3.5 / law.k_r;
-  for (const auto& c : e.contacts()) {
-    if (!c.closed) continue;
-    const double dist = norm(p.position[c.i] - p.position[c.j]);
-    const double overlap = p.radius[c.i] + p.radius[c.j] - dist - c.reference_overlap;
-    const double area = SscmLaw::contact_area(law, p.radius[c.i], p.radius[c.j]);
-    const double length = SscmLaw::contact_length(p.radius[c.i], p.radius[c.j]);
-    const double d_el = std::max(0.0, overlap - c.history.clay_thickness_change);
-    const double kel = SscmLaw::elastic_stiffness(law, area, length, d_el) * shear_factor;
-    k[c.i] += kel;
-    k[c.j] += kel;
-  }
-  for (int w = 0; w < 6; ++w)
-    for (const auto& c : e.wall_contacts(w))
-      if (c.closed) k[c.i] += c.stiffness * (1.0 + 3.5 / rc_.wall_law.k_r);
-  double dt = std::numeric_limits<double>::infinity();
-  for (std::size_t a = 0; a < p.size(); ++a)
-    if (k[a] > 0.0) dt = std::min(dt, std::sqrt(2.0 * p.mass[a] / k[a]));
-  return dt;
+  const double wall_shear_factor = 1.0 + 3.5 / rc_.wall_law.k_r;
+  return engine_->critical_time_step(
+      [&](const PairContact<SscmHistory>& c) {
+        const double dist = norm(p.position[c.i] - p.position[c.j]);
+        const double overlap = p.radius[c.i] + p.radius[c.j] - dist - c.reference_overlap;
+        const double area = SscmLaw::contact_area(law, p.radius[c.i], p.radius[c.j]);
+        const double length = SscmLaw::contact_length(p.radius[c.i], p.radius[c.j]);
+        const double d_el = std::max(0.0, overlap - c.history.clay_thickness_change);
+        return SscmLaw::elastic_stiffness(law, area, length, d_el) * shear_factor;
+      },
+      [&](int, const WallContact<SscmHistory>& c) { return c.stiffness * wall_shear_factor; });
 }
 
 void Rve::adapt_time_step(Status& status) {
@@ -183,7 +172,7 @@ void Rve::check_failures() {
       f.crack_a = cracks[0].second;
       f.crack_b = cracks[1].second;
       f.time = e.time();
-      f.axial_strain = (length0_[2] - e.box().length(2)) / length0_[2];
+      f.axial_strain = strain(2);
       failed_.push_back(f);
     }
   }
@@ -206,7 +195,7 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
       c.servo_relaxation = 0.5;
     } else if (t.kind == AxisTarget::Kind::strain) {
       c.mode = WallControl::velocity;
-      const double now = (length0_[k] - e.box().length(k)) / length0_[k];
+      const double now = strain(k);
       c.inward_velocity = t.value > now ? c.max_velocity : -c.max_velocity;
       if (std::abs(t.value - now) < 1e-12) c.inward_velocity = 0.0, strain_done[k] = true;
     } else {
@@ -252,7 +241,7 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
     for (int k = 0; k < 3; ++k) {
       if (targets.axis[k].kind != AxisTarget::Kind::strain || strain_done[k]) continue;
       const double v = e.axis_control(k).inward_velocity;
-      const double now = (length0_[k] - e.box().length(k)) / length0_[k];
+      const double now = strain(k);
       const double rate = 2.0 * std::abs(v) / length0_[k];  // strain per second
       const double left = std::abs(targets.axis[k].value - now);
       n = std::min<std::int64_t>(n, std::max<std::int64_t>(1, static_cast<std::int64_t>(left / (rate * e.time_step()))));
@@ -265,7 +254,7 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
     particle_steps_ += n * static_cast<std::int64_t>(e.particles().size());
     for (int k = 0; k < 3; ++k) {
       if (targets.axis[k].kind != AxisTarget::Kind::strain || strain_done[k]) continue;
-      const double now = (length0_[k] - e.box().length(k)) / length0_[k];
+      const double now = strain(k);
       const double v = e.axis_control(k).inward_velocity;
       if ((v > 0.0 && now >= targets.axis[k].value) || (v < 0.0 && now <= targets.axis[k].value) ||
           std::abs(targets.axis[k].value - now) < 1e-12) {

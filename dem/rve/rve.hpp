@@ -93,6 +93,8 @@ class Rve {
   void adapt_time_step(Status& status);
   void check_failures();
   double strain_rate_now() const;
+  /// Engineering strain of axis k from the wall positions, shortening positive.
+  double strain(int k) const { return (length0_[k] - engine_->box().length(k)) / length0_[k]; }
 
   RunCase rc_;
   std::unique_ptr<SscmEngine> engine_;
