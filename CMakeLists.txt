@@ -45,6 +45,7 @@ if(NOT SSCM_GIT_VERSION)
 endif()
 
 add_subdirectory(dem)
+add_subdirectory(coupling)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -18,7 +18,7 @@ sscm_test(test_dem_config dem/config/test_sample_config.cpp dem/config/test_run_
 sscm_test(test_dem_io dem/io/test_io.cpp)
 sscm_test(test_dem_packing dem/packing/test_packing.cpp)
 sscm_test(test_dem_contact dem/contact/test_sscm.cpp dem/contact/test_correlations.cpp)
-sscm_test(test_dem_rve dem/rve/test_rve.cpp)
+sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp)
 
 # Command-line behaviour: a bad case file gives one clear line naming the key, and exit 1.
 foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)
@@ -28,3 +28,5 @@ foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_${bad}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/expect_one_line_error.cmake)
 endforeach()
+
+add_subdirectory(coupling)

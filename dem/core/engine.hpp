@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -26,6 +27,7 @@
 #include "dem/core/box.hpp"
 #include "dem/core/neighbour.hpp"
 #include "dem/core/particles.hpp"
+#include "dem/io/binary.hpp"
 
 namespace dem {
 
@@ -198,6 +200,101 @@ class Engine {
     compute_forces();
   }
 
+  // --- checkpoint ---------------------------------------------------------------------------
+  /// Writes everything the next step depends on: particles (with the forces of the last
+  /// evaluation, which the next half kick uses), walls, controls, contacts with their histories,
+  /// the Verlet-list reference state, the last evaluation's sums, time and step count. Scratch
+  /// buffers are not written (they are re-zeroed before use). load() of these bytes continues
+  /// bitwise-identically to the engine that wrote them (same thread count).
+  void save(io::ByteWriter& w) const {
+    static_assert(std::is_trivially_copyable_v<Params> && std::is_trivially_copyable_v<PairContact<History>> &&
+                  std::is_trivially_copyable_v<WallContact<History>> && std::is_trivially_copyable_v<EngineSettings>);
+    w.tag(checkpoint_tag);
+    w.put_vector(p_.position);
+    w.put_vector(p_.velocity);
+    w.put_vector(p_.angular_velocity);
+    w.put_vector(p_.force);
+    w.put_vector(p_.torque);
+    w.put_vector(p_.radius);
+    w.put_vector(p_.mass);
+    w.put_vector(p_.inv_mass);
+    w.put_vector(p_.inv_inertia);
+    w.put_vector(p_.id);
+    w.put(box_);
+    w.put(particle_params_);
+    w.put(wall_params_);
+    w.put(settings_);
+    w.put(control_);
+    w.put(wall_velocity_);
+    w.put(wall_force_);
+    w.put(wall_stiffness_);
+    w.put_vector(contacts_);
+    for (const auto& l : wall_contacts_) w.put_vector(l);
+    w.put_vector(position_at_build_);
+    w.put(box_at_build_);
+    w.put(max_displacement_);
+    w.put(neighbour_builds_);
+    w.put(touching_pairs_);
+    w.put(touching_walls_);
+    w.put(contact_force_sum_);
+    w.put(unbalanced_force_sum_);
+    w.put(time_);
+    w.put(steps_);
+    w.tag(checkpoint_tag);
+  }
+
+  /// The engine that save() wrote (throws std::runtime_error on a truncated or foreign stream).
+  static Engine load(io::ByteReader& r) {
+    Engine e{FromCheckpoint{}};
+    r.expect_tag(checkpoint_tag, "an engine checkpoint");
+    Particles& p = e.p_;
+    p.position = r.get_vector<Vec3>();
+    p.velocity = r.get_vector<Vec3>();
+    p.angular_velocity = r.get_vector<Vec3>();
+    p.force = r.get_vector<Vec3>();
+    p.torque = r.get_vector<Vec3>();
+    p.radius = r.get_vector<double>();
+    p.mass = r.get_vector<double>();
+    p.inv_mass = r.get_vector<double>();
+    p.inv_inertia = r.get_vector<double>();
+    p.id = r.get_vector<std::int64_t>();
+    const std::size_t n = p.radius.size();
+    for (std::size_t len : {p.position.size(), p.velocity.size(), p.angular_velocity.size(), p.force.size(),
+                            p.torque.size(), p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(), p.id.size()})
+      if (len != n) throw std::runtime_error("engine checkpoint: particle arrays of different lengths");
+    e.box_ = r.get<Box>();
+    e.particle_params_ = r.get<Params>();
+    e.wall_params_ = r.get<Params>();
+    e.settings_ = r.get<EngineSettings>();
+    e.control_ = r.get<std::array<AxisControl, 3>>();
+    e.wall_velocity_ = r.get<std::array<double, 6>>();
+    e.wall_force_ = r.get<std::array<double, 6>>();
+    e.wall_stiffness_ = r.get<std::array<double, 6>>();
+    e.contacts_ = r.get_vector<PairContact<History>>();
+    for (auto& l : e.wall_contacts_) l = r.get_vector<WallContact<History>>();
+    e.position_at_build_ = r.get_vector<Vec3>();
+    e.box_at_build_ = r.get<Box>();
+    e.max_displacement_ = r.get<double>();
+    e.neighbour_builds_ = r.get<std::int64_t>();
+    e.touching_pairs_ = r.get<std::int64_t>();
+    e.touching_walls_ = r.get<std::int64_t>();
+    e.contact_force_sum_ = r.get<double>();
+    e.unbalanced_force_sum_ = r.get<double>();
+    e.time_ = r.get<double>();
+    e.steps_ = r.get<std::int64_t>();
+    r.expect_tag(checkpoint_tag, "the end of an engine checkpoint");
+    if (e.position_at_build_.size() != n) throw std::runtime_error("engine checkpoint: Verlet reference of another size");
+    for (const auto& c : e.contacts_)
+      if (c.i < 0 || c.j < 0 || static_cast<std::size_t>(c.j) >= n || c.i >= c.j)
+        throw std::runtime_error("engine checkpoint: contact with a particle index out of range");
+    for (const auto& l : e.wall_contacts_)
+      for (const auto& c : l)
+        if (c.i < 0 || static_cast<std::size_t>(c.i) >= n)
+          throw std::runtime_error("engine checkpoint: wall contact with a particle index out of range");
+    if (e.settings_.threads < 1) throw std::runtime_error("engine checkpoint: thread count < 1");
+    return e;
+  }
+
   // --- state --------------------------------------------------------------------------------
   const Particles& particles() const { return p_; }
   const Box& box() const { return box_; }
@@ -302,6 +399,10 @@ class Engine {
   }
 
  private:
+  static constexpr std::uint64_t checkpoint_tag = 0x5343534d454e4731ull;  // "SCSMENG1"
+  struct FromCheckpoint {};
+  explicit Engine(FromCheckpoint) {}
+
   // --- stages -------------------------------------------------------------------------------
   void kick_and_drift() {
     const double dt = settings_.time_step, half = 0.5 * dt;

@@ -285,6 +285,11 @@ void H5File::write_array(std::string_view group_path, std::string_view name,
                   std::move(dims), unit);
 }
 
+void H5File::write_bytes(std::string_view group_path, std::string_view name, std::span<const std::byte> data)
+{
+    write_dataset(group_path, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, data.data(), data.size(), {}, "");
+}
+
 void H5File::write_dataset(std::string_view group_path, std::string_view name, hid_t file_type,
                            hid_t memory_type, const void* data, std::size_t count,
                            std::vector<std::size_t> dims, std::string_view unit)
@@ -368,6 +373,11 @@ std::vector<double> H5File::read_doubles(std::string_view dataset_path) const
 std::vector<std::int64_t> H5File::read_int64s(std::string_view dataset_path) const
 {
     return read_dataset<std::int64_t>(dataset_path, H5T_NATIVE_INT64);
+}
+
+std::vector<std::byte> H5File::read_bytes(std::string_view dataset_path) const
+{
+    return read_dataset<std::byte>(dataset_path, H5T_NATIVE_UINT8);
 }
 
 std::vector<std::size_t> H5File::read_dims(std::string_view dataset_path) const

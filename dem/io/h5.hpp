@@ -138,10 +138,14 @@ public:
                      std::span<const std::int64_t> data, std::vector<std::size_t> dims,
                      std::string_view unit);
 
+    // Raw bytes (checkpoints) as a 1-D uint8 dataset.
+    void write_bytes(std::string_view group_path, std::string_view name, std::span<const std::byte> data);
+
     // Readers (tests, post-processing). Whole dataset, flattened row-major, converted
     // to the requested type by HDF5.
     [[nodiscard]] std::vector<double> read_doubles(std::string_view dataset_path) const;
     [[nodiscard]] std::vector<std::int64_t> read_int64s(std::string_view dataset_path) const;
+    [[nodiscard]] std::vector<std::byte> read_bytes(std::string_view dataset_path) const;
     [[nodiscard]] std::vector<std::size_t> read_dims(std::string_view dataset_path) const;
     [[nodiscard]] std::string read_string_attribute(std::string_view object_path, std::string_view name) const;
     [[nodiscard]] double read_double_attribute(std::string_view object_path, std::string_view name) const;

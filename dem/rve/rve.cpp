@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <type_traits>
 
+#include "dem/io/binary.hpp"
 #include "dem/packing/sample.hpp"
 
 namespace dem::rve {
@@ -318,6 +321,93 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
   }
   record(equilibrium);
   return status;
+}
+
+namespace {
+constexpr std::uint64_t rve_tag = 0x5343534d52564531ull;  // "SCSMRVE1"
+}
+
+std::vector<std::byte> Rve::save_state() const {
+  static_assert(std::is_trivially_copyable_v<FailedGrain> && std::is_trivially_copyable_v<RveState> &&
+                std::is_trivially_copyable_v<SscmParams>);
+  io::ByteWriter w;
+  w.tag(rve_tag);
+  w.put(rc_.particle_law);
+  w.put(rc_.wall_law);
+  engine_->save(w);
+  w.put(length0_);
+  w.put(volume0_);
+  w.put(mean_diameter_);
+  w.put(density_);
+  w.put(initial_grains_);
+  w.put(particle_steps_);
+  w.put<std::uint64_t>(curves_.names.size());
+  for (std::size_t c = 0; c < curves_.names.size(); ++c) {
+    w.put_string(curves_.names[c]);
+    w.put_string(curves_.units[c]);
+    w.put_vector(curves_.columns[c]);
+  }
+  w.put<std::uint64_t>(stage_names_.size());
+  for (const auto& n : stage_names_) w.put_string(n);
+  w.put(stage_index_);
+  w.put_vector(failed_);
+  w.put<std::uint64_t>(critical_cracks_.size());
+  for (const auto& [grain, cracks] : critical_cracks_) {
+    w.put(grain);
+    std::vector<std::int64_t> partner;
+    std::vector<Vec3> direction;
+    for (const auto& [id, d] : cracks) partner.push_back(id), direction.push_back(d);
+    w.put_vector(partner);
+    w.put_vector(direction);
+  }
+  w.put(last_good_);
+  w.put(blown_up_);
+  w.put(initial_critical_estimate_);
+  w.tag(rve_tag);
+  return w.take();
+}
+
+std::unique_ptr<Rve> Rve::restore(const RunCase& rc, std::span<const std::byte> bytes) {
+  io::ByteReader r(bytes);
+  r.expect_tag(rve_tag, "an RVE checkpoint");
+  const auto pl = r.get<SscmParams>();
+  const auto wl = r.get<SscmParams>();
+  if (std::memcmp(&pl, &rc.particle_law, sizeof pl) != 0 || std::memcmp(&wl, &rc.wall_law, sizeof wl) != 0)
+    throw std::runtime_error("RVE checkpoint was written with other SSCM parameters than this case");
+  std::unique_ptr<Rve> v(new Rve(rc, FromCheckpoint{}));
+  v->engine_ = std::make_unique<SscmEngine>(SscmEngine::load(r));
+  v->length0_ = r.get<std::array<double, 3>>();
+  v->volume0_ = r.get<double>();
+  v->mean_diameter_ = r.get<double>();
+  v->density_ = r.get<double>();
+  v->initial_grains_ = r.get<std::int64_t>();
+  v->particle_steps_ = r.get<std::int64_t>();
+  const auto ncol = r.get<std::uint64_t>();
+  if (ncol > 1000) throw std::runtime_error("RVE checkpoint: implausible curve column count");
+  for (std::uint64_t c = 0; c < ncol; ++c) {
+    v->curves_.names.push_back(r.get_string());
+    v->curves_.units.push_back(r.get_string());
+    v->curves_.columns.push_back(r.get_vector<double>());
+  }
+  const auto nstage = r.get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < nstage; ++k) v->stage_names_.push_back(r.get_string());
+  v->stage_index_ = r.get<int>();
+  v->failed_ = r.get_vector<FailedGrain>();
+  const auto ncrack = r.get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < ncrack; ++k) {
+    const auto grain = r.get<std::int64_t>();
+    const auto partner = r.get_vector<std::int64_t>();
+    const auto direction = r.get_vector<Vec3>();
+    if (partner.size() != direction.size()) throw std::runtime_error("RVE checkpoint: crack record mismatch");
+    auto& cracks = v->critical_cracks_[grain];
+    for (std::size_t c = 0; c < partner.size(); ++c) cracks.emplace_back(partner[c], direction[c]);
+  }
+  v->last_good_ = r.get<RveState>();
+  v->blown_up_ = r.get<bool>();
+  v->initial_critical_estimate_ = r.get<double>();
+  r.expect_tag(rve_tag, "the end of an RVE checkpoint");
+  if (!r.at_end()) throw std::runtime_error("RVE checkpoint: trailing bytes");
+  return v;
 }
 
 }  // namespace dem::rve

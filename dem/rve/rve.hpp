@@ -19,6 +19,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -88,7 +89,18 @@ class Rve {
   /// Appends the current state to the curves (equilibrium flag 1 when called after drive()).
   void record(bool equilibrium);
 
+  /// Checkpoint: everything drive() and state() depend on (the engine with its contact
+  /// histories, removed grains and crack records, strain references, counters, curves).
+  /// Plain bytes, no pointers: restorable in another process.
+  std::vector<std::byte> save_state() const;
+  /// The RVE of save_state() bytes for the case `rc` (no sample is generated). Throws
+  /// std::runtime_error for a truncated stream or one written with other SSCM parameters.
+  /// Continues bitwise-identically to the RVE that wrote it.
+  static std::unique_ptr<Rve> restore(const RunCase& rc, std::span<const std::byte> bytes);
+
  private:
+  struct FromCheckpoint {};
+  Rve(const RunCase& rc, FromCheckpoint) : rc_(rc) {}
   double critical_time_step() const;
   void adapt_time_step(Status& status);
   void check_failures();

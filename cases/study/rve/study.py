@@ -38,7 +38,8 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[3]
-BIN = REPO / "build" / "bin" / "sscm-rve"
+DEFAULT_BIN = REPO / "build" / "bin" / "sscm-rve"
+BIN = DEFAULT_BIN
 REFERENCE_CASES = {
     "compaction": "cases/lab/phi215/uniaxial_depletion.toml",
     "strength": "cases/lab/phi215/triaxial_pc20.toml",
@@ -189,6 +190,11 @@ class Template:
         return "\n".join(out).rstrip() + "\n"
 
 
+def strip_comments(text: str) -> str:
+    """The case text without whole-line comments (the generated header names the variant)."""
+    return "\n".join(l for l in text.splitlines() if not l.lstrip().startswith("#"))
+
+
 def fmt_value(v: float) -> str:
     return f"{v:g}"
 
@@ -202,6 +208,8 @@ def build_plan(args, tpl: Template):
     for fam in args.families:
         title, series = FAMILIES[fam]
         for knob, values, ref in series:
+            if args.coarse:  # the reference, the case's own setting, and the cheapest value
+                values = sorted({ref, base[knob], values[-1] if ref == values[0] else values[0]})
             for v in values:
                 s = dict(base)
                 if fam == "a" and args.a_strain_rate > 0:
@@ -499,6 +507,7 @@ def plot(variants, out: Path, quantity, smoke: bool):
 
 
 def main():
+    global BIN
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quantity", choices=sorted(REFERENCE_CASES), default="compaction",
                    help="compaction: uniaxial_depletion.toml, compaction_rate_per_bar; "
@@ -513,6 +522,11 @@ def main():
     p.add_argument("--collect", action="store_true", help="run nothing: collect, tabulate and plot what exists")
     p.add_argument("--only", help="run only the runs whose name contains one of these comma-separated strings "
                                   "(names: see --dry-run); the others are collected if they exist")
+    p.add_argument("--bin", default=str(DEFAULT_BIN),
+                   help="the sscm-rve binary (default build/bin/sscm-rve; a copy keeps a long study "
+                        "independent of rebuilds)")
+    p.add_argument("--coarse", action="store_true",
+                   help="three values per series: the reference, the case's own setting and the cheapest")
     p.add_argument("--retry", action="store_true", help="run again the runs that timed out or failed to start")
     p.add_argument("--smoke", action="store_true",
                    help="tiny settings to test the script: size_factor 0.5 (family b: 0.5 x its values), "
@@ -524,6 +538,7 @@ def main():
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="extra [numerics] key for every case (e.g. max_steps_per_stage=2000000); repeatable")
     args = p.parse_args()
+    BIN = Path(args.bin).resolve()
     args.families = [f.strip() for f in args.families.split(",") if f.strip()]
     for f in args.families:
         if f not in FAMILIES:
@@ -548,7 +563,7 @@ def main():
     for rid, r in runs.items():
         cf_path = out / "cases" / f"{rid}.toml"
         tomllib.loads(r["text"])  # well-formed TOML
-        if cf_path.exists() and cf_path.read_text() != r["text"] and (out / "runs" / rid / "summary.json").exists():
+        if cf_path.exists() and strip_comments(cf_path.read_text()) != strip_comments(r["text"]) and (out / "runs" / rid / "summary.json").exists():
             sys.exit(f"{cf_path} exists with other content and has a result: use another --out "
                      f"(or remove {out / 'runs' / rid})")
         cf_path.write_text(r["text"])

@@ -1,0 +1,226 @@
+// The sscm_rve FMU: the variable table and the thin mapping between value references and the
+// RvePoint (rve_point.hpp), which knows nothing of FMI. Time is in seconds and plays no role:
+// the sample is quasi-static, each fmi2DoStep drives the walls to the step's strain targets and
+// equilibrates, whatever the step size.
+#include <cmath>
+#include <limits>
+
+#include "coupling/fmi2/model.hpp"
+#include "coupling/rve_fmu/rve_point.hpp"
+#include "dem/io/binary.hpp"
+
+namespace {
+
+using sscm::fmi::Causality;
+using sscm::fmi::Initial;
+using sscm::fmi::Type;
+using sscm::fmi::Variability;
+using sscm::fmi::Variable;
+constexpr double inf = std::numeric_limits<double>::infinity();
+constexpr double nan_ = std::numeric_limits<double>::quiet_NaN();
+
+enum class Vr : std::uint32_t {
+  // parameters: the sample
+  porosity = 1, d_min_um, d_max_um, size_factor, seed, sigma_v0_MPa, sigma_h0_MPa, correlated_material,
+  E_g_GPa, R_r, C_el, delta_c_um, k_r, gamma, T_c_um, K_IC_MPa_sqrt_m, kappa, mu,
+  lateral_mode,
+  // parameters: quasi-static numerics
+  time_step_safety, density_scaling, strain_rate_per_s, max_inertial_number, equilibrium_unbalanced_ratio,
+  breakdown_removed_fraction, threads, use_cache,
+  // inputs
+  eps_zz = 100, eps_xx, eps_yy, sigma_xx_target_MPa, sigma_yy_target_MPa,
+  // outputs
+  sigma_xx_MPa = 200, sigma_yy_MPa, sigma_zz_MPa, eps_xx_out, eps_yy_out, eps_zz_out, eps_vol, porosity_now,
+  broken_grains, contacts, grains, unbalanced_ratio, inertial_number, tangent_zz_MPa, particle_steps, status,
+};
+
+constexpr std::uint32_t u(Vr v) { return static_cast<std::uint32_t>(v); }
+
+Variable par(Vr vr, const char* name, double start, const char* unit, const char* desc, double lo = nan_, double hi = nan_,
+             Type t = Type::real) {
+  return {u(vr), name, t, Causality::parameter, Variability::fixed, Initial::exact, start, unit, desc, lo, hi};
+}
+Variable in(Vr vr, const char* name, double start, const char* unit, const char* desc) {
+  return {u(vr), name, Type::real, Causality::input, Variability::continuous, Initial::none, start, unit, desc, nan_, nan_};
+}
+Variable out(Vr vr, const char* name, const char* unit, const char* desc, Type t = Type::real) {
+  return {u(vr), name, t, Causality::output, t == Type::real ? Variability::continuous : Variability::discrete, Initial::calculated, 0.0, unit, desc, nan_, nan_};
+}
+
+const Variable kVariables[] = {
+    par(Vr::porosity, "porosity", 0.215, "1", "sample porosity (fraction)", 0.05, 0.35),
+    par(Vr::d_min_um, "d_min_um", 110.0, "um", "smallest grain diameter", 1.0, 10000.0),
+    par(Vr::d_max_um, "d_max_um", 300.0, "um", "largest grain diameter", 1.0, 10000.0),
+    par(Vr::size_factor, "size_factor", 1.0, "1", "box size factor (1: 2.5 x 2.5 x 6.25 mm)", 0.25, 3.0),
+    par(Vr::seed, "seed", 1, "", "random seed of the packing", 1, 2147483647, Type::integer),
+    par(Vr::sigma_v0_MPa, "sigma_v0_MPa", 35.0, "MPa", "in-situ vertical effective stress (z)", 0.5, 500.0),
+    par(Vr::sigma_h0_MPa, "sigma_h0_MPa", 22.0, "MPa", "in-situ horizontal effective stress (x, y)", 0.5, 500.0),
+    par(Vr::correlated_material, "correlated_material", 0, "",
+        "true: every SSCM parameter from the porosity correlations (Fig. 9); false: the values below", nan_, nan_,
+        Type::boolean),
+    par(Vr::E_g_GPa, "E_g_GPa", 90.0, "GPa", "grain Young's modulus (Table 1)", 0.0, inf),
+    par(Vr::R_r, "R_r", 0.16, "1", "initial contact radius over the smaller grain radius", 0.0, 1.0),
+    par(Vr::C_el, "C_el", 7.0, "1", "elastic stiffening coefficient, Table 1 printed value (x 1e-3 m)", 0.0, inf),
+    par(Vr::delta_c_um, "delta_c_um", 0.55, "um", "elastic overlap where stiffening starts", 0.0, inf),
+    par(Vr::k_r, "k_r", 2.5, "1", "normal over shear stiffness ratio", 0.0, inf),
+    par(Vr::gamma, "gamma", 0.06, "1", "clay-film compaction exponent", 0.0, inf),
+    par(Vr::T_c_um, "T_c_um", 5.2, "um", "clay-film thickness (0: no clay)", 0.0, inf),
+    par(Vr::K_IC_MPa_sqrt_m, "K_IC_MPa_sqrt_m", 1.0, "MPa.m0.5", "grain fracture toughness", 0.0, inf),
+    par(Vr::kappa, "kappa", 0.11, "1", "crack-growth geometry factor (eq. 6)", 0.0, inf),
+    par(Vr::mu, "mu", 0.30, "1", "inter-granular friction coefficient", 0.0, inf),
+    par(Vr::lateral_mode, "lateral_mode", 0, "",
+        "0: lateral walls follow the strain inputs eps_xx, eps_yy (0: uniaxial strain); 1: lateral stress servo to "
+        "sigma_xx_target_MPa, sigma_yy_target_MPa",
+        0, 1, Type::integer),
+    par(Vr::time_step_safety, "time_step_safety", 0.5, "1", "time step over the critical estimate", 0.0, 1.0),
+    par(Vr::density_scaling, "density_scaling", 100.0, "1", "grain mass multiplier (quasi-static)", 1.0, inf),
+    par(Vr::strain_rate_per_s, "strain_rate_per_s", 10.0, "1/s", "largest wall strain rate", 0.0, inf),
+    par(Vr::max_inertial_number, "max_inertial_number", 1e-3, "1", "quasi-static threshold", 0.0, inf),
+    par(Vr::equilibrium_unbalanced_ratio, "equilibrium_unbalanced_ratio", 1e-3, "1",
+        "unbalanced-force ratio that counts as equilibrium", 0.0, 1.0),
+    par(Vr::breakdown_removed_fraction, "breakdown_removed_fraction", 0.05, "1",
+        "removed grains / initial grains that count as breakdown", 0.0, 1.0),
+    par(Vr::threads, "threads", 1, "", "OpenMP threads of this instance", 1, 1024, Type::integer),
+    par(Vr::use_cache, "use_cache", 1, "", "reuse a cached consolidated state (HDF5) when one matches", nan_, nan_,
+        Type::boolean),
+
+    in(Vr::eps_zz, "eps_zz", 0.0, "1", "target vertical strain at the end of the step, from the in-situ state, shortening positive"),
+    in(Vr::eps_xx, "eps_xx", 0.0, "1", "target strain along x (lateral_mode 0)"),
+    in(Vr::eps_yy, "eps_yy", 0.0, "1", "target strain along y (lateral_mode 0)"),
+    in(Vr::sigma_xx_target_MPa, "sigma_xx_target_MPa", 22.0, "MPa", "lateral effective stress target along x (lateral_mode 1)"),
+    in(Vr::sigma_yy_target_MPa, "sigma_yy_target_MPa", 22.0, "MPa", "lateral effective stress target along y (lateral_mode 1)"),
+
+    out(Vr::sigma_xx_MPa, "sigma_xx_MPa", "MPa", "effective stress on the x walls, compressive positive"),
+    out(Vr::sigma_yy_MPa, "sigma_yy_MPa", "MPa", "effective stress on the y walls"),
+    out(Vr::sigma_zz_MPa, "sigma_zz_MPa", "MPa", "effective stress on the z walls"),
+    out(Vr::eps_xx_out, "eps_xx_actual", "1", "strain along x reached, from the in-situ state"),
+    out(Vr::eps_yy_out, "eps_yy_actual", "1", "strain along y reached"),
+    out(Vr::eps_zz_out, "eps_zz_actual", "1", "strain along z reached"),
+    out(Vr::eps_vol, "eps_vol", "1", "volumetric strain from the in-situ state, compaction positive"),
+    out(Vr::porosity_now, "porosity_current", "1", "current porosity"),
+    out(Vr::broken_grains, "broken_grains", "", "grains failed and removed since generation", Type::integer),
+    out(Vr::contacts, "contacts", "", "touching grain pairs", Type::integer),
+    out(Vr::grains, "grains", "", "grains in the sample", Type::integer),
+    out(Vr::unbalanced_ratio, "unbalanced_ratio", "1", "unbalanced-force ratio at the end of the step"),
+    out(Vr::inertial_number, "inertial_number", "1", "inertial number at the end of the step"),
+    out(Vr::tangent_zz_MPa, "tangent_zz_MPa", "MPa",
+        "d sigma_zz / d eps_zz: secant of the last step (after initialisation: of a rolled-back 1e-4 probe)"),
+    out(Vr::particle_steps, "particle_steps", "1", "cumulative particle-steps (cost)"),
+    out(Vr::status, "status", "", "0 ok, 1 not_quasi_static, 2 breakdown, 3 unstable_time_step, 4 no_equilibrium",
+        Type::integer),
+};
+
+const sscm::fmi::ModelInfo kInfo{
+    "sscm_rve",
+    "sscm_rve",
+    "DEM digital sample of Slochteren sandstone with the SSCM contact model (Mehranpour et al. 2021) as a "
+    "strain-driven material point: consolidated to the in-situ effective stresses at initialisation, then each step "
+    "drives the walls quasi-statically to the strain targets",
+    SSCM_VERSION,
+    kVariables,
+    0.0,
+    1.0,
+    0.1,
+};
+
+sscm::rve_fmu::PointSettings settings_from(const sscm::fmi::Values& v) {
+  sscm::rve_fmu::PointSettings s;
+  s.porosity = v.get(Vr::porosity);
+  s.d_min_um = v.get(Vr::d_min_um);
+  s.d_max_um = v.get(Vr::d_max_um);
+  s.size_factor = v.get(Vr::size_factor);
+  s.seed = static_cast<std::int64_t>(v.get(Vr::seed));
+  s.sigma_v0_MPa = v.get(Vr::sigma_v0_MPa);
+  s.sigma_h0_MPa = v.get(Vr::sigma_h0_MPa);
+  s.correlated_material = v.get(Vr::correlated_material) != 0.0;
+  s.material = {v.get(Vr::E_g_GPa), v.get(Vr::R_r),   v.get(Vr::C_el),           v.get(Vr::delta_c_um),
+                v.get(Vr::k_r),     v.get(Vr::gamma), v.get(Vr::T_c_um),         v.get(Vr::K_IC_MPa_sqrt_m),
+                v.get(Vr::kappa),   v.get(Vr::mu)};
+  s.lateral = v.get(Vr::lateral_mode) != 0.0 ? sscm::rve_fmu::Lateral::stress_servo : sscm::rve_fmu::Lateral::fixed_strain;
+  s.time_step_safety = v.get(Vr::time_step_safety);
+  s.density_scaling = v.get(Vr::density_scaling);
+  s.strain_rate_per_s = v.get(Vr::strain_rate_per_s);
+  s.max_inertial_number = v.get(Vr::max_inertial_number);
+  s.equilibrium_unbalanced_ratio = v.get(Vr::equilibrium_unbalanced_ratio);
+  s.breakdown_removed_fraction = v.get(Vr::breakdown_removed_fraction);
+  s.threads = static_cast<std::int64_t>(v.get(Vr::threads));
+  s.use_cache = v.get(Vr::use_cache) != 0.0;
+  return s;
+}
+
+class RveModel final : public sscm::fmi::Model {
+ public:
+  explicit RveModel(const sscm::fmi::InstanceContext& ctx) : ctx_(ctx) {}
+
+  void initialize(sscm::fmi::Values& v) override {
+    make_point(v);
+    if (!point_->initialize()) throw sscm::fmi::InvalidValue(point_->reason());
+    write(v);
+  }
+
+  void do_step(double, double, sscm::fmi::Values& v) override {
+    sscm::rve_fmu::PointTargets t;
+    t.eps = {v.get(Vr::eps_xx), v.get(Vr::eps_yy), v.get(Vr::eps_zz)};
+    t.lateral_MPa = {v.get(Vr::sigma_xx_target_MPa), v.get(Vr::sigma_yy_target_MPa)};
+    for (double e : t.eps)
+      if (!std::isfinite(e) || std::abs(e) > 0.5)
+        throw sscm::fmi::InvalidValue("strain input outside [-0.5, 0.5] or not finite");
+    const bool ok = point_->step(t);
+    write(v);
+    if (!ok) throw sscm::fmi::StepDiscarded(point_->reason());
+  }
+
+  std::vector<std::byte> save_state() const override { return point_ ? point_->save() : std::vector<std::byte>{}; }
+
+  void restore_state(std::span<const std::byte> bytes, const sscm::fmi::Values& v) override {
+    if (bytes.empty()) {
+      point_.reset();
+      return;
+    }
+    make_point(v);
+    point_->restore(bytes);
+  }
+
+ private:
+  void make_point(const sscm::fmi::Values& v) {
+    sscm::rve_fmu::PointLog log;
+    if (ctx_.log_info) log.info = ctx_.log_info;
+    if (ctx_.log_warning) log.warning = ctx_.log_warning;
+    try {
+      point_ = std::make_unique<sscm::rve_fmu::RvePoint>(settings_from(v), log);
+    } catch (const std::exception& e) {
+      throw sscm::fmi::InvalidValue(e.what());
+    }
+  }
+
+  void write(sscm::fmi::Values& v) const {
+    const auto& o = point_->outputs();
+    v.set(Vr::sigma_xx_MPa, o.sigma_MPa[0]);
+    v.set(Vr::sigma_yy_MPa, o.sigma_MPa[1]);
+    v.set(Vr::sigma_zz_MPa, o.sigma_MPa[2]);
+    v.set(Vr::eps_xx_out, o.eps[0]);
+    v.set(Vr::eps_yy_out, o.eps[1]);
+    v.set(Vr::eps_zz_out, o.eps[2]);
+    v.set(Vr::eps_vol, o.eps_vol);
+    v.set(Vr::porosity_now, o.porosity);
+    v.set(Vr::broken_grains, static_cast<double>(o.broken_grains));
+    v.set(Vr::contacts, static_cast<double>(o.contacts));
+    v.set(Vr::grains, static_cast<double>(o.grains));
+    v.set(Vr::unbalanced_ratio, o.unbalanced_ratio);
+    v.set(Vr::inertial_number, o.inertial_number);
+    v.set(Vr::tangent_zz_MPa, o.tangent_zz_MPa);
+    v.set(Vr::particle_steps, o.particle_steps);
+    v.set(Vr::status, o.status);
+  }
+
+  sscm::fmi::InstanceContext ctx_;
+  std::unique_ptr<sscm::rve_fmu::RvePoint> point_;
+};
+
+}  // namespace
+
+const sscm::fmi::ModelInfo& sscm_fmu_model_info() { return kInfo; }
+
+std::unique_ptr<sscm::fmi::Model> sscm_fmu_make_model(const sscm::fmi::InstanceContext& ctx) {
+  return std::make_unique<RveModel>(ctx);
+}

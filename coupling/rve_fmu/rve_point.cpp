@@ -1,0 +1,278 @@
+#include "coupling/rve_fmu/rve_point.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
+
+#include "dem/config/run_case.hpp"
+#include "dem/io/binary.hpp"
+#include "dem/io/h5.hpp"
+
+namespace sscm::rve_fmu {
+namespace {
+
+constexpr double kProbeStrain = 1e-4;
+constexpr std::uint64_t kPointTag = 0x5343534d50544e31ull;  // "SCSMPTN1"
+
+const char kDefaultCase[] = {
+#include "default_case.inc"
+};
+
+std::uint64_t fnv1a(std::string_view s) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
+  return h;
+}
+
+std::filesystem::path cache_root() {
+  if (const char* d = std::getenv("SSCM_RVE_CACHE_DIR"); d && *d) return d;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "sscm" / "rve_fmu";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "sscm" / "rve_fmu";
+  return std::filesystem::temp_directory_path() / "sscm_rve_fmu_cache";
+}
+
+void put_outputs(dem::io::ByteWriter& w, const PointOutputs& o) {
+  static_assert(std::is_trivially_copyable_v<PointOutputs>);
+  w.put(o);
+}
+
+}  // namespace
+
+const std::string& default_case_text() {
+  static const std::string text(kDefaultCase);
+  return text;
+}
+
+RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(std::move(log)) {
+  toml::table root = toml::parse(default_case_text());
+  auto& sample = *root["sample"].as_table();
+  sample.insert_or_assign("porosity", s.porosity);
+  sample.insert_or_assign("d_min_um", s.d_min_um);
+  sample.insert_or_assign("d_max_um", s.d_max_um);
+  sample.insert_or_assign("size_factor", s.size_factor);
+  sample.insert_or_assign("seed", s.seed);
+  if (s.correlated_material) {
+    toml::table m;
+    m.insert("correlated", true);
+    root.insert_or_assign("material", std::move(m));
+  } else {
+    auto& m = *root["material"].as_table();
+    const PaperMaterial& p = s.material;
+    m.insert_or_assign("E_g_GPa", p.E_g_GPa);
+    m.insert_or_assign("R_r", p.R_r);
+    m.insert_or_assign("C_el", p.C_el);
+    m.insert_or_assign("delta_c_um", p.delta_c_um);
+    m.insert_or_assign("k_r", p.k_r);
+    m.insert_or_assign("gamma", p.gamma);
+    m.insert_or_assign("T_c_um", p.T_c_um);
+    m.insert_or_assign("K_IC_MPa_sqrt_m", p.K_IC_MPa_sqrt_m);
+    m.insert_or_assign("kappa", p.kappa);
+    m.insert_or_assign("mu", p.mu);
+  }
+  toml::table num;
+  num.insert("time_step_safety", s.time_step_safety);
+  num.insert("density_scaling", s.density_scaling);
+  num.insert("strain_rate_per_s", s.strain_rate_per_s);
+  num.insert("max_inertial_number", s.max_inertial_number);
+  num.insert("equilibrium_unbalanced_ratio", s.equilibrium_unbalanced_ratio);
+  num.insert("breakdown_removed_fraction", s.breakdown_removed_fraction);
+  num.insert("threads", s.threads);
+  root.insert_or_assign("numerics", std::move(num));
+  auto& protocol = *root["protocol"].as_table();
+  protocol.insert_or_assign("initial_axial_MPa", s.sigma_v0_MPa);
+  protocol.insert_or_assign("initial_lateral_MPa", s.sigma_h0_MPa);
+  // The depletion end is not used by the FMU; kept valid above the in-situ stress.
+  protocol.insert_or_assign("final_axial_MPa", s.sigma_v0_MPa + 32.0);
+  std::ostringstream text;
+  text << "# sscm_rve FMU case, composed from default_case.toml and the FMU's parameters\n" << root << "\n";
+  rc_ = dem::config::parse_run_case_text(text.str(), "sscm_rve_fmu.toml");
+}
+
+std::filesystem::path RvePoint::cache_file() const {
+  const std::string key = fmt::format("{}\nversion {}\nprobe {:.17g}\nlateral {}\n", rc_.text, SSCM_VERSION,
+                                      kProbeStrain, static_cast<int>(settings_.lateral));
+  return cache_root() / fmt::format("consolidated_{:016x}.h5", fnv1a(key));
+}
+
+// The RVE's strain (from the generated length L0) of a strain from the in-situ length L_is:
+// (L0 - L) / L0 = e_is + e (1 - e_is), with e_is = (L0 - L_is) / L0.
+double RvePoint::rve_strain(int k, double eps_from_in_situ) const {
+  return eps_in_situ_[k] + eps_from_in_situ * (1.0 - eps_in_situ_[k]);
+}
+
+dem::rve::TargetStage RvePoint::stage_for(const PointTargets& t) const {
+  using dem::rve::AxisTarget;
+  dem::rve::TargetStage st;
+  for (int k = 0; k < 2; ++k)
+    st.axis[k] = settings_.lateral == Lateral::fixed_strain
+                     ? AxisTarget{AxisTarget::Kind::strain, rve_strain(k, t.eps[k])}
+                     : AxisTarget{AxisTarget::Kind::stress, t.lateral_MPa[k] * 1e6};
+  st.axis[2] = {AxisTarget::Kind::strain, rve_strain(2, t.eps[2])};
+  return st;
+}
+
+void RvePoint::measure(double tangent) {
+  const dem::rve::RveState s = rve_->state();
+  for (int k = 0; k < 3; ++k) {
+    out_.sigma_MPa[k] = s.stress[k] * 1e-6;
+    out_.eps[k] = (s.strain[k] - eps_in_situ_[k]) / (1.0 - eps_in_situ_[k]);
+  }
+  // Volumetric strain from the in-situ state: (V_is - V) / V_is = 1 - (1 - ev) / (1 - ev_is).
+  out_.eps_vol = 1.0 - (1.0 - s.volumetric_strain) / (1.0 - volume_strain_in_situ_);
+  out_.porosity = s.porosity;
+  out_.broken_grains = s.broken_grains;
+  out_.contacts = s.pair_contacts;
+  out_.grains = s.grains;
+  out_.unbalanced_ratio = s.unbalanced_force_ratio;
+  out_.inertial_number = s.inertial_number;
+  out_.tangent_zz_MPa = tangent;
+  out_.particle_steps = static_cast<double>(rve_->particle_steps());
+}
+
+bool RvePoint::initialize() {
+  using dem::rve::AxisTarget;
+  const std::filesystem::path cache = cache_file();
+  std::vector<std::byte> bytes;
+  from_cache_ = false;
+  if (settings_.use_cache && std::filesystem::exists(cache)) {
+    try {
+      const auto f = dem::io::H5File::open_read(cache);
+      if (f.read_string_attribute("/", "case_text") == rc_.text && f.read_string_attribute("/", "version") == SSCM_VERSION) {
+        bytes = f.read_bytes("/state");
+        probe_tangent_MPa_ = f.read_double_attribute("/", "probe_tangent_MPa");
+        rve_ = dem::rve::Rve::restore(rc_, bytes);
+        from_cache_ = true;
+        log_.info(fmt::format("consolidated state loaded from {}", cache.string()));
+      } else {
+        log_.warning(fmt::format("cache file {} is for another case or version; consolidating again", cache.string()));
+      }
+    } catch (const std::exception& e) {
+      log_.warning(fmt::format("cache file {} unreadable ({}); consolidating again", cache.string(), e.what()));
+      rve_.reset();
+    }
+  }
+  if (!from_cache_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    rve_ = std::make_unique<dem::rve::Rve>(rc_);
+    log_.info(fmt::format("sample generated: {} grains, porosity {:.4f}; consolidating to sigma_v' = {:g}, "
+                          "sigma_h' = {:g} MPa",
+                          rve_->initial_grains(), rve_->state().porosity, settings_.sigma_v0_MPa, settings_.sigma_h0_MPa));
+    auto last = std::chrono::steady_clock::now();
+    rve_->set_progress([&](const dem::rve::RveState& s) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last < std::chrono::seconds(10)) return;
+      last = now;
+      log_.info(fmt::format("consolidating: sigma = ({:.2f}, {:.2f}, {:.2f}) MPa, unbalanced {:.2e}",
+                            s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, s.unbalanced_force_ratio));
+    });
+    dem::rve::TargetStage in_situ;
+    in_situ.axis[0] = in_situ.axis[1] = {AxisTarget::Kind::stress, settings_.sigma_h0_MPa * 1e6};
+    in_situ.axis[2] = {AxisTarget::Kind::stress, settings_.sigma_v0_MPa * 1e6};
+    const dem::rve::Status st = rve_->drive(in_situ, "consolidate to the in-situ state");
+    rve_->set_progress({});
+    if (st != dem::rve::Status::ok) {
+      reason_ = fmt::format("consolidation to sigma_v' = {:g}, sigma_h' = {:g} MPa failed: {}", settings_.sigma_v0_MPa,
+                            settings_.sigma_h0_MPa, dem::rve::to_string(st));
+      out_.status = static_cast<int>(st);
+      return false;
+    }
+    bytes = rve_->save_state();
+    // Probe: a small axial shortening under the chosen lateral condition, then rolled back.
+    const dem::rve::RveState s0 = rve_->state();
+    for (int k = 0; k < 3; ++k) eps_in_situ_[k] = s0.strain[k];
+    PointTargets probe;
+    probe.eps[2] = kProbeStrain;
+    probe.lateral_MPa = {settings_.sigma_h0_MPa, settings_.sigma_h0_MPa};
+    const dem::rve::Status sp = rve_->drive(stage_for(probe), "tangent probe");
+    const dem::rve::RveState s1 = rve_->state();
+    probe_tangent_MPa_ = sp == dem::rve::Status::ok ? (s1.stress[2] - s0.stress[2]) * 1e-6 / (s1.strain[2] - s0.strain[2])
+                                                    : std::nan("");
+    rve_ = dem::rve::Rve::restore(rc_, bytes);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    log_.info(fmt::format("consolidated in {:.1f} s; probe tangent {:.1f} MPa", secs, probe_tangent_MPa_));
+    if (settings_.use_cache) {
+      try {
+        std::filesystem::create_directories(cache.parent_path());
+        const auto tmp = cache.parent_path() / (cache.filename().string() + fmt::format(".tmp{}", ::getpid()));
+        {
+          dem::io::H5File f(tmp);
+          f.write_bytes("/", "state", bytes);
+          f.write_attribute("/", "case_text", rc_.text);
+          f.write_attribute("/", "version", std::string_view(SSCM_VERSION));
+          f.write_attribute("/", "probe_tangent_MPa", probe_tangent_MPa_);
+          f.write_attribute("/", "description",
+                            std::string_view("sscm_rve FMU: RVE checkpoint (dem::rve::Rve::save_state) consolidated to "
+                                             "the in-situ state of case_text"));
+          f.close();
+        }
+        std::filesystem::rename(tmp, cache);
+        log_.info(fmt::format("consolidated state cached in {}", cache.string()));
+      } catch (const std::exception& e) {
+        log_.warning(fmt::format("could not write the cache file {}: {}", cache.string(), e.what()));
+      }
+    }
+  }
+  const dem::rve::RveState s = rve_->state();
+  for (int k = 0; k < 3; ++k) eps_in_situ_[k] = s.strain[k];
+  volume_strain_in_situ_ = s.volumetric_strain;
+  out_.status = 0;
+  measure(probe_tangent_MPa_);
+  return true;
+}
+
+bool RvePoint::step(const PointTargets& t) {
+  if (!rve_) throw std::logic_error("RvePoint::step before initialize");
+  const double sz = out_.sigma_MPa[2], ez = out_.eps[2];
+  const dem::rve::Status st = rve_->drive(stage_for(t), "fmu step");
+  out_.status = static_cast<int>(st);
+  const double previous_tangent = out_.tangent_zz_MPa;
+  measure(previous_tangent);
+  if (st != dem::rve::Status::ok) {
+    reason_ = fmt::format("step to eps_zz = {:.6g} failed: {} (sigma_zz' = {:.3f} MPa, {} grains broken)", t.eps[2],
+                          dem::rve::to_string(st), out_.sigma_MPa[2], out_.broken_grains);
+    return false;
+  }
+  if (std::abs(out_.eps[2] - ez) > 1e-9) out_.tangent_zz_MPa = (out_.sigma_MPa[2] - sz) / (out_.eps[2] - ez);
+  return true;
+}
+
+std::vector<std::byte> RvePoint::save() const {
+  dem::io::ByteWriter w;
+  w.tag(kPointTag);
+  w.put<std::uint8_t>(rve_ ? 1 : 0);
+  if (rve_) w.put_bytes(rve_->save_state());
+  w.put(eps_in_situ_);
+  w.put(volume_strain_in_situ_);
+  w.put(probe_tangent_MPa_);
+  put_outputs(w, out_);
+  w.put_string(reason_);
+  w.tag(kPointTag);
+  return w.take();
+}
+
+void RvePoint::restore(std::span<const std::byte> bytes) {
+  dem::io::ByteReader r(bytes);
+  r.expect_tag(kPointTag, "an sscm_rve material-point state");
+  std::unique_ptr<dem::rve::Rve> rve;
+  if (r.get<std::uint8_t>() != 0) rve = dem::rve::Rve::restore(rc_, r.get_bytes());
+  const auto eps = r.get<std::array<double, 3>>();
+  const auto ev = r.get<double>();
+  const auto probe = r.get<double>();
+  const auto out = r.get<PointOutputs>();
+  std::string reason = r.get_string();
+  r.expect_tag(kPointTag, "the end of an sscm_rve material-point state");
+  rve_ = std::move(rve);
+  eps_in_situ_ = eps;
+  volume_strain_in_situ_ = ev;
+  probe_tangent_MPa_ = probe;
+  out_ = out;
+  reason_ = std::move(reason);
+}
+
+}  // namespace sscm::rve_fmu

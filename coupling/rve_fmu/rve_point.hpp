@@ -1,0 +1,122 @@
+// The digital sample as a strain-driven material point: what the sscm_rve FMU steps, with no
+// FMI in it (the value-reference mapping is rve_fmu.cpp). Built from a default case
+// (default_case.toml) whose values the settings override; consolidated once to the in-situ
+// effective stresses (sigma_v0 axial on z, sigma_h0 on x and y), then driven by total strain
+// targets measured from that consolidated state.
+//
+// Consolidation is the expensive part (minutes), so the consolidated state is cached in HDF5
+// (one file per key, key = hash of the complete case text, the code version and the probe
+// settings) and reused when the same sample is asked for again. The cache folder is
+// $SSCM_RVE_CACHE_DIR, else $XDG_CACHE_HOME/sscm/rve_fmu, else ~/.cache/sscm/rve_fmu.
+//
+// Tangent: after consolidation a probe step (axial strain +1e-4 under the chosen lateral
+// condition, then rolled back exactly) gives an initial secant d sigma_zz / d eps_zz; after every
+// step the secant of that step replaces it (when the step changed eps_zz by more than 1e-9).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dem/rve/rve.hpp"
+
+namespace sscm::rve_fmu {
+
+/// Table 1 units, as a case file's [material] gives them.
+struct PaperMaterial {
+  double E_g_GPa = 90.0, R_r = 0.16, C_el = 7.0, delta_c_um = 0.55, k_r = 2.5, gamma = 0.06, T_c_um = 5.2,
+         K_IC_MPa_sqrt_m = 1.0, kappa = 0.11, mu = 0.30;
+};
+
+enum class Lateral { fixed_strain = 0, stress_servo = 1 };
+
+struct PointSettings {
+  double porosity = 0.215;
+  double d_min_um = 110.0, d_max_um = 300.0;
+  double size_factor = 1.0;
+  std::int64_t seed = 1;
+  double sigma_v0_MPa = 35.0, sigma_h0_MPa = 22.0;
+  bool correlated_material = false;  // true: every SSCM parameter from the porosity correlations
+  PaperMaterial material;
+  Lateral lateral = Lateral::fixed_strain;
+  // Quasi-static numerics (dem::rve::Numerics defaults)
+  double time_step_safety = 0.5, density_scaling = 100.0, strain_rate_per_s = 10.0,
+         max_inertial_number = 1e-3, equilibrium_unbalanced_ratio = 1e-3, breakdown_removed_fraction = 0.05;
+  std::int64_t threads = 1;
+  bool use_cache = true;
+};
+
+struct PointTargets {
+  // Total strain from the in-situ state, (L_in_situ - L) / L_in_situ, shortening positive (x, y
+  // used with fixed_strain).
+  std::array<double, 3> eps{};
+  std::array<double, 2> lateral_MPa{};  // sigma_xx', sigma_yy' targets (stress_servo)
+};
+
+struct PointOutputs {
+  std::array<double, 3> sigma_MPa{};  // effective stresses of the wall pairs
+  std::array<double, 3> eps{};        // strains from the in-situ state
+  double eps_vol = 0.0;               // volumetric strain from the in-situ state
+  double porosity = 0.0;              // current
+  std::int64_t broken_grains = 0, contacts = 0, grains = 0;
+  double unbalanced_ratio = 0.0, inertial_number = 0.0;
+  double tangent_zz_MPa = 0.0;
+  double particle_steps = 0.0;        // cumulative
+  std::int64_t status = 0;            // dem::rve::Status of the last drive (0 ok)
+};
+
+/// Logging hooks (the FMU passes its importer's logger).
+struct PointLog {
+  std::function<void(const std::string&)> info = [](const std::string&) {};
+  std::function<void(const std::string&)> warning = [](const std::string&) {};
+};
+
+class RvePoint {
+ public:
+  /// Composes and validates the case (throws dem::config::CaseError / std::invalid_argument
+  /// naming the key and value). Generates nothing yet.
+  RvePoint(const PointSettings& s, PointLog log = {});
+
+  /// Consolidates to the in-situ state (or loads it from the cache) and measures the probe
+  /// tangent. Returns false (with reason()) when consolidation fails (breakdown, ...).
+  bool initialize();
+  /// Drives to the targets and equilibrates. False with reason() when it cannot.
+  bool step(const PointTargets& t);
+  const PointOutputs& outputs() const { return out_; }
+  const std::string& reason() const { return reason_; }
+  const dem::rve::RunCase& run_case() const { return rc_; }
+  const dem::rve::Rve& rve() const { return *rve_; }
+  /// Where the consolidated state was (or would be) cached.
+  std::filesystem::path cache_file() const;
+  bool loaded_from_cache() const { return from_cache_; }
+
+  /// Dynamic state (RVE checkpoint, in-situ reference, tangent memory, outputs) as bytes.
+  std::vector<std::byte> save() const;
+  void restore(std::span<const std::byte> bytes);
+
+ private:
+  void measure(double tangent);
+  dem::rve::TargetStage stage_for(const PointTargets& t) const;
+  double rve_strain(int k, double eps_from_in_situ) const;
+
+  PointSettings settings_;
+  PointLog log_;
+  dem::rve::RunCase rc_;
+  std::unique_ptr<dem::rve::Rve> rve_;
+  std::array<double, 3> eps_in_situ_{};  // RVE strains at the in-situ state
+  double volume_strain_in_situ_ = 0.0;
+  double probe_tangent_MPa_ = 0.0;
+  PointOutputs out_;
+  std::string reason_;
+  bool from_cache_ = false;
+};
+
+/// The default case text (default_case.toml), compiled in.
+const std::string& default_case_text();
+
+}  // namespace sscm::rve_fmu

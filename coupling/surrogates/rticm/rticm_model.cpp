@@ -1,0 +1,257 @@
+// The RTiCM FMU: maps FMI variables to the plain Rticm class (rticm.hpp; Pruiksma et al. 2015,
+// NAM 2021 parameters). One input, the total vertical strain eps_zz at the END of the step (the
+// column imposes strain, reads stress, like the DEM material point); time in seconds.
+//
+// Outputs, with sigma = sigma_zz_MPa the effective vertical stress from the model:
+//   sigma_xx_MPa = sigma_yy_MPa = sigma_h0 + nu/(1 - nu) (sigma_zz - sigma_v0)  (uniaxial strain,
+//                  elastic lateral response; the model itself is one-dimensional)
+//   eps_vol = eps_zz (no lateral strain)
+//   porosity_current = 1 - (1 - porosity)/(1 - eps_vol)  (solid volume conserved)
+//   tangent_zz_MPa = d sigma_zz / d eps_zz of the last step: the consistent step tangent from
+//                  CVODE's sensitivity (1/c_md for a short step; before any step, 1/c_md)
+// The DEM-only outputs (broken_grains, contacts, unbalanced_ratio, inertial_number) are 0.
+//
+// The initial value of eps_zz, if not 0, is applied instantaneously (elastic) at initialisation.
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include "coupling/fmi2/model.hpp"
+#include "coupling/surrogates/rticm/rticm.hpp"
+#include "dem/io/binary.hpp"
+
+#ifndef SSCM_VERSION
+#define SSCM_VERSION "unknown"
+#endif
+
+namespace {
+
+using namespace sscm::fmi;
+namespace rt = sscm::rticm;
+
+enum class Vr : std::uint32_t {
+  // parameters (fixed, exact); 1-5 as in the linear surrogate
+  porosity = 1,
+  C_m_per_MPa = 2,
+  sigma_v0_MPa = 3,
+  sigma_h0_MPa = 4,
+  poisson_ratio = 5,
+  cmd_factor = 10,
+  cmref_factor = 11,
+  b = 12,
+  sigma_ref_rate_MPa_per_yr = 13,
+  rtol = 14,
+  atol_strain = 15,
+  // input
+  eps_zz = 100,
+  // outputs
+  sigma_zz_MPa = 200,
+  sigma_xx_MPa = 201,
+  sigma_yy_MPa = 202,
+  eps_vol = 203,
+  porosity_current = 204,
+  tangent_zz_MPa = 205,
+  broken_grains = 206,
+  contacts = 207,
+  unbalanced_ratio = 208,
+  inertial_number = 209,
+  // locals
+  eps_inelastic = 300,
+  c_m_per_MPa = 301,
+  inelastic_rate_per_s = 302,
+  cvode_steps = 303,
+};
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+constexpr Variable param(Vr vr, const char* name, double start, const char* unit, const char* desc,
+                         double lo, double hi) {
+  return {static_cast<std::uint32_t>(vr), name, Type::real, Causality::parameter, Variability::fixed,
+          Initial::exact, start, unit, desc, lo, hi};
+}
+constexpr Variable out(Vr vr, const char* name, const char* unit, const char* desc,
+                       Type type = Type::real) {
+  return {static_cast<std::uint32_t>(vr), name, type, Causality::output,
+          type == Type::real ? Variability::continuous : Variability::discrete, Initial::calculated,
+          0.0, type == Type::real ? unit : "", desc, nan, nan};
+}
+constexpr Variable local(Vr vr, const char* name, const char* unit, const char* desc,
+                         Type type = Type::real) {
+  return {static_cast<std::uint32_t>(vr), name, type, Causality::local,
+          type == Type::real ? Variability::continuous : Variability::discrete, Initial::calculated,
+          0.0, type == Type::real ? unit : "", desc, nan, nan};
+}
+
+const Variable variables[] = {
+    param(Vr::porosity, "porosity", 0.215, "1", "in-situ porosity, in (0, 1)", 0.0, 1.0),
+    param(Vr::C_m_per_MPa, "C_m_per_MPa", 1e-4, "1/MPa", "compaction coefficient C_m", 0.0, 1e-2),
+    param(Vr::cmd_factor, "cmd_factor", 0.4, "1", "direct compressibility c_md / C_m", 0.0, 10.0),
+    param(Vr::cmref_factor, "cmref_factor", 0.8, "1", "reference isotach c_mref / C_m (> cmd_factor)",
+          0.0, 10.0),
+    param(Vr::b, "b", 0.021, "1", "rate exponent b of the isotach law", 1e-3, 0.5),
+    param(Vr::sigma_ref_rate_MPa_per_yr, "sigma_ref_rate_MPa_per_yr", 3.16e-5, "MPa/yr",
+          "reference loading rate sigmadot_ref", 0.0, 1e3),
+    param(Vr::sigma_v0_MPa, "sigma_v0_MPa", 35.0, "MPa",
+          "initial effective vertical stress = the RTiCM reference stress sigma_ref", 0.0, 1e3),
+    param(Vr::sigma_h0_MPa, "sigma_h0_MPa", 22.0, "MPa", "initial effective horizontal stress", 0.0, 1e3),
+    param(Vr::poisson_ratio, "poisson_ratio", 0.2, "1", "Poisson ratio of the lateral response", 0.0, 0.5),
+    param(Vr::rtol, "rtol", 1e-10, "1", "CVODE relative tolerance", 1e-14, 1e-3),
+    param(Vr::atol_strain, "atol_strain", 1e-14, "1", "CVODE absolute tolerance on the inelastic strain",
+          1e-20, 1e-6),
+    {static_cast<std::uint32_t>(Vr::eps_zz), "eps_zz", Type::real, Causality::input,
+     Variability::continuous, Initial::none, 0.0, "1",
+     "total vertical strain at the end of the step (shortening positive, from the in-situ state)", nan,
+     nan},
+    out(Vr::sigma_zz_MPa, "sigma_zz_MPa", "MPa", "effective vertical stress (compression positive)"),
+    out(Vr::sigma_xx_MPa, "sigma_xx_MPa", "MPa", "effective horizontal stress, x"),
+    out(Vr::sigma_yy_MPa, "sigma_yy_MPa", "MPa", "effective horizontal stress, y"),
+    out(Vr::eps_vol, "eps_vol", "1", "volumetric strain (= eps_zz, uniaxial strain)"),
+    out(Vr::porosity_current, "porosity_current", "1", "current porosity, 1 - (1 - porosity)/(1 - eps_vol)"),
+    out(Vr::tangent_zz_MPa, "tangent_zz_MPa", "MPa",
+        "d sigma_zz / d eps_zz of the last step (consistent step tangent)"),
+    out(Vr::broken_grains, "broken_grains", "", "broken grains (always 0: continuum law)", Type::integer),
+    out(Vr::contacts, "contacts", "", "contacts (always 0: continuum law)", Type::integer),
+    out(Vr::unbalanced_ratio, "unbalanced_ratio", "1", "unbalanced-force ratio (always 0: continuum law)"),
+    out(Vr::inertial_number, "inertial_number", "1", "inertial number (always 0: continuum law)"),
+    local(Vr::eps_inelastic, "eps_inelastic", "1", "inelastic (secular) strain eps_i"),
+    local(Vr::c_m_per_MPa, "c_m_per_MPa", "1/MPa", "the isotach of the state, c_m"),
+    local(Vr::inelastic_rate_per_s, "inelastic_rate_per_s", "1/s", "d eps_i / dt at the step end"),
+    local(Vr::cvode_steps, "cvode_steps", "", "CVODE internal steps in the last step", Type::integer),
+};
+
+const ModelInfo info{
+    .model_name = "sscm RTiCM rate-type isotach compaction model",
+    .model_identifier = "sscm_rticm",
+    .description = "Rate-type isotach compaction model (Pruiksma et al. 2015, NAM 2021 parameters), "
+                   "strain driven, integrated with SUNDIALS CVODE",
+    .version = SSCM_VERSION,
+    .variables = variables,
+    .default_start_time = 0.0,
+    .default_stop_time = 30.0 * rt::seconds_per_year,
+    .default_step_size = rt::seconds_per_year,
+};
+
+constexpr std::uint64_t state_tag = 0x52544943'4d000001ULL;  // "RTICM", format 1
+
+rt::Parameters parameters_from(const Values& v) {
+  rt::Parameters p;
+  p.compressibility_per_MPa = v.get(Vr::C_m_per_MPa);
+  p.cmd_factor = v.get(Vr::cmd_factor);
+  p.cmref_factor = v.get(Vr::cmref_factor);
+  p.b = v.get(Vr::b);
+  p.sigma_ref_rate_MPa_per_yr = v.get(Vr::sigma_ref_rate_MPa_per_yr);
+  p.sigma_ref_MPa = v.get(Vr::sigma_v0_MPa);
+  p.rtol = v.get(Vr::rtol);
+  p.atol_strain = v.get(Vr::atol_strain);
+  return p;
+}
+
+std::string number(double x) {
+  std::ostringstream os;
+  os.precision(17);
+  os << x;
+  return os.str();
+}
+
+// The parameters only the FMU uses (the Rticm class validates its own).
+void check_fmu_only_parameters(const Values& v) {
+  const double phi = v.get(Vr::porosity);
+  if (!(phi > 0.0 && phi < 1.0))
+    throw InvalidValue("RTiCM parameter porosity must be in (0, 1); got " + number(phi));
+  const double sh = v.get(Vr::sigma_h0_MPa);
+  if (!(sh > 0.0 && sh <= 1e3))
+    throw InvalidValue("RTiCM parameter sigma_h0_MPa must be in (0, 1000]; got " + number(sh));
+  const double nu = v.get(Vr::poisson_ratio);
+  if (!(nu >= 0.0 && nu < 0.5))
+    throw InvalidValue("RTiCM parameter poisson_ratio must be in [0, 0.5); got " + number(nu));
+}
+
+class RticmModel final : public Model {
+ public:
+  void initialize(Values& v) override {
+    check_fmu_only_parameters(v);
+    try {
+      model_.emplace(parameters_from(v));
+      if (v.get(Vr::eps_zz) != 0.0) model_->impose_instantaneous_strain(v.get(Vr::eps_zz));
+    } catch (const rt::InvalidParameter& e) {
+      throw InvalidValue(e.what());
+    } catch (const std::invalid_argument& e) {
+      throw InvalidValue(e.what());
+    } catch (const rt::StepFailure& e) {
+      throw InvalidValue(e.what());  // an initial strain outside the domain is bad input
+    }
+    write_outputs(v);
+  }
+
+  void do_step(double /*t*/, double h, Values& v) override {
+    try {
+      model_->step(v.get(Vr::eps_zz), h);
+    } catch (const rt::StepFailure& e) {
+      throw StepDiscarded(e.what());
+    } catch (const std::invalid_argument& e) {
+      throw InvalidValue(e.what());
+    }
+    write_outputs(v);
+  }
+
+  std::vector<std::byte> save_state() const override {
+    dem::io::ByteWriter w;
+    w.tag(state_tag);
+    w.put(model_->state());
+    return w.take();
+  }
+
+  void restore_state(std::span<const std::byte> bytes, const Values& v) override {
+    dem::io::ByteReader r(bytes);
+    r.expect_tag(state_tag, "an RTiCM state (format 1)");
+    const auto s = r.get<rt::State>();
+    if (!r.at_end()) throw std::runtime_error("RTiCM state: trailing bytes");
+    // A fresh instance (or one whose parameters the saved values change) rebuilds the model.
+    const rt::Parameters p = parameters_from(v);
+    if (!model_ || !same(model_->parameters(), p)) model_.emplace(p);
+    model_->set_state(s);
+  }
+
+ private:
+  static bool same(const rt::Parameters& a, const rt::Parameters& b) {
+    return a.compressibility_per_MPa == b.compressibility_per_MPa && a.cmd_factor == b.cmd_factor &&
+           a.cmref_factor == b.cmref_factor && a.b == b.b &&
+           a.sigma_ref_rate_MPa_per_yr == b.sigma_ref_rate_MPa_per_yr &&
+           a.sigma_ref_MPa == b.sigma_ref_MPa && a.rtol == b.rtol && a.atol_strain == b.atol_strain;
+  }
+
+  void write_outputs(Values& v) const {
+    const rt::Rticm& m = *model_;
+    const double sigma = m.sigma_MPa();
+    const double nu = v.get(Vr::poisson_ratio);
+    const double sigma_h = v.get(Vr::sigma_h0_MPa) + nu / (1.0 - nu) * (sigma - v.get(Vr::sigma_v0_MPa));
+    const double eps_vol = m.eps();
+    v.set(Vr::sigma_zz_MPa, sigma);
+    v.set(Vr::sigma_xx_MPa, sigma_h);
+    v.set(Vr::sigma_yy_MPa, sigma_h);
+    v.set(Vr::eps_vol, eps_vol);
+    v.set(Vr::porosity_current, 1.0 - (1.0 - v.get(Vr::porosity)) / (1.0 - eps_vol));
+    v.set(Vr::tangent_zz_MPa, m.tangent_MPa());
+    v.set(Vr::broken_grains, 0.0);
+    v.set(Vr::contacts, 0.0);
+    v.set(Vr::unbalanced_ratio, 0.0);
+    v.set(Vr::inertial_number, 0.0);
+    v.set(Vr::eps_inelastic, m.eps_inelastic());
+    v.set(Vr::c_m_per_MPa, m.c_m());
+    v.set(Vr::inelastic_rate_per_s, m.inelastic_rate_per_s());
+    v.set(Vr::cvode_steps, static_cast<double>(m.last_step_stats().internal_steps));
+  }
+
+  std::optional<rt::Rticm> model_;
+};
+
+}  // namespace
+
+const sscm::fmi::ModelInfo& sscm_fmu_model_info() { return info; }
+
+std::unique_ptr<sscm::fmi::Model> sscm_fmu_make_model(const sscm::fmi::InstanceContext& /*ctx*/) {
+  return std::make_unique<RticmModel>();
+}

@@ -1,0 +1,29 @@
+# Tests of coupling/: FMU conformance, surrogates, importer, RVE FMU.
+add_subdirectory(fmi2)
+add_subdirectory(rticm)
+add_subdirectory(importer)
+add_subdirectory(rve_fmu)
+
+# The packaging checks of tests/coupling/fmi2 for the other two FMUs: only the 34 fmi2 symbols
+# exported, the archive layout, every dependency of the .so resolvable, the XML valid.
+foreach(id sscm_rve sscm_rticm)
+  if(NOT TARGET ${id}_fmu)
+    continue()
+  endif()
+  get_target_property(so ${id}_fmu SSCM_FMU_SO)
+  get_target_property(xml ${id}_fmu SSCM_FMU_XML)
+  get_target_property(file ${id}_fmu SSCM_FMU_FILE)
+  set(scripts ${CMAKE_CURRENT_SOURCE_DIR}/fmi2)
+  add_test(NAME fmi2.${id}_exports_only_fmi2
+    COMMAND ${CMAKE_COMMAND} -DSO=${so} -DNM=${CMAKE_NM} -P ${scripts}/check_exports.cmake)
+  add_test(NAME fmi2.${id}_archive_layout
+    COMMAND ${CMAKE_COMMAND} -DFMU=${file} -DID=${id} -P ${scripts}/check_archive.cmake)
+  add_test(NAME fmi2.${id}_ldd_resolves COMMAND ${CMAKE_COMMAND} -DSO=${so} -P ${scripts}/check_ldd.cmake)
+  if(SSCM_XMLLINT AND EXISTS ${SSCM_FMI2_SCHEMA_DIR}/fmi2ModelDescription.xsd)
+    add_test(NAME fmi2.${id}_xml_schema
+      COMMAND ${SSCM_XMLLINT} --noout --schema ${SSCM_FMI2_SCHEMA_DIR}/fmi2ModelDescription.xsd ${xml})
+  else()
+    add_test(NAME fmi2.${id}_xml_schema COMMAND sh -c "echo 'SKIP: needs xmllint and the FMI 2.0 schema'; exit 77")
+    set_tests_properties(fmi2.${id}_xml_schema PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+endforeach()

@@ -1,0 +1,162 @@
+// The RTiCM FMU as an importer sees it (dlopen the packaged .so, value references from the
+// generated modelDescription.xml): its steps equal the Rticm class's to the last bit (same code,
+// same operations), the derived outputs follow their closed forms, a tensile step is discarded
+// with a message, a bad parameter is an error with a message, and FMU states roll back and
+// serialise into a fresh instance bitwise.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "coupling/surrogates/rticm/rticm.hpp"
+#include "fmu_api.hpp"
+
+namespace {
+
+using sscm_test::FmuApi;
+using sscm_test::LogRecord;
+using sscm_test::ModelDescription;
+
+const std::string so_path = SSCM_RTICM_SO;
+const std::string fmu_dir = SSCM_RTICM_FMU_DIR;
+const std::string resource_uri = "file://" + fmu_dir + "/resources/";
+constexpr double year = sscm::rticm::seconds_per_year;
+
+class Fmi2Rticm : public ::testing::Test {
+ protected:
+  FmuApi api{so_path};
+  ModelDescription md{fmu_dir + "/modelDescription.xml"};
+  std::vector<LogRecord> log;
+  fmi2CallbackFunctions callbacks{sscm_test::record_logger, nullptr, nullptr, nullptr, &log};
+  std::vector<fmi2Component> instances;
+
+  void TearDown() override {
+    for (auto c : instances) api.FreeInstance(c);
+  }
+  fmi2Component instantiate(const char* name = "mp") {
+    fmi2Component c = api.Instantiate(name, fmi2CoSimulation, md.guid.c_str(), resource_uri.c_str(), &callbacks,
+                                      fmi2False, fmi2False);
+    if (c != nullptr) instances.push_back(c);
+    return c;
+  }
+  fmi2Component initialised(const char* name = "mp") {
+    fmi2Component c = instantiate(name);
+    EXPECT_NE(c, nullptr);
+    EXPECT_EQ(api.SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
+    EXPECT_EQ(api.EnterInitializationMode(c), fmi2OK);
+    EXPECT_EQ(api.ExitInitializationMode(c), fmi2OK);
+    return c;
+  }
+  double get(fmi2Component c, const char* name) {
+    const fmi2ValueReference vr = md[name];
+    double x = -1.0;
+    EXPECT_EQ(api.GetReal(c, &vr, 1, &x), fmi2OK) << name;
+    return x;
+  }
+  fmi2Status set(fmi2Component c, const char* name, double x) {
+    const fmi2ValueReference vr = md[name];
+    return api.SetReal(c, &vr, 1, &x);
+  }
+  fmi2Status step(fmi2Component c, double t, double h, double eps) {
+    EXPECT_EQ(set(c, "eps_zz", eps), fmi2OK);
+    return api.DoStep(c, t, h, fmi2True);
+  }
+  std::vector<double> outputs(fmi2Component c) {
+    std::vector<fmi2ValueReference> vrs;
+    for (const char* n : {"sigma_zz_MPa", "sigma_xx_MPa", "sigma_yy_MPa", "eps_vol", "porosity_current", "tangent_zz_MPa",
+                          "eps_inelastic", "c_m_per_MPa"})
+      vrs.push_back(md[n]);
+    std::vector<double> out(vrs.size());
+    EXPECT_EQ(api.GetReal(c, vrs.data(), vrs.size(), out.data()), fmi2OK);
+    return out;
+  }
+  bool logged(const std::string& text) const {
+    return std::any_of(log.begin(), log.end(),
+                       [&](const LogRecord& r) { return r.message.find(text) != std::string::npos; });
+  }
+  static bool bitwise_equal(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  }
+};
+
+// Defaults of the FMU = defaults of the class (NAM 2021). Each FMU step runs Rticm::step with the
+// same arguments, so stresses and strains agree exactly (EXPECT_EQ on doubles); the lateral
+// stress and porosity follow sigma_h0 + nu/(1-nu)(sigma_zz - sigma_v0) and
+// 1 - (1 - phi0)/(1 - eps), evaluated in the same order (EXPECT_DOUBLE_EQ).
+TEST_F(Fmi2Rticm, StepsEqualTheRticmClass) {
+  fmi2Component c = initialised();
+  EXPECT_EQ(get(c, "sigma_zz_MPa"), 35.0);
+  EXPECT_EQ(get(c, "sigma_xx_MPa"), 22.0);
+  sscm::rticm::Rticm reference{sscm::rticm::Parameters{}};
+  EXPECT_EQ(get(c, "tangent_zz_MPa"), reference.tangent_MPa());
+  double t = 0.0;
+  for (int k = 1; k <= 10; ++k) {
+    const double eps = 1e-5 * k, h = k == 5 ? 1.0 : year;  // one 1-second step among years
+    ASSERT_EQ(step(c, t, h, eps), fmi2OK) << "step " << k;
+    t += h;
+    reference.step(eps, h);
+    const double sigma = reference.sigma_MPa();
+    EXPECT_EQ(get(c, "sigma_zz_MPa"), sigma);
+    EXPECT_EQ(get(c, "tangent_zz_MPa"), reference.tangent_MPa());
+    EXPECT_EQ(get(c, "eps_inelastic"), reference.eps_inelastic());
+    EXPECT_EQ(get(c, "c_m_per_MPa"), reference.c_m());
+    EXPECT_DOUBLE_EQ(get(c, "sigma_xx_MPa"), 22.0 + 0.2 / 0.8 * (sigma - 35.0));
+    EXPECT_DOUBLE_EQ(get(c, "sigma_yy_MPa"), 22.0 + 0.2 / 0.8 * (sigma - 35.0));
+    EXPECT_EQ(get(c, "eps_vol"), eps);
+    EXPECT_DOUBLE_EQ(get(c, "porosity_current"), 1.0 - (1.0 - 0.215) / (1.0 - eps));
+  }
+  const fmi2ValueReference ints[] = {md["broken_grains"], md["contacts"]};
+  fmi2Integer iv[2] = {-1, -1};
+  ASSERT_EQ(api.GetInteger(c, ints, 2, iv), fmi2OK);
+  EXPECT_EQ(iv[0], 0);
+  EXPECT_EQ(iv[1], 0);
+}
+
+TEST_F(Fmi2Rticm, TensileStepIsDiscardedWithAReason) {
+  fmi2Component c = initialised();
+  ASSERT_EQ(step(c, 0.0, year, 1e-5), fmi2OK);
+  EXPECT_EQ(step(c, year, year, -0.01), fmi2Discard);
+  EXPECT_TRUE(logged("tensile"));
+}
+
+TEST_F(Fmi2Rticm, BadParameterIsAnErrorNamingIt) {
+  fmi2Component c = instantiate();
+  ASSERT_NE(c, nullptr);
+  ASSERT_EQ(api.SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
+  ASSERT_EQ(api.EnterInitializationMode(c), fmi2OK);
+  ASSERT_EQ(set(c, "cmref_factor", 0.3), fmi2OK);  // inside [min, max], below cmd_factor = 0.4
+  EXPECT_EQ(api.ExitInitializationMode(c), fmi2Error);
+  EXPECT_TRUE(logged("cmref_factor must be in"));
+}
+
+TEST_F(Fmi2Rticm, StateRollsBackAndSerialisesBitwise) {
+  fmi2Component a = initialised("a");
+  for (int k = 1; k <= 3; ++k) ASSERT_EQ(step(a, (k - 1) * year, year, 2e-5 * k), fmi2OK);
+  fmi2FMUstate s = nullptr;
+  ASSERT_EQ(api.GetFMUstate(a, &s), fmi2OK);
+  ASSERT_EQ(step(a, 3 * year, 2 * year, 9e-5), fmi2OK);
+  const auto first = outputs(a);
+  ASSERT_EQ(api.SetFMUstate(a, s), fmi2OK);
+  ASSERT_EQ(step(a, 3 * year, 0.5 * year, 3e-4), fmi2OK);  // something else in between
+  ASSERT_EQ(api.SetFMUstate(a, s), fmi2OK);
+  ASSERT_EQ(step(a, 3 * year, 2 * year, 9e-5), fmi2OK);
+  EXPECT_TRUE(bitwise_equal(outputs(a), first));
+
+  size_t size = 0;
+  ASSERT_EQ(api.SerializedFMUstateSize(a, s, &size), fmi2OK);
+  std::vector<fmi2Byte> bytes(size);
+  ASSERT_EQ(api.SerializeFMUstate(a, s, bytes.data(), size), fmi2OK);
+  ASSERT_EQ(api.FreeFMUstate(a, &s), fmi2OK);
+  fmi2Component b = instantiate("b");
+  ASSERT_NE(b, nullptr);
+  fmi2FMUstate sb = nullptr;
+  ASSERT_EQ(api.DeSerializeFMUstate(b, bytes.data(), bytes.size(), &sb), fmi2OK);
+  ASSERT_EQ(api.SetFMUstate(b, sb), fmi2OK);
+  ASSERT_EQ(api.FreeFMUstate(b, &sb), fmi2OK);
+  ASSERT_EQ(step(b, 3 * year, 2 * year, 9e-5), fmi2OK);
+  EXPECT_TRUE(bitwise_equal(outputs(b), first));
+}
+
+}  // namespace

@@ -1,0 +1,218 @@
+// The sscm_rve FMU as an importer sees it (coupling/importer on build/fmu/sscm_rve.fmu), on the
+// small sample of test_rve_point.cpp (21.5 % sample at 0.3x size, in-situ 10 / 6 MPa, no cache):
+// - the XML's parameter defaults describe the paper's 21.5 % sample at 35 / 22 MPa;
+// - a typical master sequence reaches the strain target, lateral strain stays zero;
+// - Get/SetFMUstate: repeating a step after a restore is bitwise identical (all outputs);
+// - a state serialized in one process continues identically in another process, in an
+//   instance that was only instantiated (the reference importer's sequence);
+// - two instances interleaved give what each gives alone;
+// - a step the sample cannot take (breakdown) is fmi2Discard with the reason logged, the
+//   status queries answer, and a restored state steps again;
+// - a bad parameter value fails initialisation with a message naming it.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "coupling/importer/fmu.hpp"
+
+namespace {
+
+using sscm::importer::Fmu;
+using sscm::importer::Instance;
+using sscm::importer::StepStatus;
+
+const char* kOutputs[] = {"sigma_xx_MPa", "sigma_yy_MPa", "sigma_zz_MPa", "eps_xx_actual", "eps_yy_actual",
+                          "eps_zz_actual", "eps_vol", "porosity_current", "unbalanced_ratio", "inertial_number",
+                          "tangent_zz_MPa", "particle_steps"};
+
+std::shared_ptr<Fmu> fmu() {
+  static std::shared_ptr<Fmu> f = Fmu::open(SSCM_RVE_FMU);
+  return f;
+}
+
+void small(Instance& c) {
+  c.set_real("size_factor", 0.3);
+  c.set_real("sigma_v0_MPa", 10.0);
+  c.set_real("sigma_h0_MPa", 6.0);
+  c.set_boolean("use_cache", false);
+}
+
+Instance started(const std::string& name) {
+  Instance c(fmu(), name);
+  small(c);
+  c.setup_experiment(0.0);
+  c.enter_initialization_mode();
+  c.exit_initialization_mode();
+  return c;
+}
+
+std::vector<double> outputs(const Instance& c) {
+  std::vector<double> v;
+  for (const char* n : kOutputs) v.push_back(c.get_real(n));
+  for (const char* n : {"broken_grains", "contacts", "grains", "status"}) v.push_back(c.get_integer(n));
+  return v;
+}
+
+bool bitwise(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+TEST(RveFmu, DefaultsDescribeThePapersSampleInSitu) {
+  const auto& md = fmu()->model_description();
+  EXPECT_EQ(md.variable("porosity").start_value(), 0.215);
+  EXPECT_EQ(md.variable("sigma_v0_MPa").start_value(), 35.0);
+  EXPECT_EQ(md.variable("sigma_h0_MPa").start_value(), 22.0);
+  EXPECT_EQ(md.variable("size_factor").start_value(), 1.0);
+  EXPECT_EQ(md.variable("seed").start_value(), 1.0);
+  EXPECT_EQ(md.variable("E_g_GPa").start_value(), 90.0);  // Table 1, 21.5 % row
+  EXPECT_EQ(md.variable("T_c_um").start_value(), 5.2);
+  EXPECT_TRUE(md.co_simulation->can_get_and_set_fmu_state);
+  EXPECT_TRUE(md.co_simulation->can_serialize_fmu_state);
+}
+
+TEST(RveFmu, TypicalMasterSequenceReachesTheTarget) {
+  Instance c = started("typical");
+  EXPECT_NEAR(c.get_real("sigma_zz_MPa"), 10.0, 0.1);
+  EXPECT_GT(c.get_real("tangent_zz_MPa"), 0.0);
+  double t = 0.0;
+  double previous = c.get_real("sigma_zz_MPa");
+  for (int k = 1; k <= 3; ++k) {
+    c.set_real("eps_zz", 2e-4 * k);
+    ASSERT_EQ(c.do_step(t, 0.1), StepStatus::ok);
+    t = 0.1 * k;  // communication points with round-off: 0.30000000000000004 is accepted
+    EXPECT_NEAR(c.get_real("eps_zz_actual"), 2e-4 * k, 2e-6);
+    EXPECT_NEAR(c.get_real("eps_xx_actual"), 0.0, 1e-12);
+    EXPECT_GT(c.get_real("sigma_zz_MPa"), previous);
+    previous = c.get_real("sigma_zz_MPa");
+    EXPECT_LT(c.get_real("unbalanced_ratio"), 1e-3);  // the equilibrium criterion
+  }
+}
+
+TEST(RveFmu, RestoredStateRepeatsAStepBitwise) {
+  Instance c = started("rollback");
+  c.set_real("eps_zz", 3e-4);
+  ASSERT_EQ(c.do_step(0.0, 1.0), StepStatus::ok);
+  const auto s = c.get_state();
+  c.set_real("eps_zz", 7e-4);
+  ASSERT_EQ(c.do_step(1.0, 1.0), StepStatus::ok);
+  const auto a = outputs(c);
+  // Go elsewhere, then back.
+  c.set_state(s);
+  c.set_real("eps_zz", 1e-4);
+  ASSERT_EQ(c.do_step(1.0, 1.0), StepStatus::ok);
+  c.set_state(s);
+  c.set_real("eps_zz", 7e-4);
+  ASSERT_EQ(c.do_step(1.0, 1.0), StepStatus::ok);
+  EXPECT_TRUE(bitwise(a, outputs(c)));
+}
+
+// The state crosses a process boundary: this process serializes it to a file and runs the
+// test binary again with SSCM_RVE_FMU_CONTINUE=<file>, which instantiates (only), deserializes,
+// steps and writes its outputs as raw doubles.
+TEST(RveFmu, SerializedStateContinuesInAnotherProcess) {
+  Instance c = started("writer");
+  c.set_real("eps_zz", 3e-4);
+  ASSERT_EQ(c.do_step(0.0, 1.0), StepStatus::ok);
+  const auto bytes = c.serialize(c.get_state());
+  const std::string dir = ::testing::TempDir();
+  const std::string state_file = dir + "/sscm_rve_state.bin", out_file = dir + "/sscm_rve_outputs.bin";
+  std::ofstream(state_file, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  c.set_real("eps_zz", 6e-4);
+  ASSERT_EQ(c.do_step(1.0, 1.0), StepStatus::ok);
+  const auto here = outputs(c);
+  std::remove(out_file.c_str());
+  const std::string cmd = "SSCM_RVE_FMU_CONTINUE=" + state_file + " SSCM_RVE_FMU_OUT=" + out_file + " " +
+                          SSCM_TEST_BINARY + " --gtest_also_run_disabled_tests --gtest_filter=RveFmu.DISABLED_ContinueFromFile > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(out_file, std::ios::binary);
+  std::vector<double> there(here.size());
+  in.read(reinterpret_cast<char*>(there.data()), there.size() * sizeof(double));
+  ASSERT_TRUE(in) << "no outputs from the second process";
+  EXPECT_TRUE(bitwise(here, there)) << "sigma_zz " << here[2] << " vs " << there[2];
+}
+
+TEST(RveFmu, DISABLED_ContinueFromFile) {
+  const char* state_file = std::getenv("SSCM_RVE_FMU_CONTINUE");
+  ASSERT_NE(state_file, nullptr) << "run only as the second process of SerializedStateContinuesInAnotherProcess";
+  std::ifstream in(state_file, std::ios::binary);
+  std::vector<char> raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::byte> bytes(raw.size());
+  std::memcpy(bytes.data(), raw.data(), raw.size());
+  Instance c(fmu(), "reader");  // only instantiated: no SetupExperiment / initialisation
+  {
+    auto s = c.deserialize(bytes);
+    c.set_state(s);
+  }
+  c.set_real("eps_zz", 6e-4);
+  ASSERT_EQ(c.do_step(1.0, 1.0), StepStatus::ok);
+  const auto v = outputs(c);
+  std::ofstream(std::getenv("SSCM_RVE_FMU_OUT"), std::ios::binary)
+      .write(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+}
+
+TEST(RveFmu, InterleavedInstancesEqualEachAlone) {
+  std::vector<double> alone;
+  {
+    Instance a = started("alone");
+    for (int k = 1; k <= 2; ++k) {
+      a.set_real("eps_zz", 3e-4 * k);
+      ASSERT_EQ(a.do_step(k - 1.0, 1.0), StepStatus::ok);
+    }
+    alone = outputs(a);
+  }
+  Instance b = started("b");
+  Instance c = started("c");
+  for (int k = 1; k <= 2; ++k) {
+    b.set_real("eps_zz", 3e-4 * k);
+    c.set_real("eps_zz", 3e-4 * k);
+    ASSERT_EQ(b.do_step(k - 1.0, 1.0), StepStatus::ok);
+    ASSERT_EQ(c.do_step(k - 1.0, 1.0), StepStatus::ok);
+  }
+  EXPECT_TRUE(bitwise(alone, outputs(b)));
+  EXPECT_TRUE(bitwise(alone, outputs(c)));
+}
+
+TEST(RveFmu, BreakdownIsADiscardAndRollbackRecovers) {
+  Instance c(fmu(), "breakdown");
+  small(c);
+  c.set_real("K_IC_MPa_sqrt_m", 0.3);  // weak grains
+  c.set_real("breakdown_removed_fraction", 1e-6);  // the first removed grain is a breakdown
+  c.setup_experiment(0.0);
+  c.enter_initialization_mode();
+  c.exit_initialization_mode();
+  const auto s = c.get_state();
+  c.set_real("eps_zz", 2e-2);
+  const auto before = c.log_count();
+  ASSERT_EQ(c.do_step(0.0, 1.0), StepStatus::discard);
+  bool said_why = false;
+  for (const auto& line : c.log_since(before)) said_why |= line.find("breakdown") != std::string::npos;
+  EXPECT_TRUE(said_why);
+  EXPECT_EQ(c.last_successful_time(), 0.0);
+  EXPECT_TRUE(c.terminated());
+  EXPECT_EQ(c.get_integer("status"), 2);  // breakdown
+  c.set_state(s);
+  EXPECT_FALSE(c.terminated());
+  c.set_real("eps_zz", 1e-4);
+  EXPECT_EQ(c.do_step(0.0, 1.0), StepStatus::ok);
+}
+
+TEST(RveFmu, BadParameterFailsInitialisationNamingIt) {
+  Instance c(fmu(), "bad");
+  small(c);
+  c.set_real("d_min_um", 400.0);  // above d_max_um = 300
+  c.setup_experiment(0.0);
+  c.enter_initialization_mode();
+  try {
+    c.exit_initialization_mode();
+    FAIL() << "d_min_um > d_max_um accepted";
+  } catch (const sscm::importer::FmuError& e) {
+    EXPECT_NE(std::string(e.what()).find("d_m"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

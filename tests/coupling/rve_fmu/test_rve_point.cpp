@@ -1,0 +1,133 @@
+// The RVE as a strain-driven material point (coupling/rve_fmu/rve_point.hpp), on a small sample
+// (the 21.5 % sample at 0.3x size, ~150 grains, consolidated to a low in-situ state so each test
+// takes seconds):
+// - uniaxial strain: the lateral walls stay where the in-situ state left them (eps_xx = 0 to
+//   round-off), the vertical stress rises with eps_zz, the step's secant tangent is positive;
+// - save / restore: a restored state repeats a step bitwise;
+// - the consolidated-state cache: a second point of the same case loads the HDF5 file and is
+//   bitwise the one that consolidated; a different seed does not hit it;
+// - lateral stress servo: sigma_xx, sigma_yy end within the equilibrium tolerance of the target;
+// - bad settings: one clear error naming the key.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+
+#include "coupling/rve_fmu/rve_point.hpp"
+#include "dem/config/case_error.hpp"
+
+namespace sscm::rve_fmu {
+namespace {
+
+PointSettings small() {
+  PointSettings s;
+  s.size_factor = 0.3;
+  s.sigma_v0_MPa = 10.0;
+  s.sigma_h0_MPa = 6.0;
+  s.use_cache = false;
+  return s;
+}
+
+bool same(const PointOutputs& a, const PointOutputs& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(RvePoint, UniaxialStrainKeepsLateralWallsAndStiffens) {
+  RvePoint p(small());
+  ASSERT_TRUE(p.initialize()) << p.reason();
+  const PointOutputs o0 = p.outputs();
+  EXPECT_NEAR(o0.sigma_MPa[2], 10.0, 0.01 * 10.0);  // equilibrium_stress_tolerance 1 %
+  EXPECT_NEAR(o0.sigma_MPa[0], 6.0, 0.01 * 6.0);
+  EXPECT_DOUBLE_EQ(o0.eps[2], 0.0);
+  EXPECT_GT(o0.tangent_zz_MPa, 0.0);
+  PointTargets t;
+  t.eps[2] = 5e-4;
+  ASSERT_TRUE(p.step(t)) << p.reason();
+  const PointOutputs o1 = p.outputs();
+  EXPECT_NEAR(o1.eps[2], 5e-4, 2e-6);  // the wall stops within one step of the target
+  EXPECT_NEAR(o1.eps[0], 0.0, 1e-12);
+  EXPECT_NEAR(o1.eps[1], 0.0, 1e-12);
+  EXPECT_GT(o1.sigma_MPa[2], o0.sigma_MPa[2]);
+  EXPECT_GT(o1.sigma_MPa[0], o0.sigma_MPa[0]);  // lateral stress rises under uniaxial strain
+  EXPECT_GT(o1.tangent_zz_MPa, 0.0);
+  EXPECT_NEAR(o1.tangent_zz_MPa, (o1.sigma_MPa[2] - o0.sigma_MPa[2]) / (o1.eps[2] - o0.eps[2]), 1e-9 * o1.tangent_zz_MPa);
+  // Uniaxial strain, both measured from the in-situ box: (V_is - V) / V_is = (L_is - L) / L_is.
+  EXPECT_NEAR(o1.eps_vol, o1.eps[2], 1e-12);
+}
+
+TEST(RvePoint, RestoredStateRepeatsAStepBitwise) {
+  RvePoint p(small());
+  ASSERT_TRUE(p.initialize()) << p.reason();
+  PointTargets t;
+  t.eps[2] = 3e-4;
+  ASSERT_TRUE(p.step(t));
+  const auto saved = p.save();
+  t.eps[2] = 8e-4;
+  ASSERT_TRUE(p.step(t));
+  const PointOutputs a = p.outputs();
+  p.restore(saved);
+  ASSERT_TRUE(p.step(t));
+  EXPECT_TRUE(same(a, p.outputs())) << a.sigma_MPa[2] << " vs " << p.outputs().sigma_MPa[2];
+  // And into another point built from the same settings (as a freshly instantiated FMU).
+  RvePoint q(small());
+  q.restore(saved);
+  ASSERT_TRUE(q.step(t));
+  EXPECT_TRUE(same(a, q.outputs()));
+}
+
+TEST(RvePoint, ConsolidatedStateIsCachedAndReused) {
+  const auto dir = std::filesystem::temp_directory_path() / ("sscm_rve_cache_test_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  ::setenv("SSCM_RVE_CACHE_DIR", dir.c_str(), 1);
+  PointSettings s = small();
+  s.use_cache = true;
+  RvePoint a(s);
+  ASSERT_TRUE(a.initialize());
+  EXPECT_FALSE(a.loaded_from_cache());
+  EXPECT_TRUE(std::filesystem::exists(a.cache_file()));
+  RvePoint b(s);
+  ASSERT_TRUE(b.initialize());
+  EXPECT_TRUE(b.loaded_from_cache());
+  EXPECT_EQ(a.cache_file(), b.cache_file());
+  EXPECT_TRUE(same(a.outputs(), b.outputs()));
+  PointTargets t;
+  t.eps[2] = 4e-4;
+  ASSERT_TRUE(a.step(t));
+  ASSERT_TRUE(b.step(t));
+  EXPECT_TRUE(same(a.outputs(), b.outputs()));
+  PointSettings other = s;
+  other.seed = 2;
+  EXPECT_NE(RvePoint(other).cache_file(), a.cache_file());
+  std::filesystem::remove_all(dir);
+  ::unsetenv("SSCM_RVE_CACHE_DIR");
+}
+
+TEST(RvePoint, LateralStressServoHoldsTheTarget) {
+  PointSettings s = small();
+  s.lateral = Lateral::stress_servo;
+  RvePoint p(s);
+  ASSERT_TRUE(p.initialize());
+  PointTargets t;
+  t.eps[2] = 6e-4;
+  t.lateral_MPa = {6.0, 6.0};
+  ASSERT_TRUE(p.step(t)) << p.reason();
+  EXPECT_NEAR(p.outputs().sigma_MPa[0], 6.0, 0.01 * 6.0);
+  EXPECT_NEAR(p.outputs().sigma_MPa[1], 6.0, 0.01 * 6.0);
+  EXPECT_GT(p.outputs().eps[0], -1e-2);  // the sample may bulge laterally (negative strain)
+}
+
+TEST(RvePoint, BadSettingsNameTheKey) {
+  PointSettings s = small();
+  s.porosity = 0.9;
+  try {
+    RvePoint p(s);
+    FAIL() << "porosity 0.9 accepted";
+  } catch (const dem::config::CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("porosity"), std::string::npos) << e.what();
+  }
+  s = small();
+  s.material.mu = -1.0;
+  EXPECT_THROW(RvePoint{s}, std::exception);
+}
+
+}  // namespace
+}  // namespace sscm::rve_fmu

@@ -1,0 +1,108 @@
+// RVE checkpoints (the FMU's exact rollback rests on them): a state saved with save_state() and
+// restored with Rve::restore continues bitwise-identically — same stresses, strains, particle
+// positions, contact histories and failed grains after the same loading — because the bytes
+// hold every quantity the next step reads (positions, velocities, the last forces used by the
+// half kick, contact histories, Verlet reference, servo state) and no scratch. A stream cut
+// short, or one written for other SSCM parameters, is refused with an exception.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "dem/rve/rve.hpp"
+
+namespace dem::rve {
+namespace {
+
+RunCase small_case() {
+  RunCase rc;
+  rc.name = "small";
+  rc.sample.name = "small";
+  rc.sample.porosity = 0.264;
+  rc.sample.d_min_m = 150e-6;
+  rc.sample.d_max_m = 390e-6;
+  rc.sample.box_m = {1.2e-3, 1.2e-3, 1.2e-3};
+  rc.sample.seed = 5;
+  rc.sample.density_kg_m3 = 2650.0;
+  rc.sample.relax_tolerance = 1e-2;
+  rc.sample.relax_max_steps = 20000;
+  // Table 1, 26.4 %, with a low toughness so that grains fail in the test's loading.
+  rc.particle_law = SscmParams::from_paper_units(90, 0.16, 6, 0.70, 2.5, 0.06, 9.5, 0.3, 0.12, 0.30);
+  rc.wall_law = rc.particle_law;
+  rc.wall_law.mu = 0.0;
+  rc.wall_law.T_c = 0.0;
+  rc.wall_law.K_IC = INFINITY;
+  rc.numerics.max_steps_per_stage = 200000;
+  return rc;
+}
+
+TargetStage stage(double lateral, double axial, bool fixed_lateral) {
+  TargetStage t;
+  t.axis[0] = t.axis[1] = fixed_lateral ? AxisTarget{AxisTarget::Kind::fixed, 0.0}
+                                        : AxisTarget{AxisTarget::Kind::stress, lateral};
+  t.axis[2] = {AxisTarget::Kind::stress, axial};
+  return t;
+}
+
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+TEST(RveCheckpoint, RestoredStateContinuesBitwise) {
+  const RunCase rc = small_case();
+  Rve a(rc);
+  ASSERT_EQ(a.drive(stage(8e6, 12e6, false), "in situ"), Status::ok);
+  const std::vector<std::byte> saved = a.save_state();
+
+  const Status sa = a.drive(stage(0, 30e6, true), "deplete");  // breaks down near 20 MPa (K_IC 0.3)
+  const RveState ra = a.state();
+
+  std::unique_ptr<Rve> b = Rve::restore(rc, saved);
+  const Status sb = b->drive(stage(0, 30e6, true), "deplete");
+  const RveState rb = b->state();
+
+  EXPECT_EQ(sa, sb);
+  EXPECT_EQ(std::memcmp(&ra, &rb, sizeof ra), 0) << "sigma_z " << ra.stress[2] << " vs " << rb.stress[2];
+  EXPECT_TRUE(same_bytes(a.engine().particles().position, b->engine().particles().position));
+  EXPECT_TRUE(same_bytes(a.engine().particles().id, b->engine().particles().id));
+  ASSERT_EQ(a.engine().contacts().size(), b->engine().contacts().size());
+  for (std::size_t k = 0; k < a.engine().contacts().size(); ++k) {
+    const auto& ca = a.engine().contacts()[k];
+    const auto& cb = b->engine().contacts()[k];
+    ASSERT_EQ(std::memcmp(&ca.history, &cb.history, sizeof ca.history), 0) << "contact " << k;
+  }
+  EXPECT_EQ(a.failed_grains().size(), b->failed_grains().size());
+  EXPECT_EQ(a.particle_steps(), b->particle_steps());
+  EXPECT_EQ(a.curves().rows(), b->curves().rows());
+  // The loading must have exercised the clay and crack histories, or the test proves little.
+  EXPECT_GT(ra.stress[2], 15e6) << to_string(sa) << ", " << a.failed_grains().size() << " failed";
+  EXPECT_GT(a.failed_grains().size(), 0u);
+  double max_crack = 0.0;
+  for (const auto& c : a.engine().contacts()) max_crack = std::max(max_crack, c.history.crack_length);
+  EXPECT_GT(max_crack, 0.0);
+}
+
+TEST(RveCheckpoint, SaveOfARestoredStateGivesTheSameBytes) {
+  const RunCase rc = small_case();
+  Rve a(rc);
+  ASSERT_EQ(a.drive(stage(5e6, 5e6, false), "consolidate"), Status::ok);
+  const auto bytes = a.save_state();
+  const auto again = Rve::restore(rc, bytes)->save_state();
+  ASSERT_EQ(bytes.size(), again.size());
+  EXPECT_EQ(std::memcmp(bytes.data(), again.data(), bytes.size()), 0);
+}
+
+TEST(RveCheckpoint, TruncatedOrForeignStreamIsRefused) {
+  const RunCase rc = small_case();
+  Rve a(rc);
+  const auto bytes = a.save_state();
+  for (std::size_t cut : {std::size_t{0}, std::size_t{7}, bytes.size() / 2, bytes.size() - 1})
+    EXPECT_THROW(Rve::restore(rc, std::span(bytes).first(cut)), std::runtime_error) << "cut at " << cut;
+  RunCase other = rc;
+  other.particle_law.mu = 0.5;
+  EXPECT_THROW(Rve::restore(other, bytes), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace dem::rve
