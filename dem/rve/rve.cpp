@@ -247,6 +247,15 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
       const double now = strain(k);
       const double rate = 2.0 * std::abs(v) / length0_[k];  // strain per second
       const double left = std::abs(targets.axis[k].value - now);
+      if (left <= rate * e.time_step()) {
+        // Within one step of the target: land on it (the wall speed of this one step is the
+        // distance left; the next control check stops the wall).
+        AxisControl c = e.axis_control(k);
+        c.inward_velocity = (targets.axis[k].value - now) * length0_[k] / (2.0 * e.time_step());
+        e.set_axis_control(k, c);
+        n = 1;
+        continue;
+      }
       n = std::min<std::int64_t>(n, std::max<std::int64_t>(1, static_cast<std::int64_t>(left / (rate * e.time_step()))));
     }
     e.run(n);
@@ -260,7 +269,7 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
       const double now = strain(k);
       const double v = e.axis_control(k).inward_velocity;
       if ((v > 0.0 && now >= targets.axis[k].value) || (v < 0.0 && now <= targets.axis[k].value) ||
-          std::abs(targets.axis[k].value - now) < 1e-12) {
+          std::abs(targets.axis[k].value - now) <= 1e-12 * std::max(1.0, std::abs(targets.axis[k].value))) {
         AxisControl c = e.axis_control(k);
         c.inward_velocity = 0.0;
         e.set_axis_control(k, c);

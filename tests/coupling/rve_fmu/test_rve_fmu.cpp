@@ -85,7 +85,7 @@ TEST(RveFmu, TypicalMasterSequenceReachesTheTarget) {
     c.set_real("eps_zz", 2e-4 * k);
     ASSERT_EQ(c.do_step(t, 0.1), StepStatus::ok);
     t = 0.1 * k;  // communication points with round-off: 0.30000000000000004 is accepted
-    EXPECT_NEAR(c.get_real("eps_zz_actual"), 2e-4 * k, 2e-6);
+    EXPECT_NEAR(c.get_real("eps_zz_actual"), 2e-4 * k, 1e-12);  // the last DEM step lands on the target
     EXPECT_NEAR(c.get_real("eps_xx_actual"), 0.0, 1e-12);
     EXPECT_GT(c.get_real("sigma_zz_MPa"), previous);
     previous = c.get_real("sigma_zz_MPa");

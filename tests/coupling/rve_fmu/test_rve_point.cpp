@@ -43,7 +43,7 @@ TEST(RvePoint, UniaxialStrainKeepsLateralWallsAndStiffens) {
   t.eps[2] = 5e-4;
   ASSERT_TRUE(p.step(t)) << p.reason();
   const PointOutputs o1 = p.outputs();
-  EXPECT_NEAR(o1.eps[2], 5e-4, 2e-6);  // the wall stops within one step of the target
+  EXPECT_NEAR(o1.eps[2], 5e-4, 1e-12);  // the last step lands the wall on the target
   EXPECT_NEAR(o1.eps[0], 0.0, 1e-12);
   EXPECT_NEAR(o1.eps[1], 0.0, 1e-12);
   EXPECT_GT(o1.sigma_MPa[2], o0.sigma_MPa[2]);

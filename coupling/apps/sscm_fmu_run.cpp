@@ -1,0 +1,178 @@
+// sscm-fmu-run: a short FMI 2.0 Co-Simulation master. Loads an FMU (sscm_rve, sscm_linear,
+// sscm_rticm, or any FMU with a Real input eps_zz), sets parameters, initialises, and steps it
+// through a list of eps_zz targets, one communication step each (time step --dt seconds).
+// A step the FMU discards is retried from the saved state in halves (up to --max-halvings),
+// the rollback a column master does. Writes a CSV of every Real and Integer output per step.
+//
+//   sscm-fmu-run build/fmu/sscm_rve.fmu --eps 1e-4,2e-4,5e-4 --out run.csv
+//   sscm-fmu-run build/fmu/sscm_rve.fmu --eps-file strains.csv --set porosity=0.25 --out run.csv
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <fmt/ranges.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "coupling/importer/fmu.hpp"
+
+namespace {
+
+using sscm::importer::Causality;
+using sscm::importer::Fmu;
+using sscm::importer::Instance;
+using sscm::importer::StepStatus;
+using sscm::importer::VariableType;
+
+std::vector<double> parse_list(const std::string& text, const std::string& what) {
+  std::vector<double> v;
+  std::stringstream s(text);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    if (item.empty()) continue;
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || !std::isfinite(x)) throw std::runtime_error(fmt::format("{}: '{}' is not a number", what, item));
+    v.push_back(x);
+  }
+  return v;
+}
+
+// One number per line (first column of a CSV; lines starting with '#' or a letter are skipped).
+std::vector<double> read_eps_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("--eps-file {}: cannot be read", path));
+  std::vector<double> v;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#' || std::isalpha(static_cast<unsigned char>(line[0]))) continue;
+    const auto first = line.substr(0, line.find(','));
+    const auto x = parse_list(first, fmt::format("--eps-file {} line {}", path, n));
+    v.insert(v.end(), x.begin(), x.end());
+  }
+  if (v.empty()) throw std::runtime_error(fmt::format("--eps-file {}: no strains in it", path));
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Step an FMI 2.0 Co-Simulation FMU through eps_zz targets (sscm's short master)"};
+  std::string fmu_path, eps_text, eps_file, out = "fmu_run.csv";
+  std::vector<std::string> sets;
+  double dt = 1.0;
+  int max_halvings = 4;
+  bool verbose = false;
+  app.add_option("fmu", fmu_path, "the .fmu file (or an unpacked FMU folder)")->required();
+  app.add_option("--eps", eps_text, "comma-separated eps_zz targets (strain from the in-situ state, shortening positive)");
+  app.add_option("--eps-file", eps_file, "file with one eps_zz target per line (first CSV column)");
+  app.add_option("--set", sets, "parameter NAME=VALUE before initialisation (repeatable)");
+  app.add_option("--dt", dt, "communication step size, s (> 0)")->check(CLI::PositiveNumber);
+  app.add_option("--max-halvings", max_halvings, "retries of a discarded step in halves")->check(CLI::Range(0, 20));
+  app.add_option("--out", out, "CSV of the outputs per step");
+  app.add_flag("--verbose", verbose, "print the FMU's log lines");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (eps_text.empty() == eps_file.empty()) throw std::runtime_error("give exactly one of --eps and --eps-file");
+    const std::vector<double> targets = eps_file.empty() ? parse_list(eps_text, "--eps") : read_eps_file(eps_file);
+    const auto fmu = Fmu::open(fmu_path);
+    const auto& md = fmu->model_description();
+    sscm::importer::InstanceOptions opt;
+    opt.verbose = verbose;
+    Instance c(fmu, "sscm-fmu-run", opt);
+    for (const auto& s : sets) {
+      const auto eq = s.find('=');
+      if (eq == std::string::npos) throw std::runtime_error(fmt::format("--set {}: want NAME=VALUE", s));
+      const std::string name = s.substr(0, eq);
+      const auto* var = md.find(name);
+      if (!var || var->causality != Causality::parameter)
+        throw std::runtime_error(fmt::format("--set {}: {} is not a parameter of {} (parameters: {})", s, name,
+                                             md.model_name, fmt::join(md.names_with(Causality::parameter), ", ")));
+      const double x = parse_list(s.substr(eq + 1), "--set " + name).at(0);
+      if (var->type == VariableType::real) c.set_real(name, x);
+      else if (var->type == VariableType::integer) c.set_integer(name, static_cast<std::int32_t>(std::llround(x)));
+      else if (var->type == VariableType::boolean) c.set_boolean(name, x != 0.0);
+      else throw std::runtime_error(fmt::format("--set {}: unsupported type", s));
+    }
+    std::vector<std::string> reals, ints;
+    for (const auto& v : md.variables) {
+      if (v.causality != Causality::output) continue;
+      if (v.type == VariableType::real) reals.push_back(v.name);
+      else if (v.type == VariableType::integer) ints.push_back(v.name);
+    }
+    std::ofstream csv(out);
+    if (!csv) throw std::runtime_error(fmt::format("--out {}: cannot be written", out));
+    csv << "# sscm-fmu-run " << fmu_path << " (" << md.model_name << ", guid " << md.guid << ")\n";
+    for (const auto& s : sets) csv << "# --set " << s << "\n";
+    csv << "step,time_s,eps_zz_target,wall_seconds";
+    for (const auto& n : reals) csv << "," << n;
+    for (const auto& n : ints) csv << "," << n;
+    csv << "\n";
+    auto row = [&](int k, double t, double target, double secs) {
+      csv << k << "," << fmt::format("{:.17g},{:.17g},{:.6g}", t, target, secs);
+      for (const auto& n : reals) csv << fmt::format(",{:.17g}", c.get_real(n));
+      for (const auto& n : ints) csv << "," << c.get_integer(n);
+      csv << "\n";
+      csv.flush();
+    };
+    const auto t_init = std::chrono::steady_clock::now();
+    fmt::print("{}: initialising (consolidation to the in-situ state, or its cached copy)\n", md.model_name);
+    std::fflush(stdout);
+    c.setup_experiment(0.0);
+    c.enter_initialization_mode();
+    c.exit_initialization_mode();
+    const double init_secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_init).count();
+    fmt::print("initialised in {:.1f} s; sigma_zz = {:.4f} MPa\n", init_secs, c.get_real("sigma_zz_MPa"));
+    row(0, 0.0, 0.0, init_secs);
+    double t = 0.0, current = 0.0;
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      // Sub-steps: a discarded step is retried from the saved state as two halves, recursively.
+      std::vector<double> pending{targets[k]};
+      int halvings = 0;
+      while (!pending.empty()) {
+        const double goal = pending.back();
+        auto saved = c.get_state();
+        c.set_real("eps_zz", goal);
+        const double h = dt / std::pow(2.0, halvings);
+        if (c.do_step(t, h) == StepStatus::ok) {
+          t += h;
+          current = goal;
+          pending.pop_back();
+          continue;
+        }
+        const auto why = c.log(1);
+        c.set_state(saved);
+        if (++halvings > max_halvings)
+          throw std::runtime_error(fmt::format("step {} to eps_zz = {:.6g} discarded after {} halvings: {}", k + 1,
+                                               targets[k], max_halvings, why.empty() ? "(no reason logged)" : why.back()));
+        fmt::print("  step {} discarded ({}); retrying in halves\n", k + 1, why.empty() ? "?" : why.back());
+        pending.push_back(0.5 * (current + goal));
+      }
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      row(static_cast<int>(k + 1), t, targets[k], secs);
+      fmt::print("[{}/{}] eps_zz = {:.6e}: sigma_zz = {:.4f} MPa, sigma_xx = {:.4f} MPa ({:.1f} s)\n", k + 1,
+                 targets.size(), md.find("eps_zz_actual") ? c.get_real("eps_zz_actual") : targets[k],
+                 c.get_real("sigma_zz_MPa"), c.get_real("sigma_xx_MPa"), secs);
+      std::fflush(stdout);
+    }
+    c.terminate();
+    fmt::print("-> {}\n", out);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "sscm-fmu-run: " << e.what() << "\n";
+    return 1;
+  }
+}
