@@ -65,6 +65,8 @@ SHORT = {  # setting -> tag in run names
     "equilibrium_unbalanced_ratio": "ur",
 }
 TOLERANCE = 0.02  # the 2 % criterion
+COST_MODE = "steps"  # set by --cost
+COST_RATE = 1.42e6  # particle-steps per second, set by --rate
 
 # Families: (series key, values, reference value = the most expensive one).
 FAMILIES = {
@@ -286,6 +288,7 @@ def read_run(out: Path, rid: str, tpl: Template, quantity: str):
         if not res.get("past_peak", False):
             ok, status = False, "ok but no peak"
     return dict(q=float(q) if isinstance(q, (int, float)) else math.nan, wall=float(s.get("wall_seconds", math.nan)),
+                psteps=float(s.get("particle_steps", math.nan)),
                 status=status, ok=ok, tangent=res.get("compaction_rate_per_bar_tangent", math.nan),
                 broken=s.get("broken_grains", math.nan), grains=s.get("grains_initial", math.nan),
                 steps=s.get("steps", math.nan))
@@ -300,7 +303,12 @@ def collect(variants, out, tpl, quantity):
                 runs[rid] = read_run(out, rid, tpl, quantity)
             v["seeds"].append(runs[rid])
         walls = [r["wall"] for r in v["seeds"] if math.isfinite(r["wall"])]
-        v["wall"] = float(np.median(walls)) if walls else math.nan
+        v["wall_measured"] = float(np.median(walls)) if walls else math.nan
+        steps = [r["psteps"] for r in v["seeds"] if math.isfinite(r.get("psteps", math.nan))]
+        v["psteps"] = float(np.median(steps)) if steps else math.nan
+        # The cost axis ("wall" below): measured wall time, or particle-steps at a fixed rate
+        # (--cost steps), which does not move with the machine's load.
+        v["wall"] = v["psteps"] / COST_RATE if COST_MODE == "steps" else v["wall_measured"]
         qs = np.array([r["q"] for r in v["seeds"] if r["ok"]])
         v["n_ok"] = len(qs)
         v["valid"] = len(qs) == len(v["seeds"]) and len(qs) > 0
@@ -377,7 +385,7 @@ def print_table(variants, quantity):
     qlabel = QUANTITY[quantity][0]
     print(f"\n{quantity}: {qlabel}; error = |mean - ref| / ref (%), noise = 1 sigma of the error (%), "
           "ref scatter = seed std / mean of the reference (%)")
-    hdr = (f"{'fam':<3} {'setting':<29} {'value':>8} {'ok':>4} {'wall_s':>8} {'mean':>12} {'error%':>7} "
+    hdr = (f"{'fam':<3} {'setting':<29} {'value':>8} {'ok':>4} {'cost_s':>8} {'wall_s':>8} {'mean':>12} {'error%':>7} "
            f"{'noise%':>7} {'scat%':>6}  per seed / notes")
     print(hdr)
     print("-" * len(hdr))
@@ -385,15 +393,18 @@ def print_table(variants, quantity):
         seeds = " ".join(f"{r['q']:.4g}" if r["ok"] else "x" for r in v["seeds"])
         mark = " (ref)" if v["is_ref"] else (" *" if v["real"] else "")
         print(f"{v['family']:<3} {v['knob']:<29} {fmt_value(v['shown_value']):>8} "
-              f"{v['n_ok']:>2}/{len(v['seeds'])} {v['wall']:>8.1f} {v['q_mean']:>12.5g} {pct(v['error']):>7} "
+              f"{v['n_ok']:>2}/{len(v['seeds'])} {v['wall']:>8.1f} {v['wall_measured']:>8.1f} {v['q_mean']:>12.5g} {pct(v['error']):>7} "
               f"{pct(v['noise']):>7} {pct(v['ref_scatter']):>6}  [{seeds}]{mark}"
               + (f"  {v['note']}" if v["note"] else ""))
     print("  * error larger than twice its noise (a real difference)")
+    print(f"  cost_s: {'median particle-steps / %.3g per s' % COST_RATE if COST_MODE == 'steps' else 'median wall time'}; "
+          "wall_s: median measured wall time (depends on the machine's load)")
 
 
 def write_csv(variants, runs, out: Path, quantity):
     path = out / f"study_{quantity}.csv"
-    cols = ["family", "setting", "value", "is_reference", "seeds", "seeds_ok", "median_wall_s", "q_per_seed",
+    cols = ["family", "setting", "value", "is_reference", "seeds", "seeds_ok", "cost_s", "median_wall_s",
+            "median_particle_steps", "q_per_seed",
             "q_mean", "q_std", "q_ref", "error", "error_noise_1sigma", "real_difference", "ref_seed_scatter",
             "within_2pct", "status"]
     with open(path, "w", newline="") as f:
@@ -402,7 +413,7 @@ def write_csv(variants, runs, out: Path, quantity):
         w.writerow(cols)
         for v in variants:
             w.writerow([v["family"], v["knob"], fmt_value(v["shown_value"]), int(v["is_ref"]), len(v["seeds"]),
-                        v["n_ok"], f"{v['wall']:.2f}",
+                        v["n_ok"], f"{v['wall']:.2f}", f"{v['wall_measured']:.2f}", f"{v['psteps']:.6g}",
                         ";".join(f"{r['q']:.6g}" if r["ok"] else "nan" for r in v["seeds"]),
                         f"{v['q_mean']:.6g}", f"{v['q_std']:.6g}", f"{v['q_ref']:.6g}", f"{v['error']:.6g}",
                         f"{v['noise']:.6g}", int(v["real"]), f"{v['ref_scatter']:.6g}",
@@ -410,9 +421,11 @@ def write_csv(variants, runs, out: Path, quantity):
     rpath = out / f"study_{quantity}_runs.csv"
     with open(rpath, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["run", "status", "valid", "q", "wall_s", "steps", "grains_initial", "broken_grains"])
+        w.writerow(["run", "status", "valid", "q", "wall_s", "particle_steps", "steps", "grains_initial",
+                    "broken_grains"])
         for rid, r in sorted(runs.items()):
-            w.writerow([rid, r["status"], int(r["ok"]), f"{r['q']:.6g}", f"{r['wall']:.2f}", r.get("steps", ""),
+            w.writerow([rid, r["status"], int(r["ok"]), f"{r['q']:.6g}", f"{r['wall']:.2f}",
+                        f"{r.get('psteps', math.nan):.6g}", r.get("steps", ""),
                         r.get("grains", ""), r.get("broken", "")])
     return path
 
@@ -487,7 +500,8 @@ def plot(variants, out: Path, quantity, smoke: bool):
         if walls:
             ax.set_xlim(min(walls) / 1.6, max(walls) * 1.6)
         ax.set_title(f"{fam}: {FAMILIES[fam][0]}", fontsize=10)
-        ax.set_xlabel("median wall time per run (s, 1 thread)")
+        ax.set_xlabel(f"cost per run: median particle-steps / {COST_RATE:.3g} per s (one-core s)" if COST_MODE == "steps"
+                      else "median wall time per run (s, 1 thread)")
         ax.grid(True, which="both", alpha=0.25)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="upper right")
@@ -507,7 +521,7 @@ def plot(variants, out: Path, quantity, smoke: bool):
 
 
 def main():
-    global BIN
+    global BIN, COST_MODE, COST_RATE
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quantity", choices=sorted(REFERENCE_CASES), default="compaction",
                    help="compaction: uniaxial_depletion.toml, compaction_rate_per_bar; "
@@ -525,6 +539,12 @@ def main():
     p.add_argument("--bin", default=str(DEFAULT_BIN),
                    help="the sscm-rve binary (default build/bin/sscm-rve; a copy keeps a long study "
                         "independent of rebuilds)")
+    p.add_argument("--cost", choices=["steps", "wall"], default="steps",
+                   help="cost axis: particle-steps at --rate (default; independent of the machine's load) or the "
+                        "measured median wall time")
+    p.add_argument("--rate", type=float, default=1.42e6,
+                   help="particle-steps per second of one core for --cost steps (default 1.42e6: the 21.5 %% "
+                        "depletion case measured alone on this machine)")
     p.add_argument("--coarse", action="store_true",
                    help="three values per series: the reference, the case's own setting and the cheapest")
     p.add_argument("--retry", action="store_true", help="run again the runs that timed out or failed to start")
@@ -538,6 +558,7 @@ def main():
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="extra [numerics] key for every case (e.g. max_steps_per_stage=2000000); repeatable")
     args = p.parse_args()
+    COST_MODE, COST_RATE = args.cost, args.rate
     BIN = Path(args.bin).resolve()
     args.families = [f.strip() for f in args.families.split(",") if f.strip()]
     for f in args.families:

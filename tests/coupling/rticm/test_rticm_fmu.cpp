@@ -5,8 +5,6 @@
 // serialise into a fresh instance bitwise.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -15,69 +13,21 @@
 
 namespace {
 
-using sscm_test::FmuApi;
-using sscm_test::LogRecord;
-using sscm_test::ModelDescription;
-
 const std::string so_path = SSCM_RTICM_SO;
 const std::string fmu_dir = SSCM_RTICM_FMU_DIR;
-const std::string resource_uri = "file://" + fmu_dir + "/resources/";
 constexpr double year = sscm::rticm::seconds_per_year;
 
-class Fmi2Rticm : public ::testing::Test {
+class Fmi2Rticm : public sscm_test::FmuTest {
  protected:
-  FmuApi api{so_path};
-  ModelDescription md{fmu_dir + "/modelDescription.xml"};
-  std::vector<LogRecord> log;
-  fmi2CallbackFunctions callbacks{sscm_test::record_logger, nullptr, nullptr, nullptr, &log};
-  std::vector<fmi2Component> instances;
+  Fmi2Rticm() : FmuTest(so_path, fmu_dir) {}
 
-  void TearDown() override {
-    for (auto c : instances) api.FreeInstance(c);
-  }
-  fmi2Component instantiate(const char* name = "mp") {
-    fmi2Component c = api.Instantiate(name, fmi2CoSimulation, md.guid.c_str(), resource_uri.c_str(), &callbacks,
-                                      fmi2False, fmi2False);
-    if (c != nullptr) instances.push_back(c);
-    return c;
-  }
-  fmi2Component initialised(const char* name = "mp") {
-    fmi2Component c = instantiate(name);
-    EXPECT_NE(c, nullptr);
-    EXPECT_EQ(api.SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
-    EXPECT_EQ(api.EnterInitializationMode(c), fmi2OK);
-    EXPECT_EQ(api.ExitInitializationMode(c), fmi2OK);
-    return c;
-  }
-  double get(fmi2Component c, const char* name) {
-    const fmi2ValueReference vr = md[name];
-    double x = -1.0;
-    EXPECT_EQ(api.GetReal(c, &vr, 1, &x), fmi2OK) << name;
-    return x;
-  }
-  fmi2Status set(fmi2Component c, const char* name, double x) {
-    const fmi2ValueReference vr = md[name];
-    return api.SetReal(c, &vr, 1, &x);
-  }
   fmi2Status step(fmi2Component c, double t, double h, double eps) {
     EXPECT_EQ(set(c, "eps_zz", eps), fmi2OK);
     return api.DoStep(c, t, h, fmi2True);
   }
   std::vector<double> outputs(fmi2Component c) {
-    std::vector<fmi2ValueReference> vrs;
-    for (const char* n : {"sigma_zz_MPa", "sigma_xx_MPa", "sigma_yy_MPa", "eps_vol", "porosity_current", "tangent_zz_MPa",
-                          "eps_inelastic", "c_m_per_MPa"})
-      vrs.push_back(md[n]);
-    std::vector<double> out(vrs.size());
-    EXPECT_EQ(api.GetReal(c, vrs.data(), vrs.size(), out.data()), fmi2OK);
-    return out;
-  }
-  bool logged(const std::string& text) const {
-    return std::any_of(log.begin(), log.end(),
-                       [&](const LogRecord& r) { return r.message.find(text) != std::string::npos; });
-  }
-  static bool bitwise_equal(const std::vector<double>& a, const std::vector<double>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+    return get_reals(c, {"sigma_zz_MPa", "sigma_xx_MPa", "sigma_yy_MPa", "eps_vol", "porosity_current",
+                         "tangent_zz_MPa", "eps_inelastic", "c_m_per_MPa"});
   }
 };
 

@@ -10,31 +10,13 @@
 #include <cstring>
 
 #include "dem/rve/rve.hpp"
+#include "small_case.hpp"
 
 namespace dem::rve {
 namespace {
 
-RunCase small_case() {
-  RunCase rc;
-  rc.name = "small";
-  rc.sample.name = "small";
-  rc.sample.porosity = 0.264;
-  rc.sample.d_min_m = 150e-6;
-  rc.sample.d_max_m = 390e-6;
-  rc.sample.box_m = {1.2e-3, 1.2e-3, 1.2e-3};
-  rc.sample.seed = 5;
-  rc.sample.density_kg_m3 = 2650.0;
-  rc.sample.relax_tolerance = 1e-2;
-  rc.sample.relax_max_steps = 20000;
-  // Table 1, 26.4 %, with a low toughness so that grains fail in the test's loading.
-  rc.particle_law = SscmParams::from_paper_units(90, 0.16, 6, 0.70, 2.5, 0.06, 9.5, 0.3, 0.12, 0.30);
-  rc.wall_law = rc.particle_law;
-  rc.wall_law.mu = 0.0;
-  rc.wall_law.T_c = 0.0;
-  rc.wall_law.K_IC = INFINITY;
-  rc.numerics.max_steps_per_stage = 200000;
-  return rc;
-}
+// The tests use small_case(5, 0.3): seed 5, with a low toughness (K_IC 0.3 MPa m^0.5) so that
+// grains fail in the test's loading.
 
 TargetStage stage(double lateral, double axial, bool fixed_lateral) {
   TargetStage t;
@@ -44,13 +26,22 @@ TargetStage stage(double lateral, double axial, bool fixed_lateral) {
   return t;
 }
 
+// Field by field (a struct's padding bytes are indeterminate and may differ).
+bool same_history(const SscmHistory& a, const SscmHistory& b) {
+  const double x[] = {a.shear_displacement.x, a.shear_displacement.y, a.shear_displacement.z,
+                      a.clay_thickness_change, a.max_normal_force, a.crack_length};
+  const double y[] = {b.shear_displacement.x, b.shear_displacement.y, b.shear_displacement.z,
+                      b.clay_thickness_change, b.max_normal_force, b.crack_length};
+  return std::memcmp(x, y, sizeof x) == 0 && a.i_is_indented == b.i_is_indented;
+}
+
 template <class T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 TEST(RveCheckpoint, RestoredStateContinuesBitwise) {
-  const RunCase rc = small_case();
+  const RunCase rc = small_case(5, 0.3);
   Rve a(rc);
   ASSERT_EQ(a.drive(stage(8e6, 12e6, false), "in situ"), Status::ok);
   const std::vector<std::byte> saved = a.save_state();
@@ -70,7 +61,7 @@ TEST(RveCheckpoint, RestoredStateContinuesBitwise) {
   for (std::size_t k = 0; k < a.engine().contacts().size(); ++k) {
     const auto& ca = a.engine().contacts()[k];
     const auto& cb = b->engine().contacts()[k];
-    ASSERT_EQ(std::memcmp(&ca.history, &cb.history, sizeof ca.history), 0) << "contact " << k;
+    ASSERT_TRUE(same_history(ca.history, cb.history)) << "contact " << k;
   }
   EXPECT_EQ(a.failed_grains().size(), b->failed_grains().size());
   EXPECT_EQ(a.particle_steps(), b->particle_steps());
@@ -84,7 +75,7 @@ TEST(RveCheckpoint, RestoredStateContinuesBitwise) {
 }
 
 TEST(RveCheckpoint, SaveOfARestoredStateGivesTheSameBytes) {
-  const RunCase rc = small_case();
+  const RunCase rc = small_case(5, 0.3);
   Rve a(rc);
   ASSERT_EQ(a.drive(stage(5e6, 5e6, false), "consolidate"), Status::ok);
   const auto bytes = a.save_state();
@@ -94,7 +85,7 @@ TEST(RveCheckpoint, SaveOfARestoredStateGivesTheSameBytes) {
 }
 
 TEST(RveCheckpoint, TruncatedOrForeignStreamIsRefused) {
-  const RunCase rc = small_case();
+  const RunCase rc = small_case(5, 0.3);
   Rve a(rc);
   const auto bytes = a.save_state();
   for (std::size_t cut : {std::size_t{0}, std::size_t{7}, bytes.size() / 2, bytes.size() - 1})

@@ -13,32 +13,10 @@
 
 #include "dem/rve/protocol.hpp"
 #include "dem/rve/rve.hpp"
+#include "small_case.hpp"
 
 namespace dem::rve {
 namespace {
-
-RunCase small_case() {
-  RunCase rc;
-  rc.name = "small";
-  rc.sample.name = "small";
-  rc.sample.porosity = 0.264;
-  rc.sample.d_min_m = 150e-6;
-  rc.sample.d_max_m = 390e-6;
-  rc.sample.box_m = {1.2e-3, 1.2e-3, 1.2e-3};
-  rc.sample.seed = 3;
-  rc.sample.density_kg_m3 = 2650.0;
-  rc.sample.relax_tolerance = 1e-2;
-  rc.sample.relax_max_steps = 20000;
-  // Table 1, 26.4 %: E_g 90 GPa, R_r 0.16, C_el 6, delta_c 0.70 um, k_r 2.5, gamma 0.06,
-  // T_c 9.5 um, K_IC 1 MPa m^0.5, kappa 0.12, mu 0.30.
-  rc.particle_law = SscmParams::from_paper_units(90, 0.16, 6, 0.70, 2.5, 0.06, 9.5, 1.0, 0.12, 0.30);
-  rc.wall_law = rc.particle_law;
-  rc.wall_law.mu = 0.0;
-  rc.wall_law.T_c = 0.0;
-  rc.wall_law.K_IC = INFINITY;
-  rc.numerics.max_steps_per_stage = 200000;
-  return rc;
-}
 
 TargetStage hydrostatic(double p) {
   TargetStage t;
@@ -47,7 +25,7 @@ TargetStage hydrostatic(double p) {
 }
 
 TEST(RveControl, EquilibriumMeetsTheStatedCriteria) {
-  RunCase rc = small_case();
+  RunCase rc = small_case(3, 1.0);
   Rve rve(rc);
   ASSERT_EQ(rve.drive(hydrostatic(10e6), "to 10 MPa"), Status::ok);
   const RveState s = rve.state();
@@ -58,7 +36,7 @@ TEST(RveControl, EquilibriumMeetsTheStatedCriteria) {
 }
 
 TEST(RveControl, TimeStepAboveCriticalIsReported) {
-  RunCase rc = small_case();
+  RunCase rc = small_case(3, 1.0);
   // Critical step for these grains with density scaling 100 is ~1e-7 s: 1e-5 s is far above.
   rc.numerics.time_step = 1e-5;
   Rve rve(rc);
@@ -70,18 +48,18 @@ TEST(RveControl, TimeStepAboveCriticalIsReported) {
 }
 
 TEST(RveControl, LoadingTooFastIsFlagged) {
-  RunCase rc = small_case();
+  RunCase rc = small_case(3, 1.0);
   rc.numerics.strain_rate = 200.0;  // fixed 200 /s: I ~ 5e-3 at 20 MPa, above 1e-3
   rc.numerics.auto_rate = false;
   Rve rve(rc);
   EXPECT_EQ(rve.drive(hydrostatic(20e6), "to 20 MPa"), Status::not_quasi_static);
-  RunCase slow = small_case();
+  RunCase slow = small_case(3, 1.0);
   Rve ok(slow);
   EXPECT_EQ(ok.drive(hydrostatic(20e6), "to 20 MPa"), Status::ok);
 }
 
 TEST(RveFailure, GrainsFailWithTwoCriticalCracksAndAreRemoved) {
-  RunCase rc = small_case();
+  RunCase rc = small_case(3, 1.0);
   // A toughness 20x lower than Table 1's makes failure happen at a few MPa:
   // F_c = K_IC sqrt(r^3 / kappa) ~ 0.05 MPa m^0.5 * sqrt((1e-4 m)^3 / 0.12) = 0.14 N.
   rc.particle_law.K_IC = 0.05e6;
@@ -113,7 +91,7 @@ TEST(RveFailure, GrainsFailWithTwoCriticalCracksAndAreRemoved) {
 }
 
 TEST(RveFailure, NoFailureWithInfiniteToughness) {
-  RunCase rc = small_case();
+  RunCase rc = small_case(3, 1.0);
   rc.particle_law.K_IC = INFINITY;
   Rve rve(rc);
   ASSERT_EQ(rve.drive(hydrostatic(20e6), "to 20 MPa"), Status::ok);
@@ -122,7 +100,7 @@ TEST(RveFailure, NoFailureWithInfiniteToughness) {
 }
 
 TEST(RveFailure, PervasiveFailureStopsWithBreakdown) {
-  RunCase rc = small_case();
+  RunCase rc = small_case(3, 1.0);
   rc.particle_law.K_IC = 0.02e6;  // grains fail at ~0.05 N: the sample cannot carry 20 MPa
   rc.numerics.breakdown_removed_fraction = 0.05;
   Rve rve(rc);
@@ -141,7 +119,7 @@ namespace {
 // strain is zero to the equilibrium tolerance. With the clay film on, the film's compaction is
 // locked on unloading (eq. 5): a permanent strain remains, a sizeable fraction of the total.
 double permanent_strain(bool clay) {
-  RunCase rc = small_case();
+  RunCase rc = small_case(3, 1.0);
   if (!clay) rc.particle_law.T_c = 0.0;
   rc.particle_law.K_IC = INFINITY;
   rc.numerics.equilibrium_unbalanced_ratio = 2e-4;
