@@ -88,7 +88,15 @@ def main():
     if summary["status"] != "ok":
         sys.exit(f"sscm-rve run ended with status {summary['status']}: nothing to compare")
     curves = read_curves(rve_dir / "curves.csv")
-    ends = [r for r in curves if r["equilibrium"] == 1.0]  # one row per stage, in order
+    # The equilibrium that ends each stage (stage 0: consolidation to the in-situ state).
+    last = {}
+    for r in curves:
+        if r["equilibrium"] == 1.0 and r["stage"] >= 0:
+            last[int(r["stage"])] = r
+    ends = [last[k] for k in sorted(last)]
+    if len(ends) != len(summary["results"]["sigma1_MPa"]):
+        sys.exit(f"{rve_dir}: {len(ends)} equilibrium stages in curves.csv, "
+                 f"{len(summary['results']['sigma1_MPa'])} in summary.json")
     eps_is = ends[0]["eps_z"]
     # The FMU's strains are from the in-situ length: (L_is - L) / L_is = (e - e_is) / (1 - e_is).
     targets = [(r["eps_z"] - eps_is) / (1.0 - eps_is) for r in ends[1:]]
@@ -123,8 +131,9 @@ def main():
     dzz = [abs(r["rel_diff_zz"]) for r in rows[1:]]
     dxx = [abs(r["rel_diff_xx"]) for r in rows[1:]]
     res = dict(case=str(case.relative_to(REPO)), stages=len(rows) - 1,
-               in_situ_identical=rows[0]["sigma_zz_rve_MPa"] == rows[0]["sigma_zz_fmu_MPa"]
-               and rows[0]["sigma_xx_rve_MPa"] == rows[0]["sigma_xx_fmu_MPa"],
+               # curves.csv keeps 10 significant digits: equal to those is equal as far as it shows
+               in_situ_same_to_csv_precision=abs(rows[0]["rel_diff_zz"]) < 1e-9 and abs(rows[0]["rel_diff_xx"]) < 1e-9,
+               in_situ_rel_diff_sigma_zz=rows[0]["rel_diff_zz"],
                max_rel_diff_sigma_zz=max(dzz), median_rel_diff_sigma_zz=sorted(dzz)[len(dzz) // 2],
                max_rel_diff_sigma_xx=max(dxx), equilibrium_stress_tolerance=tol,
                within_tolerance=max(dzz) <= tol,

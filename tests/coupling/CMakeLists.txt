@@ -27,3 +27,21 @@ foreach(id sscm_rve sscm_rticm)
     set_tests_properties(fmi2.${id}_xml_schema PROPERTIES SKIP_RETURN_CODE 77)
   endif()
 endforeach()
+
+# sscm-fmu-run, the short master: the linear FMU through one step gives the closed form
+# sigma_zz = 35 + eps / C_m = 35 + 1e-3 / 2e-4 = 40 MPa; a parameter the FMU lacks is one clear
+# line naming it and the FMU's parameters, with exit status 1.
+if(TARGET sscm_linear_fmu)
+  get_target_property(linear_fmu_file sscm_linear_fmu SSCM_FMU_FILE)
+  add_test(NAME fmu_run.linear_closed_form
+    COMMAND sscm-fmu-run ${linear_fmu_file} --eps 1e-3 --set C_m_per_MPa=2e-4
+            --out ${CMAKE_CURRENT_BINARY_DIR}/fmu_run_linear.csv)
+  set_tests_properties(fmu_run.linear_closed_form PROPERTIES PASS_REGULAR_EXPRESSION "sigma_zz = 40.0000 MPa")
+  add_test(NAME fmu_run.unknown_parameter_named
+    COMMAND sscm-fmu-run ${linear_fmu_file} --eps 1e-3 --set C_m=2e-4 --out ${CMAKE_CURRENT_BINARY_DIR}/fmu_run_bad.csv)
+  set_tests_properties(fmu_run.unknown_parameter_named PROPERTIES
+    PASS_REGULAR_EXPRESSION "C_m is not a parameter of sscm_linear \\(parameters: porosity, C_m_per_MPa")
+  add_test(NAME fmu_run.unknown_parameter_exit_status
+    COMMAND sscm-fmu-run ${linear_fmu_file} --eps 1e-3 --set C_m=2e-4 --out ${CMAKE_CURRENT_BINARY_DIR}/fmu_run_bad.csv)
+  set_tests_properties(fmu_run.unknown_parameter_exit_status PROPERTIES WILL_FAIL TRUE)
+endif()
