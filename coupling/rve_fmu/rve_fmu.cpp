@@ -34,6 +34,10 @@ enum class Vr : std::uint32_t {
   broken_grains, contacts, grains, unbalanced_ratio, inertial_number, tangent_zz_MPa, particle_steps, status,
 };
 
+// The quasi-static defaults are the RVE's own (dem/rve/run_spec.hpp), so the FMU and
+// `sscm-rve run` start from the same numerics.
+const dem::rve::Numerics kNumerics{};
+
 constexpr std::uint32_t u(Vr v) { return static_cast<std::uint32_t>(v); }
 
 Variable par(Vr vr, const char* name, double start, const char* unit, const char* desc, double lo = nan_, double hi = nan_,
@@ -72,13 +76,13 @@ const Variable kVariables[] = {
         "0: lateral walls follow the strain inputs eps_xx, eps_yy (0: uniaxial strain); 1: lateral stress servo to "
         "sigma_xx_target_MPa, sigma_yy_target_MPa",
         0, 1, Type::integer),
-    par(Vr::time_step_safety, "time_step_safety", 0.5, "1", "time step over the critical estimate", 0.0, 1.0),
-    par(Vr::density_scaling, "density_scaling", 100.0, "1", "grain mass multiplier (quasi-static)", 1.0, inf),
-    par(Vr::strain_rate_per_s, "strain_rate_per_s", 10.0, "1/s", "largest wall strain rate", 0.0, inf),
-    par(Vr::max_inertial_number, "max_inertial_number", 1e-3, "1", "quasi-static threshold", 0.0, inf),
-    par(Vr::equilibrium_unbalanced_ratio, "equilibrium_unbalanced_ratio", 1e-3, "1",
+    par(Vr::time_step_safety, "time_step_safety", kNumerics.time_step_safety, "1", "time step over the critical estimate", 0.0, 1.0),
+    par(Vr::density_scaling, "density_scaling", kNumerics.density_scaling, "1", "grain mass multiplier (quasi-static)", 1.0, inf),
+    par(Vr::strain_rate_per_s, "strain_rate_per_s", kNumerics.strain_rate, "1/s", "largest wall strain rate", 0.0, inf),
+    par(Vr::max_inertial_number, "max_inertial_number", kNumerics.max_inertial_number, "1", "quasi-static threshold", 0.0, inf),
+    par(Vr::equilibrium_unbalanced_ratio, "equilibrium_unbalanced_ratio", kNumerics.equilibrium_unbalanced_ratio, "1",
         "unbalanced-force ratio that counts as equilibrium", 0.0, 1.0),
-    par(Vr::breakdown_removed_fraction, "breakdown_removed_fraction", 0.05, "1",
+    par(Vr::breakdown_removed_fraction, "breakdown_removed_fraction", kNumerics.breakdown_removed_fraction, "1",
         "removed grains / initial grains that count as breakdown", 0.0, 1.0),
     par(Vr::threads, "threads", 1, "", "OpenMP threads of this instance", 1, 1024, Type::integer),
     par(Vr::use_cache, "use_cache", 1, "", "reuse a cached consolidated state (HDF5) when one matches", nan_, nan_,

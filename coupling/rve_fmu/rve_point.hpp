@@ -45,8 +45,10 @@ struct PointSettings {
   PaperMaterial material;
   Lateral lateral = Lateral::fixed_strain;
   // Quasi-static numerics (dem::rve::Numerics defaults)
-  double time_step_safety = 0.5, density_scaling = 100.0, strain_rate_per_s = 10.0,
-         max_inertial_number = 1e-3, equilibrium_unbalanced_ratio = 1e-3, breakdown_removed_fraction = 0.05;
+  double time_step_safety = dem::rve::Numerics{}.time_step_safety, density_scaling = dem::rve::Numerics{}.density_scaling,
+         strain_rate_per_s = dem::rve::Numerics{}.strain_rate, max_inertial_number = dem::rve::Numerics{}.max_inertial_number,
+         equilibrium_unbalanced_ratio = dem::rve::Numerics{}.equilibrium_unbalanced_ratio,
+         breakdown_removed_fraction = dem::rve::Numerics{}.breakdown_removed_fraction;
   std::int64_t threads = 1;
   bool use_cache = true;
 };

@@ -15,7 +15,9 @@
 namespace dem::rve {
 
 struct Numerics {
-  double time_step_safety = 0.5;          // dt = safety * min_i sqrt(2 m_i / K_i) (a Gershgorin bound, itself conservative), re-evaluated as contacts stiffen
+  // Defaults chosen by cases/study/rve (three seeds, 21.5 % uniaxial-depletion compaction rate):
+  // the cheapest values within 2 % of the most expensive setting of their family.
+  double time_step_safety = 0.35;         // dt = safety * min_i sqrt(2 m_i / K_i) (a Gershgorin bound, itself conservative), re-evaluated as contacts stiffen; 0.35: 0.19 % from 0.2 (0.5: 2.45 %)
   std::optional<double> time_step;        // s, fixed time step instead (checked against the critical one)
   double density_scaling = 100.0;         // >= 1, masses multiplied (quasi-static: statics unchanged)
   double local_damping = 0.7;             // PFC local damping, [0, 1)
@@ -23,7 +25,7 @@ struct Numerics {
   bool auto_rate = true;                  // lower the rate so that I <= 0.8 max_inertial_number
                                           // at the current mean stress (floor 0.5 MPa); false:
                                           // always strain_rate, and I is only checked
-  double max_inertial_number = 1e-3;      // quasi-static threshold (> 0)
+  double max_inertial_number = 3e-4;      // quasi-static threshold (> 0); 3e-4: 1.65 % from 1e-4 (1e-3: 2.59 %)
   double equilibrium_unbalanced_ratio = 1e-3;  // mean |net force| / mean |contact force| (> 0)
   double equilibrium_stress_tolerance = 0.01;  // |sigma - target| / target on stress-controlled axes
   std::int64_t max_steps_per_stage = 400000;

@@ -48,7 +48,10 @@ QUANTITY = {  # results key, label of the figure
     "compaction": ("compaction_rate_per_bar", "compaction rate (axial strain per bar)"),
     "strength": ("peak_differential_stress_MPa", "peak differential stress (MPa)"),
 }
-# rve::Numerics defaults (dem/rve/run_spec.hpp), used where the reference case sets nothing.
+# The settings the study varies around, used where the reference case sets nothing: the
+# rve::Numerics defaults before the study (2026-12-13). The study moved time_step_safety to 0.35
+# and max_inertial_number to 3e-4 (dem/rve/run_spec.hpp); these stay as they were so that the
+# study's runs (every case file states all five) are the ones it reports.
 NUMERICS_DEFAULTS = {
     "max_inertial_number": 1e-3,
     "strain_rate_per_s": 10.0,
