@@ -4,7 +4,8 @@ function(sscm_test name)
   target_link_libraries(${name} PRIVATE sscm_dem GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE SSCM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              SSCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Passive OpenMP waiting: two-thread tests stay fast when ctest -j2 oversubscribes the cores.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 endfunction()
 
 sscm_test(test_dem_core
