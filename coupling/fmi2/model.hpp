@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -40,6 +41,40 @@ struct Variable {
   double min;
   double max;
 };
+
+/// Table builders shared by the models (E: the model's enum class of value references).
+/// Parameters are fixed and exact; inputs continuous with no `initial`; outputs and locals
+/// calculated, continuous when Real and discrete otherwise (FMI 2.0 section 2.2.7: only Real
+/// variables can be continuous), with no unit unless Real.
+namespace table {
+inline constexpr double none = std::numeric_limits<double>::quiet_NaN();
+template <class E>
+constexpr Variable parameter(E vr, const char* name, double start, const char* unit, const char* description,
+                             double min = none, double max = none, Type type = Type::real) {
+  return {static_cast<std::uint32_t>(vr), name, type, Causality::parameter, Variability::fixed, Initial::exact,
+          start, unit, description, min, max};
+}
+template <class E>
+constexpr Variable input(E vr, const char* name, double start, const char* unit, const char* description) {
+  return {static_cast<std::uint32_t>(vr), name, Type::real, Causality::input, Variability::continuous,
+          Initial::none, start, unit, description, none, none};
+}
+template <class E>
+constexpr Variable calculated(E vr, Causality causality, const char* name, const char* unit, const char* description,
+                              Type type) {
+  return {static_cast<std::uint32_t>(vr), name, type, causality,
+          type == Type::real ? Variability::continuous : Variability::discrete, Initial::calculated, 0.0,
+          type == Type::real ? unit : "", description, none, none};
+}
+template <class E>
+constexpr Variable output(E vr, const char* name, const char* unit, const char* description, Type type = Type::real) {
+  return calculated(vr, Causality::output, name, unit, description, type);
+}
+template <class E>
+constexpr Variable local(E vr, const char* name, const char* unit, const char* description, Type type = Type::real) {
+  return calculated(vr, Causality::local, name, unit, description, type);
+}
+}  // namespace table
 
 /// Everything the XML generator and the glue need to know about a model.
 struct ModelInfo {

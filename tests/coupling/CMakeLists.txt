@@ -1,12 +1,18 @@
 # Tests of coupling/: FMU conformance, surrogates, importer, RVE FMU.
+
+# The standard's XSD for modelDescription.xml (kept outside the project).
+set(SSCM_FMI2_SCHEMA_DIR ${PROJECT_SOURCE_DIR}/../shared/fmi2-schema CACHE PATH
+    "Folder with the FMI 2.0 XML schema (fmi2ModelDescription.xsd)")
+find_program(SSCM_XMLLINT xmllint)
 add_subdirectory(fmi2)
 add_subdirectory(rticm)
 add_subdirectory(importer)
 add_subdirectory(rve_fmu)
 
-# The packaging checks of tests/coupling/fmi2 for the other two FMUs: only the 34 fmi2 symbols
-# exported, the archive layout, every dependency of the .so resolvable, the XML valid.
-foreach(id sscm_rve sscm_rticm)
+# Packaging checks of every FMU: exactly the 34 fmi2 functions exported and nothing else, the
+# archive layout, every dependency of the .so resolvable, the XML valid against the XSD (SKIP
+# with a message when xmllint or the schema folder is missing).
+foreach(id sscm_linear sscm_rve sscm_rticm)
   if(NOT TARGET ${id}_fmu)
     continue()
   endif()
@@ -23,7 +29,8 @@ foreach(id sscm_rve sscm_rticm)
     add_test(NAME fmi2.${id}_xml_schema
       COMMAND ${SSCM_XMLLINT} --noout --schema ${SSCM_FMI2_SCHEMA_DIR}/fmi2ModelDescription.xsd ${xml})
   else()
-    add_test(NAME fmi2.${id}_xml_schema COMMAND sh -c "echo 'SKIP: needs xmllint and the FMI 2.0 schema'; exit 77")
+    add_test(NAME fmi2.${id}_xml_schema
+      COMMAND sh -c "echo 'SKIP: needs xmllint (libxml2-utils) and ${SSCM_FMI2_SCHEMA_DIR}/fmi2ModelDescription.xsd (set SSCM_FMI2_SCHEMA_DIR)'; exit 77")
     set_tests_properties(fmi2.${id}_xml_schema PROPERTIES SKIP_RETURN_CODE 77)
   endif()
 endforeach()

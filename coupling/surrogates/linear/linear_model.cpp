@@ -40,19 +40,9 @@ enum class Vr : std::uint32_t {
   inertial_number = 209,
 };
 
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-constexpr auto vr = [](Vr v) { return static_cast<std::uint32_t>(v); };
-
-constexpr Variable parameter(Vr v, const char* name, double start, const char* unit, const char* description,
-                             double min, double max) {
-  return {vr(v), name, Type::real, Causality::parameter, Variability::fixed, Initial::exact, start, unit,
-          description, min, max};
-}
-constexpr Variable output(Vr v, const char* name, Type type, const char* unit, const char* description) {
-  // Integer variables cannot be continuous (FMI 2.0 section 2.2.7).
-  const Variability variability = type == Type::real ? Variability::continuous : Variability::discrete;
-  return {vr(v), name, type, Causality::output, variability, Initial::calculated, 0.0, unit, description, nan, nan};
-}
+using sscm::fmi::table::output;
+using sscm::fmi::table::parameter;
+constexpr double nan = sscm::fmi::table::none;
 
 const Variable variables[] = {
     parameter(Vr::porosity, "porosity", 0.215, "1", "in-situ porosity, in (0, 1)", 0.0, 1.0),
@@ -60,18 +50,17 @@ const Variable variables[] = {
     parameter(Vr::sigma_v0_MPa, "sigma_v0_MPa", 35.0, "MPa", "in-situ vertical effective stress", nan, nan),
     parameter(Vr::sigma_h0_MPa, "sigma_h0_MPa", 22.0, "MPa", "in-situ horizontal effective stress", nan, nan),
     parameter(Vr::poisson_ratio, "poisson_ratio", 0.2, "1", "drained Poisson ratio, in [0, 0.5)", 0.0, 0.5),
-    {vr(Vr::eps_zz), "eps_zz", Type::real, Causality::input, Variability::continuous, Initial::none, 0.0, "1",
-     "vertical strain from the in-situ state, shortening positive", nan, nan},
-    output(Vr::sigma_zz_MPa, "sigma_zz_MPa", Type::real, "MPa", "vertical effective stress, compression positive"),
-    output(Vr::sigma_xx_MPa, "sigma_xx_MPa", Type::real, "MPa", "horizontal effective stress (x)"),
-    output(Vr::sigma_yy_MPa, "sigma_yy_MPa", Type::real, "MPa", "horizontal effective stress (y)"),
-    output(Vr::eps_vol, "eps_vol", Type::real, "1", "volumetric strain, shortening positive"),
-    output(Vr::porosity_current, "porosity_current", Type::real, "1", "current porosity"),
-    output(Vr::tangent_zz_MPa, "tangent_zz_MPa", Type::real, "MPa", "d sigma_zz / d eps_zz for a Newton master"),
-    output(Vr::broken_grains, "broken_grains", Type::integer, "", "broken grains (always 0: no grains)"),
-    output(Vr::contacts, "contacts", Type::integer, "", "contacts (always 0: no grains)"),
-    output(Vr::unbalanced_ratio, "unbalanced_ratio", Type::real, "1", "unbalanced force ratio (0: exact equilibrium)"),
-    output(Vr::inertial_number, "inertial_number", Type::real, "1", "inertial number (0: quasi-static)"),
+    sscm::fmi::table::input(Vr::eps_zz, "eps_zz", 0.0, "1", "vertical strain from the in-situ state, shortening positive"),
+    output(Vr::sigma_zz_MPa, "sigma_zz_MPa", "MPa", "vertical effective stress, compression positive"),
+    output(Vr::sigma_xx_MPa, "sigma_xx_MPa", "MPa", "horizontal effective stress (x)"),
+    output(Vr::sigma_yy_MPa, "sigma_yy_MPa", "MPa", "horizontal effective stress (y)"),
+    output(Vr::eps_vol, "eps_vol", "1", "volumetric strain, shortening positive"),
+    output(Vr::porosity_current, "porosity_current", "1", "current porosity"),
+    output(Vr::tangent_zz_MPa, "tangent_zz_MPa", "MPa", "d sigma_zz / d eps_zz for a Newton master"),
+    output(Vr::broken_grains, "broken_grains", "", "broken grains (always 0: no grains)", Type::integer),
+    output(Vr::contacts, "contacts", "", "contacts (always 0: no grains)", Type::integer),
+    output(Vr::unbalanced_ratio, "unbalanced_ratio", "1", "unbalanced force ratio (0: exact equilibrium)"),
+    output(Vr::inertial_number, "inertial_number", "1", "inertial number (0: quasi-static)"),
 };
 
 #ifndef SSCM_VERSION

@@ -65,57 +65,39 @@ enum class Vr : std::uint32_t {
   cvode_steps = 303,
 };
 
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-
-constexpr Variable param(Vr vr, const char* name, double start, const char* unit, const char* desc,
-                         double lo, double hi) {
-  return {static_cast<std::uint32_t>(vr), name, Type::real, Causality::parameter, Variability::fixed,
-          Initial::exact, start, unit, desc, lo, hi};
-}
-constexpr Variable out(Vr vr, const char* name, const char* unit, const char* desc,
-                       Type type = Type::real) {
-  return {static_cast<std::uint32_t>(vr), name, type, Causality::output,
-          type == Type::real ? Variability::continuous : Variability::discrete, Initial::calculated,
-          0.0, type == Type::real ? unit : "", desc, nan, nan};
-}
-constexpr Variable local(Vr vr, const char* name, const char* unit, const char* desc,
-                         Type type = Type::real) {
-  return {static_cast<std::uint32_t>(vr), name, type, Causality::local,
-          type == Type::real ? Variability::continuous : Variability::discrete, Initial::calculated,
-          0.0, type == Type::real ? unit : "", desc, nan, nan};
-}
+using sscm::fmi::table::local;
+using sscm::fmi::table::output;
+using sscm::fmi::table::parameter;
 
 const Variable variables[] = {
-    param(Vr::porosity, "porosity", 0.215, "1", "in-situ porosity, in (0, 1)", 0.0, 1.0),
-    param(Vr::C_m_per_MPa, "C_m_per_MPa", 1e-4, "1/MPa", "compaction coefficient C_m", 0.0, 1e-2),
-    param(Vr::cmd_factor, "cmd_factor", 0.4, "1", "direct compressibility c_md / C_m", 0.0, 10.0),
-    param(Vr::cmref_factor, "cmref_factor", 0.8, "1", "reference isotach c_mref / C_m (> cmd_factor)",
+    parameter(Vr::porosity, "porosity", 0.215, "1", "in-situ porosity, in (0, 1)", 0.0, 1.0),
+    parameter(Vr::C_m_per_MPa, "C_m_per_MPa", 1e-4, "1/MPa", "compaction coefficient C_m", 0.0, 1e-2),
+    parameter(Vr::cmd_factor, "cmd_factor", 0.4, "1", "direct compressibility c_md / C_m", 0.0, 10.0),
+    parameter(Vr::cmref_factor, "cmref_factor", 0.8, "1", "reference isotach c_mref / C_m (> cmd_factor)",
           0.0, 10.0),
-    param(Vr::b, "b", 0.021, "1", "rate exponent b of the isotach law", 1e-3, 0.5),
-    param(Vr::sigma_ref_rate_MPa_per_yr, "sigma_ref_rate_MPa_per_yr", 3.16e-5, "MPa/yr",
+    parameter(Vr::b, "b", 0.021, "1", "rate exponent b of the isotach law", 1e-3, 0.5),
+    parameter(Vr::sigma_ref_rate_MPa_per_yr, "sigma_ref_rate_MPa_per_yr", 3.16e-5, "MPa/yr",
           "reference loading rate sigmadot_ref", 0.0, 1e3),
-    param(Vr::sigma_v0_MPa, "sigma_v0_MPa", 35.0, "MPa",
+    parameter(Vr::sigma_v0_MPa, "sigma_v0_MPa", 35.0, "MPa",
           "initial effective vertical stress = the RTiCM reference stress sigma_ref", 0.0, 1e3),
-    param(Vr::sigma_h0_MPa, "sigma_h0_MPa", 22.0, "MPa", "initial effective horizontal stress", 0.0, 1e3),
-    param(Vr::poisson_ratio, "poisson_ratio", 0.2, "1", "Poisson ratio of the lateral response", 0.0, 0.5),
-    param(Vr::rtol, "rtol", 1e-10, "1", "CVODE relative tolerance", 1e-14, 1e-3),
-    param(Vr::atol_strain, "atol_strain", 1e-14, "1", "CVODE absolute tolerance on the inelastic strain",
+    parameter(Vr::sigma_h0_MPa, "sigma_h0_MPa", 22.0, "MPa", "initial effective horizontal stress", 0.0, 1e3),
+    parameter(Vr::poisson_ratio, "poisson_ratio", 0.2, "1", "Poisson ratio of the lateral response", 0.0, 0.5),
+    parameter(Vr::rtol, "rtol", 1e-10, "1", "CVODE relative tolerance", 1e-14, 1e-3),
+    parameter(Vr::atol_strain, "atol_strain", 1e-14, "1", "CVODE absolute tolerance on the inelastic strain",
           1e-20, 1e-6),
-    {static_cast<std::uint32_t>(Vr::eps_zz), "eps_zz", Type::real, Causality::input,
-     Variability::continuous, Initial::none, 0.0, "1",
-     "total vertical strain at the end of the step (shortening positive, from the in-situ state)", nan,
-     nan},
-    out(Vr::sigma_zz_MPa, "sigma_zz_MPa", "MPa", "effective vertical stress (compression positive)"),
-    out(Vr::sigma_xx_MPa, "sigma_xx_MPa", "MPa", "effective horizontal stress, x"),
-    out(Vr::sigma_yy_MPa, "sigma_yy_MPa", "MPa", "effective horizontal stress, y"),
-    out(Vr::eps_vol, "eps_vol", "1", "volumetric strain (= eps_zz, uniaxial strain)"),
-    out(Vr::porosity_current, "porosity_current", "1", "current porosity, 1 - (1 - porosity)/(1 - eps_vol)"),
-    out(Vr::tangent_zz_MPa, "tangent_zz_MPa", "MPa",
+    sscm::fmi::table::input(Vr::eps_zz, "eps_zz", 0.0, "1",
+                            "total vertical strain at the end of the step (shortening positive, from the in-situ state)"),
+    output(Vr::sigma_zz_MPa, "sigma_zz_MPa", "MPa", "effective vertical stress (compression positive)"),
+    output(Vr::sigma_xx_MPa, "sigma_xx_MPa", "MPa", "effective horizontal stress, x"),
+    output(Vr::sigma_yy_MPa, "sigma_yy_MPa", "MPa", "effective horizontal stress, y"),
+    output(Vr::eps_vol, "eps_vol", "1", "volumetric strain (= eps_zz, uniaxial strain)"),
+    output(Vr::porosity_current, "porosity_current", "1", "current porosity, 1 - (1 - porosity)/(1 - eps_vol)"),
+    output(Vr::tangent_zz_MPa, "tangent_zz_MPa", "MPa",
         "d sigma_zz / d eps_zz of the last step (consistent step tangent)"),
-    out(Vr::broken_grains, "broken_grains", "", "broken grains (always 0: continuum law)", Type::integer),
-    out(Vr::contacts, "contacts", "", "contacts (always 0: continuum law)", Type::integer),
-    out(Vr::unbalanced_ratio, "unbalanced_ratio", "1", "unbalanced-force ratio (always 0: continuum law)"),
-    out(Vr::inertial_number, "inertial_number", "1", "inertial number (always 0: continuum law)"),
+    output(Vr::broken_grains, "broken_grains", "", "broken grains (always 0: continuum law)", Type::integer),
+    output(Vr::contacts, "contacts", "", "contacts (always 0: continuum law)", Type::integer),
+    output(Vr::unbalanced_ratio, "unbalanced_ratio", "1", "unbalanced-force ratio (always 0: continuum law)"),
+    output(Vr::inertial_number, "inertial_number", "1", "inertial number (always 0: continuum law)"),
     local(Vr::eps_inelastic, "eps_inelastic", "1", "inelastic (secular) strain eps_i"),
     local(Vr::c_m_per_MPa, "c_m_per_MPa", "1/MPa", "the isotach of the state, c_m"),
     local(Vr::inelastic_rate_per_s, "inelastic_rate_per_s", "1/s", "d eps_i / dt at the step end"),
