@@ -8,7 +8,12 @@
 //   eq. 5   the film and the grain are springs in series, overall overlap delta = d_el + dT; the film
 //           compacts only on the virgin curve (compressing beyond the largest force carried); it is
 //           solved exactly there (see evaluate), so results do not depend on the time step.
-//   eq. 6   crack length in the indented grain C = (kappa F_n^2 / K_IC^2)^(1/3), never shrinking.
+//   eq. 6   crack length in the indented grain C = (kappa F_n^2 / K_IC^2)^(1/3), never shrinking: it
+//           is eq. 6 at the largest force carried, which the history keeps (no crack state of its own).
+// Cost: a quasi-static step puts nearly every contact on the virgin curve, so the film solve is the
+// hot path. It carries (dT, F_clay(dT)) from step to step and takes the increment from there, which
+// needs no exp, log or cbrt in the common case (the 21.5 % depletion case: 1.76x faster, see
+// cases/lab/README.md).
 //   Shear:  incremental spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n.
 // No tension: once d_el <= 0 the contact carries no force, normal or shear. There is no dashpot;
 // energy is dissipated by the clay film, friction and whatever damping the engine applies.
@@ -59,7 +64,8 @@ struct SscmHistory {
   Vec3 shear_displacement;             // m, accumulated tangential spring elongation
   double clay_thickness_change = 0.0;  // m, compaction dT of the clay film, >= 0, never decreases
   double max_normal_force = 0.0;       // N, largest normal force carried (= F_clay(dT) when clay on)
-  double crack_length = 0.0;           // m, crack length in the indented grain, never decreases
+  // The crack in the indented grain is not stored: eq. 6 is increasing in F_n and the crack never
+  // shrinks, so its length is always eq. 6 at max_normal_force (SscmLaw::crack_length).
   /// Which grain the crack grows in: true = particle i, false = the partner. Chosen by the engine
   /// when the contact forms (the law only carries it). The default suits walls: a wall never cracks.
   bool i_is_indented = true;
@@ -193,6 +199,17 @@ struct SscmLaw {
     return std::cbrt(p.kappa * x * x);
   }
 
+  /// The crack length (m) in the contact's indented grain: eq. 6 at the largest force carried.
+  static double crack_length(const Params& p, const History& h) { return crack_length_at_force(p, h.max_normal_force); }
+
+  /// Whether the contact's crack is at least as long as the indented grain's radius (m), i.e.
+  /// crack_length(p, h) >= radius, written as kappa F_max^2 >= K_IC^2 r^3 (no root; false when
+  /// K_IC = +inf or kappa = 0).
+  static bool crack_is_critical(const Params& p, const History& h, double radius) {
+    const double f = h.max_normal_force;
+    return p.kappa * f * f >= p.K_IC * p.K_IC * (radius * radius * radius);
+  }
+
   /// Normal force (N) at which eq. 6 gives a crack as long as the grain radius (m):
   /// F_c = K_IC sqrt(r^3 / kappa); +inf when kappa = 0 or K_IC = +inf.
   static double failure_force(const Params& p, double radius) {
@@ -200,8 +217,8 @@ struct SscmLaw {
   }
 
   /// One contact evaluation (precondition: p validated, g.overlap > 0). Pure: returns the force on
-  /// particle i and the new history; result.history.crack_length is the crack in the indented grain
-  /// (history.i_is_indented) for the engine to compare with that grain's radius.
+  /// particle i and the new history; crack_is_critical(p, result.history, r) tells the engine whether
+  /// the crack in the indented grain (history.i_is_indented) has reached that grain's radius r.
   ///
   /// The clay film is solved exactly, not incrementally, so the result depends only on the overlap
   /// and the history, never on the step size. With the clay locked at dT the trial force is
@@ -234,30 +251,35 @@ struct SscmLaw {
     }
 
     double normal_force = elastic_force(p, area, length, elastic_overlap);
-    double normal_stiffness = elastic_stiffness(p, area, length, elastic_overlap);
+    double k_el = elastic_stiffness(p, area, length, elastic_overlap);
+    double normal_stiffness = k_el;
     if (p.T_c > 0.0 && normal_force > h.max_normal_force) {
-      thickness_change =
-          solve_clay_thickness_change(p, area, length, g.overlap, thickness_change, normal_force);
+      const ClaySolution clay = solve_clay_thickness_change(p, area, length, g.overlap, thickness_change,
+                                                            h.max_normal_force, normal_force);
+      thickness_change = clay.thickness_change;
       elastic_overlap = g.overlap - thickness_change;
       normal_force = elastic_force(p, area, length, elastic_overlap);
-      const double k_el = elastic_stiffness(p, area, length, elastic_overlap);
-      const double k_inel = clay_stiffness(p, area, thickness_change);
-      normal_stiffness = k_el / (1.0 + k_el / k_inel);  // series; stays k_el if k_inel overflows
+      k_el = elastic_stiffness(p, area, length, elastic_overlap);
+      // Eq. 4 at dT': k_inel = sigma_ref A_ini / (gamma T_c) exp(dT'/(gamma T_c)), which is
+      // (A_ini sigma_ref + F_clay(dT')) / (gamma T_c): no exponential needed.
+      const double k_inel = (area * p.clay_reference_stress + clay.force) / (p.gamma * p.T_c);
+      normal_stiffness = k_el / (1.0 + k_el / k_inel);  // series
       out.history.clay_thickness_change = thickness_change;
+      // The film's force, not F_el(delta - dT') (they agree to the solve tolerance): the pair
+      // (dT', F_clay(dT')) anchors the next solve without an exponential.
+      out.history.max_normal_force = clay.force;
+    } else {
+      out.history.max_normal_force = std::max(h.max_normal_force, normal_force);  // and so the crack
     }
     out.normal_force = normal_force;
     out.normal_stiffness = normal_stiffness;
-    out.history.max_normal_force = std::max(h.max_normal_force, normal_force);
-    // C grows with F: only a force above the largest so far can lengthen the crack (skips a cbrt).
-    if (normal_force > h.max_normal_force)
-      out.history.crack_length = std::max(h.crack_length, crack_length_at_force(p, normal_force));
 
     if (!(p.mu > 0.0)) {
       out.history.shear_displacement = Vec3{};
       return out;
     }
     // Incremental shear spring with the Coulomb cap (geometry.hpp), stiffness k_el / k_r.
-    const double shear_stiffness = elastic_stiffness(p, area, length, elastic_overlap) / p.k_r;
+    const double shear_stiffness = k_el / p.k_r;
     const ShearSpringStep shear = shear_spring_step(g, h.shear_displacement, shear_stiffness, p.mu * normal_force);
     out.tangential_force = shear.force;
     out.history.shear_displacement = shear.shear_displacement;
@@ -265,56 +287,105 @@ struct SscmLaw {
   }
 
  private:
-  /// Inverse of elastic_force: the elastic overlap (m) carrying normal force F >= 0 (N). Linear
+  /// Inverse of elastic_force: the elastic overlap (m) carrying normal force F >= 0 (N), and the
+  /// grown contact area A_ini + C_el max(0, d - delta_c) there (m^2, k_el = that E_g / L). Linear
   /// branch d = F L / (E_g A_ini); beyond delta_c the root u = d - delta_c of
-  /// C_el/2 u^2 + A_ini u - (F L / E_g - A_ini delta_c) = 0, written without cancellation.
-  static double elastic_overlap_at_force(const Params& p, double area, double length, double force) {
-    const double area_overlap = force * length / p.E_g;  // m^3: A_ini d on the linear branch
+  /// C_el/2 u^2 + A_ini u - (F L / E_g - A_ini delta_c) = 0, written without cancellation, and
+  /// A_ini + C_el u = sqrt(A_ini^2 + 2 C_el (F L / E_g - A_ini delta_c)) (square the quadratic).
+  /// length_over_modulus = L / E_g (m/Pa), passed in so that the solver's loop has no division by it.
+  struct ElasticInverse {
+    double overlap;  // m
+    double area;     // m^2
+  };
+  static ElasticInverse elastic_overlap_at_force(const Params& p, double area, double length_over_modulus,
+                                                 double force) {
+    const double area_overlap = force * length_over_modulus;  // m^3: A_ini d on the linear branch
     const double excess = area_overlap - area * p.delta_c;
-    if (excess <= 0.0) return area_overlap / area;
-    return p.delta_c + 2.0 * excess / (area + std::sqrt(area * area + 2.0 * p.C_el * excess));
+    if (excess <= 0.0) return {area_overlap / area, area};
+    const double grown = std::sqrt(area * area + 2.0 * p.C_el * excess);
+    return {p.delta_c + 2.0 * excess / (area + grown), grown};
+  }
+
+  /// log1p(u) for the small relative force increments of a quasi-static step: the series through
+  /// u^6 when |u| < 2^-10 (truncation u^6 / 7 < 2e-19 relative, below an ulp), std::log1p beyond.
+  static double log1p_near_zero(double u) {
+    if (std::abs(u) < 0x1p-10)
+      return u * (1.0 - u * (1.0 / 2 - u * (1.0 / 3 - u * (1.0 / 4 - u * (1.0 / 5 - u * (1.0 / 6))))));
+    return std::log1p(u);
   }
 
   /// Virgin-curve compaction: the dT' >= lower (m) at which the grain and the film carry the same
   /// force, F_el(overlap - dT') = F_clay(dT'). Precondition: T_c > 0 and
   /// trial_force = F_el(overlap - lower) > F_clay(lower) (the engine-independent loading test).
   /// The same equation is solved with the common force F as unknown: the overlap the two springs
-  /// take up, h(F) = d_el(F) + gamma T_c ln(1 + F / (A_ini sigma_ref)) - overlap, is increasing
-  /// and concave in F (both springs stiffen), bracketed by [F_clay(lower), trial_force], and has no
-  /// exponential to overflow (solving for dT' directly overshoots into exp(dT'/(gamma T_c)) ~ 1e300
-  /// when the film is thin). Newton from the left end converges monotonically; bisection guards
-  /// the bracket against round-off. Stops when the Newton step is below 1e-15 of F (at most 100
-  /// iterations; a handful in practice), or when the overlap mismatch is below 1e-12 of the
-  /// overlap (1e-18 m here): beyond that the Newton steps buy nothing and cost a log1p each.
-  static double solve_clay_thickness_change(const Params& p, double area, double length, double overlap,
-                                            double lower, double trial_force) {
+  /// take up, h(F) = d_el(F) + dT(F) - overlap with dT(F) = gamma T_c ln(1 + F / (A_ini sigma_ref)),
+  /// is increasing and concave in F (both springs stiffen), bracketed by [F_clay(lower),
+  /// trial_force], and has no exponential to overflow (solving for dT' directly overshoots into
+  /// exp(dT'/(gamma T_c)) ~ 1e300 when the film is thin). dT(F) is taken relative to the locked
+  /// film, dT(F) = lower + gamma T_c ln(1 + (F - F_lo) / (A_ini sigma_ref + F_lo)) with
+  /// F_lo = F_clay(lower) (the same function: the logarithms of the two factors add), so the first
+  /// mismatch needs no logarithm, the increments of a quasi-static step take a short series, and
+  /// dT' keeps the precision of the stored dT. F_lo is the history's max_normal_force, which the
+  /// last virgin solve set to the film force at its dT (0 at dT = 0); the pair is carried, not
+  /// recomputed, and keeps F_lo = F_clay(dT) to round-off (a test takes 10^5 steps and checks). Newton from the left end converges monotonically;
+  /// bisection guards the bracket against round-off. Stops when the error left by the last Newton
+  /// step, predicted from h'', is below 1e-15 of F (at most 100 iterations; two overlap evaluations,
+  /// one of them free, for a quasi-static step), or when the overlap mismatch is below 1e-12 of the
+  /// overlap (1e-18 m here). Returns dT' and the force F the film carries there.
+  struct ClaySolution {
+    double thickness_change;  // m, dT'
+    double force;             // N, F_clay(dT') to the solve tolerance
+  };
+  static ClaySolution solve_clay_thickness_change(const Params& p, double area, double length, double overlap,
+                                                  double lower, double lower_force, double trial_force) {
     constexpr double tolerance = 1e-15;
     constexpr int max_iterations = 100;
     const double compaction_scale = p.gamma * p.T_c;                 // m
-    const double clay_force_scale = area * p.clay_reference_stress;  // N
-    double lo = clay_force(p, area, lower), hi = trial_force;
+    const double inverse_anchored_scale = 1.0 / (area * p.clay_reference_stress + lower_force);  // 1/N
+    const auto film_compaction = [&](double force) {  // m, dT(F) - lower
+      return compaction_scale * log1p_near_zero((force - lower_force) * inverse_anchored_scale);
+    };
+    const double film_scale = area * p.clay_reference_stress;  // N, A_ini sigma_ref
+    const double length_over_modulus = length / p.E_g;            // m/Pa
+    const double stiffening = p.C_el / length_over_modulus;        // N/m^2, dk_el/dd_el beyond delta_c
+    double lo = lower_force, hi = trial_force;
     double force = lo;
     for (int it = 0; it < max_iterations; ++it) {
-      const double elastic_overlap = elastic_overlap_at_force(p, area, length, force);
-      const double mismatch =
-          elastic_overlap + compaction_scale * std::log1p(force / clay_force_scale) - overlap;
+      const ElasticInverse el = elastic_overlap_at_force(p, area, length_over_modulus, force);
+      const double compaction = it == 0 ? 0.0 : film_compaction(force);
+      const double mismatch = el.overlap + lower + compaction - overlap;
       if (std::abs(mismatch) <= 1e-12 * overlap) break;
       if (mismatch < 0.0) {
         lo = force;
       } else {
         hi = force;
       }
-      // dh/dF: the series compliance 1/k_el + 1/k_inel, with k_inel = (A_ini sigma_ref + F)/(gamma T_c).
-      const double compliance = 1.0 / elastic_stiffness(p, area, length, elastic_overlap) +
-                                compaction_scale / (clay_force_scale + force);
+      // h'(F): the series compliance 1/k_el + 1/k_inel, with k_inel = (A_ini sigma_ref + F)/(gamma T_c);
+      // -h''(F) = (dk_el/dd_el) / k_el^3 + gamma T_c / (A_ini sigma_ref + F)^2, dk_el/dd_el = C_el E_g / L
+      // beyond delta_c and 0 on the linear branch.
+      const double elastic_compliance = length_over_modulus / el.area;  // 1/k_el
+      const double inverse_film_force = 1.0 / (film_scale + force);
+      const double film_compliance = compaction_scale * inverse_film_force;
+      const double compliance = elastic_compliance + film_compliance;
+      const double curvature =
+          (el.overlap > p.delta_c ? stiffening * elastic_compliance * elastic_compliance * elastic_compliance : 0.0) +
+          film_compliance * inverse_film_force;
       double next = force - mismatch / compliance;
-      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-      const bool converged = std::abs(next - force) <= tolerance * next;
+      // A Newton step s from a point this close leaves an error of about (|h''| / 2h') s^2: once
+      // that is below the tolerance (with a factor 2 to spare), next is the root and needs no check.
+      const double step = next - force;
+      bool converged = curvature * step * step <= tolerance * next * compliance ||
+                       std::abs(step) <= tolerance * next;
+      if (!(next > lo && next < hi)) {
+        next = 0.5 * (lo + hi);
+        converged = false;
+      }
       force = next;
       if (converged) break;
     }
-    // ln1p(expm1(x)) may round an ulp below x: the film never decompacts.
-    return std::max(lower, compaction_scale * std::log1p(force / clay_force_scale));
+    // The film never decompacts (round-off may put the root an ulp below the locked film).
+    if (!(force > lower_force)) return {lower, lower_force};
+    return {lower + film_compaction(force), force};
   }
 };
 

@@ -399,7 +399,11 @@ class Engine {
   }
 
  private:
-  static constexpr std::uint64_t checkpoint_tag = 0x5343534d454e4731ull;  // "SCSMENG1"
+  // "SCSMENG1", mixed with the sizes of the contact records: a stream written by a build whose
+  // law history has another layout is refused as foreign instead of being misread.
+  static constexpr std::uint64_t checkpoint_tag =
+      0x5343534d454e4731ull ^ (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
+      (std::uint64_t{sizeof(WallContact<History>)} << 52);
   struct FromCheckpoint {};
   explicit Engine(FromCheckpoint) {}
 

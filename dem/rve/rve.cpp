@@ -153,12 +153,13 @@ void Rve::adapt_time_step(Status& status) {
 void Rve::check_failures() {
   SscmEngine& e = *engine_;
   const Particles& p = e.particles();
+  const SscmParams& law = rc_.particle_law;
   std::vector<char> remove;
   for (const auto& c : e.contacts()) {
     if (!c.closed) continue;
     const std::int32_t grain = c.history.i_is_indented ? c.i : c.j;
     const std::int32_t partner = c.history.i_is_indented ? c.j : c.i;
-    if (c.history.crack_length < p.radius[grain]) continue;
+    if (!SscmLaw::crack_is_critical(law, c.history, p.radius[grain])) continue;
     auto& cracks = critical_cracks_[p.id[grain]];
     const bool known = std::any_of(cracks.begin(), cracks.end(),
                                    [&](const auto& x) { return x.first == p.id[partner]; });

@@ -151,7 +151,9 @@ TEST(SscmClay, VirginCurveForceIsTheClayLawAndTheElasticForce) {
     const double elastic = 9e10 / kLength * (kArea * d_el + 0.5 * 0.007 * beyond * beyond);
     EXPECT_NEAR(r.normal_force, clay, 1e-12 * r.normal_force);
     EXPECT_NEAR(r.normal_force, elastic, 1e-12 * r.normal_force);
-    EXPECT_NEAR(r.history.max_normal_force, r.normal_force, 0.0);
+    // The film force the history keeps and F_el(delta - dT), which loses digits to the cancellation
+    // delta - dT when the film takes most of the overlap: 1e-12, as above.
+    EXPECT_NEAR(r.history.max_normal_force, r.normal_force, 1e-12 * r.normal_force);
   }
 }
 
@@ -262,6 +264,26 @@ TEST(SscmClay, ResultDoesNotDependOnTheLoadingStep) {
               1e-12 * jump.history.clay_thickness_change);
 }
 
+// Quasi-static steps are far smaller: a grain pair in the RVE moves ~1e-12 m per time step, so the
+// film solve sees relative force increments of ~1e-6 (the short log1p series of the solver). 10^5
+// steps of 1e-11 m from 2 um to 3 um must end where one jump does, with F = F_clay(dT) = F_el(d_el)
+// still holding: the anchored increments do not drift (1e-12 relative, as above).
+TEST(SscmClay, ManyQuasiStaticStepsDoNotDriftFromTheClayLaw) {
+  const SscmParams p = table1_215();
+  const double gt = 0.06 * 5.2e-6;
+  SscmHistory h = SscmLaw::evaluate(p, pair_geometry(2e-6), SscmHistory{}).history;
+  Result r;
+  for (int k = 1; k <= 100000; ++k) r = step(p, 2e-6 + 1e-11 * k, h);
+  const Result jump = SscmLaw::evaluate(p, pair_geometry(3e-6), SscmHistory{});
+  const double dT = h.clay_thickness_change;
+  EXPECT_NEAR(r.normal_force, jump.normal_force, 1e-12 * jump.normal_force);
+  EXPECT_NEAR(dT, jump.history.clay_thickness_change, 1e-12 * dT);
+  EXPECT_NEAR(r.normal_force, kArea * 1e6 * std::expm1(dT / gt), 1e-12 * r.normal_force);
+  const double k_el = SscmLaw::elastic_stiffness(p, kArea, kLength, 3e-6 - dT);
+  const double k_inel = SscmLaw::clay_stiffness(p, kArea, dT);
+  EXPECT_NEAR(r.normal_stiffness, k_el * k_inel / (k_el + k_inel), 1e-12 * r.normal_stiffness);
+}
+
 // gamma and T_c enter only as gamma * T_c: (0.06, 5.2 um) and (0.12, 2.6 um) give the same
 // load-unload-reload history. 0.12 * 2.6e-6 and 0.06 * 5.2e-6 may differ by an ulp, which
 // moves exp(dT/gT) by (dT/gT) eps ~ 7 eps: 1e-13 relative covers it.
@@ -311,7 +333,7 @@ TEST(SscmContact, SeparatingContactCarriesNoForce) {
   EXPECT_NEAR(norm(r.history.shear_displacement), 0.0, 0.0);
   EXPECT_EQ(r.history.clay_thickness_change, loaded.clay_thickness_change);
   EXPECT_EQ(r.history.max_normal_force, loaded.max_normal_force);
-  EXPECT_EQ(r.history.crack_length, loaded.crack_length);
+  EXPECT_EQ(SscmLaw::crack_length(p, r.history), SscmLaw::crack_length(p, loaded));
 }
 
 // Shear spring k_s = k_el / k_r and Coulomb cap. Fixed overlap 1 um, clay off:
@@ -357,15 +379,16 @@ TEST(SscmFailure, CrackLengthNeverDecreasesOverALoadUnloadCycle) {
   for (double delta : path) {
     const Result r = step(p, delta, h);
     peak_force = std::max(peak_force, r.normal_force);
-    EXPECT_GE(h.crack_length, last);
-    last = h.crack_length;
+    EXPECT_GE(SscmLaw::crack_length(p, h), last);
+    last = SscmLaw::crack_length(p, h);
   }
   const double expected = std::cbrt(0.11 * peak_force * peak_force / (1e6 * 1e6));
-  EXPECT_NEAR(h.crack_length, expected, 1e-14 * expected);
+  EXPECT_NEAR(SscmLaw::crack_length(p, h), expected, 1e-14 * expected);
   SscmParams no_failure = p;
   no_failure.K_IC = std::numeric_limits<double>::infinity();
-  EXPECT_NEAR(SscmLaw::evaluate(no_failure, pair_geometry(3e-6), SscmHistory{}).history.crack_length, 0.0,
-              0.0);
+  const SscmHistory loaded = SscmLaw::evaluate(no_failure, pair_geometry(3e-6), SscmHistory{}).history;
+  EXPECT_NEAR(SscmLaw::crack_length(no_failure, loaded), 0.0, 0.0);
+  EXPECT_FALSE(SscmLaw::crack_is_critical(no_failure, loaded, 1e-12));
 }
 
 // Worked failure force: a crack as long as the radius r = 110 um needs
@@ -388,7 +411,13 @@ TEST(SscmFailure, WorkedFailureForceAndTheUnitBug) {
   const Result at_failure = SscmLaw::evaluate(p, pair_geometry(p.delta_c + u, {}, 1e-8, r, r), SscmHistory{});
   // Root of the quadratic to ~1e-15, times dF/dd * d / F ~ 2 -> 1e-12 relative on force and C.
   EXPECT_NEAR(at_failure.normal_force, f_c, 1e-12 * f_c);
-  EXPECT_NEAR(at_failure.history.crack_length, r, 1e-12 * r);
+  EXPECT_NEAR(SscmLaw::crack_length(p, at_failure.history), r, 1e-12 * r);
+  // The critical test agrees with C >= r on both sides of the worked force (0.1 % away).
+  SscmHistory below = at_failure.history, above = at_failure.history;
+  below.max_normal_force = 0.999 * f_c;
+  above.max_normal_force = 1.001 * f_c;
+  EXPECT_FALSE(SscmLaw::crack_is_critical(p, below, r));
+  EXPECT_TRUE(SscmLaw::crack_is_critical(p, above, r));
 
   SscmParams unit_bug = p;
   unit_bug.K_IC = 1.0;

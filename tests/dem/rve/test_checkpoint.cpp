@@ -29,9 +29,9 @@ TargetStage stage(double lateral, double axial, bool fixed_lateral) {
 // Field by field (a struct's padding bytes are indeterminate and may differ).
 bool same_history(const SscmHistory& a, const SscmHistory& b) {
   const double x[] = {a.shear_displacement.x, a.shear_displacement.y, a.shear_displacement.z,
-                      a.clay_thickness_change, a.max_normal_force, a.crack_length};
+                      a.clay_thickness_change, a.max_normal_force};
   const double y[] = {b.shear_displacement.x, b.shear_displacement.y, b.shear_displacement.z,
-                      b.clay_thickness_change, b.max_normal_force, b.crack_length};
+                      b.clay_thickness_change, b.max_normal_force};
   return std::memcmp(x, y, sizeof x) == 0 && a.i_is_indented == b.i_is_indented;
 }
 
@@ -70,7 +70,7 @@ TEST(RveCheckpoint, RestoredStateContinuesBitwise) {
   EXPECT_GT(ra.stress[2], 15e6) << to_string(sa) << ", " << a.failed_grains().size() << " failed";
   EXPECT_GT(a.failed_grains().size(), 0u);
   double max_crack = 0.0;
-  for (const auto& c : a.engine().contacts()) max_crack = std::max(max_crack, c.history.crack_length);
+  for (const auto& c : a.engine().contacts()) max_crack = std::max(max_crack, SscmLaw::crack_length(a.run_case().particle_law, c.history));
   EXPECT_GT(max_crack, 0.0);
 }
 
