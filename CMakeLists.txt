@@ -36,13 +36,15 @@ if(NOT CLI11_FOUND)
   add_library(CLI11::CLI11 INTERFACE IMPORTED)
 endif()
 
-# Version string compiled into every output file.
-execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE SSCM_GIT_VERSION
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT SSCM_GIT_VERSION)
-  set(SSCM_GIT_VERSION "unknown")
-endif()
+# Version string compiled into every output file: generated/sscm_version.hpp, rewritten at every
+# build when `git describe` changes (cmake/sscm_version.cmake). Targets that use it depend on
+# sscm_version and add SSCM_GENERATED_DIR to their include path.
+set(SSCM_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(sscm_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${SSCM_GENERATED_DIR}/sscm_version.hpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/sscm_version.cmake
+  BYPRODUCTS ${SSCM_GENERATED_DIR}/sscm_version.hpp
+  COMMENT "sscm version header" VERBATIM)
 
 add_subdirectory(dem)
 add_subdirectory(coupling)

@@ -17,9 +17,9 @@ add_library(sscm_dem STATIC
   rve/rve.cpp
   rve/protocol.cpp
 )
-target_include_directories(sscm_dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(sscm_dem PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED_DIR})
 target_link_libraries(sscm_dem PUBLIC Eigen3::Eigen fmt::fmt PkgConfig::TOMLPP PkgConfig::HDF5S OpenMP::OpenMP_CXX)
-target_compile_definitions(sscm_dem PUBLIC SSCM_VERSION="${SSCM_GIT_VERSION}")
+add_dependencies(sscm_dem sscm_version)
 
 add_executable(sscm-bench apps/sscm_bench.cpp)
 target_link_libraries(sscm-bench PRIVATE sscm_dem CLI11::CLI11)

@@ -2,9 +2,8 @@
 # fmu_glue.cpp and fmu_xml_main.cpp are compiled into each FMU by sscm_add_fmu() (SscmFmu.cmake,
 # included from coupling/CMakeLists.txt so sibling folders can call it).
 add_library(sscm_fmi2_model STATIC fmu_model.cpp xml_writer.cpp)
-target_include_directories(sscm_fmi2_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(sscm_fmi2_model PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED_DIR})
 target_compile_features(sscm_fmi2_model PUBLIC cxx_std_20)
-# Same value as sscm_dem's, so FMUs that link both see one definition.
-target_compile_definitions(sscm_fmi2_model PUBLIC SSCM_VERSION="${SSCM_GIT_VERSION}")
+add_dependencies(sscm_fmi2_model sscm_version)  # generated/sscm_version.hpp
 set_target_properties(sscm_fmi2_model PROPERTIES POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

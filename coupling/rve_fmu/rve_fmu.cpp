@@ -8,6 +8,7 @@
 #include "coupling/fmi2/model.hpp"
 #include "coupling/rve_fmu/rve_point.hpp"
 #include "dem/io/binary.hpp"
+#include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace {
 

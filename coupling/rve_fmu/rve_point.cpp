@@ -22,6 +22,7 @@ constexpr std::uint64_t kPointTag = 0x5343534d50544e31ull;  // "SCSMPTN1"
 
 const char kDefaultCase[] = {
 #include "default_case.inc"
+#include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 };
 
 std::uint64_t fnv1a(std::string_view s) {

@@ -11,10 +11,8 @@
 #include "dem/bench/b1.hpp"
 #include "dem/core/packing_io.hpp"
 #include "dem/io/json.hpp"
+#include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
-#ifndef SSCM_VERSION
-#define SSCM_VERSION "unknown"
-#endif
 
 namespace {
 

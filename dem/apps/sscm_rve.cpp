@@ -31,6 +31,7 @@
 #include "dem/io/csv.hpp"
 #include "dem/rve/protocol.hpp"
 #include "dem/rve/rve.hpp"
+#include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace {
 

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "coupling/fmi2/model.hpp"
+#include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace {
 
@@ -63,9 +64,6 @@ const Variable variables[] = {
     output(Vr::inertial_number, "inertial_number", "1", "inertial number (0: quasi-static)"),
 };
 
-#ifndef SSCM_VERSION
-#define SSCM_VERSION "unknown"
-#endif
 
 const ModelInfo model_info{
     .model_name = "sscm_linear",

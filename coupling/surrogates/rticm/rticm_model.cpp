@@ -22,10 +22,8 @@
 #include "coupling/fmi2/model.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
 #include "dem/io/binary.hpp"
+#include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
-#ifndef SSCM_VERSION
-#define SSCM_VERSION "unknown"
-#endif
 
 namespace {
 
