@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <string>
 
+#include "dem/io/hash.hpp"
+
 namespace sscm::fmi {
 
 Values::Values(std::span<const Variable> vars) : vars_(vars) {
@@ -42,14 +44,6 @@ std::string number_text(double x) {
   return std::string(buf, r.ptr);
 }
 
-std::uint64_t fnv1a(const std::string& s, std::uint64_t h) {
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
 // SplitMix64 finaliser: spreads the FNV state over all 64 bits.
 std::uint64_t mix(std::uint64_t z) {
   z += 0x9e3779b97f4a7c15ULL;
@@ -70,8 +64,8 @@ std::string model_guid(const ModelInfo& info) {
             number_text(v.min) + "|" + number_text(v.max) + "\n";
   }
   // Two independent passes (different offset bases), each finalised.
-  const std::uint64_t a = mix(fnv1a(text, 0xcbf29ce484222325ULL));
-  const std::uint64_t b = mix(fnv1a(text, 0x84222325cbf29ce4ULL) ^ a);
+  const std::uint64_t a = mix(dem::io::fnv1a(text));
+  const std::uint64_t b = mix(dem::io::fnv1a(text, 0x84222325cbf29ce4ULL) ^ a);
   char buf[40];
   std::snprintf(buf, sizeof buf, "{%08x-%04x-%04x-%04x-%012llx}", static_cast<unsigned>(a >> 32),
                 static_cast<unsigned>((a >> 16) & 0xffff), static_cast<unsigned>(a & 0xffff),

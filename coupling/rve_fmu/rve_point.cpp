@@ -13,6 +13,8 @@
 #include "dem/config/run_case.hpp"
 #include "dem/io/binary.hpp"
 #include "dem/io/h5.hpp"
+#include "dem/io/hash.hpp"
+#include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace sscm::rve_fmu {
 namespace {
@@ -22,14 +24,7 @@ constexpr std::uint64_t kPointTag = 0x5343534d50544e31ull;  // "SCSMPTN1"
 
 const char kDefaultCase[] = {
 #include "default_case.inc"
-#include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 };
-
-std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
-  return h;
-}
 
 std::filesystem::path cache_root() {
   if (const char* d = std::getenv("SSCM_RVE_CACHE_DIR"); d && *d) return d;
@@ -98,7 +93,7 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
 std::filesystem::path RvePoint::cache_file() const {
   const std::string key = fmt::format("{}\nversion {}\nprobe {:.17g}\nlateral {}\n", rc_.text, SSCM_VERSION,
                                       kProbeStrain, static_cast<int>(settings_.lateral));
-  return cache_root() / fmt::format("consolidated_{:016x}.h5", fnv1a(key));
+  return cache_root() / fmt::format("consolidated_{:016x}.h5", dem::io::fnv1a(key));
 }
 
 // The RVE's strain (from the generated length L0) of a strain from the in-situ length L_is:

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "coupling/fmi2/model.hpp"
+#include "coupling/surrogates/uniaxial.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace {
@@ -104,12 +105,12 @@ class LinearModel final : public Model {
     const double nu = v.get(Vr::poisson_ratio);
     const double sigma_v0 = v.get(Vr::sigma_v0_MPa);
     const double sigma_zz = sigma_v0 + eps / c_m;
-    const double sigma_h = v.get(Vr::sigma_h0_MPa) + nu / (1.0 - nu) * (sigma_zz - sigma_v0);
+    const double sigma_h = sscm::surrogates::uniaxial_lateral_stress(v.get(Vr::sigma_h0_MPa), nu, sigma_zz, sigma_v0);
     v.set(Vr::sigma_zz_MPa, sigma_zz);
     v.set(Vr::sigma_xx_MPa, sigma_h);
     v.set(Vr::sigma_yy_MPa, sigma_h);
     v.set(Vr::eps_vol, eps);
-    v.set(Vr::porosity_current, 1.0 - (1.0 - v.get(Vr::porosity)) / (1.0 - eps));
+    v.set(Vr::porosity_current, sscm::surrogates::porosity_after_strain(v.get(Vr::porosity), eps));
     v.set(Vr::tangent_zz_MPa, 1.0 / c_m);
     v.set(Vr::broken_grains, 0.0);
     v.set(Vr::contacts, 0.0);

@@ -21,6 +21,7 @@
 
 #include "coupling/fmi2/model.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
+#include "coupling/surrogates/uniaxial.hpp"
 #include "dem/io/binary.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
@@ -207,13 +208,14 @@ class RticmModel final : public Model {
     const rt::Rticm& m = *model_;
     const double sigma = m.sigma_MPa();
     const double nu = v.get(Vr::poisson_ratio);
-    const double sigma_h = v.get(Vr::sigma_h0_MPa) + nu / (1.0 - nu) * (sigma - v.get(Vr::sigma_v0_MPa));
+    const double sigma_h =
+        sscm::surrogates::uniaxial_lateral_stress(v.get(Vr::sigma_h0_MPa), nu, sigma, v.get(Vr::sigma_v0_MPa));
     const double eps_vol = m.eps();
     v.set(Vr::sigma_zz_MPa, sigma);
     v.set(Vr::sigma_xx_MPa, sigma_h);
     v.set(Vr::sigma_yy_MPa, sigma_h);
     v.set(Vr::eps_vol, eps_vol);
-    v.set(Vr::porosity_current, 1.0 - (1.0 - v.get(Vr::porosity)) / (1.0 - eps_vol));
+    v.set(Vr::porosity_current, sscm::surrogates::porosity_after_strain(v.get(Vr::porosity), eps_vol));
     v.set(Vr::tangent_zz_MPa, m.tangent_MPa());
     v.set(Vr::broken_grains, 0.0);
     v.set(Vr::contacts, 0.0);
