@@ -670,6 +670,9 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
 
   if (!protocol) top.fail("protocol", "missing required table [protocol] (with type = ...)");
   run.protocol = read_protocol(*protocol, *root.get("protocol")->as_table());
+  // The loading-rate default depends on the protocol (rve::default_max_inertial_number).
+  if (!(numerics && root.get("numerics")->as_table()->contains("max_inertial_number")))
+    run.numerics.max_inertial_number = rve::default_max_inertial_number(run.protocol.type);
   return run;
 }
 

@@ -17,7 +17,9 @@
 //                            # from the correlations, any key given overrides that value.
 //   [walls]                  # optional: friction (0); the wall law is the particle law with
 //                            # mu = friction, T_c = 0 and K_IC = inf
-//   [numerics]               # optional, every key optional (rve::Numerics defaults):
+//   [numerics]               # optional, every key optional (rve::Numerics defaults; the
+//                            # max_inertial_number default is rve::default_max_inertial_number
+//                            # of the protocol: 1e-4 for triaxial, 3e-4 otherwise):
 //                            # time_step_safety, time_step_s, density_scaling, local_damping,
 //                            # strain_rate_per_s, max_inertial_number, equilibrium_unbalanced_ratio,
 //                            # equilibrium_stress_tolerance, max_steps_per_stage,

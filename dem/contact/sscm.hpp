@@ -327,8 +327,9 @@ struct SscmLaw {
   /// mismatch needs no logarithm, the increments of a quasi-static step take a short series, and
   /// dT' keeps the precision of the stored dT. F_lo is the history's max_normal_force, which the
   /// last virgin solve set to the film force at its dT (0 at dT = 0); the pair is carried, not
-  /// recomputed, and keeps F_lo = F_clay(dT) to round-off (a test takes 10^5 steps and checks). Newton from the left end converges monotonically;
-  /// bisection guards the bracket against round-off. Stops when the error left by the last Newton
+  /// recomputed, and keeps F_lo = F_clay(dT) to round-off (a test takes 10^5 steps and checks).
+  /// Newton from the left end converges monotonically; bisection guards the bracket against
+  /// round-off. Stops when the error left by the last Newton
   /// step, predicted from h'', is below 1e-15 of F (at most 100 iterations; two overlap evaluations,
   /// one of them free, for a quasi-static step), or when the overlap mismatch is below 1e-12 of the
   /// overlap (1e-18 m here). Returns dT' and the force F the film carries there.

@@ -38,6 +38,16 @@ struct Numerics {
 
 enum class ProtocolType { hydrostatic_cycles, triaxial, uniaxial_depletion, targets };
 
+/// The max_inertial_number a case gets when its [numerics] does not set one. The loading rate is
+/// the one numerical setting whose cheapest safe value depends on what the protocol measures
+/// (cases/study/rve, three seeds, 21.5 % sample):
+///  - compaction (uniaxial depletion; hydrostatic and general paths alike): 3e-4 is 1.65 % from
+///    I_max = 1e-4 (Numerics::max_inertial_number);
+///  - peak strength (triaxial): under the 10 /s cap, 3e-4 loads as fast as the old 1e-3 at
+///    P_c = 20 MPa. Its peak is 3.0 % above the run with unscaled masses (density scaling 1,
+///    which is 10x slower in inertial number). With I_max = 1e-4 it is 1.1 % above.
+inline double default_max_inertial_number(ProtocolType type) { return type == ProtocolType::triaxial ? 1e-4 : 3e-4; }
+
 /// One axis of a `targets` stage: stress-servoed, strain-controlled, or fixed walls.
 struct AxisTarget {
   enum class Kind { stress, strain, fixed } kind = Kind::fixed;

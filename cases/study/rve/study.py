@@ -572,8 +572,12 @@ def main():
     extra = {}
     for item in args.set:
         k, _, v = item.partition("=")
-        if not _ or k.strip() in NUMERICS_DEFAULTS:
+        key = k.strip()
+        if not _ or key in NUMERICS_DEFAULTS or key.split(".")[-1] in NUMERICS_DEFAULTS:
             p.error(f"--set {item}: want KEY=VALUE for a [numerics] key the study does not vary")
+        if not key.replace("_", "").isalnum():
+            p.error(f"--set {item}: the key must be a bare [numerics] key name (letters, digits, _), "
+                    f"without a table prefix")
         extra[k.strip()] = parse_scalar(v.strip())
 
     os.chdir(REPO)

@@ -263,6 +263,25 @@ TEST(RunCaseParse, DefaultsAndInlineSampleName) {
   EXPECT_FALSE(run.protocol.cyclic);
 }
 
+// The loading-rate default follows the protocol (the study: strength needs a slower load than
+// compaction); a value in [numerics] always wins.
+TEST(RunCaseParse, MaxInertialNumberDefaultFollowsTheProtocol) {
+  const RunCase triaxial = parse(std::string(kValid));
+  ASSERT_EQ(triaxial.protocol.type, dem::rve::ProtocolType::triaxial);
+  EXPECT_DOUBLE_EQ(triaxial.numerics.max_inertial_number, 1e-4);
+  const RunCase given = parse(replaced("[protocol]", "[numerics]\nmax_inertial_number = 5e-4\n[protocol]"));
+  EXPECT_DOUBLE_EQ(given.numerics.max_inertial_number, 5e-4);
+  const RunCase other_key = parse(replaced("[protocol]", "[numerics]\nthreads = 2\n[protocol]"));
+  EXPECT_DOUBLE_EQ(other_key.numerics.max_inertial_number, 1e-4);
+  for (const char* c : {"uniaxial_depletion.toml", "cycles.toml", "elastic.toml"}) {
+    const RunCase run = dem::config::load_run_case(kLab / "phi215" / c);
+    EXPECT_DOUBLE_EQ(run.numerics.max_inertial_number, 3e-4) << c;
+    EXPECT_DOUBLE_EQ(run.numerics.max_inertial_number, dem::rve::Numerics{}.max_inertial_number) << c;
+  }
+  EXPECT_DOUBLE_EQ(dem::config::load_run_case(kLab / "phi215" / "triaxial_pc40_cyclic.toml").numerics.max_inertial_number,
+                   1e-4);
+}
+
 TEST(RunCaseParse, NumericsWallsAndClayReference) {
   const RunCase run = parse(replaced("[protocol]", R"([walls]
 friction = 0.2
