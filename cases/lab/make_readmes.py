@@ -2,12 +2,14 @@
 """Writes cases/lab/<sample>/README.md from the runs in out/lab_runs/<sample>/ (summary.json of
 each case): the paper's stated result (shared/data/lab/TARGETS.md), ours with numbers, and the
 commands that remake them. Usage: make_readmes.py [RUNS_DIR]"""
+import glob
 import json
 import os
 import sys
 
 here = os.path.dirname(os.path.abspath(__file__))
 runs = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "..", "out", "lab_runs")
+runs_root = runs
 paper_fit = {"phi134": ("−0.38 %", "−1.24 %", "0.45 %"), "phi215": ("1.47 %", "−1.07 %", "1.21 %"),
              "phi264": ("0.32 %", "3.58 %", "1.01 %")}
 names = {"phi134": "13.4 %", "phi215": "21.5 %", "phi264": "26.4 %"}
@@ -16,6 +18,23 @@ names = {"phi134": "13.4 %", "phi215": "21.5 %", "phi264": "26.4 %"}
 def load(sample, case):
     f = os.path.join(runs, sample, case, "summary.json")
     return json.load(open(f)) if os.path.exists(f) else None
+
+
+def numerics_text(sample):
+    """The equilibrium criteria and inertial-number limits the runs of a sample recorded."""
+    runs = {}
+    for f in glob.glob(os.path.join(runs_root, sample, "*", "summary.json")):
+        runs[os.path.basename(os.path.dirname(f))] = json.load(open(f))
+    if not runs:
+        return "no runs found"
+    ur = sorted({s["equilibrium_unbalanced_ratio"] for s in runs.values()})
+    tol = sorted({s["equilibrium_stress_tolerance"] for s in runs.values()})
+    by_i = {}
+    for c, s in sorted(runs.items()):
+        by_i.setdefault(s["max_inertial_number"], []).append(c)
+    limits = "; ".join(f"inertial number < {i:g} in {', '.join(cs)}" for i, cs in sorted(by_i.items()))
+    return (f"equilibrium: unbalanced-force ratio < {'/'.join(f'{x:g}' for x in ur)}, stresses within "
+            f"{'/'.join(f'{100 * x:g}' for x in tol)} %; {limits}")
 
 
 def status(s):
@@ -41,8 +60,8 @@ def write(sample):
            "here cites what it reproduces; the samples' recipe and counts are in `../README.md`.",
            "",
            "Numbers below: seed 1, one thread, this 2-core machine (2026-12-13), defaults of",
-           "`dem/rve/run_spec.hpp` (equilibrium: unbalanced-force ratio < 1e-3, stresses within 1 %;",
-           "inertial number < 1e-3; breakdown when > 5 % of the grains have failed).",
+           "`dem/rve/run_spec.hpp` (time-step safety 0.35, density scaling 100; " + numerics_text(sample) + ";",
+           "breakdown when > 5 % of the grains have failed).",
            ""]
     s = load(sample, "elastic")
     if s:

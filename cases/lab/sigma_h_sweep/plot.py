@@ -38,6 +38,8 @@ def load(path):
         "tangent": r.get("compaction_rate_per_bar_tangent") if s["status"] == "ok" else None,
         "broken_grains": r.get("broken_grains", s.get("broken_grains")),
         "reached_MPa": r.get("depletion_reached_MPa"),
+        "sigma1_MPa": r.get("sigma1_MPa", []),
+        "strain": r.get("axial_strain_from_in_situ", []),
         "wall_s": s["wall_seconds"],
     }
 
@@ -46,8 +48,33 @@ def main(sweep, ref):
     rows = [load(f) for f in sorted(glob.glob(os.path.join(sweep, "*_sh*", "summary.json")))]
     rows += [load(os.path.join(ref, k, "summary.json")) for k in SAMPLES if os.path.exists(os.path.join(ref, k, "summary.json"))]
     rows.sort(key=lambda x: (x["sample"], -x["sigma_h_MPa"]))
-    fig, ax = plt.subplots(figsize=(7, 5))
+    # A run that broke down during the depletion still has equilibrated states up to its last
+    # completed stage. Compare every run of a sample over the range all of them completed:
+    # secant rate 35 MPa -> that common sigma1'.
+    for sample in SAMPLES:
+        mine = [x for x in rows if x["sample"] == sample and len(x["sigma1_MPa"]) > 1]
+        if not mine:
+            continue
+        common = min(x["sigma1_MPa"][-1] for x in mine)
+        for x in mine:
+            k = x["sigma1_MPa"].index(common)
+            x["common_MPa"] = common
+            x["rate_common"] = x["strain"][k] / ((common - x["sigma1_MPa"][0]) * 10.0)
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5))
     for sample, (label, color) in SAMPLES.items():
+        mine = [x for x in rows if x["sample"] == sample and "rate_common" in x]
+        if mine:
+            ax2.plot([x["sigma_h_MPa"] for x in mine], [x["rate_common"] for x in mine], "o-", color=color,
+                     label=f"{label}: 35→{mine[0]['common_MPa']:g} MPa")
+            for x in rows:
+                if x["sample"] == sample and "rate_common" not in x:
+                    ax2.axvline(x["sigma_h_MPa"], color=color, ls=":", lw=1)
+                    ax2.text(x["sigma_h_MPa"], 0.03, f"{sample}: {x['status']} before the in-situ state", color=color,
+                             rotation=90, transform=ax2.get_xaxis_transform(), fontsize=7, ha="right")
+            for x in mine:
+                if x["status"] != "ok":
+                    ax2.annotate(f"{x['status']} at {x['reached_MPa'] + 1:g} MPa", (x["sigma_h_MPa"], x["rate_common"]),
+                                 textcoords="offset points", xytext=(4, 6), fontsize=7, color=color)
         ok = [x for x in rows if x["sample"] == sample and x["rate"] is not None]
         ax.plot([x["sigma_h_MPa"] for x in ok], [x["rate"] for x in ok], "o-", color=color, label=f"{label}: mean rate 35→67 MPa")
         ax.plot([x["sigma_h_MPa"] for x in ok], [x["tangent"] for x in ok], "^--", color=color, mfc="none", label=f"{label}: tangent at 67 MPa")
@@ -62,21 +89,31 @@ def main(sweep, ref):
     ax.set_title("Uniaxial-strain depletion from a lower σh' (section 5 sensitivity)")
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=7)
+    ax2.set_xlabel("initial horizontal effective stress σh' (MPa)")
+    ax2.set_ylabel("secant compaction rate (axial strain per bar)")
+    ax2.set_title("over the range every run of the sample completed")
+    ax2.set_ylim(bottom=0)
+    ax2.legend(fontsize=7)
     fig.tight_layout()
     png = os.path.join(sweep, "sigma_h_sweep.png")
     fig.savefig(png, dpi=120)
     with open(os.path.join(sweep, "sigma_h_sweep.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        keys = [k for k in rows[0] if k not in ("sigma1_MPa", "strain")] + ["common_MPa", "rate_common"]
+        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
-    print("| case | σh' (MPa) | status | rate 35→67 (1/bar) | vs 22 MPa | tangent at 67 (1/bar) | broken grains | wall s |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| case | σh' (MPa) | status | rate 35→67 (1/bar) | vs 22 MPa | secant rate over the common range (1/bar) | vs 22 MPa | tangent at 67 (1/bar) | broken grains | wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     base = {x["sample"]: x["rate"] for x in rows if x["sigma_h_MPa"] == 22.0}
+    base_common = {x["sample"]: x.get("rate_common") for x in rows if x["sigma_h_MPa"] == 22.0}
     for x in rows:
         rel = f"{100 * (x['rate'] / base[x['sample']] - 1):+.0f} %" if x["rate"] and base.get(x["sample"]) else "—"
         status = x["status"] if x["status"] == "ok" else f"**{x['status']}**" + (f" in {x['failed_stage']}" if x["failed_stage"] else "")
         fmt = lambda v: f"{v:.3g}" if v is not None else "—"
-        print(f"| {x['case']} | {x['sigma_h_MPa']:g} | {status} | {fmt(x['rate'])} | {rel} | {fmt(x['tangent'])} | {x['broken_grains']} | {x['wall_s']:.0f} |")
+        rc, bc = x.get("rate_common"), base_common.get(x["sample"])
+        common = f"{rc:.3g} (35→{x['common_MPa']:g})" if rc else "—"
+        rel_c = f"{100 * (rc / bc - 1):+.0f} %" if (rc and bc) else "—"
+        print(f"| {x['case']} | {x['sigma_h_MPa']:g} | {status} | {fmt(x['rate'])} | {rel} | {common} | {rel_c} | {fmt(x['tangent'])} | {x['broken_grains']} | {x['wall_s']:.0f} |")
     print("wrote", png)
 
 
