@@ -329,10 +329,10 @@ struct SscmLaw {
   /// last virgin solve set to the film force at its dT (0 at dT = 0); the pair is carried, not
   /// recomputed, and keeps F_lo = F_clay(dT) to round-off (a test takes 10^5 steps and checks).
   /// Newton from the left end converges monotonically; bisection guards the bracket against
-  /// round-off. Stops when the error left by the last Newton
-  /// step, predicted from h'', is below 1e-15 of F (at most 100 iterations; two overlap evaluations,
-  /// one of them free, for a quasi-static step), or when the overlap mismatch is below 1e-12 of the
-  /// overlap (1e-18 m here). Returns dT' and the force F the film carries there.
+  /// round-off. Stops when the error left by the last Newton step, predicted from h'', is below
+  /// 1e-15 of F (at most 100 iterations; two overlap evaluations, one of them free, for a
+  /// quasi-static step), or when the overlap mismatch is below 1e-12 of the overlap (1e-18 m here).
+  /// Returns dT' and the force F the film carries there.
   struct ClaySolution {
     double thickness_change;  // m, dT'
     double force;             // N, F_clay(dT') to the solve tolerance
@@ -341,12 +341,12 @@ struct SscmLaw {
                                                   double lower, double lower_force, double trial_force) {
     constexpr double tolerance = 1e-15;
     constexpr int max_iterations = 100;
-    const double compaction_scale = p.gamma * p.T_c;                 // m
-    const double inverse_anchored_scale = 1.0 / (area * p.clay_reference_stress + lower_force);  // 1/N
+    const double compaction_scale = p.gamma * p.T_c;                        // m
+    const double film_scale = area * p.clay_reference_stress;               // N, A_ini sigma_ref
+    const double inverse_anchored_scale = 1.0 / (film_scale + lower_force);  // 1/N
     const auto film_compaction = [&](double force) {  // m, dT(F) - lower
       return compaction_scale * log1p_near_zero((force - lower_force) * inverse_anchored_scale);
     };
-    const double film_scale = area * p.clay_reference_stress;  // N, A_ini sigma_ref
     const double length_over_modulus = length / p.E_g;            // m/Pa
     const double stiffening = p.C_el / length_over_modulus;        // N/m^2, dk_el/dd_el beyond delta_c
     double lo = lower_force, hi = trial_force;

@@ -46,7 +46,9 @@ enum class ProtocolType { hydrostatic_cycles, triaxial, uniaxial_depletion, targ
 ///  - peak strength (triaxial): under the 10 /s cap, 3e-4 loads as fast as the old 1e-3 at
 ///    P_c = 20 MPa. Its peak is 3.0 % above the run with unscaled masses (density scaling 1,
 ///    which is 10x slower in inertial number). With I_max = 1e-4 it is 1.1 % above.
-inline double default_max_inertial_number(ProtocolType type) { return type == ProtocolType::triaxial ? 1e-4 : 3e-4; }
+inline double default_max_inertial_number(ProtocolType type) {
+  return type == ProtocolType::triaxial ? 1e-4 : Numerics{}.max_inertial_number;
+}
 
 /// One axis of a `targets` stage: stress-servoed, strain-controlled, or fixed walls.
 struct AxisTarget {
