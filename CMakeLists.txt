@@ -48,6 +48,7 @@ add_custom_target(sscm_version
 
 add_subdirectory(dem)
 add_subdirectory(coupling)
+add_subdirectory(reservoir)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -7,4 +7,5 @@ add_subdirectory(surrogates/linear)   # sscm_linear.fmu
 add_subdirectory(surrogates/rticm)    # sscm_rticm.fmu (SUNDIALS CVODE)
 add_subdirectory(importer)            # sscm_importer library (zip, XML, dlopen, MaterialPoint)
 add_subdirectory(rve_fmu)             # sscm_rve.fmu
+add_subdirectory(points)              # MaterialPoint implementations, factory, PointSet
 add_subdirectory(apps)                # sscm-fmu-run

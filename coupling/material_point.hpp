@@ -1,25 +1,29 @@
-// The material point a reservoir column solver (PETSc) talks to: one point of the column whose
-// constitutive response is a grain-scale RVE or a continuum surrogate, driven by the vertical
-// strain under uniaxial-strain (oedometric) conditions. Stresses are effective, compression
-// positive, in MPa; strains are from the in-situ state, shortening positive; time in s.
+// The material point a reservoir column solver (PETSc SNES) talks to: one point of the column
+// whose constitutive response is a grain-scale RVE or a continuum law, driven by the total
+// vertical strain under uniaxial-strain (oedometric) conditions. Shaped for a Newton solver, in
+// the pattern of OpenSees' UniaxialMaterial (setTrialStrain / commitState) and deal.II's
+// quadrature-point history: a trial never touches the committed state, so the solver holds no
+// rollback logic; the rollback (FMI save/restore, an RVE checkpoint, a copy of plain state)
+// lives inside each implementation.
 //
-// Call sequence of a master (STYLE.md item 8; the FMI rollback rules in shared/FMI_NOTES.md):
+// Units are SI: stresses in Pa (effective, compression positive), strains from the in-situ
+// state (shortening positive), time in s.
 //
-//   FmuMaterialPoint mp(fmu, "z=1200m", {{"C_m_per_MPa", 2e-4}});  // initialised, in-situ state
-//   for (each load increment e, time step dt) {
-//     auto saved = mp.save();            // exact snapshot: the rollback point
-//     mp.set_eps_zz(e);                  // target total vertical strain at the end of the step
-//     StepResult r = mp.step(dt);        // advance time by dt > 0, reaching the target
-//     if (!r.ok) {                       // refused (r.reason says why): nothing was advanced
-//       mp.restore(*saved);              // mandatory before the next step
-//       ... retry with a smaller increment (e.g. two half steps) ...
+// Call sequence of a Newton master (STYLE.md item 8):
+//
+//   auto& mp = *points[k];                       // committed at the in-situ state, time 0
+//   for (each load step dt) {
+//     for (each Newton iteration) {
+//       const Trial& r = mp.trial(eps_k, dt);    // from the committed state; memoised
+//       if (r.refusal == Refusal::cut_increment) ... cut the step (nothing to roll back)
+//       if (r.refusal == Refusal::material_failure) ... stop, naming the point
+//       ... r.response.sigma_v_Pa, r.response.tangent_Pa ...
 //     }
-//     PointOutputs out = mp.outputs();   // stresses, tangent, porosity at the new time
+//     mp.commit(eps_converged, dt);              // reuses the memo when it is that trial
 //   }
 //
-// A Newton master for the column uses outputs().tangent_zz_MPa (d sigma_zz / d eps_zz over the
-// last step), or finite differences through save / step / restore, which are bitwise
-// reproducible: restore() followed by the same set_eps_zz and step gives identical outputs.
+// Equal arguments give a bitwise-equal answer: trial(e, dt) twice costs one evaluation, and
+// trial(e1, dt), trial(e2, dt), trial(e1, dt) gives the first answer again.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -27,149 +31,140 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
-#include <utility>
+#include <string_view>
 #include <vector>
 
-namespace sscm::importer {
-class Fmu;
-class Instance;
-}  // namespace sscm::importer
+#include "coupling/schema/point_variables.hpp"
 
 namespace sscm::coupling {
 
-/// What a material point reports after a step.
-struct PointOutputs {
-  double sigma_xx_MPa = 0.0;    // effective horizontal stress, compression positive
-  double sigma_yy_MPa = 0.0;    // effective horizontal stress, compression positive
-  double sigma_zz_MPa = 0.0;    // effective vertical stress, compression positive
-  double tangent_zz_MPa = 0.0;  // d sigma_zz / d eps_zz over the last step (constrained modulus)
-  double eps_vol = 0.0;         // volumetric strain from the in-situ state, compaction positive
-  double porosity = 0.0;        // current porosity (-)
-  std::int64_t broken_grains = 0;
+using schema::Refusal;
 
-  friend bool operator==(const PointOutputs&, const PointOutputs&) = default;
+/// The constitutive response of a point at the end of a (trial) step. SI units.
+struct Response {
+  double sigma_v_Pa = 0.0;     // effective vertical stress, compression positive
+  double sigma_h_Pa = 0.0;     // effective horizontal stress (mean of x and y), compression positive
+  double tangent_Pa = 0.0;     // d sigma_v / d eps_v (constrained modulus) of the step
+  bool tangent_exact = false;  // true: the exact derivative of the end stress; false: a secant
+  double porosity = 0.0;       // current porosity (fraction)
+  double eps_vol = 0.0;        // volumetric strain from the in-situ state, shortening positive
 };
 
-struct StepResult {
-  bool ok = true;
-  std::string reason;  // why the step was refused; empty when ok
+/// Figures only a DEM sample has (absent for the continuum laws, instead of fake zeros).
+struct DemDiagnostics {
+  std::int64_t broken_grains = 0;  // grains removed after failure (cumulative)
+  std::int64_t contacts = 0;       // grain-grain contacts carrying force
+  double unbalanced_ratio = 0.0;   // mean unbalanced over mean contact force (-)
+  double inertial_number = 0.0;    // of the loading (-)
+  double particle_steps = 0.0;     // cumulative cost
+};
+
+/// The outcome of a trial (or of the committed state: refusal none).
+struct Trial {
+  Refusal refusal = Refusal::none;
+  std::string reason;  // why it was refused; empty when accepted
+  Response response;
+  std::optional<DemDiagnostics> dem;
+  bool ok() const { return refusal == Refusal::none; }
+};
+
+/// commit() of a trial that was refused.
+struct CommitRefused : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 class MaterialPoint {
  public:
-  /// Opaque saved state; only the material point that made it can restore it.
-  class State {
-   public:
-    virtual ~State() = default;
-  };
-
   virtual ~MaterialPoint() = default;
-  /// An exact snapshot of the point (the rollback point). Not allowed after a failed step
-  /// until restore() (std::logic_error).
-  virtual std::unique_ptr<State> save() const = 0;
-  /// Back to the snapshot, bitwise; also the way out of a failed step.
-  virtual void restore(const State& state) = 0;
-  /// The target total vertical strain (from the in-situ state, shortening positive) that the
-  /// next step() reaches at its end.
-  virtual void set_eps_zz(double eps_zz) = 0;
-  /// Advances time by dt_s (> 0, else std::invalid_argument) to the target. {false, reason}
-  /// when the point refuses the step: time and outputs stay, and restore() must come before
-  /// the next step (std::logic_error otherwise).
-  virtual StepResult step(double dt_s) = 0;
-  /// The outputs after the last successful step (or at the in-situ state).
-  virtual PointOutputs outputs() const = 0;
-  /// Time of the point, s (0 at the in-situ state).
-  virtual double time() const = 0;
-};
+  MaterialPoint(const MaterialPoint&) = delete;
+  MaterialPoint& operator=(const MaterialPoint&) = delete;
 
-struct FmuMaterialPointOptions {
-  bool verbose = false;  // print the FMU's log lines to stderr
-};
+  /// The response from the committed state to total vertical strain `eps` at committed_time() +
+  /// dt_s (dt_s >= 0, finite, else std::invalid_argument; eps finite). The committed state is
+  /// untouched. The last few trials are memoised: equal arguments return the stored answer.
+  /// dt_s = 0 with eps = committed_eps() is the committed state itself.
+  const Trial& trial(double eps, double dt_s);
+  /// Makes the trial (eps, dt_s) the committed state: reuses the memo when that trial was the
+  /// last one computed, re-runs it otherwise. Throws CommitRefused when the trial is refused.
+  void commit(double eps, double dt_s);
 
-/// A material point computed by an FMI 2.0 Co-Simulation FMU with the variables: input Real
-/// eps_zz; outputs Real sigma_xx_MPa, sigma_yy_MPa, sigma_zz_MPa, tangent_zz_MPa, eps_vol,
-/// porosity_current and Integer broken_grains. Requires canGetAndSetFMUstate (save/restore).
-class FmuMaterialPoint final : public MaterialPoint {
- public:
-  using Options = FmuMaterialPointOptions;
-  using Parameters = std::vector<std::pair<std::string, double>>;
+  const Trial& committed() const { return committed_; }
+  double committed_eps() const { return committed_eps_; }
+  double committed_time() const { return committed_time_; }
 
-  /// Instantiates `fmu` as `instance_name`, sets `parameters` (name, value; Integer parameters
-  /// take the value rounded, Boolean ones value != 0), then fmi2SetupExperiment(t = 0) and
-  /// enter / exit initialisation mode. Throws importer::FmuError for an unknown parameter (the
-  /// message lists the FMU's parameters), a missing interface variable, or an FMU error.
-  FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name,
-                   const Parameters& parameters = {}, Options options = {});
-  ~FmuMaterialPoint() override;
-  FmuMaterialPoint(const FmuMaterialPoint&) = delete;
-  FmuMaterialPoint& operator=(const FmuMaterialPoint&) = delete;
+  /// The committed state as bytes, restorable in another process by the implementation's
+  /// restore function (coupling/points/factory.hpp restores any kind).
+  std::vector<std::byte> checkpoint() const;
+  /// "linear", "rticm", "rve", "fmu", "mock".
+  virtual std::string_view kind() const = 0;
+  /// Trials actually computed (memo misses), commits that had to re-run. Not state.
+  std::int64_t trials_computed() const { return trials_computed_; }
+  /// Wall seconds spent computing trials (not state).
+  double trial_seconds() const { return trial_seconds_; }
 
-  std::unique_ptr<State> save() const override;
-  void restore(const State& state) override;
-  void set_eps_zz(double eps_zz) override;
-  StepResult step(double dt_s) override;
-  PointOutputs outputs() const override { return outputs_; }
-  double time() const override { return time_; }
+ protected:
+  MaterialPoint() = default;
+  /// Sets the committed state (construction, restore from a checkpoint).
+  void set_committed(const Trial& committed, double eps, double time_s);
 
-  /// The current point as bytes (the FMU's serialized state plus time and target), for a
-  /// checkpoint; requires canSerializeFMUstate.
-  std::vector<std::byte> serialize() const;
-  /// A new point continuing from serialize()'s bytes: fmi2Instantiate, fmi2DeSerializeFMUstate,
-  /// fmi2SetFMUstate, no initialisation (the sequence of shared/FMI_NOTES.md).
-  static std::unique_ptr<FmuMaterialPoint> from_serialized(std::shared_ptr<importer::Fmu> fmu,
-                                                           std::string instance_name,
-                                                           std::span<const std::byte> bytes,
-                                                           Options options = {});
-
-  importer::Instance& instance() { return *instance_; }
-  const importer::Instance& instance() const { return *instance_; }
+  /// Computes the response from the committed state to `eps` at `t_end_s` (dt_s = t_end_s -
+  /// committed_time() > 0, or == 0 only with a different eps). May leave the implementation's
+  /// live state at the trial's end, but must not change what accept()/save_committed() see as
+  /// committed until accept() is called. Refusals are returned, not thrown; exceptions are for
+  /// programming errors and bad input.
+  virtual Trial run_trial(double eps, double t_end_s, double dt_s) = 0;
+  /// Called right after run_trial(eps, t_end_s) returned an accepted trial: make its end state
+  /// the committed one.
+  virtual void accept(double eps, double t_end_s) = 0;
+  /// The implementation's committed state as bytes (no pointers).
+  virtual std::vector<std::byte> save_committed() const = 0;
 
  private:
-  class FmuState;
-  struct Uninitialised {};
-  FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name, Options options,
-                   Uninitialised);
-  void read_outputs();
-
-  std::unique_ptr<importer::Instance> instance_;
-  std::uint32_t eps_zz_vr_ = 0;
-  std::vector<std::uint32_t> real_output_vrs_;  // sigma_xx, sigma_yy, sigma_zz, tangent_zz, eps_vol, porosity
-  std::uint32_t broken_grains_vr_ = 0;
-  double time_ = 0.0;    // s
-  double target_ = 0.0;  // eps_zz for the next step
-  bool failed_ = false;  // last step discarded, restore() pending
-  PointOutputs outputs_;
+  struct Memo {
+    double eps, dt;
+    Trial trial;
+  };
+  static constexpr std::size_t memo_size = 4;
+  std::vector<Memo> memo_;  // most recent last
+  bool last_run_is_live_ = false;  // the implementation's live state is the last memo entry's
+  double last_run_eps_ = 0.0, last_run_dt_ = 0.0;
+  Trial committed_;
+  double committed_eps_ = 0.0;
+  double committed_time_ = 0.0;
+  std::int64_t trials_computed_ = 0;
+  double trial_seconds_ = 0.0;
 };
 
-/// A material point defined by a function, for testing masters (libcosim's mock_slave). The
-/// law maps (target eps_zz, time at the end of the step, outputs before the step) to the
-/// outputs after it, or nullopt to refuse the step (StepResult{false, "mock: step refused"}).
-/// Its state is the time, the target and the last outputs; it enforces the same rules as
-/// FmuMaterialPoint (restore after a refused step, dt > 0).
+/// The framing of checkpoint() bytes: magic, kind, committed eps/time/trial, then the
+/// implementation's bytes. Parsed by coupling/points/factory.hpp.
+struct CheckpointHeader {
+  std::string kind;
+  double committed_eps = 0.0;
+  double committed_time = 0.0;
+  Trial committed;
+  std::span<const std::byte> body;  // the implementation's bytes (a view into the input)
+};
+/// Throws std::runtime_error for bytes that are not a material-point checkpoint.
+CheckpointHeader parse_checkpoint(std::span<const std::byte> bytes);
+
+/// A material point defined by a function, for testing masters (libcosim's mock_slave). The law
+/// maps (target eps, time at the end of the step, committed eps, committed response) to a
+/// trial: plain values, so the mock's committed state is the last committed trial.
 class MockMaterialPoint final : public MaterialPoint {
  public:
-  using Law =
-      std::function<std::optional<PointOutputs>(double eps_zz, double t_end, const PointOutputs& previous)>;
-
-  explicit MockMaterialPoint(Law law, PointOutputs initial = {}, double start_time_s = 0.0);
-
-  std::unique_ptr<State> save() const override;
-  void restore(const State& state) override;
-  void set_eps_zz(double eps_zz) override { target_ = eps_zz; }
-  StepResult step(double dt_s) override;
-  PointOutputs outputs() const override { return outputs_; }
-  double time() const override { return time_; }
+  using Law = std::function<Trial(double eps, double t_end_s, double committed_eps, const Trial& committed)>;
+  MockMaterialPoint(Law law, Response in_situ);
+  std::string_view kind() const override { return "mock"; }
   /// Calls of the law so far (refused ones included); not part of the state.
   std::int64_t law_calls() const { return law_calls_; }
 
  private:
-  class MockState;
+  Trial run_trial(double eps, double t_end_s, double dt_s) override;
+  void accept(double, double) override {}
+  std::vector<std::byte> save_committed() const override { return {}; }
   Law law_;
-  double time_;
-  double target_ = 0.0;
-  PointOutputs outputs_;
-  bool failed_ = false;
   std::int64_t law_calls_ = 0;
 };
 

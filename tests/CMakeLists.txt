@@ -31,3 +31,4 @@ foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)
 endforeach()
 
 add_subdirectory(coupling)
+add_subdirectory(reservoir)

@@ -1,8 +1,8 @@
 // sscm-fmu-run: a short FMI 2.0 Co-Simulation master. Loads an FMU (sscm_rve, sscm_linear,
 // sscm_rticm, or any FMU with a Real input eps_zz), sets parameters, initialises, and steps it
 // through a list of eps_zz targets, one communication step each (time step --dt seconds).
-// A step the FMU discards is retried from the saved state in halves (up to --max-halvings),
-// the rollback a column master does. Writes a CSV of every Real and Integer output per step.
+// Runs on the MaterialPoint interface (coupling/points/fmu_point.hpp): a refused trial is
+// retried in halves (up to --max-halvings) from the committed state, as the column does. Writes a CSV of every Real and Integer output per step.
 //
 //   sscm-fmu-run build/fmu/sscm_rve.fmu --eps 1e-4,2e-4,5e-4 --out run.csv
 //   sscm-fmu-run build/fmu/sscm_rve.fmu --eps-file strains.csv --set porosity=0.25 --out run.csv
@@ -19,13 +19,12 @@
 #include <vector>
 
 #include "coupling/importer/fmu.hpp"
+#include "coupling/points/fmu_point.hpp"
 
 namespace {
 
 using sscm::importer::Causality;
 using sscm::importer::Fmu;
-using sscm::importer::Instance;
-using sscm::importer::StepStatus;
 using sscm::importer::VariableType;
 
 std::vector<double> parse_list(const std::string& text, const std::string& what) {
@@ -89,9 +88,7 @@ int main(int argc, char** argv) {
     const std::vector<double> targets = eps_file.empty() ? parse_list(eps_text, "--eps") : read_eps_file(eps_file);
     const auto fmu = Fmu::open(fmu_path);
     const auto& md = fmu->model_description();
-    sscm::importer::InstanceOptions opt;
-    opt.verbose = verbose;
-    Instance c(fmu, "sscm-fmu-run", opt);
+    sscm::coupling::FmuMaterialPoint::Parameters parameters;
     for (const auto& s : sets) {
       const auto eq = s.find('=');
       if (eq == std::string::npos) throw std::runtime_error(fmt::format("--set {}: want NAME=VALUE", s));
@@ -100,11 +97,7 @@ int main(int argc, char** argv) {
       if (!var || var->causality != Causality::parameter)
         throw std::runtime_error(fmt::format("--set {}: {} is not a parameter of {} (parameters: {})", s, name,
                                              md.model_name, fmt::join(md.names_with(Causality::parameter), ", ")));
-      const double x = parse_list(s.substr(eq + 1), "--set " + name).at(0);
-      if (var->type == VariableType::real) c.set_real(name, x);
-      else if (var->type == VariableType::integer) c.set_integer(name, static_cast<std::int32_t>(std::llround(x)));
-      else if (var->type == VariableType::boolean) c.set_boolean(name, x != 0.0);
-      else throw std::runtime_error(fmt::format("--set {}: unsupported type", s));
+      parameters.emplace_back(name, parse_list(s.substr(eq + 1), "--set " + name).at(0));
     }
     std::vector<std::string> reals, ints;
     for (const auto& v : md.variables) {
@@ -120,55 +113,58 @@ int main(int argc, char** argv) {
     for (const auto& n : reals) csv << "," << n;
     for (const auto& n : ints) csv << "," << n;
     csv << "\n";
-    auto row = [&](int k, double t, double target, double secs) {
-      csv << k << "," << fmt::format("{:.17g},{:.17g},{:.6g}", t, target, secs);
+    const auto t_init = std::chrono::steady_clock::now();
+    fmt::print("{}: initialising (consolidation to the in-situ state, or its cached copy)\n", md.model_name);
+    std::fflush(stdout);
+    sscm::coupling::FmuPointOptions options;
+    options.verbose = verbose;
+    sscm::coupling::FmuMaterialPoint point(fmu, "sscm-fmu-run", parameters, options);
+    // After a commit the instance sits at the committed state: its outputs are the CSV row.
+    auto row = [&](int k, double target, double secs) {
+      const auto& c = point.instance();
+      csv << k << "," << fmt::format("{:.17g},{:.17g},{:.6g}", point.committed_time(), target, secs);
       for (const auto& n : reals) csv << fmt::format(",{:.17g}", c.get_real(n));
       for (const auto& n : ints) csv << "," << c.get_integer(n);
       csv << "\n";
       csv.flush();
     };
-    const auto t_init = std::chrono::steady_clock::now();
-    fmt::print("{}: initialising (consolidation to the in-situ state, or its cached copy)\n", md.model_name);
-    std::fflush(stdout);
-    c.setup_experiment(0.0);
-    c.enter_initialization_mode();
-    c.exit_initialization_mode();
     const double init_secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_init).count();
-    fmt::print("initialised in {:.1f} s; sigma_zz = {:.4f} MPa\n", init_secs, c.get_real("sigma_zz_MPa"));
-    row(0, 0.0, 0.0, init_secs);
-    double t = 0.0, current = 0.0;
+    fmt::print("initialised in {:.1f} s; sigma_zz = {:.4f} MPa\n", init_secs,
+               point.committed().response.sigma_v_Pa * 1e-6);
+    row(0, 0.0, init_secs);
     for (std::size_t k = 0; k < targets.size(); ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      // Sub-steps: a discarded step is retried from the saved state as two halves, recursively.
+      // A refused increment is cut in halves (a trial leaves the committed state alone, so
+      // there is nothing to roll back); a material failure stops the run.
       std::vector<double> pending{targets[k]};
       int halvings = 0;
       while (!pending.empty()) {
         const double goal = pending.back();
-        auto saved = c.get_state();
-        c.set_real("eps_zz", goal);
         const double h = dt / std::pow(2.0, halvings);
-        if (c.do_step(t, h) == StepStatus::ok) {
-          t += h;
-          current = goal;
+        const sscm::coupling::Trial& r = point.trial(goal, h);
+        if (r.ok()) {
+          point.commit(goal, h);
           pending.pop_back();
           continue;
         }
-        const auto why = c.log(1);
-        c.set_state(saved);
+        const std::string why = r.reason.empty() ? "(no reason logged)" : r.reason;
+        if (r.refusal == sscm::coupling::Refusal::material_failure)
+          throw std::runtime_error(fmt::format("step {} to eps_zz = {:.6g}: material failure: {}", k + 1, goal, why));
         if (++halvings > max_halvings)
-          throw std::runtime_error(fmt::format("step {} to eps_zz = {:.6g} discarded after {} halvings: {}", k + 1,
-                                               targets[k], max_halvings, why.empty() ? "(no reason logged)" : why.back()));
-        fmt::print("  step {} discarded ({}); retrying in halves\n", k + 1, why.empty() ? "?" : why.back());
-        pending.push_back(0.5 * (current + goal));
+          throw std::runtime_error(
+              fmt::format("step {} to eps_zz = {:.6g} refused after {} halvings: {}", k + 1, targets[k], max_halvings, why));
+        fmt::print("  step {} refused ({}); retrying in halves\n", k + 1, why);
+        pending.push_back(0.5 * (point.committed_eps() + goal));
       }
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      row(static_cast<int>(k + 1), t, targets[k], secs);
+      row(static_cast<int>(k + 1), targets[k], secs);
+      const auto& resp = point.committed().response;
       fmt::print("[{}/{}] eps_zz = {:.6e}: sigma_zz = {:.4f} MPa, sigma_xx = {:.4f} MPa ({:.1f} s)\n", k + 1,
-                 targets.size(), md.find("eps_zz_actual") ? c.get_real("eps_zz_actual") : targets[k],
-                 c.get_real("sigma_zz_MPa"), c.get_real("sigma_xx_MPa"), secs);
+                 targets.size(), md.find("eps_zz_actual") ? point.instance().get_real("eps_zz_actual") : targets[k],
+                 resp.sigma_v_Pa * 1e-6, point.instance().get_real("sigma_xx_MPa"), secs);
       std::fflush(stdout);
     }
-    c.terminate();
+    point.instance().terminate();
     fmt::print("-> {}\n", out);
     return 0;
   } catch (const std::exception& e) {

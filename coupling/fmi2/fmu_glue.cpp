@@ -9,8 +9,10 @@
 // - fmi2ExitInitializationMode when the model's initialize() throws: the model object is
 //   discarded, a fresh one is made, the instance stays in Initialization Mode and returns
 //   fmi2Error with the message, so the master can correct parameters and call Exit again.
-// - fmi2DoStep: StepDiscarded -> fmi2Discard and stepFailed; any other exception from the model
-//   -> fmi2Error and the "error" state (only Get*, status, SetFMUstate, Reset, FreeInstance).
+// - fmi2DoStep: StepDiscarded -> fmi2Discard and stepFailed, keeping the values the model wrote
+//   before throwing (its `status` output, readable with fmi2Get* in stepFailed); any other
+//   exception from the model -> fmi2Error and the "error" state (only Get*, status,
+//   SetFMUstate, Reset, FreeInstance).
 // - An exception that is not a std::exception -> fmi2Fatal; then only fmi2FreeInstance works.
 // - fmi2GetBooleanStatus(fmi2Terminated) is fmi2True in the terminated state and after a
 //   discarded step (stepFailed), fmi2False otherwise; restoring a state restores it.

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "coupling/schema/point_variables.hpp"
+
 namespace sscm::fmi {
 
 enum class Type { real, integer, boolean };
@@ -73,6 +75,35 @@ constexpr Variable output(E vr, const char* name, const char* unit, const char* 
 template <class E>
 constexpr Variable local(E vr, const char* name, const char* unit, const char* description, Type type = Type::real) {
   return calculated(vr, Causality::local, name, unit, description, type);
+}
+
+// The same builders for the variables every material point shares (coupling/schema/
+// point_variables.hpp): name, unit, description and declared range come from the entry, so the
+// three FMUs and the importer cannot drift apart. A model whose own range is narrower than the
+// entry's (the RVE's porosity) narrows it with with_range().
+template <class E>
+constexpr Variable parameter(E vr, const schema::PointVariable& e, double start, Type type = Type::real) {
+  return parameter(vr, e.name, start, e.unit, e.description, e.min, e.max, type);
+}
+template <class E>
+constexpr Variable input(E vr, const schema::PointVariable& e, double start) {
+  Variable v = input(vr, e.name, start, e.unit, e.description);
+  v.min = e.min;
+  v.max = e.max;
+  return v;
+}
+template <class E>
+constexpr Variable output(E vr, const schema::PointVariable& e, Type type = Type::real) {
+  Variable v = output(vr, e.name, e.unit, e.description, type);
+  v.min = e.min;
+  v.max = e.max;
+  return v;
+}
+/// `v` with its declared range replaced ([min, max]; NaN: none).
+constexpr Variable with_range(Variable v, double min, double max) {
+  v.min = min;
+  v.max = max;
+  return v;
 }
 }  // namespace table
 
@@ -150,6 +181,8 @@ class Model {
   /// fmi2DoStep: advance from `t` by `h` (> 0) with the inputs in `v`; write the outputs.
   /// Throw StepDiscarded when the step cannot be completed; the glue then keeps the instance in
   /// stepFailed (the model's state may be partly advanced: the master restores a saved state).
+  /// Values written into `v` before the throw are kept and readable in stepFailed (FMI 2.0
+  /// allows fmi2Get* there): write `status` first, so the master learns why.
   virtual void do_step(double t, double h, Values& v) = 0;
   /// The model's dynamic state beyond the values the glue saves (the glue saves all variable
   /// values, the time and the lifecycle phase itself). Bytes only, no pointers: restorable in

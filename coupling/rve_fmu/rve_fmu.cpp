@@ -2,11 +2,20 @@
 // RvePoint (rve_point.hpp), which knows nothing of FMI. Time is in seconds and plays no role:
 // the sample is quasi-static, each fmi2DoStep drives the walls to the step's strain targets and
 // equilibrates, whatever the step size.
+//
+// The variables every material point shares (porosity, in-situ stresses, eps_zz, the stresses,
+// eps_vol, porosity_current, the tangent, status and the DEM outputs) take their names, units
+// and descriptions from coupling/schema/point_variables.hpp; the RVE keeps its own, narrower
+// parameter ranges (the porosity correlations of the paper cover 5-35 %). tangent_zz_MPa is a
+// secant (of the last step; after initialisation, of a rolled-back 1e-4 probe), so
+// tangent_is_exact = 0. status is the dem::rve::Status of the last drive, written before a
+// discarded step is reported, so a master reads the failing status in stepFailed.
 #include <cmath>
 #include <limits>
 
 #include "coupling/fmi2/model.hpp"
 #include "coupling/rve_fmu/rve_point.hpp"
+#include "coupling/schema/point_variables.hpp"
 #include "dem/io/binary.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
@@ -19,6 +28,17 @@ using sscm::fmi::Variability;
 using sscm::fmi::Variable;
 constexpr double inf = std::numeric_limits<double>::infinity();
 constexpr double nan_ = std::numeric_limits<double>::quiet_NaN();
+namespace schema = sscm::schema;
+
+// The status output is dem::rve::Status cast to an integer; the shared codes must mean the same.
+static_assert(static_cast<int>(dem::rve::Status::ok) == static_cast<int>(schema::PointStatus::ok));
+static_assert(static_cast<int>(dem::rve::Status::not_quasi_static) ==
+              static_cast<int>(schema::PointStatus::not_quasi_static));
+static_assert(static_cast<int>(dem::rve::Status::breakdown) == static_cast<int>(schema::PointStatus::breakdown));
+static_assert(static_cast<int>(dem::rve::Status::unstable_time_step) ==
+              static_cast<int>(schema::PointStatus::unstable_time_step));
+static_assert(static_cast<int>(dem::rve::Status::no_equilibrium) ==
+              static_cast<int>(schema::PointStatus::no_equilibrium));
 
 enum class Vr : std::uint32_t {
   // parameters: the sample
@@ -33,6 +53,7 @@ enum class Vr : std::uint32_t {
   // outputs
   sigma_xx_MPa = 200, sigma_yy_MPa, sigma_zz_MPa, eps_xx_out, eps_yy_out, eps_zz_out, eps_vol, porosity_now,
   broken_grains, contacts, grains, unbalanced_ratio, inertial_number, tangent_zz_MPa, particle_steps, status,
+  tangent_is_exact,
 };
 
 // The quasi-static defaults are the RVE's own (dem/rve/run_spec.hpp), so the FMU and
@@ -42,15 +63,16 @@ const dem::rve::Numerics kNumerics{};
 using sscm::fmi::table::input;
 using sscm::fmi::table::output;
 using sscm::fmi::table::parameter;
+using sscm::fmi::table::with_range;
 
 const Variable kVariables[] = {
-    parameter(Vr::porosity, "porosity", 0.215, "1", "sample porosity (fraction)", 0.05, 0.35),
+    with_range(parameter(Vr::porosity, schema::porosity, 0.215), 0.05, 0.35),
     parameter(Vr::d_min_um, "d_min_um", 110.0, "um", "smallest grain diameter", 1.0, 10000.0),
     parameter(Vr::d_max_um, "d_max_um", 300.0, "um", "largest grain diameter", 1.0, 10000.0),
     parameter(Vr::size_factor, "size_factor", 1.0, "1", "box size factor (1: 2.5 x 2.5 x 6.25 mm)", 0.25, 3.0),
     parameter(Vr::seed, "seed", 1, "", "random seed of the packing", 1, 2147483647, Type::integer),
-    parameter(Vr::sigma_v0_MPa, "sigma_v0_MPa", 35.0, "MPa", "in-situ vertical effective stress (z)", 0.5, 500.0),
-    parameter(Vr::sigma_h0_MPa, "sigma_h0_MPa", 22.0, "MPa", "in-situ horizontal effective stress (x, y)", 0.5, 500.0),
+    with_range(parameter(Vr::sigma_v0_MPa, schema::sigma_v0, 35.0), 0.5, 500.0),
+    with_range(parameter(Vr::sigma_h0_MPa, schema::sigma_h0, 22.0), 0.5, 500.0),
     parameter(Vr::correlated_material, "correlated_material", 0, "",
         "true: every SSCM parameter from the porosity correlations (Fig. 9); false: the values below", nan_, nan_,
         Type::boolean),
@@ -80,30 +102,32 @@ const Variable kVariables[] = {
     parameter(Vr::use_cache, "use_cache", 1, "", "reuse a cached consolidated state (HDF5) when one matches", nan_, nan_,
         Type::boolean),
 
-    input(Vr::eps_zz, "eps_zz", 0.0, "1", "target vertical strain at the end of the step, from the in-situ state, shortening positive"),
+    input(Vr::eps_zz, schema::eps_zz, 0.0),
     input(Vr::eps_xx, "eps_xx", 0.0, "1", "target strain along x (lateral_mode 0)"),
     input(Vr::eps_yy, "eps_yy", 0.0, "1", "target strain along y (lateral_mode 0)"),
     input(Vr::sigma_xx_target_MPa, "sigma_xx_target_MPa", 22.0, "MPa", "lateral effective stress target along x (lateral_mode 1)"),
     input(Vr::sigma_yy_target_MPa, "sigma_yy_target_MPa", 22.0, "MPa", "lateral effective stress target along y (lateral_mode 1)"),
 
-    output(Vr::sigma_xx_MPa, "sigma_xx_MPa", "MPa", "effective stress on the x walls, compressive positive"),
-    output(Vr::sigma_yy_MPa, "sigma_yy_MPa", "MPa", "effective stress on the y walls"),
-    output(Vr::sigma_zz_MPa, "sigma_zz_MPa", "MPa", "effective stress on the z walls"),
+    // The stresses are those on the walls.
+    output(Vr::sigma_xx_MPa, schema::sigma_xx),
+    output(Vr::sigma_yy_MPa, schema::sigma_yy),
+    output(Vr::sigma_zz_MPa, schema::sigma_zz),
     output(Vr::eps_xx_out, "eps_xx_actual", "1", "strain along x reached, from the in-situ state"),
     output(Vr::eps_yy_out, "eps_yy_actual", "1", "strain along y reached"),
     output(Vr::eps_zz_out, "eps_zz_actual", "1", "strain along z reached"),
-    output(Vr::eps_vol, "eps_vol", "1", "volumetric strain from the in-situ state, compaction positive"),
-    output(Vr::porosity_now, "porosity_current", "1", "current porosity"),
-    output(Vr::broken_grains, "broken_grains", "", "grains failed and removed since generation", Type::integer),
-    output(Vr::contacts, "contacts", "", "touching grain pairs", Type::integer),
+    output(Vr::eps_vol, schema::eps_vol),
+    output(Vr::porosity_now, schema::porosity_current),
+    output(Vr::broken_grains, schema::broken_grains, Type::integer),
+    output(Vr::contacts, schema::contacts, Type::integer),
     output(Vr::grains, "grains", "", "grains in the sample", Type::integer),
-    output(Vr::unbalanced_ratio, "unbalanced_ratio", "1", "unbalanced-force ratio at the end of the step"),
-    output(Vr::inertial_number, "inertial_number", "1", "inertial number at the end of the step"),
-    output(Vr::tangent_zz_MPa, "tangent_zz_MPa", "MPa",
-        "d sigma_zz / d eps_zz: secant of the last step (after initialisation: of a rolled-back 1e-4 probe)"),
-    output(Vr::particle_steps, "particle_steps", "1", "cumulative particle-steps (cost)"),
-    output(Vr::status, "status", "", "0 ok, 1 not_quasi_static, 2 breakdown, 3 unstable_time_step, 4 no_equilibrium",
-        Type::integer),
+    output(Vr::unbalanced_ratio, schema::unbalanced_ratio),
+    output(Vr::inertial_number, schema::inertial_number),
+    // A secant: of the last step, or after initialisation of a rolled-back 1e-4 probe.
+    output(Vr::tangent_zz_MPa, schema::tangent_zz),
+    output(Vr::tangent_is_exact, schema::tangent_is_exact, Type::integer),
+    output(Vr::particle_steps, schema::particle_steps),
+    // 0..4 (dem::rve::Status); 5 and 6 are the surrogates' and never occur here.
+    output(Vr::status, schema::status, Type::integer),
 };
 
 const sscm::fmi::ModelInfo kInfo{
@@ -207,6 +231,7 @@ class RveModel final : public sscm::fmi::Model {
     v.set(Vr::tangent_zz_MPa, o.tangent_zz_MPa);
     v.set(Vr::particle_steps, o.particle_steps);
     v.set(Vr::status, o.status);
+    v.set(Vr::tangent_is_exact, 0.0);  // a secant, see the table
   }
 
   sscm::fmi::InstanceContext ctx_;

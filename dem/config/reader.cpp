@@ -249,6 +249,19 @@ std::string TableReader::string_or(std::string_view key, std::string def) {
   fail(key, "must be a string; got " + describe(*node));
 }
 
+std::vector<std::string> TableReader::strings_or(std::string_view key, std::vector<std::string> def) {
+  const auto* node = find(key, {});
+  if (node == nullptr) return def;
+  const auto* array = node->as_array();
+  if (array == nullptr) fail(key, "must be an array of strings; got " + describe(*node));
+  std::vector<std::string> out;
+  for (const auto& item : *array) {
+    if (!item.is_string()) fail(key, "must be an array of strings; got an element that is " + describe(item));
+    out.push_back(item.as_string()->get());
+  }
+  return out;
+}
+
 bool TableReader::boolean_or(std::string_view key, bool def) {
   const auto* node = find(key, {});
   if (node == nullptr) return def;

@@ -46,6 +46,8 @@ class TableReader {
   std::int64_t integer_or(std::string_view key, std::int64_t def, std::string_view unit = {});
   std::string string_or(std::string_view key, std::string def);
   bool boolean_or(std::string_view key, bool def);
+  // Optional array of strings: `def` when absent.
+  std::vector<std::string> strings_or(std::string_view key, std::vector<std::string> def = {});
   // Required array of exactly `expected_len` numbers (integers accepted).
   std::vector<double> numbers(std::string_view key, std::size_t expected_len,
                               std::string_view unit = {});

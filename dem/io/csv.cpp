@@ -53,7 +53,7 @@ void validate(const Series& series)
 }  // namespace
 
 void write_csv(const std::filesystem::path& path, const Series& series,
-               const std::vector<std::string>& comment_lines)
+               const std::vector<std::string>& comment_lines, int significant_digits)
 {
     validate(series);
     if (path.has_parent_path()) {
@@ -79,8 +79,8 @@ void write_csv(const std::filesystem::path& path, const Series& series,
             if (c != 0) {
                 out.push_back(',');
             }
-            // printf's %.10g exactly, as csv.hpp promises.
-            const int length = std::snprintf(number, sizeof number, "%.10g", series.columns[c][r]);
+            // printf's %.Ng exactly, as csv.hpp promises.
+            const int length = std::snprintf(number, sizeof number, "%.*g", significant_digits, series.columns[c][r]);
             out.append(number, number + length);
         }
         out.push_back('\n');
@@ -95,6 +95,82 @@ void write_csv(const std::filesystem::path& path, const Series& series,
     if (!file) {
         throw std::runtime_error(fmt::format("write_csv: writing '{}' failed", path.string()));
     }
+}
+
+}  // namespace dem::io
+
+namespace dem::io {
+
+int CsvTable::column(std::string_view name) const
+{
+    for (std::size_t c = 0; c < header.size(); ++c) {
+        if (header[c] == name) {
+            return static_cast<int>(c);
+        }
+    }
+    return -1;
+}
+
+CsvTable read_csv(const std::filesystem::path& path)
+{
+    std::ifstream in(path);
+    if (!in) {
+        throw std::runtime_error(fmt::format("{}: cannot be read", path.string()));
+    }
+    CsvTable table;
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+        ++number;
+        if (!line.empty() && line.back() == '\r') {
+            line.pop_back();
+        }
+        if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') {
+            continue;
+        }
+        std::vector<std::string> fields(1);
+        bool quoted = false;
+        for (std::size_t i = 0; i < line.size(); ++i) {
+            const char c = line[i];
+            if (quoted) {
+                if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+                    fields.back() += '"';
+                    ++i;
+                } else if (c == '"') {
+                    quoted = false;
+                } else {
+                    fields.back() += c;
+                }
+            } else if (c == '"') {
+                quoted = true;
+            } else if (c == ',') {
+                fields.emplace_back();
+            } else {
+                fields.back() += c;
+            }
+        }
+        if (quoted) {
+            throw std::runtime_error(fmt::format("{}: line {}: unterminated quote", path.string(), number));
+        }
+        for (auto& f : fields) {  // trim blanks around unquoted content
+            const auto b = f.find_first_not_of(" \t");
+            const auto e = f.find_last_not_of(" \t");
+            f = b == std::string::npos ? std::string() : f.substr(b, e - b + 1);
+        }
+        if (table.header.empty()) {
+            table.header = std::move(fields);
+            continue;
+        }
+        if (fields.size() != table.header.size()) {
+            throw std::runtime_error(fmt::format("{}: line {}: {} fields, the header has {}", path.string(), number,
+                                                 fields.size(), table.header.size()));
+        }
+        table.rows.push_back({number, std::move(fields)});
+    }
+    if (table.header.empty()) {
+        throw std::runtime_error(fmt::format("{}: no header line", path.string()));
+    }
+    return table;
 }
 
 }  // namespace dem::io

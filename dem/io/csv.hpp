@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dem/io/series.hpp"
@@ -20,7 +21,26 @@ namespace dem::io {
 // '\n' becomes several). Throws std::invalid_argument if a column name holds ',' or a
 // line break or the columns differ in length, std::runtime_error if the file cannot
 // be written.
+// `significant_digits` (1..17) replaces the default 10; 17 makes every double round-trip.
 void write_csv(const std::filesystem::path& path, const Series& series,
-               const std::vector<std::string>& comment_lines = {});
+               const std::vector<std::string>& comment_lines = {}, int significant_digits = 10);
+
+// A CSV table as text: comment lines ('#' first) and blank lines skipped, the first other line
+// is the header, every row has the header's number of fields. Fields may be quoted with '"'
+// (a quoted field may hold commas; "" is a literal quote). `line` is the 1-based line number
+// in the file, for messages.
+struct CsvTable {
+    std::vector<std::string> header;
+    struct Row {
+        int line;
+        std::vector<std::string> fields;
+    };
+    std::vector<Row> rows;
+    // Index of column `name`, or -1.
+    [[nodiscard]] int column(std::string_view name) const;
+};
+// Reads `path`; throws std::runtime_error "<path>: line L: ..." for an unreadable file, an
+// unterminated quote or a row with the wrong number of fields.
+[[nodiscard]] CsvTable read_csv(const std::filesystem::path& path);
 
 }  // namespace dem::io

@@ -8,6 +8,7 @@ add_subdirectory(fmi2)
 add_subdirectory(rticm)
 add_subdirectory(importer)
 add_subdirectory(rve_fmu)
+add_subdirectory(points)
 
 # Packaging checks of every FMU: exactly the 34 fmi2 functions exported and nothing else, the
 # archive layout, every dependency of the .so resolvable, the XML valid against the XSD (SKIP

@@ -7,18 +7,24 @@
 //   eps_vol   = eps_zz,  porosity_current = 1 - (1 - porosity) / (1 - eps_vol)   (solid volume conserved),
 //   tangent   = d sigma_zz' / d eps_zz = 1 / C_m.
 // Effective stresses in MPa, compression positive. Time (s) is ignored: the law is rate
-// independent. Same outputs as the RVE FMU, so a column can swap one for the other.
+// independent. The shared variables (names, units, descriptions) come from
+// coupling/schema/point_variables.hpp, as in the RVE FMU, so a column can swap one for the other;
+// there are no DEM outputs (grains, contacts, quasi-static checks): a continuum law has none,
+// and zeros would read as a measurement. tangent_is_exact = 1 (1/C_m is the exact derivative);
+// status is 0, or 6 (outside_domain) for a step to eps_zz >= 1, which is discarded.
 #include <cmath>
 #include <limits>
 #include <string>
 
 #include "coupling/fmi2/model.hpp"
+#include "coupling/schema/point_variables.hpp"
 #include "coupling/surrogates/uniaxial.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace {
 
 using namespace sscm::fmi;
+namespace schema = sscm::schema;
 
 enum class Vr : std::uint32_t {
   // parameters (fixed, exact)
@@ -36,10 +42,10 @@ enum class Vr : std::uint32_t {
   eps_vol = 203,
   porosity_current = 204,
   tangent_zz_MPa = 205,
-  broken_grains = 206,
-  contacts = 207,
-  unbalanced_ratio = 208,
-  inertial_number = 209,
+  // 206-209 were the DEM-only outputs (broken_grains, contacts, unbalanced_ratio,
+  // inertial_number), removed; not reused, so an old value reference cannot read something else.
+  status = 210,
+  tangent_is_exact = 211,
 };
 
 using sscm::fmi::table::output;
@@ -47,22 +53,20 @@ using sscm::fmi::table::parameter;
 constexpr double nan = sscm::fmi::table::none;
 
 const Variable variables[] = {
-    parameter(Vr::porosity, "porosity", 0.215, "1", "in-situ porosity, in (0, 1)", 0.0, 1.0),
+    parameter(Vr::porosity, schema::porosity, 0.215),
     parameter(Vr::C_m_per_MPa, "C_m_per_MPa", 1e-4, "1/MPa", "uniaxial compaction coefficient, > 0", 0.0, nan),
-    parameter(Vr::sigma_v0_MPa, "sigma_v0_MPa", 35.0, "MPa", "in-situ vertical effective stress", nan, nan),
-    parameter(Vr::sigma_h0_MPa, "sigma_h0_MPa", 22.0, "MPa", "in-situ horizontal effective stress", nan, nan),
+    parameter(Vr::sigma_v0_MPa, schema::sigma_v0, 35.0),
+    parameter(Vr::sigma_h0_MPa, schema::sigma_h0, 22.0),
     parameter(Vr::poisson_ratio, "poisson_ratio", 0.2, "1", "drained Poisson ratio, in [0, 0.5)", 0.0, 0.5),
-    sscm::fmi::table::input(Vr::eps_zz, "eps_zz", 0.0, "1", "vertical strain from the in-situ state, shortening positive"),
-    output(Vr::sigma_zz_MPa, "sigma_zz_MPa", "MPa", "vertical effective stress, compression positive"),
-    output(Vr::sigma_xx_MPa, "sigma_xx_MPa", "MPa", "horizontal effective stress (x)"),
-    output(Vr::sigma_yy_MPa, "sigma_yy_MPa", "MPa", "horizontal effective stress (y)"),
-    output(Vr::eps_vol, "eps_vol", "1", "volumetric strain, shortening positive"),
-    output(Vr::porosity_current, "porosity_current", "1", "current porosity"),
-    output(Vr::tangent_zz_MPa, "tangent_zz_MPa", "MPa", "d sigma_zz / d eps_zz for a Newton master"),
-    output(Vr::broken_grains, "broken_grains", "", "broken grains (always 0: no grains)", Type::integer),
-    output(Vr::contacts, "contacts", "", "contacts (always 0: no grains)", Type::integer),
-    output(Vr::unbalanced_ratio, "unbalanced_ratio", "1", "unbalanced force ratio (0: exact equilibrium)"),
-    output(Vr::inertial_number, "inertial_number", "1", "inertial number (0: quasi-static)"),
+    sscm::fmi::table::input(Vr::eps_zz, schema::eps_zz, 0.0),
+    output(Vr::sigma_zz_MPa, schema::sigma_zz),
+    output(Vr::sigma_xx_MPa, schema::sigma_xx),
+    output(Vr::sigma_yy_MPa, schema::sigma_yy),
+    output(Vr::eps_vol, schema::eps_vol),
+    output(Vr::porosity_current, schema::porosity_current),
+    output(Vr::tangent_zz_MPa, schema::tangent_zz),
+    output(Vr::tangent_is_exact, schema::tangent_is_exact, Type::integer),
+    output(Vr::status, schema::status, Type::integer),
 };
 
 
@@ -90,8 +94,12 @@ class LinearModel final : public Model {
   }
   void do_step(double, double, Values& v) override {
     // A strain of 1 or more would leave no volume: the law has no answer, the master must cut.
-    if (!(v.get(Vr::eps_zz) < 1.0))
+    // status is written before the discard: the glue keeps the values, and FMI 2.0 lets the
+    // master read them in stepFailed to learn why.
+    if (!(v.get(Vr::eps_zz) < 1.0)) {
+      set_status(v, schema::PointStatus::outside_domain);
       throw StepDiscarded("eps_zz = " + std::to_string(v.get(Vr::eps_zz)) + " leaves no volume (must be < 1)");
+    }
     evaluate(v);
   }
   // The outputs are a function of parameters and the input, all saved by the glue.
@@ -112,10 +120,11 @@ class LinearModel final : public Model {
     v.set(Vr::eps_vol, eps);
     v.set(Vr::porosity_current, sscm::surrogates::porosity_after_strain(v.get(Vr::porosity), eps));
     v.set(Vr::tangent_zz_MPa, 1.0 / c_m);
-    v.set(Vr::broken_grains, 0.0);
-    v.set(Vr::contacts, 0.0);
-    v.set(Vr::unbalanced_ratio, 0.0);
-    v.set(Vr::inertial_number, 0.0);
+    v.set(Vr::tangent_is_exact, 1.0);  // 1/C_m is the derivative itself, not an estimate
+    set_status(v, schema::PointStatus::ok);
+  }
+  static void set_status(Values& v, schema::PointStatus s) {
+    v.set(Vr::status, static_cast<double>(static_cast<std::int32_t>(s)));
   }
 };
 

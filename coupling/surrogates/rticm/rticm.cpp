@@ -257,7 +257,7 @@ void Rticm::impose_instantaneous_strain(double eps) {
     std::ostringstream os;
     os << "RTiCM: imposing eps_zz = " << eps << " gives effective stress " << r.sigma
        << " MPa: the model is defined for compressive (positive) effective stress only";
-    throw StepFailure(os.str());
+    throw StepFailure(StepFailure::Cause::outside_domain, os.str());
   }
   state_.eps = eps;
   state_.sigma_MPa = r.sigma;
@@ -278,7 +278,7 @@ void Rticm::step(double eps_end, double h_seconds) {
     os.precision(10);
     os << "RTiCM: the step to eps_zz = " << eps_end << " makes the effective stress tensile (<= "
        << sigma_end_bound << " MPa at the step end): the model is defined for sigma > 0 only";
-    throw StepFailure(os.str());
+    throw StepFailure(StepFailure::Cause::outside_domain, os.str());
   }
 
   Solver& s = *solver_;
@@ -315,14 +315,14 @@ void Rticm::step(double eps_end, double h_seconds) {
       os << "; the right-hand side was evaluated outside the domain (effective stress "
          << d.last_bad_sigma << " MPa)";
     if (!s.last_error.empty()) os << "; " << s.last_error;
-    throw StepFailure(os.str());
+    throw StepFailure(StepFailure::Cause::solver, os.str());
   }
   const Rate end = evaluate(d, eps_end, yv[0]);
   if (!end.ok) {
     std::ostringstream os;
     os << "RTiCM: the step to eps_zz = " << eps_end << " ends outside the domain (effective stress "
        << end.sigma << " MPa)";
-    throw StepFailure(os.str());
+    throw StepFailure(StepFailure::Cause::outside_domain, os.str());
   }
   // Commit.
   state_.time_s += h_seconds;

@@ -44,8 +44,12 @@ struct InvalidParameter : std::invalid_argument {
 };
 /// A step that could not be completed: it leaves the model's domain (tensile effective stress)
 /// or CVODE failed (the message names its return flag). The model's state is left unchanged.
+/// `cause` tells the two apart, so the FMU can report which one (a master may treat them alike,
+/// but a log reader wants to know whether the law or the integrator gave up).
 struct StepFailure : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  enum class Cause { outside_domain, solver };
+  StepFailure(Cause c, const std::string& what) : std::runtime_error(what), cause(c) {}
+  Cause cause;
 };
 
 /// Constant for a run. Ranges are checked by `validate` (and the constructor).

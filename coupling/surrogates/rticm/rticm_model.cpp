@@ -8,8 +8,12 @@
 //   eps_vol = eps_zz (no lateral strain)
 //   porosity_current = 1 - (1 - porosity)/(1 - eps_vol)  (solid volume conserved)
 //   tangent_zz_MPa = d sigma_zz / d eps_zz of the last step: the consistent step tangent from
-//                  CVODE's sensitivity (1/c_md for a short step; before any step, 1/c_md)
-// The DEM-only outputs (broken_grains, contacts, unbalanced_ratio, inertial_number) are 0.
+//                  CVODE's sensitivity (1/c_md for a short step; before any step, 1/c_md);
+//                  tangent_is_exact = 1 (exact for the integrated step, to CVODE's tolerance)
+//   status = 0 ok; a discarded step leaves 5 (solver_failure: CVODE gave up) or 6
+//                  (outside_domain: the target makes the effective stress tensile)
+// The shared names, units and descriptions come from coupling/schema/point_variables.hpp. There
+// are no DEM outputs (grains, contacts, quasi-static checks): a continuum law has none.
 //
 // The initial value of eps_zz, if not 0, is applied instantaneously (elastic) at initialisation.
 #include <cmath>
@@ -20,6 +24,7 @@
 #include <string>
 
 #include "coupling/fmi2/model.hpp"
+#include "coupling/schema/point_variables.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
 #include "coupling/surrogates/uniaxial.hpp"
 #include "dem/io/binary.hpp"
@@ -30,6 +35,7 @@ namespace {
 
 using namespace sscm::fmi;
 namespace rt = sscm::rticm;
+namespace schema = sscm::schema;
 
 enum class Vr : std::uint32_t {
   // parameters (fixed, exact); 1-5 as in the linear surrogate
@@ -53,10 +59,10 @@ enum class Vr : std::uint32_t {
   eps_vol = 203,
   porosity_current = 204,
   tangent_zz_MPa = 205,
-  broken_grains = 206,
-  contacts = 207,
-  unbalanced_ratio = 208,
-  inertial_number = 209,
+  // 206-209 were the DEM-only outputs (broken_grains, contacts, unbalanced_ratio,
+  // inertial_number), removed; not reused, so an old value reference cannot read something else.
+  status = 210,
+  tangent_is_exact = 211,
   // locals
   eps_inelastic = 300,
   c_m_per_MPa = 301,
@@ -67,9 +73,10 @@ enum class Vr : std::uint32_t {
 using sscm::fmi::table::local;
 using sscm::fmi::table::output;
 using sscm::fmi::table::parameter;
+using sscm::fmi::table::with_range;
 
 const Variable variables[] = {
-    parameter(Vr::porosity, "porosity", 0.215, "1", "in-situ porosity, in (0, 1)", 0.0, 1.0),
+    parameter(Vr::porosity, schema::porosity, 0.215),
     parameter(Vr::C_m_per_MPa, "C_m_per_MPa", 1e-4, "1/MPa", "compaction coefficient C_m", 0.0, 1e-2),
     parameter(Vr::cmd_factor, "cmd_factor", 0.4, "1", "direct compressibility c_md / C_m", 0.0, 10.0),
     parameter(Vr::cmref_factor, "cmref_factor", 0.8, "1", "reference isotach c_mref / C_m (> cmd_factor)",
@@ -77,26 +84,22 @@ const Variable variables[] = {
     parameter(Vr::b, "b", 0.021, "1", "rate exponent b of the isotach law", 1e-3, 0.5),
     parameter(Vr::sigma_ref_rate_MPa_per_yr, "sigma_ref_rate_MPa_per_yr", 3.16e-5, "MPa/yr",
           "reference loading rate sigmadot_ref", 0.0, 1e3),
-    parameter(Vr::sigma_v0_MPa, "sigma_v0_MPa", 35.0, "MPa",
-          "initial effective vertical stress = the RTiCM reference stress sigma_ref", 0.0, 1e3),
-    parameter(Vr::sigma_h0_MPa, "sigma_h0_MPa", 22.0, "MPa", "initial effective horizontal stress", 0.0, 1e3),
+    // sigma_v0 is also the RTiCM reference stress sigma_ref; both in (0, 1000] MPa.
+    with_range(parameter(Vr::sigma_v0_MPa, schema::sigma_v0, 35.0), 0.0, 1e3),
+    with_range(parameter(Vr::sigma_h0_MPa, schema::sigma_h0, 22.0), 0.0, 1e3),
     parameter(Vr::poisson_ratio, "poisson_ratio", 0.2, "1", "Poisson ratio of the lateral response", 0.0, 0.5),
     parameter(Vr::rtol, "rtol", 1e-10, "1", "CVODE relative tolerance", 1e-14, 1e-3),
     parameter(Vr::atol_strain, "atol_strain", 1e-14, "1", "CVODE absolute tolerance on the inelastic strain",
           1e-20, 1e-6),
-    sscm::fmi::table::input(Vr::eps_zz, "eps_zz", 0.0, "1",
-                            "total vertical strain at the end of the step (shortening positive, from the in-situ state)"),
-    output(Vr::sigma_zz_MPa, "sigma_zz_MPa", "MPa", "effective vertical stress (compression positive)"),
-    output(Vr::sigma_xx_MPa, "sigma_xx_MPa", "MPa", "effective horizontal stress, x"),
-    output(Vr::sigma_yy_MPa, "sigma_yy_MPa", "MPa", "effective horizontal stress, y"),
-    output(Vr::eps_vol, "eps_vol", "1", "volumetric strain (= eps_zz, uniaxial strain)"),
-    output(Vr::porosity_current, "porosity_current", "1", "current porosity, 1 - (1 - porosity)/(1 - eps_vol)"),
-    output(Vr::tangent_zz_MPa, "tangent_zz_MPa", "MPa",
-        "d sigma_zz / d eps_zz of the last step (consistent step tangent)"),
-    output(Vr::broken_grains, "broken_grains", "", "broken grains (always 0: continuum law)", Type::integer),
-    output(Vr::contacts, "contacts", "", "contacts (always 0: continuum law)", Type::integer),
-    output(Vr::unbalanced_ratio, "unbalanced_ratio", "1", "unbalanced-force ratio (always 0: continuum law)"),
-    output(Vr::inertial_number, "inertial_number", "1", "inertial number (always 0: continuum law)"),
+    sscm::fmi::table::input(Vr::eps_zz, schema::eps_zz, 0.0),
+    output(Vr::sigma_zz_MPa, schema::sigma_zz),
+    output(Vr::sigma_xx_MPa, schema::sigma_xx),
+    output(Vr::sigma_yy_MPa, schema::sigma_yy),
+    output(Vr::eps_vol, schema::eps_vol),
+    output(Vr::porosity_current, schema::porosity_current),
+    output(Vr::tangent_zz_MPa, schema::tangent_zz),
+    output(Vr::tangent_is_exact, schema::tangent_is_exact, Type::integer),
+    output(Vr::status, schema::status, Type::integer),
     local(Vr::eps_inelastic, "eps_inelastic", "1", "inelastic (secular) strain eps_i"),
     local(Vr::c_m_per_MPa, "c_m_per_MPa", "1/MPa", "the isotach of the state, c_m"),
     local(Vr::inelastic_rate_per_s, "inelastic_rate_per_s", "1/s", "d eps_i / dt at the step end"),
@@ -171,6 +174,11 @@ class RticmModel final : public Model {
     try {
       model_->step(v.get(Vr::eps_zz), h);
     } catch (const rt::StepFailure& e) {
+      // Written before the discard: the glue keeps the values, and FMI 2.0 lets the master read
+      // them in stepFailed. The other outputs still describe the unchanged state (the step
+      // leaves it as it was), which is what they are.
+      set_status(v, e.cause == rt::StepFailure::Cause::solver ? schema::PointStatus::solver_failure
+                                                              : schema::PointStatus::outside_domain);
       throw StepDiscarded(e.what());
     } catch (const std::invalid_argument& e) {
       throw InvalidValue(e.what());
@@ -217,14 +225,16 @@ class RticmModel final : public Model {
     v.set(Vr::eps_vol, eps_vol);
     v.set(Vr::porosity_current, sscm::surrogates::porosity_after_strain(v.get(Vr::porosity), eps_vol));
     v.set(Vr::tangent_zz_MPa, m.tangent_MPa());
-    v.set(Vr::broken_grains, 0.0);
-    v.set(Vr::contacts, 0.0);
-    v.set(Vr::unbalanced_ratio, 0.0);
-    v.set(Vr::inertial_number, 0.0);
+    v.set(Vr::tangent_is_exact, 1.0);  // CVODE's sensitivity of the step, not a secant
+    set_status(v, schema::PointStatus::ok);
     v.set(Vr::eps_inelastic, m.eps_inelastic());
     v.set(Vr::c_m_per_MPa, m.c_m());
     v.set(Vr::inelastic_rate_per_s, m.inelastic_rate_per_s());
     v.set(Vr::cvode_steps, static_cast<double>(m.last_step_stats().internal_steps));
+  }
+
+  static void set_status(Values& v, schema::PointStatus s) {
+    v.set(Vr::status, static_cast<double>(static_cast<std::int32_t>(s)));
   }
 
   std::optional<rt::Rticm> model_;

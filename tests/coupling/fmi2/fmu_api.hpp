@@ -141,6 +141,13 @@ class FmuTest : public ::testing::Test {
     EXPECT_EQ(api.GetReal(c, &vr, 1, &x), fmi2OK) << name;
     return x;
   }
+  /// An Integer variable; -1000 when the call fails (the failure is reported).
+  fmi2Integer get_integer(fmi2Component c, const char* name) {
+    const fmi2ValueReference vr = md[name];
+    fmi2Integer x = -1000;
+    EXPECT_EQ(api.GetInteger(c, &vr, 1, &x), fmi2OK) << name;
+    return x;
+  }
   fmi2Status set(fmi2Component c, const char* name, double x) {
     const fmi2ValueReference vr = md[name];
     return api.SetReal(c, &vr, 1, &x);

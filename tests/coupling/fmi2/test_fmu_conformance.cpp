@@ -9,11 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "coupling/schema/point_variables.hpp"
 #include "fmu_api.hpp"
 
 namespace {
 
 using sscm_test::FmuApi;
+using sscm::schema::PointStatus;
 
 const std::string so_path = SSCM_LINEAR_SO;
 const std::string fmu_dir = SSCM_LINEAR_FMU_DIR;
@@ -25,7 +27,7 @@ class Fmi2Linear : public sscm_test::FmuTest {
   /// Every Real output, in table order.
   std::vector<double> outputs(fmi2Component c) {
     return get_reals(c, {"sigma_zz_MPa", "sigma_xx_MPa", "sigma_yy_MPa", "eps_vol", "porosity_current",
-                         "tangent_zz_MPa", "unbalanced_ratio", "inertial_number"});
+                         "tangent_zz_MPa"});
   }
 };
 
@@ -65,11 +67,14 @@ TEST_F(Fmi2Linear, TypicalMasterSequenceGivesTheClosedForm) {
     EXPECT_DOUBLE_EQ(get(c, "porosity_current"), 1.0 - (1.0 - phi0) / (1.0 - eps));
     EXPECT_DOUBLE_EQ(get(c, "tangent_zz_MPa"), 1.0 / c_m);
   }
-  const fmi2ValueReference ints[] = {md["broken_grains"], md["contacts"]};
+  const fmi2ValueReference ints[] = {md["status"], md["tangent_is_exact"]};
   fmi2Integer iv[2] = {-1, -1};
   EXPECT_EQ(api.GetInteger(c, ints, 2, iv), fmi2OK);
-  EXPECT_EQ(iv[0], 0);
-  EXPECT_EQ(iv[1], 0);
+  EXPECT_EQ(iv[0], static_cast<fmi2Integer>(PointStatus::ok));
+  EXPECT_EQ(iv[1], 1);  // 1/C_m is the exact derivative
+  // A continuum law reports no DEM quantities (zeros would read as measurements).
+  for (const char* dem_only : {"broken_grains", "contacts", "unbalanced_ratio", "inertial_number"})
+    EXPECT_EQ(md.vr.count(dem_only), 0u) << dem_only;
   fmi2Real last = -1.0;
   EXPECT_EQ(api.GetRealStatus(c, fmi2LastSuccessfulTime, &last), fmi2OK);
   EXPECT_NEAR(last, 1.0, 1e-12);  // t + h of the last step
@@ -177,8 +182,8 @@ TEST_F(Fmi2Linear, UnknownValueReferenceAndWrongTypeAreErrors) {
   EXPECT_EQ(api.SetBoolean(c, &eps, 1, &one), fmi2Error);
   fmi2Integer iv;
   EXPECT_EQ(api.GetInteger(c, &eps, 1, &iv), fmi2Error);
-  const fmi2ValueReference contacts = md["contacts"];
-  EXPECT_EQ(api.GetReal(c, &contacts, 1, x), fmi2Error);
+  const fmi2ValueReference status = md["status"];
+  EXPECT_EQ(api.GetReal(c, &status, 1, x), fmi2Error);
   fmi2String sv;
   EXPECT_EQ(api.GetString(c, &eps, 1, &sv), fmi2Error);
   EXPECT_EQ(api.GetString(c, nullptr, 0, nullptr), fmi2OK);
@@ -296,6 +301,10 @@ TEST_F(Fmi2Linear, DiscardGoesToStepFailedAndRollbackRecovers) {
   ASSERT_EQ(set(c, "eps_zz", 1.0), fmi2OK);  // no volume left: the law discards
   EXPECT_EQ(api.DoStep(c, 0.1, 0.1, fmi2True), fmi2Discard);
   EXPECT_TRUE(logged("discarded"));
+  // The values the model wrote before the discard are kept, and readable in stepFailed (FMI
+  // 2.0 section 4.2.4): status says why; the stresses still describe the last accepted step.
+  EXPECT_EQ(get_integer(c, "status"), static_cast<fmi2Integer>(PointStatus::outside_domain));
+  EXPECT_TRUE(bitwise_equal(outputs(c), before));
   fmi2Boolean terminated = fmi2False;
   EXPECT_EQ(api.GetBooleanStatus(c, fmi2Terminated, &terminated), fmi2OK);
   EXPECT_EQ(terminated, fmi2True);
@@ -309,6 +318,7 @@ TEST_F(Fmi2Linear, DiscardGoesToStepFailedAndRollbackRecovers) {
   EXPECT_EQ(set(c, "eps_zz", 2e-3), fmi2Error);
   ASSERT_EQ(api.SetFMUstate(c, s), fmi2OK);
   EXPECT_TRUE(bitwise_equal(outputs(c), before));
+  EXPECT_EQ(get_integer(c, "status"), static_cast<fmi2Integer>(PointStatus::ok));  // restored with the state
   EXPECT_EQ(api.GetBooleanStatus(c, fmi2Terminated, &terminated), fmi2OK);
   EXPECT_EQ(terminated, fmi2False);
   ASSERT_EQ(set(c, "eps_zz", 2e-3), fmi2OK);

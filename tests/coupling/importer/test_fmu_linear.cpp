@@ -1,38 +1,44 @@
 // End to end against the linear surrogate FMU (coupling/surrogates/linear): unzip, load, drive
-// it through FmuMaterialPoint and Instance. The law is closed-form (linear_model.cpp):
+// it through FmuMaterialPoint (coupling/points/fmu_point.hpp) and Instance. The law is
+// closed-form (linear_model.cpp):
 //   sigma_zz = sigma_v0 + eps_zz / C_m,  sigma_xx = sigma_h0 + nu/(1-nu) (sigma_zz - sigma_v0),
 //   porosity_current = 1 - (1 - porosity) / (1 - eps_zz),  tangent = 1 / C_m,
 // with the defaults sigma_v0 = 35, sigma_h0 = 22 MPa, nu = 0.2, porosity = 0.215. The FMU
-// evaluates the same expressions in double, so the comparisons are exact (EXPECT_EQ).
+// evaluates the same expressions in double (in MPa) and FmuMaterialPoint multiplies by 1e6 for
+// the Pa of Response, so computing the same expressions here gives the same bits (EXPECT_EQ);
+// the EXPECT_NEARs against the decimal values allow a few roundings of 4e7 Pa (1e-6 Pa).
+// The FMU is being changed (DEM outputs removed, Integer `status` and `tangent_is_exact`
+// added): these tests hold with or without those variables.
 #include <gtest/gtest.h>
 
-#include <bit>
 #include <regex>
 
+#include "../points/bitwise.hpp"
 #include "coupling/importer/fmu.hpp"
 #include "coupling/importer/zip.hpp"
-#include "coupling/material_point.hpp"
+#include "coupling/points/fmu_point.hpp"
 #include "helpers.hpp"
 
 namespace sscm::importer::test {
 namespace {
 
 namespace fs = std::filesystem;
+using coupling::CommitRefused;
 using coupling::FmuMaterialPoint;
-using coupling::PointOutputs;
+using coupling::Refusal;
+using coupling::Trial;
+using coupling::test::bits;
+using coupling::test::expect_bitwise_equal;
 
 constexpr double c_m = 2e-4;  // 1/MPa
 
 std::shared_ptr<Fmu> linear_fmu() { return Fmu::open(SSCM_LINEAR_FMU); }
 
-void expect_bitwise_equal(const PointOutputs& a, const PointOutputs& b) {
-  const double av[] = {a.sigma_xx_MPa,   a.sigma_yy_MPa, a.sigma_zz_MPa,
-                       a.tangent_zz_MPa, a.eps_vol,      a.porosity};
-  const double bv[] = {b.sigma_xx_MPa,   b.sigma_yy_MPa, b.sigma_zz_MPa,
-                       b.tangent_zz_MPa, b.eps_vol,      b.porosity};
-  for (int i = 0; i < 6; ++i)
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(av[i]), std::bit_cast<std::uint64_t>(bv[i])) << i;
-  EXPECT_EQ(a.broken_grains, b.broken_grains);
+// An Integer output the FMU has: `status` in the new table, `broken_grains` in the old one.
+std::string some_integer_output(const ModelDescription& md) {
+  for (const char* name : {"status", "broken_grains"})
+    if (const ScalarVariable* v = md.find(name); v && v->type == VariableType::integer) return name;
+  return {};
 }
 
 TEST(LinearFmu, OpensDescribesAndCleansUp) {
@@ -48,7 +54,8 @@ TEST(LinearFmu, OpensDescribesAndCleansUp) {
     EXPECT_TRUE(fmu->co_simulation().can_get_and_set_fmu_state);
     EXPECT_TRUE(fmu->co_simulation().can_serialize_fmu_state);
     EXPECT_EQ(md.variable("eps_zz").causality, Causality::input);
-    EXPECT_EQ(md.variable("broken_grains").type, VariableType::integer);
+    EXPECT_EQ(md.variable("sigma_zz_MPa").type, VariableType::real);
+    EXPECT_FALSE(some_integer_output(md).empty()) << "an Integer output (status, or the old broken_grains)";
     EXPECT_EQ(fmu->resource_uri(), "file://" + unpacked.string() + "/resources/");
   }
   EXPECT_FALSE(fs::exists(unpacked)) << "the temporary directory must go with the Fmu";
@@ -60,95 +67,122 @@ TEST(LinearFmu, ResourceUriEscapesSpaces) {
   extract_zip(SSCM_LINEAR_FMU, unpacked);
   const auto fmu = Fmu::open(unpacked);
   EXPECT_EQ(fmu->resource_uri(), "file://" + dir.path().string() + "/with%20space%25/resources/");
-  // The FMU accepts the escaped URI.
+  // The FMU accepts the escaped URI: it initialises to the in-situ 35 MPa.
   FmuMaterialPoint mp(fmu, "escaped", {{"C_m_per_MPa", c_m}});
-  EXPECT_EQ(mp.outputs().sigma_zz_MPa, 35.0);
+  EXPECT_EQ(mp.committed().response.sigma_v_Pa, 35.0 * 1e6);
 }
 
+// The in-situ state after initialisation, then one step to eps = 1e-3 against the closed form
+// (see the file comment for why EXPECT_EQ is right and what the EXPECT_NEARs allow).
 TEST(LinearFmu, StepGivesClosedFormStress) {
   FmuMaterialPoint mp(linear_fmu(), "point", {{"C_m_per_MPa", c_m}});
-  // In-situ state after initialisation.
-  EXPECT_EQ(mp.outputs().sigma_zz_MPa, 35.0);
-  EXPECT_EQ(mp.outputs().sigma_xx_MPa, 22.0);
-  EXPECT_EQ(mp.time(), 0.0);
+  EXPECT_EQ(mp.committed().response.sigma_v_Pa, 35.0 * 1e6);
+  EXPECT_EQ(mp.committed().response.sigma_h_Pa, 22.0 * 1e6);
+  EXPECT_EQ(mp.committed_time(), 0.0);
   const double eps = 1e-3;
-  mp.set_eps_zz(eps);
-  const auto r = mp.step(3600.0);
-  ASSERT_TRUE(r.ok) << r.reason;
-  const PointOutputs out = mp.outputs();
+  const Trial& r = mp.trial(eps, 3600.0);
+  ASSERT_TRUE(r.ok()) << r.reason;
   const double sigma_zz = 35.0 + eps / c_m;  // = 40 MPa
-  EXPECT_EQ(out.sigma_zz_MPa, sigma_zz);
-  EXPECT_NEAR(out.sigma_zz_MPa, 40.0, 1e-12);
-  EXPECT_EQ(out.tangent_zz_MPa, 1.0 / c_m);  // 5000 MPa
-  EXPECT_NEAR(out.tangent_zz_MPa, 5000.0, 1e-9);
-  EXPECT_EQ(out.sigma_xx_MPa, 22.0 + 0.2 / (1.0 - 0.2) * (sigma_zz - 35.0));
-  EXPECT_EQ(out.sigma_yy_MPa, out.sigma_xx_MPa);
-  EXPECT_EQ(out.eps_vol, eps);
-  EXPECT_EQ(out.porosity, 1.0 - (1.0 - 0.215) / (1.0 - eps));
-  EXPECT_EQ(out.broken_grains, 0);
-  EXPECT_EQ(mp.time(), 3600.0);
+  EXPECT_EQ(r.response.sigma_v_Pa, sigma_zz * 1e6);
+  EXPECT_NEAR(r.response.sigma_v_Pa, 40e6, 1e-6);
+  EXPECT_EQ(r.response.tangent_Pa, 1.0 / c_m * 1e6);  // 5000 MPa
+  EXPECT_NEAR(r.response.tangent_Pa, 5e9, 1e-3);
+  EXPECT_EQ(r.response.sigma_h_Pa, (22.0 + 0.2 / (1.0 - 0.2) * (sigma_zz - 35.0)) * 1e6);
+  EXPECT_EQ(r.response.eps_vol, eps);
+  EXPECT_EQ(r.response.porosity, 1.0 - (1.0 - 0.215) / (1.0 - eps));
+  EXPECT_FALSE(r.dem.has_value()) << "a continuum law has no DEM diagnostics";
+  EXPECT_EQ(mp.committed_time(), 0.0) << "a trial commits nothing";
+  mp.commit(eps, 3600.0);
+  EXPECT_EQ(mp.committed_time(), 3600.0);
+  expect_bitwise_equal(mp.committed(), r);
   EXPECT_EQ(mp.instance().last_successful_time(), 3600.0);
   EXPECT_FALSE(mp.instance().terminated());
 }
 
-TEST(LinearFmu, SaveRestoreIsBitwise) {
-  FmuMaterialPoint mp(linear_fmu(), "point", {{"C_m_per_MPa", c_m}, {"poisson_ratio", 0.3}});
-  mp.set_eps_zz(1e-3);
-  ASSERT_TRUE(mp.step(1.0).ok);
-  const PointOutputs before = mp.outputs();
-  const auto saved = mp.save();
-  mp.set_eps_zz(2.5e-3);
-  ASSERT_TRUE(mp.step(0.5).ok);
-  const PointOutputs first = mp.outputs();
-  mp.set_eps_zz(7e-3);
-  ASSERT_TRUE(mp.step(2.0).ok);
-  mp.restore(*saved);
-  EXPECT_EQ(mp.time(), 1.0);
-  expect_bitwise_equal(mp.outputs(), before);
-  mp.set_eps_zz(2.5e-3);
-  ASSERT_TRUE(mp.step(0.5).ok);
-  expect_bitwise_equal(mp.outputs(), first);
-  EXPECT_EQ(mp.time(), 1.5);
+// Rollback through trials: every trial starts from the committed FMU state (fmi2SetFMUstate), so
+// a trial repeated after others that went elsewhere gives the same bits. More trials than the
+// memo holds in between, so the repeat is computed again by the FMU, not answered from the memo
+// (trials_computed counts it). A commit of that trial then gives the committed state bitwise, as
+// a direct commit on a second point does.
+TEST(LinearFmu, RollbackThroughTrialsIsBitwise) {
+  const FmuMaterialPoint::Parameters parameters{{"C_m_per_MPa", c_m}, {"poisson_ratio", 0.3}};
+  FmuMaterialPoint mp(linear_fmu(), "point", parameters);
+  mp.commit(1e-3, 1.0);
+  const Trial before = mp.committed();
+  const Trial first = mp.trial(2.5e-3, 0.5);
+  ASSERT_TRUE(first.ok()) << first.reason;
+  for (const double eps : {7e-3, -1e-3, 4e-3, 5e-3, 6e-3, 8e-3}) ASSERT_TRUE(mp.trial(eps, 2.0).ok());
+  const std::int64_t computed = mp.trials_computed();
+  expect_bitwise_equal(mp.trial(2.5e-3, 0.5), first);
+  EXPECT_EQ(mp.trials_computed(), computed + 1) << "recomputed by the FMU after a rollback";
+  expect_bitwise_equal(mp.committed(), before);
+  EXPECT_EQ(mp.committed_time(), 1.0);
+  ASSERT_TRUE(mp.trial(9e-3, 2.0).ok());  // the live state goes elsewhere again
+  mp.commit(2.5e-3, 0.5);
+  expect_bitwise_equal(mp.committed(), first);
+  EXPECT_EQ(mp.committed_time(), 1.5);
+
+  FmuMaterialPoint direct(linear_fmu(), "direct", parameters);
+  direct.commit(1e-3, 1.0);
+  direct.commit(2.5e-3, 0.5);
+  expect_bitwise_equal(direct.committed(), mp.committed());
+  expect_bitwise_equal(direct.trial(3e-3, 1.0), mp.trial(3e-3, 1.0));
 }
 
-TEST(LinearFmu, DiscardIsAFailedStepWithTheFmuReason) {
+// eps_zz >= 1 leaves no volume: the FMU returns fmi2Discard with the reason in its log, which
+// becomes a cut_increment refusal carrying that reason; the committed state stays, committing
+// the refused trial throws CommitRefused, and the next trial (which restores the committed FMU
+// state out of stepFailed) follows the closed form. A checkpoint taken after the refusal is the
+// committed state and continues in a second instance.
+TEST(LinearFmu, DiscardIsARefusalWithTheFmuReason) {
   FmuMaterialPoint mp(linear_fmu(), "point", {{"C_m_per_MPa", c_m}});
-  mp.set_eps_zz(1e-3);
-  ASSERT_TRUE(mp.step(1.0).ok);
-  const auto saved = mp.save();
-  mp.set_eps_zz(1.5);  // no volume left: the law discards
-  const auto r = mp.step(1.0);
-  EXPECT_FALSE(r.ok);
+  mp.commit(1e-3, 1.0);
+  const Trial before = mp.committed();
+  const Trial& r = mp.trial(1.5, 1.0);
+  EXPECT_EQ(r.refusal, Refusal::cut_increment);
   EXPECT_NE(r.reason.find("leaves no volume"), std::string::npos) << r.reason;
   EXPECT_EQ(mp.instance().last_successful_time(), 1.0);
-  EXPECT_EQ(mp.time(), 1.0);
-  EXPECT_THROW(mp.step(1.0), std::logic_error);
-  mp.restore(*saved);
-  mp.set_eps_zz(2e-3);
-  ASSERT_TRUE(mp.step(1.0).ok);
-  EXPECT_EQ(mp.outputs().sigma_zz_MPa, 35.0 + 2e-3 / c_m);
+  if (mp.fmu().model_description().find("status")) {
+    EXPECT_EQ(mp.instance().get_integer("status"), 6) << "outside_domain, readable in stepFailed";
+  }
+  expect_bitwise_equal(mp.committed(), before);
+  EXPECT_EQ(mp.committed_time(), 1.0);
+  EXPECT_THROW(mp.commit(1.5, 1.0), CommitRefused);
+
+  const auto bytes = mp.checkpoint();
+  const auto second = FmuMaterialPoint::from_checkpoint(linear_fmu(), "second", bytes);
+  expect_bitwise_equal(second->committed(), before);
+
+  const Trial& next = mp.trial(2e-3, 1.0);
+  ASSERT_TRUE(next.ok()) << next.reason;
+  EXPECT_EQ(next.response.sigma_v_Pa, (35.0 + 2e-3 / c_m) * 1e6);
+  expect_bitwise_equal(second->trial(2e-3, 1.0), next);
 }
 
-TEST(LinearFmu, SerializedStateContinuesInASecondInstance) {
+// checkpoint() bytes (the serialized FMU state inside the material-point framing) continue in
+// another instance of a separately loaded FMU that was only instantiated, deserialized and set
+// (no initialisation, shared/FMI_NOTES.md): the same committed state, then bitwise the same
+// steps; the parameter travelled in the state (tangent 1/C_m, not the default C_m's).
+TEST(LinearFmu, CheckpointContinuesInASecondInstance) {
   const auto fmu = linear_fmu();
   FmuMaterialPoint first(fmu, "first", {{"C_m_per_MPa", c_m}});
-  first.set_eps_zz(1e-3);
-  ASSERT_TRUE(first.step(1.0).ok);
-  const std::vector<std::byte> bytes = first.serialize();
-  // Another instance, same or separately loaded FMU: instantiate, deserialize, set; no
-  // initialisation (shared/FMI_NOTES.md).
-  const auto second = FmuMaterialPoint::from_serialized(linear_fmu(), "second", bytes);
-  EXPECT_EQ(second->time(), 1.0);
-  expect_bitwise_equal(second->outputs(), first.outputs());
+  first.commit(1e-3, 1.0);
+  const std::vector<std::byte> bytes = first.checkpoint();
+  const auto second = FmuMaterialPoint::from_checkpoint(linear_fmu(), "second", bytes);
+  EXPECT_EQ(second->committed_time(), 1.0);
+  EXPECT_EQ(second->committed_eps(), 1e-3);
+  expect_bitwise_equal(second->committed(), first.committed());
   for (const double eps : {3e-3, 4e-3}) {
-    first.set_eps_zz(eps);
-    second->set_eps_zz(eps);
-    ASSERT_TRUE(first.step(0.5).ok);
-    ASSERT_TRUE(second->step(0.5).ok);
-    expect_bitwise_equal(second->outputs(), first.outputs());
+    const Trial a = first.trial(eps, 0.5);
+    ASSERT_TRUE(a.ok()) << a.reason;
+    expect_bitwise_equal(second->trial(eps, 0.5), a);
+    first.commit(eps, 0.5);
+    second->commit(eps, 0.5);
   }
-  // The parameter travelled in the state: 1/C_m, not the default C_m's.
-  EXPECT_EQ(second->outputs().tangent_zz_MPa, 1.0 / c_m);
+  EXPECT_EQ(second->committed().response.tangent_Pa, 1.0 / c_m * 1e6);
+  EXPECT_EQ(bits(second->committed_time()), bits(first.committed_time()));
+  EXPECT_THROW(FmuMaterialPoint::from_checkpoint(linear_fmu(), "third", std::vector<std::byte>(8)),
+               std::runtime_error);
 }
 
 TEST(LinearFmu, InstanceLevelStatesAndSerialization) {
@@ -178,8 +212,10 @@ TEST(LinearFmu, InstanceLevelStatesAndSerialization) {
   moved.get_real(vrs, values);
   EXPECT_EQ(values[0], 35.0 + 1e-3 / c_m);
   EXPECT_EQ(values[1], 1.0 / c_m);
-  EXPECT_EQ(moved.get_integer("broken_grains"), 0);
-  EXPECT_THROW(moved.get_real("broken_grains"), FmuError) << "Integer variable read as Real";
+  const std::string integer_output = some_integer_output(fmu->model_description());
+  ASSERT_FALSE(integer_output.empty());
+  EXPECT_EQ(moved.get_integer(integer_output), 0);  // status ok (or no broken grains)
+  EXPECT_THROW(moved.get_real(integer_output), FmuError) << "Integer variable read as Real";
   EXPECT_THROW(moved.get_real("no_such_variable"), FmuError);
   moved.terminate();
 }
@@ -238,8 +274,7 @@ TEST(LinearFmu, InstanceKeepsTheFmuAlive) {
       std::make_unique<FmuMaterialPoint>(fmu, "point", FmuMaterialPoint::Parameters{{"C_m_per_MPa", c_m}});
   fmu.reset();  // the material point's instance holds the last reference
   EXPECT_TRUE(fs::exists(unpacked));
-  mp->set_eps_zz(1e-3);
-  EXPECT_TRUE(mp->step(1.0).ok);
+  EXPECT_TRUE(mp->trial(1e-3, 1.0).ok());
   mp.reset();
   EXPECT_FALSE(fs::exists(unpacked));
 }

@@ -275,6 +275,7 @@ TEST(Rticm, TensileStepIsRefusedAndLeavesStateUnchanged) {
     FAIL() << "expected StepFailure";
   } catch (const sscm::rticm::StepFailure& e) {
     EXPECT_NE(std::string(e.what()).find("tensile"), std::string::npos) << e.what();
+    EXPECT_EQ(e.cause, sscm::rticm::StepFailure::Cause::outside_domain);  // the law's domain, not CVODE
   }
   EXPECT_TRUE(bitwise_equal(model.state(), before));
   EXPECT_THROW(model.step(std::nan(""), year), std::invalid_argument);

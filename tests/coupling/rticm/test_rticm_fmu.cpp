@@ -1,13 +1,14 @@
 // The RTiCM FMU as an importer sees it (dlopen the packaged .so, value references from the
 // generated modelDescription.xml): its steps equal the Rticm class's to the last bit (same code,
 // same operations), the derived outputs follow their closed forms, a tensile step is discarded
-// with a message, a bad parameter is an error with a message, and FMU states roll back and
-// serialise into a fresh instance bitwise.
+// with a message and status 6 (outside_domain) readable in stepFailed, a bad parameter is an
+// error with a message, and FMU states roll back and serialise into a fresh instance bitwise.
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
+#include "coupling/schema/point_variables.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
 #include "fmu_api.hpp"
 
@@ -16,6 +17,7 @@ namespace {
 const std::string so_path = SSCM_RTICM_SO;
 const std::string fmu_dir = SSCM_RTICM_FMU_DIR;
 constexpr double year = sscm::rticm::seconds_per_year;
+using sscm::schema::PointStatus;
 
 class Fmi2Rticm : public sscm_test::FmuTest {
  protected:
@@ -57,18 +59,36 @@ TEST_F(Fmi2Rticm, StepsEqualTheRticmClass) {
     EXPECT_EQ(get(c, "eps_vol"), eps);
     EXPECT_DOUBLE_EQ(get(c, "porosity_current"), 1.0 - (1.0 - 0.215) / (1.0 - eps));
   }
-  const fmi2ValueReference ints[] = {md["broken_grains"], md["contacts"]};
+  const fmi2ValueReference ints[] = {md["status"], md["tangent_is_exact"]};
   fmi2Integer iv[2] = {-1, -1};
   ASSERT_EQ(api.GetInteger(c, ints, 2, iv), fmi2OK);
-  EXPECT_EQ(iv[0], 0);
-  EXPECT_EQ(iv[1], 0);
+  EXPECT_EQ(iv[0], static_cast<fmi2Integer>(PointStatus::ok));
+  EXPECT_EQ(iv[1], 1);  // CVODE's sensitivity tangent, not a secant
+  // A continuum law reports no DEM quantities (zeros would read as measurements).
+  for (const char* dem_only : {"broken_grains", "contacts", "unbalanced_ratio", "inertial_number"})
+    EXPECT_EQ(md.vr.count(dem_only), 0u) << dem_only;
 }
 
+// The discard keeps what the model wrote: in stepFailed the master reads status (FMI 2.0 allows
+// fmi2GetInteger there) and maps it onto a refusal; the stresses still describe the last
+// accepted step, since a failed Rticm::step leaves the state unchanged.
 TEST_F(Fmi2Rticm, TensileStepIsDiscardedWithAReason) {
   fmi2Component c = initialised();
   ASSERT_EQ(step(c, 0.0, year, 1e-5), fmi2OK);
+  const auto accepted = outputs(c);
+  fmi2FMUstate s = nullptr;
+  ASSERT_EQ(api.GetFMUstate(c, &s), fmi2OK);
   EXPECT_EQ(step(c, year, year, -0.01), fmi2Discard);
   EXPECT_TRUE(logged("tensile"));
+  const fmi2Integer st = get_integer(c, "status");
+  EXPECT_EQ(st, static_cast<fmi2Integer>(PointStatus::outside_domain));
+  EXPECT_EQ(sscm::schema::refusal_of(static_cast<PointStatus>(st)), sscm::schema::Refusal::cut_increment);
+  EXPECT_TRUE(bitwise_equal(outputs(c), accepted));
+  // Restoring the saved state brings status back to ok with everything else.
+  ASSERT_EQ(api.SetFMUstate(c, s), fmi2OK);
+  ASSERT_EQ(api.FreeFMUstate(c, &s), fmi2OK);
+  EXPECT_EQ(get_integer(c, "status"), static_cast<fmi2Integer>(PointStatus::ok));
+  EXPECT_EQ(step(c, year, year, 2e-5), fmi2OK);
 }
 
 TEST_F(Fmi2Rticm, BadParameterIsAnErrorNamingIt) {

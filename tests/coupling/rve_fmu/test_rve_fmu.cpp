@@ -7,7 +7,9 @@
 //   instance that was only instantiated (the reference importer's sequence);
 // - two instances interleaved give what each gives alone;
 // - a step the sample cannot take (breakdown) is fmi2Discard with the reason logged, the
-//   status queries answer, and a restored state steps again;
+//   status queries answer, the status output reads breakdown in stepFailed, and a restored
+//   state steps again;
+// - tangent_is_exact is 0 (the tangent is a secant);
 // - a bad parameter value fails initialisation with a message naming it.
 #include <gtest/gtest.h>
 
@@ -54,7 +56,8 @@ Instance started(const std::string& name) {
 std::vector<double> outputs(const Instance& c) {
   std::vector<double> v;
   for (const char* n : kOutputs) v.push_back(c.get_real(n));
-  for (const char* n : {"broken_grains", "contacts", "grains", "status"}) v.push_back(c.get_integer(n));
+  for (const char* n : {"broken_grains", "contacts", "grains", "status", "tangent_is_exact"})
+    v.push_back(c.get_integer(n));
   return v;
 }
 
@@ -79,6 +82,8 @@ TEST(RveFmu, TypicalMasterSequenceReachesTheTarget) {
   Instance c = started("typical");
   EXPECT_NEAR(c.get_real("sigma_zz_MPa"), 10.0, 0.1);
   EXPECT_GT(c.get_real("tangent_zz_MPa"), 0.0);
+  EXPECT_EQ(c.get_integer("tangent_is_exact"), 0);  // a secant (of the probe, then of each step)
+  EXPECT_EQ(c.get_integer("status"), 0);
   double t = 0.0;
   double previous = c.get_real("sigma_zz_MPa");
   for (int k = 1; k <= 3; ++k) {
@@ -194,9 +199,10 @@ TEST(RveFmu, BreakdownIsADiscardAndRollbackRecovers) {
   EXPECT_TRUE(said_why);
   EXPECT_EQ(c.last_successful_time(), 0.0);
   EXPECT_TRUE(c.terminated());
-  EXPECT_EQ(c.get_integer("status"), 2);  // breakdown
+  EXPECT_EQ(c.get_integer("status"), 2);  // breakdown (schema::PointStatus::breakdown), kept in stepFailed
   c.set_state(s);
   EXPECT_FALSE(c.terminated());
+  EXPECT_EQ(c.get_integer("status"), 0);  // restored with the state
   c.set_real("eps_zz", 1e-4);
   EXPECT_EQ(c.do_step(0.0, 1.0), StepStatus::ok);
 }

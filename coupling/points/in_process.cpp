@@ -1,0 +1,204 @@
+// The in-process material points of in_process.hpp.
+#include "coupling/points/in_process.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "coupling/surrogates/uniaxial.hpp"
+#include "dem/io/binary.hpp"
+
+namespace sscm::coupling {
+namespace {
+
+void validate(const SurrogateInSitu& s, const char* who) {
+  auto fail = [&](const char* key, const char* range, double value) {
+    throw std::invalid_argument(std::string(who) + ": " + key + " must be " + range + "; got " + std::to_string(value));
+  };
+  if (!(s.porosity > 0.0 && s.porosity < 1.0)) fail("porosity", "in (0, 1)", s.porosity);
+  if (!(s.sigma_v0_MPa > 0.0) || !std::isfinite(s.sigma_v0_MPa)) fail("sigma_v0_MPa", "> 0", s.sigma_v0_MPa);
+  if (!(s.sigma_h0_MPa > 0.0) || !std::isfinite(s.sigma_h0_MPa)) fail("sigma_h0_MPa", "> 0", s.sigma_h0_MPa);
+  if (!(s.poisson_ratio >= 0.0 && s.poisson_ratio < 0.5)) fail("poisson_ratio", "in [0, 0.5)", s.poisson_ratio);
+}
+
+// Response of a one-dimensional law from its vertical stress (MPa) and strain.
+Response uniaxial_response(const SurrogateInSitu& in, double sigma_v_MPa, double eps, double tangent_MPa) {
+  Response r;
+  r.sigma_v_Pa = sigma_v_MPa * 1e6;
+  r.sigma_h_Pa =
+      surrogates::uniaxial_lateral_stress(in.sigma_h0_MPa, in.poisson_ratio, sigma_v_MPa, in.sigma_v0_MPa) * 1e6;
+  r.tangent_Pa = tangent_MPa * 1e6;
+  r.tangent_exact = true;
+  r.eps_vol = eps;  // no lateral strain
+  r.porosity = surrogates::porosity_after_strain(in.porosity, eps);
+  return r;
+}
+
+constexpr std::uint64_t kRticmTag = 0x314d434954524d50ull;  // "PMRTICM1"
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// LinearPoint
+
+LinearPoint::LinearPoint(double C_m_per_MPa, SurrogateInSitu in_situ) : C_m_per_MPa_(C_m_per_MPa), in_situ_(in_situ) {
+  if (!(C_m_per_MPa > 0.0) || !std::isfinite(C_m_per_MPa))
+    throw std::invalid_argument("linear point: C_m_per_MPa must be > 0; got " + std::to_string(C_m_per_MPa));
+  validate(in_situ, "linear point");
+  set_committed(evaluate(0.0), 0.0, 0.0);
+}
+
+std::unique_ptr<LinearPoint> LinearPoint::from_checkpoint(double C_m_per_MPa, SurrogateInSitu in_situ,
+                                                          std::span<const std::byte> bytes) {
+  const CheckpointHeader h = parse_checkpoint(bytes);
+  if (h.kind != "linear") throw std::runtime_error("linear point: a checkpoint of a '" + h.kind + "' point");
+  auto p = std::make_unique<LinearPoint>(C_m_per_MPa, in_situ);
+  p->set_committed(h.committed, h.committed_eps, h.committed_time);
+  return p;
+}
+
+Trial LinearPoint::evaluate(double eps) const {
+  Trial t;
+  const double sigma_v = in_situ_.sigma_v0_MPa + eps / C_m_per_MPa_;
+  t.response = uniaxial_response(in_situ_, sigma_v, eps, 1.0 / C_m_per_MPa_);
+  return t;
+}
+
+Trial LinearPoint::run_trial(double eps, double, double) {
+  if (!(eps < 1.0)) {
+    Trial t = committed();
+    t.refusal = Refusal::cut_increment;
+    t.reason = "linear point: eps = " + std::to_string(eps) + " leaves no volume (must be < 1)";
+    return t;
+  }
+  return evaluate(eps);
+}
+
+// ---------------------------------------------------------------------------------------------
+// RticmPoint
+
+RticmPoint::RticmPoint(const rticm::Parameters& p, SurrogateInSitu in_situ) : model_(p), in_situ_(in_situ) {
+  in_situ_.sigma_v0_MPa = p.sigma_ref_MPa;
+  validate(in_situ_, "RTiCM point");
+  committed_state_ = model_.state();
+  set_committed(response_of(committed_state_), 0.0, 0.0);
+}
+
+Trial RticmPoint::response_of(const rticm::State& s) const {
+  Trial t;
+  t.response = uniaxial_response(in_situ_, s.sigma_MPa, s.eps, s.tangent_MPa);
+  return t;
+}
+
+Trial RticmPoint::run_trial(double eps, double, double dt_s) {
+  model_.set_state(committed_state_);
+  try {
+    if (dt_s > 0.0) model_.step(eps, dt_s);
+    else model_.impose_instantaneous_strain(eps);
+  } catch (const rticm::StepFailure& e) {
+    model_.set_state(committed_state_);
+    Trial t = committed();
+    t.refusal = Refusal::cut_increment;
+    t.reason = std::string("RTiCM point: ") + e.what();
+    return t;
+  }
+  return response_of(model_.state());
+}
+
+std::vector<std::byte> RticmPoint::save_committed() const {
+  dem::io::ByteWriter w;
+  w.tag(kRticmTag);
+  w.put(committed_state_.time_s);
+  w.put(committed_state_.eps);
+  w.put(committed_state_.eps_inelastic);
+  w.put(committed_state_.sigma_MPa);
+  w.put(committed_state_.tangent_MPa);
+  return w.take();
+}
+
+std::unique_ptr<RticmPoint> RticmPoint::from_checkpoint(const rticm::Parameters& p, SurrogateInSitu in_situ,
+                                                        std::span<const std::byte> bytes) {
+  const CheckpointHeader h = parse_checkpoint(bytes);
+  if (h.kind != "rticm") throw std::runtime_error("RTiCM point: a checkpoint of a '" + h.kind + "' point");
+  auto point = std::make_unique<RticmPoint>(p, in_situ);
+  dem::io::ByteReader r(h.body);
+  r.expect_tag(kRticmTag, "an RTiCM point state");
+  rticm::State s;
+  s.time_s = r.get<double>();
+  s.eps = r.get<double>();
+  s.eps_inelastic = r.get<double>();
+  s.sigma_MPa = r.get<double>();
+  s.tangent_MPa = r.get<double>();
+  point->model_.set_state(s);
+  point->committed_state_ = s;
+  point->set_committed(h.committed, h.committed_eps, h.committed_time);
+  return point;
+}
+
+// ---------------------------------------------------------------------------------------------
+// RveMaterialPoint
+
+namespace {
+rve_fmu::PointSettings uniaxial(rve_fmu::PointSettings s) {
+  s.lateral = rve_fmu::Lateral::fixed_strain;
+  return s;
+}
+}  // namespace
+
+RveMaterialPoint::RveMaterialPoint(const rve_fmu::PointSettings& settings, rve_fmu::PointLog log, Restored)
+    : point_(uniaxial(settings), std::move(log)) {}
+
+RveMaterialPoint::RveMaterialPoint(const rve_fmu::PointSettings& settings, rve_fmu::PointLog log)
+    : RveMaterialPoint(settings, std::move(log), Restored{}) {
+  if (!point_.initialize()) throw std::runtime_error("RVE point: " + point_.reason());
+  committed_bytes_ = point_.save();
+  set_committed(read_trial(), 0.0, 0.0);
+}
+
+std::unique_ptr<RveMaterialPoint> RveMaterialPoint::from_checkpoint(const rve_fmu::PointSettings& settings,
+                                                                    std::span<const std::byte> bytes,
+                                                                    rve_fmu::PointLog log) {
+  const CheckpointHeader h = parse_checkpoint(bytes);
+  if (h.kind != "rve") throw std::runtime_error("RVE point: a checkpoint of a '" + h.kind + "' point");
+  std::unique_ptr<RveMaterialPoint> p(new RveMaterialPoint(settings, std::move(log), Restored{}));
+  p->committed_bytes_.assign(h.body.begin(), h.body.end());
+  p->point_.restore(p->committed_bytes_);
+  p->set_committed(h.committed, h.committed_eps, h.committed_time);
+  return p;
+}
+
+Trial RveMaterialPoint::read_trial() const {
+  const rve_fmu::PointOutputs& o = point_.outputs();
+  Trial t;
+  t.response.sigma_v_Pa = o.sigma_MPa[2] * 1e6;
+  t.response.sigma_h_Pa = 0.5 * (o.sigma_MPa[0] + o.sigma_MPa[1]) * 1e6;
+  t.response.tangent_Pa = o.tangent_zz_MPa * 1e6;
+  t.response.tangent_exact = false;  // the secant of the step (or of the probe)
+  t.response.porosity = o.porosity;
+  t.response.eps_vol = o.eps_vol;
+  t.dem = DemDiagnostics{o.broken_grains, o.contacts, o.unbalanced_ratio, o.inertial_number, o.particle_steps};
+  return t;
+}
+
+Trial RveMaterialPoint::run_trial(double eps, double, double) {
+  if (!live_is_committed_) point_.restore(committed_bytes_);
+  live_is_committed_ = false;
+  rve_fmu::PointTargets targets;
+  targets.eps = {0.0, 0.0, eps};
+  if (!point_.step(targets)) {
+    Trial t = read_trial();  // the diagnostics where it stopped
+    t.response = committed().response;
+    t.refusal = schema::refusal_of(static_cast<schema::PointStatus>(point_.outputs().status));
+    if (t.refusal == Refusal::none) t.refusal = Refusal::cut_increment;
+    t.reason = "RVE point: " + point_.reason();
+    return t;
+  }
+  return read_trial();
+}
+
+void RveMaterialPoint::accept(double, double) {
+  committed_bytes_ = point_.save();
+  live_is_committed_ = true;
+}
+
+}  // namespace sscm::coupling

@@ -1,0 +1,94 @@
+// In-process material points: the same laws as the FMUs without the packaging (no zip, no
+// dlopen, no fmi2 calls, no state serialisation per trial). Each follows the MaterialPoint
+// contract (coupling/material_point.hpp); the FMU path and these give the same numbers for the
+// same parameters (tests/coupling/points/).
+//
+//   LinearPoint  eps = C_m (sigma_v' - sigma_v0')                 (closed form, no state)
+//   RticmPoint   RTiCM of Pruiksma et al. (2015), SUNDIALS CVODE   (state: plain doubles)
+//   RvePoint     the DEM digital sample (coupling/rve_fmu/rve_point.hpp; state: an RVE checkpoint)
+//
+// The lateral stress of the one-dimensional laws is the elastic uniaxial-strain closed form
+// sigma_h' = sigma_h0' + nu/(1 - nu)(sigma_v' - sigma_v0'), their porosity the solid-volume
+// conserving 1 - (1 - phi0)/(1 - eps_vol) (coupling/surrogates/uniaxial.hpp), as in the FMUs.
+#pragma once
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "coupling/material_point.hpp"
+#include "coupling/rve_fmu/rve_point.hpp"
+#include "coupling/surrogates/rticm/rticm.hpp"
+
+namespace sscm::coupling {
+
+/// What the one-dimensional laws share (field units, as the FMUs' parameters).
+struct SurrogateInSitu {
+  double porosity = 0.215;      // in-situ porosity (fraction), in (0, 1)
+  double sigma_v0_MPa = 35.0;   // in-situ vertical effective stress
+  double sigma_h0_MPa = 22.0;   // in-situ horizontal effective stress
+  double poisson_ratio = 0.2;   // drained, in [0, 0.5): lateral stress at zero lateral strain
+};
+
+class LinearPoint final : public MaterialPoint {
+ public:
+  /// C_m_per_MPa > 0; throws std::invalid_argument naming a bad value.
+  LinearPoint(double C_m_per_MPa, SurrogateInSitu in_situ);
+  /// A point at the committed state of checkpoint() bytes (same parameters).
+  static std::unique_ptr<LinearPoint> from_checkpoint(double C_m_per_MPa, SurrogateInSitu in_situ,
+                                                      std::span<const std::byte> bytes);
+  std::string_view kind() const override { return "linear"; }
+
+ private:
+  Trial evaluate(double eps) const;
+  Trial run_trial(double eps, double t_end_s, double dt_s) override;
+  void accept(double, double) override {}
+  std::vector<std::byte> save_committed() const override { return {}; }
+  double C_m_per_MPa_;
+  SurrogateInSitu in_situ_;
+};
+
+class RticmPoint final : public MaterialPoint {
+ public:
+  /// `p.sigma_ref_MPa` is the in-situ vertical stress (in_situ.sigma_v0_MPa is ignored).
+  RticmPoint(const rticm::Parameters& p, SurrogateInSitu in_situ);
+  static std::unique_ptr<RticmPoint> from_checkpoint(const rticm::Parameters& p, SurrogateInSitu in_situ,
+                                                     std::span<const std::byte> bytes);
+  std::string_view kind() const override { return "rticm"; }
+  const rticm::State& committed_state() const { return committed_state_; }
+
+ private:
+  Trial response_of(const rticm::State& s) const;
+  Trial run_trial(double eps, double t_end_s, double dt_s) override;
+  void accept(double, double) override { committed_state_ = model_.state(); }
+  std::vector<std::byte> save_committed() const override;
+  rticm::Rticm model_;
+  rticm::State committed_state_;
+  SurrogateInSitu in_situ_;
+};
+
+class RveMaterialPoint final : public MaterialPoint {
+ public:
+  /// Consolidates the sample to its in-situ state (or loads it from the consolidation cache).
+  /// Throws std::runtime_error with the reason when consolidation fails. The lateral walls are
+  /// held at zero lateral strain (uniaxial strain) whatever settings.lateral says.
+  explicit RveMaterialPoint(const rve_fmu::PointSettings& settings, rve_fmu::PointLog log = {});
+  static std::unique_ptr<RveMaterialPoint> from_checkpoint(const rve_fmu::PointSettings& settings,
+                                                           std::span<const std::byte> bytes,
+                                                           rve_fmu::PointLog log = {});
+  std::string_view kind() const override { return "rve"; }
+  const rve_fmu::RvePoint& point() const { return point_; }
+  bool loaded_from_cache() const { return point_.loaded_from_cache(); }
+
+ private:
+  struct Restored {};
+  RveMaterialPoint(const rve_fmu::PointSettings& settings, rve_fmu::PointLog log, Restored);
+  Trial read_trial() const;
+  Trial run_trial(double eps, double t_end_s, double dt_s) override;
+  void accept(double, double) override;
+  std::vector<std::byte> save_committed() const override { return committed_bytes_; }
+  rve_fmu::RvePoint point_;
+  std::vector<std::byte> committed_bytes_;
+  bool live_is_committed_ = true;
+};
+
+}  // namespace sscm::coupling

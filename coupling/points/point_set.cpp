@@ -1,0 +1,78 @@
+#include "coupling/points/point_set.hpp"
+
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace sscm::coupling {
+
+int default_threads(int ranks) {
+  const unsigned hw = std::thread::hardware_concurrency();
+  const int cores = hw == 0 ? 1 : static_cast<int>(hw);
+  return std::max(1, cores / std::max(1, ranks));
+}
+
+PointSet::PointSet(int threads) : threads_(threads) {
+  if (threads < 1) throw std::invalid_argument("PointSet: threads must be >= 1; got " + std::to_string(threads));
+}
+
+void PointSet::add(std::unique_ptr<MaterialPoint> point) {
+  if (!point) throw std::invalid_argument("PointSet::add: null point");
+  points_.push_back(std::move(point));
+}
+
+void PointSet::replace(std::size_t i, std::unique_ptr<MaterialPoint> point) {
+  if (!point) throw std::invalid_argument("PointSet::replace: null point");
+  points_.at(i) = std::move(point);
+}
+
+// Plain std::threads over a shared counter: no nesting questions with the RVE's own OpenMP
+// teams, and a serial loop (no thread at all) when one thread is asked for.
+template <class F>
+void PointSet::for_each_point(F&& f) {
+  const std::size_t n = points_.size();
+  const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), n));
+  if (workers <= 1) {
+    for (std::size_t i = 0; i < n; ++i) f(i);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    for (std::size_t i = next++; i < n; i = next++) {
+      try {
+        f(i);
+      } catch (...) {
+        std::lock_guard lock(error_mutex);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < workers; ++k) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+std::vector<Trial> PointSet::trials(std::span<const double> eps, double dt_s) {
+  if (eps.size() != points_.size())
+    throw std::invalid_argument("PointSet::trials: " + std::to_string(eps.size()) + " strains for " +
+                                std::to_string(points_.size()) + " points");
+  std::vector<Trial> out(points_.size());
+  for_each_point([&](std::size_t i) { out[i] = points_[i]->trial(eps[i], dt_s); });
+  return out;
+}
+
+void PointSet::commit(std::span<const double> eps, double dt_s) {
+  if (eps.size() != points_.size())
+    throw std::invalid_argument("PointSet::commit: " + std::to_string(eps.size()) + " strains for " +
+                                std::to_string(points_.size()) + " points");
+  for_each_point([&](std::size_t i) { points_[i]->commit(eps[i], dt_s); });
+}
+
+}  // namespace sscm::coupling

@@ -1,0 +1,47 @@
+// The material points one MPI rank owns, and their trials run concurrently on threads.
+//
+// Points are added one at a time (an RVE's consolidation cache is serial HDF5, and its creation
+// logs), then every batch of trials or commits runs over them on up to `threads` threads, one
+// point per thread at a time, results in the order the points were added. A point is never
+// touched by two threads at once. Threads do not change any answer: each point's trial depends
+// only on its own committed state and arguments.
+//
+// Threads times ranks must not exceed the cores: default_threads() is the cores over the ranks
+// (at least 1). An RVE point's own OpenMP threads (PointSettings::threads) multiply on top.
+#pragma once
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "coupling/material_point.hpp"
+
+namespace sscm::coupling {
+
+/// Hardware threads over `ranks` (>= 1), at least 1.
+int default_threads(int ranks);
+
+class PointSet {
+ public:
+  explicit PointSet(int threads = 1);
+  void add(std::unique_ptr<MaterialPoint> point);
+  /// Replaces point i (a restore from a checkpoint).
+  void replace(std::size_t i, std::unique_ptr<MaterialPoint> point);
+  std::size_t size() const { return points_.size(); }
+  MaterialPoint& operator[](std::size_t i) { return *points_.at(i); }
+  const MaterialPoint& operator[](std::size_t i) const { return *points_.at(i); }
+  int threads() const { return threads_; }
+
+  /// trial(eps[i], dt_s) of every point, in order (copies: the points' memos move on).
+  /// An exception thrown by any point is rethrown here after all threads have finished.
+  std::vector<Trial> trials(std::span<const double> eps, double dt_s);
+  /// commit(eps[i], dt_s) of every point.
+  void commit(std::span<const double> eps, double dt_s);
+
+ private:
+  template <class F>
+  void for_each_point(F&& f);
+  int threads_;
+  std::vector<std::unique_ptr<MaterialPoint>> points_;
+};
+
+}  // namespace sscm::coupling

@@ -1,0 +1,13 @@
+# The PETSc column solver (reservoir/): geometry, schedule, case file, SNES over the material
+# points, outputs; and the app sscm-column. PETSc (and with it MPI) from Debian's petsc-dev.
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc)
+find_package(MPI REQUIRED COMPONENTS C CXX)
+
+add_library(sscm_reservoir STATIC schedule.cpp column_case.cpp column.cpp solver.cpp)
+target_include_directories(sscm_reservoir PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED_DIR})
+target_link_libraries(sscm_reservoir PUBLIC sscm_points sscm_dem PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX fmt::fmt)
+target_compile_definitions(sscm_reservoir PRIVATE SSCM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(sscm_reservoir sscm_version)
+
+add_executable(sscm-column apps/sscm_column.cpp)
+target_link_libraries(sscm-column PRIVATE sscm_reservoir CLI11::CLI11)

@@ -1,0 +1,327 @@
+// The column case file, read into ColumnCase; see column_case.hpp and cases/column/README.md.
+#include "reservoir/column_case.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+#include "dem/config/case_error.hpp"
+#include "dem/config/reader.hpp"
+#include "dem/io/csv.hpp"
+#include "reservoir/schedule.hpp"
+
+namespace sscm::reservoir {
+namespace {
+
+using dem::config::CaseError;
+using dem::config::TableReader;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// The porosities the DEM digital samples are built and tested for (the sscm_rve FMU's declared
+// range of `porosity`; the paper's samples are 13.4-30 %).
+constexpr double kDemPorosityMin = 0.05, kDemPorosityMax = 0.35;
+
+std::filesystem::path resolve(const std::filesystem::path& dir, const std::string& p) {
+  const std::filesystem::path path(p);
+  return path.is_absolute() ? path : dir / path;
+}
+
+std::int64_t date_of(const TableReader& r, std::string_view key, const std::string& text) {
+  try {
+    return parse_date(text);
+  } catch (const std::invalid_argument& e) {
+    r.fail(key, e.what());
+  }
+}
+
+double parse_field(const dem::io::CsvTable::Row& row, int col, const std::string& file, const char* name) {
+  const std::string& f = row.fields[static_cast<std::size_t>(col)];
+  double v = 0.0;
+  const auto r = std::from_chars(f.data(), f.data() + f.size(), v);
+  if (r.ec != std::errc() || r.ptr != f.data() + f.size() || !std::isfinite(v))
+    throw CaseError(file, fmt::format("line {}: {}", row.line, name), fmt::format("not a number: '{}'", f));
+  return v;
+}
+
+// A porosity log: columns depth_top_m, depth_bottom_m, porosity (block optional), top to bottom.
+std::vector<Block> read_porosity_log(const std::filesystem::path& path, const TableReader& r) {
+  dem::io::CsvTable t;
+  try {
+    t = dem::io::read_csv(path);
+  } catch (const std::exception& e) {
+    r.fail("porosity_log", e.what());
+  }
+  const int top = t.column("depth_top_m"), bottom = t.column("depth_bottom_m"), phi = t.column("porosity"),
+            id = t.column("block");
+  if (top < 0 || bottom < 0 || phi < 0)
+    r.fail("porosity_log", fmt::format("{} needs the columns depth_top_m, depth_bottom_m and porosity", path.string()));
+  std::vector<Block> blocks;
+  for (const auto& row : t.rows) {
+    Block b;
+    b.top_m = parse_field(row, top, path.string(), "depth_top_m");
+    b.bottom_m = parse_field(row, bottom, path.string(), "depth_bottom_m");
+    b.porosity = parse_field(row, phi, path.string(), "porosity");
+    b.id = id >= 0 ? static_cast<int>(parse_field(row, id, path.string(), "block")) : static_cast<int>(blocks.size()) + 1;
+    if (!(b.bottom_m > b.top_m))
+      throw CaseError(path.string(), fmt::format("line {}: depth_bottom_m", row.line),
+                      fmt::format("must be > depth_top_m ({}); got {}", dem::config::format_number(b.top_m),
+                                  dem::config::format_number(b.bottom_m)));
+    if (!blocks.empty() && std::abs(b.top_m - blocks.back().bottom_m) > 1e-6)
+      throw CaseError(path.string(), fmt::format("line {}: depth_top_m", row.line),
+                      fmt::format("blocks must be contiguous and increasing in depth: this block starts at {} m, the "
+                                  "one above ends at {} m",
+                                  dem::config::format_number(b.top_m), dem::config::format_number(blocks.back().bottom_m)));
+    blocks.push_back(b);
+  }
+  if (blocks.empty()) r.fail("porosity_log", path.string() + " has no blocks");
+  return blocks;
+}
+
+}  // namespace
+
+ColumnCase parse_column_case(const std::string& text, const std::string& file, const std::filesystem::path& directory) {
+  const toml::table root = dem::config::parse_case_text(text, file);
+  TableReader top(root, file, "");
+  ColumnCase c;
+  c.file = file;
+  c.text = text;
+  c.directory = directory;
+
+  // [column]
+  auto col_opt = top.subtable("column");
+  if (!col_opt) top.fail("column", "missing required table [column]");
+  TableReader& col = *col_opt;
+  const toml::table& col_table = *root["column"].as_table();
+  const std::string log = col.string_or("porosity_log", "");
+  if (!log.empty()) {
+    if (col_table.contains("porosity") || col_table.contains("blocks") || col_table.contains("top_depth_m") ||
+        col_table.contains("block_thickness_m"))
+      col.fail("porosity_log", "give either porosity_log or top_depth_m, blocks, block_thickness_m and porosity");
+    const auto path = resolve(directory, log);
+    if (!std::filesystem::is_regular_file(path)) col.fail("porosity_log", fmt::format("no such file: {}", path.string()));
+    c.blocks = read_porosity_log(path, col);
+    c.porosity_source = path.string();
+  } else {
+    const double top_m = col.number("top_depth_m", "m");
+    const std::int64_t n = col.integer("blocks");
+    const double h = col.number("block_thickness_m", "m");
+    const double phi = col.number("porosity", "fraction");
+    col.check_range("top_depth_m", top_m, 0.0, kInf, false, true);
+    if (n < 1 || n > 100000) col.fail("blocks", fmt::format("must be in [1, 100000]; got {}", n));
+    col.check_range("block_thickness_m", h, 0.0, kInf, true, true);
+    for (std::int64_t i = 0; i < n; ++i)
+      c.blocks.push_back({static_cast<int>(i + 1), top_m + static_cast<double>(i) * h,
+                          top_m + static_cast<double>(i + 1) * h, phi});
+    c.porosity_source = "uniform";
+  }
+  c.grain_density_kg_m3 = col.number_or("grain_density_kg_m3", 2650.0, "kg/m3");
+  col.check_range("grain_density_kg_m3", c.grain_density_kg_m3, 0.0, 2.0e4, true, true);
+  if (col_table.contains("bulk_density_kg_m3")) {
+    c.bulk_density_kg_m3 = col.number("bulk_density_kg_m3", "kg/m3");
+    col.check_range("bulk_density_kg_m3", *c.bulk_density_kg_m3, 0.0, 2.0e4, false, true);
+  }
+  c.biot = col.number_or("biot", 1.0);
+  col.check_range("biot", c.biot, 0.0, 1.0, true, false);
+  col.finish();
+  for (const Block& b : c.blocks)
+    if (!(b.porosity > 0.0 && b.porosity < 1.0))
+      col.fail(log.empty() ? "porosity" : "porosity_log",
+               fmt::format("block {}: porosity must be in (0, 1); got {}", b.id, dem::config::format_number(b.porosity)));
+  const double column_mid = 0.5 * (c.blocks.front().top_m + c.blocks.back().bottom_m);
+
+  // [stress]
+  auto st_opt = top.subtable("stress");
+  if (!st_opt) top.fail("stress", "missing required table [stress]");
+  TableReader& st = *st_opt;
+  c.stress_reference_depth_m = st.number_or("reference_depth_m", column_mid, "m");
+  const double sv = st.number("sigma_v_eff_MPa", "MPa"), sh = st.number("sigma_h_eff_MPa", "MPa");
+  st.check_range("sigma_v_eff_MPa", sv, 0.0, 1e3, true, true);
+  st.check_range("sigma_h_eff_MPa", sh, 0.0, 1e3, true, true);
+  c.sigma_v_eff_ref_Pa = sv * 1e6;
+  c.sigma_h_eff_ref_Pa = sh * 1e6;
+  c.horizontal_ratio = st.number_or("horizontal_ratio", sh / sv);
+  st.check_range("horizontal_ratio", c.horizontal_ratio, 0.0, 10.0, false, true);
+  st.finish();
+
+  // [pressure]
+  auto pr_opt = top.subtable("pressure");
+  if (!pr_opt) top.fail("pressure", "missing required table [pressure]");
+  TableReader& pr = *pr_opt;
+  const toml::table& pr_table = *root["pressure"].as_table();
+  c.history_path = resolve(directory, pr.string_or("history", ""));
+  if (!pr_table.contains("history")) pr.fail("history", "missing required key (a CSV with date, pressure_bar)");
+  if (!std::filesystem::is_regular_file(c.history_path))
+    pr.fail("history", fmt::format("no such file: {}", c.history_path.string()));
+  std::optional<PressureHistory> history;
+  try {
+    history = PressureHistory::read(c.history_path);
+  } catch (const std::exception& e) {
+    pr.fail("history", e.what());
+  }
+  c.pressure_reference_depth_m = pr.number_or("reference_depth_m", c.stress_reference_depth_m, "m");
+  const std::string fluid = pr.string_or("fluid", "gas");
+  if (fluid != "gas" && fluid != "liquid") pr.fail("fluid", fmt::format("must be \"gas\" or \"liquid\"; got \"{}\"", fluid));
+  c.gas = fluid == "gas";
+  c.fluid_density_kg_m3 = pr.number_or("fluid_density_kg_m3", 0.0, "kg/m3");
+  pr.check_range("fluid_density_kg_m3", c.fluid_density_kg_m3, 0.0, 2000.0, false, false);
+  const std::string start = pr.string_or("start_date", format_date(history->first_day()));
+  const std::string end = pr.string_or("end_date", format_date(history->last_day()));
+  c.start_day = date_of(pr, "start_date", start);
+  c.end_day = date_of(pr, "end_date", end);
+  const std::string covered = fmt::format("the history {} covers {} to {}", c.history_path.filename().string(),
+                                          format_date(history->first_day()), format_date(history->last_day()));
+  if (c.start_day < history->first_day() || c.start_day > history->last_day())
+    pr.fail("start_date", fmt::format("{} is outside the pressure history ({})", start, covered));
+  if (c.end_day < history->first_day() || c.end_day > history->last_day())
+    pr.fail("end_date", fmt::format("{} is outside the pressure history ({})", end, covered));
+  if (c.end_day <= c.start_day) pr.fail("end_date", fmt::format("must be after start_date ({}); got {}", start, end));
+  const double max_bar = pr.number_or("max_step_bar", 5.0, "bar");
+  if (!(max_bar > 0.0) || !std::isfinite(max_bar))
+    pr.fail("max_step_bar", fmt::format("must be > 0; got {}", dem::config::format_number(max_bar)));
+  c.max_step_Pa = max_bar * 1e5;
+  for (const auto& d : pr.strings_or("output_dates")) {
+    const auto day = date_of(pr, "output_dates", d);
+    if (day < c.start_day || day > c.end_day)
+      pr.fail("output_dates", fmt::format("{} is outside the run ({} to {})", d, start, end));
+    c.output_days.push_back(day);
+  }
+  const auto window = pr.strings_or("rate_window");
+  if (window.empty()) {
+    c.rate_start_day = c.start_day;
+    c.rate_end_day = c.end_day;
+  } else {
+    if (window.size() != 2) pr.fail("rate_window", "must be two dates [\"from\", \"to\"]");
+    c.rate_start_day = date_of(pr, "rate_window", window[0]);
+    c.rate_end_day = date_of(pr, "rate_window", window[1]);
+    if (c.rate_start_day < c.start_day || c.rate_end_day > c.end_day || c.rate_end_day <= c.rate_start_day)
+      pr.fail("rate_window", fmt::format("must be two increasing dates inside the run ({} to {}); got [{}, {}]", start,
+                                         end, window[0], window[1]));
+    c.output_days.push_back(c.rate_start_day);
+    c.output_days.push_back(c.rate_end_day);
+  }
+  pr.finish();
+
+  // [material]
+  auto ma_opt = top.subtable("material");
+  if (!ma_opt) top.fail("material", "missing required table [material]");
+  TableReader& ma = *ma_opt;
+  const toml::table& ma_table = *root["material"].as_table();
+  const std::string kind = ma.string_or("kind", "");
+  coupling::PointSpec& spec = c.material;
+  if (kind == "linear") spec.kind = coupling::PointKind::linear;
+  else if (kind == "rticm") spec.kind = coupling::PointKind::rticm;
+  else if (kind == "rve") spec.kind = coupling::PointKind::rve;
+  else if (kind == "fmu") spec.kind = coupling::PointKind::fmu;
+  else if (kind.empty()) ma.fail("kind", "missing required key (linear, rticm, rve or fmu)");
+  else ma.fail("kind", fmt::format("must be linear, rticm, rve or fmu; got \"{}\"", kind));
+  using coupling::PointKind;
+  if (spec.kind == PointKind::linear || spec.kind == PointKind::rticm) {
+    spec.C_m_per_MPa = ma.number_or("C_m_per_MPa", 1e-4, "1/MPa");
+    ma.check_range("C_m_per_MPa", spec.C_m_per_MPa, 0.0, 1e-2, true, false);
+    spec.in_situ.poisson_ratio = ma.number_or("poisson_ratio", 0.2);
+    ma.check_range("poisson_ratio", spec.in_situ.poisson_ratio, 0.0, 0.5, false, true);
+  }
+  if (spec.kind == PointKind::rticm) {
+    rticm::Parameters& p = spec.rticm;
+    p.cmd_factor = ma.number_or("cmd_factor", p.cmd_factor);
+    p.cmref_factor = ma.number_or("cmref_factor", p.cmref_factor);
+    p.b = ma.number_or("b", p.b);
+    p.sigma_ref_rate_MPa_per_yr = ma.number_or("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, "MPa/yr");
+    ma.check_range("cmd_factor", p.cmd_factor, 0.0, 10.0, true, false);
+    ma.check_range("cmref_factor", p.cmref_factor, p.cmd_factor, 10.0, true, false);
+    ma.check_range("b", p.b, 1e-3, 0.5, false, false);
+    ma.check_range("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, 0.0, 1e3, true, false);
+  }
+  if (spec.kind == PointKind::rve) {
+    sscm::rve_fmu::PointSettings& s = spec.rve;
+    s.d_min_um = ma.number_or("d_min_um", s.d_min_um, "um");
+    s.d_max_um = ma.number_or("d_max_um", s.d_max_um, "um");
+    s.size_factor = ma.number_or("size_factor", s.size_factor);
+    s.seed = ma.integer_or("seed", s.seed);
+    // A column spans porosities: by default every SSCM parameter follows the porosity (Fig. 9).
+    s.correlated_material = ma.boolean_or("correlated_material", true);
+    s.threads = ma.integer_or("threads", 1);
+    s.use_cache = ma.boolean_or("use_cache", true);
+    s.strain_rate_per_s = ma.number_or("strain_rate_per_s", s.strain_rate_per_s, "1/s");
+    s.max_inertial_number = ma.number_or("max_inertial_number", s.max_inertial_number);
+    s.breakdown_removed_fraction = ma.number_or("breakdown_removed_fraction", s.breakdown_removed_fraction);
+    ma.check_range("d_min_um", s.d_min_um, 1.0, 10000.0, false, false);
+    ma.check_range("d_max_um", s.d_max_um, s.d_min_um, 10000.0, false, false);
+    ma.check_range("size_factor", s.size_factor, 0.25, 3.0, false, false);
+    if (s.seed < 1 || s.seed > 2147483647) ma.fail("seed", fmt::format("must be in [1, 2147483647]; got {}", s.seed));
+    if (s.threads < 1 || s.threads > 1024) ma.fail("threads", fmt::format("must be in [1, 1024]; got {}", s.threads));
+    ma.check_range("strain_rate_per_s", s.strain_rate_per_s, 0.0, kInf, true, true);
+    ma.check_range("max_inertial_number", s.max_inertial_number, 0.0, kInf, true, true);
+    ma.check_range("breakdown_removed_fraction", s.breakdown_removed_fraction, 0.0, 1.0, true, false);
+  }
+  if (spec.kind == PointKind::fmu) {
+    const std::string fmu = ma.string_or("fmu", "");
+    if (fmu.empty()) ma.fail("fmu", "missing required key (the .fmu file, relative to the case file)");
+    spec.fmu_path = resolve(directory, fmu);
+    if (!std::filesystem::exists(spec.fmu_path)) ma.fail("fmu", fmt::format("no such file: {}", spec.fmu_path.string()));
+    if (const toml::node* n = ma_table.get("parameters")) {
+      const toml::table* t = n->as_table();
+      if (!t) ma.fail("parameters", "must be a table of NAME = number");
+      for (auto&& [k, v] : *t) {
+        double x = 0.0;
+        if (const auto* f = v.as_floating_point()) x = f->get();
+        else if (const auto* i = v.as_integer()) x = static_cast<double>(i->get());
+        else if (const auto* b = v.as_boolean()) x = b->get() ? 1.0 : 0.0;
+        else ma.fail(fmt::format("parameters.{}", k.str()), "must be a number or a boolean");
+        spec.fmu_parameters.emplace_back(std::string(k.str()), x);
+      }
+      (void)ma.subtable("parameters");
+    }
+  }
+  spec.verbose = ma.boolean_or("verbose", false);
+  c.class_porosity_width = ma.number_or("class_porosity_width", 0.0);
+  ma.check_range("class_porosity_width", c.class_porosity_width, 0.0, 1.0, false, true);
+  c.class_stress_tolerance_Pa = ma.number_or("class_stress_tolerance_MPa", 1.0, "MPa") * 1e6;
+  ma.check_range("class_stress_tolerance_MPa", c.class_stress_tolerance_Pa * 1e-6, 0.0, 1e3, false, true);
+  ma.finish();
+  const bool dem = spec.kind == PointKind::rve ||
+                   (spec.kind == PointKind::fmu && spec.fmu_path.filename().string().find("rve") != std::string::npos);
+  if (dem)
+    for (const Block& b : c.blocks)
+      if (b.porosity < kDemPorosityMin || b.porosity > kDemPorosityMax)
+        throw CaseError(file, log.empty() ? "column.porosity" : "column.porosity_log",
+                        fmt::format("block {} has porosity {}, outside what the DEM samples can be built for [{}, {}]",
+                                    b.id, dem::config::format_number(b.porosity), kDemPorosityMin, kDemPorosityMax));
+
+  // [solver]
+  if (auto so_opt = top.subtable("solver")) {
+    TableReader& so = *so_opt;
+    const std::string jac = so.string_or("jacobian", "tangent");
+    if (jac == "tangent") c.jacobian = JacobianKind::tangent;
+    else if (jac == "fd") c.jacobian = JacobianKind::fd;
+    else if (jac == "qn") c.jacobian = JacobianKind::qn;
+    else so.fail("jacobian", fmt::format("must be tangent, fd or qn; got \"{}\"", jac));
+    c.residual_atol_Pa = so.number_or("residual_atol_kPa", 0.1, "kPa") * 1e3;
+    so.check_range("residual_atol_kPa", c.residual_atol_Pa * 1e-3, 0.0, 1e4, true, true);
+    c.rtol = so.number_or("rtol", c.rtol);
+    so.check_range("rtol", c.rtol, 0.0, 1.0, false, true);
+    const auto its = so.integer_or("max_newton_iterations", c.max_newton_iterations);
+    if (its < 1 || its > 1000) so.fail("max_newton_iterations", fmt::format("must be in [1, 1000]; got {}", its));
+    c.max_newton_iterations = static_cast<int>(its);
+    const auto cuts = so.integer_or("max_cuts", c.max_cuts);
+    if (cuts < 0 || cuts > 40) so.fail("max_cuts", fmt::format("must be in [0, 40]; got {}", cuts));
+    c.max_cuts = static_cast<int>(cuts);
+    const auto th = so.integer_or("threads", 0);
+    if (th < 0 || th > 1024) so.fail("threads", fmt::format("must be in [0, 1024] (0: cores over ranks); got {}", th));
+    c.threads = static_cast<int>(th);
+    c.petsc_options = so.string_or("petsc_options", "");
+    so.finish();
+  }
+  top.finish();
+  return c;
+}
+
+ColumnCase read_column_case(const std::filesystem::path& path) {
+  const std::string text = dem::config::read_case_text(path);
+  const auto dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  return parse_column_case(text, path.string(), dir);
+}
+
+}  // namespace sscm::reservoir

@@ -1,0 +1,158 @@
+#include "reservoir/schedule.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+#include "dem/io/csv.hpp"
+
+namespace sscm::reservoir {
+namespace {
+
+// Days from 1970-01-01 of a civil date (H. Hinnant's days_from_civil).
+std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
+  y -= m <= 2;
+  const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
+  const unsigned yoe = static_cast<unsigned>(y - era * 400);
+  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
+}
+
+void civil_from_days(std::int64_t z, std::int64_t& y, unsigned& m, unsigned& d) {
+  z += 719468;
+  const std::int64_t era = (z >= 0 ? z : z - 146096) / 146097;
+  const unsigned doe = static_cast<unsigned>(z - era * 146097);
+  const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  y = static_cast<std::int64_t>(yoe) + era * 400;
+  const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const unsigned mp = (5 * doy + 2) / 153;
+  d = doy - (153 * mp + 2) / 5 + 1;
+  m = mp < 10 ? mp + 3 : mp - 9;
+  y += m <= 2;
+}
+
+bool leap(std::int64_t y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
+
+}  // namespace
+
+std::int64_t parse_date(std::string_view text) {
+  auto bad = [&] { return std::invalid_argument(fmt::format("'{}' is not a date yyyy-mm-dd", text)); };
+  if (text.size() != 10 || text[4] != '-' || text[7] != '-') throw bad();
+  int y = 0, m = 0, d = 0;
+  auto num = [&](std::size_t at, std::size_t len, int& out) {
+    const auto r = std::from_chars(text.data() + at, text.data() + at + len, out);
+    if (r.ec != std::errc() || r.ptr != text.data() + at + len) throw bad();
+  };
+  num(0, 4, y);
+  num(5, 2, m);
+  num(8, 2, d);
+  static constexpr int month_days[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  if (m < 1 || m > 12 || d < 1 || d > month_days[m - 1] + (m == 2 && leap(y) ? 1 : 0)) throw bad();
+  return days_from_civil(y, static_cast<unsigned>(m), static_cast<unsigned>(d));
+}
+
+std::string format_date(std::int64_t days) {
+  std::int64_t y;
+  unsigned m, d;
+  civil_from_days(days, y, m, d);
+  return fmt::format("{:04d}-{:02d}-{:02d}", y, m, d);
+}
+
+double decimal_year(double days) {
+  const auto whole = static_cast<std::int64_t>(std::floor(days));
+  std::int64_t y;
+  unsigned m, d;
+  civil_from_days(whole, y, m, d);
+  const double jan1 = static_cast<double>(days_from_civil(y, 1, 1));
+  return static_cast<double>(y) + (days - jan1) / (leap(y) ? 366.0 : 365.0);
+}
+
+PressureHistory::PressureHistory(std::vector<std::int64_t> days, std::vector<double> pressures_Pa, std::string source)
+    : days_(std::move(days)), pressures_Pa_(std::move(pressures_Pa)), source_(std::move(source)) {
+  if (days_.size() != pressures_Pa_.size() || days_.size() < 2)
+    throw std::invalid_argument(source_ + ": a pressure history needs at least two dated pressures");
+  for (std::size_t i = 1; i < days_.size(); ++i)
+    if (days_[i] <= days_[i - 1])
+      throw std::invalid_argument(fmt::format("{}: dates must increase strictly; {} follows {}", source_,
+                                              format_date(days_[i]), format_date(days_[i - 1])));
+}
+
+PressureHistory PressureHistory::read(const std::filesystem::path& path) {
+  const dem::io::CsvTable t = dem::io::read_csv(path);
+  const int dc = t.column("date"), pc = t.column("pressure_bar");
+  if (dc < 0 || pc < 0)
+    throw std::runtime_error(fmt::format("{}: needs the columns date and pressure_bar", path.string()));
+  std::vector<std::int64_t> days;
+  std::vector<double> p;
+  for (const auto& row : t.rows) {
+    std::int64_t day;
+    try {
+      day = parse_date(row.fields[dc]);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(fmt::format("{}: line {}: date: {}", path.string(), row.line, e.what()));
+    }
+    double bar = 0.0;
+    const auto& f = row.fields[pc];
+    const auto r = std::from_chars(f.data(), f.data() + f.size(), bar);
+    if (r.ec != std::errc() || r.ptr != f.data() + f.size() || !std::isfinite(bar) || bar < 0.0)
+      throw std::runtime_error(
+          fmt::format("{}: line {}: pressure_bar: must be a number >= 0; got '{}'", path.string(), row.line, f));
+    if (!days.empty() && day <= days.back())
+      throw std::runtime_error(fmt::format("{}: line {}: dates must increase strictly; {} follows {}", path.string(),
+                                           row.line, format_date(day), format_date(days.back())));
+    days.push_back(day);
+    p.push_back(bar * 1e5);
+  }
+  if (days.size() < 2) throw std::runtime_error(fmt::format("{}: fewer than two dated pressures", path.string()));
+  return PressureHistory(std::move(days), std::move(p), path.string());
+}
+
+double PressureHistory::pressure_Pa(double day) const {
+  if (!(day >= static_cast<double>(days_.front()) && day <= static_cast<double>(days_.back())))
+    throw std::out_of_range(fmt::format("{}: no pressure at day {} (history covers {} to {})", source_, day,
+                                        format_date(days_.front()), format_date(days_.back())));
+  const auto it = std::upper_bound(days_.begin(), days_.end(), day, [](double x, std::int64_t d) { return x < d; });
+  if (it == days_.end()) return pressures_Pa_.back();
+  const std::size_t i = static_cast<std::size_t>(it - days_.begin());  // days_[i-1] <= day < days_[i]
+  const double d0 = static_cast<double>(days_[i - 1]), d1 = static_cast<double>(days_[i]);
+  const double w = (day - d0) / (d1 - d0);
+  return pressures_Pa_[i - 1] + w * (pressures_Pa_[i] - pressures_Pa_[i - 1]);
+}
+
+std::vector<PlannedStep> plan_steps(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
+                                    double max_step_Pa, const std::vector<std::int64_t>& output_days) {
+  if (!(max_step_Pa > 0.0)) throw std::invalid_argument("plan_steps: max_step must be > 0");
+  if (!(start_day < end_day)) throw std::invalid_argument("plan_steps: start must be before end");
+  std::vector<std::int64_t> breaks;
+  for (const auto d : h.days())
+    if (d > start_day && d < end_day) breaks.push_back(d);
+  for (const auto d : output_days)
+    if (d > start_day && d < end_day) breaks.push_back(d);
+  breaks.push_back(end_day);
+  std::sort(breaks.begin(), breaks.end());
+  breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+  std::vector<PlannedStep> steps;
+  double day0 = static_cast<double>(start_day);
+  double p0 = h.pressure_Pa(day0);
+  for (const auto b : breaks) {
+    const double day1 = static_cast<double>(b);
+    const double p1 = h.pressure_Pa(day1);
+    const auto n = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(std::abs(p1 - p0) / max_step_Pa)));
+    for (std::int64_t k = 1; k <= n; ++k) {
+      PlannedStep s;
+      s.day = k == n ? day1 : day0 + (day1 - day0) * static_cast<double>(k) / static_cast<double>(n);
+      s.pressure_Pa = k == n ? p1 : h.pressure_Pa(s.day);
+      steps.push_back(s);
+    }
+    steps.back().output = std::find(output_days.begin(), output_days.end(), b) != output_days.end() || b == end_day;
+    day0 = day1;
+    p0 = p1;
+  }
+  return steps;
+}
+
+}  // namespace sscm::reservoir

@@ -1,0 +1,62 @@
+// The depletion schedule of a column run: the reservoir pressure history (a CSV of dates and
+// pressures at a reference depth, linear in time between measurements) and the plan of steps
+// the column solver takes through it.
+//
+// Dates are civil dates (yyyy-mm-dd, proleptic Gregorian) counted in days from 1970-01-01; time
+// in the solver is seconds from the run's start date (one day = 86400 s). Pressures are in bar
+// in files and Pa inside.
+//
+// The plan: every measurement date and every requested output date inside (start, end] is a
+// breakpoint; between two breakpoints the pressure is linear in time, and the interval is cut
+// into n equal-time steps, n = ceil(|dp| / max_step), so that no step changes the pressure by
+// more than max_step and every breakpoint is landed on exactly.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sscm::reservoir {
+
+/// Days from 1970-01-01 of a yyyy-mm-dd date; throws std::invalid_argument naming the text.
+std::int64_t parse_date(std::string_view text);
+/// yyyy-mm-dd of a day count.
+std::string format_date(std::int64_t days);
+/// Decimal year of a day count (for plots): year + (day of year) / (days in year).
+double decimal_year(double days);
+
+class PressureHistory {
+ public:
+  /// Reads a CSV with columns `date` (yyyy-mm-dd) and `pressure_bar` (others ignored; '#'
+  /// comment lines allowed). Throws std::runtime_error "<file>: line L: ..." for a bad date or
+  /// pressure, dates not strictly increasing, or fewer than two rows.
+  static PressureHistory read(const std::filesystem::path& path);
+  PressureHistory(std::vector<std::int64_t> days, std::vector<double> pressures_Pa, std::string source);
+
+  /// Pressure at a (fractional) day, linear between measurements; throws std::out_of_range
+  /// outside [first_day, last_day].
+  double pressure_Pa(double day) const;
+  std::int64_t first_day() const { return days_.front(); }
+  std::int64_t last_day() const { return days_.back(); }
+  const std::vector<std::int64_t>& days() const { return days_; }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::vector<std::int64_t> days_;
+  std::vector<double> pressures_Pa_;
+  std::string source_;
+};
+
+struct PlannedStep {
+  double day = 0.0;          // end of the step (days from 1970-01-01)
+  double pressure_Pa = 0.0;  // reservoir pressure at the reference depth there
+  bool output = false;       // a requested output date
+};
+
+/// The steps from start_day to end_day (both inside the history; start < end) with at most
+/// max_step_Pa (> 0) of pressure change each, landing on every measurement and output date.
+std::vector<PlannedStep> plan_steps(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
+                                    double max_step_Pa, const std::vector<std::int64_t>& output_days);
+
+}  // namespace sscm::reservoir

@@ -1,0 +1,95 @@
+// The column solver: PETSc SNES over the nodal vertical displacements of the column (a DMDA),
+// with the material points as the constitutive law, in the idiom of PETSc's SNES tutorials
+// (src/snes/tutorials/ex2.c) in RAII form. See cases/column/README.md for the equations.
+//
+// Unknowns: u_j, the downward displacement of node j (node 0 the top, node N the base, u_N = 0).
+// Cell i spans nodes i and i+1; its strain (shortening positive) is eps_i = (u_i - u_{i+1}) / h_i.
+// Residual (Pa), node j < N, cell-constant total stresses sigma_i = sigma'_i(eps_i) + alpha p_i(t):
+//   F_0 = sigma_0 - sigma_top - g rho_0 h_0 / 2
+//   F_j = sigma_j - sigma_{j-1} - g (rho_{j-1} h_{j-1} + rho_j h_j) / 2,   0 < j < N
+//   F_N = k_N u_N  (the fixed base; k_N = T_{N-1} / h_{N-1} keeps the row scaled like the others)
+// which is vertical equilibrium with the weight of each cell lumped half onto each of its nodes;
+// its solution has at every cell the lithostatic total stress at mid-cell.
+//
+// A cell's effective stress comes from its class's material point at the class strain
+// eps_c = sum_i w_i eps_i (thickness weights), with the cell's own offsets:
+//   sigma'_i = sigma'_c(eps_c) + (sigma_v0'_i - sigma'_c(0)) + T_c (eps_i - eps_c)
+// The first offset makes each cell start exactly at its own in-situ stress (a DEM sample is
+// consolidated only to within its equilibrium tolerance, and a shared point to the class mean);
+// the second lets cells of one class differ to first order in the point's tangent T_c. With one
+// cell per point both are zero beyond the consolidation mismatch. Jacobian: dF/du from
+// d sigma'_i / d eps_i = T_c, a tridiagonal matrix.
+//
+// Each depletion step is one SNESSolve; every residual is one batch of trials (coupling's
+// PointSet, threads over the points of a rank), so the committed states are never touched and
+// the solver needs no rollback. A refused trial raises SNESSetFunctionDomainError and the step is
+// cut in half (up to max_cuts times); a material failure stops the run naming the cell.
+#pragma once
+#include <mpi.h>
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "coupling/material_point.hpp"
+#include "reservoir/column.hpp"
+#include "reservoir/column_case.hpp"
+#include "reservoir/schedule.hpp"
+
+namespace sscm::reservoir {
+
+struct RunOptions {
+  std::filesystem::path out;                  // output folder (created)
+  std::optional<std::filesystem::path> restart;  // folder with a checkpoint.h5 to continue from
+  int stop_after_steps = -1;                  // stop cleanly after this many converged steps (-1: no)
+  bool quiet = false;                         // no progress lines
+  int threads = 0;                            // threads per rank (0: the case's, else cores / ranks)
+  bool plot = true;                           // run the plot script at the end
+};
+
+struct RunSummary {
+  std::string status;             // ok, stopped, material_failure, too_many_cuts
+  std::string message;            // the stop line when not ok
+  double wall_seconds = 0.0;
+  double consolidation_seconds = 0.0;  // creating the points (max over ranks)
+  double trial_seconds = 0.0;          // computing trials (sum over points)
+  double total_compaction_m = 0.0;
+  int steps = 0, cuts = 0;
+  long newton_iterations = 0;
+  long material_point_steps = 0;       // trials actually computed (memo misses), all points
+};
+
+/// Builds a material point from a spec; the default is coupling::PointFactory::make. Tests pass
+/// mocks. `restore` the same from checkpoint bytes.
+using PointMaker = std::function<std::unique_ptr<coupling::MaterialPoint>(const coupling::PointSpec&)>;
+using PointRestorer =
+    std::function<std::unique_ptr<coupling::MaterialPoint>(const coupling::PointSpec&, std::span<const std::byte>)>;
+
+class ColumnSolver {
+ public:
+  /// PETSc must be initialised. Builds the geometry and the classes and creates this rank's
+  /// material points (consolidating DEM samples, one at a time). Collective on `comm`.
+  ColumnSolver(ColumnCase c, MPI_Comm comm, RunOptions options, PointMaker make = {}, PointRestorer restore = {});
+  ~ColumnSolver();
+  ColumnSolver(const ColumnSolver&) = delete;
+  ColumnSolver& operator=(const ColumnSolver&) = delete;
+
+  /// Runs the schedule (or what is left of it after a restart) and writes the outputs.
+  RunSummary run();
+
+  const ColumnGeometry& geometry() const;
+  const std::vector<PointClass>& classes() const;
+  /// The residual F(u) (size N+1) of the step ending at `day` from the committed state, for
+  /// tests; u is the full nodal vector. Collective.
+  std::vector<double> residual(std::span<const double> u, double day);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sscm::reservoir

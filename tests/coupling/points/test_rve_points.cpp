@@ -1,0 +1,142 @@
+// The DEM digital sample as a MaterialPoint two ways: FmuMaterialPoint on build/fmu/sscm_rve.fmu
+// and RveMaterialPoint in process, with the same settings: the small sample of
+// tests/coupling/rve_fmu/ (the 21.5 % sample at size_factor 0.3, ~150 grains, consolidated to
+// sigma_v0' = 10, sigma_h0' = 6 MPa) so each test takes seconds. The consolidated state is cached
+// in $SSCM_RVE_CACHE_DIR (a folder of the test build, set by CMakeLists.txt), so the sample is
+// consolidated once per build and both paths start from the same in-situ state.
+//
+// Both paths run the same object code (the FMU's .so links the same static sscm_rve_point
+// library), single-threaded, from the same in-situ state, so their answers are bitwise equal;
+// the only extra arithmetic (MPa -> Pa, x 1e6, and the mean of sigma_xx and sigma_yy) is the same
+// on both sides. Checked here: the in-situ state and a trial are bitwise equal; a repeated trial
+// is answered from the memo (no DEM step); Newton-like trials then commit equal a direct commit
+// (the FMU path rolls back with fmi2SetFMUstate, the in-process one with an RVE checkpoint); the
+// DEM diagnostics are there; a checkpoint restored by PointFactory::restore continues bitwise.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+#include "bitwise.hpp"
+#include "coupling/points/factory.hpp"
+
+namespace sscm::coupling::test {
+namespace {
+
+constexpr double dt_s = 1.0;  // quasi-static: the RVE ignores the step's duration
+
+SurrogateInSitu small_in_situ() { return {.porosity = 0.215, .sigma_v0_MPa = 10.0, .sigma_h0_MPa = 6.0}; }
+
+PointSpec rve_spec() {
+  PointSpec s;
+  s.kind = PointKind::rve;
+  s.name = "rve";
+  s.in_situ = small_in_situ();
+  s.rve.size_factor = 0.3;
+  s.rve.threads = 1;
+  s.rve.use_cache = true;
+  return s;
+}
+
+PointSpec rve_fmu_spec() {
+  PointSpec s;
+  s.kind = PointKind::fmu;
+  s.name = "rve fmu";
+  s.in_situ = small_in_situ();
+  s.fmu_path = SSCM_RVE_FMU;
+  s.fmu_parameters = {{"size_factor", 0.3}, {"threads", 1}, {"use_cache", 1}};
+  return s;
+}
+
+PointFactory& factory() {
+  static PointFactory f;
+  return f;
+}
+
+// The in-situ state (consolidated, or the cached consolidation) and one trial at eps = 2e-4 are
+// bitwise the same in process and through the FMU (same code, same state; see the file comment).
+// Physics checked on the way: the in-situ vertical stress is the consolidation target within the
+// 1 % equilibrium tolerance of the consolidation; the trial compresses the sample further, so the
+// vertical stress rises and the secant tangent is positive; the tangent is a secant (not exact);
+// the DEM diagnostics are there (contacts carry force, particle steps were spent).
+TEST(RvePoints, InSituAndATrialAreTheSameInProcessAndThroughTheFmu) {
+  auto in_process = factory().make(rve_spec());
+  auto fmu = factory().make(rve_fmu_spec());
+  EXPECT_EQ(in_process->kind(), "rve");
+  EXPECT_EQ(fmu->kind(), "fmu");
+  expect_bitwise_equal(in_process->committed(), fmu->committed());
+  const Response& r0 = in_process->committed().response;
+  EXPECT_NEAR(r0.sigma_v_Pa, 10e6, 0.01 * 10e6);
+  EXPECT_NEAR(r0.sigma_h_Pa, 6e6, 0.01 * 6e6);
+  EXPECT_FALSE(r0.tangent_exact);
+  ASSERT_TRUE(in_process->committed().dem.has_value());
+  EXPECT_GT(in_process->committed().dem->contacts, 0);
+
+  const Trial& a = in_process->trial(2e-4, dt_s);
+  const Trial& b = fmu->trial(2e-4, dt_s);
+  ASSERT_TRUE(a.ok()) << a.reason;
+  ASSERT_TRUE(b.ok()) << b.reason;
+  expect_bitwise_equal(a, b);
+  EXPECT_GT(a.response.sigma_v_Pa, r0.sigma_v_Pa);
+  EXPECT_GT(a.response.tangent_Pa, 0.0);
+  EXPECT_FALSE(a.response.tangent_exact);
+  EXPECT_NEAR(a.response.eps_vol, 2e-4, 1e-12);  // uniaxial strain: eps_vol = eps_zz to round-off
+  ASSERT_TRUE(a.dem.has_value());
+  EXPECT_GT(a.dem->contacts, 0);
+  EXPECT_GT(a.dem->particle_steps, in_process->committed().dem->particle_steps);
+}
+
+// The memo: trial(2e-4) twice costs one DEM step (trials_computed unchanged, the same answer),
+// both ways.
+TEST(RvePoints, RepeatedTrialIsMemoised) {
+  for (const PointSpec& spec : {rve_spec(), rve_fmu_spec()}) {
+    SCOPED_TRACE(spec.name);
+    auto p = factory().make(spec);
+    const Trial first = p->trial(2e-4, dt_s);
+    ASSERT_TRUE(first.ok()) << first.reason;
+    const std::int64_t computed = p->trials_computed();
+    EXPECT_EQ(computed, 1);
+    expect_bitwise_equal(p->trial(2e-4, dt_s), first);
+    EXPECT_EQ(p->trials_computed(), computed);
+  }
+}
+
+// A Newton-like load step: trial(2e-4), trial(3e-4), commit(2e-4). The commit is of a trial that
+// is not the live one, so the point must roll back (FMU: fmi2SetFMUstate to the committed state;
+// in process: restore the RVE checkpoint) and run it again; the committed state is then bitwise a
+// direct commit(2e-4)'s, and so is the next trial from it (the live DEM state, not only the
+// reported numbers, is the same).
+TEST(RvePoints, NewtonTrialsThenCommitEqualADirectCommit) {
+  for (const PointSpec& spec : {rve_fmu_spec(), rve_spec()}) {
+    SCOPED_TRACE(spec.name);
+    auto newton = factory().make(spec);
+    auto direct = factory().make(spec);
+    ASSERT_TRUE(newton->trial(2e-4, dt_s).ok());
+    ASSERT_TRUE(newton->trial(3e-4, dt_s).ok());
+    newton->commit(2e-4, dt_s);
+    EXPECT_EQ(newton->trials_computed(), 3) << "the commit re-ran the trial";
+    direct->commit(2e-4, dt_s);
+    expect_bitwise_equal(newton->committed(), direct->committed());
+    expect_bitwise_equal(newton->trial(4e-4, dt_s), direct->trial(4e-4, dt_s));
+  }
+}
+
+// checkpoint() -> PointFactory::restore into a fresh point (FMU: an instance that was only
+// instantiated, then fmi2DeSerializeFMUstate; in process: the RVE checkpoint bytes) gives the
+// committed state bitwise and the next trial bitwise.
+TEST(RvePoints, CheckpointRestoredThroughTheFactoryContinuesBitwise) {
+  for (const PointSpec& spec : {rve_spec(), rve_fmu_spec()}) {
+    SCOPED_TRACE(spec.name);
+    auto original = factory().make(spec);
+    original->commit(2e-4, dt_s);
+    const std::vector<std::byte> bytes = original->checkpoint();
+    auto restored = factory().restore(spec, bytes);
+    expect_bitwise_equal(restored->committed(), original->committed());
+    EXPECT_EQ(bits(restored->committed_eps()), bits(2e-4));
+    EXPECT_EQ(bits(restored->committed_time()), bits(dt_s));
+    expect_bitwise_equal(restored->trial(4e-4, dt_s), original->trial(4e-4, dt_s));
+  }
+}
+
+}  // namespace
+}  // namespace sscm::coupling::test

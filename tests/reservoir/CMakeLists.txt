@@ -1,0 +1,15 @@
+# Tests of the column solver (reservoir/): closed forms, invariants, refusals, restart, MPI,
+# a DEM column end to end, and one-line errors for bad case files.
+add_executable(test_reservoir petsc_main.cpp test_column.cpp)
+target_link_libraries(test_reservoir PRIVATE sscm_reservoir GTest::gtest)
+target_compile_definitions(test_reservoir PRIVATE SSCM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
+gtest_discover_tests(test_reservoir DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Bad input: one line on stderr naming the key, exit status 1.
+foreach(bad overlapping_depths history_too_short porosity_outside_dem max_step_zero unknown_kind fmu_missing)
+  add_test(NAME column_bad_case_${bad}
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sscm-column>
+            -DCASE=${CMAKE_CURRENT_SOURCE_DIR}/bad_cases/${bad}.toml
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_${bad}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_column_error.cmake)
+endforeach()

@@ -1,0 +1,303 @@
+// The column solver against closed forms and invariants (reservoir/solver.hpp):
+//   - linear point, uniform depletion: total compaction = sum_i C_m alpha dp h_i, to round-off
+//     (the law is linear and the column statically determinate: Newton's first iterate is exact);
+//   - gravity alone: the solved total stress of every cell is the lithostatic stress at
+//     mid-cell, sigma_top + g sum_{k<i} rho_k h_k + g rho_i h_i / 2, and nothing moves;
+//   - a gas gradient: each cell follows its own pressure drop, eps_i = C_m alpha dp_i;
+//   - RTiCM: the column against an independent stress-driven integration of the same law;
+//   - the residual is a pure function of u (evaluated twice: bitwise equal);
+//   - a refused trial cuts the step and the run completes; a material failure stops the run and
+//     names the cell; a restart from a checkpoint equals the uninterrupted run.
+#include <gtest/gtest.h>
+#include <petscsys.h>
+
+#include <bit>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "coupling/points/in_process.hpp"
+#include "coupling/surrogates/rticm/rticm.hpp"
+#include "reservoir/column_case.hpp"
+#include "reservoir/solver.hpp"
+
+namespace sscm::reservoir {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::path(SSCM_TEST_OUT) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream f(p);
+  f << text;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// The body of a CSV without its comment lines (they hold the status line and the version).
+std::string body(const fs::path& p) {
+  std::ifstream f(p);
+  std::string line, out;
+  while (std::getline(f, line))
+    if (line.empty() || line[0] != '#') out += line + "\n";
+  return out;
+}
+
+// A column case: `blocks` blocks of 7 m from 2940 m, the given [pressure] and [material] text.
+ColumnCase make_case(const fs::path& dir, const std::string& history, const std::string& pressure,
+                     const std::string& material, int blocks = 4, const std::string& extra = "") {
+  write(dir / "history.csv", history);
+  const std::string text = "[column]\ntop_depth_m = 2940.0\nblocks = " + std::to_string(blocks) +
+                           "\nblock_thickness_m = 7.0\nporosity = 0.2\n\n[stress]\nsigma_v_eff_MPa = 35.0\n"
+                           "sigma_h_eff_MPa = 22.0\n\n[pressure]\nhistory = \"history.csv\"\n" +
+                           pressure + "\n\n[material]\n" + material + "\n" + extra;
+  return parse_column_case(text, (dir / "column.toml").string(), dir);
+}
+
+RunOptions quiet(const fs::path& out) {
+  RunOptions o;
+  o.out = out;
+  o.quiet = true;
+  o.plot = false;
+  o.threads = 1;
+  return o;
+}
+
+const char* kLinearHistory = "date,pressure_bar\n1965-01-01,350\n2015-01-01,100\n";
+
+TEST(ColumnLinear, UniformDepletionGivesTheClosedFormCompaction) {
+  const auto dir = scratch("linear_uniform");
+  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 30", "kind = \"linear\"\nC_m_per_MPa = 2e-4");
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
+  const RunSummary r = s.run();
+  ASSERT_EQ(r.status, "ok") << r.message;
+  // sum C_m alpha dp h = 2e-4 /MPa * 25 MPa * 28 m; round-off of a few hundred additions of
+  // numbers of order 1e-2: 1e-12 relative.
+  const double expected = 2e-4 * 25.0 * 28.0;
+  EXPECT_NEAR(r.total_compaction_m, expected, 1e-12 * expected);
+  EXPECT_EQ(r.steps, 9);  // ceil(250 bar / 30 bar)
+  EXPECT_EQ(r.cuts, 0);
+}
+
+TEST(ColumnLinear, GravityAloneGivesTheLithostaticProfile) {
+  const auto dir = scratch("gravity");
+  ColumnCase c = make_case(dir, "date,pressure_bar\n1965-01-01,350\n1975-01-01,350\n",
+                           "fluid = \"gas\"\nfluid_density_kg_m3 = 250", "kind = \"linear\"\nC_m_per_MPa = 1e-4", 5);
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
+  const ColumnGeometry& g = s.geometry();
+  // Lithostatic: integrate rho g down from the top, independently of build_column.
+  double sigma = g.sigma_top_Pa;
+  for (std::size_t i = 0; i < g.cells.size(); ++i) {
+    const Cell& cell = g.cells[i];
+    const double rho = (1.0 - 0.2) * 2650.0 + 0.2 * 250.0;
+    EXPECT_NEAR(cell.bulk_density_kg_m3, rho, 1e-9);
+    EXPECT_NEAR(cell.sigma_v_total_Pa, sigma + 0.5 * rho * gravity_m_s2 * 7.0, 1e-6) << i;  // 1e-6 Pa of 7e7
+    sigma += rho * gravity_m_s2 * 7.0;
+  }
+  // The reference depth (mid-column, 2957.5 m = mid of cell 2) has sigma_v' = 35 MPa.
+  EXPECT_NEAR(g.cells[2].sigma_v0_eff_Pa, 35e6, 1e-6);
+  // At u = 0 the residual vanishes: equilibrium holds before any depletion.
+  const std::vector<double> u(g.cells.size() + 1, 0.0);
+  const auto F = s.residual(u, static_cast<double>(c.start_day) + 365.0);
+  for (double f : F) EXPECT_NEAR(f, 0.0, 1e-6);  // Pa, against stresses of 7e7 Pa
+  const RunSummary r = s.run();
+  ASSERT_EQ(r.status, "ok") << r.message;
+  EXPECT_NEAR(r.total_compaction_m, 0.0, 1e-15);
+}
+
+TEST(ColumnLinear, EachCellFollowsItsOwnPressureDrop) {
+  // A gas whose density scales with pressure: dp_i = dp_ref (1 + rho_f0 g (z_i - z_p) / p0), so
+  // the deeper cells lose more pressure. With C_m linear, eps_i = C_m alpha dp_i exactly.
+  const auto dir = scratch("gas_gradient");
+  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 250\nmax_step_bar = 50",
+                           "kind = \"linear\"\nC_m_per_MPa = 1e-4", 6, "[solver]\nresidual_atol_kPa = 1e-6\n");
+  c.biot = 0.9;
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
+  const RunSummary r = s.run();
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const ColumnGeometry& g = s.geometry();
+  // From the written log (17 significant digits), against the closed form per cell.
+  std::ifstream log(dir / "out" / "compaction_log.csv");
+  std::string line;
+  std::vector<double> eps;
+  while (std::getline(log, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 'b') continue;
+    std::stringstream ss(line);
+    std::string field;
+    for (int k = 0; k < 5; ++k) std::getline(ss, field, ',');
+    eps.push_back(std::stod(field));
+  }
+  ASSERT_EQ(eps.size(), g.cells.size());
+  double previous = 0.0;
+  for (std::size_t i = 0; i < g.cells.size(); ++i) {
+    const double dp = g.pore_pressure_Pa(i, 350e5) - g.pore_pressure_Pa(i, 100e5);
+    const double expected = 1e-4 * 1e-6 * 0.9 * dp;
+    EXPECT_NEAR(eps[i], expected, 1e-12 * expected) << i;
+    EXPECT_GT(eps[i], previous) << "deeper cells lose more pressure";
+    previous = eps[i];
+  }
+}
+
+TEST(ColumnRticm, ConvergesToAStressDrivenIntegrationOfTheSameLawAtSecondOrder) {
+  // One RTiCM cell loaded by the column's stress path, sigma(t) = sigma_0 + alpha (p0 - p(t))
+  // (20 MPa over 40 years, linear in time), against an independent integration: RK4 in 2e5
+  // steps of d eps_i/dt = sigmadot_ref (c_m - c_md)(c_m / c_mref)^(-1/b), c_m = (eps + c_mref
+  // sigma_ref) / sigma, eps = c_md (sigma - sigma_ref) + eps_i. The column is strain-driven
+  // with the strain linear in time inside each step, so it differs by O(dt^2): halving the step
+  // (4 -> 2 bar) must divide the difference by 4 (measured 8.4e-6 -> 2.1e-6 -> 5.3e-7 for 4, 2,
+  // 1 bar: ratios 4.00; accepted 3.5-4.5), and at 2 bar it is below 1e-5 relative.
+  rticm::Parameters p;
+  p.compressibility_per_MPa = 1e-4;
+  p.sigma_ref_MPa = 35.0;
+  const double T = 14610.0 * 86400.0;  // 1970-01-01 to 2010-01-01
+  const double dsig = 20.0;            // MPa
+  auto rate = [&](double t, double e_i) {
+    const double sigma = 35.0 + dsig * t / T;
+    const double eps = p.c_md() * (sigma - 35.0) + e_i;
+    const double cm = (eps + p.c_mref() * p.sigma_ref_MPa) / sigma;
+    return p.sigma_ref_rate_MPa_per_yr / rticm::seconds_per_year * (cm - p.c_md()) * std::pow(cm / p.c_mref(), -1.0 / p.b);
+  };
+  const int n = 200000;
+  const double h = T / n;
+  double ei = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double t = k * h;
+    const double k1 = rate(t, ei), k2 = rate(t + h / 2, ei + h / 2 * k1), k3 = rate(t + h / 2, ei + h / 2 * k2),
+                 k4 = rate(t + h, ei + h * k3);
+    ei += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  const double eps_ref = p.c_md() * dsig + ei;
+  std::vector<double> error;
+  for (const char* step : {"4", "2"}) {
+    const auto dir = scratch(std::string("rticm_") + step);
+    ColumnCase c = make_case(dir, "date,pressure_bar\n1970-01-01,350\n2010-01-01,150\n",
+                             std::string("fluid = \"liquid\"\nmax_step_bar = ") + step,
+                             "kind = \"rticm\"\nC_m_per_MPa = 1e-4", 1, "[solver]\nresidual_atol_kPa = 1e-4\n");
+    ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
+    const RunSummary r = s.run();
+    ASSERT_EQ(r.status, "ok") << r.message;
+    error.push_back(std::abs(r.total_compaction_m / 7.0 - eps_ref) / eps_ref);
+  }
+  EXPECT_LT(error[1], 1e-5);
+  EXPECT_NEAR(error[0] / error[1], 4.0, 0.5) << error[0] << " " << error[1];
+}
+
+TEST(ColumnSolver, ResidualIsAPureFunctionOfTheDisplacements) {
+  const auto dir = scratch("residual_twice");
+  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"", "kind = \"rticm\"\nC_m_per_MPa = 1e-4", 4);
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
+  std::vector<double> u = {3e-3, 2.5e-3, 1.2e-3, 4e-4, 0.0};
+  const double day = static_cast<double>(c.start_day) + 400.0;
+  const auto a = s.residual(u, day);
+  const auto other = s.residual(std::vector<double>{1e-3, 1e-3, 1e-3, 1e-3, 0.0}, day);
+  const auto b = s.residual(u, day);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t j = 0; j < a.size(); ++j) EXPECT_EQ(std::bit_cast<std::uint64_t>(a[j]), std::bit_cast<std::uint64_t>(b[j]));
+  EXPECT_NE(a[1], other[1]);
+}
+
+// A mock linear law (eps = C (sigma - sigma0)) that refuses any increment above max_increment
+// (cut_increment), and fails (material_failure) beyond fail_strain.
+PointMaker mock_maker(double compliance_per_Pa, double max_increment, double fail_strain, int failing_class_cells = -1) {
+  return [=](const coupling::PointSpec& spec) -> std::unique_ptr<coupling::MaterialPoint> {
+    coupling::Response in_situ;
+    in_situ.sigma_v_Pa = spec.in_situ.sigma_v0_MPa * 1e6;
+    in_situ.sigma_h_Pa = spec.in_situ.sigma_h0_MPa * 1e6;
+    in_situ.tangent_Pa = 1.0 / compliance_per_Pa;
+    in_situ.tangent_exact = true;
+    const bool can_fail = failing_class_cells < 0 || spec.name.find("block " + std::to_string(failing_class_cells) + " ") == 0;
+    auto law = [=](double eps, double, double committed_eps, const coupling::Trial& committed) {
+      coupling::Trial t;
+      t.response = committed.response;
+      if (std::abs(eps - committed_eps) > max_increment) {
+        t.refusal = coupling::Refusal::cut_increment;
+        t.reason = "mock: increment too large";
+        return t;
+      }
+      if (can_fail && eps > fail_strain) {
+        t.refusal = coupling::Refusal::material_failure;
+        t.reason = "mock: breakdown";
+        return t;
+      }
+      t.response.sigma_v_Pa = in_situ.sigma_v_Pa + eps / compliance_per_Pa;
+      return t;
+    };
+    return std::make_unique<coupling::MockMaterialPoint>(law, in_situ);
+  };
+}
+
+TEST(ColumnSolver, RefusedTrialsCutTheStepAndTheRunCompletes) {
+  const auto dir = scratch("cuts");
+  // One planned step of 250 bar = 25 MPa: strain 2.5e-3 at C = 1e-10 /Pa; the mock accepts at
+  // most 1e-3 per trial from the committed state. The whole step (2.5e-3) and its half (1.25e-3)
+  // are refused, the quarter (6.25e-4) converges; the remaining three quarters (1.875e-3) are
+  // tried whole again, refused, and taken in two halves (9.375e-4): three cuts, three steps.
+  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 1000", "kind = \"linear\"", 3);
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"), mock_maker(1e-10, 1e-3, 1.0));
+  const RunSummary r = s.run();
+  ASSERT_EQ(r.status, "ok") << r.message;
+  EXPECT_EQ(r.cuts, 3);
+  EXPECT_EQ(r.steps, 3);
+  const double expected = 1e-10 * 25e6 * 21.0;
+  EXPECT_NEAR(r.total_compaction_m, expected, 1e-12 * expected);
+}
+
+TEST(ColumnSolver, MaterialFailureStopsTheRunNamingTheCell) {
+  const auto dir = scratch("failure");
+  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 20", "kind = \"linear\"", 3);
+  // Block 2 fails past a strain of 1e-3 (10 MPa of its 25 MPa depletion).
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"), mock_maker(1e-10, 1.0, 1e-3, 2));
+  const RunSummary r = s.run();
+  EXPECT_EQ(r.status, "material_failure");
+  EXPECT_NE(r.message.find("block 2 (2947.0-2954.0 m)"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("bar"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("mock: breakdown"), std::string::npos) << r.message;
+  // Outputs up to the last converged step are written. Steps of 250/13 bar (max_step_bar 20):
+  // five reach 9.6 MPa (strain 9.6e-4), the sixth would pass 1e-3.
+  EXPECT_TRUE(fs::exists(dir / "out" / "compaction_log.csv"));
+  EXPECT_EQ(r.steps, 5);
+  const double expected = 1e-10 * 5.0 * 25e6 / 13.0 * 21.0;
+  EXPECT_NEAR(r.total_compaction_m, expected, 1e-12 * expected);
+}
+
+TEST(ColumnSolver, RestartEqualsTheUninterruptedRun) {
+  const auto dir = scratch("restart");
+  ColumnCase c = make_case(dir, "date,pressure_bar\n1965-01-01,350\n1980-06-01,300\n2000-01-01,180\n2015-01-01,100\n",
+                           "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 10",
+                           "kind = \"rticm\"\nC_m_per_MPa = 1e-4", 4);
+  {
+    ColumnSolver full(c, PETSC_COMM_WORLD, quiet(dir / "full"));
+    ASSERT_EQ(full.run().status, "ok");
+  }
+  {
+    RunOptions o = quiet(dir / "part");
+    o.stop_after_steps = 7;
+    ColumnSolver part(c, PETSC_COMM_WORLD, o);
+    const RunSummary r = part.run();
+    ASSERT_EQ(r.status, "stopped") << r.message;
+    EXPECT_EQ(r.steps, 7);
+  }
+  {
+    RunOptions o = quiet(dir / "part");
+    o.restart = dir / "part";
+    ColumnSolver rest(c, PETSC_COMM_WORLD, o);
+    ASSERT_EQ(rest.run().status, "ok");
+  }
+  EXPECT_EQ(body(dir / "full" / "compaction_log.csv"), body(dir / "part" / "compaction_log.csv"));
+  EXPECT_EQ(body(dir / "full" / "time_series.csv"), body(dir / "part" / "time_series.csv"));
+}
+
+}  // namespace
+}  // namespace sscm::reservoir
