@@ -185,7 +185,10 @@ struct ColumnSolver::Impl {
         check(SNESSetJacobian(snes, J, J, SNESComputeJacobianDefaultColor, nullptr), "SNESSetJacobian");
         break;
       case JacobianKind::qn:
+        // L-BFGS scaled by the trial-tangent Jacobian at its start: with the identity the first
+        // step would be -F in metres per pascal (1e5 m for a 1 bar residual).
         check(SNESSetType(snes, SNESQN), "SNESSetType");
+        set_default("-snes_qn_scale_type", "jacobian");
         check(SNESSetJacobian(snes, J, J, &Impl::form_jacobian, this), "SNESSetJacobian");
         break;
     }

@@ -1,9 +1,10 @@
 # Tests of the column solver (reservoir/): closed forms, invariants, refusals, restart, MPI,
 # a DEM column end to end, and one-line errors for bad case files.
-add_executable(test_reservoir petsc_main.cpp test_column.cpp)
+add_executable(test_reservoir petsc_main.cpp test_column.cpp test_dem_column.cpp)
 target_link_libraries(test_reservoir PRIVATE sscm_reservoir GTest::gtest)
 target_compile_definitions(test_reservoir PRIVATE SSCM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
-gtest_discover_tests(test_reservoir DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(test_reservoir DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+  ENVIRONMENT "SSCM_RVE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/rve_cache;OMP_WAIT_POLICY=PASSIVE")
 
 # Bad input: one line on stderr naming the key, exit status 1.
 foreach(bad overlapping_depths history_too_short porosity_outside_dem max_step_zero unknown_kind fmu_missing)
@@ -13,3 +14,10 @@ foreach(bad overlapping_depths history_too_short porosity_outside_dem max_step_z
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_${bad}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_column_error.cmake)
 endforeach()
+
+# MPI: two ranks give the same compaction log as one (6 RTiCM points spread 3 + 3).
+add_test(NAME column_mpi_two_ranks_equal_one
+  COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sscm-column> -DMPIEXEC=${MPIEXEC_EXECUTABLE}
+          -DCASE=${PROJECT_SOURCE_DIR}/cases/column/rticm_history/column.toml
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/mpi -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_ranks.cmake)
+set_tests_properties(column_mpi_two_ranks_equal_one PROPERTIES TIMEOUT 300)

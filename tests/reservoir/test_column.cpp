@@ -91,6 +91,23 @@ TEST(ColumnLinear, UniformDepletionGivesTheClosedFormCompaction) {
   EXPECT_EQ(r.cuts, 0);
 }
 
+TEST(ColumnLinear, EveryJacobianChoiceReachesTheClosedForm) {
+  // The trial tangents, finite differences through trials (coloured) and quasi-Newton are three
+  // routes to the same equilibrium: each must land on sum C_m alpha dp h within the residual
+  // tolerance (1e-6 kPa over a tangent of 1e10 Pa: a strain of 1e-13; 1e-9 relative is ample).
+  for (const char* jacobian : {"tangent", "fd", "qn"}) {
+    const auto dir = scratch(std::string("jacobian_") + jacobian);
+    ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 50",
+                             "kind = \"linear\"\nC_m_per_MPa = 1e-4", 4,
+                             std::string("[solver]\nresidual_atol_kPa = 1e-6\njacobian = \"") + jacobian + "\"\n");
+    ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
+    const RunSummary r = s.run();
+    ASSERT_EQ(r.status, "ok") << jacobian << ": " << r.message;
+    const double expected = 1e-4 * 25.0 * 28.0;
+    EXPECT_NEAR(r.total_compaction_m, expected, 1e-9 * expected) << jacobian;
+  }
+}
+
 TEST(ColumnLinear, GravityAloneGivesTheLithostaticProfile) {
   const auto dir = scratch("gravity");
   ColumnCase c = make_case(dir, "date,pressure_bar\n1965-01-01,350\n1975-01-01,350\n",

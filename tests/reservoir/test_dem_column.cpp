@@ -1,0 +1,94 @@
+// A three-block DEM column end to end: the RVE (reduced sample, size_factor 0.3, in-situ state
+// 10 / 6 MPa as in tests/coupling/rve_fmu/) as the material point of one class shared by the
+// three blocks, stepped through 20 bar of uniform depletion in two steps.
+//
+// What must hold: the run completes; every block of the class has the same strain to
+// round-off, since the pressure drop is uniform and the cells differ only by in-situ offsets
+// (sigma'_i = sigma'_c(eps_c) + offset_i + T_c (eps_i - eps_c), and equilibrium makes every
+// Delta sigma'_i = alpha dp); the compaction is the sum of eps_i h_i; the strain per bar is
+// positive and of the order of the lab samples' (1e-6 to 1e-4 per bar); DEM diagnostics reach
+// the log (broken grains a count, not NaN).
+#include <gtest/gtest.h>
+#include <petscsys.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "reservoir/column_case.hpp"
+#include "reservoir/solver.hpp"
+
+namespace sscm::reservoir {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(ColumnDem, ThreeBlocksShareOneSampleEndToEnd) {
+  const fs::path dir = fs::path(SSCM_TEST_OUT) / "dem_column";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "history.csv") << "date,pressure_bar\n2000-01-01,350\n2001-01-01,330\n";
+  const std::string text = R"([column]
+top_depth_m = 2940.0
+blocks = 3
+block_thickness_m = 7.0
+porosity = 0.215
+
+[stress]
+sigma_v_eff_MPa = 10.0
+sigma_h_eff_MPa = 6.0
+
+[pressure]
+history = "history.csv"
+fluid = "liquid"
+max_step_bar = 10
+
+[material]
+kind = "rve"
+size_factor = 0.3
+correlated_material = false
+class_porosity_width = 0.05
+class_stress_tolerance_MPa = 1.0
+
+[solver]
+residual_atol_kPa = 1.0
+)";
+  ColumnCase c = parse_column_case(text, (dir / "column.toml").string(), dir);
+  RunOptions o;
+  o.out = dir / "out";
+  o.quiet = true;
+  o.plot = false;
+  ColumnSolver s(c, PETSC_COMM_WORLD, o);
+  ASSERT_EQ(s.classes().size(), 1u) << "the three blocks share one sample";
+  const RunSummary r = s.run();
+  ASSERT_EQ(r.status, "ok") << r.message;
+  EXPECT_EQ(r.steps, 2);
+  // Read the log back (17 digits).
+  std::ifstream log(dir / "out" / "compaction_log.csv");
+  std::string line;
+  std::vector<double> eps, rate, broken;
+  while (std::getline(log, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 'b') continue;
+    std::stringstream ss(line);
+    std::vector<std::string> f;
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    eps.push_back(std::stod(f[4]));
+    rate.push_back(std::stod(f[5]));
+    broken.push_back(std::stod(f[7]));
+  }
+  ASSERT_EQ(eps.size(), 3u);
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    // Same strain: the offsets cancel at equilibrium up to the solver's residual (1 kPa over a
+    // tangent of order 1e9-1e10 Pa: 1e-6 of a strain of 1e-4 is ample).
+    EXPECT_NEAR(eps[i], eps[0], 1e-3 * std::abs(eps[0])) << i;
+    EXPECT_GT(rate[i], 1e-6);
+    EXPECT_LT(rate[i], 1e-4);
+    EXPECT_GE(broken[i], 0.0);
+    sum += eps[i] * 7.0;
+  }
+  EXPECT_NEAR(r.total_compaction_m, sum, 1e-12);
+}
+
+}  // namespace
+}  // namespace sscm::reservoir
