@@ -108,6 +108,24 @@ TEST(ColumnLinear, EveryJacobianChoiceReachesTheClosedForm) {
   }
 }
 
+TEST(ColumnLinear, TheFmuPathGivesTheInProcessColumnBitwise) {
+  // kind = "fmu" on build/fmu/sscm_linear.fmu runs the same law through fmi2DoStep with a state
+  // restore per trial; the column must not see the packaging: the same log, bit for bit.
+  const auto dir = scratch("fmu_path");
+  ColumnCase in_process = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 40",
+                                    "kind = \"linear\"\nC_m_per_MPa = 2e-4\npoisson_ratio = 0.2", 4);
+  ColumnCase fmu = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 40",
+                             std::string("kind = \"fmu\"\nfmu = \"") + SSCM_LINEAR_FMU +
+                                 "\"\n[material.parameters]\nC_m_per_MPa = 2e-4\npoisson_ratio = 0.2",
+                             4);
+  ColumnSolver a(in_process, PETSC_COMM_WORLD, quiet(dir / "in_process"));
+  ColumnSolver b(fmu, PETSC_COMM_WORLD, quiet(dir / "fmu"));
+  ASSERT_EQ(a.run().status, "ok");
+  ASSERT_EQ(b.run().status, "ok");
+  EXPECT_EQ(body(dir / "in_process" / "compaction_log.csv"), body(dir / "fmu" / "compaction_log.csv"));
+  EXPECT_EQ(body(dir / "in_process" / "time_series.csv"), body(dir / "fmu" / "time_series.csv"));
+}
+
 TEST(ColumnLinear, GravityAloneGivesTheLithostaticProfile) {
   const auto dir = scratch("gravity");
   ColumnCase c = make_case(dir, "date,pressure_bar\n1965-01-01,350\n1975-01-01,350\n",
