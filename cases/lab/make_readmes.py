@@ -15,6 +15,18 @@ paper_fit = {"phi134": ("−0.38 %", "−1.24 %", "0.45 %"), "phi215": ("1.47 %"
 names = {"phi134": "13.4 %", "phi215": "21.5 %", "phi264": "26.4 %"}
 
 
+def affine(sample):
+    """The affine estimate of cases/lab/affine/affine_estimate.py (out/affine/affine_estimate.csv)."""
+    import csv
+    f = os.path.join(here, "..", "..", "out", "affine", "affine_estimate.csv")
+    if not os.path.exists(f):
+        return None
+    for row in csv.DictReader(open(f)):
+        if row["sample"] == sample:
+            return {k: float(v) for k, v in row.items() if k != "sample"}
+    return None
+
+
 def load(sample, case):
     f = os.path.join(runs, sample, case, "summary.json")
     return json.load(open(f)) if os.path.exists(f) else None
@@ -35,6 +47,23 @@ def numerics_text(sample):
     limits = "; ".join(f"inertial number < {i:g} in {', '.join(cs)}" for i, cs in sorted(by_i.items()))
     return (f"equilibrium: unbalanced-force ratio < {'/'.join(f'{x:g}' for x in ur)}, stresses within "
             f"{'/'.join(f'{100 * x:g}' for x in tol)} %; {limits}")
+
+
+def disagreement(sample, ev, k1, k2):
+    """The stiffening disagreement, stated as what Table 1 implies (SSCM_UNITS.md), with the affine
+    estimate of this sample beside the DEM when out/affine/affine_estimate.csv exists."""
+    a = affine(sample)
+    est = ("" if a is None else
+           f" An affine estimate on this packing's {a['contacts']:.0f} contacts under eq. 1 "
+           f"(`cases/lab/affine/affine_estimate.py`) gives ε_v = {a['eps_5_40']:.2e} from 5 to 40 MPa and "
+           f"K = {a['K_5_10_GPa']:.2f} → {a['K_30_40_GPa']:.2f} GPa, **{a['ratio']:.2f}x**; the DEM is "
+           f"{100 * (1 - k1 / a['K_5_10_GPa']):.0f} % and {100 * (1 - k2 / a['K_30_40_GPa']):.0f} % softer "
+           f"(it relaxes non-affinely) with the same stiffening.")
+    return (f"**Disagreement**: our stiffening ({k2 / k1:.1f}x) exceeds the paper's 1.5–3x. It is what Table 1 "
+            "implies under the paper's stated definitions (L = R1 + R2, r = min(R1, R2), R_r² = 2.5 % contact "
+            "area; `shared/data/lab/SSCM_UNITS.md`: no single unit or factor change reproduces 1.5–3x while "
+            "keeping them)." + est + " The paper prints no lab strain at 40 MPa to compare ours with. We have "
+            "not changed any constant.")
 
 
 def status(s):
@@ -80,10 +109,7 @@ def write(sample):
                 f"a **{k2 / k1:.1f}x** increase; largest permanent strain after unloading "
                 f"{max(r['permanent_volumetric_strain'], key=abs):.1e} (elastic, as it must be).",
                 "",
-                f"**Disagreement**: our stiffening ({k2 / k1:.1f}x) exceeds the paper's 1.5–3x, and our strains "
-                "(about 1 % at 40 MPa) are larger than lab strains of a few tenths of a per cent — the 'open doubt' "
-                "of `shared/data/lab/SSCM_UNITS.md` (affine estimates with this unit reading give 1–2 %). We report "
-                "it and have not changed any constant.",
+                disagreement(sample, ev[-1], k1, k2),
                 ""]
     s = load(sample, "cycles")
     if s:

@@ -179,7 +179,7 @@ PaperParams Fig9Correlations::params(double porosity) const {
   PaperParams p;
   p.E_g_GPa = kGrainModulusGPa;
   p.R_r = kRadiusRatio;
-  p.k_r = kRollingStiffnessRatio;
+  p.k_r = kNormalToShearStiffnessRatio;
   p.gamma = kClayGamma;
   p.K_IC_MPa_sqrt_m = kFractureToughnessMPaSqrtM;
   // Chain as in Fig. 9: porosity -> C_el, T_c; C_el -> kappa; T_c -> delta_c, mu.

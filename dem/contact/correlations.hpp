@@ -23,7 +23,7 @@ struct PaperParams {
   double R_r = 0.0;              // initial contact radius / smaller grain radius, -
   double C_el_table = 0.0;       // elastic stiffening coefficient as printed; SI value = x 1e-3 m
   double delta_c_um = 0.0;       // elastic overlap at which stiffening starts, um
-  double k_r = 0.0;              // rolling stiffness ratio, -
+  double k_r = 0.0;              // normal-to-shear stiffness ratio k_el / k_s, -
   double gamma = 0.0;            // clay-film compaction exponent scale, -
   double T_c_um = 0.0;           // clay-film thickness, um
   double K_IC_MPa_sqrt_m = 0.0;  // grain fracture toughness, MPa sqrt(m)
@@ -37,7 +37,7 @@ struct PaperParams {
 /// of the mean 0.163) rather than the unprinted mean.
 inline constexpr double kGrainModulusGPa = 90.0;
 inline constexpr double kRadiusRatio = 0.16;
-inline constexpr double kRollingStiffnessRatio = 2.5;
+inline constexpr double kNormalToShearStiffnessRatio = 2.5;
 inline constexpr double kClayGamma = 0.06;
 inline constexpr double kFractureToughnessMPaSqrtM = 1.0;
 
