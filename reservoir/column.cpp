@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "dem/config/case_error.hpp"
+#include "dem/contact/correlations.hpp"
 
 namespace sscm::reservoir {
 
@@ -113,7 +114,14 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
     pc.spec = c.material;
     pc.spec.name = pc.cells.size() == 1 ? describe_cell(g.cells[static_cast<std::size_t>(pc.cells.front())])
                                         : fmt::format("class {} ({} blocks, porosity {:.3f})", k + 1, pc.cells.size(), pc.porosity);
-    pc.spec.in_situ.porosity = pc.porosity;
+    if (pc.spec.kind == coupling::PointKind::rve && pc.spec.rve.correlated_material &&
+        (pc.porosity < dem::contact::kCorrelationPorosityMin || pc.porosity > dem::contact::kCorrelationPorosityMax))
+      pc.spec.name += fmt::format(" [sample at porosity {:.2f}: the correlations' range is 0.10-0.30]",
+                                  std::clamp(pc.porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax));
+    pc.sample_porosity = pc.porosity;
+    if (pc.spec.kind == coupling::PointKind::rve && pc.spec.rve.correlated_material)
+      pc.sample_porosity = std::clamp(pc.porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax);
+    pc.spec.in_situ.porosity = pc.sample_porosity;
     pc.spec.in_situ.sigma_v0_MPa = pc.sigma_v0_eff_Pa * 1e-6;
     pc.spec.in_situ.sigma_h0_MPa = pc.sigma_h0_eff_Pa * 1e-6;
     switch (pc.spec.kind) {

@@ -69,6 +69,9 @@ struct PointClass {
   std::vector<int> cells;        // cell indices, top to bottom
   std::vector<double> weights;   // thickness weights of the class strain (sum 1)
   double porosity = 0.0;         // thickness-weighted mean of the cells'
+  double sample_porosity = 0.0;  // the porosity the point is built for: `porosity`, except that a
+                                 // DEM sample with correlated parameters is held inside the
+                                 // correlations' range [0.10, 0.30] (Fig. 9 of the paper)
   double sigma_v0_eff_Pa = 0.0;  // thickness-weighted means: the point's in-situ state
   double sigma_h0_eff_Pa = 0.0;
   coupling::PointSpec spec;      // what to build

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "dem/config/case_error.hpp"
 #include "dem/config/reader.hpp"
@@ -77,6 +78,71 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
   }
   if (blocks.empty()) r.fail("porosity_log", path.string() + " has no blocks");
   return blocks;
+}
+
+// The keys of one material-point kind, from reader `r` over `table` ([material] or
+// [material.<kind>]); `chosen`: the kind the case runs (only then must an FMU file exist).
+void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpec& spec,
+                    const std::filesystem::path& directory, bool chosen) {
+  using coupling::PointKind;
+  if (spec.kind == PointKind::linear || spec.kind == PointKind::rticm) {
+    spec.C_m_per_MPa = r.number_or("C_m_per_MPa", 1e-4, "1/MPa");
+    r.check_range("C_m_per_MPa", spec.C_m_per_MPa, 0.0, 1e-2, true, false);
+    spec.in_situ.poisson_ratio = r.number_or("poisson_ratio", 0.2);
+    r.check_range("poisson_ratio", spec.in_situ.poisson_ratio, 0.0, 0.5, false, true);
+  }
+  if (spec.kind == PointKind::rticm) {
+    rticm::Parameters& p = spec.rticm;
+    p.cmd_factor = r.number_or("cmd_factor", p.cmd_factor);
+    p.cmref_factor = r.number_or("cmref_factor", p.cmref_factor);
+    p.b = r.number_or("b", p.b);
+    p.sigma_ref_rate_MPa_per_yr = r.number_or("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, "MPa/yr");
+    r.check_range("cmd_factor", p.cmd_factor, 0.0, 10.0, true, false);
+    r.check_range("cmref_factor", p.cmref_factor, p.cmd_factor, 10.0, true, false);
+    r.check_range("b", p.b, 1e-3, 0.5, false, false);
+    r.check_range("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, 0.0, 1e3, true, false);
+  }
+  if (spec.kind == PointKind::rve) {
+    sscm::rve_fmu::PointSettings& s = spec.rve;
+    s.d_min_um = r.number_or("d_min_um", s.d_min_um, "um");
+    s.d_max_um = r.number_or("d_max_um", s.d_max_um, "um");
+    s.size_factor = r.number_or("size_factor", s.size_factor);
+    s.seed = r.integer_or("seed", s.seed);
+    // A column spans porosities: by default every SSCM parameter follows the porosity (Fig. 9).
+    s.correlated_material = r.boolean_or("correlated_material", true);
+    s.threads = r.integer_or("threads", 1);
+    s.use_cache = r.boolean_or("use_cache", true);
+    s.strain_rate_per_s = r.number_or("strain_rate_per_s", s.strain_rate_per_s, "1/s");
+    s.max_inertial_number = r.number_or("max_inertial_number", s.max_inertial_number);
+    s.breakdown_removed_fraction = r.number_or("breakdown_removed_fraction", s.breakdown_removed_fraction);
+    r.check_range("d_min_um", s.d_min_um, 1.0, 10000.0, false, false);
+    r.check_range("d_max_um", s.d_max_um, s.d_min_um, 10000.0, false, false);
+    r.check_range("size_factor", s.size_factor, 0.25, 3.0, false, false);
+    if (s.seed < 1 || s.seed > 2147483647) r.fail("seed", fmt::format("must be in [1, 2147483647]; got {}", s.seed));
+    if (s.threads < 1 || s.threads > 1024) r.fail("threads", fmt::format("must be in [1, 1024]; got {}", s.threads));
+    r.check_range("strain_rate_per_s", s.strain_rate_per_s, 0.0, kInf, true, true);
+    r.check_range("max_inertial_number", s.max_inertial_number, 0.0, kInf, true, true);
+    r.check_range("breakdown_removed_fraction", s.breakdown_removed_fraction, 0.0, 1.0, true, false);
+  }
+  if (spec.kind == PointKind::fmu) {
+    const std::string fmu = r.string_or("fmu_file", "");
+    if (fmu.empty()) r.fail("fmu_file", "missing required key (the .fmu file, relative to the case file)");
+    spec.fmu_path = resolve(directory, fmu);
+    if (chosen && !std::filesystem::exists(spec.fmu_path)) r.fail("fmu_file", fmt::format("no such file: {}", spec.fmu_path.string()));
+    if (const toml::node* n = table.get("parameters")) {
+      const toml::table* t = n->as_table();
+      if (!t) r.fail("parameters", "must be a table of NAME = number");
+      for (auto&& [k, v] : *t) {
+        double x = 0.0;
+        if (const auto* f = v.as_floating_point()) x = f->get();
+        else if (const auto* i = v.as_integer()) x = static_cast<double>(i->get());
+        else if (const auto* b = v.as_boolean()) x = b->get() ? 1.0 : 0.0;
+        else r.fail(fmt::format("parameters.{}", k.str()), "must be a number or a boolean");
+        spec.fmu_parameters.emplace_back(std::string(k.str()), x);
+      }
+      (void)r.subtable("parameters");
+    }
+  }
 }
 
 }  // namespace
@@ -216,65 +282,21 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   else if (kind == "fmu") spec.kind = coupling::PointKind::fmu;
   else if (kind.empty()) ma.fail("kind", "missing required key (linear, rticm, rve or fmu)");
   else ma.fail("kind", fmt::format("must be linear, rticm, rve or fmu; got \"{}\"", kind));
+  // The chosen kind's keys come from [material.<kind>] when that table is there, else from
+  // [material] itself. The tables of the other kinds are checked too (so that one case file can
+  // carry every kind's parameters and `--set material.kind=...` switches between them).
   using coupling::PointKind;
-  if (spec.kind == PointKind::linear || spec.kind == PointKind::rticm) {
-    spec.C_m_per_MPa = ma.number_or("C_m_per_MPa", 1e-4, "1/MPa");
-    ma.check_range("C_m_per_MPa", spec.C_m_per_MPa, 0.0, 1e-2, true, false);
-    spec.in_situ.poisson_ratio = ma.number_or("poisson_ratio", 0.2);
-    ma.check_range("poisson_ratio", spec.in_situ.poisson_ratio, 0.0, 0.5, false, true);
+  for (const PointKind k : {PointKind::linear, PointKind::rticm, PointKind::rve, PointKind::fmu}) {
+    const std::string name(to_string(k));
+    const toml::node* node = ma_table.get(name);
+    if (!node) continue;
+    auto sub = ma.subtable(name);
+    coupling::PointSpec scratch = spec;
+    scratch.kind = k;
+    read_kind_keys(*sub, *node->as_table(), k == spec.kind ? spec : scratch, directory, k == spec.kind);
+    sub->finish();
   }
-  if (spec.kind == PointKind::rticm) {
-    rticm::Parameters& p = spec.rticm;
-    p.cmd_factor = ma.number_or("cmd_factor", p.cmd_factor);
-    p.cmref_factor = ma.number_or("cmref_factor", p.cmref_factor);
-    p.b = ma.number_or("b", p.b);
-    p.sigma_ref_rate_MPa_per_yr = ma.number_or("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, "MPa/yr");
-    ma.check_range("cmd_factor", p.cmd_factor, 0.0, 10.0, true, false);
-    ma.check_range("cmref_factor", p.cmref_factor, p.cmd_factor, 10.0, true, false);
-    ma.check_range("b", p.b, 1e-3, 0.5, false, false);
-    ma.check_range("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, 0.0, 1e3, true, false);
-  }
-  if (spec.kind == PointKind::rve) {
-    sscm::rve_fmu::PointSettings& s = spec.rve;
-    s.d_min_um = ma.number_or("d_min_um", s.d_min_um, "um");
-    s.d_max_um = ma.number_or("d_max_um", s.d_max_um, "um");
-    s.size_factor = ma.number_or("size_factor", s.size_factor);
-    s.seed = ma.integer_or("seed", s.seed);
-    // A column spans porosities: by default every SSCM parameter follows the porosity (Fig. 9).
-    s.correlated_material = ma.boolean_or("correlated_material", true);
-    s.threads = ma.integer_or("threads", 1);
-    s.use_cache = ma.boolean_or("use_cache", true);
-    s.strain_rate_per_s = ma.number_or("strain_rate_per_s", s.strain_rate_per_s, "1/s");
-    s.max_inertial_number = ma.number_or("max_inertial_number", s.max_inertial_number);
-    s.breakdown_removed_fraction = ma.number_or("breakdown_removed_fraction", s.breakdown_removed_fraction);
-    ma.check_range("d_min_um", s.d_min_um, 1.0, 10000.0, false, false);
-    ma.check_range("d_max_um", s.d_max_um, s.d_min_um, 10000.0, false, false);
-    ma.check_range("size_factor", s.size_factor, 0.25, 3.0, false, false);
-    if (s.seed < 1 || s.seed > 2147483647) ma.fail("seed", fmt::format("must be in [1, 2147483647]; got {}", s.seed));
-    if (s.threads < 1 || s.threads > 1024) ma.fail("threads", fmt::format("must be in [1, 1024]; got {}", s.threads));
-    ma.check_range("strain_rate_per_s", s.strain_rate_per_s, 0.0, kInf, true, true);
-    ma.check_range("max_inertial_number", s.max_inertial_number, 0.0, kInf, true, true);
-    ma.check_range("breakdown_removed_fraction", s.breakdown_removed_fraction, 0.0, 1.0, true, false);
-  }
-  if (spec.kind == PointKind::fmu) {
-    const std::string fmu = ma.string_or("fmu", "");
-    if (fmu.empty()) ma.fail("fmu", "missing required key (the .fmu file, relative to the case file)");
-    spec.fmu_path = resolve(directory, fmu);
-    if (!std::filesystem::exists(spec.fmu_path)) ma.fail("fmu", fmt::format("no such file: {}", spec.fmu_path.string()));
-    if (const toml::node* n = ma_table.get("parameters")) {
-      const toml::table* t = n->as_table();
-      if (!t) ma.fail("parameters", "must be a table of NAME = number");
-      for (auto&& [k, v] : *t) {
-        double x = 0.0;
-        if (const auto* f = v.as_floating_point()) x = f->get();
-        else if (const auto* i = v.as_integer()) x = static_cast<double>(i->get());
-        else if (const auto* b = v.as_boolean()) x = b->get() ? 1.0 : 0.0;
-        else ma.fail(fmt::format("parameters.{}", k.str()), "must be a number or a boolean");
-        spec.fmu_parameters.emplace_back(std::string(k.str()), x);
-      }
-      (void)ma.subtable("parameters");
-    }
-  }
+  if (!ma_table.contains(std::string(to_string(spec.kind)))) read_kind_keys(ma, ma_table, spec, directory, true);
   spec.verbose = ma.boolean_or("verbose", false);
   c.class_porosity_width = ma.number_or("class_porosity_width", 0.0);
   ma.check_range("class_porosity_width", c.class_porosity_width, 0.0, 1.0, false, true);
@@ -318,8 +340,45 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   return c;
 }
 
-ColumnCase read_column_case(const std::filesystem::path& path) {
-  const std::string text = dem::config::read_case_text(path);
+std::string apply_overrides(const std::string& text, const std::string& file, const std::vector<std::string>& overrides) {
+  if (overrides.empty()) return text;
+  toml::table root = dem::config::parse_case_text(text, file);
+  std::string listed;
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw CaseError(file, "--set", fmt::format("'{}' is not KEY=VALUE (e.g. material.kind=\"linear\")", o));
+    const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
+    toml::table parsed;
+    try {
+      parsed = toml::parse("v = " + value);
+    } catch (const toml::parse_error&) {
+      // A bare word is taken as a string (material.kind=linear).
+      try {
+        parsed = toml::parse("v = \"" + value + "\"");
+      } catch (const toml::parse_error& e) {
+        throw CaseError(file, "--set " + key, fmt::format("'{}' is not a TOML value", value));
+      }
+    }
+    toml::table* t = &root;
+    std::string::size_type start = 0, dot;
+    while ((dot = key.find('.', start)) != std::string::npos) {
+      const std::string part = key.substr(start, dot - start);
+      if (!t->contains(part)) t->insert(part, toml::table{});
+      t = (*t)[part].as_table();
+      if (!t) throw CaseError(file, "--set " + key, fmt::format("'{}' is not a table", part));
+      start = dot + 1;
+    }
+    t->insert_or_assign(key.substr(start), *parsed.get("v"));
+    listed += (listed.empty() ? "" : " ") + o;
+  }
+  std::ostringstream out;
+  out << "# " << file << " with --set " << listed << "\n" << root << "\n";
+  return out.str();
+}
+
+ColumnCase read_column_case(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  const std::string text = apply_overrides(dem::config::read_case_text(path), path.string(), overrides);
   const auto dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   return parse_column_case(text, path.string(), dir);
 }

@@ -80,7 +80,12 @@ struct ColumnCase {
 };
 
 /// Reads and checks `path`; throws dem::config::CaseError ("<file>: <key>: <message>").
-ColumnCase read_column_case(const std::filesystem::path& path);
+/// `overrides` are "dotted.key=TOML value" pairs (`material.kind="linear"`, `pressure.max_step_bar=2`)
+/// applied to the file's text before it is checked; the text copied into the outputs is the
+/// overridden one, with the overrides listed in a comment.
+ColumnCase read_column_case(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
+/// The case text with `overrides` applied (see read_column_case); CaseError for a bad one.
+std::string apply_overrides(const std::string& text, const std::string& file, const std::vector<std::string>& overrides);
 /// The same from text (`file` names it in messages, `directory` resolves relative paths).
 ColumnCase parse_column_case(const std::string& text, const std::string& file, const std::filesystem::path& directory);
 

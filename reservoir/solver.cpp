@@ -786,7 +786,8 @@ struct ColumnSolver::Impl {
     if (!w1) w1 = &last;
     dem::io::Series log;
     for (const char* name : {"block", "depth_top_m", "depth_bottom_m", "porosity", "cumulative_strain", "strain_per_bar",
-                             "strain_per_bar_uncertainty", "broken_grains", "status"})
+                             "strain_per_bar_uncertainty", "broken_grains", "status", "point", "sample_porosity",
+                             "sample_porosity_in_situ"})
       log.add_column(name, "");
     for (std::size_t i = 0; i < cells(); ++i) {
       const Cell& c = geometry.cells[i];
@@ -798,7 +799,8 @@ struct ColumnSolver::Impl {
       const double unc = dp_bar != 0.0 ? 2.0 * cs.residual_atol_Pa / class_tangent_Pa[k] / std::abs(dp_bar) : std::nan("");
       const double status = refused_class == static_cast<int>(k) && summary.status != "ok" && summary.status != "stopped" ? 1.0 : 0.0;
       const double row[] = {static_cast<double>(c.block), c.top_m, c.bottom_m, c.porosity, last.eps[i], rate, unc,
-                            last.broken_grains[k], status};
+                            last.broken_grains[k], status, static_cast<double>(k + 1), classes[k].sample_porosity,
+                            records.front().point_porosity[k]};
       log.append_row(row);
     }
     std::vector<std::string> comments = {
@@ -812,6 +814,9 @@ struct ColumnSolver::Impl {
         "point's scatter",
         "broken_grains: of the block's material point (shared by every block of its class; NaN: not a DEM point)",
         "status: 1 for the blocks of the material point that stopped the run, else 0",
+        "point: the material point (class) of the block, 1-based; sample_porosity: the porosity its sample or law is "
+        "built for (the block's, held in [0.10, 0.30] for a correlated DEM sample); sample_porosity_in_situ: the "
+        "point's porosity after consolidation to its in-situ state",
         fmt::format("porosity from {}", cs.porosity_source)};
     dem::io::write_csv(options.out / "compaction_log.csv", log, comments, 17);
 

@@ -1,7 +1,7 @@
 // sscm-column: the compaction column of a case file, stepped through its depletion schedule
 // (reservoir/solver.hpp). Also under MPI: mpirun -np 2 build/bin/sscm-column CASE --out DIR.
 //
-//   sscm-column CASE.toml --out DIR [--restart DIR] [--stop-after-steps N] [--threads N] [--quiet]
+//   sscm-column CASE.toml --out DIR [--restart DIR] [--stop-after-steps N] [--threads N] [--set KEY=VALUE] [--quiet]
 //               [--no-plot] [PETSc options, after the case file: -snes_monitor -snes_rtol 1e-10 ...]
 #include <CLI/CLI.hpp>
 #include <petscsys.h>
@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   }
   CLI::App app{"sscm-column: reservoir compaction column with material points (DEM or continuum) under PETSc SNES"};
   std::string case_path, out, restart;
+  std::vector<std::string> sets;
   int stop_after = -1, threads = 0;
   bool quiet = false, no_plot = false;
   app.add_option("case", case_path, "column case file (column.toml)")->required();
@@ -48,6 +49,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "threads per rank over its material points (default: the case's, else cores / ranks)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--set", sets, "override a case key before it is checked: KEY=VALUE, e.g. material.kind=linear (repeatable)");
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_flag("--no-plot", no_plot, "do not run the plot script");
   std::vector<char*> cargv;
@@ -66,7 +68,7 @@ int main(int argc, char** argv) {
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   int rc = 0;
   try {
-    sscm::reservoir::ColumnCase c = sscm::reservoir::read_column_case(case_path);
+    sscm::reservoir::ColumnCase c = sscm::reservoir::read_column_case(case_path, sets);
     sscm::reservoir::RunOptions o;
     o.out = out;
     if (!restart.empty()) o.restart = restart;

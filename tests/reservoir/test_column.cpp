@@ -115,7 +115,7 @@ TEST(ColumnLinear, TheFmuPathGivesTheInProcessColumnBitwise) {
   ColumnCase in_process = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 40",
                                     "kind = \"linear\"\nC_m_per_MPa = 2e-4\npoisson_ratio = 0.2", 4);
   ColumnCase fmu = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 40",
-                             std::string("kind = \"fmu\"\nfmu = \"") + SSCM_LINEAR_FMU +
+                             std::string("kind = \"fmu\"\nfmu_file = \"") + SSCM_LINEAR_FMU +
                                  "\"\n[material.parameters]\nC_m_per_MPa = 2e-4\npoisson_ratio = 0.2",
                              4);
   ColumnSolver a(in_process, PETSC_COMM_WORLD, quiet(dir / "in_process"));
