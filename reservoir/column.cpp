@@ -122,6 +122,11 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
     if (pc.spec.kind == coupling::PointKind::rve && pc.spec.rve.correlated_material)
       pc.sample_porosity = std::clamp(pc.porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax);
     pc.spec.in_situ.porosity = pc.sample_porosity;
+    if (pc.spec.kind == coupling::PointKind::rve && c.grain_sizes_by_porosity) {
+      const auto group = dem::contact::grain_size_group(std::clamp(pc.sample_porosity, 0.10, 0.30));
+      pc.spec.rve.d_min_um = group.d_min_um;
+      pc.spec.rve.d_max_um = group.d_max_um;
+    }
     pc.spec.in_situ.sigma_v0_MPa = pc.sigma_v0_eff_Pa * 1e-6;
     pc.spec.in_situ.sigma_h0_MPa = pc.sigma_h0_eff_Pa * 1e-6;
     switch (pc.spec.kind) {

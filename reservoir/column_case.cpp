@@ -83,7 +83,7 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
 // The keys of one material-point kind, from reader `r` over `table` ([material] or
 // [material.<kind>]); `chosen`: the kind the case runs (only then must an FMU file exist).
 void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpec& spec,
-                    const std::filesystem::path& directory, bool chosen) {
+                    const std::filesystem::path& directory, bool chosen, bool& grain_sizes_by_porosity) {
   using coupling::PointKind;
   if (spec.kind == PointKind::linear || spec.kind == PointKind::rticm) {
     spec.C_m_per_MPa = r.number_or("C_m_per_MPa", 1e-4, "1/MPa");
@@ -104,8 +104,13 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
   }
   if (spec.kind == PointKind::rve) {
     sscm::rve_fmu::PointSettings& s = spec.rve;
+    const toml::node* dmin = table.get("d_min_um");
+    const toml::node* dmax = table.get("d_max_um");
     s.d_min_um = r.number_or("d_min_um", s.d_min_um, "um");
     s.d_max_um = r.number_or("d_max_um", s.d_max_um, "um");
+    // Grain sizes follow the sample porosity (dem::contact::grain_size_group, as the lab's
+    // uniaxial sweep) unless both are given.
+    if (chosen) grain_sizes_by_porosity = !(dmin && dmax);
     s.size_factor = r.number_or("size_factor", s.size_factor);
     s.seed = r.integer_or("seed", s.seed);
     // A column spans porosities: by default every SSCM parameter follows the porosity (Fig. 9).
@@ -293,10 +298,11 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
     auto sub = ma.subtable(name);
     coupling::PointSpec scratch = spec;
     scratch.kind = k;
-    read_kind_keys(*sub, *node->as_table(), k == spec.kind ? spec : scratch, directory, k == spec.kind);
+    read_kind_keys(*sub, *node->as_table(), k == spec.kind ? spec : scratch, directory, k == spec.kind,
+                   c.grain_sizes_by_porosity);
     sub->finish();
   }
-  if (!ma_table.contains(std::string(to_string(spec.kind)))) read_kind_keys(ma, ma_table, spec, directory, true);
+  if (!ma_table.contains(std::string(to_string(spec.kind)))) read_kind_keys(ma, ma_table, spec, directory, true, c.grain_sizes_by_porosity);
   spec.verbose = ma.boolean_or("verbose", false);
   c.class_porosity_width = ma.number_or("class_porosity_width", 0.0);
   ma.check_range("class_porosity_width", c.class_porosity_width, 0.0, 1.0, false, true);

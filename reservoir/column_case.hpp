@@ -68,6 +68,7 @@ struct ColumnCase {
   coupling::PointSpec material;      // kind and parameters; in-situ values are set per point
   double class_porosity_width = 0.0; // cells whose porosity rounds to one class share a point (0: none share)
   double class_stress_tolerance_Pa = 0.0;  // ... and whose in-situ stresses lie within this
+  bool grain_sizes_by_porosity = true;     // rve: d_min, d_max from the sample porosity (the lab sweep's groups)
 
   // [solver]
   JacobianKind jacobian = JacobianKind::tangent;

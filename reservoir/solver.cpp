@@ -73,6 +73,8 @@ struct ColumnSolver::Impl {
 
   // --- committed state ----------------------------------------------------------------------
   std::vector<double> u_committed;            // nodal displacements (m), N+1
+  std::vector<double> du_last;                // the last converged step's increment of u (m), predictor
+  double last_dp_Pa = 0.0;                    // its change of the reservoir pressure
   double day_committed = 0.0;                 // days from 1970-01-01
   std::vector<double> class_sigma0_Pa;        // sigma'_c(0): each point's stress at the in-situ state
   std::vector<double> class_sigma_h0_Pa;
@@ -534,7 +536,15 @@ struct ColumnSolver::Impl {
           check(DMDAGetCorners(da, &xs, nullptr, nullptr, &xm, nullptr, nullptr), "DMDAGetCorners");
           PetscScalar* a = nullptr;
           check(DMDAVecGetArray(da, x, &a), "DMDAVecGetArray");
-          for (PetscInt j = xs; j < xs + xm; ++j) a[j] = u_committed[static_cast<std::size_t>(j)];
+          // Predictor: the last converged increment scaled by this step's pressure change (the
+          // response changes slowly along a history); Newton starts from there, not from the
+          // committed state. Saves iterations of costly points; the answer is the same equilibrium.
+          const double dp = pressure_ref_end_Pa - history.pressure_Pa(day_committed);
+          const double scale = last_dp_Pa != 0.0 && !du_last.empty() ? dp / last_dp_Pa : 0.0;
+          for (PetscInt j = xs; j < xs + xm; ++j) {
+            const auto jj = static_cast<std::size_t>(j);
+            a[j] = u_committed[jj] + (scale != 0.0 ? scale * du_last[jj] : 0.0);
+          }
           check(DMDAVecRestoreArray(da, x, &a), "DMDAVecRestoreArray");
         }
         refusal = coupling::Refusal::none;
@@ -556,6 +566,9 @@ struct ColumnSolver::Impl {
           gather_committed();
           const bool landed = day_try == target.day;
           records.push_back(record(u, day_try, static_cast<int>(its), cuts, total_trials(), landed && target.output));
+          du_last.resize(nodes());
+          for (std::size_t j = 0; j < nodes(); ++j) du_last[j] = u[j] - u_committed[j];
+          last_dp_Pa = pressure_ref_end_Pa - history.pressure_Pa(day_committed);
           u_committed.assign(u, u + nodes());
           day_committed = day_try;
           ++steps_done;
@@ -697,6 +710,8 @@ struct ColumnSolver::Impl {
       f.write_attribute("/", "day_committed", day_committed);
       f.write_attribute("/", "newton_iterations", static_cast<std::int64_t>(newton_iterations_total));
       f.write_array("/", "u", u_committed, {}, "m");
+      f.write_array("/", "du_last", du_last.empty() ? std::vector<double>(nodes(), 0.0) : du_last, {}, "m");
+      f.write_attribute("/", "last_dp_Pa", last_dp_Pa);
       f.write_array("/", "class_sigma0", class_sigma0_Pa, {}, "Pa");
       f.write_array("/", "class_sigma_h0", class_sigma_h0_Pa, {}, "Pa");
       f.write_array("/", "class_tangent", class_tangent_Pa, {}, "Pa");
@@ -718,6 +733,8 @@ struct ColumnSolver::Impl {
     day_committed = f.read_double_attribute("/", "day_committed");
     newton_iterations_total = static_cast<long>(f.read_int64_attribute("/", "newton_iterations"));
     u_committed = f.read_doubles("/u");
+    du_last = f.read_doubles("/du_last");
+    last_dp_Pa = f.read_double_attribute("/", "last_dp_Pa");
     class_sigma0_Pa = f.read_doubles("/class_sigma0");
     class_sigma_h0_Pa = f.read_doubles("/class_sigma_h0");
     class_tangent_Pa = f.read_doubles("/class_tangent");
@@ -787,7 +804,7 @@ struct ColumnSolver::Impl {
     dem::io::Series log;
     for (const char* name : {"block", "depth_top_m", "depth_bottom_m", "porosity", "cumulative_strain", "strain_per_bar",
                              "strain_per_bar_uncertainty", "broken_grains", "status", "point", "sample_porosity",
-                             "sample_porosity_in_situ"})
+                             "sample_porosity_in_situ", "strain_at_window_end"})
       log.add_column(name, "");
     for (std::size_t i = 0; i < cells(); ++i) {
       const Cell& c = geometry.cells[i];
@@ -800,7 +817,7 @@ struct ColumnSolver::Impl {
       const double status = refused_class == static_cast<int>(k) && summary.status != "ok" && summary.status != "stopped" ? 1.0 : 0.0;
       const double row[] = {static_cast<double>(c.block), c.top_m, c.bottom_m, c.porosity, last.eps[i], rate, unc,
                             last.broken_grains[k], status, static_cast<double>(k + 1), classes[k].sample_porosity,
-                            records.front().point_porosity[k]};
+                            records.front().point_porosity[k], w1->eps[i]};
       log.append_row(row);
     }
     std::vector<std::string> comments = {
@@ -816,7 +833,8 @@ struct ColumnSolver::Impl {
         "status: 1 for the blocks of the material point that stopped the run, else 0",
         "point: the material point (class) of the block, 1-based; sample_porosity: the porosity its sample or law is "
         "built for (the block's, held in [0.10, 0.30] for a correlated DEM sample); sample_porosity_in_situ: the "
-        "point's porosity after consolidation to its in-situ state",
+        "point's porosity after consolidation to its in-situ state; strain_at_window_end: the cumulative strain at "
+        "the end of the rate window",
         fmt::format("porosity from {}", cs.porosity_source)};
     dem::io::write_csv(options.out / "compaction_log.csv", log, comments, 17);
 

@@ -1,9 +1,10 @@
 # Tests of the column solver (reservoir/): closed forms, invariants, refusals, restart, MPI,
 # a DEM column end to end, and one-line errors for bad case files.
-add_executable(test_reservoir petsc_main.cpp test_column.cpp test_dem_column.cpp)
+add_executable(test_reservoir petsc_main.cpp test_column.cpp test_dem_column.cpp test_zeerijp_case.cpp)
 target_link_libraries(test_reservoir PRIVATE sscm_reservoir GTest::gtest)
 target_compile_definitions(test_reservoir PRIVATE SSCM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out"
-                                                 SSCM_LINEAR_FMU="${CMAKE_BINARY_DIR}/fmu/sscm_linear.fmu")
+                                                 SSCM_LINEAR_FMU="${CMAKE_BINARY_DIR}/fmu/sscm_linear.fmu"
+                                                 SSCM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_reservoir sscm_linear_fmu)
 gtest_discover_tests(test_reservoir DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
   ENVIRONMENT "SSCM_RVE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/rve_cache;OMP_WAIT_POLICY=PASSIVE")

@@ -1,0 +1,139 @@
+// The Zeerijp-3a case files (cases/zeerijp3a/): they parse, their 31 blocks are the porosity CSV's,
+// the DSS window's dates are step boundaries, and over that window
+//   - a linear column's strain per bar is C_m alpha exactly in every block (each block's effective
+//     stress rises by alpha times its own pressure drop, whatever the gas gradient);
+//   - an RTiCM column's strain per bar equals that of one RTiCM point driven on its own through the
+//     block's stress path sigma'(t) = sigma_v0' + alpha (p(t0) - p(t)) over the same steps (a scalar
+//     Newton on the point's exact tangent, no column, no PETSc): the column adds nothing but the
+//     equilibrium, to the solver's tolerance.
+#include <gtest/gtest.h>
+#include <petscsys.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "coupling/points/in_process.hpp"
+#include "dem/io/csv.hpp"
+#include "reservoir/column_case.hpp"
+#include "reservoir/solver.hpp"
+
+namespace sscm::reservoir {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kCase = fs::path(SSCM_SOURCE_DIR) / "cases/zeerijp3a/column.toml";
+
+std::vector<std::vector<double>> log_rows(const fs::path& p) {
+  const dem::io::CsvTable t = dem::io::read_csv(p);
+  std::vector<std::vector<double>> rows;
+  for (const auto& r : t.rows) {
+    std::vector<double> v;
+    for (const auto& f : r.fields) v.push_back(std::stod(f));
+    rows.push_back(v);
+  }
+  return rows;
+}
+
+RunOptions quiet(const fs::path& out) {
+  RunOptions o;
+  o.out = out;
+  o.quiet = true;
+  o.plot = false;
+  o.threads = 1;
+  return o;
+}
+
+TEST(ZeerijpCase, BlocksMatchThePorosityLogAndTheWindowIsOnStepBoundaries) {
+  for (const char* name : {"column.toml", "column_core_porosity.toml"}) {
+    const fs::path file = kCase.parent_path() / name;
+    const ColumnCase c = read_column_case(file);
+    const char* log = std::string(name) == "column.toml" ? "porosity_log_reconstructed.csv" : "core_plug_blocks.csv";
+    const dem::io::CsvTable t = dem::io::read_csv(kCase.parent_path() / log);
+    ASSERT_EQ(c.blocks.size(), 31u) << name;
+    ASSERT_EQ(t.rows.size(), 31u) << name;
+    for (std::size_t i = 0; i < 31; ++i) {
+      EXPECT_EQ(c.blocks[i].top_m, std::stod(t.rows[i].fields[static_cast<std::size_t>(t.column("depth_top_m"))]));
+      EXPECT_EQ(c.blocks[i].porosity, std::stod(t.rows[i].fields[static_cast<std::size_t>(t.column("porosity"))]));
+    }
+    EXPECT_EQ(c.blocks.front().top_m, 2940.0);
+    EXPECT_EQ(c.blocks.back().bottom_m, 3157.0);
+    const PressureHistory h = PressureHistory::read(c.history_path);
+    const auto plan = plan_steps(h, c.start_day, c.end_day, c.max_step_Pa, c.output_days);
+    int hits = 0;
+    for (const auto& s : plan)
+      if (s.day == static_cast<double>(parse_date("2016-04-01")) || s.day == static_cast<double>(parse_date("2016-11-01")))
+        ++hits;
+    EXPECT_EQ(hits, 2) << "both DSS window dates are step ends";
+    EXPECT_EQ(c.rate_start_day, parse_date("2016-04-01"));
+    EXPECT_EQ(c.rate_end_day, parse_date("2016-11-01"));
+  }
+}
+
+TEST(ZeerijpCase, LinearWindowRateIsTheCompactionCoefficient) {
+  const fs::path out = fs::path(SSCM_TEST_OUT) / "zeerijp_linear";
+  fs::remove_all(out);
+  ColumnSolver s(read_column_case(kCase, {"material.kind=\"linear\"", "solver.residual_atol_kPa=1e-6"}), PETSC_COMM_WORLD,
+                 quiet(out));
+  ASSERT_EQ(s.run().status, "ok");
+  const auto rows = log_rows(out / "compaction_log.csv");
+  ASSERT_EQ(rows.size(), 31u);
+  // C_m = 1e-4 /MPa = 1e-5 /bar, alpha = 1. The window change of a block's strain is 1.4e-5; a
+  // residual of 1e-3 Pa moves it by 1e-3 / 1e10 = 1e-13: 1e-7 relative is what the rate resolves.
+  for (const auto& r : rows) EXPECT_NEAR(r[5], 1e-5, 1e-7 * 1e-5) << "block " << r[0];
+}
+
+TEST(ZeerijpCase, RticmWindowRateEqualsASinglePointAlongTheBlockStressPath) {
+  const fs::path out = fs::path(SSCM_TEST_OUT) / "zeerijp_rticm";
+  fs::remove_all(out);
+  // Every block its own point: with the case's classes, blocks share a point and differ from it to
+  // first order only (measured: up to 1 % in the window rate, blocks 16 and 31).
+  const ColumnCase c = read_column_case(
+      kCase, {"material.kind=\"rticm\"", "solver.residual_atol_kPa=1e-6", "material.class_porosity_width=0"});
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(out));
+  const RunSummary r = s.run();
+  ASSERT_EQ(r.status, "ok");
+  ASSERT_EQ(r.cuts, 0);
+  const auto rows = log_rows(out / "compaction_log.csv");
+  const ColumnGeometry& g = s.geometry();
+  const PressureHistory h = PressureHistory::read(c.history_path);
+  const auto plan = plan_steps(h, c.start_day, c.end_day, c.max_step_Pa, c.output_days);
+  for (const std::size_t i : {std::size_t{0}, std::size_t{15}, std::size_t{30}}) {
+    const Cell& cell = g.cells[i];
+    coupling::SurrogateInSitu in_situ;
+    in_situ.porosity = cell.porosity;
+    in_situ.sigma_v0_MPa = cell.sigma_v0_eff_Pa * 1e-6;
+    in_situ.sigma_h0_MPa = cell.sigma_h0_eff_Pa * 1e-6;
+    rticm::Parameters p = c.material.rticm;
+    p.compressibility_per_MPa = c.material.C_m_per_MPa;
+    p.sigma_ref_MPa = in_situ.sigma_v0_MPa;
+    coupling::RticmPoint point(p, in_situ);
+    const double p0 = g.pore_pressure_Pa(i, h.pressure_Pa(static_cast<double>(c.start_day)));
+    double day = static_cast<double>(c.start_day), eps = 0.0, eps_w0 = 0.0, eps_w1 = 0.0;
+    for (const auto& step : plan) {
+      const double dt = (step.day - day) * 86400.0;
+      const double target = cell.sigma_v0_eff_Pa + c.biot * (p0 - g.pore_pressure_Pa(i, step.pressure_Pa));
+      for (int it = 0; it < 50; ++it) {
+        const coupling::Trial& t = point.trial(eps, dt);
+        ASSERT_TRUE(t.ok()) << t.reason;
+        const double res = t.response.sigma_v_Pa - target;
+        if (std::abs(res) < 1e-6) break;
+        eps -= res / t.response.tangent_Pa;
+      }
+      point.commit(eps, dt);
+      day = step.day;
+      if (day == static_cast<double>(c.rate_start_day)) eps_w0 = eps;
+      if (day == static_cast<double>(c.rate_end_day)) eps_w1 = eps;
+    }
+    const double dp_bar = (g.pore_pressure_Pa(i, h.pressure_Pa(static_cast<double>(c.rate_start_day))) -
+                           g.pore_pressure_Pa(i, h.pressure_Pa(static_cast<double>(c.rate_end_day)))) * 1e-5;
+    const double single = (eps_w1 - eps_w0) / dp_bar;
+    // Both solve the same equilibria to residuals below 1e-3 Pa (1e-13 in strain over a window
+    // change of 1.2e-5): 1e-6 relative.
+    EXPECT_NEAR(rows[i][5], single, 1e-6 * single) << "block " << cell.block;
+  }
+}
+
+}  // namespace
+}  // namespace sscm::reservoir
