@@ -865,38 +865,7 @@ SSCM_FMI2_EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2Statu
 
 // The exported functions have exactly the standard's types.
 #define SSCM_CHECK_TYPE(f) static_assert(std::is_same_v<decltype(&f), f##TYPE*>, #f " has the wrong signature")
-SSCM_CHECK_TYPE(fmi2GetTypesPlatform);
-SSCM_CHECK_TYPE(fmi2GetVersion);
-SSCM_CHECK_TYPE(fmi2SetDebugLogging);
-SSCM_CHECK_TYPE(fmi2Instantiate);
-SSCM_CHECK_TYPE(fmi2FreeInstance);
-SSCM_CHECK_TYPE(fmi2SetupExperiment);
-SSCM_CHECK_TYPE(fmi2EnterInitializationMode);
-SSCM_CHECK_TYPE(fmi2ExitInitializationMode);
-SSCM_CHECK_TYPE(fmi2Terminate);
-SSCM_CHECK_TYPE(fmi2Reset);
-SSCM_CHECK_TYPE(fmi2GetReal);
-SSCM_CHECK_TYPE(fmi2GetInteger);
-SSCM_CHECK_TYPE(fmi2GetBoolean);
-SSCM_CHECK_TYPE(fmi2GetString);
-SSCM_CHECK_TYPE(fmi2SetReal);
-SSCM_CHECK_TYPE(fmi2SetInteger);
-SSCM_CHECK_TYPE(fmi2SetBoolean);
-SSCM_CHECK_TYPE(fmi2SetString);
-SSCM_CHECK_TYPE(fmi2GetFMUstate);
-SSCM_CHECK_TYPE(fmi2SetFMUstate);
-SSCM_CHECK_TYPE(fmi2FreeFMUstate);
-SSCM_CHECK_TYPE(fmi2SerializedFMUstateSize);
-SSCM_CHECK_TYPE(fmi2SerializeFMUstate);
-SSCM_CHECK_TYPE(fmi2DeSerializeFMUstate);
-SSCM_CHECK_TYPE(fmi2GetDirectionalDerivative);
-SSCM_CHECK_TYPE(fmi2SetRealInputDerivatives);
-SSCM_CHECK_TYPE(fmi2GetRealOutputDerivatives);
-SSCM_CHECK_TYPE(fmi2DoStep);
-SSCM_CHECK_TYPE(fmi2CancelStep);
-SSCM_CHECK_TYPE(fmi2GetStatus);
-SSCM_CHECK_TYPE(fmi2GetRealStatus);
-SSCM_CHECK_TYPE(fmi2GetIntegerStatus);
-SSCM_CHECK_TYPE(fmi2GetBooleanStatus);
-SSCM_CHECK_TYPE(fmi2GetStringStatus);
+#define SSCM_CHECK_ONE(name) SSCM_CHECK_TYPE(fmi2##name);
+SSCM_FMI2_FUNCTIONS(SSCM_CHECK_ONE)
+#undef SSCM_CHECK_ONE
 #undef SSCM_CHECK_TYPE

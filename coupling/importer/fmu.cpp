@@ -28,42 +28,10 @@ namespace fs = std::filesystem;
 // Fmu
 
 struct Fmu::Api {
-  // Common functions (25).
-  fmi2GetTypesPlatformTYPE* GetTypesPlatform = nullptr;
-  fmi2GetVersionTYPE* GetVersion = nullptr;
-  fmi2SetDebugLoggingTYPE* SetDebugLogging = nullptr;
-  fmi2InstantiateTYPE* Instantiate = nullptr;
-  fmi2FreeInstanceTYPE* FreeInstance = nullptr;
-  fmi2SetupExperimentTYPE* SetupExperiment = nullptr;
-  fmi2EnterInitializationModeTYPE* EnterInitializationMode = nullptr;
-  fmi2ExitInitializationModeTYPE* ExitInitializationMode = nullptr;
-  fmi2TerminateTYPE* Terminate = nullptr;
-  fmi2ResetTYPE* Reset = nullptr;
-  fmi2GetRealTYPE* GetReal = nullptr;
-  fmi2GetIntegerTYPE* GetInteger = nullptr;
-  fmi2GetBooleanTYPE* GetBoolean = nullptr;
-  fmi2GetStringTYPE* GetString = nullptr;
-  fmi2SetRealTYPE* SetReal = nullptr;
-  fmi2SetIntegerTYPE* SetInteger = nullptr;
-  fmi2SetBooleanTYPE* SetBoolean = nullptr;
-  fmi2SetStringTYPE* SetString = nullptr;
-  fmi2GetFMUstateTYPE* GetFMUstate = nullptr;
-  fmi2SetFMUstateTYPE* SetFMUstate = nullptr;
-  fmi2FreeFMUstateTYPE* FreeFMUstate = nullptr;
-  fmi2SerializedFMUstateSizeTYPE* SerializedFMUstateSize = nullptr;
-  fmi2SerializeFMUstateTYPE* SerializeFMUstate = nullptr;
-  fmi2DeSerializeFMUstateTYPE* DeSerializeFMUstate = nullptr;
-  fmi2GetDirectionalDerivativeTYPE* GetDirectionalDerivative = nullptr;
-  // Co-Simulation functions (9).
-  fmi2SetRealInputDerivativesTYPE* SetRealInputDerivatives = nullptr;
-  fmi2GetRealOutputDerivativesTYPE* GetRealOutputDerivatives = nullptr;
-  fmi2DoStepTYPE* DoStep = nullptr;
-  fmi2CancelStepTYPE* CancelStep = nullptr;
-  fmi2GetStatusTYPE* GetStatus = nullptr;
-  fmi2GetRealStatusTYPE* GetRealStatus = nullptr;
-  fmi2GetIntegerStatusTYPE* GetIntegerStatus = nullptr;
-  fmi2GetBooleanStatusTYPE* GetBooleanStatus = nullptr;
-  fmi2GetStringStatusTYPE* GetStringStatus = nullptr;
+  // One pointer per function of SSCM_FMI2_FUNCTIONS (coupling/fmi2/fmi2_abi.h).
+#define SSCM_DECLARE(name) fmi2##name##TYPE* name = nullptr;
+  SSCM_FMI2_FUNCTIONS(SSCM_DECLARE)
+#undef SSCM_DECLARE
 };
 
 struct Fmu::TempDir {
@@ -144,40 +112,9 @@ Fmu::Fmu(const fs::path& fmu_or_directory) {
   Api& a = *api_;
   std::vector<std::string> missing;
   const Library& l = *library_;
-  l.load(a.GetTypesPlatform, "fmi2GetTypesPlatform", missing);
-  l.load(a.GetVersion, "fmi2GetVersion", missing);
-  l.load(a.SetDebugLogging, "fmi2SetDebugLogging", missing);
-  l.load(a.Instantiate, "fmi2Instantiate", missing);
-  l.load(a.FreeInstance, "fmi2FreeInstance", missing);
-  l.load(a.SetupExperiment, "fmi2SetupExperiment", missing);
-  l.load(a.EnterInitializationMode, "fmi2EnterInitializationMode", missing);
-  l.load(a.ExitInitializationMode, "fmi2ExitInitializationMode", missing);
-  l.load(a.Terminate, "fmi2Terminate", missing);
-  l.load(a.Reset, "fmi2Reset", missing);
-  l.load(a.GetReal, "fmi2GetReal", missing);
-  l.load(a.GetInteger, "fmi2GetInteger", missing);
-  l.load(a.GetBoolean, "fmi2GetBoolean", missing);
-  l.load(a.GetString, "fmi2GetString", missing);
-  l.load(a.SetReal, "fmi2SetReal", missing);
-  l.load(a.SetInteger, "fmi2SetInteger", missing);
-  l.load(a.SetBoolean, "fmi2SetBoolean", missing);
-  l.load(a.SetString, "fmi2SetString", missing);
-  l.load(a.GetFMUstate, "fmi2GetFMUstate", missing);
-  l.load(a.SetFMUstate, "fmi2SetFMUstate", missing);
-  l.load(a.FreeFMUstate, "fmi2FreeFMUstate", missing);
-  l.load(a.SerializedFMUstateSize, "fmi2SerializedFMUstateSize", missing);
-  l.load(a.SerializeFMUstate, "fmi2SerializeFMUstate", missing);
-  l.load(a.DeSerializeFMUstate, "fmi2DeSerializeFMUstate", missing);
-  l.load(a.GetDirectionalDerivative, "fmi2GetDirectionalDerivative", missing);
-  l.load(a.SetRealInputDerivatives, "fmi2SetRealInputDerivatives", missing);
-  l.load(a.GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives", missing);
-  l.load(a.DoStep, "fmi2DoStep", missing);
-  l.load(a.CancelStep, "fmi2CancelStep", missing);
-  l.load(a.GetStatus, "fmi2GetStatus", missing);
-  l.load(a.GetRealStatus, "fmi2GetRealStatus", missing);
-  l.load(a.GetIntegerStatus, "fmi2GetIntegerStatus", missing);
-  l.load(a.GetBooleanStatus, "fmi2GetBooleanStatus", missing);
-  l.load(a.GetStringStatus, "fmi2GetStringStatus", missing);
+#define SSCM_LOAD(name) l.load(a.name, "fmi2" #name, missing);
+  SSCM_FMI2_FUNCTIONS(SSCM_LOAD)
+#undef SSCM_LOAD
   if (!missing.empty()) {
     std::string list;
     for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;

@@ -12,3 +12,18 @@ gtest_discover_tests(test_fmi2_conformance TEST_PREFIX "fmi2." DISCOVERY_TIMEOUT
 
 # The packaging checks (exports, archive, ldd, XML schema) of this and the other FMUs are in
 # tests/coupling/CMakeLists.txt.
+
+# The project's FMI 2.0 declarations against the standard's headers (static_asserts), built only
+# where shared/fmi2-headers/ is (as the schema checks, reported as skipped otherwise).
+set(SSCM_FMI2_HEADERS_DIR ${PROJECT_SOURCE_DIR}/../shared/fmi2-headers CACHE PATH
+    "Folder with the FMI 2.0 standard's C headers (fmi2Functions.h)")
+if(EXISTS ${SSCM_FMI2_HEADERS_DIR}/fmi2Functions.h)
+  add_executable(test_fmi2_abi test_fmi2_abi.cpp)
+  target_include_directories(test_fmi2_abi PRIVATE ${PROJECT_SOURCE_DIR} ${SSCM_FMI2_HEADERS_DIR})
+  target_link_libraries(test_fmi2_abi PRIVATE GTest::gtest_main)
+  gtest_discover_tests(test_fmi2_abi TEST_PREFIX "fmi2." DISCOVERY_TIMEOUT 60)
+else()
+  add_test(NAME fmi2.abi_against_standard_headers
+    COMMAND sh -c "echo 'SKIP: needs the FMI 2.0 headers in ${SSCM_FMI2_HEADERS_DIR} (set SSCM_FMI2_HEADERS_DIR)'; exit 77")
+  set_tests_properties(fmi2.abi_against_standard_headers PROPERTIES SKIP_RETURN_CODE 77)
+endif()

@@ -42,14 +42,7 @@ inline void record_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi
       {instance ? instance : "", status, category ? category : "", buf});
 }
 
-#define SSCM_FMI2_FUNCTIONS(X)                                                                                  \
-  X(GetTypesPlatform) X(GetVersion) X(SetDebugLogging) X(Instantiate) X(FreeInstance) X(SetupExperiment)       \
-  X(EnterInitializationMode) X(ExitInitializationMode) X(Terminate) X(Reset) X(GetReal) X(GetInteger)          \
-  X(GetBoolean) X(GetString) X(SetReal) X(SetInteger) X(SetBoolean) X(SetString) X(GetFMUstate) X(SetFMUstate) \
-  X(FreeFMUstate) X(SerializedFMUstateSize) X(SerializeFMUstate) X(DeSerializeFMUstate)                        \
-  X(GetDirectionalDerivative) X(SetRealInputDerivatives) X(GetRealOutputDerivatives) X(DoStep) X(CancelStep)   \
-  X(GetStatus) X(GetRealStatus) X(GetIntegerStatus) X(GetBooleanStatus) X(GetStringStatus)
-
+// SSCM_FMI2_FUNCTIONS: the 34 names, from coupling/fmi2/fmi2_abi.h.
 struct FmuApi {
 #define SSCM_DECLARE(f) fmi2##f##TYPE* f = nullptr;
   SSCM_FMI2_FUNCTIONS(SSCM_DECLARE)
