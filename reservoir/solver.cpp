@@ -241,7 +241,6 @@ struct ColumnSolver::Impl {
     }
     class_data.assign(mine.size(), 0.0);
     MPI_Allreduce(mine.data(), class_data.data(), static_cast<int>(mine.size()), MPI_DOUBLE, MPI_SUM, comm);
-    secant_update(eps_class);
     refused_class = -1;
     refusal = coupling::Refusal::none;
     for (std::size_t k = 0; k < classes.size(); ++k) {
@@ -251,33 +250,6 @@ struct ColumnSolver::Impl {
       if (refused_class < 0 || code == coupling::Refusal::material_failure) {
         if (refusal != coupling::Refusal::material_failure) refused_class = static_cast<int>(k);
         refusal = std::max(refusal, code);
-      }
-    }
-  }
-
-  // Points whose tangent is a secant from the committed state (the RVE) make Newton a chord
-  // method, converging linearly (measured: a factor 0.2 per iteration on a DEM column). Within a
-  // step, the secant through the class's last two accepted trials is used instead (the secant
-  // method, order 1.6) when it is positive and finite. Every rank holds the same class_data, so
-  // every rank makes the same choice; the memory is reset at the start of each step attempt.
-  std::vector<double> secant_eps, secant_sigma;  // the class's previous trial in this step (NaN: none)
-  void reset_secants() {
-    secant_eps.assign(classes.size(), std::nan(""));
-    secant_sigma.assign(classes.size(), std::nan(""));
-  }
-  void secant_update(const std::vector<double>& eps_class) {
-    if (secant_eps.size() != classes.size()) reset_secants();
-    for (std::size_t k = 0; k < classes.size(); ++k) {
-      double* d = &class_data[k * f_count];
-      if (d[f_refusal] != 0.0 || d[f_tangent_exact] != 0.0) continue;
-      const double de = eps_class[k] - secant_eps[k];
-      if (std::isfinite(de) && std::abs(de) > 1e-12) {
-        const double t = (d[f_sigma_v] - secant_sigma[k]) / de;
-        if (std::isfinite(t) && t > 0.0) d[f_tangent] = t;
-      }
-      if (!(std::isfinite(de) && std::abs(de) <= 1e-12)) {
-        secant_eps[k] = eps_class[k];
-        secant_sigma[k] = d[f_sigma_v];
       }
     }
   }
@@ -452,7 +424,6 @@ struct ColumnSolver::Impl {
   }
 
   void start_step(double day) {
-    reset_secants();
     day_end = day;
     dt_s = (day - day_committed) * 86400.0;
     pressure_ref_end_Pa = history.pressure_Pa(day);
