@@ -20,7 +20,8 @@
 // cell per point both are zero beyond the consolidation mismatch. Jacobian: dF/du from
 // d sigma'_i / d eps_i = T_c, a tridiagonal matrix.
 //
-// Each depletion step is one SNESSolve; every residual is one batch of trials (coupling's
+// Each depletion step is one SNESSolve, started from the last converged increment scaled by the
+// step's pressure change; every residual is one batch of trials (coupling's
 // PointSet, threads over the points of a rank), so the committed states are never touched and
 // the solver needs no rollback. A refused trial raises SNESSetFunctionDomainError and the step is
 // cut in half (up to max_cuts times); a material failure stops the run naming the cell.
