@@ -14,12 +14,13 @@ sscm_test(test_dem_core
   dem/core/test_rolling.cpp
   dem/core/test_walls_stress.cpp
   dem/core/test_neighbour.cpp
-  dem/core/test_determinism.cpp)
+  dem/core/test_determinism.cpp
+  dem/core/test_history_retention.cpp)
 sscm_test(test_dem_config dem/config/test_sample_config.cpp dem/config/test_run_case.cpp)
 sscm_test(test_dem_io dem/io/test_io.cpp)
 sscm_test(test_dem_packing dem/packing/test_packing.cpp)
 sscm_test(test_dem_contact dem/contact/test_sscm.cpp dem/contact/test_correlations.cpp)
-sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp)
+sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp dem/rve/test_protocol.cpp)
 
 # Command-line behaviour: a bad case file gives one clear line naming the key, and exit 1.
 foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)

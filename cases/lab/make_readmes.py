@@ -66,6 +66,16 @@ def disagreement(sample, ev, k1, k2):
             "not changed any constant.")
 
 
+def largest_q(r):
+    """The largest q of a triaxial run (runs from before issue 10 called it the peak)."""
+    return r.get("max_differential_stress_MPa", r.get("peak_differential_stress_MPa"))
+
+
+def peak_q(r):
+    """The peak: a maximum q fell past (the stop rule's past_peak), else None."""
+    return largest_q(r) if r.get("past_peak") else None
+
+
 def status(s):
     return "ok" if s["status"] == "ok" else f"**{s['status']}** (in: {s['failed_stage']})"
 
@@ -130,7 +140,8 @@ def write(sample):
             out += ["The last cycle did not complete: the run stopped with the status above, and no number is "
                     "reported for it."]
         out += [""]
-    tri = [(c, load(sample, c)) for c in ("triaxial_pc20", "triaxial_pc20_cyclic", "triaxial_pc40_cyclic", "size_1p5")]
+    tri = [(c, load(sample, c)) for c in ("triaxial_pc20", "triaxial_pc20_cyclic", "triaxial_pc40", "triaxial_pc40_cyclic",
+                                          "size_1p5")]
     tri = [(c, s) for c, s in tri if s]
     if tri:
         out += ["## Triaxial compression (`triaxial_*.toml`, Figs. 8, 10, 11, 12)",
@@ -140,36 +151,54 @@ def write(sample):
                 "20 to 40 MPa shifts the angle between a failed grain's two critical cracks toward acute angles,",
                 "and the cracks toward contacts normal to the axis.",
                 "",
-                "| case | status | peak q (MPa) | axial strain at peak (from P_c) | past peak | failed grains | wall s |",
-                "|---|---|---|---|---|---|---|"]
+                "| case | status | peak q (MPa) | q at breakdown (MPa; grains removed) | largest q (MPa) "
+                "| axial strain at peak or largest q (from P_c) | failed grains | wall s |",
+                "|---|---|---|---|---|---|---|---|"]
         for c, s in tri:
             r = s["results"]
-            out.append(f"| {c} | {status(s)} | {r['peak_differential_stress_MPa']:.1f} | {r['axial_strain_at_peak']:.4f} "
-                       f"| {'yes' if r.get('past_peak') else 'no'} | {s['broken_grains']} | {s['wall_seconds']:.0f} |")
+            pk = peak_q(r)
+            qb = r.get("breakdown_differential_stress_MPa")
+            at = r.get("axial_strain_at_max", r.get("axial_strain_at_peak"))
+            peak_text = f"{pk:.1f}" if pk is not None else "— (no peak)"
+            breakdown_text = f"{qb:.1f} ({100 * r['removed_fraction_at_breakdown']:.1f} %)" if qb is not None else "—"
+            out.append(f"| {c} | {status(s)} | {peak_text} | {breakdown_text} | {largest_q(r):.1f} | {at:.4f} "
+                       f"| {s['broken_grains']} | {s['wall_seconds']:.0f} |")
         by = dict(tri)
         if "triaxial_pc20" in by and "triaxial_pc20_cyclic" in by:
-            m = by["triaxial_pc20"]["results"]["peak_differential_stress_MPa"]
-            cy = by["triaxial_pc20_cyclic"]["results"]["peak_differential_stress_MPa"]
-            out += ["", f"Cyclic against monotonic at P_c = 20 MPa: peak q {cy:.1f} against {m:.1f} MPa "
-                    f"({100 * (cy / m - 1):+.1f} %): the cyclic envelope follows the monotonic curve, as in the paper."]
-        if "triaxial_pc20_cyclic" in by and "triaxial_pc40_cyclic" in by:
-            q20 = by["triaxial_pc20_cyclic"]["results"]["peak_differential_stress_MPa"]
-            q40 = by["triaxial_pc40_cyclic"]["results"]["peak_differential_stress_MPa"]
-            if q40 <= 1.05 * q20:
-                out += ["", f"**Disagreement**: at P_c = 40 MPa the largest q ({q40:.1f} MPa) is not above the P_c = 20 MPa "
-                        f"value ({q20:.1f} MPa), where a frictional aggregate gains strength with confinement. Here grain "
-                        "failure, not sliding, ends the runs: at 40 MPa more contacts start near their failure force "
-                        "(F_c = K_IC sqrt(r^3/kappa)), grains are removed sooner and the 5 % breakdown limit is reached "
-                        "at a lower q. The removal rule and the breakdown limit are what to examine next; no constant "
-                        "was changed."]
+            m = peak_q(by["triaxial_pc20"]["results"])
+            cy = peak_q(by["triaxial_pc20_cyclic"]["results"])
+            if m is not None and cy is not None:
+                out += ["", f"Cyclic against monotonic at P_c = 20 MPa: peak q {cy:.1f} against {m:.1f} MPa "
+                        f"({100 * (cy / m - 1):+.1f} %): the cyclic envelope follows the monotonic curve, as in the paper."]
+        at40 = [by[c] for c in ("triaxial_pc40", "triaxial_pc40_cyclic") if c in by]
+        if at40 and all(peak_q(s["results"]) is None for s in at40):
+            q40 = max(largest_q(s["results"]) for s in at40)
+            falling = [s for s in at40 if "breakdown_differential_stress_MPa" in s["results"]
+                       and s["results"]["breakdown_differential_stress_MPa"] < 0.95 * largest_q(s["results"])]
+            how = ("while q is still rising" if not falling else
+                   "after q had already fallen from its largest value (in "
+                   + ", ".join(f"{s['case']}: {largest_q(s['results']):.1f} to "
+                               f"{s['results']['breakdown_differential_stress_MPa']:.1f} MPa" for s in falling)
+                   + ", within less than the 0.2 % of strain the peak rule asks for)")
+            crack1 = at40[0]["results"].get("grains_with_one_critical_crack_after_consolidation")
+            out += ["", f"**No strength at P_c = 40 MPa from these runs**: they stop with `breakdown` (the removed-grain "
+                    f"limit, {100 * at40[0].get('breakdown_removed_fraction', 0.05):g} %) {how}, so they report a q at "
+                    f"breakdown and no peak (largest q {q40:.1f} MPa); neither is compared with the 20 MPa peak as a "
+                    "strength. Grain failure, not sliding, ends these runs"
+                    + (f" ({crack1} grains hold a critical crack after the consolidation to 40 MPa: the failures come "
+                       "with the axial load)" if crack1 is not None else "")
+                    + ". q against the removed-grain fraction at 20 and 40 MPa, with limits of 5, 10 and 20 % and with "
+                    "the quasi-static removal variant: `../strength/README.md`. No constant was changed."]
         if "size_1p5" in by and "triaxial_pc20" in by:
-            a = by["triaxial_pc20"]["results"]["peak_differential_stress_MPa"]
-            b = by["size_1p5"]["results"]["peak_differential_stress_MPa"]
-            out += ["", f"**Size effect** (Fig. 12; paper: scaling the box by 1.5 changes the curve 'virtually' not at all): "
-                    f"peak q {a:.1f} MPa at 1x, {b:.1f} MPa at 1.5x ({100 * (b / a - 1):+.1f} %), one seed each."]
+            a = peak_q(by["triaxial_pc20"]["results"])
+            b = peak_q(by["size_1p5"]["results"])
+            if a is not None and b is not None:
+                out += ["", f"**Size effect** (Fig. 12; paper: scaling the box by 1.5 changes the curve 'virtually' not at all): "
+                        f"peak q {a:.1f} MPa at 1x, {b:.1f} MPa at 1.5x ({100 * (b / a - 1):+.1f} %), one seed each."]
         out += ["",
-                "A run that stops with `breakdown` (more than 5 % of the grains failed) reports the largest q it",
-                "carried before, marked 'not past peak' when q had not yet fallen 5 % below it.",
+                "A peak is a maximum that q has fallen 5 % below (after a further 0.2 % of axial strain). A run",
+                "that stops with `breakdown` (more than `breakdown_removed_fraction` of the grains failed, 5 % by",
+                "default) reports q at breakdown and the largest q, and no peak unless q had fallen past one.",
                 "",
                 "Crack statistics of the failed grains, P_c = 20 against 40 MPa (cyclic runs):",
                 "",

@@ -42,11 +42,18 @@ def main(out):
         if rate is not None:
             a.set_title(f"uniaxial strain: {rate:.3g} /bar (mean), {res['compaction_rate_per_bar_tangent']:.3g} /bar (tangent)")
         del st
-    elif "peak_differential_stress_MPa" in res:  # triaxial
+    elif "confining_MPa" in res:  # triaxial
         a.plot(c["eps_z"], c["differential_stress_MPa"], "k-", lw=1)
         a.set_xlabel("axial strain ε_z")
         a.set_ylabel("differential stress q (MPa)")
-        a.set_title(f"triaxial P_c = {res['confining_MPa']:g} MPa: peak q = {res['peak_differential_stress_MPa']:.1f} MPa")
+        # A peak only past a maximum (issue 10); a breakdown run ends with q at breakdown.
+        if res.get("past_peak") and "peak_differential_stress_MPa" in res:
+            what = f"peak q = {res['peak_differential_stress_MPa']:.1f} MPa"
+        elif "breakdown_differential_stress_MPa" in res:
+            what = f"q at breakdown = {res['breakdown_differential_stress_MPa']:.1f} MPa (no peak)"
+        else:
+            what = f"largest q = {res.get('max_differential_stress_MPa', res.get('peak_differential_stress_MPa', 0)):.1f} MPa (no peak)"
+        a.set_title(f"triaxial P_c = {res['confining_MPa']:g} MPa: {what}")
     else:  # hydrostatic
         a.plot(c["eps_vol"], c["mean_stress_MPa"], "k-", lw=1)
         a.plot(c["eps_vol"][eq], c["mean_stress_MPa"][eq], "ko", ms=3)

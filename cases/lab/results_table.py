@@ -12,15 +12,33 @@ root = args[0] if args else "out/lab_runs"
 into_readme = "--readme" in sys.argv  # rewrite the table inside cases/lab/README.md
 
 
+def triaxial_headline(r):
+    """A peak only past a maximum; a run stopped by the removed-grain limit: q at breakdown."""
+    if "max_differential_stress_MPa" not in r:  # a run from before issue 10: its "peak" is the largest q
+        if r.get("past_peak"):
+            return f"peak q = {r['peak_differential_stress_MPa']:.1f} MPa at ε_z = {r['axial_strain_at_peak']:.4f}"
+        return f"no peak; largest q = {r['peak_differential_stress_MPa']:.1f} MPa at ε_z = {r['axial_strain_at_peak']:.4f}"
+    if r.get("past_peak"):
+        text = f"peak q = {r['peak_differential_stress_MPa']:.1f} MPa at ε_z = {r['axial_strain_at_peak']:.4f}"
+    else:
+        text = f"no peak; largest q = {r['max_differential_stress_MPa']:.1f} MPa at ε_z = {r['axial_strain_at_max']:.4f}"
+    if "breakdown_differential_stress_MPa" in r:
+        text += (f"; q at breakdown = {r['breakdown_differential_stress_MPa']:.1f} MPa "
+                 f"({100 * r['removed_fraction_at_breakdown']:.1f} % of the grains removed, ε_z = {r['axial_strain_at_breakdown']:.4f})")
+    return text
+
+
 def headline(r):
     if "compaction_rate_per_bar" in r:
+        # Rates from the measured stresses (issue 10); older runs divided by the target change.
         return (f"compaction {r['compaction_rate_per_bar']:.3g} /bar (mean 35→67 MPa), "
-                f"{r['compaction_rate_per_bar_tangent']:.3g} /bar (tangent at 67)")
+                f"{r['compaction_rate_per_bar_tangent']:.3g} /bar (tangent at 67)"
+                + (f"; largest σ1' error {r['largest_axial_stress_error_MPa']:.2f} MPa"
+                   if "largest_axial_stress_error_MPa" in r else ""))
     if "depletion_reached_MPa" in r:
         return f"reached σ1' = {r['depletion_reached_MPa']:g} MPa"
-    if "peak_differential_stress_MPa" in r:
-        return (f"peak q = {r['peak_differential_stress_MPa']:.1f} MPa at ε_z = {r['axial_strain_at_peak']:.4f}"
-                + ("" if r.get("past_peak") else " (not past peak)"))
+    if "confining_MPa" in r:
+        return triaxial_headline(r)
     if "permanent_volumetric_strain" in r and max(r["permanent_volumetric_strain"] + [0]) < 1e-4:
         # Elastic: bulk stiffness K = dp / d eps_v over the first and the last loading interval.
         pk, ev = [r["reference_state_MPa"]] + r["peaks_MPa"], [0.0] + r["volumetric_strain_at_peak"]

@@ -13,7 +13,7 @@ bin=${SSCM_BIN:-build/bin/sscm-rve}
 if [ $# -eq 0 ]; then
   set -- cases/lab/phi*/uniaxial_depletion.toml cases/lab/phi*/elastic.toml cases/lab/phi*/cycles.toml \
          cases/lab/phi*/triaxial_pc20.toml cases/lab/uniaxial_sweep/*.toml cases/lab/phi*/triaxial_pc20_cyclic.toml \
-         cases/lab/phi*/triaxial_pc40_cyclic.toml cases/lab/phi264/size_1p5.toml
+         cases/lab/phi*/triaxial_pc40_cyclic.toml cases/lab/phi*/triaxial_pc40.toml cases/lab/phi264/size_1p5.toml
 fi
 run_one() {
   local c=$1 d

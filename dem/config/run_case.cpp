@@ -194,7 +194,15 @@ constexpr std::string_view kClayReferenceKey = "clay_reference_stress_MPa";
 struct Material {
   SscmParams particle_law;
   bool correlated = false;
+  double history_retention = 0.0;  // m
 };
+
+// [material] shear: the keyword table of the shear-spring forms (geometry.hpp, ShearForm).
+constexpr std::array<std::pair<std::string_view, ShearForm>, 3> kShearForms{{
+    {"total", ShearForm::total},
+    {"incremental", ShearForm::incremental},
+    {"incremental_scaled", ShearForm::incremental_scaled},
+}};
 
 Material read_material(TableReader& material, double porosity) {
   const bool correlated = material.boolean_or("correlated", false);
@@ -218,7 +226,18 @@ Material read_material(TableReader& material, double porosity) {
   }
   const double clay_reference_MPa =
       material.number_or(kClayReferenceKey, SscmParams{}.clay_reference_stress / kPaPerMPa, "MPa");
+  // Issue 10, items 1-2 (cases/lab/README.md, "Interpretation choices").
+  const std::string shear = material.string_or("shear", "total");
+  // Default: the film thickness T_c (beyond it the film of one grain no longer reaches the other;
+  // cases/lab/README.md, "Interpretation choices"); 0 resets on opening as before issue 10.
+  // (A T_c out of range is reported by validate() below, not as a retention.)
+  const double retention_um = material.number_or("history_retention_um", std::max(0.0, paper.T_c_um), "micrometres");
   material.finish();
+  const auto shear_form = std::find_if(kShearForms.begin(), kShearForms.end(),
+                                       [&](const auto& entry) { return entry.first == shear; });
+  if (shear_form == kShearForms.end())
+    material.fail("shear", fmt::format("must be \"total\", \"incremental\" or \"incremental_scaled\"; got \"{}\"", shear));
+  material.check_range("history_retention_um", retention_um, 0.0, kInf, false, true);
   if (!correlation_error.empty()) {
     material.fail("correlated",
                   fmt::format("{} (sample.porosity = {})", correlation_error, format_number(porosity)));
@@ -226,11 +245,13 @@ Material read_material(TableReader& material, double porosity) {
 
   Material out;
   out.correlated = correlated;
+  out.history_retention = retention_um * 1e-6;
   try {
     out.particle_law =
         SscmParams::from_paper_units(paper.E_g_GPa, paper.R_r, paper.C_el_table, paper.delta_c_um, paper.k_r,
                                      paper.gamma, paper.T_c_um, paper.K_IC_MPa_sqrt_m, paper.kappa, paper.mu);
     out.particle_law.clay_reference_stress = clay_reference_MPa * kPaPerMPa;
+    out.particle_law.shear_form = shear_form->second;
     out.particle_law.validate();
   } catch (const std::invalid_argument& error) {
     // validate() says "SSCM: <name> must ...; got <SI value>": name the key of the file and
@@ -276,6 +297,7 @@ rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
   out.max_steps_per_stage = numerics.integer_or("max_steps_per_stage", defaults.max_steps_per_stage);
   out.breakdown_removed_fraction =
       numerics.number_or("breakdown_removed_fraction", defaults.breakdown_removed_fraction);
+  out.hold_after_removal = numerics.boolean_or("hold_after_removal", defaults.hold_after_removal);
   out.skin_fraction = numerics.number_or("skin_fraction", defaults.skin_fraction);
   const std::int64_t threads = numerics.integer_or("threads", defaults.threads);
   out.output_every = numerics.integer_or("output_every_steps", defaults.output_every, "steps");
@@ -652,20 +674,35 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
   const toml::table no_table;
   TableReader walls_reader = walls ? *walls : TableReader(no_table, file_name, "walls");
   const double wall_friction = walls_reader.number_or("friction", 0.0);
+  const bool wall_clay = walls_reader.boolean_or("clay_film", false);
   walls_reader.finish();
   walls_reader.check_range("friction", wall_friction, 0.0, kInf, false, true);
-  // The wall is a rigid plane: the elastic part of the particle law, no clay film to compact,
-  // nothing to crack. validate() holds: mu was checked just above, the rest as the particle law.
+  // The wall is a rigid plane: the elastic part of the particle law, nothing to crack, and no
+  // clay film to compact unless clay_film = true (issue 10, item 3: the grain's film against the
+  // wall). validate() holds: mu was checked just above, the rest as the particle law.
   run.wall_law = run.particle_law;
   run.wall_law.mu = wall_friction;
-  run.wall_law.T_c = 0.0;
+  if (!wall_clay) run.wall_law.T_c = 0.0;
   run.wall_law.K_IC = kInf;
+  run.history_retention = law.history_retention;
 
   if (numerics) {
     run.numerics = read_numerics(*numerics, *root.get("numerics")->as_table());
   } else {
     TableReader empty(no_table, file_name, "numerics");
     run.numerics = read_numerics(empty, no_table);
+  }
+  // The Verlet skin (skin_fraction x the smallest radius, which is at least d_min / 2) must hold
+  // every pair within the retention distance: a skin_fraction the case gives is refused when too
+  // small; the default one is raised by the RVE (skin = max(skin_fraction r_min, retention)).
+  const double skin_lower_bound = run.numerics.skin_fraction * 0.5 * run.sample.d_min_m;
+  if (skin_lower_bound < run.history_retention && numerics &&
+      root.get("numerics")->as_table()->contains("skin_fraction")) {
+    numerics->fail("skin_fraction",
+                   fmt::format("the Verlet skin skin_fraction x d_min / 2 = {} um must be at least "
+                               "material.history_retention_um = {} um; got skin_fraction = {}",
+                               format_number(skin_lower_bound * 1e6), format_number(run.history_retention * 1e6),
+                               format_number(run.numerics.skin_fraction)));
   }
 
   if (!protocol) top.fail("protocol", "missing required table [protocol] (with type = ...)");

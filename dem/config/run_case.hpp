@@ -23,7 +23,9 @@
 //                            # time_step_safety, time_step_s, density_scaling, local_damping,
 //                            # strain_rate_per_s, max_inertial_number, equilibrium_unbalanced_ratio,
 //                            # equilibrium_stress_tolerance, max_steps_per_stage,
-//                            # breakdown_removed_fraction, skin_fraction, threads,
+//                            # breakdown_removed_fraction, hold_after_removal (false:
+//                            # true holds the strain-controlled walls after each grain removal
+//                            # until equilibrium), skin_fraction, threads,
 //                            # output_every_steps, failure_check_every_steps
 //   [protocol]               # type = "uniaxial_depletion" | "hydrostatic_cycles" | "triaxial" |
 //                            # "targets", and that type's keys only (see run_case.cpp)

@@ -6,6 +6,9 @@
 // The law never touches particles, global arrays or the contact list; the engine applies the
 // returned force and torque and stores the returned history.
 #pragma once
+#include <algorithm>
+#include <cstdint>
+
 #include "dem/core/vec3.hpp"
 
 namespace dem {
@@ -45,6 +48,65 @@ inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& s
   const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
   Vec3 s = shear_displacement + g.dt * vt;
   s -= dot(s, n) * n;
+  Vec3 ft = -stiffness * s;
+  const double ft_mag = norm(ft);
+  if (ft_mag > max_force) {
+    const double scale = ft_mag > 0.0 ? max_force / ft_mag : 0.0;
+    ft *= scale;
+    s *= scale;
+  }
+  return {ft, s};
+}
+
+/// How the shear spring carries its force from step to step (issue 10, item 2).
+///   total:       F_t = -k_s(now) s, s the tangential elongation accumulated since the contact
+///                formed (shear_spring_step); a change of k_s changes F_t at once, with no slip.
+///   incremental: PFC's form. The stored force is rotated into the new contact plane (its
+///                magnitude kept), F_t += -k_s(now) v_t dt, then the Coulomb cap. A change of
+///                k_s alone leaves F_t as it is. When k_s falls at fixed F_t the spring's energy
+///                F_t^2 / (2 k_s) rises with no work done: a closed loop (shear out under a high
+///                normal force, back under a low one) hands out (k_hi - k_lo) a^2 / 2 per cycle
+///                (tests/dem/contact/test_sscm.cpp, SscmShear.*).
+///   incremental_scaled: the incremental form, but when k_s falls the stored force falls with it,
+///                F_t *= k_new / k_old (the unloading rule Thornton and co-workers use for
+///                Hertz-Mindlin contacts), so that the spring's energy never rises without work: no loop
+///                creates energy.
+/// 8 bytes wide: the RVE compares parameter sets bytewise (no padding in SscmParams).
+enum class ShearForm : std::int64_t { total = 0, incremental = 1, incremental_scaled = 2 };
+
+/// The case-file keyword of a shear form ([material] shear).
+inline const char* to_string(ShearForm form) {
+  switch (form) {
+    case ShearForm::total: return "total";
+    case ShearForm::incremental: return "incremental";
+    case ShearForm::incremental_scaled: return "incremental_scaled";
+  }
+  return "?";
+}
+
+/// One step of the incremental shear spring (ShearForm::incremental or incremental_scaled).
+/// The state is kept as the elastic elongation s = -F_t / k_s of the last step (m), so the three
+/// forms share one history field: with s_old, k_old (N/m; 0 for a fresh spring) from the last
+/// step and k_new from this one, the stored force F_old = -k_old s_old is rotated into the plane
+/// normal to g.normal (magnitude kept), then F = F_old - k_new v_t dt, i.e.
+///   s = R(s_old) (k_old / k_new) + v_t dt,
+/// with the factor k_old / k_new capped at 1 for incremental_scaled (F_old scaled by k_new/k_old
+/// when the spring softens). Then |k_new s| <= max_force (the Coulomb cap).
+inline ShearSpringStep incremental_shear_spring_step(const ContactGeometry& g, const Vec3& shear_displacement,
+                                                     double old_stiffness, double stiffness, double max_force,
+                                                     ShearForm form) {
+  const Vec3& n = g.normal;
+  // Rotate the stored elongation with the contact plane: project it and restore its length.
+  Vec3 s = shear_displacement - dot(shear_displacement, n) * n;
+  const double in_plane = norm(s);
+  if (in_plane > 0.0) s *= norm(shear_displacement) / in_plane;
+  if (old_stiffness > 0.0) {
+    double factor = old_stiffness / stiffness;
+    if (form == ShearForm::incremental_scaled) factor = std::min(factor, 1.0);
+    s *= factor;
+  }
+  const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
+  s += g.dt * vt;
   Vec3 ft = -stiffness * s;
   const double ft_mag = norm(ft);
   if (ft_mag > max_force) {

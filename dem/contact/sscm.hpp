@@ -14,7 +14,13 @@
 // hot path. It carries (dT, F_clay(dT)) from step to step and takes the increment from there, which
 // needs no exp, log or cbrt in the common case (the 21.5 % depletion case: 1.76x faster, see
 // cases/lab/README.md).
-//   Shear:  incremental spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n.
+//   Shear:  spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n, in the form the
+//           parameters choose (geometry.hpp, ShearForm): the total elongation (F_t = -k_s s, the
+//           default) or PFC's incremental force (F_t += -k_s v_t dt), optionally scaled down when
+//           k_s falls so that no loop creates energy.
+// Opening (issue 10, item 1): while the grains are apart but within the engine's retention
+// distance, the contact keeps the film (dT, F_clay(dT)), F_max (so the crack) and the indented
+// grain, and loses only its shear spring (SscmLaw::opened); beyond it the engine starts afresh.
 // No tension: once d_el <= 0 the contact carries no force, normal or shear. There is no dashpot;
 // energy is dissipated by the clay film, friction and whatever damping the engine applies.
 #pragma once
@@ -48,6 +54,7 @@ struct SscmParams {
   /// Pa, > 0. The stress unit of the clay law (eq. 3 gives the clay stress in MPa, i.e. an implicit
   /// 1 MPa reference). Exposed only as a sensitivity parameter; the paper's value is the default.
   double clay_reference_stress = 1e6;
+  ShearForm shear_form = ShearForm::total;  // how the shear spring carries its force (geometry.hpp)
 
   /// Table 1 units to SI: GPa, -, Table 1 C_el (x 1e-3 m), um, -, -, um, MPa sqrt(m), -, -.
   /// The result is validated (throws std::invalid_argument); clay_reference_stress keeps 1 MPa.
@@ -61,7 +68,9 @@ struct SscmParams {
 
 /// Per-contact SSCM state. Default-constructed = a fresh contact (no clay compaction, no crack).
 struct SscmHistory {
-  Vec3 shear_displacement;             // m, accumulated tangential spring elongation
+  Vec3 shear_displacement;             // m, tangential spring elongation, F_t = -k_s s (for the
+                                       //   incremental forms the elastic one, -F_t / k_s)
+  double shear_stiffness = 0.0;        // N/m, k_s of the last step (0: a fresh spring)
   double clay_thickness_change = 0.0;  // m, compaction dT of the clay film, >= 0, never decreases
   double max_normal_force = 0.0;       // N, largest normal force carried (= F_clay(dT) when clay on)
   // The crack in the indented grain is not stored: eq. 6 is increasing in F_n and the crack never
@@ -143,6 +152,10 @@ inline void SscmParams::validate() const {
   require(mu >= 0.0, "mu must be >= 0", mu);
   require_finite("clay_reference_stress", clay_reference_stress);
   require(clay_reference_stress > 0.0, "clay_reference_stress must be > 0 Pa", clay_reference_stress);
+  require(shear_form == ShearForm::total || shear_form == ShearForm::incremental ||
+              shear_form == ShearForm::incremental_scaled,
+          "shear_form must be total (0), incremental (1) or incremental_scaled (2)",
+          static_cast<double>(static_cast<std::int64_t>(shear_form)));
 }
 
 struct SscmLaw {
@@ -235,6 +248,20 @@ struct SscmLaw {
     return h;
   }
 
+  /// The history of a contact whose grains have just moved apart (effective overlap <= 0) but
+  /// stay within the engine's retention distance: the film, F_max and the indented grain are
+  /// kept (a compacted film does not un-compact because its grains parted by a micron); the
+  /// shear spring, which has nothing left to hold on to, restarts.
+  static History opened(const History& h) {
+    History kept = h;
+    kept.shear_displacement = Vec3{};
+    kept.shear_stiffness = 0.0;
+    return kept;
+  }
+
+  /// Whether resetting this history erases a compacted clay film (the engine counts those).
+  static bool carries_film(const History& h) { return h.clay_thickness_change > 0.0; }
+
   static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g, const History& h) {
     ContactResult<History> out;
     out.history = h;
@@ -247,6 +274,7 @@ struct SscmLaw {
       // The grains have backed off the compacted film: no force at all. The film stays compacted
       // (history kept), the shear spring has nothing to hold on to and restarts.
       out.history.shear_displacement = Vec3{};
+      out.history.shear_stiffness = 0.0;
       return out;
     }
 
@@ -276,13 +304,19 @@ struct SscmLaw {
 
     if (!(p.mu > 0.0)) {
       out.history.shear_displacement = Vec3{};
+      out.history.shear_stiffness = 0.0;
       return out;
     }
-    // Incremental shear spring with the Coulomb cap (geometry.hpp), stiffness k_el / k_r.
+    // Shear spring with the Coulomb cap (geometry.hpp), stiffness k_el / k_r.
     const double shear_stiffness = k_el / p.k_r;
-    const ShearSpringStep shear = shear_spring_step(g, h.shear_displacement, shear_stiffness, p.mu * normal_force);
+    const ShearSpringStep shear =
+        p.shear_form == ShearForm::total
+            ? shear_spring_step(g, h.shear_displacement, shear_stiffness, p.mu * normal_force)
+            : incremental_shear_spring_step(g, h.shear_displacement, h.shear_stiffness, shear_stiffness,
+                                            p.mu * normal_force, p.shear_form);
     out.tangential_force = shear.force;
     out.history.shear_displacement = shear.shear_displacement;
+    out.history.shear_stiffness = shear_stiffness;
     return out;
   }
 

@@ -8,11 +8,16 @@
 // step n with the sign of the half-step velocity v(n - 1/2) — the same choice PFC's leapfrog
 // makes. Contacts (particle pairs in the Verlet list, and particle-wall candidates) carry the
 // law's history; a Verlet rebuild carries the history over, keyed by the particle pair.
+// When a contact opens (effective overlap <= 0) the law keeps what it says survives an opening
+// (Law::opened; SSCM: the clay film, F_max and the crack) while the surfaces stay closer than
+// `history_retention`; beyond it, the history starts afresh. The skin must be at least the
+// retention distance, so that a pair within it is never dropped from the Verlet list.
 #pragma once
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -40,6 +45,8 @@ struct EngineSettings {
                                  // (quasi-static runs: larger stable time step, same statics)
   Vec3 gravity;                // m/s^2, body acceleration (acts on the scaled mass)
   std::uint64_t seed = 1;      // seeds the per-contact draws of fresh_history
+  double history_retention = 0.0;  // m, in [0, skin]: an open contact keeps Law::opened(history)
+                                   // while its surfaces are closer than this (0: reset on opening)
 };
 
 template <class History>
@@ -50,6 +57,8 @@ struct PairContact {
   Vec3 force;                      // N, last total force on i (j gets -force)
   double stiffness = 0.0;          // N/m, last normal tangent stiffness (0 when open)
   bool closed = false;             // touching at the last force evaluation
+  bool has_history = false;        // touched since its history was last reset (closed, or open
+                                   //   within the retention distance)
 };
 
 template <class History>
@@ -60,6 +69,7 @@ struct WallContact {
   Vec3 force;                      // N, last total force on the particle
   double stiffness = 0.0;          // N/m, last normal tangent stiffness (0 when open)
   bool closed = false;             // touching at the last force evaluation
+  bool has_history = false;        // touched since its history was last reset
 };
 
 /// A law may give a contact its initial history when it forms, from a seeded random draw
@@ -70,6 +80,25 @@ typename Law::History fresh_history(std::uint64_t draw) {
     return Law::fresh_history(draw);
   else
     return typename Law::History{};
+}
+
+/// What a contact's history keeps when it opens within the retention distance (Law::opened);
+/// laws without `opened` keep nothing.
+template <class Law>
+typename Law::History opened_history(const typename Law::History& h) {
+  if constexpr (requires { Law::opened(h); })
+    return Law::opened(h);
+  else
+    return typename Law::History{};
+}
+
+/// Whether a history carries a compacted clay film (Law::carries_film); false for other laws.
+template <class Law>
+bool carries_film(const typename Law::History& h) {
+  if constexpr (requires { Law::carries_film(h); })
+    return Law::carries_film(h);
+  else
+    return false;
 }
 
 /// SplitMix64 finaliser: a well-mixed 64-bit hash (for per-contact random draws that do not
@@ -102,6 +131,14 @@ class Engine {
       throw std::invalid_argument("local_damping must be in [0, 1)");
     if (settings_.threads < 1) throw std::invalid_argument("threads must be >= 1");
     if (!(settings_.density_scaling >= 1.0)) throw std::invalid_argument("density_scaling must be >= 1");
+    if (!(settings_.history_retention >= 0.0)) throw std::invalid_argument("history_retention must be >= 0 m");
+    if (settings_.history_retention > settings_.skin) {
+      std::ostringstream message;
+      message << "the Verlet skin (" << settings_.skin * 1e6 << " um) must be at least the history retention distance ("
+              << settings_.history_retention * 1e6
+              << " um): a pair within it would drop out of the neighbour list and lose its film";
+      throw std::invalid_argument(message.str());
+    }
     if (settings_.density_scaling != 1.0)
       for (std::size_t a = 0; a < p_.size(); ++a) {
         p_.mass[a] *= settings_.density_scaling;
@@ -149,6 +186,7 @@ class Engine {
       c.force = Vec3{};  // invariant: an open contact carries no force
       c.stiffness = 0.0;
       c.closed = false;
+      c.has_history = false;
     }
     for (int w = 0; w < 6; ++w)
       for (auto& c : wall_contacts_[w]) {
@@ -157,6 +195,7 @@ class Engine {
         c.force = Vec3{};
         c.stiffness = 0.0;
         c.closed = false;
+        c.has_history = false;
       }
     for (std::size_t a = 0; a < p_.size(); ++a) p_.velocity[a] = p_.angular_velocity[a] = Vec3{};
     compute_forces();
@@ -238,6 +277,7 @@ class Engine {
     w.put(touching_walls_);
     w.put(contact_force_sum_);
     w.put(unbalanced_force_sum_);
+    w.put(film_resets_);
     w.put(time_);
     w.put(steps_);
     w.tag(checkpoint_tag);
@@ -280,6 +320,7 @@ class Engine {
     e.touching_walls_ = r.get<std::int64_t>();
     e.contact_force_sum_ = r.get<double>();
     e.unbalanced_force_sum_ = r.get<double>();
+    e.film_resets_ = r.get<std::int64_t>();
     e.time_ = r.get<double>();
     e.steps_ = r.get<std::int64_t>();
     r.expect_tag(checkpoint_tag, "the end of an engine checkpoint");
@@ -307,6 +348,10 @@ class Engine {
   const Params& particle_params() const { return particle_params_; }
   const Params& wall_params() const { return wall_params_; }
   std::int64_t neighbour_builds() const { return neighbour_builds_; }
+  /// Contacts whose compacted clay film (Law::carries_film) has been erased since the start:
+  /// opened beyond the retention distance, or dropped from the neighbour list (removed grains
+  /// and set_reference_overlaps are not counted).
+  std::int64_t film_resets() const { return film_resets_; }
 
   /// Sum of contact normal forces on a wall, N (compressive positive).
   double wall_force(int wall) const { return wall_force_.at(wall); }
@@ -399,10 +444,11 @@ class Engine {
   }
 
  private:
-  // "SCSMENG1", mixed with the sizes of the contact records: a stream written by a build whose
-  // law history has another layout is refused as foreign instead of being misread.
+  // "SCSMENG2" (2: has_history, retention, the film-reset counter), mixed with the sizes of the
+  // contact records: a stream written by a build whose law history has another layout is refused
+  // as foreign instead of being misread.
   static constexpr std::uint64_t checkpoint_tag =
-      0x5343534d454e4731ull ^ (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
+      0x5343534d454e4732ull ^ (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
       (std::uint64_t{sizeof(WallContact<History>)} << 52);
   struct FromCheckpoint {};
   explicit Engine(FromCheckpoint) {}
@@ -441,7 +487,10 @@ class Engine {
     const std::vector<PairIndex> pairs =
         build_pair_list(p_.position, p_.radius, box_, settings_.skin, settings_.threads);
     // Merge: both lists are sorted by (i, j); surviving pairs keep reference gap and history.
+    // A pair that drops out with a film is a reset (only possible beyond the skin, so beyond the
+    // retention distance): counted as the films before minus the films carried over.
     std::vector<PairContact<History>> next(pairs.size());
+    const std::int64_t films = count_films(contacts_);
     std::size_t old = 0;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       next[k].i = pairs[k].i;
@@ -452,6 +501,7 @@ class Engine {
       if (old < contacts_.size() && contacts_[old].i == pairs[k].i && contacts_[old].j == pairs[k].j)
         next[k] = contacts_[old];
     }
+    film_resets_ += films - count_films(next);
     contacts_.swap(next);
     for (int w = 0; w < 6; ++w) {
       const auto cand = wall_candidates(p_.position, p_.radius, box_, w / 2, w % 2, settings_.skin);
@@ -463,12 +513,21 @@ class Engine {
         while (o < prev.size() && prev[o].i < cand[k]) ++o;
         if (o < prev.size() && prev[o].i == cand[k]) nw[k] = prev[o];
       }
+      film_resets_ += count_films(prev) - count_films(nw);
       wall_contacts_[w].swap(nw);
     }
     position_at_build_ = p_.position;
     box_at_build_ = box_;
     max_displacement_ = 0.0;
     ++neighbour_builds_;
+  }
+
+  template <class Contact>
+  static std::int64_t count_films(const std::vector<Contact>& list) {
+    if constexpr (!requires(const History& h) { Law::carries_film(h); }) return 0;
+    std::int64_t n = 0;
+    for (const auto& c : list) n += c.has_history && carries_film<Law>(c.history);
+    return n;
   }
 
   // Forces of the current configuration, in one parallel region. Thread t owns the particle
@@ -513,6 +572,7 @@ class Engine {
     wall_force_.fill(0.0);
     wall_stiffness_.fill(0.0);
     for (const ThreadStats& s : thread_stats_) {  // fixed order: deterministic sums
+      film_resets_ += s.film_resets;
       touching_pairs_ += s.touching_pairs;
       touching_walls_ += s.touching_walls;
       contact_force_sum_ += s.contact_force_sum;
@@ -529,7 +589,7 @@ class Engine {
     Vec3* torque;
   };
   struct alignas(64) ThreadStats {  // whole cache lines per thread: no false sharing
-    std::int64_t touching_pairs = 0, touching_walls = 0;
+    std::int64_t touching_pairs = 0, touching_walls = 0, film_resets = 0;
     double contact_force_sum = 0.0, unbalanced_force_sum = 0.0;
     std::array<double, 6> wall_force{}, wall_stiffness{};
   };
@@ -584,8 +644,9 @@ class Engine {
     Vec3* tq = sink.torque;
     // Local tallies: the stores through f and tq could alias a ThreadStats member, which would
     // force a memory round trip per contact.
-    std::int64_t touching = 0;
+    std::int64_t touching = 0, film_resets = 0;
     double force_sum = 0.0;
+    const double retention = settings_.history_retention;
     for (std::size_t k = c0; k < c1; ++k) {
       PairContact<History>& c = contacts_[k];
       const std::int32_t i = c.i, j = c.j;
@@ -594,22 +655,31 @@ class Engine {
       const double reach = ri + rj - c.reference_overlap;
       const double dist2 = norm2(d);
       if (dist2 >= reach * reach) {
-        // Open contact: no force, and the law's history starts afresh at the next touch. (The
-        // stiffness marks a contact that was closed, so open ones cost no memory writes.)
-        if (c.closed) {
-          c.history = History{};
+        // Open contact: no force. Within the retention distance the law keeps what survives an
+        // opening; beyond it the history starts afresh at the next touch. (Open contacts without
+        // a history cost no memory writes.)
+        if (c.has_history) {
+          const double retained = reach + retention;
+          if (dist2 >= retained * retained) {
+            film_resets += carries_film<Law>(c.history);
+            c.history = History{};
+            c.has_history = false;
+          } else if (c.closed) {
+            c.history = opened_history<Law>(c.history);
+          }
           c.force = Vec3{};
           c.stiffness = 0.0;
           c.closed = false;
         }
         continue;
       }
-      if (!c.closed) {
+      if (!c.has_history) {
         // A new contact: its draw depends on the pair's ids and the seed only.
         const auto id_i = static_cast<std::uint64_t>(p_.id[i]), id_j = static_cast<std::uint64_t>(p_.id[j]);
         c.history = fresh_history<Law>(mix64(settings_.seed ^ mix64((id_i << 32) ^ id_j)));
-        c.closed = true;
+        c.has_history = true;
       }
+      c.closed = true;
       const double dist = std::sqrt(dist2);
       const Vec3 normal = (1.0 / dist) * d;
       const double geometric_overlap = ri + rj - dist;
@@ -638,6 +708,7 @@ class Engine {
       force_sum += norm(force);
     }
     stats.touching_pairs = touching;
+    stats.film_resets += film_resets;
     stats.contact_force_sum += force_sum;
   }
 
@@ -670,8 +741,14 @@ class Engine {
         const double gap = wall_gap(w, a);
         const double overlap = p_.radius[a] - gap - c.reference_overlap;
         if (overlap <= 0.0) {
-          if (c.closed) {
-            c.history = History{};
+          if (c.has_history) {  // as for pairs (compute_contact_forces)
+            if (-overlap >= settings_.history_retention) {
+              stats.film_resets += carries_film<Law>(c.history);
+              c.history = History{};
+              c.has_history = false;
+            } else if (c.closed) {
+              c.history = opened_history<Law>(c.history);
+            }
             c.force = Vec3{};
             c.stiffness = 0.0;
             c.closed = false;
@@ -679,6 +756,7 @@ class Engine {
           continue;
         }
         c.closed = true;
+        c.has_history = true;
         const double cr = p_.radius[a] - 0.5 * (p_.radius[a] - gap);
         ContactGeometry g;
         g.normal = n;
@@ -779,6 +857,7 @@ class Engine {
   Box box_at_build_{};
   double max_displacement_ = 0.0;
   std::int64_t neighbour_builds_ = 0;
+  std::int64_t film_resets_ = 0;
 
   std::vector<std::vector<Vec3>> force_buffer_, torque_buffer_;
   std::vector<ThreadStats> thread_stats_;

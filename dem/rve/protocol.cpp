@@ -53,8 +53,16 @@ void hydrostatic_cycles(Runner& r, const Protocol& p) {
       .add("reference_state_MPa", p.start * 1e-6);
 }
 
+// Grains that the consolidation left with one critical crack (one more fails them), and those it
+// failed: what the later loading starts from.
+void consolidation_damage(Runner& r) {
+  r.out.results.add("grains_with_one_critical_crack_after_consolidation", r.rve.grains_with_one_critical_crack())
+      .add("grains_failed_in_consolidation", static_cast<std::int64_t>(r.rve.failed_grains().size()));
+}
+
 void triaxial(Runner& r, const Protocol& p) {
   if (!r.drive(hydrostatic(p.confining), fmt::format("consolidate to {:g} MPa", p.confining * 1e-6))) return;
+  consolidation_damage(r);
   const RveState start = r.rve.state();
   double q_max = 0.0, strain_at_peak = 0.0;
   bool past_peak = false;
@@ -102,10 +110,25 @@ void triaxial(Runner& r, const Protocol& p) {
       next += p.cycle_increment;
     }
   }
+  // A peak is a maximum that q has fallen past (the stop rule's past_peak); otherwise the largest
+  // q is only where the loading ended. A run stopped by the removed-grain limit (breakdown)
+  // reports q at breakdown under its own keys, whatever q was doing then.
+  const RveState end = r.rve.state();
   r.out.results.add("confining_MPa", p.confining * 1e-6)
-      .add("peak_differential_stress_MPa", q_max * 1e-6)
-      .add("axial_strain_at_peak", strain_at_peak)
-      .add("past_peak", past_peak);
+      .add("max_differential_stress_MPa", q_max * 1e-6)
+      .add("axial_strain_at_max", strain_at_peak)
+      .add("past_peak", past_peak)
+      .add("final_differential_stress_MPa", end.differential_stress * 1e-6)
+      .add("final_axial_strain", end.strain[2] - start.strain[2]);
+  if (past_peak)
+    r.out.results.add("peak_differential_stress_MPa", q_max * 1e-6).add("axial_strain_at_peak", strain_at_peak);
+  if (r.out.status == Status::breakdown) {
+    const double initial = static_cast<double>(r.rve.initial_grains());
+    r.out.results.add("breakdown_differential_stress_MPa", end.differential_stress * 1e-6)
+        .add("axial_strain_at_breakdown", end.strain[2] - start.strain[2])
+        .add("removed_fraction_at_breakdown", static_cast<double>(r.rve.initial_grains() - end.grains) / initial)
+        .add("breakdown_removed_fraction", r.rve.run_case().numerics.breakdown_removed_fraction);
+  }
 }
 
 void uniaxial_depletion(Runner& r, const Protocol& p) {
@@ -115,7 +138,12 @@ void uniaxial_depletion(Runner& r, const Protocol& p) {
   if (!r.drive(in_situ, fmt::format("consolidate to sigma1' = {:g}, sigma3' = {:g} MPa", p.initial_axial * 1e-6,
                                     p.initial_lateral * 1e-6)))
     return;
-  std::vector<double> sigma{p.initial_axial * 1e-6}, eps{r.rve.state().strain[2]}, lateral{r.rve.state().stress[0] * 1e-6};
+  consolidation_damage(r);
+  // sigma: the measured axial stress of each equilibrium (within equilibrium_stress_tolerance of
+  // its target, not equal to it); target: what the stage asked for.
+  const RveState in_situ_state = r.rve.state();
+  std::vector<double> sigma{in_situ_state.stress[2] * 1e-6}, target{p.initial_axial * 1e-6},
+      eps{in_situ_state.strain[2]}, lateral{in_situ_state.stress[0] * 1e-6};
   const double eps0 = eps.front();
   for (double s = p.initial_axial; s < p.final_axial - 1e-9 * p.final_axial;) {
     s = std::min(s + p.increment, p.final_axial);
@@ -124,24 +152,34 @@ void uniaxial_depletion(Runner& r, const Protocol& p) {
     t.axis[2] = {AxisTarget::Kind::stress, s};
     if (!r.drive(t, fmt::format("deplete: sigma1' = {:g} MPa", s * 1e-6))) break;
     const RveState st = r.rve.state();
-    sigma.push_back(s * 1e-6);
+    sigma.push_back(st.stress[2] * 1e-6);
+    target.push_back(s * 1e-6);
     eps.push_back(st.strain[2]);
     lateral.push_back(0.5 * (st.stress[0] + st.stress[1]) * 1e-6);
   }
   std::vector<double> axial_strain;
   for (double e : eps) axial_strain.push_back(e - eps0);
   const std::size_t n = sigma.size();
-  const double total_bar = (sigma.back() - sigma.front()) * 10.0;
-  r.out.results.add("sigma1_MPa", sigma).add("axial_strain_from_in_situ", axial_strain).add("sigma3_MPa", lateral);
+  double largest_error = 0.0;
+  for (std::size_t k = 0; k < n; ++k) largest_error = std::max(largest_error, std::abs(sigma[k] - target[k]));
+  r.out.results.add("sigma1_MPa", sigma)
+      .add("sigma1_target_MPa", target)
+      .add("axial_strain_from_in_situ", axial_strain)
+      .add("sigma3_MPa", lateral)
+      .add("largest_axial_stress_error_MPa", largest_error);
   if (n >= 2 && r.ok) {
-    r.out.results.add("compaction_rate_per_bar", axial_strain.back() / total_bar);
+    // Rates per bar (0.1 MPa) of the measured effective-stress change; the target-stress form
+    // (what was reported before issue 10) beside it, for comparison. The two differ by the
+    // stress errors at the ends, each within equilibrium_stress_tolerance of its target.
+    r.out.results.add("compaction_rate_per_bar", axial_strain.back() / ((sigma.back() - sigma.front()) * 10.0))
+        .add("compaction_rate_per_bar_target_stress", axial_strain.back() / ((target.back() - target.front()) * 10.0));
     // Tangent at the final stress: slope over the last two increments (or one if only one).
     const std::size_t back = std::min<std::size_t>(2, n - 1);
     const double tangent = (axial_strain[n - 1] - axial_strain[n - 1 - back]) / ((sigma[n - 1] - sigma[n - 1 - back]) * 10.0);
     r.out.results.add("compaction_rate_per_bar_tangent", tangent);
     r.out.results.add("lateral_stress_ratio_final", lateral.back() / sigma.back());
   }
-  r.out.results.add("depletion_reached_MPa", sigma.back());
+  r.out.results.add("depletion_reached_MPa", target.back());
 }
 
 void targets(Runner& r, const Protocol& p) {

@@ -30,6 +30,11 @@ struct Numerics {
   double equilibrium_stress_tolerance = 0.01;  // |sigma - target| / target on stress-controlled axes
   std::int64_t max_steps_per_stage = 400000;
   double breakdown_removed_fraction = 0.05;    // removed grains / initial grains that stops the run
+  // Quasi-static removal: after a control check at which grains were removed, the
+  // strain-controlled walls stop (stress servos go on) until the state is an equilibrium again
+  // (unbalanced-force ratio and stress tolerance as above), then loading resumes. false: loading
+  // goes on through each removal at the wall speed (the default, as before).
+  bool hold_after_removal = false;
   double skin_fraction = 0.2;             // Verlet skin / r_min
   int threads = 1;
   std::int64_t output_every = 500;        // steps between curve samples
@@ -88,7 +93,11 @@ struct RunCase {
   std::string text;               // the case file's text, copied into outputs
   config::SampleSpec sample;
   SscmParams particle_law;        // particle-particle
-  SscmParams wall_law;            // sphere-wall: elastic part of the particle law, mu = wall friction, no clay, no failure
+  SscmParams wall_law;            // sphere-wall: elastic part of the particle law, mu = wall friction, no failure;
+                                  //   no clay unless [walls] clay_film = true (then the particle law's film)
+  double history_retention = 0.0;  // m, an open contact keeps film and F_max while its surfaces are
+                                   //   closer than this ([material] history_retention_um, default T_c;
+                                   //   0: reset on opening; <= the skin)
   bool correlated_material = false;  // parameters came from the porosity correlations
   Numerics numerics;
   Protocol protocol;

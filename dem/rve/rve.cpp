@@ -42,11 +42,12 @@ Rve::Rve(const RunCase& rc) : rc_(rc) {
   density_ = rc.sample.density_kg_m3 * rc.numerics.density_scaling;
 
   EngineSettings es;
-  es.skin = rc.numerics.skin_fraction * r_min;
+  es.skin = std::max(rc.numerics.skin_fraction * r_min, rc.history_retention);  // retention: engine.hpp
   es.local_damping = rc.numerics.local_damping;
   es.threads = rc.numerics.threads;
   es.density_scaling = rc.numerics.density_scaling;
   es.seed = rc.sample.seed;
+  es.history_retention = rc.history_retention;  // parse_run_case made the skin at least this
   // Before any contact is loaded: twelve linear-branch contacts on the lightest sphere.
   const double m_min = density_ * 4.0 / 3.0 * pi * r_min * r_min * r_min;
   const double k0 = 12.0 * linear_stiffness_bound(rc.particle_law, r_min) * (1.0 + 3.5 / rc.particle_law.k_r);
@@ -102,6 +103,7 @@ RveState Rve::measure() const {
   s.broken_grains = static_cast<std::int64_t>(failed_.size());
   s.pair_contacts = e.touching_pairs();
   s.time_step = e.time_step();
+  s.film_resets = e.film_resets();
   return s;
 }
 
@@ -183,6 +185,22 @@ void Rve::check_failures() {
   if (!remove.empty()) e.remove_particles(remove);
 }
 
+std::int64_t Rve::grains_with_one_critical_crack() const {
+  // A grain with two critical cracks has failed and is gone; its record stays in the map.
+  return std::count_if(critical_cracks_.begin(), critical_cracks_.end(),
+                       [](const auto& entry) { return entry.second.size() == 1; });
+}
+
+void Rve::note_equilibrium(const TargetStage& targets, const RveState& s) {
+  for (int k = 0; k < 3; ++k) {
+    if (targets.axis[k].kind != AxisTarget::Kind::stress) continue;
+    const double error = std::abs(s.stress[k] - targets.axis[k].value);
+    largest_stress_error_ = std::max(largest_stress_error_, error);
+    if (targets.axis[k].value != 0.0)
+      largest_relative_stress_error_ = std::max(largest_relative_stress_error_, error / std::abs(targets.axis[k].value));
+  }
+}
+
 Status Rve::drive(const TargetStage& targets, const std::string& stage, const StopFn& stop) {
   stage_names_.push_back(stage);
   ++stage_index_;
@@ -239,10 +257,28 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
   std::int64_t done = 0, since_record = 0, since_dt = 0, since_progress = 0;
   Status status = Status::ok;
   bool equilibrium = false;
+  // Removal hold (num.hold_after_removal): the inward velocity of each held strain-controlled
+  // wall pair is kept here (its sign is what matters: apply_rate sets the magnitude) while the
+  // walls stand still, and restored once the state is an equilibrium again.
+  bool holding = false;
+  std::array<double, 3> held_velocity{};
+  std::int64_t hold_steps = 0;
+  // Stress-controlled axes at their targets and the forces balanced: an equilibrium, whatever
+  // the strain-controlled axes are doing.
+  auto balanced = [&](const RveState& s) {
+    if (!(s.unbalanced_force_ratio < num.equilibrium_unbalanced_ratio)) return false;
+    for (int k = 0; k < 3; ++k) {
+      const AxisTarget& t = targets.axis[k];
+      if (t.kind == AxisTarget::Kind::stress &&
+          std::abs(s.stress[k] - t.value) > num.equilibrium_stress_tolerance * std::abs(t.value))
+        return false;
+    }
+    return true;
+  };
   while (true) {
     // Strain-controlled axes: never overshoot the target by more than one step.
     std::int64_t n = block;
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 3 && !holding; ++k) {
       if (targets.axis[k].kind != AxisTarget::Kind::strain || strain_done[k]) continue;
       const double v = e.axis_control(k).inward_velocity;
       const double now = strain(k);
@@ -260,12 +296,17 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
       n = std::min<std::int64_t>(n, std::max<std::int64_t>(1, static_cast<std::int64_t>(left / (rate * e.time_step()))));
     }
     e.run(n);
-    done += n;
+    if (holding) {
+      hold_steps += n;
+      removal_hold_steps_ += n;
+    } else {
+      done += n;
+    }
     since_record += n;
     since_dt += n;
     since_progress += n;
     particle_steps_ += n * static_cast<std::int64_t>(e.particles().size());
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 3 && !holding; ++k) {
       if (targets.axis[k].kind != AxisTarget::Kind::strain || strain_done[k]) continue;
       const double now = strain(k);
       const double v = e.axis_control(k).inward_velocity;
@@ -277,7 +318,19 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
         strain_done[k] = true;
       }
     }
+    const std::size_t failed_before = failed_.size();
     check_failures();
+    if (num.hold_after_removal && failed_.size() > failed_before && !holding) {
+      for (int k = 0; k < 3; ++k) {
+        if (targets.axis[k].kind != AxisTarget::Kind::strain || strain_done[k]) continue;
+        AxisControl c = e.axis_control(k);
+        held_velocity[k] = c.inward_velocity;
+        c.inward_velocity = 0.0;
+        e.set_axis_control(k, c);
+        holding = true;
+      }
+      if (holding) ++removal_holds_, hold_steps = 0;
+    }
     const RveState s = measure();
     if (!std::isfinite(s.mean_stress) || !std::isfinite(e.kinetic_energy()) ||
         !std::isfinite(s.volumetric_strain)) {
@@ -312,16 +365,32 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
       break;
     }
     if (stop && stop(s)) break;
-    bool at_target = s.unbalanced_force_ratio < num.equilibrium_unbalanced_ratio;
-    for (int k = 0; k < 3 && at_target; ++k) {
-      const AxisTarget& t = targets.axis[k];
-      if (t.kind == AxisTarget::Kind::stress)
-        at_target = std::abs(s.stress[k] - t.value) <= num.equilibrium_stress_tolerance * std::abs(t.value);
-      else if (t.kind == AxisTarget::Kind::strain)
-        at_target = strain_done[k];
+    if (holding) {
+      if (balanced(s)) {
+        // Equilibrium after the removal: record it and load on.
+        note_equilibrium(targets, s);
+        record(true);
+        since_record = 0;
+        for (int k = 0; k < 3; ++k) {
+          if (held_velocity[k] == 0.0) continue;
+          AxisControl c = e.axis_control(k);
+          c.inward_velocity = held_velocity[k] > 0.0 ? c.max_velocity : -c.max_velocity;
+          e.set_axis_control(k, c);
+          held_velocity[k] = 0.0;
+        }
+        holding = false;
+      } else if (hold_steps >= num.max_steps_per_stage) {
+        status = Status::no_equilibrium;
+        break;
+      }
+      continue;
     }
+    bool at_target = balanced(s);
+    for (int k = 0; k < 3 && at_target; ++k)
+      if (targets.axis[k].kind == AxisTarget::Kind::strain) at_target = strain_done[k];
     if (at_target) {
       equilibrium = true;
+      note_equilibrium(targets, s);
       break;
     }
     if (done >= num.max_steps_per_stage) {
@@ -334,7 +403,7 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
 }
 
 namespace {
-constexpr std::uint64_t rve_tag = 0x5343534d52564531ull;  // "SCSMRVE1"
+constexpr std::uint64_t rve_tag = 0x5343534d52564532ull;  // "SCSMRVE2" (2: RveState::film_resets, SSCM shear form)
 }
 
 std::vector<std::byte> Rve::save_state() const {
@@ -373,6 +442,10 @@ std::vector<std::byte> Rve::save_state() const {
   w.put(last_good_);
   w.put(blown_up_);
   w.put(initial_critical_estimate_);
+  w.put(largest_stress_error_);
+  w.put(largest_relative_stress_error_);
+  w.put(removal_holds_);
+  w.put(removal_hold_steps_);
   w.tag(rve_tag);
   return w.take();
 }
@@ -386,6 +459,8 @@ std::unique_ptr<Rve> Rve::restore(const RunCase& rc, std::span<const std::byte> 
     throw std::runtime_error("RVE checkpoint was written with other SSCM parameters than this case");
   std::unique_ptr<Rve> v(new Rve(rc, FromCheckpoint{}));
   v->engine_ = std::make_unique<SscmEngine>(SscmEngine::load(r));
+  if (v->engine_->settings().history_retention != rc.history_retention)
+    throw std::runtime_error("RVE checkpoint was written with another history retention distance than this case");
   v->length0_ = r.get<std::array<double, 3>>();
   v->volume0_ = r.get<double>();
   v->mean_diameter_ = r.get<double>();
@@ -415,6 +490,10 @@ std::unique_ptr<Rve> Rve::restore(const RunCase& rc, std::span<const std::byte> 
   v->last_good_ = r.get<RveState>();
   v->blown_up_ = r.get<bool>();
   v->initial_critical_estimate_ = r.get<double>();
+  v->largest_stress_error_ = r.get<double>();
+  v->largest_relative_stress_error_ = r.get<double>();
+  v->removal_holds_ = r.get<std::int64_t>();
+  v->removal_hold_steps_ = r.get<std::int64_t>();
   r.expect_tag(rve_tag, "the end of an RVE checkpoint");
   if (!r.at_end()) throw std::runtime_error("RVE checkpoint: trailing bytes");
   return v;

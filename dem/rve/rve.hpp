@@ -13,6 +13,11 @@
 //   else unstable_time_step (fixed dt) — or dt follows safety * critical (default);
 // - removed grains stay below `breakdown_removed_fraction`, else breakdown;
 // - an equilibrium is reached within `max_steps_per_stage`, else no_equilibrium.
+// With `hold_after_removal`, a removal stops the strain-controlled walls until the state is an
+// equilibrium again (a removal hold, at most `max_steps_per_stage` steps, else no_equilibrium);
+// the stress servos go on meanwhile. Hold steps do not count against the stage's step limit.
+// Every equilibrium (end of a stage or of a hold) is recorded in the curves (flag 1) and its
+// largest |sigma - target| over the stress-controlled axes is kept (largest_stress_error()).
 // Grain failure (eq. 6): a contact whose crack in the indented grain reaches that grain's radius
 // is a critical crack; a grain with two critical cracks fails and is removed with its contacts.
 #pragma once
@@ -61,6 +66,7 @@ struct RveState {
   std::int64_t grains = 0;
   std::int64_t pair_contacts = 0;
   double time_step = 0.0;          // s
+  std::int64_t film_resets = 0;    // contacts whose compacted clay film was erased (Engine::film_resets)
 };
 
 class Rve {
@@ -83,6 +89,15 @@ class Rve {
   const std::vector<FailedGrain>& failed_grains() const { return failed_; }
   std::int64_t particle_steps() const { return particle_steps_; }
   std::int64_t initial_grains() const { return initial_grains_; }
+  /// Grains holding exactly one critical crack now (one more fails them; eq. 6).
+  std::int64_t grains_with_one_critical_crack() const;
+  /// Largest |sigma_k - target_k| over the stress-controlled axes of every equilibrium reached so
+  /// far (ends of stages and of removal holds), Pa; and the same relative to |target_k|.
+  double largest_stress_error() const { return largest_stress_error_; }
+  double largest_relative_stress_error() const { return largest_relative_stress_error_; }
+  /// Removal holds (hold_after_removal) so far, and the steps spent in them.
+  std::int64_t removal_holds() const { return removal_holds_; }
+  std::int64_t removal_hold_steps() const { return removal_hold_steps_; }
   const RunCase& run_case() const { return rc_; }
   const SscmEngine& engine() const { return *engine_; }
   void set_progress(ProgressFn f) { progress_ = std::move(f); }
@@ -128,6 +143,12 @@ class Rve {
   RveState last_good_{};
   bool blown_up_ = false;
   double initial_critical_estimate_ = 0.0;  // s, linear-branch bound for 12 contacts
+  double largest_stress_error_ = 0.0;           // Pa, see largest_stress_error()
+  double largest_relative_stress_error_ = 0.0;  // fraction of the target
+  std::int64_t removal_holds_ = 0;
+  std::int64_t removal_hold_steps_ = 0;
+  /// Keeps the largest |sigma - target| of the equilibrium state `s` under `targets`.
+  void note_equilibrium(const TargetStage& targets, const RveState& s);
   RveState measure() const;
 };
 

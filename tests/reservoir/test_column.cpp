@@ -39,13 +39,6 @@ void write(const fs::path& p, const std::string& text) {
   f << text;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 // The body of a CSV without its comment lines (they hold the status line and the version).
 std::string body(const fs::path& p) {
   std::ifstream f(p);

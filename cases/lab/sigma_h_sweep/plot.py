@@ -39,6 +39,9 @@ def load(path):
         "broken_grains": r.get("broken_grains", s.get("broken_grains")),
         "reached_MPa": r.get("depletion_reached_MPa"),
         "sigma1_MPa": r.get("sigma1_MPa", []),
+        # The stages' targets: equal across runs (the measured sigma1_MPa differ within the stress
+        # tolerance; runs from before issue 10 stored the targets in sigma1_MPa).
+        "sigma1_target_MPa": r.get("sigma1_target_MPa", r.get("sigma1_MPa", [])),
         "strain": r.get("axial_strain_from_in_situ", []),
         "wall_s": s["wall_seconds"],
     }
@@ -55,11 +58,12 @@ def main(sweep, ref):
         mine = [x for x in rows if x["sample"] == sample and len(x["sigma1_MPa"]) > 1]
         if not mine:
             continue
-        common = min(x["sigma1_MPa"][-1] for x in mine)
+        common = min(x["sigma1_target_MPa"][-1] for x in mine)
         for x in mine:
-            k = x["sigma1_MPa"].index(common)
+            k = x["sigma1_target_MPa"].index(common)
             x["common_MPa"] = common
-            x["rate_common"] = x["strain"][k] / ((common - x["sigma1_MPa"][0]) * 10.0)
+            # Per bar of the measured stress change (issue 10, item 5).
+            x["rate_common"] = x["strain"][k] / ((x["sigma1_MPa"][k] - x["sigma1_MPa"][0]) * 10.0)
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5))
     for sample, (label, color) in SAMPLES.items():
         mine = [x for x in rows if x["sample"] == sample and "rate_common" in x]
@@ -98,7 +102,7 @@ def main(sweep, ref):
     png = os.path.join(sweep, "sigma_h_sweep.png")
     fig.savefig(png, dpi=120)
     with open(os.path.join(sweep, "sigma_h_sweep.csv"), "w", newline="") as f:
-        keys = [k for k in rows[0] if k not in ("sigma1_MPa", "strain")] + ["common_MPa", "rate_common"]
+        keys = [k for k in rows[0] if k not in ("sigma1_MPa", "sigma1_target_MPa", "strain")] + ["common_MPa", "rate_common"]
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)

@@ -282,6 +282,27 @@ TEST(RunCaseParse, MaxInertialNumberDefaultFollowsTheProtocol) {
                    1e-4);
 }
 
+// Issue 10: the removed-grain limit and the quasi-static removal variant are case keys; the
+// monotonic 40 MPa cases are monotonic triaxial tests at 40 MPa.
+TEST(RunCaseParse, BreakdownLimitAndRemovalHold) {
+  const RunCase defaults = parse(std::string(kValid));
+  EXPECT_FALSE(defaults.numerics.hold_after_removal);
+  EXPECT_DOUBLE_EQ(defaults.numerics.breakdown_removed_fraction, 0.05);
+  const RunCase held = parse(
+      replaced("[protocol]", "[numerics]\nhold_after_removal = true\nbreakdown_removed_fraction = 0.2\n[protocol]"));
+  EXPECT_TRUE(held.numerics.hold_after_removal);
+  EXPECT_DOUBLE_EQ(held.numerics.breakdown_removed_fraction, 0.2);
+  for (const char* sample : {"phi134", "phi215", "phi264"}) {
+    const RunCase pc40 = dem::config::load_run_case(kLab / sample / "triaxial_pc40.toml");
+    EXPECT_EQ(pc40.protocol.type, dem::rve::ProtocolType::triaxial) << sample;
+    EXPECT_DOUBLE_EQ(pc40.protocol.confining, 40e6) << sample;
+    EXPECT_FALSE(pc40.protocol.cyclic) << sample;
+  }
+  const RunCase strength = dem::config::load_run_case(kLab / "strength" / "pc40_hold.toml");
+  EXPECT_TRUE(strength.numerics.hold_after_removal);
+  EXPECT_EQ(strength.sample.name, "phi215");
+}
+
 TEST(RunCaseParse, NumericsWallsAndClayReference) {
   const RunCase run = parse(replaced("[protocol]", R"([walls]
 friction = 0.2
@@ -481,6 +502,42 @@ TEST(RunCaseReject, TomlSyntaxError) {
   EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos);
   EXPECT_EQ(error.file(), kFile);
   EXPECT_NE(std::string(error.what()).find("line "), std::string::npos) << error.what();
+}
+
+// Issue 10, items 1-3: the shear form, the history retention distance and clay at the walls.
+// Defaults (cases/lab/README.md, "Interpretation choices"): total shear, the film kept within T_c
+// of an opening, no film at the walls; history_retention_um = 0 is the reset on opening.
+TEST(RunCaseFidelity, ShearRetentionAndWallClayKeys) {
+  const RunCase plain = parse(std::string(kValid));
+  EXPECT_EQ(plain.particle_law.shear_form, dem::ShearForm::total);
+  EXPECT_EQ(plain.history_retention, plain.particle_law.T_c);
+  EXPECT_EQ(plain.wall_law.T_c, 0.0);
+  EXPECT_EQ(parse(replaced("mu = 0.30", "mu = 0.30\nhistory_retention_um = 0")).history_retention, 0.0);
+  const RunCase set = parse(replaced("mu = 0.30", "mu = 0.30\nshear = \"incremental_scaled\"\nhistory_retention_um = 5.2") +
+                            "\n[walls]\nclay_film = true\n");
+  EXPECT_EQ(set.particle_law.shear_form, dem::ShearForm::incremental_scaled);
+  EXPECT_NEAR(set.history_retention, 5.2e-6, 1e-21);
+  EXPECT_NEAR(set.wall_law.T_c, 5.2e-6, 1e-21);
+  EXPECT_EQ(set.wall_law.K_IC, std::numeric_limits<double>::infinity());  // walls never crack grains
+  EXPECT_EQ(parse(replaced("mu = 0.30", "mu = 0.30\nshear = \"incremental\"")).particle_law.shear_form,
+            dem::ShearForm::incremental);
+}
+
+TEST(RunCaseReject, UnknownShearForm) {
+  expect_one_line_naming(rejection(replaced("mu = 0.30", "mu = 0.30\nshear = \"pfc\"")), "material.shear", "pfc");
+}
+
+TEST(RunCaseReject, NegativeRetention) {
+  expect_one_line_naming(rejection(replaced("mu = 0.30", "mu = 0.30\nhistory_retention_um = -1")),
+                         "material.history_retention_um", "-1");
+}
+
+// skin_fraction x d_min / 2 = 0.05 x 55 um = 2.75 um < 5.2 um: refused; the default 0.2 (11 um) holds.
+TEST(RunCaseReject, SkinBelowTheRetentionDistance) {
+  const std::string text = replaced("mu = 0.30", "mu = 0.30\nhistory_retention_um = 5.2");
+  expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nskin_fraction = 0.05\n[protocol]", text)),
+                         "numerics.skin_fraction", "0.05");
+  EXPECT_NO_THROW((void)parse(text));
 }
 
 TEST(RunCaseReject, MissingCaseFile) {

@@ -369,6 +369,174 @@ TEST(SscmContact, ShearSpringAndCoulombCap) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Shear forms (geometry.hpp, ShearForm; issue 10, item 2). Clay off, overlap 1 um as above:
+// k_s = 7.1177e5 N/m, mu F_n = 0.20425 N.
+
+SscmParams with_shear(ShearForm form) {
+  SscmParams p = elastic_only();
+  p.shear_form = form;
+  return p;
+}
+
+// The incremental force turns with the contact plane. A stored force F0 = -k_s s0 e_y (s0 = 1e-8 m,
+// one stick step) and a normal turned by 1 degree per step about z with no relative motion:
+// projecting F onto the new plane and restoring its length is an exact rotation when F is
+// perpendicular to the rotation axis, so after step k, F = -k_s s0 (-sin t, cos t, 0), t = k deg,
+// to round-off (90 steps: 1e-12 relative). The total form only projects its elongation each step
+// and keeps cos(1 deg)^90 = 0.98639 of it after a quarter turn.
+TEST(SscmShear, IncrementalForceRotatesWithTheContactPlane) {
+  const double delta = 1e-6, s0 = 1e-8, dt = 1e-9;
+  const double k_s = SscmLaw::elastic_stiffness(elastic_only(), kArea, kLength, delta) / 2.5;
+  const double f0 = k_s * s0;
+  for (ShearForm form : {ShearForm::incremental, ShearForm::incremental_scaled, ShearForm::total}) {
+    const SscmParams p = with_shear(form);
+    Result r = SscmLaw::evaluate(p, pair_geometry(delta, {0.0, s0 / dt, 0.0}, dt), SscmHistory{});
+    ASSERT_NEAR(r.tangential_force.y, -f0, 1e-14 * f0);
+    SscmHistory h = r.history;
+    double theta = 0.0;
+    for (int k = 1; k <= 90; ++k) {
+      theta = k * kPi / 180.0;
+      ContactGeometry g = pair_geometry(delta, {}, dt);
+      g.normal = {std::cos(theta), std::sin(theta), 0.0};
+      r = SscmLaw::evaluate(p, g, h);
+      h = r.history;
+      EXPECT_NEAR(dot(r.tangential_force, g.normal), 0.0, 1e-14 * f0);  // stays in the contact plane
+    }
+    if (form == ShearForm::total) {
+      EXPECT_NEAR(norm(r.tangential_force), f0 * std::pow(std::cos(kPi / 180.0), 90), 1e-12 * f0);
+      continue;
+    }
+    EXPECT_NEAR(r.tangential_force.x, f0 * std::sin(theta), 1e-12 * f0);
+    EXPECT_NEAR(r.tangential_force.y, -f0 * std::cos(theta), 1e-12 * f0);
+    EXPECT_NEAR(norm(r.tangential_force), f0, 1e-12 * f0);
+  }
+}
+
+// Coulomb cap of the incremental forms: sliding holds |F_t| = mu F_n, opposite to the slip; when the
+// normal force then drops (overlap 1 -> 0.5 um, linear branch: F_n = 3.6191e5 * 0.5e-6 = 0.18096 N)
+// with no further slip: PFC's form keeps the force, which the new cone cuts to mu F_n = 0.054287 N;
+// the scaled form first scales it with the softer spring, k_s(0.5 um) / k_s(1 um) = 3.6191e5 /
+// 1.7794e6, to 0.041543 N, inside the cone. It stays within the cone while the contact plane turns.
+TEST(SscmShear, IncrementalForceIsCappedByMuFn) {
+  for (ShearForm form : {ShearForm::incremental, ShearForm::incremental_scaled}) {
+    const SscmParams p = with_shear(form);
+    const double f_n = SscmLaw::elastic_force(p, kArea, kLength, 1e-6);
+    SscmHistory h;
+    Result r;
+    for (int k = 0; k < 100; ++k) {  // 100 steps of 1e-8 m, well past mu F_n / k_s = 2.9e-7 m
+      r = SscmLaw::evaluate(p, pair_geometry(1e-6, {0.0, 1e-3, 0.0}, 1e-5), h);
+      h = r.history;
+      EXPECT_LE(norm(r.tangential_force), 0.3 * r.normal_force * (1 + 1e-15));
+    }
+    EXPECT_NEAR(norm(r.tangential_force), 0.3 * f_n, 1e-14 * f_n);
+    EXPECT_LT(r.tangential_force.y, 0.0);
+    r = SscmLaw::evaluate(p, pair_geometry(0.5e-6), h);
+    h = r.history;
+    EXPECT_NEAR(r.normal_force, 0.18096, 0.00001);
+    const double softening = SscmLaw::elastic_stiffness(p, kArea, kLength, 0.5e-6) /
+                             SscmLaw::elastic_stiffness(p, kArea, kLength, 1e-6);
+    const double expected =
+        form == ShearForm::incremental ? 0.3 * r.normal_force : std::min(0.3 * r.normal_force, 0.3 * f_n * softening);
+    EXPECT_NEAR(norm(r.tangential_force), expected, 1e-14 * r.normal_force);
+    if (form == ShearForm::incremental_scaled) {
+      EXPECT_NEAR(expected, 0.041543, 0.000001);
+    }
+    EXPECT_LT(r.tangential_force.y, 0.0);
+    for (int k = 1; k <= 30; ++k) {
+      ContactGeometry g = pair_geometry(0.5e-6);
+      g.normal = {std::cos(k * 0.01), 0.0, std::sin(k * 0.01)};
+      r = SscmLaw::evaluate(p, g, h);
+      h = r.history;
+      EXPECT_LE(norm(r.tangential_force), 0.3 * r.normal_force * (1 + 1e-14));
+    }
+  }
+}
+
+// Energy of a closed loop of tangential motion under a changing normal force. The loop: shear out
+// by a = 1e-8 m at overlap d1, move the overlap to d2 with no tangential motion, shear back by a at
+// d2, return the overlap to d1 (200 steps per leg, no slip: k_s a << mu F_n). Clay off, so the
+// normal force is a function of the overlap and does no net work over the loop. Energy created =
+// work the tangential force does on the grains (trapezoid rule, exact for a linear spring at fixed
+// k_s) + the spring energy F_t^2 / (2 k_s) left at the end (none at the start). With
+// k_lo = k_s(1 um) = 7.1177e5 and k_hi = k_s(3 um) = (3.6191e5 + 3.15e12 * 2.45e-6) / 2.5 = 3.2318e6 N/m, dk = k_hi - k_lo:
+//   total:       out at k_lo, back at k_hi returns to s = 0 and hands out +dk a^2 / 2 (the reverse
+//                loop takes the same in): energy created with no slip at all;
+//   incremental: a change of k_s keeps F_t, so the spring left at the end carries
+//                F = dk a and energy F^2 / (2 k_end): forward -dk a^2/2 + dk^2 a^2 / (2 k_lo) > 0,
+//                reverse +dk a^2/2 + dk^2 a^2 / (2 k_hi) > 0: PFC's form creates energy both ways;
+//   incremental_scaled: the spring's energy never rises without work (it falls when k_s rises at
+//                fixed F, and when k_s falls with F scaled by k_new/k_old), so every loop gives <= 0:
+//                forward -dk a^2/2 + dk^2 a^2 k_lo / (2 k_hi^2), reverse -dk a^2/2.
+// Tolerance 1e-10 of dk a^2: 800 evaluations, each exact to a few ulps.
+double loop_energy_created(ShearForm form, double first_overlap, double second_overlap, int cycles) {
+  const SscmParams p = with_shear(form);
+  constexpr int steps = 200;
+  constexpr double amplitude = 1e-8, dt = 1e-9;
+  const double speed = amplitude / steps / dt;
+  SscmHistory h = SscmLaw::evaluate(p, pair_geometry(first_overlap), SscmHistory{}).history;
+  Vec3 force{};
+  double work = 0.0;
+  const auto leg = [&](double from, double to, double v) {
+    for (int k = 1; k <= steps; ++k) {
+      const double overlap = from + (to - from) * k / steps;
+      const Result r = SscmLaw::evaluate(p, pair_geometry(overlap, {0.0, v, 0.0}, dt), h);
+      h = r.history;
+      work += 0.5 * (force.y + r.tangential_force.y) * v * dt;
+      force = r.tangential_force;
+    }
+  };
+  for (int c = 0; c < cycles; ++c) {
+    leg(first_overlap, first_overlap, speed);
+    leg(first_overlap, second_overlap, 0.0);
+    leg(second_overlap, second_overlap, -speed);
+    leg(second_overlap, first_overlap, 0.0);
+  }
+  const double k_end = SscmLaw::elastic_stiffness(p, kArea, kLength, first_overlap) / p.k_r;
+  return work + norm2(force) / (2.0 * k_end);
+}
+
+TEST(SscmShear, ClosedLoopUnderChangingNormalForceCreatesNoEnergyWithTheScaledIncrementalForm) {
+  const double lo = 1e-6, hi = 3e-6, a = 1e-8;
+  const SscmParams p = elastic_only();
+  const double k_lo = SscmLaw::elastic_stiffness(p, kArea, kLength, lo) / 2.5;
+  const double k_hi = SscmLaw::elastic_stiffness(p, kArea, kLength, hi) / 2.5;
+  EXPECT_NEAR(k_hi, 3.2318e6, 0.0001e6);
+  const double dk = k_hi - k_lo, unit = dk * a * a, tol = 1e-10 * unit;
+  // total: creates dk a^2 / 2 on the forward loop, with no slip
+  EXPECT_NEAR(loop_energy_created(ShearForm::total, lo, hi, 1), 0.5 * unit, tol);
+  EXPECT_NEAR(loop_energy_created(ShearForm::total, hi, lo, 1), -0.5 * unit, tol);
+  // PFC's incremental form: creates energy in both directions
+  EXPECT_NEAR(loop_energy_created(ShearForm::incremental, lo, hi, 1), -0.5 * unit + unit * dk / (2 * k_lo), tol);
+  EXPECT_NEAR(loop_energy_created(ShearForm::incremental, hi, lo, 1), 0.5 * unit + unit * dk / (2 * k_hi), tol);
+  // scaled: never
+  EXPECT_NEAR(loop_energy_created(ShearForm::incremental_scaled, lo, hi, 1),
+              -0.5 * unit + unit * dk * k_lo / (2 * k_hi * k_hi), tol);
+  EXPECT_NEAR(loop_energy_created(ShearForm::incremental_scaled, hi, lo, 1), -0.5 * unit, tol);
+  for (int cycles : {2, 5}) {
+    EXPECT_LE(loop_energy_created(ShearForm::incremental_scaled, lo, hi, cycles), tol);
+    EXPECT_LE(loop_energy_created(ShearForm::incremental_scaled, hi, lo, cycles), tol);
+  }
+}
+
+// What survives an opening within the retention distance (engine.hpp): film, F_max (so the crack)
+// and the indented grain; the shear spring restarts. Whether a reset erases a film: dT > 0.
+TEST(SscmContact, OpenedKeepsTheFilmAndResetsTheShearSpring) {
+  const SscmParams p = table1_215();
+  SscmHistory h = SscmLaw::fresh_history(std::uint64_t{1} << 63);
+  EXPECT_FALSE(SscmLaw::carries_film(h));
+  for (int k = 1; k <= 30; ++k) h = SscmLaw::evaluate(p, pair_geometry(0.1e-6 * k, {0.0, 1e-3, 0.0}, 1e-8), h).history;
+  ASSERT_GT(norm(h.shear_displacement), 0.0);
+  ASSERT_GT(h.clay_thickness_change, 0.0);
+  const SscmHistory kept = SscmLaw::opened(h);
+  EXPECT_TRUE(SscmLaw::carries_film(kept));
+  EXPECT_EQ(kept.clay_thickness_change, h.clay_thickness_change);
+  EXPECT_EQ(kept.max_normal_force, h.max_normal_force);
+  EXPECT_EQ(kept.i_is_indented, h.i_is_indented);
+  EXPECT_NEAR(norm(kept.shear_displacement), 0.0, 0.0);
+  EXPECT_NEAR(kept.shear_stiffness, 0.0, 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Eq. 6: C = (kappa F_n^2 / K_IC^2)^(1/3), kept as the maximum over the contact's life.
 TEST(SscmFailure, CrackLengthNeverDecreasesOverALoadUnloadCycle) {
   const SscmParams p = table1_215();

@@ -5,11 +5,14 @@
 // - a fixed time step above the critical one is reported (unstable_time_step), never NaN;
 // - loading too fast is flagged (not_quasi_static) once the sample carries load;
 // - grain failure removes the grain and its contacts only after two critical cracks; porosity and
-//   stresses follow the removal.
+//   stresses follow the removal;
+// - with hold_after_removal the axial walls stand still after a removal until equilibrium.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "dem/rve/protocol.hpp"
 #include "dem/rve/rve.hpp"
@@ -143,6 +146,122 @@ TEST(RveSscm, ElasticHydrostaticCycleIsReversible) {
 
 TEST(RveSscm, ClayFilmLeavesPermanentStrain) {
   EXPECT_GT(permanent_strain(true), 0.2);
+}
+
+}  // namespace
+}  // namespace dem::rve
+
+namespace dem::rve {
+namespace {
+
+// Quasi-static removal (numerics.hold_after_removal, issue 10): after a control check at which
+// grains were removed, the axial (strain-controlled) walls must not move again until the state
+// is an equilibrium: unbalanced-force ratio below its threshold and each stress-servoed axis
+// within the stress tolerance of its target. The test watches every control check from outside
+// (the stop callback sees each measured state) and counts the loading moves made while a removal
+// was still unbalanced. With the hold there must be none; without it (the control run, same
+// sample and load) there are some, so the observation can tell the two apart.
+struct RemovalWatch {
+  int removals = 0;             // control checks at which grains were removed
+  int moves_before_balance = 0; // axial moves while a removal had not yet been balanced
+};
+
+RemovalWatch watch_removals(bool hold) {
+  RunCase rc = small_case(3, 1.0);
+  rc.particle_law.K_IC = 0.1e6;  // grains fail under a few MPa of differential stress
+  rc.numerics.breakdown_removed_fraction = 0.5;
+  rc.numerics.hold_after_removal = hold;
+  rc.numerics.max_steps_per_stage = 400000;  // the slow axial load at 3 MPa needs ~200,000 steps
+  Rve rve(rc);
+  const double confining = 3e6;
+  EXPECT_EQ(rve.drive(hydrostatic(confining), "consolidate"), Status::ok);
+  const std::int64_t removed_in_consolidation = rve.state().broken_grains;
+  TargetStage load;
+  load.axis[0] = load.axis[1] = {AxisTarget::Kind::stress, confining};
+  load.axis[2] = {AxisTarget::Kind::strain, rve.state().strain[2] + 0.008};
+  RemovalWatch w;
+  RveState previous = rve.state();
+  bool unbalanced_removal = false;
+  auto balanced = [&](const RveState& s) {
+    if (!(s.unbalanced_force_ratio < rc.numerics.equilibrium_unbalanced_ratio)) return false;
+    for (int k = 0; k < 2; ++k)
+      if (std::abs(s.stress[k] - confining) > rc.numerics.equilibrium_stress_tolerance * confining) return false;
+    return true;
+  };
+  const Status status = rve.drive(load, "axial loading", [&](const RveState& s) {
+    // The axial walls stand still exactly (zero velocity): any change of eps_z is a move.
+    if (unbalanced_removal && s.strain[2] != previous.strain[2]) ++w.moves_before_balance;
+    if (s.broken_grains > previous.broken_grains) ++w.removals, unbalanced_removal = true;
+    if (unbalanced_removal && balanced(s)) unbalanced_removal = false;
+    previous = s;
+    return false;
+  });
+  EXPECT_EQ(status, Status::ok);
+  EXPECT_GT(rve.state().broken_grains, removed_in_consolidation);
+  // A removal during a hold prolongs that hold: at most one hold per removal check.
+  if (hold) {
+    EXPECT_GE(rve.removal_holds(), 1);
+    EXPECT_LE(rve.removal_holds(), w.removals);
+  } else {
+    EXPECT_EQ(rve.removal_holds(), 0);
+  }
+  std::printf("hold %d: %d removal checks, %d moves before balance, %lld hold steps\n", hold, w.removals,
+              w.moves_before_balance, static_cast<long long>(rve.removal_hold_steps()));
+  return w;
+}
+
+TEST(RveFailure, HoldAfterRemovalReachesEquilibriumBetweenRemovals) {
+  const RemovalWatch held = watch_removals(true);
+  EXPECT_GE(held.removals, 2);
+  EXPECT_EQ(held.moves_before_balance, 0);
+  const RemovalWatch free = watch_removals(false);
+  EXPECT_GE(free.removals, 2);
+  EXPECT_GT(free.moves_before_balance, 0);  // the observation can fail
+}
+
+// Every equilibrium's stress error is kept: after one hydrostatic stage it is the largest
+// |sigma_k - p| of the final state exactly, and within the stated tolerance.
+TEST(RveControl, LargestStressErrorIsThatOfTheEquilibria) {
+  RunCase rc = small_case(3, 1.0);
+  Rve rve(rc);
+  ASSERT_EQ(rve.drive(hydrostatic(10e6), "to 10 MPa"), Status::ok);
+  const RveState s = rve.state();
+  double largest = 0.0;
+  for (int k = 0; k < 3; ++k) largest = std::max(largest, std::abs(s.stress[k] - 10e6));
+  EXPECT_NEAR(rve.largest_stress_error(), largest, 1e-9 * largest);
+  EXPECT_NEAR(rve.largest_relative_stress_error(), largest / 10e6, 1e-12);
+  EXPECT_LE(rve.largest_stress_error(), rc.numerics.equilibrium_stress_tolerance * 10e6);
+  EXPECT_GT(rve.largest_stress_error(), 0.0);  // a servo never lands exactly
+}
+
+// Grains holding one critical crack: recounted from the contacts now closed (a contact whose
+// crack in its indented grain has reached that grain's radius, eq. 6). A grain present has at
+// most one such record (two fail it); records of contacts that have since opened stay in the
+// count, so the count is at least the recount. Infinite toughness: none.
+TEST(RveFailure, GrainsWithOneCriticalCrackAreCounted) {
+  RunCase rc = small_case(3, 1.0);
+  rc.particle_law.K_IC = 0.05e6;
+  rc.numerics.breakdown_removed_fraction = 0.5;
+  Rve rve(rc);
+  rve.drive(hydrostatic(10e6), "to 10 MPa");
+  const auto& e = rve.engine();
+  std::vector<int> critical(e.particles().size(), 0);
+  for (const auto& c : e.contacts()) {
+    if (!c.closed) continue;
+    const std::int32_t grain = c.history.i_is_indented ? c.i : c.j;
+    if (SscmLaw::crack_is_critical(rc.particle_law, c.history, e.particles().radius[grain])) ++critical[grain];
+  }
+  const auto recount = std::count(critical.begin(), critical.end(), 1);
+  EXPECT_EQ(std::count_if(critical.begin(), critical.end(), [](int n) { return n > 1; }), 0);
+  EXPECT_GT(recount, 0);
+  EXPECT_GE(rve.grains_with_one_critical_crack(), recount);
+  EXPECT_LE(rve.grains_with_one_critical_crack(), rve.state().grains);
+
+  RunCase tough = small_case(3, 1.0);
+  tough.particle_law.K_IC = INFINITY;
+  Rve unbreakable(tough);
+  ASSERT_EQ(unbreakable.drive(hydrostatic(10e6), "to 10 MPa"), Status::ok);
+  EXPECT_EQ(unbreakable.grains_with_one_critical_crack(), 0);
 }
 
 }  // namespace
