@@ -279,6 +279,9 @@ def read_run(out: Path, rid: str, tpl: Template, quantity: str):
     s = json.loads(sfile.read_text())
     res = s.get("results", {})
     q = res.get(key)
+    if q is None and quantity == "strength":
+        # Since issue 10 a run reports a peak only past a maximum; otherwise its largest q.
+        q = res.get("max_differential_stress_MPa")
     status = s.get("status", "?")
     ok = status == "ok" and isinstance(q, (int, float)) and math.isfinite(q)
     if status != "ok" and s.get("failed_stage"):
