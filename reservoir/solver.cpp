@@ -471,10 +471,12 @@ struct ColumnSolver::Impl {
     MPI_Allreduce(&mine, &all, 1, MPI_LONG, MPI_SUM, comm);
     return trials_before_restart + all;
   }
-  double total_trial_seconds() const {
+  // Seconds computing trials: summed over every point and rank (CPU time of the points), and the
+  // largest per rank (the wall time the trials took, the figure of the time split).
+  double total_trial_seconds(MPI_Op op = MPI_SUM) const {
     double mine = 0.0, all = 0.0;
     for (std::size_t m = 0; m < points.size(); ++m) mine += points[m].trial_seconds();
-    MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_SUM, comm);
+    MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, op, comm);
     return all;
   }
 
@@ -608,7 +610,8 @@ struct ColumnSolver::Impl {
     summary.steps = steps_done;
     summary.newton_iterations = newton_iterations_total;
     summary.material_point_steps = total_trials();
-    summary.trial_seconds = total_trial_seconds();
+    summary.trial_seconds = total_trial_seconds(MPI_MAX);
+    summary.trial_cpu_seconds = total_trial_seconds(MPI_SUM);
     summary.consolidation_seconds = consolidation_seconds;
     summary.total_compaction_m = records.back().total_compaction_m;
     summary.wall_seconds = seconds_since(started);
@@ -894,6 +897,7 @@ struct ColumnSolver::Impl {
     dem::io::JsonObject time_split;
     time_split.add("consolidation_s", summary.consolidation_seconds)
         .add("trials_s", summary.trial_seconds)
+        .add("trials_all_points_s", summary.trial_cpu_seconds)
         .add("solver_and_io_s", std::max(0.0, summary.wall_seconds - summary.consolidation_seconds - summary.trial_seconds));
     dem::io::JsonObject j;
     j.add("status", summary.status)

@@ -57,7 +57,8 @@ struct RunSummary {
   std::string message;            // the stop line when not ok
   double wall_seconds = 0.0;
   double consolidation_seconds = 0.0;  // creating the points (max over ranks)
-  double trial_seconds = 0.0;          // computing trials (sum over points)
+  double trial_seconds = 0.0;          // computing trials: the largest per rank (wall time)
+  double trial_cpu_seconds = 0.0;      // computing trials: summed over every point of every rank
   double total_compaction_m = 0.0;
   int steps = 0, cuts = 0;
   long newton_iterations = 0;
