@@ -9,13 +9,14 @@ add_dependencies(test_reservoir sscm_linear_fmu)
 gtest_discover_tests(test_reservoir DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
   ENVIRONMENT "SSCM_RVE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/rve_cache;OMP_WAIT_POLICY=PASSIVE")
 
-# Bad input: one line on stderr naming the key, exit status 1.
+# Bad input: one line on stderr naming the key, a non-zero exit (sscm-column exits 1 for a bad
+# case; 2 is kept for a run that stopped).
 foreach(bad overlapping_depths history_too_short porosity_outside_dem max_step_zero unknown_kind fmu_missing)
   add_test(NAME column_bad_case_${bad}
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sscm-column>
             -DCASE=${CMAKE_CURRENT_SOURCE_DIR}/bad_cases/${bad}.toml
-            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_${bad}
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_column_error.cmake)
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_${bad} -DSUBCOMMAND= -DEXTRA=--no-plot
+            -P ${PROJECT_SOURCE_DIR}/tests/dem/apps/expect_one_line_error.cmake)
 endforeach()
 
 # MPI: two ranks give the same compaction log as one (6 RTiCM points spread 3 + 3).
