@@ -13,3 +13,12 @@ for sample in phi134 phi215 phi264; do
 done
 /usr/bin/python3 cases/lab/samples_table.py "$out/lab" | tee "$out/lab/samples_table.md"
 build/bin/sscm-rve run cases/lab/phi215/uniaxial_depletion.toml --out "$out/lab/phi215/uniaxial_depletion"
+# The Zeerijp-3a column (cases/zeerijp3a/) with the two continuum points NAM and TNO use, through
+# NAM's pressure history (a few seconds); the DEM column joins when its window rate is resolved
+# (issue 13: cases/zeerijp3a/README.md).
+[ -x build/bin/sscm-column ] || { echo "main.sh: build first (see README.md)"; exit 1; }
+for kind in linear rticm; do
+  build/bin/sscm-column cases/zeerijp3a/column.toml --out "$out/zeerijp3a/$kind" --set material.kind=$kind \
+    --set material.class_porosity_width=0 --quiet --no-plot
+done
+/usr/bin/python3 cases/zeerijp3a/plot.py "$out/zeerijp3a"
