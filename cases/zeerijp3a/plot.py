@@ -49,6 +49,10 @@ def main():
     field = sys.argv[sys.argv.index("--field") + 1] if "--field" in sys.argv else None
     field_phi = sys.argv[sys.argv.index("--field-porosity") + 1] if "--field-porosity" in sys.argv else None
     runs = {k: read(out / k / "compaction_log.csv") for k in STYLE if (out / k / "compaction_log.csv").exists()}
+    # A run that stopped before the window's end has no window rate: its "strain per bar" is over
+    # the steps it took, and its label says so.
+    names = {k: STYLE[k][1] + ("" if not any("window not reached" in c for c in runs[k][0]) else
+                               " (stopped before the window: mean rate of the run)") for k in runs}
     series = {k: read(out / k / "time_series.csv")[1] for k in runs}
     if not runs:
         sys.exit(f"plot.py: no runs under {out}")
@@ -74,7 +78,7 @@ def main():
     ax[0].set_xlabel("porosity (-)")
     ax[0].set_ylabel("depth (m TVD)")
     for k, (c, r) in runs.items():
-        color, name = STYLE[k]
+        color, name = STYLE[k][0], names[k]
         x, y = steps(top, bottom, [100 * v for v in col(r, "strain_at_window_end")])
         ax[1].plot(x, y, color=color, label=name)
         x, y = steps(top, bottom, [1e5 * v for v in col(r, "strain_per_bar")])
@@ -105,7 +109,7 @@ def main():
     # --- strain per bar against porosity
     fig, a = plt.subplots(figsize=(7, 5))
     for k, (c, r) in runs.items():
-        color, name = STYLE[k]
+        color, name = STYLE[k][0], names[k]
         a.plot(col(r, "porosity"), [1e5 * v for v in col(r, "strain_per_bar")], "o", color=color, ms=4, label=name)
     _, lab = read(HERE / "lab_path_rates.csv")
     a.errorbar(col(lab, "porosity"), [1e5 * v for v in col(lab, "strain_per_bar")],
