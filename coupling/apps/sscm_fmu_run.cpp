@@ -6,10 +6,12 @@
 //
 //   sscm-fmu-run build/fmu/sscm_rve.fmu --eps 1e-4,2e-4,5e-4 --out run.csv
 //   sscm-fmu-run build/fmu/sscm_rve.fmu --eps-file strains.csv --set porosity=0.25 --out run.csv
+//     (strains.csv: a header line, then the targets in a column eps_zz or the first column)
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -20,6 +22,7 @@
 
 #include "coupling/importer/fmu.hpp"
 #include "coupling/points/fmu_point.hpp"
+#include "dem/io/csv.hpp"
 
 namespace {
 
@@ -46,18 +49,19 @@ std::vector<double> parse_list(const std::string& text, const std::string& what)
   return v;
 }
 
-// One number per line (first column of a CSV; lines starting with '#' or a letter are skipped).
+// The eps_zz targets of a CSV with a header line (dem::io::read_csv): the column eps_zz, else the
+// first column; '#' comment lines are skipped.
 std::vector<double> read_eps_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("--eps-file {}: cannot be read", path));
+  dem::io::CsvTable t;
+  try {
+    t = dem::io::read_csv(path);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(fmt::format("--eps-file {}", e.what()));
+  }
+  const int c = std::max(0, t.column("eps_zz"));
   std::vector<double> v;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#' || std::isalpha(static_cast<unsigned char>(line[0]))) continue;
-    const auto first = line.substr(0, line.find(','));
-    const auto x = parse_list(first, fmt::format("--eps-file {} line {}", path, n));
+  for (const auto& row : t.rows) {
+    const auto x = parse_list(row.fields[static_cast<std::size_t>(c)], fmt::format("--eps-file {} line {}", path, row.line));
     v.insert(v.end(), x.begin(), x.end());
   }
   if (v.empty()) throw std::runtime_error(fmt::format("--eps-file {}: no strains in it", path));
@@ -68,14 +72,16 @@ std::vector<double> read_eps_file(const std::string& path) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Step an FMI 2.0 Co-Simulation FMU through eps_zz targets (sscm's short master)"};
-  std::string fmu_path, eps_text, eps_file, out = "fmu_run.csv";
+  std::string fmu_path, eps_file, out = "fmu_run.csv";
+  std::vector<double> eps_list;
   std::vector<std::string> sets;
   double dt = 1.0;
   int max_halvings = 4;
   bool verbose = false;
   app.add_option("fmu", fmu_path, "the .fmu file (or an unpacked FMU folder)")->required();
-  app.add_option("--eps", eps_text, "comma-separated eps_zz targets (strain from the in-situ state, shortening positive)");
-  app.add_option("--eps-file", eps_file, "file with one eps_zz target per line (first CSV column)");
+  app.add_option("--eps", eps_list, "comma-separated eps_zz targets (strain from the in-situ state, shortening positive)")
+      ->delimiter(',');
+  app.add_option("--eps-file", eps_file, "CSV of eps_zz targets with a header line (column eps_zz, else the first)");
   app.add_option("--set", sets, "parameter NAME=VALUE before initialisation (repeatable)");
   app.add_option("--dt", dt, "communication step size, s (> 0)")->check(CLI::PositiveNumber);
   app.add_option("--max-halvings", max_halvings, "retries of a discarded step in halves")->check(CLI::Range(0, 20));
@@ -84,8 +90,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    if (eps_text.empty() == eps_file.empty()) throw std::runtime_error("give exactly one of --eps and --eps-file");
-    const std::vector<double> targets = eps_file.empty() ? parse_list(eps_text, "--eps") : read_eps_file(eps_file);
+    if (eps_list.empty() == eps_file.empty()) throw std::runtime_error("give exactly one of --eps and --eps-file");
+    for (const double e : eps_list)
+      if (!std::isfinite(e)) throw std::runtime_error(fmt::format("--eps: {} is not a finite strain", e));
+    const std::vector<double> targets = eps_file.empty() ? eps_list : read_eps_file(eps_file);
     const auto fmu = Fmu::open(fmu_path);
     const auto& md = fmu->model_description();
     sscm::coupling::FmuMaterialPoint::Parameters parameters;
