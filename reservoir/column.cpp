@@ -114,16 +114,19 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
     pc.spec = c.material;
     pc.spec.name = pc.cells.size() == 1 ? describe_cell(g.cells[static_cast<std::size_t>(pc.cells.front())])
                                         : fmt::format("class {} ({} blocks, porosity {:.3f})", k + 1, pc.cells.size(), pc.porosity);
-    if (pc.spec.kind == coupling::PointKind::rve && pc.spec.rve.correlated_material &&
-        (pc.porosity < dem::contact::kCorrelationPorosityMin || pc.porosity > dem::contact::kCorrelationPorosityMax))
-      pc.spec.name += fmt::format(" [sample at porosity {:.2f}: the correlations' range is 0.10-0.30]",
-                                  std::clamp(pc.porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax));
+    // A correlated DEM sample is held inside the correlations' porosity range (Fig. 9).
     pc.sample_porosity = pc.porosity;
-    if (pc.spec.kind == coupling::PointKind::rve && pc.spec.rve.correlated_material)
-      pc.sample_porosity = std::clamp(pc.porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax);
+    if (pc.spec.kind == coupling::PointKind::rve && pc.spec.rve.correlated_material) {
+      pc.sample_porosity =
+          std::clamp(pc.porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax);
+      if (pc.sample_porosity != pc.porosity)
+        pc.spec.name += fmt::format(" [sample at porosity {:.2f}: the correlations' range is 0.10-0.30]",
+                                    pc.sample_porosity);
+    }
     pc.spec.in_situ.porosity = pc.sample_porosity;
     if (pc.spec.kind == coupling::PointKind::rve && c.grain_sizes_by_porosity) {
-      const auto group = dem::contact::grain_size_group(std::clamp(pc.sample_porosity, 0.10, 0.30));
+      const auto group = dem::contact::grain_size_group(
+          std::clamp(pc.sample_porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax));
       pc.spec.rve.d_min_um = group.d_min_um;
       pc.spec.rve.d_max_um = group.d_max_um;
     }
@@ -133,9 +136,7 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
       case coupling::PointKind::linear: pc.cost = 1.0; break;
       case coupling::PointKind::rticm: pc.cost = 10.0; break;
       case coupling::PointKind::rve: pc.cost = 1e4 * std::pow(pc.spec.rve.size_factor, 3); break;
-      case coupling::PointKind::fmu:
-        pc.cost = pc.spec.fmu_path.filename().string().find("rve") != std::string::npos ? 1e4 : 10.0;
-        break;
+      case coupling::PointKind::fmu: pc.cost = coupling::is_dem(pc.spec) ? 1e4 : 10.0; break;
     }
   }
   // Largest first onto the least loaded rank (ties: the lower class index, the lower rank).

@@ -309,9 +309,7 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   c.class_stress_tolerance_Pa = ma.number_or("class_stress_tolerance_MPa", 1.0, "MPa") * 1e6;
   ma.check_range("class_stress_tolerance_MPa", c.class_stress_tolerance_Pa * 1e-6, 0.0, 1e3, false, true);
   ma.finish();
-  const bool dem = spec.kind == PointKind::rve ||
-                   (spec.kind == PointKind::fmu && spec.fmu_path.filename().string().find("rve") != std::string::npos);
-  if (dem)
+  if (coupling::is_dem(spec))
     for (const Block& b : c.blocks)
       if (b.porosity < kDemPorosityMin || b.porosity > kDemPorosityMax)
         throw CaseError(file, log.empty() ? "column.porosity" : "column.porosity_log",

@@ -49,6 +49,11 @@ std::string_view to_string(PointKind k) {
   return "unknown";
 }
 
+bool is_dem(const PointSpec& spec) {
+  return spec.kind == PointKind::rve ||
+         (spec.kind == PointKind::fmu && spec.fmu_path.filename().string().find("rve") != std::string::npos);
+}
+
 std::vector<std::pair<std::string, double>> fmu_parameters_of(const PointSpec& spec) {
   std::vector<std::pair<std::string, double>> p{{schema::porosity.name, spec.in_situ.porosity},
                                                 {schema::sigma_v0.name, spec.in_situ.sigma_v0_MPa},

@@ -35,6 +35,10 @@ struct PointSpec {
   bool verbose = false;       // fmu: print its log; rve: print progress lines
 };
 
+/// Whether a spec's point is a DEM sample: the in-process RVE, or an FMU whose file name says
+/// rve (the sscm_rve FMU). Used for the DEM's porosity range and for spreading points by cost.
+bool is_dem(const PointSpec& spec);
+
 class PointFactory {
  public:
   /// A point at its in-situ state (consolidating an RVE sample: minutes, or a cache hit).
