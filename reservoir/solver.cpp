@@ -498,10 +498,10 @@ struct ColumnSolver::Impl {
       for (int i : classes[static_cast<std::size_t>(refused_class)].cells)
         where += (where.empty() ? "" : ", ") + describe_cell(geometry.cells[static_cast<std::size_t>(i)]);
     }
-    return fmt::format("{} in {} on {} at reservoir pressure {:.2f} bar (step to {} from {}): {}", what,
+    return fmt::format("{} in {} on {} at reservoir pressure {:.2f} bar (step from {}): {}", what,
                        where.empty() ? "the column" : where, format_date(static_cast<std::int64_t>(std::floor(day_end))),
-                       pressure_ref_end_Pa * 1e-5, format_date(static_cast<std::int64_t>(std::floor(day_end))),
-                       format_date(static_cast<std::int64_t>(std::floor(day_committed))), reason);
+                       pressure_ref_end_Pa * 1e-5, format_date(static_cast<std::int64_t>(std::floor(day_committed))),
+                       reason);
   }
 
   // ------------------------------------------------------------------------------------------
@@ -515,8 +515,15 @@ struct ColumnSolver::Impl {
       gather_committed();
       record_start();
     }
-    double total_dp = 0.0, p_prev = history.pressure_Pa(static_cast<double>(cs.start_day));
-    for (const auto& s : plan) total_dp += std::abs(s.pressure_Pa - p_prev), p_prev = s.pressure_Pa;
+    // Pressure change done by the end of each planned step (|dp| summed): the progress measure.
+    std::vector<double> dp_done(plan.size());
+    double p_prev = history.pressure_Pa(static_cast<double>(cs.start_day)), sum_dp = 0.0;
+    for (std::size_t k = 0; k < plan.size(); ++k) {
+      sum_dp += std::abs(plan[k].pressure_Pa - p_prev);
+      p_prev = plan[k].pressure_Pa;
+      dp_done[k] = sum_dp;
+    }
+    const std::size_t first_planned = next_planned;  // after a restart, this run's share starts here
     int steps_this_run = 0;
     summary.status = "ok";
     const auto run_started = Clock::now();
@@ -582,7 +589,7 @@ struct ColumnSolver::Impl {
             day_try = target.day;  // the rest of the planned step, whole again
           }
           write_checkpoint();
-          report_progress(run_started, total_dp);
+          report_progress(run_started, dp_done, first_planned);
           continue;
         }
         if (refusal == coupling::Refusal::material_failure) {
@@ -619,11 +626,14 @@ struct ColumnSolver::Impl {
     return summary;
   }
 
-  void report_progress(Clock::time_point run_started, double total_dp) {
+  // Time left from the share of this run's pressure change done so far (steps when it is none).
+  void report_progress(Clock::time_point run_started, const std::vector<double>& dp_done, std::size_t first_planned) {
     if (!progress_on()) return;
-    double done_dp = 0.0, p_prev = history.pressure_Pa(static_cast<double>(cs.start_day));
-    for (std::size_t k = 0; k < next_planned; ++k) done_dp += std::abs(plan[k].pressure_Pa - p_prev), p_prev = plan[k].pressure_Pa;
-    const double frac = total_dp > 0.0 ? done_dp / total_dp : static_cast<double>(next_planned) / plan.size();
+    auto at = [&](std::size_t n) { return n == 0 ? 0.0 : dp_done[n - 1]; };  // |dp| of the first n steps
+    const double total = at(plan.size()) - at(first_planned), done = at(next_planned) - at(first_planned);
+    const double frac = total > 0.0 ? done / total
+                                    : static_cast<double>(next_planned - first_planned) /
+                                          static_cast<double>(std::max<std::size_t>(1, plan.size() - first_planned));
     const double elapsed = seconds_since(run_started);
     const double left = frac > 0.0 ? elapsed * (1.0 - frac) / frac : 0.0;
     const StepRecord& s = records.back();
