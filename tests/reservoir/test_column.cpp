@@ -21,11 +21,14 @@
 #include "coupling/surrogates/rticm/rticm.hpp"
 #include "reservoir/column_case.hpp"
 #include "reservoir/solver.hpp"
+#include "helpers.hpp"
 
 namespace sscm::reservoir {
 namespace {
 
 namespace fs = std::filesystem;
+using test::csv_rows;
+using test::quiet;
 
 fs::path scratch(const std::string& name) {
   const fs::path d = fs::path(SSCM_TEST_OUT) / name;
@@ -57,15 +60,6 @@ ColumnCase make_case(const fs::path& dir, const std::string& history, const std:
                            "sigma_h_eff_MPa = 22.0\n\n[pressure]\nhistory = \"history.csv\"\n" +
                            pressure + "\n\n[material]\n" + material + "\n" + extra;
   return parse_column_case(text, (dir / "column.toml").string(), dir);
-}
-
-RunOptions quiet(const fs::path& out) {
-  RunOptions o;
-  o.out = out;
-  o.quiet = true;
-  o.plot = false;
-  o.threads = 1;
-  return o;
 }
 
 const char* kLinearHistory = "date,pressure_bar\n1965-01-01,350\n2015-01-01,100\n";
@@ -157,16 +151,8 @@ TEST(ColumnLinear, EachCellFollowsItsOwnPressureDrop) {
   ASSERT_EQ(r.status, "ok") << r.message;
   const ColumnGeometry& g = s.geometry();
   // From the written log (17 significant digits), against the closed form per cell.
-  std::ifstream log(dir / "out" / "compaction_log.csv");
-  std::string line;
   std::vector<double> eps;
-  while (std::getline(log, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'b') continue;
-    std::stringstream ss(line);
-    std::string field;
-    for (int k = 0; k < 5; ++k) std::getline(ss, field, ',');
-    eps.push_back(std::stod(field));
-  }
+  for (const auto& row : csv_rows(dir / "out" / "compaction_log.csv")) eps.push_back(row[4]);
   ASSERT_EQ(eps.size(), g.cells.size());
   double previous = 0.0;
   for (std::size_t i = 0; i < g.cells.size(); ++i) {

@@ -13,10 +13,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "reservoir/column_case.hpp"
 #include "reservoir/solver.hpp"
+#include "helpers.hpp"
 
 namespace sscm::reservoir {
 namespace {
@@ -54,27 +54,17 @@ class_stress_tolerance_MPa = 1.0
 residual_atol_kPa = 1.0
 )";
   ColumnCase c = parse_column_case(text, (dir / "column.toml").string(), dir);
-  RunOptions o;
-  o.out = dir / "out";
-  o.quiet = true;
-  o.plot = false;
-  ColumnSolver s(c, PETSC_COMM_WORLD, o);
+  ColumnSolver s(c, PETSC_COMM_WORLD, test::quiet(dir / "out", 0));
   ASSERT_EQ(s.classes().size(), 1u) << "the three blocks share one sample";
   const RunSummary r = s.run();
   ASSERT_EQ(r.status, "ok") << r.message;
   EXPECT_EQ(r.steps, 2);
   // Read the log back (17 digits).
-  std::ifstream log(dir / "out" / "compaction_log.csv");
-  std::string line;
   std::vector<double> eps, rate, broken;
-  while (std::getline(log, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'b') continue;
-    std::stringstream ss(line);
-    std::vector<std::string> f;
-    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    eps.push_back(std::stod(f[4]));
-    rate.push_back(std::stod(f[5]));
-    broken.push_back(std::stod(f[7]));
+  for (const auto& row : test::csv_rows(dir / "out" / "compaction_log.csv")) {
+    eps.push_back(row[4]);
+    rate.push_back(row[5]);
+    broken.push_back(row[7]);
   }
   ASSERT_EQ(eps.size(), 3u);
   double sum = 0.0;

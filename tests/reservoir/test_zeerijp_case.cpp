@@ -11,39 +11,20 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "coupling/points/in_process.hpp"
 #include "dem/io/csv.hpp"
 #include "reservoir/column_case.hpp"
 #include "reservoir/solver.hpp"
+#include "helpers.hpp"
 
 namespace sscm::reservoir {
 namespace {
 
 namespace fs = std::filesystem;
+using test::csv_rows;
+using test::quiet;
 const fs::path kCase = fs::path(SSCM_SOURCE_DIR) / "cases/zeerijp3a/column.toml";
-
-std::vector<std::vector<double>> log_rows(const fs::path& p) {
-  const dem::io::CsvTable t = dem::io::read_csv(p);
-  std::vector<std::vector<double>> rows;
-  for (const auto& r : t.rows) {
-    std::vector<double> v;
-    for (const auto& f : r.fields) v.push_back(std::stod(f));
-    rows.push_back(v);
-  }
-  return rows;
-}
-
-RunOptions quiet(const fs::path& out) {
-  RunOptions o;
-  o.out = out;
-  o.quiet = true;
-  o.plot = false;
-  o.threads = 1;
-  return o;
-}
 
 TEST(ZeerijpCase, BlocksMatchThePorosityLogAndTheWindowIsOnStepBoundaries) {
   for (const char* name : {"column.toml", "column_core_porosity.toml"}) {
@@ -77,7 +58,7 @@ TEST(ZeerijpCase, LinearWindowRateIsTheCompactionCoefficient) {
   ColumnSolver s(read_column_case(kCase, {"material.kind=\"linear\"", "solver.residual_atol_kPa=1e-6"}), PETSC_COMM_WORLD,
                  quiet(out));
   ASSERT_EQ(s.run().status, "ok");
-  const auto rows = log_rows(out / "compaction_log.csv");
+  const auto rows = csv_rows(out / "compaction_log.csv");
   ASSERT_EQ(rows.size(), 31u);
   // C_m = 1e-4 /MPa = 1e-5 /bar, alpha = 1. The window change of a block's strain is 1.4e-5; a
   // residual of 1e-3 Pa moves it by 1e-3 / 1e10 = 1e-13: 1e-7 relative is what the rate resolves.
@@ -95,7 +76,7 @@ TEST(ZeerijpCase, RticmWindowRateEqualsASinglePointAlongTheBlockStressPath) {
   const RunSummary r = s.run();
   ASSERT_EQ(r.status, "ok");
   ASSERT_EQ(r.cuts, 0);
-  const auto rows = log_rows(out / "compaction_log.csv");
+  const auto rows = csv_rows(out / "compaction_log.csv");
   const ColumnGeometry& g = s.geometry();
   const PressureHistory h = PressureHistory::read(c.history_path);
   const auto plan = plan_steps(h, c.start_day, c.end_day, c.max_step_Pa, c.output_days);
