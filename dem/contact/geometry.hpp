@@ -42,12 +42,9 @@ struct ShearSpringStep {
   Vec3 shear_displacement;  // m, new spring elongation
 };
 
-inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& shear_displacement,
-                                         double stiffness, double max_force) {
-  const Vec3& n = g.normal;
-  const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
-  Vec3 s = shear_displacement + g.dt * vt;
-  s -= dot(s, n) * n;
+/// F_t = -k_s s, put on the Coulomb cone when |F_t| > max_force, with the elongation scaled to
+/// hold exactly the capped force (both spring forms end a step this way).
+inline ShearSpringStep coulomb_capped(Vec3 s, double stiffness, double max_force) {
   Vec3 ft = -stiffness * s;
   const double ft_mag = norm(ft);
   if (ft_mag > max_force) {
@@ -56,6 +53,15 @@ inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& s
     s *= scale;
   }
   return {ft, s};
+}
+
+inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& shear_displacement,
+                                         double stiffness, double max_force) {
+  const Vec3& n = g.normal;
+  const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
+  Vec3 s = shear_displacement + g.dt * vt;
+  s -= dot(s, n) * n;
+  return coulomb_capped(s, stiffness, max_force);
 }
 
 /// How the shear spring carries its force from step to step (issue 10, item 2).
@@ -107,14 +113,7 @@ inline ShearSpringStep incremental_shear_spring_step(const ContactGeometry& g, c
   }
   const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
   s += g.dt * vt;
-  Vec3 ft = -stiffness * s;
-  const double ft_mag = norm(ft);
-  if (ft_mag > max_force) {
-    const double scale = ft_mag > 0.0 ? max_force / ft_mag : 0.0;
-    ft *= scale;
-    s *= scale;
-  }
-  return {ft, s};
+  return coulomb_capped(s, stiffness, max_force);
 }
 
 }  // namespace dem
