@@ -6,6 +6,7 @@
 #include <charconv>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 #include "coupling/importer/xml.hpp"
 
@@ -209,6 +210,13 @@ ModelDescription ModelDescription::parse(std::string_view xml_text) {
 ModelDescription ModelDescription::from_file(const std::filesystem::path& xml_file) {
   std::ifstream in(xml_file, std::ios::binary);
   if (!in) throw ModelDescriptionError("cannot open '" + xml_file.string() + "'");
+  // The size limit before reading, so that an oversize file is never loaded into memory.
+  std::error_code size_error;
+  const std::uintmax_t bytes = std::filesystem::file_size(xml_file, size_error);
+  if (!size_error && bytes > xml::max_document_bytes)
+    throw ModelDescriptionError(xml_file.string() + ": XML: the document has " + std::to_string(bytes) +
+                                " bytes; at most " + std::to_string(xml::max_document_bytes) +
+                                " are allowed");
   std::ostringstream text;
   text << in.rdbuf();
   try {

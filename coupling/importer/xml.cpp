@@ -1,229 +1,153 @@
-// XML parser for modelDescription.xml; scope and limits in xml.hpp.
+// modelDescription.xml through libxml2; what is accepted and refused is in xml.hpp. libxml2
+// builds its tree, which is then converted into xml::Element (checking the depth on the way) and
+// freed, so no libxml2 type leaves this file.
 #include "coupling/importer/xml.hpp"
 
-#include <algorithm>
-#include <charconv>
+#include <libxml/parser.h>
+#include <libxml/tree.h>
+#include <libxml/xmlerror.h>
+#include <libxml/xmlversion.h>
+
+#include <memory>
+#include <optional>
 
 namespace sscm::importer::xml {
 namespace {
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
-bool is_name_start(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' || c == ':' ||
-         static_cast<unsigned char>(c) >= 0x80;
+// The options of every parse. Absent on purpose: XML_PARSE_NOENT (would substitute entities),
+// XML_PARSE_DTDLOAD / DTDATTR / DTDVALID (would load an external DTD), XML_PARSE_XINCLUDE,
+// XML_PARSE_HUGE (lifts libxml2's own limits on depth, name and text lengths) and
+// XML_PARSE_RECOVER (would return a tree for a broken document).
+constexpr int parse_options = XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING | XML_PARSE_BIG_LINES
+#if LIBXML_VERSION >= 21300
+                              | XML_PARSE_NO_XXE
+#endif
+    ;
+
+// libxml2 2.12 made the error argument of xmlStructuredErrorFunc const; take whichever it is.
+template <class>
+struct SecondArgument;
+template <class R, class A, class B>
+struct SecondArgument<R (*)(A, B)> {
+  using type = B;
+};
+using ErrorPointer = SecondArgument<xmlStructuredErrorFunc>::type;
+
+// What one parse found, reached from the SAX callbacks through the context's _private.
+struct ParseState {
+  std::optional<std::string> refusal;  // set by our own callbacks (entity declarations)
+  std::optional<std::string> first_error;
+  std::optional<std::string> first_fatal_error;
+};
+
+// One line: libxml2 messages end with a newline and some have more lines.
+std::string one_line(std::string_view text) {
+  std::string s;
+  for (char c : text) s += (c == '\n' || c == '\r') ? ' ' : c;
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
 }
-bool is_name_char(char c) { return is_name_start(c) || (c >= '0' && c <= '9') || c == '-' || c == '.'; }
 
-void append_utf8(std::string& out, unsigned long cp) {
-  if (cp < 0x80) {
-    out += static_cast<char>(cp);
-  } else if (cp < 0x800) {
-    out += static_cast<char>(0xC0 | (cp >> 6));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  } else if (cp < 0x10000) {
-    out += static_cast<char>(0xE0 | (cp >> 12));
-    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  } else {
-    out += static_cast<char>(0xF0 | (cp >> 18));
-    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  }
+std::string located(long line, std::string_view what) {
+  return (line > 0 ? "XML line " + std::to_string(line) + ": " : std::string("XML: ")) + std::string(what);
 }
 
-class Parser {
- public:
-  explicit Parser(std::string_view doc) : doc_(doc) {}
+ParseState& state_of(void* ctx) {
+  return *static_cast<ParseState*>(static_cast<xmlParserCtxtPtr>(ctx)->_private);
+}
 
-  Element document() {
-    if (doc_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
-    skip_misc();
-    if (at_end() || peek() != '<') fail("expected the root element");
-    Element root = element();
-    skip_misc();
-    if (!at_end()) fail("content after the root element");
-    return root;
-  }
+void on_error(void* ctx, ErrorPointer error) {
+  if (!ctx || !error || error->level < XML_ERR_ERROR) return;
+  ParseState& state = state_of(ctx);
+  const std::string text =
+      located(error->line, one_line(error->message ? error->message : "unspecified libxml2 error"));
+  if (!state.first_error) state.first_error = text;
+  if (error->level == XML_ERR_FATAL && !state.first_fatal_error) state.first_fatal_error = text;
+}
 
- private:
-  [[noreturn]] void fail(const std::string& what) const {
-    const int line =
-        1 + static_cast<int>(std::count(
-                doc_.begin(), doc_.begin() + static_cast<std::ptrdiff_t>(std::min(pos_, doc_.size())), '\n'));
-    throw ModelDescriptionError("XML line " + std::to_string(line) + ": " + what);
+// Any entity declaration stops the parse: a modelDescription.xml needs none, and refusing the
+// declaration itself means no entity is ever resolved, fetched or expanded.
+void refuse_entity(void* ctx, const xmlChar* name, bool parameter) {
+  auto* ctxt = static_cast<xmlParserCtxtPtr>(ctx);
+  ParseState& state = state_of(ctx);
+  if (!state.refusal) {
+    const long line = ctxt->input ? ctxt->input->line : 0;
+    state.refusal = located(line, std::string("declaration of entity '") + (parameter ? "%" : "") +
+                                      reinterpret_cast<const char*>(name) +
+                                      "' refused (entity declarations are not allowed)");
   }
-  bool at_end() const { return pos_ >= doc_.size(); }
-  char peek() const { return doc_[pos_]; }
-  bool starts_with(std::string_view s) const { return doc_.substr(pos_, s.size()) == s; }
-  // Line of the current position, counted incrementally (positions only move forward).
-  int line_here() {
-    line_ += static_cast<int>(std::count(doc_.begin() + static_cast<std::ptrdiff_t>(line_pos_),
-                                         doc_.begin() + static_cast<std::ptrdiff_t>(pos_), '\n'));
-    line_pos_ = pos_;
-    return line_;
-  }
-  void skip_space() {
-    while (!at_end() && is_space(peek())) ++pos_;
-  }
-  void expect(std::string_view s) {
-    if (!starts_with(s)) fail("expected '" + std::string(s) + "'");
-    pos_ += s.size();
-  }
-  // Moves past the next `terminator`; fails with `what` when there is none.
-  std::string_view until(std::string_view terminator, const char* what) {
-    const std::size_t end = doc_.find(terminator, pos_);
-    if (end == std::string_view::npos) fail(what);
-    const std::string_view body = doc_.substr(pos_, end - pos_);
-    pos_ = end + terminator.size();
-    return body;
-  }
+  xmlStopParser(ctxt);
+}
 
-  // Whitespace, comments, processing instructions and a DOCTYPE outside the root.
-  void skip_misc() {
-    for (;;) {
-      skip_space();
-      if (starts_with("<?")) {
-        pos_ += 2;
-        until("?>", "unterminated processing instruction");
-      } else if (starts_with("<!--")) {
-        comment();
-      } else if (starts_with("<!DOCTYPE")) {
-        const std::string_view body = until(">", "unterminated DOCTYPE");
-        if (body.find('[') != std::string_view::npos)
-          fail("DOCTYPE with an internal subset is not supported");
-      } else {
-        return;
-      }
-    }
-  }
+void on_entity_declaration(void* ctx, const xmlChar* name, int type, const xmlChar*, const xmlChar*,
+                           xmlChar*) {
+  refuse_entity(ctx, name, type == XML_INTERNAL_PARAMETER_ENTITY || type == XML_EXTERNAL_PARAMETER_ENTITY);
+}
 
-  void comment() {
-    pos_ += 4;
-    const std::string_view body = until("-->", "unterminated comment");
-    if (body.find("--") != std::string_view::npos) fail("'--' inside a comment");
-  }
+void on_unparsed_entity_declaration(void* ctx, const xmlChar* name, const xmlChar*, const xmlChar*,
+                                    const xmlChar*) {
+  refuse_entity(ctx, name, false);
+}
 
-  std::string name() {
-    if (at_end() || !is_name_start(peek())) fail("expected a name");
-    const std::size_t start = pos_;
-    while (!at_end() && is_name_char(peek())) ++pos_;
-    return std::string(doc_.substr(start, pos_ - start));
-  }
+std::string text_of(const xmlChar* s) { return s ? reinterpret_cast<const char*>(s) : std::string(); }
 
-  // Decodes the entity starting at '&' and appends it.
-  void entity(std::string& out) {
-    ++pos_;
-    const std::size_t semicolon = doc_.find(';', pos_);
-    if (semicolon == std::string_view::npos || semicolon - pos_ > 12) fail("unterminated entity reference");
-    const std::string_view ref = doc_.substr(pos_, semicolon - pos_);
-    if (ref == "amp")
-      out += '&';
-    else if (ref == "lt")
-      out += '<';
-    else if (ref == "gt")
-      out += '>';
-    else if (ref == "quot")
-      out += '"';
-    else if (ref == "apos")
-      out += '\'';
-    else if (ref.size() >= 2 && ref[0] == '#') {
-      const bool hex = ref[1] == 'x';
-      const std::string_view digits = ref.substr(hex ? 2 : 1);
-      unsigned long cp = 0;
-      const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), cp, hex ? 16 : 10);
-      if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size() || cp == 0 ||
-          cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
-        fail("bad character reference '&" + std::string(ref) + ";'");
-      append_utf8(out, cp);
-    } else {
-      fail("unknown entity '&" + std::string(ref) + ";'");
-    }
-    pos_ = semicolon + 1;
-  }
+std::string qualified_name(const xmlNs* ns, const xmlChar* name) {
+  return ns && ns->prefix ? text_of(ns->prefix) + ":" + text_of(name) : text_of(name);
+}
 
-  std::string attribute_value() {
-    if (at_end() || (peek() != '"' && peek() != '\'')) fail("attribute value must be quoted with ' or \"");
-    const char quote = peek();
-    ++pos_;
-    std::string value;
-    for (;;) {
-      if (at_end()) fail("unterminated attribute value");
-      const char c = peek();
-      if (c == quote) break;
-      if (c == '<') fail("'<' inside an attribute value");
-      if (c == '&') {
-        entity(value);
-      } else {
-        // Attribute-value normalisation: each whitespace character becomes a space.
-        value += is_space(c) ? ' ' : c;
-        ++pos_;
-      }
-    }
-    ++pos_;
-    return value;
-  }
+[[noreturn]] void refuse_entity_reference(const xmlNode* node) {
+  throw ModelDescriptionError(located(
+      xmlGetLineNo(node), "reference to entity '&" + text_of(node->name) +
+                              ";' refused (only &amp; &lt; &gt; &quot; &apos; and character references)"));
+}
 
-  Element element() {
-    Element e;
-    e.line = line_here();
-    expect("<");
-    e.name = name();
-    for (;;) {
-      const std::size_t before = pos_;
-      skip_space();
-      if (at_end()) fail("unterminated start tag <" + e.name + ">");
-      if (starts_with("/>")) {
-        pos_ += 2;
-        return e;
-      }
-      if (peek() == '>') {
-        ++pos_;
+// The decoded value of an attribute: its text children (libxml2 has already replaced the
+// predefined entities and character references).
+std::string attribute_value(const xmlAttr* attribute, const xmlNode* owner) {
+  std::string value;
+  for (const xmlNode* c = attribute->children; c; c = c->next) {
+    if (c->type == XML_ENTITY_REF_NODE) refuse_entity_reference(owner);
+    if (c->type == XML_TEXT_NODE) value += text_of(c->content);
+  }
+  return value;
+}
+
+Element convert(const xmlNode* node, int depth) {
+  Element e;
+  e.name = qualified_name(node->ns, node->name);
+  e.line = static_cast<int>(xmlGetLineNo(node));
+  if (depth > max_element_depth)
+    throw ModelDescriptionError(located(e.line, "<" + e.name + "> is nested " + std::to_string(depth) +
+                                                    " elements deep; at most " +
+                                                    std::to_string(max_element_depth) + " are allowed"));
+  for (const xmlNs* ns = node->nsDef; ns; ns = ns->next)
+    e.attributes.emplace_back(ns->prefix ? "xmlns:" + text_of(ns->prefix) : std::string("xmlns"),
+                              text_of(ns->href));
+  for (const xmlAttr* a = node->properties; a; a = a->next)
+    e.attributes.emplace_back(qualified_name(a->ns, a->name), attribute_value(a, node));
+  for (const xmlNode* c = node->children; c; c = c->next) {
+    switch (c->type) {
+      case XML_ELEMENT_NODE:
+        e.children.push_back(convert(c, depth + 1));
         break;
-      }
-      if (pos_ == before) fail("expected whitespace before an attribute in <" + e.name + ">");
-      std::string key = name();
-      skip_space();
-      expect("=");
-      skip_space();
-      std::string value = attribute_value();
-      if (e.attribute(key)) fail("duplicate attribute '" + key + "' in <" + e.name + ">");
-      e.attributes.emplace_back(std::move(key), std::move(value));
-    }
-    // Content up to the matching end tag.
-    for (;;) {
-      if (at_end()) fail("missing end tag </" + e.name + ">");
-      if (starts_with("</")) {
-        pos_ += 2;
-        const std::string end_name = name();
-        skip_space();
-        expect(">");
-        if (end_name != e.name) fail("end tag </" + end_name + "> does not match <" + e.name + ">");
-        return e;
-      }
-      if (starts_with("<!--")) {
-        comment();
-      } else if (starts_with("<![CDATA[")) {
-        pos_ += 9;
-        e.text += until("]]>", "unterminated CDATA section");
-      } else if (starts_with("<?")) {
-        pos_ += 2;
-        until("?>", "unterminated processing instruction");
-      } else if (peek() == '<') {
-        e.children.push_back(element());
-      } else if (peek() == '&') {
-        entity(e.text);
-      } else {
-        e.text += peek();
-        ++pos_;
-      }
+      case XML_TEXT_NODE:
+      case XML_CDATA_SECTION_NODE:
+        e.text += text_of(c->content);
+        break;
+      case XML_ENTITY_REF_NODE:
+        refuse_entity_reference(c);
+      default:  // comments, processing instructions
+        break;
     }
   }
+  return e;
+}
 
-  std::string_view doc_;
-  std::size_t pos_ = 0;
-  std::size_t line_pos_ = 0;
-  int line_ = 1;
+struct ContextDeleter {
+  void operator()(xmlParserCtxt* c) const { xmlFreeParserCtxt(c); }
+};
+struct DocumentDeleter {
+  void operator()(xmlDoc* d) const { xmlFreeDoc(d); }
 };
 
 }  // namespace
@@ -240,6 +164,35 @@ const Element* Element::child(std::string_view child_name) const {
   return nullptr;
 }
 
-Element parse(std::string_view document) { return Parser(document).document(); }
+Element parse(std::string_view document) {
+  if (document.size() > max_document_bytes)
+    throw ModelDescriptionError(located(0, "the document has " + std::to_string(document.size()) +
+                                               " bytes; at most " + std::to_string(max_document_bytes) +
+                                               " are allowed"));
+  if (document.empty()) throw ModelDescriptionError(located(0, "the document is empty"));
+  static const bool initialised = (xmlInitParser(), true);  // once, thread-safely
+  (void)initialised;
+
+  const std::unique_ptr<xmlParserCtxt, ContextDeleter> ctxt(xmlNewParserCtxt());
+  if (!ctxt || !ctxt->sax) throw ModelDescriptionError(located(0, "libxml2 could not create a parser"));
+  ParseState state;
+  ctxt->_private = &state;
+  ctxt->sax->serror = on_error;
+  ctxt->sax->entityDecl = on_entity_declaration;
+  ctxt->sax->unparsedEntityDecl = on_unparsed_entity_declaration;
+
+  const std::unique_ptr<xmlDoc, DocumentDeleter> doc(
+      xmlCtxtReadMemory(ctxt.get(), document.data(), static_cast<int>(document.size()),
+                        "modelDescription.xml", nullptr, parse_options));
+  if (state.refusal) throw ModelDescriptionError(*state.refusal);
+  if (!doc || !ctxt->wellFormed) {
+    if (state.first_fatal_error) throw ModelDescriptionError(*state.first_fatal_error);
+    if (state.first_error) throw ModelDescriptionError(*state.first_error);
+    throw ModelDescriptionError(located(0, "not a well-formed document"));
+  }
+  const xmlNode* root = xmlDocGetRootElement(doc.get());
+  if (!root) throw ModelDescriptionError(located(0, "no root element"));
+  return convert(root, 1);
+}
 
 }  // namespace sscm::importer::xml

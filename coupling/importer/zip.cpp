@@ -1,83 +1,82 @@
-// Zip reader for FMU archives; see zip.hpp for the format references and the limits.
+// Zip reader for FMU archives: libarchive does the format, this file the policy; see zip.hpp.
 #include "coupling/importer/zip.hpp"
 
-#include <zlib.h>
+#include <archive.h>
+#include <archive_entry.h>
 
 #include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
-#include <iterator>
-#include <limits>
-#include <sstream>
+#include <functional>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <string_view>
+#include <system_error>
 
 namespace sscm::importer {
 namespace {
 
-constexpr std::uint32_t local_header_signature = 0x04034b50;
-constexpr std::uint32_t central_header_signature = 0x02014b50;
-constexpr std::uint32_t end_of_central_directory_signature = 0x06054b50;
-constexpr std::uint32_t zip64_locator_signature = 0x07064b50;
-constexpr std::size_t end_of_central_directory_size = 22;
-constexpr std::size_t central_header_size = 46;
-constexpr std::size_t local_header_size = 30;
-constexpr std::size_t max_comment_size = 0xFFFF;
+namespace fs = std::filesystem;
 
-std::uint16_t read_u16(const std::vector<std::byte>& b, std::size_t at) {
-  return static_cast<std::uint16_t>(std::to_integer<unsigned>(b[at]) |
-                                    (std::to_integer<unsigned>(b[at + 1]) << 8));
-}
+// libarchive reads the file through its own buffer of this size.
+constexpr std::size_t read_block_bytes = 64 * 1024;
 
-std::uint32_t read_u32(const std::vector<std::byte>& b, std::size_t at) {
-  return static_cast<std::uint32_t>(read_u16(b, at)) |
-         (static_cast<std::uint32_t>(read_u16(b, at + 2)) << 16);
-}
-
-std::string hex32(std::uint32_t v) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "0x%08x", v);
-  return buf;
-}
-
-std::uint32_t crc_of(const std::vector<std::byte>& data) {
-  // zlib's crc32 takes uInt lengths: feed it in chunks.
-  uLong crc = crc32(0L, Z_NULL, 0);
-  const auto* p = reinterpret_cast<const Bytef*>(data.data());
-  std::size_t left = data.size();
-  while (left > 0) {
-    const auto chunk = static_cast<uInt>(std::min<std::size_t>(left, 1u << 30));
-    crc = crc32(crc, p, chunk);
-    p += chunk;
-    left -= chunk;
-  }
-  return static_cast<std::uint32_t>(crc);
-}
-
-// Owns a zlib inflate stream (raw deflate, no zlib/gzip header).
-class Inflater {
- public:
-  Inflater() {
-    stream_ = z_stream{};
-    ok_ = inflateInit2(&stream_, -MAX_WBITS) == Z_OK;
-  }
-  ~Inflater() {
-    if (ok_) inflateEnd(&stream_);
-  }
-  Inflater(const Inflater&) = delete;
-  Inflater& operator=(const Inflater&) = delete;
-  bool ok() const { return ok_; }
-  z_stream& stream() { return stream_; }
-
- private:
-  z_stream stream_;
-  bool ok_ = false;
+struct ReaderFree {
+  void operator()(archive* reader) const { archive_read_free(reader); }
 };
+using Reader = std::unique_ptr<archive, ReaderFree>;
+
+// `text` on one line: control characters (a newline in an entry name, the trailing "\n" of
+// some libarchive messages) become \xNN escapes, trailing whitespace goes.
+std::string one_line(std::string_view text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' '))
+    text.remove_suffix(1);
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      char escape[8];
+      std::snprintf(escape, sizeof escape, "\\x%02x", u);
+      out += escape;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string libarchive_error(archive* reader) {
+  const char* why = archive_error_string(reader);
+  return std::string("libarchive: ") + (why ? one_line(why) : "unknown error");
+}
+
+// A limit in MiB where it is whole MiB, else in bytes.
+std::string size_text(std::uint64_t bytes) {
+  constexpr std::uint64_t mib = std::uint64_t{1} << 20;
+  return bytes % mib == 0 ? std::to_string(bytes / mib) + " MiB" : std::to_string(bytes) + " bytes";
+}
+
+// The name libarchive gives an entry: UTF-8 when it can convert it, else the raw bytes.
+const char* entry_name(archive_entry* entry) {
+  if (const char* utf8 = archive_entry_pathname_utf8(entry)) return utf8;
+  return archive_entry_pathname(entry);
+}
+
+std::string without_trailing_slash(std::string name) {
+  while (!name.empty() && name.back() == '/') name.pop_back();
+  return name;
+}
 
 }  // namespace
 
 bool is_safe_entry_name(const std::string& name) {
   if (name.empty() || name.front() == '/') return false;
-  if (name.find('\\') != std::string::npos || name.find('\0') != std::string::npos) return false;
+  for (const char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\\' || u < 0x20 || u == 0x7f) return false;  // NUL and newlines among them
+  }
   if (name.size() >= 2 && name[1] == ':') return false;  // "C:..." drive letter
   std::size_t start = 0;
   while (start <= name.size()) {
@@ -92,106 +91,110 @@ bool is_safe_entry_name(const std::string& name) {
   return true;
 }
 
-ZipArchive::ZipArchive(const std::filesystem::path& archive) : path_(archive) {
-  std::ifstream in(archive, std::ios::binary);
-  if (!in) throw ZipError("cannot open zip archive '" + archive.string() + "'");
-  in.seekg(0, std::ios::end);
-  const auto length = static_cast<std::size_t>(in.tellg());
-  in.seekg(0, std::ios::beg);
-  bytes_.resize(length);
-  if (length > 0 && !in.read(reinterpret_cast<char*>(bytes_.data()), static_cast<std::streamsize>(length)))
-    throw ZipError("cannot read zip archive '" + archive.string() + "'");
-  parse_central_directory();
+ZipArchive::ZipArchive(const fs::path& archive, const ZipLimits& limits) : path_(archive) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(archive, ec);
+  if (!fs::exists(status)) fail("cannot open: no such file");
+  if (!fs::is_regular_file(status)) fail("cannot open: not a regular file");
+  if (fs::file_size(archive, ec) == 0) fail("empty file (0 bytes), not a zip archive");
+  read_all(limits);
 }
 
 void ZipArchive::fail(const std::string& what) const {
-  throw ZipError("zip archive '" + path_.string() + "': " + what);
+  throw ZipError("zip archive '" + one_line(path_.string()) + "': " + one_line(what));
 }
 
-void ZipArchive::fail(const ZipEntry& entry, const std::string& what) const {
-  throw ZipError("zip archive '" + path_.string() + "', entry '" + entry.name + "': " + what);
+void ZipArchive::fail(const std::string& entry_name, const std::string& what) const {
+  throw ZipError("zip archive '" + one_line(path_.string()) + "', entry '" + one_line(entry_name) +
+                 "': " + one_line(what));
 }
 
-void ZipArchive::parse_central_directory() {
-  const std::size_t n = bytes_.size();
-  if (n < end_of_central_directory_size)
-    fail("too short to be a zip archive (" + std::to_string(n) + " bytes; truncated?)");
-  // The EOCD record is the last 22 bytes plus a comment of up to 64 KiB: search backwards.
-  std::size_t eocd = std::numeric_limits<std::size_t>::max();
-  const std::size_t lowest =
-      n - end_of_central_directory_size - std::min(max_comment_size, n - end_of_central_directory_size);
-  for (std::size_t at = n - end_of_central_directory_size + 1; at-- > lowest;) {
-    if (read_u32(bytes_, at) == end_of_central_directory_signature &&
-        at + end_of_central_directory_size + read_u16(bytes_, at + 20) == n) {
-      eocd = at;
-      break;
+void ZipArchive::read_all(const ZipLimits& limits) {
+  Reader owner(archive_read_new());
+  archive* reader = owner.get();
+  if (!reader) fail("libarchive: archive_read_new failed (out of memory)");
+  // Only the seekable zip reader: it trusts the central directory (where the Unix mode, and so
+  // a symbolic link, is recorded), not the local headers a streaming reader would go by.
+  if (archive_read_support_format_zip_seekable(reader) != ARCHIVE_OK) fail(libarchive_error(reader));
+  if (archive_read_open_filename(reader, path_.c_str(), read_block_bytes) != ARCHIVE_OK)
+    fail("not a zip archive, or truncated or corrupt (" + libarchive_error(reader) + ")");
+
+  std::set<std::string> seen;  // names without a trailing '/': "a" and "a/" collide
+  std::uint64_t total_bytes = 0;
+  for (;;) {
+    archive_entry* entry = nullptr;
+    const int header = archive_read_next_header(reader, &entry);
+    if (header == ARCHIVE_EOF) break;
+    // A warning (a local header that disagrees with the central directory, a name that cannot
+    // be converted) is a refusal too: the archive is not what it says it is.
+    if (header != ARCHIVE_OK) {
+      const char* name = header == ARCHIVE_WARN && entry ? entry_name(entry) : nullptr;
+      const std::string what =
+          (entries_.empty() && header == ARCHIVE_FATAL ? "not a zip archive, or truncated or corrupt ("
+                                                       : "corrupt or unsupported (") +
+          libarchive_error(reader) + ")";
+      if (name) fail(name, what);
+      fail(what);
     }
-  }
-  if (eocd == std::numeric_limits<std::size_t>::max())
-    fail("no end-of-central-directory record (not a zip archive, or truncated)");
-  if (eocd >= 20 && read_u32(bytes_, eocd - 20) == zip64_locator_signature)
-    fail("zip64 archives are not supported");
-  const std::uint16_t disk = read_u16(bytes_, eocd + 4);
-  const std::uint16_t cd_disk = read_u16(bytes_, eocd + 6);
-  const std::uint16_t entries_here = read_u16(bytes_, eocd + 8);
-  const std::uint16_t entries_total = read_u16(bytes_, eocd + 10);
-  const std::uint32_t cd_size = read_u32(bytes_, eocd + 12);
-  const std::uint32_t cd_offset = read_u32(bytes_, eocd + 16);
-  if (entries_total == 0xFFFF || cd_size == 0xFFFFFFFFu || cd_offset == 0xFFFFFFFFu)
-    fail("zip64 archives are not supported");
-  if (disk != 0 || cd_disk != 0 || entries_here != entries_total)
-    fail("multi-disk (split) archives are not supported");
-  if (static_cast<std::uint64_t>(cd_offset) + cd_size > eocd)
-    fail("central directory lies outside the file (truncated or corrupt)");
+    if (entries_.size() == limits.max_entries)
+      fail("more than " + std::to_string(limits.max_entries) + " entries; refused");
+    const char* raw_name = entry_name(entry);
+    if (!raw_name) fail("entry " + std::to_string(entries_.size()) + " has no readable name");
 
-  std::size_t at = cd_offset;
-  const std::size_t cd_end = static_cast<std::size_t>(cd_offset) + cd_size;
-  entries_.reserve(entries_total);
-  for (unsigned i = 0; i < entries_total; ++i) {
-    if (at + central_header_size > cd_end || read_u32(bytes_, at) != central_header_signature)
-      fail("central directory entry " + std::to_string(i) + " is corrupt");
     ZipEntry e;
-    const std::uint16_t made_by_host = static_cast<std::uint16_t>(read_u16(bytes_, at + 4) >> 8);
-    const std::uint16_t flags = read_u16(bytes_, at + 8);
-    e.method = read_u16(bytes_, at + 10);
-    e.crc32 = read_u32(bytes_, at + 16);
-    const std::uint32_t csize = read_u32(bytes_, at + 20);
-    const std::uint32_t usize = read_u32(bytes_, at + 24);
-    const std::uint16_t name_len = read_u16(bytes_, at + 28);
-    const std::uint16_t extra_len = read_u16(bytes_, at + 30);
-    const std::uint16_t comment_len = read_u16(bytes_, at + 32);
-    const std::uint16_t start_disk = read_u16(bytes_, at + 34);
-    const std::uint32_t external_attributes = read_u32(bytes_, at + 38);
-    const std::uint32_t offset = read_u32(bytes_, at + 42);
-    if (at + central_header_size + name_len + extra_len + comment_len > cd_end)
-      fail("central directory entry " + std::to_string(i) + " runs past the directory");
-    e.name.assign(reinterpret_cast<const char*>(bytes_.data() + at + central_header_size), name_len);
-    e.compressed_size = csize;
-    e.size = usize;
-    e.local_header_offset = offset;
-    e.directory = !e.name.empty() && e.name.back() == '/';
-    at += central_header_size + name_len + extra_len + comment_len;
-
-    if (csize == 0xFFFFFFFFu || usize == 0xFFFFFFFFu || offset == 0xFFFFFFFFu || start_disk == 0xFFFF)
-      fail(e, "zip64 entries are not supported");
+    e.name = raw_name;
     if (!is_safe_entry_name(e.name))
-      fail(e, "unsafe path (absolute, '..' or '.' component, backslash or empty); refused");
-    if (flags & 0x1u) fail(e, "encrypted entries are not supported");
-    if (e.method != 0 && e.method != 8)
-      fail(e, "compression method " + std::to_string(e.method) +
-                  " is not supported (only 0 stored and 8 deflate)");
-    // Unix mode in the high 16 bits of the external attributes when made on Unix: refuse
-    // symbolic links, which could point outside the destination.
-    if (made_by_host == 3 && ((external_attributes >> 16) & 0170000u) == 0120000u)
-      fail(e, "symbolic links are not supported; refused");
-    if (e.method == 0 && e.compressed_size != e.size)
-      fail(e, "stored entry with different compressed and uncompressed sizes (corrupt)");
-    // The local header must lie inside the file, before the central directory.
-    if (static_cast<std::uint64_t>(offset) + local_header_size > cd_offset ||
-        read_u32(bytes_, offset) != local_header_signature)
-      fail(e, "local header missing or corrupt (truncated archive?)");
+      fail(e.name,
+           "unsafe path (absolute, '..' or '.' component, backslash, control character or empty); refused");
+    if (archive_entry_is_encrypted(entry)) fail(e.name, "encrypted entries are not supported");
+    const auto type = archive_entry_filetype(entry);
+    if (const char* target = archive_entry_hardlink(entry))
+      fail(e.name, std::string("hard link (to '") + target + "'); links are refused");
+    if (type == AE_IFLNK) {
+      const char* target = archive_entry_symlink(entry);
+      fail(e.name, std::string("symbolic link (to '") + (target ? target : "?") + "'); links are refused");
+    }
+    if (type != AE_IFREG && type != AE_IFDIR)
+      fail(e.name, "not a regular file or a directory (file type " + std::to_string(type) + "); refused");
+    e.directory = type == AE_IFDIR;
+    if (!e.directory && e.name.back() == '/') fail(e.name, "a file whose name ends with '/' (corrupt)");
+    if (!seen.insert(without_trailing_slash(e.name)).second)
+      fail(e.name, "a second entry of this name; refused");
+
+    // The data, in the chunks libarchive inflates, counted against the limits before they are
+    // kept. libarchive checks the CRC-32 and the sizes when the last chunk comes, so every entry
+    // is read to its end.
+    std::vector<std::byte> data;
+    for (;;) {
+      const void* block = nullptr;
+      std::size_t block_bytes = 0;
+      la_int64_t offset = 0;
+      const int rc = archive_read_data_block(reader, &block, &block_bytes, &offset);
+      if (rc == ARCHIVE_EOF) break;
+      if (rc != ARCHIVE_OK) fail(e.name, "corrupt data (" + libarchive_error(reader) + ")");
+      if (offset < 0 || static_cast<std::uint64_t>(offset) != data.size())
+        fail(e.name, "data out of order (corrupt)");
+      if (block_bytes > limits.max_entry_bytes - data.size())
+        fail(e.name, "more than " + size_text(limits.max_entry_bytes) +
+                         " uncompressed, the limit per entry; refused");
+      if (block_bytes > limits.max_total_bytes - total_bytes)
+        fail(e.name, "the archive holds more than " + size_text(limits.max_total_bytes) +
+                         " uncompressed, the limit per archive; refused");
+      const auto* bytes = static_cast<const std::byte*>(block);
+      data.insert(data.end(), bytes, bytes + block_bytes);
+      total_bytes += block_bytes;
+    }
+    if (e.directory && !data.empty()) fail(e.name, "a directory with data (corrupt)");
+    // libarchive compares the sizes too; this holds whatever its version does.
+    if (archive_entry_size_is_set(entry) && archive_entry_size(entry) >= 0 &&
+        static_cast<std::uint64_t>(archive_entry_size(entry)) != data.size())
+      fail(e.name, "holds " + std::to_string(data.size()) + " bytes, the directory says " +
+                       std::to_string(archive_entry_size(entry)) + " (corrupt)");
+    e.size = data.size();
     entries_.push_back(std::move(e));
+    data_.push_back(std::move(data));
   }
+  if (archive_read_close(reader) != ARCHIVE_OK) fail(libarchive_error(reader));
 }
 
 const ZipEntry* ZipArchive::find(const std::string& name) const {
@@ -200,70 +203,42 @@ const ZipEntry* ZipArchive::find(const std::string& name) const {
   return it == entries_.end() ? nullptr : &*it;
 }
 
-std::vector<std::byte> ZipArchive::read(const ZipEntry& e) const {
-  const std::size_t lh = e.local_header_offset;
-  const std::uint16_t name_len = read_u16(bytes_, lh + 26);
-  const std::uint16_t extra_len = read_u16(bytes_, lh + 28);
-  // Sizes and CRC come from the central directory: with a data descriptor (flag bit 3) the
-  // local header holds zeros.
-  const std::uint64_t data_start = lh + local_header_size + name_len + extra_len;
-  if (data_start + e.compressed_size > bytes_.size())
-    fail(e, "data run past the end of the file (truncated archive)");
-  const auto* src = bytes_.data() + data_start;
-
-  std::vector<std::byte> out(e.size);
-  if (e.method == 0) {
-    std::copy(src, src + e.compressed_size, out.begin());
-  } else {
-    Inflater inflater;
-    if (!inflater.ok()) fail(e, "zlib inflateInit2 failed");
-    z_stream& zs = inflater.stream();
-    // Sizes are below 4 GiB (no zip64), so they fit zlib's uInt.
-    zs.next_in = const_cast<Bytef*>(reinterpret_cast<const Bytef*>(src));
-    zs.avail_in = static_cast<uInt>(e.compressed_size);
-    // One spare byte detects data that inflate to more than the declared size.
-    std::vector<std::byte> buffer(e.size + 1);
-    zs.next_out = reinterpret_cast<Bytef*>(buffer.data());
-    zs.avail_out = static_cast<uInt>(buffer.size());
-    const int rc = inflate(&zs, Z_FINISH);
-    if (rc != Z_STREAM_END) {
-      const std::string why = zs.msg ? zs.msg
-                                     : (rc == Z_BUF_ERROR ? "data end early or exceed the declared size"
-                                                          : "code " + std::to_string(rc));
-      fail(e, "deflate data are corrupt (" + why + ")");
-    }
-    if (zs.total_out != e.size)
-      fail(e, "inflated to " + std::to_string(zs.total_out) + " bytes, the directory says " +
-                  std::to_string(e.size) + " (corrupt)");
-    std::copy(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(e.size), out.begin());
-  }
-  const std::uint32_t crc = crc_of(out);
-  if (crc != e.crc32)
-    fail(e, "CRC-32 mismatch (directory " + hex32(e.crc32) + ", data " + hex32(crc) + "): corrupt archive");
-  return out;
+const std::vector<std::byte>& ZipArchive::read(const ZipEntry& entry) const {
+  // Pointer comparison through std::less: defined for pointers into different arrays.
+  const std::less<const ZipEntry*> before;
+  if (entries_.empty() || before(&entry, entries_.data()) ||
+      !before(&entry, entries_.data() + entries_.size()))
+    throw std::invalid_argument("ZipArchive::read: entry '" + one_line(entry.name) + "' is not of archive '" +
+                                one_line(path_.string()) + "'");
+  return data_[static_cast<std::size_t>(&entry - entries_.data())];
 }
 
-void ZipArchive::extract_all(const std::filesystem::path& destination) const {
-  namespace fs = std::filesystem;
-  fs::create_directories(destination);
-  for (const ZipEntry& e : entries_) {
-    // Names are checked safe in the constructor, so the target lies below destination.
+void ZipArchive::extract_all(const fs::path& destination) const {
+  std::error_code ec;
+  fs::create_directories(destination, ec);
+  if (ec) fail("cannot create '" + destination.string() + "': " + ec.message());
+  for (std::size_t i = 0; i < entries_.size(); ++i) {
+    const ZipEntry& e = entries_[i];
+    // Names are checked safe when the archive is read, so the target lies below destination.
     const fs::path target = destination / fs::path(e.name).relative_path();
     if (e.directory) {
-      fs::create_directories(target);
+      fs::create_directories(target, ec);
+      if (ec) fail(e.name, "cannot create '" + target.string() + "': " + ec.message());
       continue;
     }
-    const std::vector<std::byte> data = read(e);
-    if (target.has_parent_path()) fs::create_directories(target.parent_path());
+    if (target.has_parent_path()) {
+      fs::create_directories(target.parent_path(), ec);
+      if (ec) fail(e.name, "cannot create '" + target.parent_path().string() + "': " + ec.message());
+    }
     std::ofstream out(target, std::ios::binary | std::ios::trunc);
-    if (!out) fail(e, "cannot create '" + target.string() + "'");
-    out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
-    if (!out) fail(e, "cannot write '" + target.string() + "'");
+    if (!out) fail(e.name, "cannot create '" + target.string() + "'");
+    out.write(reinterpret_cast<const char*>(data_[i].data()), static_cast<std::streamsize>(data_[i].size()));
+    if (!out) fail(e.name, "cannot write '" + target.string() + "'");
   }
 }
 
-void extract_zip(const std::filesystem::path& archive, const std::filesystem::path& destination) {
-  ZipArchive(archive).extract_all(destination);
+void extract_zip(const fs::path& archive, const fs::path& destination, const ZipLimits& limits) {
+  ZipArchive(archive, limits).extract_all(destination);
 }
 
 }  // namespace sscm::importer

@@ -1,10 +1,11 @@
-// Fmu::open refusals that need no working FMU: unpacked folders crafted here with a
-// modelDescription.xml and, for the missing-functions case, a shared object that is not an FMU
-// (zlib's).
+// Fmu::open refusals that need no working FMU: unpacked folders and .fmu archives crafted here
+// with a modelDescription.xml and, for the missing-functions and flipped-binary cases, a shared
+// object that is not an FMU (zlib's).
 #include <gtest/gtest.h>
 
 #include "coupling/importer/fmu.hpp"
 #include "helpers.hpp"
+#include "zip_writer.hpp"
 
 namespace sscm::importer::test {
 namespace {
@@ -66,6 +67,34 @@ TEST(FmuOpen, CorruptArchiveIsAZipError) {
   ScratchDir dir;
   write_text(dir / "bad.fmu", "PK not really");
   EXPECT_THROW(Fmu::open(dir / "bad.fmu"), ZipError);
+}
+
+// An .fmu whose binary has flipped bytes is refused by the CRC-32 check before the library is
+// written or loaded (a reference importer crashed inside the dynamic loader on such a file). The
+// same archive intact gets as far as dlopen and the missing FMI functions.
+TEST(FmuOpen, FlippedBytesInTheBinaryAreRefusedBeforeLoading) {
+  ScratchDir dir;
+  const std::string so = read_text(SSCM_ZLIB_SO);
+  ASSERT_GT(so.size(), 10000u);
+  const std::string good =
+      write_zip({{"modelDescription.xml", cs_description}, {"binaries/linux64/fake.so", so}});
+  write_text(dir / "good.fmu", good);
+  expect_fmu_error(dir / "good.fmu", {"lacks FMI 2.0 function(s)", "fmi2DoStep"});
+
+  std::string bad = good;
+  const EntryLayout binary = locate(bad, "binaries/linux64/fake.so");
+  for (std::size_t at = binary.compressed_size / 2; at < binary.compressed_size / 2 + 8; ++at)
+    bad[binary.data + at] = static_cast<char>(bad[binary.data + at] ^ 0x5A);
+  write_text(dir / "bad.fmu", bad);
+  try {
+    Fmu::open(dir / "bad.fmu");
+    ADD_FAILURE() << "no ZipError";
+  } catch (const ZipError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad.fmu"), std::string::npos) << what;
+    EXPECT_NE(what.find("binaries/linux64/fake.so"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
 }
 
 }  // namespace
