@@ -18,7 +18,8 @@ add_library(sscm_dem STATIC
   rve/protocol.cpp
 )
 target_include_directories(sscm_dem PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED_DIR})
-target_link_libraries(sscm_dem PUBLIC Eigen3::Eigen fmt::fmt PkgConfig::TOMLPP PkgConfig::HDF5S OpenMP::OpenMP_CXX)
+target_link_libraries(sscm_dem PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP
+                                      PkgConfig::HDF5S OpenMP::OpenMP_CXX)
 add_dependencies(sscm_dem sscm_version)
 
 add_executable(sscm-bench apps/sscm_bench.cpp)

@@ -17,7 +17,7 @@ sscm_test(test_dem_core
   dem/core/test_determinism.cpp
   dem/core/test_history_retention.cpp)
 sscm_test(test_dem_config dem/config/test_sample_config.cpp dem/config/test_run_case.cpp)
-sscm_test(test_dem_io dem/io/test_io.cpp)
+sscm_test(test_dem_io dem/io/test_io.cpp dem/io/test_json.cpp)
 sscm_test(test_dem_packing dem/packing/test_packing.cpp)
 sscm_test(test_dem_contact dem/contact/test_sscm.cpp dem/contact/test_correlations.cpp)
 sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp dem/rve/test_protocol.cpp)
@@ -31,5 +31,23 @@ foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/expect_one_line_error.cmake)
 endforeach()
 
+# summary.json is valid JSON. The tests that write one (sscm-rve pack and run below, on a tiny
+# sample whose name needs escaping, and the column tests in reservoir/) are setups of the
+# fixture summary_json_writers; summary_json_files_parse runs after all of them and parses every
+# summary.json under this build folder strictly (so `ctest -R summary_json` runs the writers too).
+add_executable(check_json_files dem/io/check_json_files.cpp)
+target_link_libraries(check_json_files PRIVATE nlohmann_json::nlohmann_json)
+add_test(NAME cli_pack_writes_summary
+  COMMAND sscm-rve pack ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/tiny_sample.toml
+          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_pack_tiny --quiet)
+add_test(NAME cli_run_writes_summary
+  COMMAND sscm-rve run ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/tiny_hydrostatic.toml
+          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_tiny --threads 1 --quiet --no-plot)
+set_tests_properties(cli_pack_writes_summary cli_run_writes_summary PROPERTIES
+  FIXTURES_SETUP summary_json_writers TIMEOUT 300 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+
 add_subdirectory(coupling)
 add_subdirectory(reservoir)
+
+add_test(NAME summary_json_files_parse COMMAND check_json_files ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(summary_json_files_parse PROPERTIES FIXTURES_REQUIRED summary_json_writers)

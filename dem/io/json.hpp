@@ -1,73 +1,68 @@
-// A minimal ordered JSON object writer for summary.json files: numbers, strings, booleans,
-// and nested objects/arrays of numbers. Non-finite numbers are written as null (JSON has no
-// NaN), so a reader never sees an invalid file.
+// An ordered JSON object for summary.json files, written by nlohmann-json: numbers, strings,
+// booleans, arrays of numbers and nested objects, keys in the order they were added.
+//   - Every finite double is written in a form that reads back to the same double, bitwise
+//     (nlohmann's Grisu2: at most 17 significant digits, nearly always the shortest; 0.1 stays
+//     0.1, -0.0 stays -0.0, denormals and the largest double survive).
+//   - Non-finite doubles (NaN, +-inf) are written as null: JSON has no such numbers, and a reader
+//     sees an absent value rather than an invalid file.
+//   - Strings are escaped as JSON requires (quotes, backslash, every control character);
+//     UTF-8 is written as is, and bytes that are not valid UTF-8 become U+FFFD, so the output is
+//     always valid JSON.
+// A key added twice keeps its first position and takes the last value.
 #pragma once
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 namespace dem::io {
 
 class JsonObject {
  public:
-  JsonObject& add(std::string_view key, double v) { return raw(key, number(v)); }
-  JsonObject& add(std::string_view key, std::int64_t v) { return raw(key, std::to_string(v)); }
-  JsonObject& add(std::string_view key, int v) { return raw(key, std::to_string(v)); }
-  JsonObject& add(std::string_view key, std::uint64_t v) { return raw(key, std::to_string(v)); }
-  JsonObject& add(std::string_view key, bool v) { return raw(key, v ? "true" : "false"); }
-  JsonObject& add(std::string_view key, const char* v) { return raw(key, quote(v)); }
-  JsonObject& add(std::string_view key, const std::string& v) { return raw(key, quote(v)); }
+  JsonObject& add(std::string_view key, double v) { return set(key, number(v)); }
+  JsonObject& add(std::string_view key, std::int64_t v) { return set(key, v); }
+  JsonObject& add(std::string_view key, int v) { return set(key, v); }
+  JsonObject& add(std::string_view key, std::uint64_t v) { return set(key, v); }
+  JsonObject& add(std::string_view key, bool v) { return set(key, v); }
+  JsonObject& add(std::string_view key, const char* v) { return set(key, std::string(v)); }
+  JsonObject& add(std::string_view key, const std::string& v) { return set(key, v); }
   JsonObject& add(std::string_view key, const std::vector<double>& v) {
-    std::string s = "[";
-    for (std::size_t k = 0; k < v.size(); ++k) s += (k ? ", " : "") + number(v[k]);
-    return raw(key, s + "]");
+    nlohmann::ordered_json array = nlohmann::ordered_json::array();
+    for (double x : v) array.push_back(number(x));
+    return set(key, std::move(array));
   }
-  JsonObject& add(std::string_view key, const JsonObject& o) { return raw(key, o.str(1)); }
+  JsonObject& add(std::string_view key, const JsonObject& o) { return set(key, o.value_); }
 
-  std::string str(int indent = 0) const {
-    const std::string pad(2 * (indent + 1), ' '), end_pad(2 * indent, ' ');
-    std::string s = "{\n";
-    for (std::size_t k = 0; k < items_.size(); ++k)
-      s += pad + quote(items_[k].first) + ": " + items_[k].second + (k + 1 < items_.size() ? ",\n" : "\n");
-    return s + end_pad + "}";
+  /// The object as JSON text, indented by two spaces per level, without a trailing newline.
+  std::string str() const {
+    return value_.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
   }
+  /// Writes str() and a newline to `path`, creating its folder; throws std::runtime_error when
+  /// the file cannot be written.
   void write(const std::filesystem::path& path) const {
     if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
     std::ofstream f(path);
     f << str() << "\n";
     if (!f) throw std::runtime_error("cannot write " + path.string());
   }
-
-  static std::string number(double v) {
-    if (!std::isfinite(v)) return "null";
-    std::ostringstream o;
-    o.precision(12);
-    o << v;
-    return o.str();
-  }
-  static std::string quote(std::string_view s) {
-    std::string q = "\"";
-    for (char ch : s) {
-      if (ch == '"' || ch == '\\') q += '\\';
-      if (ch == '\n') { q += "\\n"; continue; }
-      q += ch;
-    }
-    return q + "\"";
-  }
+  /// The object as nlohmann-json holds it (for readers and tests).
+  const nlohmann::ordered_json& json() const { return value_; }
 
  private:
-  JsonObject& raw(std::string_view key, std::string value) {
-    items_.emplace_back(std::string(key), std::move(value));
+  // A double as JSON: the number itself, or null when it is not finite.
+  static nlohmann::ordered_json number(double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  }
+  JsonObject& set(std::string_view key, nlohmann::ordered_json v) {
+    value_[std::string(key)] = std::move(v);
     return *this;
   }
-  std::vector<std::pair<std::string, std::string>> items_;
+  nlohmann::ordered_json value_ = nlohmann::ordered_json::object();
 };
 
 }  // namespace dem::io

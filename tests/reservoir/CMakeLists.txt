@@ -6,8 +6,19 @@ target_compile_definitions(test_reservoir PRIVATE SSCM_TEST_OUT="${CMAKE_CURRENT
                                                  SSCM_LINEAR_FMU="${CMAKE_BINARY_DIR}/fmu/sscm_linear.fmu"
                                                  SSCM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_reservoir sscm_linear_fmu)
-gtest_discover_tests(test_reservoir DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
-  ENVIRONMENT "SSCM_RVE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/rve_cache;OMP_WAIT_POLICY=PASSIVE")
+gtest_discover_tests(test_reservoir DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# gtest_discover_tests flattens list-valued PROPERTIES (CMake 3.25: a two-variable ENVIRONMENT
+# lost its second variable), so the environment is set on the discovered tests by a CTest
+# include file read after the discovery's, together with the fixture summary_json_writers
+# (each column run writes a summary.json; summary_json_files_parse in tests/ checks them).
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_reservoir_properties.cmake @ONLY CONTENT [=[
+if(test_reservoir_TESTS)
+  set_tests_properties(${test_reservoir_TESTS} PROPERTIES
+    ENVIRONMENT "SSCM_RVE_CACHE_DIR=@CMAKE_CURRENT_BINARY_DIR@/rve_cache;OMP_WAIT_POLICY=PASSIVE"
+    FIXTURES_SETUP summary_json_writers)
+endif()
+]=])
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/test_reservoir_properties.cmake)
 
 # Bad input: one line on stderr naming the key, a non-zero exit (sscm-column exits 1 for a bad
 # case; 2 is kept for a run that stopped).
@@ -24,4 +35,4 @@ add_test(NAME column_mpi_two_ranks_equal_one
   COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sscm-column> -DMPIEXEC=${MPIEXEC_EXECUTABLE}
           -DCASE=${PROJECT_SOURCE_DIR}/cases/column/rticm_history/column.toml
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/mpi -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_ranks.cmake)
-set_tests_properties(column_mpi_two_ranks_equal_one PROPERTIES TIMEOUT 300)
+set_tests_properties(column_mpi_two_ranks_equal_one PROPERTIES TIMEOUT 300 FIXTURES_SETUP summary_json_writers)

@@ -19,23 +19,12 @@
 namespace dem::rve {
 namespace {
 
-// The value of `key` in a JsonObject's text (a number or an array of numbers).
+// The value of `key` in a JsonObject (a number or an array of numbers); empty when absent.
 std::vector<double> json_numbers(const io::JsonObject& o, const std::string& key) {
-  const std::string text = o.str();
-  const std::size_t at = text.find("\"" + key + "\": ");
-  if (at == std::string::npos) return {};
-  std::size_t pos = at + key.size() + 4;
-  std::vector<double> out;
-  const bool array = text[pos] == '[';
-  if (array) ++pos;
-  while (true) {
-    std::size_t used = 0;
-    out.push_back(std::stod(text.substr(pos), &used));
-    pos += used;
-    if (!array || text[pos] != ',') break;
-    pos += 2;
-  }
-  return out;
+  const auto it = o.json().find(key);
+  if (it == o.json().end()) return {};
+  if (!it->is_array()) return {it->get<double>()};
+  return it->get<std::vector<double>>();
 }
 
 struct Rates {
