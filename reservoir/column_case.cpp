@@ -120,6 +120,11 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     s.strain_rate_per_s = r.number_or("strain_rate_per_s", s.strain_rate_per_s, "1/s");
     s.max_inertial_number = r.number_or("max_inertial_number", s.max_inertial_number);
     s.breakdown_removed_fraction = r.number_or("breakdown_removed_fraction", s.breakdown_removed_fraction);
+    s.equilibrium_stress_tolerance = r.number_or("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance);
+    s.step_max_inertial_number = r.number_or("step_max_inertial_number", s.step_max_inertial_number);
+    s.step_equilibrium_unbalanced_ratio =
+        r.number_or("step_equilibrium_unbalanced_ratio", s.step_equilibrium_unbalanced_ratio);
+    s.wall_ramp_steps = r.integer_or("wall_ramp_steps", s.wall_ramp_steps, "steps");
     r.check_range("d_min_um", s.d_min_um, 1.0, 10000.0, false, false);
     r.check_range("d_max_um", s.d_max_um, s.d_min_um, 10000.0, false, false);
     r.check_range("size_factor", s.size_factor, 0.25, 3.0, false, false);
@@ -128,6 +133,11 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     r.check_range("strain_rate_per_s", s.strain_rate_per_s, 0.0, kInf, true, true);
     r.check_range("max_inertial_number", s.max_inertial_number, 0.0, kInf, true, true);
     r.check_range("breakdown_removed_fraction", s.breakdown_removed_fraction, 0.0, 1.0, true, false);
+    r.check_range("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance, 0.0, 1.0, true, true);
+    r.check_range("step_max_inertial_number", s.step_max_inertial_number, 0.0, kInf, true, true);
+    r.check_range("step_equilibrium_unbalanced_ratio", s.step_equilibrium_unbalanced_ratio, 0.0, 1.0, true, true);
+    if (s.wall_ramp_steps < 0 || s.wall_ramp_steps > 1000000)
+      r.fail("wall_ramp_steps", fmt::format("must be in [0, 1000000]; got {}", s.wall_ramp_steps));
   }
   if (spec.kind == PointKind::fmu) {
     const std::string fmu = r.string_or("fmu_file", "");

@@ -47,7 +47,8 @@ enum class Vr : std::uint32_t {
   lateral_mode,
   // parameters: quasi-static numerics
   time_step_safety, density_scaling, strain_rate_per_s, max_inertial_number, equilibrium_unbalanced_ratio,
-  breakdown_removed_fraction, threads, use_cache,
+  breakdown_removed_fraction, threads, use_cache, equilibrium_stress_tolerance, wall_ramp_steps,
+  step_max_inertial_number, step_equilibrium_unbalanced_ratio,
   // inputs
   eps_zz = 100, eps_xx, eps_yy, sigma_xx_target_MPa, sigma_yy_target_MPa,
   // outputs
@@ -59,6 +60,7 @@ enum class Vr : std::uint32_t {
 // The quasi-static defaults are the RVE's own (dem/rve/run_spec.hpp), so the FMU and
 // `sscm-rve run` start from the same numerics.
 const dem::rve::Numerics kNumerics{};
+const sscm::rve_fmu::PointSettings kPoint{};
 
 using sscm::fmi::table::input;
 using sscm::fmi::table::output;
@@ -101,6 +103,15 @@ const Variable kVariables[] = {
     parameter(Vr::threads, "threads", 1, "", "OpenMP threads of this instance", 1, 1024, Type::integer),
     parameter(Vr::use_cache, "use_cache", 1, "", "reuse a cached consolidated state (HDF5) when one matches", nan_, nan_,
         Type::boolean),
+    parameter(Vr::equilibrium_stress_tolerance, "equilibrium_stress_tolerance", kPoint.equilibrium_stress_tolerance, "1",
+        "relative stress error that counts as on target (the in-situ state)", 0.0, 1.0),
+    parameter(Vr::wall_ramp_steps, "wall_ramp_steps", static_cast<double>(kPoint.wall_ramp_steps), "",
+        "time steps over which a strain step's walls accelerate from rest and brake to rest (0: none)", 0, 1000000,
+        Type::integer),
+    parameter(Vr::step_max_inertial_number, "step_max_inertial_number", kPoint.step_max_inertial_number, "1",
+        "quasi-static threshold of the strain steps (the consolidation uses max_inertial_number)", 0.0, inf),
+    parameter(Vr::step_equilibrium_unbalanced_ratio, "step_equilibrium_unbalanced_ratio",
+        kPoint.step_equilibrium_unbalanced_ratio, "1", "unbalanced-force ratio that ends a strain step", 0.0, 1.0),
 
     input(Vr::eps_zz, schema::eps_zz, 0.0),
     input(Vr::eps_xx, "eps_xx", 0.0, "1", "target strain along x (lateral_mode 0)"),
@@ -165,6 +176,10 @@ sscm::rve_fmu::PointSettings settings_from(const sscm::fmi::Values& v) {
   s.breakdown_removed_fraction = v.get(Vr::breakdown_removed_fraction);
   s.threads = static_cast<std::int64_t>(v.get(Vr::threads));
   s.use_cache = v.get(Vr::use_cache) != 0.0;
+  s.equilibrium_stress_tolerance = v.get(Vr::equilibrium_stress_tolerance);
+  s.wall_ramp_steps = static_cast<std::int64_t>(v.get(Vr::wall_ramp_steps));
+  s.step_max_inertial_number = v.get(Vr::step_max_inertial_number);
+  s.step_equilibrium_unbalanced_ratio = v.get(Vr::step_equilibrium_unbalanced_ratio);
   return s;
 }
 

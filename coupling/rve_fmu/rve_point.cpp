@@ -78,6 +78,7 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   num.insert("max_inertial_number", s.max_inertial_number);
   num.insert("equilibrium_unbalanced_ratio", s.equilibrium_unbalanced_ratio);
   num.insert("breakdown_removed_fraction", s.breakdown_removed_fraction);
+  num.insert("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance);
   num.insert("threads", s.threads);
   root.insert_or_assign("numerics", std::move(num));
   auto& protocol = *root["protocol"].as_table();
@@ -88,9 +89,19 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   std::ostringstream text;
   text << "# sscm_rve FMU case, composed from default_case.toml and the FMU's parameters\n" << root << "\n";
   rc_ = dem::config::parse_run_case_text(text.str(), "sscm_rve_fmu.toml");
+  if (!(s.step_max_inertial_number > 0.0) || !(s.step_equilibrium_unbalanced_ratio > 0.0) || s.wall_ramp_steps < 0)
+    throw std::invalid_argument(fmt::format("RVE point: step_max_inertial_number ({:g}) and "
+                                            "step_equilibrium_unbalanced_ratio ({:g}) must be > 0, wall_ramp_steps ({}) >= 0",
+                                            s.step_max_inertial_number, s.step_equilibrium_unbalanced_ratio, s.wall_ramp_steps));
+  step_rc_ = rc_;
+  step_rc_.numerics.max_inertial_number = s.step_max_inertial_number;
+  step_rc_.numerics.equilibrium_unbalanced_ratio = s.step_equilibrium_unbalanced_ratio;
+  step_rc_.numerics.wall_ramp_steps = s.wall_ramp_steps;
 }
 
 std::filesystem::path RvePoint::cache_file() const {
+  // The strain steps' control (step_rc_) is not part of it: the consolidation and the probe
+  // tangent do not depend on it.
   const std::string key = fmt::format("{}\nversion {}\nprobe {:.17g}\nlateral {}\n", rc_.text, SSCM_VERSION,
                                       kProbeStrain, static_cast<int>(settings_.lateral));
   return cache_root() / fmt::format("consolidated_{:016x}.h5", dem::io::fnv1a(key));
@@ -142,7 +153,7 @@ bool RvePoint::initialize() {
       if (f.read_string_attribute("/", "case_text") == rc_.text && f.read_string_attribute("/", "version") == SSCM_VERSION) {
         bytes = f.read_bytes("/state");
         probe_tangent_MPa_ = f.read_double_attribute("/", "probe_tangent_MPa");
-        rve_ = dem::rve::Rve::restore(rc_, bytes);
+        rve_ = dem::rve::Rve::restore(step_rc_, bytes);
         from_cache_ = true;
         log_.info(fmt::format("consolidated state loaded from {}", cache.string()));
       } else {
@@ -179,7 +190,8 @@ bool RvePoint::initialize() {
       return false;
     }
     bytes = rve_->save_state();
-    // Probe: a small axial shortening under the chosen lateral condition, then rolled back.
+    // Probe (the first tangent, an estimate): a small axial shortening under the chosen lateral
+    // condition with the consolidation's control, then rolled back to the strain steps' control.
     const dem::rve::RveState s0 = rve_->state();
     for (int k = 0; k < 3; ++k) eps_in_situ_[k] = s0.strain[k];
     PointTargets probe;
@@ -189,7 +201,7 @@ bool RvePoint::initialize() {
     const dem::rve::RveState s1 = rve_->state();
     probe_tangent_MPa_ = sp == dem::rve::Status::ok ? (s1.stress[2] - s0.stress[2]) * 1e-6 / (s1.strain[2] - s0.strain[2])
                                                     : std::nan("");
-    rve_ = dem::rve::Rve::restore(rc_, bytes);
+    rve_ = dem::rve::Rve::restore(step_rc_, bytes);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     log_.info(fmt::format("consolidated in {:.1f} s; probe tangent {:.1f} MPa", secs, probe_tangent_MPa_));
     if (settings_.use_cache) {
@@ -256,7 +268,7 @@ void RvePoint::restore(std::span<const std::byte> bytes) {
   dem::io::ByteReader r(bytes);
   r.expect_tag(kPointTag, "an sscm_rve material-point state");
   std::unique_ptr<dem::rve::Rve> rve;
-  if (r.get<std::uint8_t>() != 0) rve = dem::rve::Rve::restore(rc_, r.get_bytes());
+  if (r.get<std::uint8_t>() != 0) rve = dem::rve::Rve::restore(step_rc_, r.get_bytes());
   const auto eps = r.get<std::array<double, 3>>();
   const auto ev = r.get<double>();
   const auto probe = r.get<double>();

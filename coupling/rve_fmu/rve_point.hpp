@@ -12,6 +12,11 @@
 // Tangent: after consolidation a probe step (axial strain +1e-4 under the chosen lateral
 // condition, then rolled back exactly) gives an initial secant d sigma_zz / d eps_zz; after every
 // step the secant of that step replaces it (when the step changed eps_zz by more than 1e-9).
+//
+// Control: the consolidation and the probe use the case's numerics (max_inertial_number,
+// equilibrium_unbalanced_ratio, and equilibrium_stress_tolerance for the in-situ stresses); the
+// strain steps use their own, slower and tighter (step_max_inertial_number,
+// step_equilibrium_unbalanced_ratio, wall_ramp_steps), which the cache key does not include.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -49,6 +54,17 @@ struct PointSettings {
          strain_rate_per_s = dem::rve::Numerics{}.strain_rate, max_inertial_number = dem::rve::Numerics{}.max_inertial_number,
          equilibrium_unbalanced_ratio = dem::rve::Numerics{}.equilibrium_unbalanced_ratio,
          breakdown_removed_fraction = dem::rve::Numerics{}.breakdown_removed_fraction;
+  // The in-situ state: each stress within this fraction of its target (35 kPa at 35 MPa, a
+  // quarter of the 0.14 MPa DSS window; the lab cases' default is 1 %).
+  double equilibrium_stress_tolerance = 1e-3;
+  // Strain steps (step()) load slower than the consolidation and equilibrate tighter. On the
+  // full-size 21.5 % sample, a step of 2e-4 from the in-situ state (1.557 MPa at
+  // max_inertial_number 3e-6, the same in 1 and 10 steps) comes out 29 % low at 3e-4, 1.6 % low at
+  // 3e-5 and within 0.4 % at 1e-5, in 1 or 10 steps (cases/study/point). A 0.4 sample needs less
+  // (3e-5: within 0.5 %). Not part of the consolidation, so not of its cache key.
+  double step_max_inertial_number = 1e-5;
+  double step_equilibrium_unbalanced_ratio = 1e-4;
+  std::int64_t wall_ramp_steps = dem::rve::Numerics{}.wall_ramp_steps;
   std::int64_t threads = 1;
   bool use_cache = true;
 };
@@ -108,7 +124,8 @@ class RvePoint {
 
   PointSettings settings_;
   PointLog log_;
-  dem::rve::RunCase rc_;
+  dem::rve::RunCase rc_;       // the consolidation's case
+  dem::rve::RunCase step_rc_;  // the same with the strain steps' control (step_* settings)
   std::unique_ptr<dem::rve::Rve> rve_;
   std::array<double, 3> eps_in_situ_{};  // RVE strains at the in-situ state
   double volume_strain_in_situ_ = 0.0;

@@ -256,6 +256,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
       .add("largest_relative_stress_error", rve.largest_relative_stress_error())
       .add("breakdown_removed_fraction", rc.numerics.breakdown_removed_fraction)
       .add("hold_after_removal", rc.numerics.hold_after_removal)
+      .add("wall_ramp_steps", rc.numerics.wall_ramp_steps)
       .add("removal_holds", rve.removal_holds())
       .add("removal_hold_steps", rve.removal_hold_steps())
       .add("grains_with_one_critical_crack_final", rve.grains_with_one_critical_crack())

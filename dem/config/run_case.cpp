@@ -298,6 +298,7 @@ rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
   out.breakdown_removed_fraction =
       numerics.number_or("breakdown_removed_fraction", defaults.breakdown_removed_fraction);
   out.hold_after_removal = numerics.boolean_or("hold_after_removal", defaults.hold_after_removal);
+  out.wall_ramp_steps = numerics.integer_or("wall_ramp_steps", defaults.wall_ramp_steps, "steps");
   out.skin_fraction = numerics.number_or("skin_fraction", defaults.skin_fraction);
   const std::int64_t threads = numerics.integer_or("threads", defaults.threads);
   out.output_every = numerics.integer_or("output_every_steps", defaults.output_every, "steps");
@@ -323,6 +324,7 @@ rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
   numerics.check_range("max_steps_per_stage", static_cast<double>(out.max_steps_per_stage), 1.0, kInf, false,
                        true);
   numerics.check_range("breakdown_removed_fraction", out.breakdown_removed_fraction, 0.0, 1.0, true, false);
+  numerics.check_range("wall_ramp_steps", static_cast<double>(out.wall_ramp_steps), 0.0, 1e6, false, false);
   numerics.check_range("skin_fraction", out.skin_fraction, 0.0, kInf, true, true);
   numerics.check_range("threads", static_cast<double>(threads), 1.0, static_cast<double>(kMaxThreads), false,
                        false);

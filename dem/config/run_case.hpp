@@ -25,7 +25,8 @@
 //                            # equilibrium_stress_tolerance, max_steps_per_stage,
 //                            # breakdown_removed_fraction, hold_after_removal (false:
 //                            # true holds the strain-controlled walls after each grain removal
-//                            # until equilibrium), skin_fraction, threads,
+//                            # until equilibrium), wall_ramp_steps (0: strain-controlled
+//                            # walls start and stop at full speed), skin_fraction, threads,
 //                            # output_every_steps, failure_check_every_steps
 //   [protocol]               # type = "uniaxial_depletion" | "hydrostatic_cycles" | "triaxial" |
 //                            # "targets", and that type's keys only (see run_case.cpp)

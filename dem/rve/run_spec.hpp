@@ -35,6 +35,10 @@ struct Numerics {
   // (unbalanced-force ratio and stress tolerance as above), then loading resumes. false: loading
   // goes on through each removal at the wall speed (the default, as before).
   bool hold_after_removal = false;
+  // Strain-controlled walls start from rest and stop on their target on a trapezoidal velocity
+  // profile: they accelerate to their speed over this many time steps and brake over as many
+  // (Rve::drive). 0: full speed at once, stopped on the target (an impulse at both ends).
+  std::int64_t wall_ramp_steps = 0;
   double skin_fraction = 0.2;             // Verlet skin / r_min
   int threads = 1;
   std::int64_t output_every = 500;        // steps between curve samples

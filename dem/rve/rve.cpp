@@ -207,6 +207,10 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
   SscmEngine& e = *engine_;
   const Numerics& num = rc_.numerics;
   bool strain_done[3] = {false, false, false};
+  // Direction of each strain-controlled wall pair (+1 compresses, -1 extends, 0 done or not
+  // strain-controlled) and the time it has moved in this drive (the ramp's clock).
+  std::array<double, 3> direction{};
+  std::array<double, 3> moving_time{};
   for (int k = 0; k < 3; ++k) {
     const AxisTarget& t = targets.axis[k];
     AxisControl c;
@@ -218,8 +222,9 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
     } else if (t.kind == AxisTarget::Kind::strain) {
       c.mode = WallControl::velocity;
       const double now = strain(k);
-      c.inward_velocity = t.value > now ? c.max_velocity : -c.max_velocity;
-      if (std::abs(t.value - now) < 1e-12) c.inward_velocity = 0.0, strain_done[k] = true;
+      direction[k] = t.value > now ? 1.0 : -1.0;
+      c.inward_velocity = direction[k] * c.max_velocity;
+      if (std::abs(t.value - now) < 1e-12) c.inward_velocity = 0.0, strain_done[k] = true, direction[k] = 0.0;
     } else {
       c.mode = WallControl::velocity;
       c.inward_velocity = 0.0;
@@ -237,6 +242,15 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
   }
   // Wall speed cap: the case's strain rate, lowered (auto_rate) so that the inertial number
   // I = rate d sqrt(rho / p) stays at 80 % of the threshold for the current mean stress.
+  // A moving strain-controlled wall runs at that cap, or, with a ramp (wall_ramp_steps = n), on a
+  // trapezoidal profile: it accelerates from rest at a = v_max / (n dt) and brakes at the same
+  // rate so as to come to rest on its target. Its speed is held for a block of B control steps
+  // (T = B dt), so braking is that of a staircase: speeds v, v - aT, v - 2aT, ... cover
+  // v^2 / 2a + vT / 2, and the speed with d left to go is sqrt(2 a d + (aT/2)^2) - aT/2.
+  // v = min(v_max, a t, that) for a wall that has moved for a time t; at least a dt, so that it
+  // arrives.
+  bool holding = false;
+  const std::int64_t block = std::max<std::int64_t>(1, num.failure_check_every);
   auto apply_rate = [&](double mean_stress) {
     double rate = num.strain_rate;
     if (num.auto_rate) {
@@ -247,21 +261,27 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
       AxisControl c = e.axis_control(k);
       const double v_max = 0.5 * rate * length0_[k];
       c.max_velocity = v_max;
-      if (c.mode == WallControl::velocity && c.inward_velocity != 0.0)
-        c.inward_velocity = c.inward_velocity > 0.0 ? v_max : -v_max;
+      if (c.mode == WallControl::velocity && direction[k] != 0.0 && !strain_done[k]) {
+        double v = holding ? 0.0 : v_max;
+        if (num.wall_ramp_steps > 0 && !holding) {
+          const double a = v_max / (static_cast<double>(num.wall_ramp_steps) * e.time_step());
+          const double left = 0.5 * std::abs(targets.axis[k].value - strain(k)) * length0_[k];  // per wall
+          const double half_block = 0.5 * a * static_cast<double>(block) * e.time_step();
+          const double braking = std::sqrt(2.0 * a * left + half_block * half_block) - half_block;
+          v = std::max(std::min({v_max, a * (moving_time[k] + e.time_step()), braking}), a * e.time_step());
+        }
+        c.inward_velocity = direction[k] * v;
+      }
       e.set_axis_control(k, c);
     }
   };
   apply_rate(measure().mean_stress);
-  const std::int64_t block = std::max<std::int64_t>(1, num.failure_check_every);
   std::int64_t done = 0, since_record = 0, since_dt = 0, since_progress = 0;
   Status status = Status::ok;
   bool equilibrium = false;
-  // Removal hold (num.hold_after_removal): the inward velocity of each held strain-controlled
-  // wall pair is kept here (its sign is what matters: apply_rate sets the magnitude) while the
-  // walls stand still, and restored once the state is an equilibrium again.
-  bool holding = false;
-  std::array<double, 3> held_velocity{};
+  // Removal hold (num.hold_after_removal): the strain-controlled walls stand still (apply_rate
+  // gives them no speed while `holding`) until the state is an equilibrium again; then they
+  // load on, from rest again on a ramp.
   std::int64_t hold_steps = 0;
   // Stress-controlled axes at their targets and the forces balanced: an equilibrium, whatever
   // the strain-controlled axes are doing.
@@ -296,6 +316,8 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
       n = std::min<std::int64_t>(n, std::max<std::int64_t>(1, static_cast<std::int64_t>(left / (rate * e.time_step()))));
     }
     e.run(n);
+    if (!holding)
+      for (int k = 0; k < 3; ++k) moving_time[k] += static_cast<double>(n) * e.time_step();
     if (holding) {
       hold_steps += n;
       removal_hold_steps_ += n;
@@ -316,6 +338,7 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
         c.inward_velocity = 0.0;
         e.set_axis_control(k, c);
         strain_done[k] = true;
+        direction[k] = 0.0;
       }
     }
     const std::size_t failed_before = failed_.size();
@@ -324,7 +347,6 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
       for (int k = 0; k < 3; ++k) {
         if (targets.axis[k].kind != AxisTarget::Kind::strain || strain_done[k]) continue;
         AxisControl c = e.axis_control(k);
-        held_velocity[k] = c.inward_velocity;
         c.inward_velocity = 0.0;
         e.set_axis_control(k, c);
         holding = true;
@@ -371,14 +393,9 @@ Status Rve::drive(const TargetStage& targets, const std::string& stage, const St
         note_equilibrium(targets, s);
         record(true);
         since_record = 0;
-        for (int k = 0; k < 3; ++k) {
-          if (held_velocity[k] == 0.0) continue;
-          AxisControl c = e.axis_control(k);
-          c.inward_velocity = held_velocity[k] > 0.0 ? c.max_velocity : -c.max_velocity;
-          e.set_axis_control(k, c);
-          held_velocity[k] = 0.0;
-        }
         holding = false;
+        moving_time = {};
+        apply_rate(s.mean_stress);
       } else if (hold_steps >= num.max_steps_per_stage) {
         status = Status::no_equilibrium;
         break;

@@ -7,7 +7,12 @@
 // - the consolidated-state cache: a second point of the same case loads the HDF5 file and is
 //   bitwise the one that consolidated; a different seed does not hit it;
 // - lateral stress servo: sigma_xx, sigma_yy end within the equilibrium tolerance of the target;
-// - bad settings: one clear error naming the key.
+// - bad settings: one clear error naming the key;
+// - in-situ stresses within the point's tolerance (0.1 %);
+// - strain steps are quasi-static: the same 2e-4 in one step and in 40 steps gives the same stress
+//   change within 1 %, where the consolidation's faster control (max_inertial_number 3e-4) comes
+//   out more than 2 % low in one step (the rate effect the slower step control removes; measured
+//   -5 % on this sample, cases/study/point).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -127,6 +132,39 @@ TEST(RvePoint, BadSettingsNameTheKey) {
   s = small();
   s.material.mu = -1.0;
   EXPECT_THROW(RvePoint{s}, std::exception);
+}
+
+TEST(RvePoint, InSituStressesWithinTheTolerance) {
+  RvePoint p(small());
+  ASSERT_TRUE(p.initialize()) << p.reason();
+  const double tol = PointSettings{}.equilibrium_stress_tolerance;
+  ASSERT_LE(tol, 1e-3);
+  EXPECT_NEAR(p.outputs().sigma_MPa[2], 10.0, tol * 10.0);
+  EXPECT_NEAR(p.outputs().sigma_MPa[0], 6.0, tol * 6.0);
+  EXPECT_NEAR(p.outputs().sigma_MPa[1], 6.0, tol * 6.0);
+}
+
+// Stress change of a 2e-4 axial strain applied in `n` equal steps from the in-situ state.
+double stress_change(const PointSettings& s, int n) {
+  RvePoint p(s);
+  EXPECT_TRUE(p.initialize()) << p.reason();
+  const double s0 = p.outputs().sigma_MPa[2];
+  PointTargets t;
+  for (int i = 1; i <= n; ++i) {
+    t.eps[2] = 2e-4 * i / n;
+    EXPECT_TRUE(p.step(t)) << p.reason();
+  }
+  return p.outputs().sigma_MPa[2] - s0;
+}
+
+TEST(RvePoint, StrainStepsAreQuasiStaticWhateverTheirNumber) {
+  const PointSettings s = small();
+  const double fine = stress_change(s, 40);
+  ASSERT_GT(fine, 0.0);
+  EXPECT_NEAR(stress_change(s, 1) / fine, 1.0, 0.01);
+  PointSettings fast = small();
+  fast.step_max_inertial_number = fast.max_inertial_number;  // 3e-4, the consolidation's
+  EXPECT_LT(stress_change(fast, 1) / fine, 0.98);
 }
 
 }  // namespace

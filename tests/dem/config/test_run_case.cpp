@@ -303,6 +303,16 @@ TEST(RunCaseParse, BreakdownLimitAndRemovalHold) {
   EXPECT_EQ(strength.sample.name, "phi215");
 }
 
+// Issue 13: the wall ramp of strain-controlled stages is a case key, off by default, and a
+// negative count is refused naming the key.
+TEST(RunCaseParse, WallRampSteps) {
+  EXPECT_EQ(parse(std::string(kValid)).numerics.wall_ramp_steps, 0);
+  EXPECT_EQ(parse(replaced("[protocol]", "[numerics]\nwall_ramp_steps = 200\n[protocol]")).numerics.wall_ramp_steps,
+            200);
+  expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nwall_ramp_steps = -5\n[protocol]")),
+                         "numerics.wall_ramp_steps", "-5");
+}
+
 TEST(RunCaseParse, NumericsWallsAndClayReference) {
   const RunCase run = parse(replaced("[protocol]", R"([walls]
 friction = 0.2

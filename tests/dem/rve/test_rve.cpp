@@ -6,7 +6,9 @@
 // - loading too fast is flagged (not_quasi_static) once the sample carries load;
 // - grain failure removes the grain and its contacts only after two critical cracks; porosity and
 //   stresses follow the removal;
-// - with hold_after_removal the axial walls stand still after a removal until equilibrium.
+// - with hold_after_removal the axial walls stand still after a removal until equilibrium;
+// - with wall_ramp_steps a strain-controlled wall starts from rest, changes speed by no more than
+//   its ramp's acceleration allows, and comes to rest on its target (without: full speed at once).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -262,6 +264,69 @@ TEST(RveFailure, GrainsWithOneCriticalCrackAreCounted) {
   Rve unbreakable(tough);
   ASSERT_EQ(unbreakable.drive(hydrostatic(10e6), "to 10 MPa"), Status::ok);
   EXPECT_EQ(unbreakable.grains_with_one_critical_crack(), 0);
+}
+
+// The wall speeds of a strain stage of +2e-4 on z (x, y fixed) from a hydrostatic 10 MPa state,
+// sampled at every control check, with the wall's speed cap and time step at each.
+struct WallSamples {
+  std::vector<double> v, cap, dt;
+  double final_strain = 0.0, target = 0.0;
+};
+
+WallSamples strain_stage_speeds(std::int64_t ramp_steps) {
+  RunCase rc = small_case(3, 1.0);
+  rc.numerics.wall_ramp_steps = ramp_steps;
+  Rve rve(rc);
+  EXPECT_EQ(rve.drive(hydrostatic(10e6), "to 10 MPa"), Status::ok);
+  WallSamples w;
+  const RveState s0 = rve.state();
+  w.target = s0.strain[2] + 2e-4;
+  TargetStage t;
+  t.axis[0] = {AxisTarget::Kind::strain, s0.strain[0]};
+  t.axis[1] = {AxisTarget::Kind::strain, s0.strain[1]};
+  t.axis[2] = {AxisTarget::Kind::strain, w.target};
+  const auto& e = rve.engine();
+  EXPECT_EQ(rve.drive(t, "strain step",
+                      [&](const RveState&) {
+                        w.v.push_back(e.wall_velocity(4));
+                        w.cap.push_back(e.axis_control(2).max_velocity);
+                        w.dt.push_back(e.time_step());
+                        return false;
+                      }),
+            Status::ok);
+  w.final_strain = rve.state().strain[2];
+  return w;
+}
+
+TEST(RveControl, WallRampStartsFromRestAndLandsOnTheTarget) {
+  const std::int64_t n = 400;
+  const WallSamples ramp = strain_stage_speeds(n);
+  ASSERT_GT(ramp.v.size(), 20u);
+  EXPECT_NEAR(ramp.final_strain, ramp.target, 1e-12);
+  // The speed set at the first control check (after the first block of failure_check_every = 10
+  // steps, which ran at a dt = cap/n): a t = 11 dt a, 11/n of the cap, where a wall without a
+  // ramp runs at the cap.
+  EXPECT_LE(std::abs(ramp.v[0]), 1.01 * 11.0 * ramp.cap[0] / static_cast<double>(n));
+  EXPECT_GT(std::abs(ramp.v[0]), 0.0);
+  const WallSamples abrupt = strain_stage_speeds(0);
+  EXPECT_NEAR(std::abs(abrupt.v[0]), abrupt.cap[0], 1e-9 * abrupt.cap[0]);
+  EXPECT_NEAR(abrupt.final_strain, abrupt.target, 1e-12);
+  // Between two checks (k steps of dt apart, k <= 10) the speed changes by at most the ramp's
+  // acceleration cap/(n dt) times k dt, plus the change of the cap itself (it follows the mean
+  // stress); the wall reaches a speed near its cap and brakes to a small fraction of it.
+  double peak = 0.0;
+  for (std::size_t i = 1; i < ramp.v.size(); ++i) {
+    const double dv = std::abs(std::abs(ramp.v[i]) - std::abs(ramp.v[i - 1]));
+    const double allowed = 10.0 * std::max(ramp.cap[i], ramp.cap[i - 1]) / static_cast<double>(n) +
+                           std::abs(ramp.cap[i] - ramp.cap[i - 1]);
+    EXPECT_LE(dv, 1.01 * allowed) << "check " << i;
+    peak = std::max(peak, std::abs(ramp.v[i]));
+  }
+  EXPECT_GT(peak, 0.5 * ramp.cap.back());
+  // The last speed before the landing step: braking, well below the cap.
+  std::size_t last_moving = ramp.v.size() - 1;
+  while (last_moving > 0 && ramp.v[last_moving] == 0.0) --last_moving;
+  EXPECT_LT(std::abs(ramp.v[last_moving - 1]), 0.2 * ramp.cap[last_moving - 1]);
 }
 
 }  // namespace
