@@ -17,6 +17,9 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(SSCM_NATIVE "Tune for the building machine (-march=native)" OFF)
 add_compile_options(-Wall -Wextra)
+# No source-tree path in a binary: __FILE__ (PETSc's error macros, assertions) relative to the
+# repository root, so a build runs the same wherever it and the sources lie.
+add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 if(SSCM_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -46,6 +49,17 @@ add_custom_target(sscm_version
           -P ${CMAKE_SOURCE_DIR}/cmake/sscm_version.cmake
   BYPRODUCTS ${SSCM_GENERATED_DIR}/sscm_version.hpp
   COMMENT "sscm version header" VERBATIM)
+
+# Data files the executables find beside themselves, at bin/../share/sscm
+# (dem/io/plot_script.hpp): copied into the build tree at configure time (and again whenever the
+# source changes) and installed with the binaries, so a build or an installation that is moved
+# elsewhere keeps them. Nothing in a binary points into the source tree.
+set(SSCM_SHARE_DIR ${CMAKE_BINARY_DIR}/share/sscm)
+function(sscm_share_file source)
+  get_filename_component(name ${source} NAME)
+  configure_file(${source} ${SSCM_SHARE_DIR}/${name} COPYONLY)
+  install(FILES ${source} DESTINATION share/sscm)
+endfunction()
 
 add_subdirectory(dem)
 add_subdirectory(coupling)

@@ -6,8 +6,10 @@ find_package(MPI REQUIRED COMPONENTS C CXX)
 add_library(sscm_reservoir STATIC schedule.cpp column_case.cpp column.cpp solver.cpp)
 target_include_directories(sscm_reservoir PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED_DIR})
 target_link_libraries(sscm_reservoir PUBLIC sscm_points sscm_dem PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX fmt::fmt)
-target_compile_definitions(sscm_reservoir PRIVATE SSCM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(sscm_reservoir sscm_version)
 
 add_executable(sscm-column apps/sscm_column.cpp)
 target_link_libraries(sscm-column PRIVATE sscm_reservoir CLI11::CLI11)
+# Its plot script, found beside the executable (bin/../share/sscm; dem/io/plot_script.hpp).
+sscm_share_file(${CMAKE_CURRENT_SOURCE_DIR}/plot_column.py)
+install(TARGETS sscm-column RUNTIME DESTINATION bin)

@@ -12,6 +12,8 @@
 #include "dem/config/case_error.hpp"
 #include "dem/config/reader.hpp"
 #include "dem/io/csv.hpp"
+#include "dem/packing/parameters.hpp"
+#include "dem/rve/parameters.hpp"
 #include "reservoir/schedule.hpp"
 
 namespace sscm::reservoir {
@@ -20,9 +22,6 @@ namespace {
 using dem::config::CaseError;
 using dem::config::TableReader;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// The porosities the DEM digital samples are built and tested for (the sscm_rve FMU's declared
-// range of `porosity`; the paper's samples are 13.4-30 %).
-constexpr double kDemPorosityMin = 0.05, kDemPorosityMax = 0.35;
 
 std::filesystem::path resolve(const std::filesystem::path& dir, const std::string& p) {
   const std::filesystem::path path(p);
@@ -103,41 +102,38 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     r.check_range("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, 0.0, 1e3, true, false);
   }
   if (spec.kind == PointKind::rve) {
+    // Keys, ranges and defaults as the case files and the sscm_rve FMU have them
+    // (dem/packing/parameters.hpp, dem/rve/parameters.hpp, rve_fmu/rve_point.hpp); the
+    // defaults are the PointSettings ones.
+    namespace sample = dem::packing::parameter;
+    namespace numerics = dem::rve::parameter;
+    namespace point = sscm::rve_fmu::parameter;
     sscm::rve_fmu::PointSettings& s = spec.rve;
-    const toml::node* dmin = table.get("d_min_um");
-    const toml::node* dmax = table.get("d_max_um");
-    s.d_min_um = r.number_or("d_min_um", s.d_min_um, "um");
-    s.d_max_um = r.number_or("d_max_um", s.d_max_um, "um");
+    const toml::node* dmin = table.get(sample::d_min_um.name);
+    const toml::node* dmax = table.get(sample::d_max_um.name);
+    s.d_min_um = r.checked_number_or(sample::d_min_um, s.d_min_um);
+    s.d_max_um = r.checked_number_or(sample::d_max_um, s.d_max_um);
+    r.check_range(sample::d_max_um.name, s.d_max_um,
+                  dem::Interval{s.d_min_um, sample::d_max_um.range.hi, false, sample::d_max_um.range.hi_open});
     // Grain sizes follow the sample porosity (dem::contact::grain_size_group, as the lab's
     // uniaxial sweep) unless both are given.
     if (chosen) grain_sizes_by_porosity = !(dmin && dmax);
-    s.size_factor = r.number_or("size_factor", s.size_factor);
-    s.seed = r.integer_or("seed", s.seed);
+    s.size_factor = r.checked_number_or(sample::size_factor, s.size_factor);
+    s.seed = r.checked_integer_or(sample::seed, s.seed);
     // A column spans porosities: by default every SSCM parameter follows the porosity (Fig. 9).
     s.correlated_material = r.boolean_or("correlated_material", true);
-    s.threads = r.integer_or("threads", 1);
+    s.threads = r.checked_integer_or(numerics::threads, s.threads);
     s.use_cache = r.boolean_or("use_cache", true);
-    s.strain_rate_per_s = r.number_or("strain_rate_per_s", s.strain_rate_per_s, "1/s");
-    s.max_inertial_number = r.number_or("max_inertial_number", s.max_inertial_number);
-    s.breakdown_removed_fraction = r.number_or("breakdown_removed_fraction", s.breakdown_removed_fraction);
-    s.equilibrium_stress_tolerance = r.number_or("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance);
-    s.step_max_inertial_number = r.number_or("step_max_inertial_number", s.step_max_inertial_number);
+    s.strain_rate_per_s = r.checked_number_or(numerics::strain_rate_per_s, s.strain_rate_per_s);
+    s.max_inertial_number = r.checked_number_or(numerics::max_inertial_number, s.max_inertial_number);
+    s.breakdown_removed_fraction =
+        r.checked_number_or(numerics::breakdown_removed_fraction, s.breakdown_removed_fraction);
+    s.equilibrium_stress_tolerance =
+        r.checked_number_or(point::equilibrium_stress_tolerance, s.equilibrium_stress_tolerance);
+    s.step_max_inertial_number = r.checked_number_or(point::step_max_inertial_number, s.step_max_inertial_number);
     s.step_equilibrium_unbalanced_ratio =
-        r.number_or("step_equilibrium_unbalanced_ratio", s.step_equilibrium_unbalanced_ratio);
-    s.wall_ramp_steps = r.integer_or("wall_ramp_steps", s.wall_ramp_steps, "steps");
-    r.check_range("d_min_um", s.d_min_um, 1.0, 10000.0, false, false);
-    r.check_range("d_max_um", s.d_max_um, s.d_min_um, 10000.0, false, false);
-    r.check_range("size_factor", s.size_factor, 0.25, 3.0, false, false);
-    if (s.seed < 1 || s.seed > 2147483647) r.fail("seed", fmt::format("must be in [1, 2147483647]; got {}", s.seed));
-    if (s.threads < 1 || s.threads > 1024) r.fail("threads", fmt::format("must be in [1, 1024]; got {}", s.threads));
-    r.check_range("strain_rate_per_s", s.strain_rate_per_s, 0.0, kInf, true, true);
-    r.check_range("max_inertial_number", s.max_inertial_number, 0.0, kInf, true, true);
-    r.check_range("breakdown_removed_fraction", s.breakdown_removed_fraction, 0.0, 1.0, true, false);
-    r.check_range("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance, 0.0, 1.0, true, true);
-    r.check_range("step_max_inertial_number", s.step_max_inertial_number, 0.0, kInf, true, true);
-    r.check_range("step_equilibrium_unbalanced_ratio", s.step_equilibrium_unbalanced_ratio, 0.0, 1.0, true, true);
-    if (s.wall_ramp_steps < 0 || s.wall_ramp_steps > 1000000)
-      r.fail("wall_ramp_steps", fmt::format("must be in [0, 1000000]; got {}", s.wall_ramp_steps));
+        r.checked_number_or(point::step_equilibrium_unbalanced_ratio, s.step_equilibrium_unbalanced_ratio);
+    s.wall_ramp_steps = r.checked_integer_or(numerics::wall_ramp_steps, s.wall_ramp_steps);
   }
   if (spec.kind == PointKind::fmu) {
     const std::string fmu = r.string_or("fmu_file", "");
@@ -218,8 +214,9 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   TableReader& st = *st_opt;
   c.stress_reference_depth_m = st.number_or("reference_depth_m", column_mid, "m");
   const double sv = st.number("sigma_v_eff_MPa", "MPa"), sh = st.number("sigma_h_eff_MPa", "MPa");
-  st.check_range("sigma_v_eff_MPa", sv, 0.0, 1e3, true, true);
-  st.check_range("sigma_h_eff_MPa", sh, 0.0, 1e3, true, true);
+  // In-situ effective stresses, the interval the RVE's case files and FMU take (dem/rve/parameters.hpp).
+  st.check_range("sigma_v_eff_MPa", sv, dem::rve::parameter::kInSituStressMPa);
+  st.check_range("sigma_h_eff_MPa", sh, dem::rve::parameter::kInSituStressMPa);
   c.sigma_v_eff_ref_Pa = sv * 1e6;
   c.sigma_h_eff_ref_Pa = sh * 1e6;
   c.horizontal_ratio = st.number_or("horizontal_ratio", sh / sv);
@@ -319,12 +316,14 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   c.class_stress_tolerance_Pa = ma.number_or("class_stress_tolerance_MPa", 1.0, "MPa") * 1e6;
   ma.check_range("class_stress_tolerance_MPa", c.class_stress_tolerance_Pa * 1e-6, 0.0, 1e3, false, true);
   ma.finish();
+  // The porosities the packing generator can build (dem/packing/parameters.hpp).
   if (coupling::is_dem(spec))
     for (const Block& b : c.blocks)
-      if (b.porosity < kDemPorosityMin || b.porosity > kDemPorosityMax)
+      if (const dem::Interval& range = dem::packing::parameter::porosity.range; !range.contains(b.porosity))
         throw CaseError(file, log.empty() ? "column.porosity" : "column.porosity_log",
-                        fmt::format("block {} has porosity {}, outside what the DEM samples can be built for [{}, {}]",
-                                    b.id, dem::config::format_number(b.porosity), kDemPorosityMin, kDemPorosityMax));
+                        fmt::format("block {} has porosity {}, outside what the DEM samples can be built for "
+                                    "(porosity {})",
+                                    b.id, dem::config::format_number(b.porosity), dem::describe(range)));
 
   // [solver]
   if (auto so_opt = top.subtable("solver")) {
@@ -345,7 +344,10 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
     if (cuts < 0 || cuts > 40) so.fail("max_cuts", fmt::format("must be in [0, 40]; got {}", cuts));
     c.max_cuts = static_cast<int>(cuts);
     const auto th = so.integer_or("threads", 0);
-    if (th < 0 || th > 1024) so.fail("threads", fmt::format("must be in [0, 1024] (0: cores over ranks); got {}", th));
+    // At most the threads one RVE may take (the same node), dem/rve/parameters.hpp.
+    const double max_threads = dem::rve::parameter::threads.range.hi;
+    if (th < 0 || static_cast<double>(th) > max_threads)
+      so.fail("threads", fmt::format("must be in [0, {}] (0: cores over ranks); got {}", max_threads, th));
     c.threads = static_cast<int>(th);
     c.petsc_options = so.string_or("petsc_options", "");
     so.finish();

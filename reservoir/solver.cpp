@@ -18,12 +18,9 @@
 #include "dem/io/csv.hpp"
 #include "dem/io/h5.hpp"
 #include "dem/io/json.hpp"
+#include "dem/io/plot_script.hpp"
 #include "dem/io/series.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION
-
-#ifndef SSCM_SOURCE_DIR
-#define SSCM_SOURCE_DIR "."
-#endif
 
 namespace sscm::reservoir {
 namespace {
@@ -930,10 +927,11 @@ struct ColumnSolver::Impl {
         .add("time_split", time_split);
     j.write(options.out / "summary.json");
     if (options.plot) {
-      const std::string cmd = fmt::format("/usr/bin/python3 {}/reservoir/plot_column.py '{}' > /dev/null 2>&1",
-                                          SSCM_SOURCE_DIR, options.out.string());
-      if (std::system(cmd.c_str()) != 0 && !options.quiet)
-        std::fprintf(stderr, "sscm-column: the plot script failed (%s); the data files are written\n", cmd.c_str());
+      // The script beside the executable (bin/../share/sscm), not in the source tree.
+      const std::string why_not =
+          dem::io::run_plot_script("plot_column.py", {options.out.string()}, dem::io::ScriptOutput::silenced);
+      if (!why_not.empty() && !options.quiet)
+        std::fprintf(stderr, "sscm-column: %s; the data files are written\n", why_not.c_str());
     }
   }
 };

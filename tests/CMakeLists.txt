@@ -17,10 +17,11 @@ sscm_test(test_dem_core
   dem/core/test_determinism.cpp
   dem/core/test_history_retention.cpp)
 sscm_test(test_dem_config dem/config/test_sample_config.cpp dem/config/test_run_case.cpp)
-sscm_test(test_dem_io dem/io/test_io.cpp dem/io/test_json.cpp)
+sscm_test(test_dem_io dem/io/test_io.cpp dem/io/test_json.cpp dem/io/test_plot_script.cpp)
 sscm_test(test_dem_packing dem/packing/test_packing.cpp)
 sscm_test(test_dem_contact dem/contact/test_sscm.cpp dem/contact/test_correlations.cpp)
-sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp dem/rve/test_protocol.cpp)
+sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp dem/rve/test_protocol.cpp
+  dem/rve/test_output.cpp)
 
 # Command-line behaviour: a bad case file gives one clear line naming the key, and exit 1.
 foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)
@@ -30,6 +31,22 @@ foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_${bad}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/expect_one_line_error.cmake)
 endforeach()
+
+# No source-tree path in an app or FMU, and the plot script found beside a relocated sscm-rve.
+set(sscm_apps sscm-rve sscm-bench sscm-column sscm-fmu-run sscm-point-bench sscm_rve sscm_linear sscm_rticm)
+set(sscm_app_files "")
+foreach(app ${sscm_apps})
+  list(APPEND sscm_app_files $<TARGET_FILE:${app}>)
+endforeach()
+add_test(NAME no_source_path_in_binaries
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${sscm_app_files}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DBUILD_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/no_source_path.cmake)
+add_test(NAME cli_run_plot_from_relocated_build
+  COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sscm-rve> -DSHARE=${SSCM_SHARE_DIR}
+          -DCASE=${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/tiny_hydrostatic.toml
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/relocated_plot
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/relocated_plot.cmake)
+set_tests_properties(cli_run_plot_from_relocated_build PROPERTIES TIMEOUT 300 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 # summary.json is valid JSON. The tests that write one (sscm-rve pack and run below, on a tiny
 # sample whose name needs escaping, and the column tests in reservoir/) are setups of the

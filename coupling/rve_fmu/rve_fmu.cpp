@@ -5,8 +5,9 @@
 //
 // The variables every material point shares (porosity, in-situ stresses, eps_zz, the stresses,
 // eps_vol, porosity_current, the tangent, status and the DEM outputs) take their names, units
-// and descriptions from coupling/schema/point_variables.hpp; the RVE keeps its own, narrower
-// parameter ranges (the porosity correlations of the paper cover 5-35 %). tangent_zz_MPa is a
+// and descriptions from coupling/schema/point_variables.hpp, with the RVE's ranges where they are
+// narrower (the porosity the packing generator can build, in-situ stresses). Every parameter's
+// default and range is the one case files have (parameter_of). tangent_zz_MPa is a
 // secant (of the last step; after initialisation, of a rolled-back 1e-4 probe), so
 // tangent_is_exact = 0. status is the dem::rve::Status of the last drive, written before a
 // discarded step is reported, so a master reads the failing status in stepFailed.
@@ -16,6 +17,9 @@
 #include "coupling/fmi2/model.hpp"
 #include "coupling/rve_fmu/rve_point.hpp"
 #include "coupling/schema/point_variables.hpp"
+#include "dem/contact/sscm_parameters.hpp"
+#include "dem/packing/parameters.hpp"
+#include "dem/rve/parameters.hpp"
 #include "dem/io/binary.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
@@ -26,7 +30,6 @@ using sscm::fmi::Initial;
 using sscm::fmi::Type;
 using sscm::fmi::Variability;
 using sscm::fmi::Variable;
-constexpr double inf = std::numeric_limits<double>::infinity();
 constexpr double nan_ = std::numeric_limits<double>::quiet_NaN();
 namespace schema = sscm::schema;
 
@@ -57,9 +60,9 @@ enum class Vr : std::uint32_t {
   tangent_is_exact,
 };
 
-// The quasi-static defaults are the RVE's own (dem/rve/run_spec.hpp), so the FMU and
-// `sscm-rve run` start from the same numerics.
-const dem::rve::Numerics kNumerics{};
+// The defaults and ranges are the case files' (dem/packing/parameters.hpp, dem/rve/parameters.hpp,
+// dem/contact/sscm_parameters.hpp) and the RVE point's (rve_point.hpp), so the FMU, `sscm-rve run`
+// and the column start from the same values and refuse the same ones.
 const sscm::rve_fmu::PointSettings kPoint{};
 
 using sscm::fmi::table::input;
@@ -67,51 +70,61 @@ using sscm::fmi::table::output;
 using sscm::fmi::table::parameter;
 using sscm::fmi::table::with_range;
 
+// A parameter from its definition (dem/core/parameter.hpp): name, start (the default), unit,
+// description and declared range, so that the FMU, the case files and the column read one
+// definition of each. FMI's min and max are closed: an open end (E_g_GPa > 0) is enforced when
+// the case is composed, with the case reader's message (rve_point.cpp).
+constexpr Variable parameter_of(Vr vr, const dem::Parameter& p, Type type = Type::real) {
+  return parameter(vr, p.name, p.default_value, p.unit, p.description, p.range.lo, p.range.hi, type);
+}
+// A shared variable (point_variables.hpp) with this model's range.
+constexpr Variable parameter_of(Vr vr, const schema::PointVariable& e, double start, const dem::Interval& range) {
+  return with_range(parameter(vr, e, start), range.lo, range.hi);
+}
+
+namespace sample = dem::packing::parameter;
+namespace numerics = dem::rve::parameter;
+namespace material = dem::contact::sscm_parameter;
+namespace point = sscm::rve_fmu::parameter;
+
 const Variable kVariables[] = {
-    with_range(parameter(Vr::porosity, schema::porosity, 0.215), 0.05, 0.35),
-    parameter(Vr::d_min_um, "d_min_um", 110.0, "um", "smallest grain diameter", 1.0, 10000.0),
-    parameter(Vr::d_max_um, "d_max_um", 300.0, "um", "largest grain diameter", 1.0, 10000.0),
-    parameter(Vr::size_factor, "size_factor", 1.0, "1", "box size factor (1: 2.5 x 2.5 x 6.25 mm)", 0.25, 3.0),
-    parameter(Vr::seed, "seed", 1, "", "random seed of the packing", 1, 2147483647, Type::integer),
-    with_range(parameter(Vr::sigma_v0_MPa, schema::sigma_v0, 35.0), 0.5, 500.0),
-    with_range(parameter(Vr::sigma_h0_MPa, schema::sigma_h0, 22.0), 0.5, 500.0),
+    parameter_of(Vr::porosity, schema::porosity, kPoint.porosity, sample::porosity.range),
+    parameter_of(Vr::d_min_um, sample::d_min_um),
+    parameter_of(Vr::d_max_um, sample::d_max_um),
+    parameter_of(Vr::size_factor, sample::size_factor),
+    parameter_of(Vr::seed, sample::seed, Type::integer),
+    parameter_of(Vr::sigma_v0_MPa, schema::sigma_v0, kPoint.sigma_v0_MPa, numerics::initial_axial_MPa.range),
+    parameter_of(Vr::sigma_h0_MPa, schema::sigma_h0, kPoint.sigma_h0_MPa, numerics::initial_lateral_MPa.range),
     parameter(Vr::correlated_material, "correlated_material", 0, "",
         "true: every SSCM parameter from the porosity correlations (Fig. 9); false: the values below", nan_, nan_,
         Type::boolean),
-    parameter(Vr::E_g_GPa, "E_g_GPa", 90.0, "GPa", "grain Young's modulus (Table 1)", 0.0, inf),
-    parameter(Vr::R_r, "R_r", 0.16, "1", "initial contact radius over the smaller grain radius", 0.0, 1.0),
-    parameter(Vr::C_el, "C_el", 7.0, "1", "elastic stiffening coefficient, Table 1 printed value (x 1e-3 m)", 0.0, inf),
-    parameter(Vr::delta_c_um, "delta_c_um", 0.55, "um", "elastic overlap where stiffening starts", 0.0, inf),
-    parameter(Vr::k_r, "k_r", 2.5, "1", "normal over shear stiffness ratio", 0.0, inf),
-    parameter(Vr::gamma, "gamma", 0.06, "1", "clay-film compaction exponent", 0.0, inf),
-    parameter(Vr::T_c_um, "T_c_um", 5.2, "um", "clay-film thickness (0: no clay)", 0.0, inf),
-    parameter(Vr::K_IC_MPa_sqrt_m, "K_IC_MPa_sqrt_m", 1.0, "MPa.m0.5", "grain fracture toughness", 0.0, inf),
-    parameter(Vr::kappa, "kappa", 0.11, "1", "crack-growth geometry factor (eq. 6)", 0.0, inf),
-    parameter(Vr::mu, "mu", 0.30, "1", "inter-granular friction coefficient", 0.0, inf),
+    parameter_of(Vr::E_g_GPa, material::E_g_GPa),
+    parameter_of(Vr::R_r, material::R_r),
+    parameter_of(Vr::C_el, material::C_el),
+    parameter_of(Vr::delta_c_um, material::delta_c_um),
+    parameter_of(Vr::k_r, material::k_r),
+    parameter_of(Vr::gamma, material::gamma),
+    parameter_of(Vr::T_c_um, material::T_c_um),
+    parameter_of(Vr::K_IC_MPa_sqrt_m, material::K_IC_MPa_sqrt_m),
+    parameter_of(Vr::kappa, material::kappa),
+    parameter_of(Vr::mu, material::mu),
     parameter(Vr::lateral_mode, "lateral_mode", 0, "",
         "0: lateral walls follow the strain inputs eps_xx, eps_yy (0: uniaxial strain); 1: lateral stress servo to "
         "sigma_xx_target_MPa, sigma_yy_target_MPa",
         0, 1, Type::integer),
-    parameter(Vr::time_step_safety, "time_step_safety", kNumerics.time_step_safety, "1", "time step over the critical estimate", 0.0, 1.0),
-    parameter(Vr::density_scaling, "density_scaling", kNumerics.density_scaling, "1", "grain mass multiplier (quasi-static)", 1.0, inf),
-    parameter(Vr::strain_rate_per_s, "strain_rate_per_s", kNumerics.strain_rate, "1/s", "largest wall strain rate", 0.0, inf),
-    parameter(Vr::max_inertial_number, "max_inertial_number", kNumerics.max_inertial_number, "1", "quasi-static threshold", 0.0, inf),
-    parameter(Vr::equilibrium_unbalanced_ratio, "equilibrium_unbalanced_ratio", kNumerics.equilibrium_unbalanced_ratio, "1",
-        "unbalanced-force ratio that counts as equilibrium", 0.0, 1.0),
-    parameter(Vr::breakdown_removed_fraction, "breakdown_removed_fraction", kNumerics.breakdown_removed_fraction, "1",
-        "removed grains / initial grains that count as breakdown", 0.0, 1.0),
-    parameter(Vr::threads, "threads", 1, "", "OpenMP threads of this instance", 1, 1024, Type::integer),
+    parameter_of(Vr::time_step_safety, numerics::time_step_safety),
+    parameter_of(Vr::density_scaling, numerics::density_scaling),
+    parameter_of(Vr::strain_rate_per_s, numerics::strain_rate_per_s),
+    parameter_of(Vr::max_inertial_number, numerics::max_inertial_number),
+    parameter_of(Vr::equilibrium_unbalanced_ratio, numerics::equilibrium_unbalanced_ratio),
+    parameter_of(Vr::breakdown_removed_fraction, numerics::breakdown_removed_fraction),
+    parameter_of(Vr::threads, numerics::threads, Type::integer),
     parameter(Vr::use_cache, "use_cache", 1, "", "reuse a cached consolidated state (HDF5) when one matches", nan_, nan_,
         Type::boolean),
-    parameter(Vr::equilibrium_stress_tolerance, "equilibrium_stress_tolerance", kPoint.equilibrium_stress_tolerance, "1",
-        "relative stress error that counts as on target (the in-situ state)", 0.0, 1.0),
-    parameter(Vr::wall_ramp_steps, "wall_ramp_steps", static_cast<double>(kPoint.wall_ramp_steps), "",
-        "time steps over which a strain step's walls accelerate from rest and brake to rest (0: none)", 0, 1000000,
-        Type::integer),
-    parameter(Vr::step_max_inertial_number, "step_max_inertial_number", kPoint.step_max_inertial_number, "1",
-        "quasi-static threshold of the strain steps (the consolidation uses max_inertial_number)", 0.0, inf),
-    parameter(Vr::step_equilibrium_unbalanced_ratio, "step_equilibrium_unbalanced_ratio",
-        kPoint.step_equilibrium_unbalanced_ratio, "1", "unbalanced-force ratio that ends a strain step", 0.0, 1.0),
+    parameter_of(Vr::equilibrium_stress_tolerance, point::equilibrium_stress_tolerance),
+    parameter_of(Vr::wall_ramp_steps, numerics::wall_ramp_steps, Type::integer),
+    parameter_of(Vr::step_max_inertial_number, point::step_max_inertial_number),
+    parameter_of(Vr::step_equilibrium_unbalanced_ratio, point::step_equilibrium_unbalanced_ratio),
 
     input(Vr::eps_zz, schema::eps_zz, 0.0),
     input(Vr::eps_xx, "eps_xx", 0.0, "1", "target strain along x (lateral_mode 0)"),
@@ -164,9 +177,16 @@ sscm::rve_fmu::PointSettings settings_from(const sscm::fmi::Values& v) {
   s.sigma_v0_MPa = v.get(Vr::sigma_v0_MPa);
   s.sigma_h0_MPa = v.get(Vr::sigma_h0_MPa);
   s.correlated_material = v.get(Vr::correlated_material) != 0.0;
-  s.material = {v.get(Vr::E_g_GPa), v.get(Vr::R_r),   v.get(Vr::C_el),           v.get(Vr::delta_c_um),
-                v.get(Vr::k_r),     v.get(Vr::gamma), v.get(Vr::T_c_um),         v.get(Vr::K_IC_MPa_sqrt_m),
-                v.get(Vr::kappa),   v.get(Vr::mu)};
+  s.material = {.E_g_GPa = v.get(Vr::E_g_GPa),
+                .R_r = v.get(Vr::R_r),
+                .C_el_table = v.get(Vr::C_el),
+                .delta_c_um = v.get(Vr::delta_c_um),
+                .k_r = v.get(Vr::k_r),
+                .gamma = v.get(Vr::gamma),
+                .T_c_um = v.get(Vr::T_c_um),
+                .K_IC_MPa_sqrt_m = v.get(Vr::K_IC_MPa_sqrt_m),
+                .kappa = v.get(Vr::kappa),
+                .mu = v.get(Vr::mu)};
   s.lateral = v.get(Vr::lateral_mode) != 0.0 ? sscm::rve_fmu::Lateral::stress_servo : sscm::rve_fmu::Lateral::fixed_strain;
   s.time_step_safety = v.get(Vr::time_step_safety);
   s.density_scaling = v.get(Vr::density_scaling);

@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include <chrono>
+#include <deque>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -20,6 +21,9 @@ namespace sscm::rve_fmu {
 namespace {
 
 constexpr double kProbeStrain = 1e-4;
+// A refused strain step reports how far its wall-pair stresses moved over its last this many
+// time steps with the walls on target (creep at fixed strain; see cases/study/point).
+constexpr std::int64_t kDriftWindowSteps = 1000;
 constexpr std::uint64_t kPointTag = 0x5343534d50544e31ull;  // "SCSMPTN1"
 
 const char kDefaultCase[] = {
@@ -58,18 +62,10 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
     m.insert("correlated", true);
     root.insert_or_assign("material", std::move(m));
   } else {
+    // Table 1's ten, under their case keys (the FMU exposes no others).
     auto& m = *root["material"].as_table();
-    const PaperMaterial& p = s.material;
-    m.insert_or_assign("E_g_GPa", p.E_g_GPa);
-    m.insert_or_assign("R_r", p.R_r);
-    m.insert_or_assign("C_el", p.C_el);
-    m.insert_or_assign("delta_c_um", p.delta_c_um);
-    m.insert_or_assign("k_r", p.k_r);
-    m.insert_or_assign("gamma", p.gamma);
-    m.insert_or_assign("T_c_um", p.T_c_um);
-    m.insert_or_assign("K_IC_MPa_sqrt_m", p.K_IC_MPa_sqrt_m);
-    m.insert_or_assign("kappa", p.kappa);
-    m.insert_or_assign("mu", p.mu);
+    for (const auto& entry : dem::contact::kSscmParameters)
+      if (entry.table1) m.insert_or_assign(entry.paper->name, s.material.*entry.field);
   }
   toml::table num;
   num.insert("time_step_safety", s.time_step_safety);
@@ -89,10 +85,11 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   std::ostringstream text;
   text << "# sscm_rve FMU case, composed from default_case.toml and the FMU's parameters\n" << root << "\n";
   rc_ = dem::config::parse_run_case_text(text.str(), "sscm_rve_fmu.toml");
-  if (!(s.step_max_inertial_number > 0.0) || !(s.step_equilibrium_unbalanced_ratio > 0.0) || s.wall_ramp_steps < 0)
-    throw std::invalid_argument(fmt::format("RVE point: step_max_inertial_number ({:g}) and "
-                                            "step_equilibrium_unbalanced_ratio ({:g}) must be > 0, wall_ramp_steps ({}) >= 0",
-                                            s.step_max_inertial_number, s.step_equilibrium_unbalanced_ratio, s.wall_ramp_steps));
+  // The strain steps' control is not part of the case: checked here, against the same ranges.
+  for (const auto& [p, value] : {std::pair{&parameter::step_max_inertial_number, s.step_max_inertial_number},
+                                 std::pair{&parameter::step_equilibrium_unbalanced_ratio, s.step_equilibrium_unbalanced_ratio},
+                                 std::pair{&dem::rve::parameter::wall_ramp_steps, static_cast<double>(s.wall_ramp_steps)}})
+    if (const auto bad = dem::check(*p, value)) throw dem::ParameterError(*bad, "RVE point");
   step_rc_ = rc_;
   step_rc_.numerics.max_inertial_number = s.step_max_inertial_number;
   step_rc_.numerics.equilibrium_unbalanced_ratio = s.step_equilibrium_unbalanced_ratio;
@@ -237,13 +234,36 @@ bool RvePoint::initialize() {
 bool RvePoint::step(const PointTargets& t) {
   if (!rve_) throw std::logic_error("RvePoint::step before initialize");
   const double sz = out_.sigma_MPa[2], ez = out_.eps[2];
-  const dem::rve::Status st = rve_->drive(stage_for(t), "fmu step");
+  const dem::rve::TargetStage stage = stage_for(t);
+  // The stresses (time step, stresses) sampled once every strain axis is on target, for the
+  // drift a refusal reports.
+  std::deque<std::pair<std::int64_t, std::array<double, 3>>> history;
+  double last_moved = std::nan("");  // Pa, over the last full window
+  const auto watch_drift = [&](const dem::rve::RveState& s) {
+    for (int k = 0; k < 3; ++k) {
+      const dem::rve::AxisTarget& a = stage.axis[k];
+      if (a.kind == dem::rve::AxisTarget::Kind::strain &&
+          std::abs(s.strain[k] - a.value) > 1e-12 * std::max(1.0, std::abs(a.value)))
+        return false;
+    }
+    history.emplace_back(s.steps, s.stress);
+    while (history.size() > 2 && history[1].first <= s.steps - kDriftWindowSteps) history.pop_front();
+    if (s.steps - history.front().first < kDriftWindowSteps) return false;
+    double moved = 0.0;
+    for (const auto& [steps, stress] : history)
+      for (int k = 0; k < 3; ++k) moved = std::max(moved, std::abs(stress[k] - s.stress[k]));
+    last_moved = moved;
+    return false;  // never ends the step: equilibrium does
+  };
+  const dem::rve::Status st = rve_->drive(stage, "fmu step", watch_drift);
   out_.status = static_cast<int>(st);
   const double previous_tangent = out_.tangent_zz_MPa;
   measure(previous_tangent);
   if (st != dem::rve::Status::ok) {
-    reason_ = fmt::format("step to eps_zz = {:.6g} failed: {} (sigma_zz' = {:.3f} MPa, {} grains broken)", t.eps[2],
-                          dem::rve::to_string(st), out_.sigma_MPa[2], out_.broken_grains);
+    reason_ = fmt::format("step to eps_zz = {:.6g} failed: {} (sigma_zz' = {:.3f} MPa, {} grains broken, unbalanced "
+                          "ratio {:.2e}, stresses moved {:.3g} kPa over the last {} time steps)",
+                          t.eps[2], dem::rve::to_string(st), out_.sigma_MPa[2], out_.broken_grains,
+                          out_.unbalanced_ratio, last_moved * 1e-3, kDriftWindowSteps);
     return false;
   }
   if (std::abs(out_.eps[2] - ez) > 1e-9) out_.tangent_zz_MPa = (out_.sigma_MPa[2] - sz) / (out_.eps[2] - ez);

@@ -28,44 +28,61 @@
 #include <string>
 #include <vector>
 
+#include "dem/contact/sscm_parameters.hpp"
+#include "dem/packing/parameters.hpp"
+#include "dem/rve/parameters.hpp"
 #include "dem/rve/rve.hpp"
 
 namespace sscm::rve_fmu {
 
-/// Table 1 units, as a case file's [material] gives them.
-struct PaperMaterial {
-  double E_g_GPa = 90.0, R_r = 0.16, C_el = 7.0, delta_c_um = 0.55, k_r = 2.5, gamma = 0.06, T_c_um = 5.2,
-         K_IC_MPa_sqrt_m = 1.0, kappa = 0.11, mu = 0.30;
-};
+/// The point's own parameters (the rest are the case's: dem/packing/parameters.hpp,
+/// dem/rve/parameters.hpp, dem/contact/sscm_parameters.hpp). Ranges: those of the case numerics
+/// they stand in for; the FMU's variable table and the column case read them from here.
+namespace parameter {
+// The in-situ state: each stress within this fraction of its target (35 kPa at 35 MPa, a
+// quarter of the 0.14 MPa DSS window; the lab cases' default is 1 %).
+inline constexpr dem::Parameter equilibrium_stress_tolerance{
+    "equilibrium_stress_tolerance", "1", 1e-3, dem::rve::parameter::equilibrium_stress_tolerance.range,
+    "relative stress error that counts as on target (the in-situ state)"};
+// Strain steps (step()) load slower than the consolidation and equilibrate tighter. On the
+// full-size 21.5 % sample, a step of 2e-4 from the in-situ state (1.557 MPa at
+// max_inertial_number 3e-6, the same in 1 and 10 steps) comes out 29 % low at 3e-4, 1.6 % low at
+// 3e-5 and within 0.4 % at 1e-5, in 1 or 10 steps (cases/study/point). A 0.4 sample needs less
+// (3e-5: within 0.5 %). Not part of the consolidation, so not of its cache key.
+inline constexpr dem::Parameter step_max_inertial_number{
+    "step_max_inertial_number", "1", 1e-5, dem::rve::parameter::max_inertial_number.range,
+    "quasi-static threshold of the strain steps (the consolidation uses max_inertial_number)"};
+// A step ends at an unbalanced-force ratio of 1e-5: at 1e-4 the stress of a 0.4 sample, as a
+// function of the step's strain, scatters by +-3 to 5 kPa about a straight line over +-6e-7
+// (a floor for Newton at the column's 1 kPa tolerance); at 1e-5 by +-0.04 kPa.
+inline constexpr dem::Parameter step_equilibrium_unbalanced_ratio{
+    "step_equilibrium_unbalanced_ratio", "1", 1e-5, dem::rve::parameter::equilibrium_unbalanced_ratio.range,
+    "unbalanced-force ratio that ends a strain step"};
+}  // namespace parameter
 
 enum class Lateral { fixed_strain = 0, stress_servo = 1 };
 
 struct PointSettings {
-  double porosity = 0.215;
-  double d_min_um = 110.0, d_max_um = 300.0;
-  double size_factor = 1.0;
-  std::int64_t seed = 1;
-  double sigma_v0_MPa = 35.0, sigma_h0_MPa = 22.0;
+  double porosity = dem::packing::parameter::porosity.default_value;
+  double d_min_um = dem::packing::parameter::d_min_um.default_value;
+  double d_max_um = dem::packing::parameter::d_max_um.default_value;
+  double size_factor = dem::packing::parameter::size_factor.default_value;
+  std::int64_t seed = static_cast<std::int64_t>(dem::packing::parameter::seed.default_value);
+  double sigma_v0_MPa = dem::rve::parameter::initial_axial_MPa.default_value;
+  double sigma_h0_MPa = dem::rve::parameter::initial_lateral_MPa.default_value;
   bool correlated_material = false;  // true: every SSCM parameter from the porosity correlations
-  PaperMaterial material;
+  dem::contact::PaperParams material;  // Table 1 units, as a case file's [material] gives them
   Lateral lateral = Lateral::fixed_strain;
   // Quasi-static numerics (dem::rve::Numerics defaults)
   double time_step_safety = dem::rve::Numerics{}.time_step_safety, density_scaling = dem::rve::Numerics{}.density_scaling,
          strain_rate_per_s = dem::rve::Numerics{}.strain_rate, max_inertial_number = dem::rve::Numerics{}.max_inertial_number,
          equilibrium_unbalanced_ratio = dem::rve::Numerics{}.equilibrium_unbalanced_ratio,
          breakdown_removed_fraction = dem::rve::Numerics{}.breakdown_removed_fraction;
-  // The in-situ state: each stress within this fraction of its target (35 kPa at 35 MPa, a
-  // quarter of the 0.14 MPa DSS window; the lab cases' default is 1 %).
-  double equilibrium_stress_tolerance = 1e-3;
-  // Strain steps (step()) load slower than the consolidation and equilibrate tighter. On the
-  // full-size 21.5 % sample, a step of 2e-4 from the in-situ state (1.557 MPa at
-  // max_inertial_number 3e-6, the same in 1 and 10 steps) comes out 29 % low at 3e-4, 1.6 % low at
-  // 3e-5 and within 0.4 % at 1e-5, in 1 or 10 steps (cases/study/point). A 0.4 sample needs less
-  // (3e-5: within 0.5 %). Not part of the consolidation, so not of its cache key.
-  double step_max_inertial_number = 1e-5;
-  double step_equilibrium_unbalanced_ratio = 1e-4;
+  double equilibrium_stress_tolerance = parameter::equilibrium_stress_tolerance.default_value;
+  double step_max_inertial_number = parameter::step_max_inertial_number.default_value;
+  double step_equilibrium_unbalanced_ratio = parameter::step_equilibrium_unbalanced_ratio.default_value;
   std::int64_t wall_ramp_steps = dem::rve::Numerics{}.wall_ramp_steps;
-  std::int64_t threads = 1;
+  std::int64_t threads = dem::rve::Numerics{}.threads;
   bool use_cache = true;
 };
 

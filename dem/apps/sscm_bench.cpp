@@ -11,6 +11,7 @@
 #include "dem/bench/b1.hpp"
 #include "dem/core/packing_io.hpp"
 #include "dem/io/json.hpp"
+#include "dem/rve/parameters.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 
@@ -79,7 +80,8 @@ int main(int argc, char** argv) {
   b1->add_option("--packing", packing, "text packing: N, then x y z r (m) per line")->required()->check(CLI::ExistingFile);
   b1->add_option("--steps", s.steps, "time steps")->check(CLI::PositiveNumber);
   b1->add_option("--out", out, "output folder")->required();
-  b1->add_option("--threads", s.threads, "OpenMP threads")->check(CLI::Range(1, 256));
+  const dem::Interval& threads = dem::rve::parameter::threads.range;  // as a case's numerics.threads
+  b1->add_option("--threads", s.threads, "OpenMP threads")->check(CLI::Range(static_cast<int>(threads.lo), static_cast<int>(threads.hi)));
   b1->add_option("--skin-um", skin_um, "Verlet skin, micrometres")->check(CLI::PositiveNumber);
   b1->add_option("--box-scale", s.box_scale, "box sides relative to 2.5 x 2.5 x 6.25 mm")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);

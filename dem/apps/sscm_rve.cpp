@@ -6,14 +6,13 @@
 //   sscm-rve run CASE.toml --out DIR [--threads T] [--quiet] [--no-plot]
 //     runs the case's loading protocol and writes DIR/summary.json (status, wall_seconds,
 //     particle_steps, the protocol's results), DIR/curves.csv, DIR/results.h5 (curves, failed
-//     grains with their crack directions, the case text, final particle snapshot) and, when the
-//     plot script exists, DIR/curves.png.
+//     grains with their crack directions, the case text) and DIR/final_particles.h5, in the
+//     layout of dem/rve/output.hpp; then DIR/curves.png by the plot script plot_run.py found
+//     beside the executable (bin/../share/sscm, dem/io/plot_script.hpp), or one line saying why
+//     there is no figure.
 // A bad case file gives one error line naming the key, and exit status 1.
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
 #include <iostream>
 
@@ -25,10 +24,11 @@
 #include "dem/core/packing_io.hpp"
 #include "dem/io/h5.hpp"
 #include "dem/io/json.hpp"
+#include "dem/io/plot_script.hpp"
 #include "dem/io/progress.hpp"
 #include "dem/io/snapshot.hpp"
 #include "dem/packing/sample.hpp"
-#include "dem/io/csv.hpp"
+#include "dem/rve/output.hpp"
 #include "dem/rve/protocol.hpp"
 #include "dem/rve/rve.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
@@ -44,24 +44,6 @@ std::string read_text(const std::filesystem::path& f) {
   while ((n = std::fread(buf, 1, sizeof buf, in)) > 0) s.append(buf, n);
   std::fclose(in);
   return s;
-}
-
-// One particle snapshot (SI) of `p` at time t with a per-grain force magnitude (N).
-dem::io::ParticleSnapshot snapshot_of(const dem::Particles& p, double time, std::vector<double> force) {
-  dem::io::ParticleSnapshot snap;
-  snap.time_s = time;
-  for (std::size_t a = 0; a < p.size(); ++a) {
-    snap.id.push_back(p.id[a]);
-    snap.x.push_back(p.position[a].x);
-    snap.y.push_back(p.position[a].y);
-    snap.z.push_back(p.position[a].z);
-    snap.radius.push_back(p.radius[a]);
-    snap.vx.push_back(p.velocity[a].x);
-    snap.vy.push_back(p.velocity[a].y);
-    snap.vz.push_back(p.velocity[a].z);
-  }
-  snap.force_magnitude = std::move(force);
-  return snap;
 }
 
 int pack(const std::filesystem::path& case_file, const std::filesystem::path& out, bool quiet) {
@@ -83,7 +65,7 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
     // Generated at rest and force-free by construction (reference gaps).
     Particles at_rest = p;
     for (auto& v : at_rest.velocity) v = Vec3{};
-    w.append(snapshot_of(at_rest, 0.0, std::vector<double>(p.size(), 0.0)));
+    w.append(rve::particle_snapshot(at_rest, 0.0, std::vector<double>(p.size(), 0.0)));
   }
   {
     // Reference gaps and the case, next to the snapshot (the file stays one self-contained record).
@@ -136,21 +118,6 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
   return 0;
 }
 
-// Final state of a run: the largest contact force on each grain is the force-magnitude field
-// (the quantity grain failure depends on).
-void write_snapshot(const std::filesystem::path& h5, const dem::rve::Rve& rve) {
-  const auto& e = rve.engine();
-  const dem::Particles& p = e.particles();
-  std::vector<double> force(p.size(), 0.0);
-  for (const auto& c : e.contacts()) {
-    const double f = dem::norm(c.force);
-    force[c.i] = std::max(force[c.i], f);
-    force[c.j] = std::max(force[c.j], f);
-  }
-  dem::io::SnapshotWriter w(h5);
-  w.append(snapshot_of(p, e.time(), std::move(force)));
-}
-
 int run(const std::filesystem::path& case_file, const std::filesystem::path& out, int threads, bool quiet, bool plot) {
   using namespace dem;
   rve::RunCase rc = config::load_run_case(case_file);
@@ -184,95 +151,11 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const rve::RveState st = rve.state();
 
-  io::write_csv(out / "curves.csv", rve.curves(),
-                {"sscm-rve run " + case_file.string() + " (sscm " SSCM_VERSION ")",
-                 "stresses are effective, compressive positive; strains engineering, shortening positive, from the generated sample",
-                 "stage index -> name: see results.h5 /curves attribute stage_names or summary.json stages"});
-  {
-    io::H5File h5(out / "results.h5");
-    h5.write_series("/curves", rve.curves());
-    std::string names;
-    for (std::size_t k = 0; k < rve.stage_names().size(); ++k) names += (k ? "\n" : "") + rve.stage_names()[k];
-    h5.write_attribute("/curves", "stage_names", names);
-    h5.write_attribute("/", "case_file", case_file.string());
-    h5.write_attribute("/", "case_text", rc.text);
-    h5.write_attribute("/", "sscm_version", SSCM_VERSION);
-    h5.write_attribute("/", "status", rve::to_string(res.status));
-    const auto& failed = rve.failed_grains();
-    std::vector<double> crack_a, crack_b, pos, radius, time, strain;
-    std::vector<std::int64_t> ids;
-    for (const auto& f : failed) {
-      ids.push_back(f.id);
-      for (int k = 0; k < 3; ++k) {
-        crack_a.push_back(f.crack_a[k]);
-        crack_b.push_back(f.crack_b[k]);
-        pos.push_back(f.position[k]);
-      }
-      radius.push_back(f.radius);
-      time.push_back(f.time);
-      strain.push_back(f.axial_strain);
-    }
-    h5.write_array("/failed_grains", "id", ids, {ids.size()}, "1");
-    h5.write_array("/failed_grains", "crack_a", crack_a, {failed.size(), 3}, "1");
-    h5.write_array("/failed_grains", "crack_b", crack_b, {failed.size(), 3}, "1");
-    h5.write_array("/failed_grains", "position", pos, {failed.size(), 3}, "m");
-    h5.write_array("/failed_grains", "radius", radius, {failed.size()}, "m");
-    h5.write_array("/failed_grains", "time", time, {failed.size()}, "s");
-    h5.write_array("/failed_grains", "axial_strain", strain, {failed.size()}, "1");
-  }
-  write_snapshot(out / "final_particles.h5", rve);
-
-  io::JsonObject j;
-  std::vector<std::string> stages = rve.stage_names();
-  io::JsonObject stage_obj;
-  for (std::size_t k = 0; k < stages.size(); ++k) stage_obj.add(std::to_string(k), stages[k]);
-  j.add("case", rc.name)
-      .add("case_file", case_file.string())
-      .add("sscm_version", SSCM_VERSION)
-      .add("sample", rc.sample.name)
-      .add("porosity", rc.sample.porosity)
-      .add("d_min_um", rc.sample.d_min_m * 1e6)
-      .add("d_max_um", rc.sample.d_max_m * 1e6)
-      .add("correlated_material", rc.correlated_material)
-      .add("status", rve::to_string(res.status))
-      .add("failed_stage", res.failed_stage)
-      .add("wall_seconds", seconds)
-      .add("particle_steps", rve.particle_steps())
-      .add("particle_steps_per_second", static_cast<double>(rve.particle_steps()) / seconds)
-      .add("steps", st.steps)
-      .add("threads", rc.numerics.threads)
-      .add("grains_initial", rve.initial_grains())
-      .add("grains_final", st.grains)
-      .add("broken_grains", st.broken_grains)
-      .add("film_resets", st.film_resets)
-      .add("shear", to_string(rc.particle_law.shear_form))
-      .add("history_retention_um", rc.history_retention * 1e6)
-      .add("wall_clay_film", rc.wall_law.T_c > 0.0)
-      .add("final_mean_stress_MPa", st.mean_stress * 1e-6)
-      .add("final_unbalanced_force_ratio", st.unbalanced_force_ratio)
-      .add("equilibrium_unbalanced_ratio", rc.numerics.equilibrium_unbalanced_ratio)
-      .add("equilibrium_stress_tolerance", rc.numerics.equilibrium_stress_tolerance)
-      .add("largest_stress_error_MPa", rve.largest_stress_error() * 1e-6)
-      .add("largest_relative_stress_error", rve.largest_relative_stress_error())
-      .add("breakdown_removed_fraction", rc.numerics.breakdown_removed_fraction)
-      .add("hold_after_removal", rc.numerics.hold_after_removal)
-      .add("wall_ramp_steps", rc.numerics.wall_ramp_steps)
-      .add("removal_holds", rve.removal_holds())
-      .add("removal_hold_steps", rve.removal_hold_steps())
-      .add("grains_with_one_critical_crack_final", rve.grains_with_one_critical_crack())
-      .add("max_inertial_number", rc.numerics.max_inertial_number)
-      .add("strain_rate_per_s", rc.numerics.strain_rate)
-      .add("density_scaling", rc.numerics.density_scaling)
-      .add("final_time_step_s", st.time_step)
-      .add("results", res.results)
-      .add("stages", stage_obj);
-  j.write(out / "summary.json");
+  rve::write_run_outputs(out, rve, res, {"sscm-rve run " + case_file.string(), seconds});
   if (plot) {
-    const std::filesystem::path script = std::filesystem::path(SSCM_SOURCE_DIR) / "cases" / "lab" / "plot_run.py";
-    if (std::filesystem::exists(script) && std::filesystem::exists("/usr/bin/python3")) {
-      const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + out.string() + "'" + (quiet ? " > /dev/null" : "");
-      if (std::system(cmd.c_str()) != 0) fmt::print(stderr, "{}: the plot script failed (outputs are complete)\n", rc.name);
-    }
+    const std::string why_not = io::run_plot_script(
+        "plot_run.py", {out.string()}, quiet ? io::ScriptOutput::stdout_silenced : io::ScriptOutput::shown);
+    if (!why_not.empty()) fmt::print(stderr, "{}: {} (outputs are complete)\n", rc.name, why_not);
   }
   if (!quiet)
     fmt::print("{}: status {}, {} broken grains, {:.1f} s, {:.3g} particle-steps/s -> {}\n", rc.name,
@@ -297,7 +180,7 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "run a case's loading protocol (elastic, cycles, triaxial, uniaxial depletion)");
   run_cmd->add_option("case", case_file, "case file (TOML)")->required();
   run_cmd->add_option("--out", out, "output folder")->required();
-  run_cmd->add_option("--threads", run_threads, "OpenMP threads (default: the case's numerics.threads)")->check(CLI::Range(1, 256));
+  run_cmd->add_option("--threads", run_threads, "OpenMP threads (default: the case's numerics.threads)")->check(CLI::Range(static_cast<int>(dem::rve::parameter::threads.range.lo), static_cast<int>(dem::rve::parameter::threads.range.hi)));
   run_cmd->add_flag("--quiet", quiet, "no progress or summary line");
   run_cmd->add_flag("--no-plot", no_plot, "do not run the plot script");
   CLI11_PARSE(app, argc, argv);

@@ -5,9 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
 #include <fstream>
-#include <limits>
 #include <sstream>
 #include <tuple>
 #include <utility>
@@ -146,9 +144,13 @@ std::string describe_array(const toml::array& array) {
   return out + "]";
 }
 
-}  // namespace
+// The unit a "missing" message names: the parameter's unit, or what a dimensionless one is.
+std::string_view unit_hint(const Parameter& p) {
+  const std::string_view unit = p.unit;
+  return unit.empty() || unit == "1" ? std::string_view(p.description) : unit;
+}
 
-std::string format_number(double value) { return fmt::format("{}", value); }
+}  // namespace
 
 TableReader::TableReader(const toml::table& table, std::string file, std::string prefix)
     : table_(&table), file_(std::move(file)), prefix_(std::move(prefix)) {}
@@ -296,6 +298,32 @@ std::vector<double> TableReader::numbers(std::string_view key, std::size_t expec
   return values;
 }
 
+double TableReader::number(const Parameter& p) { return number(p.name, unit_hint(p)); }
+
+double TableReader::number_or(const Parameter& p) { return number_or(p, p.default_value); }
+
+double TableReader::number_or(const Parameter& p, double def) { return number_or(p.name, def, unit_hint(p)); }
+
+std::int64_t TableReader::integer_or(const Parameter& p) {
+  return integer_or(p, static_cast<std::int64_t>(p.default_value));
+}
+
+std::int64_t TableReader::integer_or(const Parameter& p, std::int64_t def) {
+  return integer_or(p.name, def, unit_hint(p));
+}
+
+double TableReader::checked_number_or(const Parameter& p, double def) {
+  const double value = number_or(p, def);
+  check_range(p, value);
+  return value;
+}
+
+std::int64_t TableReader::checked_integer_or(const Parameter& p, std::int64_t def) {
+  const std::int64_t value = integer_or(p, def);
+  check_range(p, static_cast<double>(value));
+  return value;
+}
+
 std::optional<TableReader> TableReader::subtable(std::string_view key) {
   const auto* node = find(key, {}, /*is_table=*/true);
   if (node == nullptr) return std::nullopt;
@@ -306,24 +334,18 @@ std::optional<TableReader> TableReader::subtable(std::string_view key) {
 
 void TableReader::check_range(std::string_view key, double value, double lo, double hi,
                               bool lo_open, bool hi_open) const {
-  // Written as "not inside" so that NaN, which compares false, is rejected.
-  const bool above_lo = lo_open ? value > lo : value >= lo;
-  const bool below_hi = hi_open ? value < hi : value <= hi;
-  if (above_lo && below_hi) return;
-  const bool lo_bounded = std::isfinite(lo);
-  const bool hi_bounded = std::isfinite(hi);
-  std::string constraint;
-  if (lo_bounded && hi_bounded) {
-    constraint = fmt::format("must be in {}{}, {}{}", lo_open ? '(' : '[', format_number(lo),
-                             format_number(hi), hi_open ? ')' : ']');
-  } else if (lo_bounded) {
-    constraint = fmt::format("must be {} {}", lo_open ? ">" : ">=", format_number(lo));
-  } else if (hi_bounded) {
-    constraint = fmt::format("must be {} {}", hi_open ? "<" : "<=", format_number(hi));
-  } else {
-    constraint = "must be a finite number";
-  }
-  fail(key, constraint + "; got " + format_number(value));
+  check_range(key, value, Interval{lo, hi, lo_open, hi_open});
+}
+
+void TableReader::check_range(std::string_view key, double value, const Interval& range) const {
+  if (range.contains(value)) return;
+  fail(key, RangeViolation{"", "", value, range});
+}
+
+void TableReader::check_range(const Parameter& p, double value) const { check_range(p.name, value, p.range); }
+
+void TableReader::fail(std::string_view key, const RangeViolation& violation) const {
+  fail(key, requirement(violation, /*with_unit=*/false));
 }
 
 void TableReader::finish() const {

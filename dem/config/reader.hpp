@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "dem/config/case_error.hpp"
+#include "dem/core/parameter.hpp"
 
 namespace dem::config {
 
@@ -51,6 +52,18 @@ class TableReader {
   // Required array of exactly `expected_len` numbers (integers accepted).
   std::vector<double> numbers(std::string_view key, std::size_t expected_len,
                               std::string_view unit = {});
+  // The same for a parameter defined once (dem/core/parameter.hpp): its name is the key, its unit
+  // (or, for a dimensionless one, its description) the hint of "missing" messages, and the _or
+  // forms default to its default_value unless given `def`.
+  double number(const Parameter& p);
+  double number_or(const Parameter& p);
+  double number_or(const Parameter& p, double def);
+  std::int64_t integer_or(const Parameter& p);
+  std::int64_t integer_or(const Parameter& p, std::int64_t def);
+  // number_or / integer_or, then check_range at once: for tables that need no unknown-key check
+  // before their ranges.
+  double checked_number_or(const Parameter& p, double def);
+  std::int64_t checked_integer_or(const Parameter& p, std::int64_t def);
   // Reader for the sub-table `key`, or nullopt when absent; a present non-table is an error.
   // The sub-reader's keys are checked by calling finish() on it, not on this reader.
   std::optional<TableReader> subtable(std::string_view key);
@@ -59,6 +72,12 @@ class TableReader {
   // or hi = +inf give "must be > lo" / "must be < hi". NaN is always rejected.
   void check_range(std::string_view key, double value, double lo, double hi, bool lo_open,
                    bool hi_open) const;
+  void check_range(std::string_view key, double value, const Interval& range) const;
+  // p.range, under the key p.name.
+  void check_range(const Parameter& p, double value) const;
+  // Throws "<key>: must be <range> [condition]; got value" for a violation found elsewhere
+  // (dem::check, contact::check), under `key`.
+  [[noreturn]] void fail(std::string_view key, const RangeViolation& violation) const;
   // Throws CaseError(file, full_key(key), message): for cross-key checks by the caller.
   [[noreturn]] void fail(std::string_view key, std::string message) const;
 
@@ -83,8 +102,8 @@ class TableReader {
   std::vector<KnownKey> known_;
 };
 
-// Shortest text that reads back as `value` (0.62, -5, 1e-07), for messages.
-[[nodiscard]] std::string format_number(double value);
+// Shortest text that reads back as `value` (0.62, -5, 1e-7), for messages: dem::format_number.
+using dem::format_number;
 
 // Parses TOML text; a syntax error becomes CaseError "<file>: line L, column C: ...".
 [[nodiscard]] toml::table parse_case_text(std::string_view text, const std::string& file);

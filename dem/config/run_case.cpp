@@ -23,6 +23,8 @@
 #include "dem/config/sample.hpp"
 #include "dem/contact/correlations.hpp"
 #include "dem/contact/sscm.hpp"
+#include "dem/contact/sscm_parameters.hpp"
+#include "dem/rve/parameters.hpp"
 
 namespace dem::config {
 namespace {
@@ -167,29 +169,10 @@ SampleSpec read_sample(const TableReader& top, const std::filesystem::path& case
 // ---------------------------------------------------------------------------------------------
 // material
 
-// One SSCM parameter in the file: its key (Table 1 unit in the name), the PaperParams field it
-// fills, the unit hint for messages, and the name SscmParams::validate() gives it.
-struct MaterialKey {
-  std::string_view key;
-  double contact::PaperParams::*field;
-  std::string_view unit;
-  std::string_view law_name;
-};
-
-constexpr std::array<MaterialKey, 10> kMaterialKeys{{
-    {"E_g_GPa", &contact::PaperParams::E_g_GPa, "GPa", "E_g"},
-    {"R_r", &contact::PaperParams::R_r, "contact radius / smaller grain radius", "R_r"},
-    {"C_el", &contact::PaperParams::C_el_table, "Table 1 value, x 1e-3 m", "C_el"},
-    {"delta_c_um", &contact::PaperParams::delta_c_um, "micrometres", "delta_c"},
-    {"k_r", &contact::PaperParams::k_r, "normal / shear stiffness", "k_r"},
-    {"gamma", &contact::PaperParams::gamma, "-", "gamma"},
-    {"T_c_um", &contact::PaperParams::T_c_um, "micrometres; 0 = no clay film", "T_c"},
-    {"K_IC_MPa_sqrt_m", &contact::PaperParams::K_IC_MPa_sqrt_m, "MPa sqrt(m); inf = no grain failure",
-     "K_IC"},
-    {"kappa", &contact::PaperParams::kappa, "-", "kappa"},
-    {"mu", &contact::PaperParams::mu, "-", "mu"},
-}};
-constexpr std::string_view kClayReferenceKey = "clay_reference_stress_MPa";
+// The SSCM parameters in the file: contact::kSscmParameters (dem/contact/sscm_parameters.hpp)
+// gives each one's key (Table 1 unit in the name), the PaperParams field it fills, its unit and
+// range; the ten of Table 1 are required unless correlated = true, clay_reference_stress_MPa is
+// optional.
 
 struct Material {
   SscmParams particle_law;
@@ -218,19 +201,21 @@ Material read_material(TableReader& material, double porosity) {
     }
   }
   contact::PaperParams paper;
-  for (const auto& entry : kMaterialKeys) {
-    paper.*entry.field =
-        correlated ? material.number_or(entry.key, correlated_values ? *correlated_values.*entry.field : 0.0,
-                                        entry.unit)
-                   : material.number(entry.key, entry.unit);
+  for (const auto& entry : contact::kSscmParameters) {
+    const Parameter& parameter = *entry.paper;
+    if (!entry.table1) {
+      paper.*entry.field = material.number_or(parameter);
+    } else if (correlated) {
+      paper.*entry.field = material.number_or(parameter, correlated_values ? *correlated_values.*entry.field : 0.0);
+    } else {
+      paper.*entry.field = material.number(parameter);
+    }
   }
-  const double clay_reference_MPa =
-      material.number_or(kClayReferenceKey, SscmParams{}.clay_reference_stress / kPaPerMPa, "MPa");
   // Issue 10, items 1-2 (cases/lab/README.md, "Interpretation choices").
   const std::string shear = material.string_or("shear", "total");
   // Default: the film thickness T_c (beyond it the film of one grain no longer reaches the other;
   // cases/lab/README.md, "Interpretation choices"); 0 resets on opening as before issue 10.
-  // (A T_c out of range is reported by validate() below, not as a retention.)
+  // (A T_c out of range is reported by from_paper_units below, not as a retention.)
   const double retention_um = material.number_or("history_retention_um", std::max(0.0, paper.T_c_um), "micrometres");
   material.finish();
   const auto shear_form = std::find_if(kShearForms.begin(), kShearForms.end(),
@@ -247,91 +232,60 @@ Material read_material(TableReader& material, double porosity) {
   out.correlated = correlated;
   out.history_retention = retention_um * 1e-6;
   try {
-    out.particle_law =
-        SscmParams::from_paper_units(paper.E_g_GPa, paper.R_r, paper.C_el_table, paper.delta_c_um, paper.k_r,
-                                     paper.gamma, paper.T_c_um, paper.K_IC_MPa_sqrt_m, paper.kappa, paper.mu);
-    out.particle_law.clay_reference_stress = clay_reference_MPa * kPaPerMPa;
-    out.particle_law.shear_form = shear_form->second;
-    out.particle_law.validate();
-  } catch (const std::invalid_argument& error) {
-    // validate() says "SSCM: <name> must ...; got <SI value>": name the key of the file and
-    // the value as the file gives it.
-    std::string_view message = error.what();
-    if (message.starts_with("SSCM: ")) message.remove_prefix(6);
-    const std::string_view law_name = message.substr(0, message.find(' '));
-    for (const auto& entry : kMaterialKeys) {
-      if (entry.law_name != law_name) continue;
-      material.fail(entry.key,
-                    fmt::format("{} ({} = {})", message, entry.key, format_number(paper.*entry.field)));
-    }
-    if (law_name == "clay_reference_stress") {
-      material.fail(kClayReferenceKey, fmt::format("{} ({} = {})", message, kClayReferenceKey,
-                                                   format_number(clay_reference_MPa)));
-    }
-    throw CaseError(material.file(), material.prefix(), std::string(message));
+    out.particle_law = SscmParams::from_paper_units(paper);
+  } catch (const ParameterError& error) {
+    // The violation names the Table 1 parameter by its key, with the value as the file gives it.
+    material.fail(error.violation().parameter, error.violation());
   }
+  out.particle_law.shear_form = shear_form->second;
   return out;
 }
 
 // ---------------------------------------------------------------------------------------------
 // numerics
 
-// Most threads a run may ask for: the limit of `sscm-rve run --threads`, so that a typo
-// (threads = 80000) is caught rather than spawned.
-constexpr std::int64_t kMaxThreads = 256;
-
+// Keys, defaults and ranges: dem/rve/parameters.hpp (the sscm_rve FMU and the column read the same).
 rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
-  const rve::Numerics defaults;
+  namespace parameter = rve::parameter;
   rve::Numerics out;
-  out.time_step_safety = numerics.number_or("time_step_safety", defaults.time_step_safety);
-  const bool has_time_step = raw.contains("time_step_s");
-  const double time_step = numerics.number_or("time_step_s", 0.0, "seconds");
-  out.density_scaling = numerics.number_or("density_scaling", defaults.density_scaling);
-  out.local_damping = numerics.number_or("local_damping", defaults.local_damping);
-  out.strain_rate = numerics.number_or("strain_rate_per_s", defaults.strain_rate, "1/s");
-  out.max_inertial_number = numerics.number_or("max_inertial_number", defaults.max_inertial_number);
-  out.equilibrium_unbalanced_ratio =
-      numerics.number_or("equilibrium_unbalanced_ratio", defaults.equilibrium_unbalanced_ratio);
-  out.equilibrium_stress_tolerance =
-      numerics.number_or("equilibrium_stress_tolerance", defaults.equilibrium_stress_tolerance);
-  out.max_steps_per_stage = numerics.integer_or("max_steps_per_stage", defaults.max_steps_per_stage);
-  out.breakdown_removed_fraction =
-      numerics.number_or("breakdown_removed_fraction", defaults.breakdown_removed_fraction);
-  out.hold_after_removal = numerics.boolean_or("hold_after_removal", defaults.hold_after_removal);
-  out.wall_ramp_steps = numerics.integer_or("wall_ramp_steps", defaults.wall_ramp_steps, "steps");
-  out.skin_fraction = numerics.number_or("skin_fraction", defaults.skin_fraction);
-  const std::int64_t threads = numerics.integer_or("threads", defaults.threads);
-  out.output_every = numerics.integer_or("output_every_steps", defaults.output_every, "steps");
-  out.failure_check_every =
-      numerics.integer_or("failure_check_every_steps", defaults.failure_check_every, "steps");
+  out.time_step_safety = numerics.number_or(parameter::time_step_safety);
+  const bool has_time_step = raw.contains(parameter::time_step_s.name);
+  const double time_step = numerics.number_or(parameter::time_step_s, 0.0);
+  out.density_scaling = numerics.number_or(parameter::density_scaling);
+  out.local_damping = numerics.number_or(parameter::local_damping);
+  out.strain_rate = numerics.number_or(parameter::strain_rate_per_s);
+  out.max_inertial_number = numerics.number_or(parameter::max_inertial_number);
+  out.equilibrium_unbalanced_ratio = numerics.number_or(parameter::equilibrium_unbalanced_ratio);
+  out.equilibrium_stress_tolerance = numerics.number_or(parameter::equilibrium_stress_tolerance);
+  out.max_steps_per_stage = numerics.integer_or(parameter::max_steps_per_stage);
+  out.breakdown_removed_fraction = numerics.number_or(parameter::breakdown_removed_fraction);
+  out.hold_after_removal = numerics.boolean_or("hold_after_removal", out.hold_after_removal);
+  out.wall_ramp_steps = numerics.integer_or(parameter::wall_ramp_steps);
+  out.skin_fraction = numerics.number_or(parameter::skin_fraction);
+  const std::int64_t threads = numerics.integer_or(parameter::threads);
+  out.output_every = numerics.integer_or(parameter::output_every_steps);
+  out.failure_check_every = numerics.integer_or(parameter::failure_check_every_steps);
   numerics.finish();
 
-  // Ranges of rve::Numerics' comments; where it gives none, the physical one.
-  numerics.check_range("time_step_safety", out.time_step_safety, 0.0, 1.0, true, false);
+  numerics.check_range(parameter::time_step_safety, out.time_step_safety);
   if (has_time_step) {
-    numerics.check_range("time_step_s", time_step, 0.0, kInf, true, true);
+    numerics.check_range(parameter::time_step_s, time_step);
     out.time_step = time_step;
   }
-  numerics.check_range("density_scaling", out.density_scaling, 1.0, kInf, false, true);
-  numerics.check_range("local_damping", out.local_damping, 0.0, 1.0, false, true);
-  numerics.check_range("strain_rate_per_s", out.strain_rate, 0.0, kInf, true, true);
-  numerics.check_range("max_inertial_number", out.max_inertial_number, 0.0, kInf, true, true);
-  numerics.check_range("equilibrium_unbalanced_ratio", out.equilibrium_unbalanced_ratio, 0.0, kInf, true,
-                       true);
-  // A relative stress error: 1 or more would accept any stress as the target.
-  numerics.check_range("equilibrium_stress_tolerance", out.equilibrium_stress_tolerance, 0.0, 1.0, true,
-                       true);
-  numerics.check_range("max_steps_per_stage", static_cast<double>(out.max_steps_per_stage), 1.0, kInf, false,
-                       true);
-  numerics.check_range("breakdown_removed_fraction", out.breakdown_removed_fraction, 0.0, 1.0, true, false);
-  numerics.check_range("wall_ramp_steps", static_cast<double>(out.wall_ramp_steps), 0.0, 1e6, false, false);
-  numerics.check_range("skin_fraction", out.skin_fraction, 0.0, kInf, true, true);
-  numerics.check_range("threads", static_cast<double>(threads), 1.0, static_cast<double>(kMaxThreads), false,
-                       false);
+  numerics.check_range(parameter::density_scaling, out.density_scaling);
+  numerics.check_range(parameter::local_damping, out.local_damping);
+  numerics.check_range(parameter::strain_rate_per_s, out.strain_rate);
+  numerics.check_range(parameter::max_inertial_number, out.max_inertial_number);
+  numerics.check_range(parameter::equilibrium_unbalanced_ratio, out.equilibrium_unbalanced_ratio);
+  numerics.check_range(parameter::equilibrium_stress_tolerance, out.equilibrium_stress_tolerance);
+  numerics.check_range(parameter::max_steps_per_stage, static_cast<double>(out.max_steps_per_stage));
+  numerics.check_range(parameter::breakdown_removed_fraction, out.breakdown_removed_fraction);
+  numerics.check_range(parameter::wall_ramp_steps, static_cast<double>(out.wall_ramp_steps));
+  numerics.check_range(parameter::skin_fraction, out.skin_fraction);
+  numerics.check_range(parameter::threads, static_cast<double>(threads));
   out.threads = static_cast<int>(threads);
-  numerics.check_range("output_every_steps", static_cast<double>(out.output_every), 1.0, kInf, false, true);
-  numerics.check_range("failure_check_every_steps", static_cast<double>(out.failure_check_every), 1.0, kInf,
-                       false, true);
+  numerics.check_range(parameter::output_every_steps, static_cast<double>(out.output_every));
+  numerics.check_range(parameter::failure_check_every_steps, static_cast<double>(out.failure_check_every));
   return out;
 }
 
@@ -383,15 +337,13 @@ void reject_other_types_keys(const TableReader& protocol, const toml::table& raw
 // then raise the axial stress to final_axial at zero lateral strain.
 void uniaxial_depletion(TableReader& protocol, rve::Protocol& out) {
   const rve::Protocol defaults;
-  const double initial_axial =
-      protocol.number_or("initial_axial_MPa", defaults.initial_axial / kPaPerMPa, "MPa");
-  const double initial_lateral =
-      protocol.number_or("initial_lateral_MPa", defaults.initial_lateral / kPaPerMPa, "MPa");
+  const double initial_axial = protocol.number_or(rve::parameter::initial_axial_MPa);
+  const double initial_lateral = protocol.number_or(rve::parameter::initial_lateral_MPa);
   const double final_axial = protocol.number_or("final_axial_MPa", defaults.final_axial / kPaPerMPa, "MPa");
   const double increment = protocol.number_or("increment_MPa", defaults.increment / kPaPerMPa, "MPa");
   protocol.finish();
-  protocol.check_range("initial_axial_MPa", initial_axial, 0.0, kInf, true, true);
-  protocol.check_range("initial_lateral_MPa", initial_lateral, 0.0, kInf, true, true);
+  protocol.check_range(rve::parameter::initial_axial_MPa, initial_axial);
+  protocol.check_range(rve::parameter::initial_lateral_MPa, initial_lateral);
   if (!(final_axial > initial_axial) || !std::isfinite(final_axial)) {
     protocol.fail("final_axial_MPa", fmt::format("must be finite and > initial_axial_MPa = {}; got {}",
                                                  format_number(initial_axial), format_number(final_axial)));
@@ -678,7 +630,7 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
   const double wall_friction = walls_reader.number_or("friction", 0.0);
   const bool wall_clay = walls_reader.boolean_or("clay_film", false);
   walls_reader.finish();
-  walls_reader.check_range("friction", wall_friction, 0.0, kInf, false, true);
+  walls_reader.check_range("friction", wall_friction, contact::sscm_parameter::mu.range);
   // The wall is a rigid plane: the elastic part of the particle law, nothing to crack, and no
   // clay film to compact unless clay_film = true (issue 10, item 3: the grain's film against the
   // wall). validate() holds: mu was checked just above, the rest as the particle law.

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dem/config/reader.hpp"
+#include "dem/packing/parameters.hpp"
 
 namespace dem::config {
 namespace {
@@ -41,12 +42,13 @@ SampleSpec parse_sample(const toml::table& root, const std::string& file) {
   // Read everything, then reject unknown keys, then check ranges: an unknown key (a unit typo)
   // usually explains an odd or missing value, so it is the more useful message.
   const std::string name = sample.string_or("name", default_name(file));
-  const double porosity = sample.number("porosity", "fraction of box volume");
-  const double d_min_um = sample.number("d_min_um", "micrometres");
-  const double d_max_um = sample.number("d_max_um", "micrometres");
+  namespace parameter = packing::parameter;
+  const double porosity = sample.number(parameter::porosity);
+  const double d_min_um = sample.number(parameter::d_min_um);
+  const double d_max_um = sample.number(parameter::d_max_um);
   const std::vector<double> box_mm = sample.numbers("box_mm", 3, "millimetres");
-  const double size_factor = sample.number_or("size_factor", 1.0);
-  const std::int64_t seed = sample.integer_or("seed", 1);
+  const double size_factor = sample.number_or(parameter::size_factor);
+  const std::int64_t seed = sample.integer_or(parameter::seed);
   const double density_kg_m3 = sample.number_or("density_kg_m3", 2650.0, "kg/m^3");
   const double relax_tolerance = generation.number_or("relax_tolerance", 1e-2);
   const std::int64_t relax_max_steps = generation.integer_or("relax_max_steps", 30000);
@@ -54,15 +56,15 @@ SampleSpec parse_sample(const toml::table& root, const std::string& file) {
   generation.finish();
 
   if (name.empty()) sample.fail("name", "must not be empty");
-  sample.check_range("porosity", porosity, 0.0, kMaxSamplePorosity, true, true);
-  sample.check_range("d_min_um", d_min_um, 0.0, kInf, true, true);
-  sample.check_range("d_max_um", d_max_um, 0.0, kInf, true, true);
+  sample.check_range(parameter::porosity, porosity);
+  sample.check_range(parameter::d_min_um, d_min_um);
+  sample.check_range(parameter::d_max_um, d_max_um);
   if (d_min_um > d_max_um) {
     sample.fail("d_min_um",
                 fmt::format("must not exceed d_max_um; got d_min_um = {} > d_max_um = {}",
                             format_number(d_min_um), format_number(d_max_um)));
   }
-  sample.check_range("size_factor", size_factor, 0.0, 10.0, true, false);
+  sample.check_range(parameter::size_factor, size_factor);
   for (std::size_t i = 0; i < box_mm.size(); ++i) {
     sample.check_range(fmt::format("box_mm[{}]", i), box_mm[i], 0.0, kInf, true, true);
   }
@@ -84,7 +86,7 @@ SampleSpec parse_sample(const toml::table& root, const std::string& file) {
                               format_number(side_mm), scaled));
     }
   }
-  sample.check_range("seed", static_cast<double>(seed), 0.0, kInf, false, true);
+  sample.check_range(parameter::seed, static_cast<double>(seed));
   sample.check_range("density_kg_m3", density_kg_m3, 0.0, 1e5, true, true);
   generation.check_range("relax_tolerance", relax_tolerance, 0.0, 1.0, true, true);
   generation.check_range("relax_max_steps", static_cast<double>(relax_max_steps), 1.0,

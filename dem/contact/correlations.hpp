@@ -15,31 +15,20 @@
 #include <string>
 #include <vector>
 
-namespace dem::contact {
+#include "dem/contact/sscm_parameters.hpp"  // PaperParams and the parameters' defaults
 
-/// One SSCM parameter set in Table 1's units.
-struct PaperParams {
-  double E_g_GPa = 0.0;          // grain Young's modulus, GPa
-  double R_r = 0.0;              // initial contact radius / smaller grain radius, -
-  double C_el_table = 0.0;       // elastic stiffening coefficient as printed; SI value = x 1e-3 m
-  double delta_c_um = 0.0;       // elastic overlap at which stiffening starts, um
-  double k_r = 0.0;              // normal-to-shear stiffness ratio k_el / k_s, -
-  double gamma = 0.0;            // clay-film compaction exponent scale, -
-  double T_c_um = 0.0;           // clay-film thickness, um
-  double K_IC_MPa_sqrt_m = 0.0;  // grain fracture toughness, MPa sqrt(m)
-  double kappa = 0.0;            // crack-growth geometry factor (eq. 6), -
-  double mu = 0.0;               // inter-granular friction coefficient, -
-};
+namespace dem::contact {
 
 /// Parameters that section 4.2 treats as independent of porosity.
 /// R_r: Table 1 prints 0.17 at 13.4 % and 0.16 at 21.5 and 26.4 %; the paper treats R_r as one
 /// constant, and we take 0.16 (two of three samples, and within the table's two-digit rounding
 /// of the mean 0.163) rather than the unprinted mean.
-inline constexpr double kGrainModulusGPa = 90.0;
-inline constexpr double kRadiusRatio = 0.16;
-inline constexpr double kNormalToShearStiffnessRatio = 2.5;
-inline constexpr double kClayGamma = 0.06;
-inline constexpr double kFractureToughnessMPaSqrtM = 1.0;
+/// Each is the parameter's default (sscm_parameters.hpp), which is Table 1's 21.5 % row.
+inline constexpr double kGrainModulusGPa = sscm_parameter::E_g_GPa.default_value;
+inline constexpr double kRadiusRatio = sscm_parameter::R_r.default_value;
+inline constexpr double kNormalToShearStiffnessRatio = sscm_parameter::k_r.default_value;
+inline constexpr double kClayGamma = sscm_parameter::gamma.default_value;
+inline constexpr double kFractureToughnessMPaSqrtM = sscm_parameter::K_IC_MPa_sqrt_m.default_value;
 
 /// Porosity range over which the paper states the Fig. 9 correlations are valid (fractions).
 inline constexpr double kCorrelationPorosityMin = 0.10;

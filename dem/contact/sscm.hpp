@@ -24,47 +24,15 @@
 // No tension: once d_el <= 0 the contact carries no force, normal or shear. There is no dashpot;
 // energy is dissipated by the clay film, friction and whatever damping the engine applies.
 #pragma once
-#include <cstdint>
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <cstdint>
 #include <numbers>
-#include <sstream>
-#include <stdexcept>
-#include <string>
 
 #include "dem/contact/geometry.hpp"
+#include "dem/contact/sscm_parameters.hpp"  // SscmParams: Table 1 and SI forms, ranges, validation
 
 namespace dem {
-
-/// SSCM micromechanical parameters, SI (Table 1 of the paper converts through from_paper_units).
-struct SscmParams {
-  double E_g = 0.0;      // Pa, grain Young's modulus, > 0
-  double R_r = 0.0;      // -, contact radius over the smaller grain radius, in (0, 1]
-  double C_el = 0.0;     // m (m^2 of contact area per m of elastic overlap beyond delta_c), >= 0;
-                         //   Table 1 value x 1e-3 (18 -> 0.018 m)
-  double delta_c = 0.0;  // m, elastic overlap where the contact area starts to grow, >= 0
-  double k_r = 0.0;      // -, normal over shear stiffness ratio, > 0
-  double gamma = 0.0;    // -, clay compaction exponent, > 0 when the clay film is on
-  double T_c = 0.0;      // m, clay film thickness, >= 0 (0: no clay, purely elastic normal law)
-  // Pa sqrt(m), > 0, grain fracture toughness (+inf: grains never crack)
-  double K_IC = std::numeric_limits<double>::infinity();
-  double kappa = 0.0;  // -, crack-length prefactor of eq. 6, >= 0
-  double mu = 0.0;     // -, contact friction coefficient, >= 0
-  /// Pa, > 0. The stress unit of the clay law (eq. 3 gives the clay stress in MPa, i.e. an implicit
-  /// 1 MPa reference). Exposed only as a sensitivity parameter; the paper's value is the default.
-  double clay_reference_stress = 1e6;
-  ShearForm shear_form = ShearForm::total;  // how the shear spring carries its force (geometry.hpp)
-
-  /// Table 1 units to SI: GPa, -, Table 1 C_el (x 1e-3 m), um, -, -, um, MPa sqrt(m), -, -.
-  /// The result is validated (throws std::invalid_argument); clay_reference_stress keeps 1 MPa.
-  static SscmParams from_paper_units(double E_g_GPa, double R_r, double C_el_table, double delta_c_um,
-                                     double k_r, double gamma, double T_c_um, double K_IC_MPa_sqrt_m,
-                                     double kappa, double mu);
-
-  /// Throws std::invalid_argument naming the first parameter out of its physical range.
-  void validate() const;
-};
 
 /// Per-contact SSCM state. Default-constructed = a fresh contact (no clay compaction, no crack).
 struct SscmHistory {
@@ -79,84 +47,6 @@ struct SscmHistory {
   /// when the contact forms (the law only carries it). The default suits walls: a wall never cracks.
   bool i_is_indented = true;
 };
-
-namespace sscm_detail {
-
-// "-1e-06" -> "-1e-6": messages read like the physics, not like printf.
-inline std::string format_number(double v) {
-  std::ostringstream s;
-  s << v;
-  std::string t = s.str();
-  const std::size_t e = t.find('e');
-  if (e == std::string::npos) return t;
-  std::size_t k = e + 1;
-  if (k < t.size() && t[k] == '+') t.erase(k, 1);
-  if (k < t.size() && t[k] == '-') ++k;
-  std::size_t z = k;
-  while (z + 1 < t.size() && t[z] == '0') ++z;
-  t.erase(k, z - k);
-  return t;
-}
-
-inline void require(bool ok, const std::string& what, double got) {
-  if (!ok) throw std::invalid_argument("SSCM: " + what + "; got " + format_number(got));
-}
-
-inline void require_finite(const char* name, double v) {
-  require(std::isfinite(v), std::string(name) + " must be finite", v);
-}
-
-}  // namespace sscm_detail
-
-inline SscmParams SscmParams::from_paper_units(double E_g_GPa, double R_r, double C_el_table,
-                                               double delta_c_um, double k_r, double gamma, double T_c_um,
-                                               double K_IC_MPa_sqrt_m, double kappa, double mu) {
-  SscmParams p;
-  p.E_g = E_g_GPa * 1e9;
-  p.R_r = R_r;
-  p.C_el = C_el_table * 1e-3;
-  p.delta_c = delta_c_um * 1e-6;
-  p.k_r = k_r;
-  p.gamma = gamma;
-  p.T_c = T_c_um * 1e-6;
-  p.K_IC = K_IC_MPa_sqrt_m * 1e6;  // 1 MPa sqrt(m) = 1e6 Pa sqrt(m); forgetting it makes grains of glass
-  p.kappa = kappa;
-  p.mu = mu;
-  p.validate();
-  return p;
-}
-
-inline void SscmParams::validate() const {
-  using sscm_detail::require;
-  using sscm_detail::require_finite;
-  require_finite("E_g", E_g);
-  require(E_g > 0.0, "E_g must be > 0 Pa", E_g);
-  require_finite("R_r", R_r);
-  require(R_r > 0.0 && R_r <= 1.0, "R_r (contact radius / grain radius) must be in (0, 1]", R_r);
-  require_finite("C_el", C_el);
-  require(C_el >= 0.0, "C_el must be >= 0 m", C_el);
-  require_finite("delta_c", delta_c);
-  require(delta_c >= 0.0, "delta_c must be >= 0 m", delta_c);
-  require_finite("k_r", k_r);
-  require(k_r > 0.0, "k_r (normal / shear stiffness) must be > 0", k_r);
-  require_finite("T_c", T_c);
-  require(T_c >= 0.0, "T_c must be >= 0 m", T_c);
-  require_finite("gamma", gamma);
-  require(gamma >= 0.0, "gamma must be >= 0", gamma);
-  require(T_c == 0.0 || gamma > 0.0, "gamma must be > 0 when the clay film is on (T_c > 0)", gamma);
-  require(!std::isnan(K_IC), "K_IC must be a number (+inf: no grain failure)", K_IC);
-  require(K_IC > 0.0, "K_IC must be > 0 Pa sqrt(m) (+inf: no grain failure)", K_IC);
-  require_finite("kappa", kappa);
-  require(kappa >= 0.0, "kappa must be >= 0", kappa);
-  require_finite("mu", mu);
-  require(mu >= 0.0, "mu must be >= 0", mu);
-  require_finite("clay_reference_stress", clay_reference_stress);
-  require(clay_reference_stress > 0.0, "clay_reference_stress must be > 0 Pa", clay_reference_stress);
-  require(shear_form == ShearForm::total || shear_form == ShearForm::incremental ||
-              shear_form == ShearForm::incremental_scaled,
-          "shear_form must be total (0), incremental (1) or incremental_scaled (2)",
-          static_cast<double>(static_cast<std::int64_t>(shear_form)));
-}
 
 struct SscmLaw {
   using Params = SscmParams;

@@ -11,25 +11,28 @@
 
 #include "dem/config/sample.hpp"
 #include "dem/contact/sscm.hpp"
+#include "dem/rve/parameters.hpp"
 
 namespace dem::rve {
 
+// Defaults, and the ranges the case reader checks, are those of dem/rve/parameters.hpp.
 struct Numerics {
-  // Defaults chosen by cases/study/rve (three seeds, 21.5 % uniaxial-depletion compaction rate):
-  // the cheapest values within 2 % of the most expensive setting of their family.
-  double time_step_safety = 0.35;         // dt = safety * min_i sqrt(2 m_i / K_i) (a Gershgorin bound, itself conservative), re-evaluated as contacts stiffen; 0.35: 0.19 % from 0.2 (0.5: 2.45 %)
+  double time_step_safety = parameter::time_step_safety.default_value;  // dt = safety * critical estimate, (0, 1]
   std::optional<double> time_step;        // s, fixed time step instead (checked against the critical one)
-  double density_scaling = 100.0;         // >= 1, masses multiplied (quasi-static: statics unchanged)
-  double local_damping = 0.7;             // PFC local damping, [0, 1)
-  double strain_rate = 10.0;              // 1/s, largest wall strain rate while loading (> 0)
+  double density_scaling = parameter::density_scaling.default_value;  // >= 1, masses multiplied (statics unchanged)
+  double local_damping = parameter::local_damping.default_value;      // PFC local damping, [0, 1)
+  double strain_rate = parameter::strain_rate_per_s.default_value;    // 1/s, largest wall strain rate while loading
   bool auto_rate = true;                  // lower the rate so that I <= 0.8 max_inertial_number
                                           // at the current mean stress (floor 0.5 MPa); false:
                                           // always strain_rate, and I is only checked
-  double max_inertial_number = 3e-4;      // quasi-static threshold (> 0); 3e-4: 1.65 % from 1e-4 (1e-3: 2.59 %)
-  double equilibrium_unbalanced_ratio = 1e-3;  // mean |net force| / mean |contact force| (> 0)
-  double equilibrium_stress_tolerance = 0.01;  // |sigma - target| / target on stress-controlled axes
-  std::int64_t max_steps_per_stage = 400000;
-  double breakdown_removed_fraction = 0.05;    // removed grains / initial grains that stops the run
+  double max_inertial_number = parameter::max_inertial_number.default_value;  // quasi-static threshold (> 0)
+  // mean |net force| / mean |contact force|, in (0, 1)
+  double equilibrium_unbalanced_ratio = parameter::equilibrium_unbalanced_ratio.default_value;
+  // |sigma - target| / target on stress-controlled axes, in (0, 1)
+  double equilibrium_stress_tolerance = parameter::equilibrium_stress_tolerance.default_value;
+  std::int64_t max_steps_per_stage = static_cast<std::int64_t>(parameter::max_steps_per_stage.default_value);
+  // removed grains / initial grains that stops the run, (0, 1]
+  double breakdown_removed_fraction = parameter::breakdown_removed_fraction.default_value;
   // Quasi-static removal: after a control check at which grains were removed, the
   // strain-controlled walls stop (stress servos go on) until the state is an equilibrium again
   // (unbalanced-force ratio and stress tolerance as above), then loading resumes. false: loading
@@ -38,11 +41,12 @@ struct Numerics {
   // Strain-controlled walls start from rest and stop on their target on a trapezoidal velocity
   // profile: they accelerate to their speed over this many time steps and brake over as many
   // (Rve::drive). 0: full speed at once, stopped on the target (an impulse at both ends).
-  std::int64_t wall_ramp_steps = 0;
-  double skin_fraction = 0.2;             // Verlet skin / r_min
-  int threads = 1;
-  std::int64_t output_every = 500;        // steps between curve samples
-  std::int64_t failure_check_every = 10;  // steps between crack checks
+  std::int64_t wall_ramp_steps = static_cast<std::int64_t>(parameter::wall_ramp_steps.default_value);
+  double skin_fraction = parameter::skin_fraction.default_value;  // Verlet skin / r_min
+  int threads = static_cast<int>(parameter::threads.default_value);
+  // steps between curve samples, and between crack checks
+  std::int64_t output_every = static_cast<std::int64_t>(parameter::output_every_steps.default_value);
+  std::int64_t failure_check_every = static_cast<std::int64_t>(parameter::failure_check_every_steps.default_value);
 };
 
 enum class ProtocolType { hydrostatic_cycles, triaxial, uniaxial_depletion, targets };
@@ -86,7 +90,9 @@ struct Protocol {
   double cycle_unload_to = 1e6;     // Pa of differential stress at each unloading
   // uniaxial_depletion (z axial): consolidate to (initial_axial, initial_lateral), then zero
   // lateral strain while sigma_z rises to final_axial in steps of `increment`
-  double initial_axial = 35e6, initial_lateral = 22e6, final_axial = 67e6, increment = 1e6;  // Pa
+  double initial_axial = parameter::initial_axial_MPa.default_value * 1e6;      // Pa
+  double initial_lateral = parameter::initial_lateral_MPa.default_value * 1e6;  // Pa
+  double final_axial = 67e6, increment = 1e6;                                   // Pa
   // targets
   std::vector<TargetStage> stages;
 };

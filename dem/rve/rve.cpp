@@ -1,9 +1,12 @@
 #include "dem/rve/rve.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
+#include <optional>
 #include <type_traits>
 
 #include "dem/io/binary.hpp"
@@ -30,6 +33,85 @@ constexpr double pi = 3.14159265358979323846;
 double linear_stiffness_bound(const SscmParams& p, double r) {
   return pi * (p.R_r * r) * (p.R_r * r) * p.E_g / (2.0 * r);
 }
+
+// What a contact's shear spring (k_s = k_el / k_r) adds to the stiffness a sphere's largest
+// frequency sees, as a factor on k_el: 1 + 3.5 / k_r, the 3.5 = 1 + 2.5 adding the rotational
+// response of a solid sphere (k_t r^2 / I = 2.5 k_t / m).
+double with_shear_spring(double k_r) { return 1.0 + 3.5 / k_r; }
+
+// The named numbers of quasi-static control (Rve::drive).
+// Stress servo (AxisControl::servo_relaxation, PFC's alpha): the fraction of a wall pair's stress
+// error its speed removes in one step with the estimated wall stiffness; a half leaves a factor
+// two for an underestimated stiffness before the servo overshoots its target.
+constexpr double kServoRelaxation = 0.5;
+// auto_rate: the wall speed cap keeps the inertial number at this fraction of
+// max_inertial_number (a margin for the mean stress changing within a control block), ...
+constexpr double kAutoRateInertialFraction = 0.8;
+// ... evaluated at the mean stress, or at this floor (Pa) below it: the rate that keeps
+// I = rate d sqrt(rho / p) fixed goes to zero with p, and an unloaded sample must still move.
+constexpr double kAutoRateStressFloor = 0.5e6;
+// The inertial number is checked against max_inertial_number once the mean stress exceeds this
+// (Pa): p is in its denominator, so a nearly unloaded sample has a large I whatever its rate.
+constexpr double kQuasiStaticCheckFromStress = 1e6;
+// Steps between adaptations of a free time step to safety * critical: the critical step is a
+// sweep over every contact, too costly for each control check, and contacts stiffen slowly.
+constexpr std::int64_t kTimeStepAdaptEvery = 50;
+// Largest growth of a free time step per adaptation (it shrinks at once).
+constexpr double kTimeStepGrowth = 1.05;
+// Steps between calls of the progress callback.
+constexpr std::int64_t kProgressEvery = 2000;
+// Strain within which a strain-controlled axis is at its target (relative to max(1, |target|)
+// on arrival): the round-off of the landing step, far below any strain a case asks for.
+constexpr double kLandingTolerance = 1e-12;
+
+// The speed of a strain-controlled wall on the trapezoidal profile of wall_ramp_steps = n (m/s):
+// it accelerates from rest at a = v_max / (n dt) and brakes at the same rate so as to come to
+// rest on its target. Its speed is held for a block of B control steps (T = B dt), so braking is
+// that of a staircase: speeds v, v - aT, v - 2aT, ... cover v^2 / 2a + vT / 2, and the speed with
+// d left to go is sqrt(2 a d + (aT/2)^2) - aT/2. v = min(v_max, a t, that) for a wall that has
+// moved for a time t; at least a dt, so that it arrives. v_max in m/s, dt and t in s, d in m.
+double ramped_wall_speed(double v_max, double ramp_steps, double dt, double block_steps, double distance_left,
+                         double moving_time) {
+  const double a = v_max / (ramp_steps * dt);
+  const double half_block = 0.5 * a * block_steps * dt;
+  const double braking = std::sqrt(2.0 * a * distance_left + half_block * half_block) - half_block;
+  return std::max(std::min({v_max, a * (moving_time + dt), braking}), a * dt);
+}
+
+// The curves: one column per entry, its name (unit suffix included), its unit, and its value in
+// a row recorded at state `s` in stage `stage` (equilibrium: the row is an equilibrium).
+struct CurveRow {
+  const RveState& s;
+  int stage;
+  bool equilibrium;
+};
+struct CurveColumn {
+  const char* name;
+  const char* unit;
+  double (*value)(const CurveRow&);
+};
+constexpr CurveColumn kCurveColumns[] = {
+    {"step", "1", [](const CurveRow& r) { return static_cast<double>(r.s.steps); }},
+    {"time_s", "s", [](const CurveRow& r) { return r.s.time; }},
+    {"stage", "1", [](const CurveRow& r) { return static_cast<double>(r.stage); }},
+    {"sigma_x_MPa", "MPa", [](const CurveRow& r) { return r.s.stress[0] * 1e-6; }},
+    {"sigma_y_MPa", "MPa", [](const CurveRow& r) { return r.s.stress[1] * 1e-6; }},
+    {"sigma_z_MPa", "MPa", [](const CurveRow& r) { return r.s.stress[2] * 1e-6; }},
+    {"mean_stress_MPa", "MPa", [](const CurveRow& r) { return r.s.mean_stress * 1e-6; }},
+    {"differential_stress_MPa", "MPa", [](const CurveRow& r) { return r.s.differential_stress * 1e-6; }},
+    {"eps_x", "1", [](const CurveRow& r) { return r.s.strain[0]; }},
+    {"eps_y", "1", [](const CurveRow& r) { return r.s.strain[1]; }},
+    {"eps_z", "1", [](const CurveRow& r) { return r.s.strain[2]; }},
+    {"eps_vol", "1", [](const CurveRow& r) { return r.s.volumetric_strain; }},
+    {"porosity", "1", [](const CurveRow& r) { return r.s.porosity; }},
+    {"coordination", "1", [](const CurveRow& r) { return r.s.coordination; }},
+    {"unbalanced_force_ratio", "1", [](const CurveRow& r) { return r.s.unbalanced_force_ratio; }},
+    {"inertial_number", "1", [](const CurveRow& r) { return r.s.inertial_number; }},
+    {"broken_grains", "1", [](const CurveRow& r) { return static_cast<double>(r.s.broken_grains); }},
+    {"pair_contacts", "1", [](const CurveRow& r) { return static_cast<double>(r.s.pair_contacts); }},
+    {"time_step_s", "s", [](const CurveRow& r) { return r.s.time_step; }},
+    {"equilibrium", "1", [](const CurveRow& r) { return r.equilibrium ? 1.0 : 0.0; }},
+};
 }  // namespace
 
 Rve::Rve(const RunCase& rc) : rc_(rc) {
@@ -50,7 +132,8 @@ Rve::Rve(const RunCase& rc) : rc_(rc) {
   es.history_retention = rc.history_retention;  // parse_run_case made the skin at least this
   // Before any contact is loaded: twelve linear-branch contacts on the lightest sphere.
   const double m_min = density_ * 4.0 / 3.0 * pi * r_min * r_min * r_min;
-  const double k0 = 12.0 * linear_stiffness_bound(rc.particle_law, r_min) * (1.0 + 3.5 / rc.particle_law.k_r);
+  const double k0 =
+      12.0 * linear_stiffness_bound(rc.particle_law, r_min) * with_shear_spring(rc.particle_law.k_r);
   initial_critical_estimate_ = std::sqrt(2.0 * m_min / k0);
   es.time_step = rc.numerics.time_step ? *rc.numerics.time_step
                                        : rc.numerics.time_step_safety * initial_critical_estimate_;
@@ -60,15 +143,7 @@ Rve::Rve(const RunCase& rc) : rc_(rc) {
   for (int k = 0; k < 3; ++k) length0_[k] = engine_->box().length(k);
   volume0_ = engine_->box().volume();
 
-  for (const char* c : {"step", "time_s", "stage", "sigma_x_MPa", "sigma_y_MPa", "sigma_z_MPa", "mean_stress_MPa",
-                        "differential_stress_MPa", "eps_x", "eps_y", "eps_z", "eps_vol", "porosity", "coordination",
-                        "unbalanced_force_ratio", "inertial_number", "broken_grains", "pair_contacts", "time_step_s",
-                        "equilibrium"}) {
-    const std::string name = c;
-    // Ternary, not assignment of literals: GCC 12 flags `unit = "MPa"` with a false -Wrestrict.
-    const std::string unit = name.ends_with("_MPa") ? std::string("MPa") : name.ends_with("_s") ? std::string("s") : std::string("1");
-    curves_.add_column(name, unit);
-  }
+  for (const CurveColumn& column : kCurveColumns) curves_.add_column(column.name, column.unit);
 }
 
 double Rve::strain_rate_now() const {
@@ -109,24 +184,21 @@ RveState Rve::measure() const {
 
 void Rve::record(bool equilibrium) {
   const RveState s = state();
-  const double row[] = {static_cast<double>(s.steps), s.time, static_cast<double>(stage_index_),
-                        s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, s.mean_stress * 1e-6,
-                        s.differential_stress * 1e-6, s.strain[0], s.strain[1], s.strain[2], s.volumetric_strain,
-                        s.porosity, s.coordination, s.unbalanced_force_ratio, s.inertial_number,
-                        static_cast<double>(s.broken_grains), static_cast<double>(s.pair_contacts), s.time_step,
-                        equilibrium ? 1.0 : 0.0};
+  const CurveRow r{s, stage_index_, equilibrium};
+  std::array<double, std::size(kCurveColumns)> row;
+  for (std::size_t c = 0; c < row.size(); ++c) row[c] = kCurveColumns[c].value(r);
   curves_.append_row(row);
 }
 
 // Critical time step with the stiffness a contact has on unloading (elastic k_el, never the
-// softer series value) and its shear spring: per sphere K_i = sum_c k_el (1 + 3.5 / k_r), the
-// 3.5 = 1 + 2.5 adding the rotational response of a solid sphere (k_t r^2 / I = 2.5 k_t / m);
-// dt_crit = min_i sqrt(2 m_i / K_i) (Gershgorin bound on the largest frequency).
+// softer series value) and its shear spring: per sphere K_i = sum_c k_el (1 + 3.5 / k_r)
+// (with_shear_spring); dt_crit = min_i sqrt(2 m_i / K_i) (Gershgorin bound on the largest
+// frequency).
 double Rve::critical_time_step() const {
   const Particles& p = engine_->particles();
   const SscmParams& law = rc_.particle_law;
-  const double shear_factor = 1.0 + 3.5 / law.k_r;
-  const double wall_shear_factor = 1.0 + 3.5 / rc_.wall_law.k_r;
+  const double shear_factor = with_shear_spring(law.k_r);
+  const double wall_shear_factor = with_shear_spring(rc_.wall_law.k_r);
   return engine_->critical_time_step(
       [&](const PairContact<SscmHistory>& c) {
         const double dist = norm(p.position[c.i] - p.position[c.j]);
@@ -147,9 +219,9 @@ void Rve::adapt_time_step(Status& status) {
     if (dt > crit) status = Status::unstable_time_step;
     return;
   }
-  // Follow safety * critical: shrink at once, grow by at most 5 % per check.
+  // Follow safety * critical: shrink at once, grow by at most kTimeStepGrowth per check.
   const double target = rc_.numerics.time_step_safety * crit;
-  engine_->set_time_step(target < dt ? target : std::min(target, 1.05 * dt));
+  engine_->set_time_step(target < dt ? target : std::min(target, kTimeStepGrowth * dt));
 }
 
 void Rve::check_failures() {
@@ -201,222 +273,298 @@ void Rve::note_equilibrium(const TargetStage& targets, const RveState& s) {
   }
 }
 
+// The state of one drive(): its targets, each axis's progress, the step counters, the outcome.
+struct Rve::Drive {
+  struct Axis {
+    bool strain_done = false;  // a strain-controlled axis at its target
+    double direction = 0.0;    // +1 compresses, -1 extends, 0 done or not strain-controlled
+    double moving_time = 0.0;  // s its walls have moved in this drive (the wall ramp's clock)
+  };
+  // Steps counted since the drive began or since an event, each against its own limit.
+  struct Counters {
+    std::int64_t loading = 0;          // outside removal holds; against max_steps_per_stage
+    std::int64_t hold = 0;             // of the current removal hold; against max_steps_per_stage
+    std::int64_t since_record = 0;     // against output_every
+    std::int64_t since_time_step = 0;  // against kTimeStepAdaptEvery
+    std::int64_t since_progress = 0;   // against kProgressEvery
+  };
+  const TargetStage& targets;
+  std::int64_t block;  // steps between control checks (failure_check_every, at least 1)
+  std::array<Axis, 3> axis{};
+  Counters steps{};
+  // Removal hold (hold_after_removal): the strain-controlled walls stand still (apply_rate gives
+  // them no speed) until the state is an equilibrium again; then they load on, from rest again
+  // on a ramp.
+  bool holding = false;
+  Status status = Status::ok;
+  bool equilibrium = false;
+
+  bool strain_controlled(int k) const { return targets.axis[k].kind == AxisTarget::Kind::strain; }
+  // A strain-controlled axis still on its way to the target.
+  bool straining(int k) const { return strain_controlled(k) && !axis[k].strain_done; }
+};
+
 Status Rve::drive(const TargetStage& targets, const std::string& stage, const StopFn& stop) {
   stage_names_.push_back(stage);
   ++stage_index_;
-  SscmEngine& e = *engine_;
+  Drive d{targets, std::max<std::int64_t>(1, rc_.numerics.failure_check_every)};
+  set_axis_controls(d);
+  if (fixed_time_step_too_large()) {
+    record(false);
+    return Status::unstable_time_step;
+  }
+  apply_rate(d, measure().mean_stress);
+  do {
+    run_block(d, land_strain_axes(d));
+    stop_arrived_axes(d);
+  } while (control_check(d, stop) == Next::go_on);
+  record(d.equilibrium);
+  return d.status;
+}
+
+// Each axis's wall control for the targets: the stress servo, walls moving toward a strain target
+// (done at once when the axis is there already), or walls held.
+void Rve::set_axis_controls(Drive& d) {
   const Numerics& num = rc_.numerics;
-  bool strain_done[3] = {false, false, false};
-  // Direction of each strain-controlled wall pair (+1 compresses, -1 extends, 0 done or not
-  // strain-controlled) and the time it has moved in this drive (the ramp's clock).
-  std::array<double, 3> direction{};
-  std::array<double, 3> moving_time{};
   for (int k = 0; k < 3; ++k) {
-    const AxisTarget& t = targets.axis[k];
+    const AxisTarget& t = d.targets.axis[k];
+    Drive::Axis& axis = d.axis[k];
     AxisControl c;
-    c.max_velocity = 0.5 * num.strain_rate * length0_[k];
+    c.max_velocity = 0.5 * num.strain_rate * length0_[k];  // per wall: each takes half the axis's strain
     if (t.kind == AxisTarget::Kind::stress) {
       c.mode = WallControl::stress;
       c.target_stress = t.value;
-      c.servo_relaxation = 0.5;
+      c.servo_relaxation = kServoRelaxation;
     } else if (t.kind == AxisTarget::Kind::strain) {
       c.mode = WallControl::velocity;
       const double now = strain(k);
-      direction[k] = t.value > now ? 1.0 : -1.0;
-      c.inward_velocity = direction[k] * c.max_velocity;
-      if (std::abs(t.value - now) < 1e-12) c.inward_velocity = 0.0, strain_done[k] = true, direction[k] = 0.0;
+      axis.direction = t.value > now ? 1.0 : -1.0;
+      c.inward_velocity = axis.direction * c.max_velocity;
+      if (std::abs(t.value - now) < kLandingTolerance) {
+        c.inward_velocity = 0.0;
+        axis.strain_done = true;
+        axis.direction = 0.0;
+      }
     } else {
       c.mode = WallControl::velocity;
       c.inward_velocity = 0.0;
     }
+    engine_->set_axis_control(k, c);
+  }
+}
+
+// Prospective check of a fixed time step against the linear-branch stiffness bound of the
+// lightest grain (the same estimate that gives the default initial step).
+bool Rve::fixed_time_step_too_large() const {
+  const std::optional<double>& dt = rc_.numerics.time_step;
+  return dt && *dt > std::min(critical_time_step(), initial_critical_estimate_);
+}
+
+// The wall-speed rule. The cap is the case's strain rate, lowered (auto_rate) so that the
+// inertial number I = rate d sqrt(rho / p) stays at kAutoRateInertialFraction of the threshold
+// for the mean stress `mean_stress` (Pa). A moving strain-controlled wall runs at that cap, or,
+// with wall_ramp_steps, on the trapezoidal profile of ramped_wall_speed; none moves in a hold.
+void Rve::apply_rate(Drive& d, double mean_stress) {
+  SscmEngine& e = *engine_;
+  const Numerics& num = rc_.numerics;
+  double rate = num.strain_rate;
+  if (num.auto_rate) {
+    const double p_eff = std::max(mean_stress, kAutoRateStressFloor);
+    rate = std::min(rate, kAutoRateInertialFraction * num.max_inertial_number /
+                              (mean_diameter_ * std::sqrt(density_ / p_eff)));
+  }
+  for (int k = 0; k < 3; ++k) {
+    AxisControl c = e.axis_control(k);
+    const double v_max = 0.5 * rate * length0_[k];  // per wall: each takes half the axis's strain
+    c.max_velocity = v_max;
+    const Drive::Axis& axis = d.axis[k];
+    if (c.mode == WallControl::velocity && axis.direction != 0.0 && !axis.strain_done) {
+      double v = d.holding ? 0.0 : v_max;
+      if (num.wall_ramp_steps > 0 && !d.holding) {
+        const double left = 0.5 * std::abs(d.targets.axis[k].value - strain(k)) * length0_[k];  // per wall
+        v = ramped_wall_speed(v_max, static_cast<double>(num.wall_ramp_steps), e.time_step(),
+                              static_cast<double>(d.block), left, axis.moving_time);
+      }
+      c.inward_velocity = axis.direction * v;
+    }
     e.set_axis_control(k, c);
   }
-  // Prospective check of a fixed time step against the linear-branch stiffness bound of the
-  // lightest grain (the same estimate that gives the default initial step).
-  if (num.time_step) {
-    const double crit = std::min(critical_time_step(), initial_critical_estimate_);
-    if (*num.time_step > crit) {
-      record(false);
-      return Status::unstable_time_step;
-    }
-  }
-  // Wall speed cap: the case's strain rate, lowered (auto_rate) so that the inertial number
-  // I = rate d sqrt(rho / p) stays at 80 % of the threshold for the current mean stress.
-  // A moving strain-controlled wall runs at that cap, or, with a ramp (wall_ramp_steps = n), on a
-  // trapezoidal profile: it accelerates from rest at a = v_max / (n dt) and brakes at the same
-  // rate so as to come to rest on its target. Its speed is held for a block of B control steps
-  // (T = B dt), so braking is that of a staircase: speeds v, v - aT, v - 2aT, ... cover
-  // v^2 / 2a + vT / 2, and the speed with d left to go is sqrt(2 a d + (aT/2)^2) - aT/2.
-  // v = min(v_max, a t, that) for a wall that has moved for a time t; at least a dt, so that it
-  // arrives.
-  bool holding = false;
-  const std::int64_t block = std::max<std::int64_t>(1, num.failure_check_every);
-  auto apply_rate = [&](double mean_stress) {
-    double rate = num.strain_rate;
-    if (num.auto_rate) {
-      const double p_eff = std::max(mean_stress, 0.5e6);
-      rate = std::min(rate, 0.8 * num.max_inertial_number / (mean_diameter_ * std::sqrt(density_ / p_eff)));
-    }
-    for (int k = 0; k < 3; ++k) {
+}
+
+// The strain-axis landing: the steps to the next control check, a block or fewer, so that no
+// strain-controlled axis overshoots its target by more than one step. An axis within one step
+// of its target lands on it (the wall speed of this one step is the distance left; the next
+// control check stops the wall).
+std::int64_t Rve::land_strain_axes(Drive& d) {
+  SscmEngine& e = *engine_;
+  std::int64_t n = d.block;
+  if (d.holding) return n;
+  for (int k = 0; k < 3; ++k) {
+    if (!d.straining(k)) continue;
+    const double target = d.targets.axis[k].value;
+    const double v = e.axis_control(k).inward_velocity;
+    const double now = strain(k);
+    const double rate = 2.0 * std::abs(v) / length0_[k];  // strain per second (two walls)
+    const double left = std::abs(target - now);
+    if (left <= rate * e.time_step()) {
       AxisControl c = e.axis_control(k);
-      const double v_max = 0.5 * rate * length0_[k];
-      c.max_velocity = v_max;
-      if (c.mode == WallControl::velocity && direction[k] != 0.0 && !strain_done[k]) {
-        double v = holding ? 0.0 : v_max;
-        if (num.wall_ramp_steps > 0 && !holding) {
-          const double a = v_max / (static_cast<double>(num.wall_ramp_steps) * e.time_step());
-          const double left = 0.5 * std::abs(targets.axis[k].value - strain(k)) * length0_[k];  // per wall
-          const double half_block = 0.5 * a * static_cast<double>(block) * e.time_step();
-          const double braking = std::sqrt(2.0 * a * left + half_block * half_block) - half_block;
-          v = std::max(std::min({v_max, a * (moving_time[k] + e.time_step()), braking}), a * e.time_step());
-        }
-        c.inward_velocity = direction[k] * v;
-      }
+      c.inward_velocity = (target - now) * length0_[k] / (2.0 * e.time_step());
       e.set_axis_control(k, c);
-    }
-  };
-  apply_rate(measure().mean_stress);
-  std::int64_t done = 0, since_record = 0, since_dt = 0, since_progress = 0;
-  Status status = Status::ok;
-  bool equilibrium = false;
-  // Removal hold (num.hold_after_removal): the strain-controlled walls stand still (apply_rate
-  // gives them no speed while `holding`) until the state is an equilibrium again; then they
-  // load on, from rest again on a ramp.
-  std::int64_t hold_steps = 0;
-  // Stress-controlled axes at their targets and the forces balanced: an equilibrium, whatever
-  // the strain-controlled axes are doing.
-  auto balanced = [&](const RveState& s) {
-    if (!(s.unbalanced_force_ratio < num.equilibrium_unbalanced_ratio)) return false;
-    for (int k = 0; k < 3; ++k) {
-      const AxisTarget& t = targets.axis[k];
-      if (t.kind == AxisTarget::Kind::stress &&
-          std::abs(s.stress[k] - t.value) > num.equilibrium_stress_tolerance * std::abs(t.value))
-        return false;
-    }
-    return true;
-  };
-  while (true) {
-    // Strain-controlled axes: never overshoot the target by more than one step.
-    std::int64_t n = block;
-    for (int k = 0; k < 3 && !holding; ++k) {
-      if (targets.axis[k].kind != AxisTarget::Kind::strain || strain_done[k]) continue;
-      const double v = e.axis_control(k).inward_velocity;
-      const double now = strain(k);
-      const double rate = 2.0 * std::abs(v) / length0_[k];  // strain per second
-      const double left = std::abs(targets.axis[k].value - now);
-      if (left <= rate * e.time_step()) {
-        // Within one step of the target: land on it (the wall speed of this one step is the
-        // distance left; the next control check stops the wall).
-        AxisControl c = e.axis_control(k);
-        c.inward_velocity = (targets.axis[k].value - now) * length0_[k] / (2.0 * e.time_step());
-        e.set_axis_control(k, c);
-        n = 1;
-        continue;
-      }
-      n = std::min<std::int64_t>(n, std::max<std::int64_t>(1, static_cast<std::int64_t>(left / (rate * e.time_step()))));
-    }
-    e.run(n);
-    if (!holding)
-      for (int k = 0; k < 3; ++k) moving_time[k] += static_cast<double>(n) * e.time_step();
-    if (holding) {
-      hold_steps += n;
-      removal_hold_steps_ += n;
-    } else {
-      done += n;
-    }
-    since_record += n;
-    since_dt += n;
-    since_progress += n;
-    particle_steps_ += n * static_cast<std::int64_t>(e.particles().size());
-    for (int k = 0; k < 3 && !holding; ++k) {
-      if (targets.axis[k].kind != AxisTarget::Kind::strain || strain_done[k]) continue;
-      const double now = strain(k);
-      const double v = e.axis_control(k).inward_velocity;
-      if ((v > 0.0 && now >= targets.axis[k].value) || (v < 0.0 && now <= targets.axis[k].value) ||
-          std::abs(targets.axis[k].value - now) <= 1e-12 * std::max(1.0, std::abs(targets.axis[k].value))) {
-        AxisControl c = e.axis_control(k);
-        c.inward_velocity = 0.0;
-        e.set_axis_control(k, c);
-        strain_done[k] = true;
-        direction[k] = 0.0;
-      }
-    }
-    const std::size_t failed_before = failed_.size();
-    check_failures();
-    if (num.hold_after_removal && failed_.size() > failed_before && !holding) {
-      for (int k = 0; k < 3; ++k) {
-        if (targets.axis[k].kind != AxisTarget::Kind::strain || strain_done[k]) continue;
-        AxisControl c = e.axis_control(k);
-        c.inward_velocity = 0.0;
-        e.set_axis_control(k, c);
-        holding = true;
-      }
-      if (holding) ++removal_holds_, hold_steps = 0;
-    }
-    const RveState s = measure();
-    if (!std::isfinite(s.mean_stress) || !std::isfinite(e.kinetic_energy()) ||
-        !std::isfinite(s.volumetric_strain)) {
-      // The integration blew up: report it with the last finite state, never garbage.
-      blown_up_ = true;
-      status = Status::unstable_time_step;
-      break;
-    }
-    last_good_ = s;
-    apply_rate(s.mean_stress);
-    // A fixed time step is checked every block (it may be wrong from the first loaded contact);
-    // an adaptive one follows the critical step every 50 steps.
-    if (rc_.numerics.time_step || since_dt >= 50) {
-      since_dt = 0;
-      adapt_time_step(status);
-      if (status != Status::ok) break;
-    }
-    if (since_record >= num.output_every) {
-      since_record = 0;
-      record(false);
-    }
-    if (progress_ && since_progress >= 2000) {
-      since_progress = 0;
-      progress_(s);
-    }
-    if (static_cast<double>(initial_grains_ - s.grains) > num.breakdown_removed_fraction * initial_grains_) {
-      status = Status::breakdown;
-      break;
-    }
-    if (s.mean_stress > 1e6 && s.inertial_number > num.max_inertial_number) {
-      status = Status::not_quasi_static;
-      break;
-    }
-    if (stop && stop(s)) break;
-    if (holding) {
-      if (balanced(s)) {
-        // Equilibrium after the removal: record it and load on.
-        note_equilibrium(targets, s);
-        record(true);
-        since_record = 0;
-        holding = false;
-        moving_time = {};
-        apply_rate(s.mean_stress);
-      } else if (hold_steps >= num.max_steps_per_stage) {
-        status = Status::no_equilibrium;
-        break;
-      }
+      n = 1;
       continue;
     }
-    bool at_target = balanced(s);
-    for (int k = 0; k < 3 && at_target; ++k)
-      if (targets.axis[k].kind == AxisTarget::Kind::strain) at_target = strain_done[k];
-    if (at_target) {
-      equilibrium = true;
-      note_equilibrium(targets, s);
-      break;
-    }
-    if (done >= num.max_steps_per_stage) {
-      status = Status::no_equilibrium;
-      break;
+    n = std::min<std::int64_t>(
+        n, std::max<std::int64_t>(1, static_cast<std::int64_t>(left / (rate * e.time_step()))));
+  }
+  return n;
+}
+
+// Integrates `steps` steps and counts them.
+void Rve::run_block(Drive& d, std::int64_t steps) {
+  SscmEngine& e = *engine_;
+  e.run(steps);
+  if (d.holding) {
+    d.steps.hold += steps;
+    removal_hold_steps_ += steps;
+  } else {
+    for (auto& axis : d.axis) axis.moving_time += static_cast<double>(steps) * e.time_step();
+    d.steps.loading += steps;
+  }
+  d.steps.since_record += steps;
+  d.steps.since_time_step += steps;
+  d.steps.since_progress += steps;
+  particle_steps_ += steps * static_cast<std::int64_t>(e.particles().size());
+}
+
+// Stops the walls of each strain-controlled axis that has reached (or passed) its target.
+void Rve::stop_arrived_axes(Drive& d) {
+  if (d.holding) return;
+  SscmEngine& e = *engine_;
+  for (int k = 0; k < 3; ++k) {
+    if (!d.straining(k)) continue;
+    const double target = d.targets.axis[k].value;
+    const double now = strain(k);
+    const double v = e.axis_control(k).inward_velocity;
+    if ((v > 0.0 && now >= target) || (v < 0.0 && now <= target) ||
+        std::abs(target - now) <= kLandingTolerance * std::max(1.0, std::abs(target))) {
+      AxisControl c = e.axis_control(k);
+      c.inward_velocity = 0.0;
+      e.set_axis_control(k, c);
+      d.axis[k].strain_done = true;
+      d.axis[k].direction = 0.0;
     }
   }
-  record(equilibrium);
-  return status;
+}
+
+// The control check after each block, in order: grain failures (and the start of a removal
+// hold), blow-up, the wall speeds for the new state, time-step adaptation, a curve record,
+// progress, breakdown, the quasi-static check, a stop request, then the end of a removal hold
+// or the equilibrium test.
+Rve::Next Rve::control_check(Drive& d, const StopFn& stop) {
+  const Numerics& num = rc_.numerics;
+  const std::size_t failed_before = failed_.size();
+  check_failures();
+  if (num.hold_after_removal && failed_.size() > failed_before && !d.holding) start_removal_hold(d);
+  const RveState s = measure();
+  if (!std::isfinite(s.mean_stress) || !std::isfinite(engine_->kinetic_energy()) ||
+      !std::isfinite(s.volumetric_strain)) {
+    // The integration blew up: report it with the last finite state, never garbage.
+    blown_up_ = true;
+    d.status = Status::unstable_time_step;
+    return Next::end;
+  }
+  last_good_ = s;
+  apply_rate(d, s.mean_stress);
+  // A fixed time step is checked every block (it may be wrong from the first loaded contact);
+  // a free one follows the critical step every kTimeStepAdaptEvery steps.
+  if (num.time_step || d.steps.since_time_step >= kTimeStepAdaptEvery) {
+    d.steps.since_time_step = 0;
+    adapt_time_step(d.status);
+    if (d.status != Status::ok) return Next::end;
+  }
+  if (d.steps.since_record >= num.output_every) {
+    d.steps.since_record = 0;
+    record(false);
+  }
+  if (progress_ && d.steps.since_progress >= kProgressEvery) {
+    d.steps.since_progress = 0;
+    progress_(s);
+  }
+  if (static_cast<double>(initial_grains_ - s.grains) > num.breakdown_removed_fraction * initial_grains_) {
+    d.status = Status::breakdown;
+    return Next::end;
+  }
+  if (s.mean_stress > kQuasiStaticCheckFromStress && s.inertial_number > num.max_inertial_number) {
+    d.status = Status::not_quasi_static;
+    return Next::end;
+  }
+  if (stop && stop(s)) return Next::end;
+  return d.holding ? removal_hold_check(d, s) : equilibrium_test(d, s);
+}
+
+// Grains were removed: the strain-controlled walls still moving stop until the state is an
+// equilibrium again (removal_hold_check); the stress servos go on.
+void Rve::start_removal_hold(Drive& d) {
+  for (int k = 0; k < 3; ++k) {
+    if (!d.straining(k)) continue;
+    AxisControl c = engine_->axis_control(k);
+    c.inward_velocity = 0.0;
+    engine_->set_axis_control(k, c);
+    d.holding = true;
+  }
+  if (d.holding) {
+    ++removal_holds_;
+    d.steps.hold = 0;
+  }
+}
+
+// In a removal hold: an equilibrium ends it (recorded; the walls load on, from rest), or its
+// step limit ends the drive.
+Rve::Next Rve::removal_hold_check(Drive& d, const RveState& s) {
+  if (balanced(d, s)) {
+    note_equilibrium(d.targets, s);
+    record(true);
+    d.steps.since_record = 0;
+    d.holding = false;
+    for (auto& axis : d.axis) axis.moving_time = 0.0;
+    apply_rate(d, s.mean_stress);
+  } else if (d.steps.hold >= rc_.numerics.max_steps_per_stage) {
+    d.status = Status::no_equilibrium;
+    return Next::end;
+  }
+  return Next::go_on;
+}
+
+// The equilibrium test: balanced with every strain-controlled axis at its target ends the drive
+// (ok), as does the stage's step limit (no_equilibrium).
+Rve::Next Rve::equilibrium_test(Drive& d, const RveState& s) {
+  bool at_target = balanced(d, s);
+  for (int k = 0; k < 3 && at_target; ++k)
+    if (d.strain_controlled(k)) at_target = d.axis[k].strain_done;
+  if (at_target) {
+    d.equilibrium = true;
+    note_equilibrium(d.targets, s);
+    return Next::end;
+  }
+  if (d.steps.loading >= rc_.numerics.max_steps_per_stage) {
+    d.status = Status::no_equilibrium;
+    return Next::end;
+  }
+  return Next::go_on;
+}
+
+// Stress-controlled axes at their targets and the forces balanced: an equilibrium, whatever the
+// strain-controlled axes are doing.
+bool Rve::balanced(const Drive& d, const RveState& s) const {
+  const Numerics& num = rc_.numerics;
+  if (!(s.unbalanced_force_ratio < num.equilibrium_unbalanced_ratio)) return false;
+  for (int k = 0; k < 3; ++k) {
+    const AxisTarget& t = d.targets.axis[k];
+    if (t.kind == AxisTarget::Kind::stress &&
+        std::abs(s.stress[k] - t.value) > num.equilibrium_stress_tolerance * std::abs(t.value))
+      return false;
+  }
+  return true;
 }
 
 namespace {

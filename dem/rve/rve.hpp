@@ -101,7 +101,11 @@ class Rve {
   const RunCase& run_case() const { return rc_; }
   const SscmEngine& engine() const { return *engine_; }
   void set_progress(ProgressFn f) { progress_ = std::move(f); }
-  /// Appends the current state to the curves (equilibrium flag 1 when called after drive()).
+  /// Appends the current state to the curves (equilibrium flag 1 when called after drive()):
+  /// one value per column of the curve table (rve.cpp, kCurveColumns: step, time_s, stage,
+  /// sigma_x/y/z_MPa, mean_stress_MPa, differential_stress_MPa, eps_x/y/z, eps_vol, porosity,
+  /// coordination, unbalanced_force_ratio, inertial_number, broken_grains, pair_contacts,
+  /// time_step_s, equilibrium), each with its unit in the series.
   void record(bool equilibrium);
 
   /// Checkpoint: everything drive() and state() depend on (the engine with its contact
@@ -120,6 +124,22 @@ class Rve {
   void adapt_time_step(Status& status);
   void check_failures();
   double strain_rate_now() const;
+
+  // The stages of drive() (rve.cpp), on the state of one drive (its targets, per-axis progress,
+  // step counters and outcome).
+  struct Drive;
+  enum class Next { go_on, end };  // what a control check decides
+  void set_axis_controls(Drive& d);
+  bool fixed_time_step_too_large() const;
+  void apply_rate(Drive& d, double mean_stress);
+  std::int64_t land_strain_axes(Drive& d);
+  void run_block(Drive& d, std::int64_t steps);
+  void stop_arrived_axes(Drive& d);
+  Next control_check(Drive& d, const StopFn& stop);
+  void start_removal_hold(Drive& d);
+  Next removal_hold_check(Drive& d, const RveState& s);
+  Next equilibrium_test(Drive& d, const RveState& s);
+  bool balanced(const Drive& d, const RveState& s) const;
   /// Engineering strain of axis k from the wall positions, shortening positive.
   double strain(int k) const { return (length0_[k] - engine_->box().length(k)) / length0_[k]; }
 

@@ -19,6 +19,9 @@
 
 #include "coupling/points/in_process.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
+#include "dem/config/case_error.hpp"
+#include "dem/packing/parameters.hpp"
+#include "dem/rve/parameters.hpp"
 #include "reservoir/column_case.hpp"
 #include "reservoir/solver.hpp"
 #include "helpers.hpp"
@@ -76,6 +79,32 @@ TEST(ColumnLinear, UniformDepletionGivesTheClosedFormCompaction) {
   EXPECT_NEAR(r.total_compaction_m, expected, 1e-12 * expected);
   EXPECT_EQ(r.steps, 9);  // ceil(250 bar / 30 bar)
   EXPECT_EQ(r.cuts, 0);
+}
+
+// The keys of an RVE point take the ranges that case files and the sscm_rve FMU have (one
+// definition each: dem/packing/parameters.hpp, dem/rve/parameters.hpp).
+TEST(ColumnCase, RveKeysTakeTheCaseFilesRanges) {
+  const auto dir = scratch("rve_ranges");
+  struct Bad {
+    const char* key;
+    const char* value;
+    const dem::Parameter& definition;
+  };
+  const Bad bad[] = {{"threads", "257", dem::rve::parameter::threads},
+                     {"size_factor", "0", dem::packing::parameter::size_factor},
+                     {"seed", "-1", dem::packing::parameter::seed},
+                     {"step_equilibrium_unbalanced_ratio", "1", dem::rve::parameter::equilibrium_unbalanced_ratio}};
+  for (const Bad& b : bad) {
+    try {
+      (void)make_case(dir, kLinearHistory, "", std::string("kind = \"rve\"\n") + b.key + " = " + b.value);
+      ADD_FAILURE() << b.key << " = " << b.value << " accepted";
+    } catch (const dem::config::CaseError& e) {
+      const std::string expected =
+          std::string("material.") + b.key + ": must be " + dem::describe(b.definition.range) + "; got " + b.value;
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what() << "\n  expected " << expected;
+    }
+  }
+  EXPECT_NO_THROW((void)make_case(dir, kLinearHistory, "", "kind = \"rve\"\nthreads = 256\nseed = 0"));
 }
 
 TEST(ColumnLinear, EveryJacobianChoiceReachesTheClosedForm) {

@@ -8,7 +8,7 @@ if(TARGET sscm_rve_fmu)
   get_target_property(rve_fmu_so sscm_rve_fmu SSCM_FMU_SO)
   get_target_property(rve_fmu_xml sscm_rve_fmu SSCM_FMU_XML)
   add_executable(test_rve_fmu test_rve_fmu.cpp)
-  target_link_libraries(test_rve_fmu PRIVATE sscm_importer GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_rve_fmu PRIVATE sscm_importer sscm_rve_point GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_rve_fmu PRIVATE SSCM_RVE_FMU="${rve_fmu_file}"
                                                   SSCM_TEST_BINARY="$<TARGET_FILE:test_rve_fmu>")
   add_dependencies(test_rve_fmu sscm_rve_fmu)

@@ -10,17 +10,27 @@
 //   status queries answer, the status output reads breakdown in stepFailed, and a restored
 //   state steps again;
 // - tangent_is_exact is 0 (the tangent is a secant);
-// - a bad parameter value fails initialisation with a message naming it.
+// - a bad parameter value fails initialisation with a message naming it;
+// - the parameters' defaults and declared ranges are the case files' (one definition of each).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "coupling/importer/fmu.hpp"
+#include "coupling/rve_fmu/rve_point.hpp"
+#include "dem/config/run_case.hpp"
+#include "dem/contact/sscm_parameters.hpp"
+#include "dem/packing/parameters.hpp"
+#include "dem/rve/parameters.hpp"
 
 namespace {
 
@@ -76,6 +86,92 @@ TEST(RveFmu, DefaultsDescribeThePapersSampleInSitu) {
   EXPECT_EQ(md.variable("T_c_um").start_value(), 5.2);
   EXPECT_TRUE(md.co_simulation->can_get_and_set_fmu_state);
   EXPECT_TRUE(md.co_simulation->can_serialize_fmu_state);
+}
+
+// One definition of each parameter (issue 11): the FMU declares the default and the range the
+// case files have, and the case reader refuses a value just outside that same range, naming it.
+// FMI's min and max are closed, so an open end shows as the bound itself in the XML and as the
+// first refused value in the case.
+struct SharedParameter {
+  const char* fmu_name;        // the FMU variable
+  const char* table;           // where a case file gives it
+  const dem::Parameter& definition;
+  bool integer;
+};
+
+// The case the FMU composes (its default_case.toml, with a [numerics] table) with `key = value`
+// in `table`.
+std::string case_with(const std::string& table, const std::string& key, const std::string& value) {
+  std::string text = sscm::rve_fmu::default_case_text() + "\n[numerics]\n";
+  // Drop the key where the case has it, then give it at the top of its table.
+  if (const auto at = text.find("\n" + key + " = "); at != std::string::npos)
+    text.erase(at + 1, text.find('\n', at + 1) - at);
+  const std::string header = "[" + table + "]";
+  const auto line_end = text.find('\n', text.find("\n" + header) + 1);
+  text.insert(line_end + 1, key + " = " + value + "\n");
+  return text;
+}
+
+std::optional<std::string> case_error(const std::string& text) {
+  try {
+    (void)dem::config::parse_run_case_text(text, "ranges.toml");
+  } catch (const dem::config::CaseError& e) {
+    return std::string(e.what());
+  }
+  return std::nullopt;
+}
+
+TEST(RveFmu, ParameterDefaultsAndRangesAreTheCaseFilesOnes) {
+  namespace sample = dem::packing::parameter;
+  namespace numerics = dem::rve::parameter;
+  namespace material = dem::contact::sscm_parameter;
+  const SharedParameter shared[] = {
+      {"porosity", "sample", sample::porosity, false},
+      {"size_factor", "sample", sample::size_factor, false},
+      {"seed", "sample", sample::seed, true},
+      {"sigma_v0_MPa", "protocol", numerics::initial_axial_MPa, false},
+      {"sigma_h0_MPa", "protocol", numerics::initial_lateral_MPa, false},
+      {"R_r", "material", material::R_r, false},
+      {"K_IC_MPa_sqrt_m", "material", material::K_IC_MPa_sqrt_m, false},
+      {"threads", "numerics", numerics::threads, true},
+      {"time_step_safety", "numerics", numerics::time_step_safety, false},
+      {"equilibrium_unbalanced_ratio", "numerics", numerics::equilibrium_unbalanced_ratio, false},
+  };
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const auto& md = fmu()->model_description();
+  for (const SharedParameter& s : shared) {
+    const dem::Parameter& p = s.definition;
+    SCOPED_TRACE(s.fmu_name);
+    const auto& v = md.variable(s.fmu_name);
+    EXPECT_EQ(v.start_value(), p.default_value);
+    ASSERT_TRUE(v.min.has_value() && v.max.has_value());
+    EXPECT_EQ(*v.min, p.range.lo);
+    EXPECT_EQ(*v.max, p.range.hi);
+
+    // The case reader: the first value outside on each side is refused with the same range;
+    // a closed finite bound is accepted.
+    const std::string range = dem::describe(p.range);
+    const double step = s.integer ? 1.0 : 0.0;
+    const auto outside = [&](double bound, bool open, double away) {
+      if (open) return bound;
+      return s.integer ? bound + away * step : std::nextafter(bound, away * inf);
+    };
+    for (const double away : {-1.0, 1.0}) {
+      const double bound = away < 0 ? p.range.lo : p.range.hi;
+      const bool open = away < 0 ? p.range.lo_open : p.range.hi_open;
+      if (std::isinf(bound) && !open) continue;  // +inf allowed: nothing beyond it
+      const double value = outside(bound, open, away);
+      const std::string text = s.integer ? fmt::format("{}", static_cast<long long>(value)) : fmt::format("{}", value);
+      const auto error = case_error(case_with(s.table, p.name, text));
+      ASSERT_TRUE(error.has_value()) << p.name << " = " << text << " accepted";
+      EXPECT_NE(error->find(std::string(s.table) + "." + p.name + ": must be " + range), std::string::npos)
+          << *error << "\n  should state " << range;
+      if (!open && std::isfinite(bound)) {
+        const std::string at = s.integer ? fmt::format("{}", static_cast<long long>(bound)) : fmt::format("{}", bound);
+        EXPECT_FALSE(case_error(case_with(s.table, p.name, at)).has_value()) << p.name << " = " << at;
+      }
+    }
+  }
 }
 
 TEST(RveFmu, TypicalMasterSequenceReachesTheTarget) {

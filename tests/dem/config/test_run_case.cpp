@@ -342,9 +342,7 @@ TEST(RunCaseParse, CorrelatedWithOverride) {
   const RunCase run = parse(text);
   EXPECT_TRUE(run.correlated_material);
   const auto paper = dem::contact::correlated_params(0.215);
-  const dem::SscmParams expected = dem::SscmParams::from_paper_units(
-      paper.E_g_GPa, paper.R_r, paper.C_el_table, paper.delta_c_um, paper.k_r, paper.gamma, paper.T_c_um,
-      paper.K_IC_MPa_sqrt_m, paper.kappa, paper.mu);
+  const dem::SscmParams expected = dem::SscmParams::from_paper_units(paper);
   EXPECT_DOUBLE_EQ(run.particle_law.E_g, expected.E_g);
   EXPECT_DOUBLE_EQ(run.particle_law.R_r, expected.R_r);
   EXPECT_DOUBLE_EQ(run.particle_law.C_el, expected.C_el);

@@ -174,7 +174,7 @@ TEST(SampleSpecReject, DMinAboveDMaxNamesBoth) {
 
 TEST(SampleSpecReject, NegativeDMin) {
   const CaseError error = rejection(replaced("d_min_um = 110.0", "d_min_um = -5"));
-  expect_one_line_naming(error, "sample.d_min_um", "must be > 0; got -5");
+  expect_one_line_naming(error, "sample.d_min_um", "must be in [1, 10000]; got -5");
 }
 
 TEST(SampleSpecReject, BoxSmallerThanTwoLargestGrains) {

@@ -13,10 +13,12 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "dem/contact/correlations.hpp"
 #include "dem/contact/sscm.hpp"
 
 namespace dem::test {
@@ -25,9 +27,19 @@ namespace {
 constexpr double kRadius = 1e-4;  // m, both grains of the worked pair
 constexpr double kPi = std::numbers::pi;
 
-SscmParams table1_215() {
-  return SscmParams::from_paper_units(90.0, 0.16, 7.0, 0.55, 2.5, 0.06, 5.2, 1.0, 0.11, 0.30);
-}
+// Table 1, 21.5 % row, every field named.
+constexpr contact::PaperParams kTable1_215{.E_g_GPa = 90.0,
+                                           .R_r = 0.16,
+                                           .C_el_table = 7.0,
+                                           .delta_c_um = 0.55,
+                                           .k_r = 2.5,
+                                           .gamma = 0.06,
+                                           .T_c_um = 5.2,
+                                           .K_IC_MPa_sqrt_m = 1.0,
+                                           .kappa = 0.11,
+                                           .mu = 0.30};
+
+SscmParams table1_215() { return SscmParams::from_paper_units(kTable1_215); }
 
 SscmParams elastic_only() {
   SscmParams p = table1_215();
@@ -289,7 +301,10 @@ TEST(SscmClay, ManyQuasiStaticStepsDoNotDriftFromTheClayLaw) {
 // moves exp(dT/gT) by (dT/gT) eps ~ 7 eps: 1e-13 relative covers it.
 TEST(SscmClay, OnlyTheProductGammaTcMatters) {
   const SscmParams a = table1_215();
-  const SscmParams b = SscmParams::from_paper_units(90.0, 0.16, 7.0, 0.55, 2.5, 0.12, 2.6, 1.0, 0.11, 0.30);
+  contact::PaperParams doubled_gamma = kTable1_215;
+  doubled_gamma.gamma = 0.12;
+  doubled_gamma.T_c_um = 2.6;
+  const SscmParams b = SscmParams::from_paper_units(doubled_gamma);
   SscmHistory ha, hb;
   const std::vector<double> path = {1e-6, 2e-6, 3e-6, 2.2e-6, 1.4e-6, 2.6e-6, 3.4e-6, 2e-6};
   for (double delta : path) {
@@ -620,11 +635,21 @@ std::string validation_message(const SscmParams& p) {
 
 TEST(SscmParameters, ValidationNamesTheParameterAndTheValue) {
   SscmParams p = table1_215();
+  EXPECT_FALSE(p.check().has_value());
   EXPECT_EQ(validation_message(p), "");
   p.T_c = -1e-6;
-  EXPECT_NE(validation_message(p).find("T_c must be >= 0 m; got -1e-6"), std::string::npos);
+  // The violation as data: the SI field, its value, the interval it must lie in.
+  const std::optional<RangeViolation> film = p.check();
+  ASSERT_TRUE(film.has_value());
+  EXPECT_STREQ(film->parameter, "T_c");
+  EXPECT_EQ(film->value, -1e-6);
+  EXPECT_EQ(film->range.lo, 0.0);
+  EXPECT_FALSE(film->range.lo_open);
+  EXPECT_EQ(validation_message(p), "SSCM: T_c must be >= 0 m; got -1e-6");
   p = table1_215();
   p.gamma = 0.0;
+  ASSERT_TRUE(p.check().has_value());
+  EXPECT_STREQ(p.check()->parameter, "gamma");
   EXPECT_NE(validation_message(p).find("gamma must be > 0 when the clay film is on"), std::string::npos);
   p.T_c = 0.0;  // clay off: gamma is not used
   EXPECT_EQ(validation_message(p), "");
@@ -635,9 +660,72 @@ TEST(SscmParameters, ValidationNamesTheParameterAndTheValue) {
   EXPECT_NE(validation_message(p).find("K_IC must be > 0"), std::string::npos);
   p = table1_215();
   p.R_r = 1.5;
-  EXPECT_NE(validation_message(p).find("R_r"), std::string::npos);
-  EXPECT_THROW(SscmParams::from_paper_units(90.0, 0.16, 7.0, 0.55, 0.0, 0.06, 5.2, 1.0, 0.11, 0.3),
-               std::invalid_argument);
+  ASSERT_TRUE(p.check().has_value());
+  EXPECT_STREQ(p.check()->parameter, "R_r");
+  EXPECT_EQ(p.check()->range.hi, 1.0);
+}
+
+// What from_paper_units refuses `paper` for; nullopt when it converts.
+std::optional<RangeViolation> paper_violation(const contact::PaperParams& paper) {
+  try {
+    (void)SscmParams::from_paper_units(paper);
+  } catch (const ParameterError& e) {
+    return e.violation();
+  }
+  return std::nullopt;
+}
+
+// from_paper_units names the Table 1 parameter (the case key, the FMU variable) with the value
+// as given, and the interval of contact::sscm_parameter: a caller reads the data, not the text.
+TEST(SscmParameters, PaperUnitsViolationIsDataInTable1Terms) {
+  contact::PaperParams paper = kTable1_215;
+  paper.k_r = 0.0;
+  const std::optional<RangeViolation> stiffness = paper_violation(paper);
+  ASSERT_TRUE(stiffness.has_value());
+  EXPECT_STREQ(stiffness->parameter, "k_r");
+  EXPECT_EQ(stiffness->value, 0.0);
+  EXPECT_EQ(stiffness->range.lo, contact::sscm_parameter::k_r.range.lo);
+  EXPECT_TRUE(stiffness->range.lo_open);
+  paper = kTable1_215;
+  paper.gamma = 0.0;  // with the film on
+  const std::optional<RangeViolation> gamma = paper_violation(paper);
+  ASSERT_TRUE(gamma.has_value());
+  EXPECT_STREQ(gamma->parameter, "gamma");
+  EXPECT_STRNE(gamma->condition, "");
+  paper.T_c_um = 0.0;  // film off: gamma = 0 is fine
+  EXPECT_FALSE(paper_violation(paper).has_value());
+  // In range in GPa, infinite in Pa: still named as the Table 1 parameter.
+  paper = kTable1_215;
+  paper.E_g_GPa = 1e300;
+  const std::optional<RangeViolation> overflow = paper_violation(paper);
+  ASSERT_TRUE(overflow.has_value());
+  EXPECT_STREQ(overflow->parameter, "E_g_GPa");
+  EXPECT_EQ(overflow->value, 1e300);
+  // A valid set converts to one that validates, bitwise as the unit factors give it.
+  const SscmParams si = SscmParams::from_paper_units(kTable1_215);
+  EXPECT_FALSE(si.check().has_value());
+  EXPECT_EQ(si.E_g, 90.0 * 1e9);
+  EXPECT_EQ(si.C_el, 7.0 * 1e-3);
+  EXPECT_EQ(si.T_c, 5.2 * 1e-6);
+  EXPECT_EQ(si.K_IC, 1.0 * 1e6);
+}
+
+// The defaults are Table 1's 21.5 % row, as the correlations' calibration table prints it.
+TEST(SscmParameters, DefaultsAreTable1Row215) {
+  const contact::PaperParams defaults;
+  const contact::CalibrationPoint row = contact::table1()[1];
+  ASSERT_EQ(row.porosity, 0.215);
+  EXPECT_EQ(defaults.C_el_table, row.C_el_table);
+  EXPECT_EQ(defaults.T_c_um, row.T_c_um);
+  EXPECT_EQ(defaults.kappa, row.kappa);
+  EXPECT_EQ(defaults.delta_c_um, row.delta_c_um);
+  EXPECT_EQ(defaults.mu, row.mu);
+  EXPECT_EQ(defaults.E_g_GPa, kTable1_215.E_g_GPa);
+  EXPECT_EQ(defaults.R_r, kTable1_215.R_r);
+  EXPECT_EQ(defaults.k_r, kTable1_215.k_r);
+  EXPECT_EQ(defaults.gamma, kTable1_215.gamma);
+  EXPECT_EQ(defaults.K_IC_MPa_sqrt_m, kTable1_215.K_IC_MPa_sqrt_m);
+  EXPECT_EQ(defaults.clay_reference_stress_MPa, 1.0);
 }
 
 }  // namespace

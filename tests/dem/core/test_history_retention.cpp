@@ -46,7 +46,7 @@ struct Observed {
 };
 
 SscmEngine make_engine(const Scenario& s) {
-  SscmParams pair = SscmParams::from_paper_units(90.0, 0.16, 7.0, 0.55, 2.5, 0.06, 5.2, 1.0, 0.11, 0.30);
+  SscmParams pair = SscmParams::from_paper_units({});  // Table 1, 21.5 % row (the defaults)
   pair.K_IC = std::numeric_limits<double>::infinity();
   SscmParams wall = pair;
   wall.T_c = 0.0;
@@ -204,7 +204,7 @@ TEST(HistoryRetention, CheckpointWhileOpenContinuesBitwise) {
 // position (both walls carry the film: one parameter set for walls); the low-wall contact opens by
 // about w and closes again.
 double wall_film_after_opening(double clearance, double retention, std::int64_t& resets) {
-  SscmParams law = SscmParams::from_paper_units(90.0, 0.16, 7.0, 0.55, 2.5, 0.06, 5.2, 1.0, 0.11, 0.0);
+  SscmParams law = SscmParams::from_paper_units({.mu = 0.0});  // Table 1, 21.5 % row, frictionless
   law.K_IC = std::numeric_limits<double>::infinity();
   Particles p;
   p.add({kRadius + 0.25e-6, 0.0, 0.0}, kRadius, 2650.0);

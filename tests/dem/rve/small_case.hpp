@@ -24,7 +24,10 @@ inline RunCase small_case(std::uint64_t seed, double K_IC_MPa_sqrt_m) {
   rc.sample.density_kg_m3 = 2650.0;
   rc.sample.relax_tolerance = 1e-2;
   rc.sample.relax_max_steps = 20000;
-  rc.particle_law = SscmParams::from_paper_units(90, 0.16, 6, 0.70, 2.5, 0.06, 9.5, K_IC_MPa_sqrt_m, 0.12, 0.30);
+  // Table 1, 26.4 % row: the porosity-dependent columns; E_g, R_r, k_r, gamma and mu as the
+  // defaults (the 21.5 % row) have them.
+  rc.particle_law = SscmParams::from_paper_units(
+      {.C_el_table = 6, .delta_c_um = 0.70, .T_c_um = 9.5, .K_IC_MPa_sqrt_m = K_IC_MPa_sqrt_m, .kappa = 0.12});
   rc.wall_law = rc.particle_law;
   rc.wall_law.mu = 0.0;
   rc.wall_law.T_c = 0.0;

@@ -1,0 +1,147 @@
+// The output folder of one RVE run; the layout is in output.hpp.
+#include "dem/rve/output.hpp"
+
+#include <algorithm>
+#include <cstdint>
+
+#include "dem/io/csv.hpp"
+#include "dem/io/h5.hpp"
+#include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
+
+namespace dem::rve {
+
+io::ParticleSnapshot particle_snapshot(const Particles& p, double time_s, std::vector<double> force_N) {
+  io::ParticleSnapshot snap;
+  snap.time_s = time_s;
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    snap.id.push_back(p.id[a]);
+    snap.x.push_back(p.position[a].x);
+    snap.y.push_back(p.position[a].y);
+    snap.z.push_back(p.position[a].z);
+    snap.radius.push_back(p.radius[a]);
+    snap.vx.push_back(p.velocity[a].x);
+    snap.vy.push_back(p.velocity[a].y);
+    snap.vz.push_back(p.velocity[a].z);
+  }
+  snap.force_magnitude = std::move(force_N);
+  return snap;
+}
+
+void write_curves_csv(const std::filesystem::path& file, const Rve& rve, const std::string& command) {
+  io::write_csv(
+      file, rve.curves(),
+      {command + " (sscm " SSCM_VERSION ")",
+       "stresses are effective, compressive positive; strains engineering, shortening positive, from the "
+       "generated sample",
+       "stage index -> name: see results.h5 /curves attribute stage_names or summary.json stages"});
+}
+
+void write_results_h5(const std::filesystem::path& file, const Rve& rve, Status status) {
+  const RunCase& rc = rve.run_case();
+  io::H5File h5(file);
+  h5.write_series("/curves", rve.curves());
+  std::string names;
+  for (std::size_t k = 0; k < rve.stage_names().size(); ++k) names += (k ? "\n" : "") + rve.stage_names()[k];
+  h5.write_attribute("/curves", "stage_names", names);
+  h5.write_attribute("/", "case_file", rc.file.string());
+  h5.write_attribute("/", "case_text", rc.text);
+  h5.write_attribute("/", "sscm_version", SSCM_VERSION);
+  h5.write_attribute("/", "status", to_string(status));
+  const auto& failed = rve.failed_grains();
+  std::vector<double> crack_a, crack_b, pos, radius, time, strain;
+  std::vector<std::int64_t> ids;
+  for (const auto& f : failed) {
+    ids.push_back(f.id);
+    for (int k = 0; k < 3; ++k) {
+      crack_a.push_back(f.crack_a[k]);
+      crack_b.push_back(f.crack_b[k]);
+      pos.push_back(f.position[k]);
+    }
+    radius.push_back(f.radius);
+    time.push_back(f.time);
+    strain.push_back(f.axial_strain);
+  }
+  h5.write_array("/failed_grains", "id", ids, {ids.size()}, "1");
+  h5.write_array("/failed_grains", "crack_a", crack_a, {failed.size(), 3}, "1");
+  h5.write_array("/failed_grains", "crack_b", crack_b, {failed.size(), 3}, "1");
+  h5.write_array("/failed_grains", "position", pos, {failed.size(), 3}, "m");
+  h5.write_array("/failed_grains", "radius", radius, {failed.size()}, "m");
+  h5.write_array("/failed_grains", "time", time, {failed.size()}, "s");
+  h5.write_array("/failed_grains", "axial_strain", strain, {failed.size()}, "1");
+}
+
+// The largest contact force on each grain is the force-magnitude field: the quantity grain
+// failure depends on (eq. 6).
+void write_final_particles(const std::filesystem::path& file, const Rve& rve) {
+  const auto& e = rve.engine();
+  const Particles& p = e.particles();
+  std::vector<double> force(p.size(), 0.0);
+  for (const auto& c : e.contacts()) {
+    const double f = norm(c.force);
+    force[c.i] = std::max(force[c.i], f);
+    force[c.j] = std::max(force[c.j], f);
+  }
+  io::SnapshotWriter w(file);
+  w.append(particle_snapshot(p, e.time(), std::move(force)));
+}
+
+io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, double wall_seconds) {
+  const RunCase& rc = rve.run_case();
+  const RveState st = rve.state();
+  const std::vector<std::string>& stages = rve.stage_names();
+  io::JsonObject stage_obj;
+  for (std::size_t k = 0; k < stages.size(); ++k) stage_obj.add(std::to_string(k), stages[k]);
+  io::JsonObject j;
+  j.add("case", rc.name)
+      .add("case_file", rc.file.string())
+      .add("sscm_version", SSCM_VERSION)
+      .add("sample", rc.sample.name)
+      .add("porosity", rc.sample.porosity)
+      .add("d_min_um", rc.sample.d_min_m * 1e6)
+      .add("d_max_um", rc.sample.d_max_m * 1e6)
+      .add("correlated_material", rc.correlated_material)
+      .add("status", to_string(result.status))
+      .add("failed_stage", result.failed_stage)
+      .add("wall_seconds", wall_seconds)
+      .add("particle_steps", rve.particle_steps())
+      .add("particle_steps_per_second", static_cast<double>(rve.particle_steps()) / wall_seconds)
+      .add("steps", st.steps)
+      .add("threads", rc.numerics.threads)
+      .add("grains_initial", rve.initial_grains())
+      .add("grains_final", st.grains)
+      .add("broken_grains", st.broken_grains)
+      .add("film_resets", st.film_resets)
+      .add("shear", to_string(rc.particle_law.shear_form))
+      .add("history_retention_um", rc.history_retention * 1e6)
+      .add("wall_clay_film", rc.wall_law.T_c > 0.0)
+      .add("final_mean_stress_MPa", st.mean_stress * 1e-6)
+      .add("final_unbalanced_force_ratio", st.unbalanced_force_ratio)
+      .add("equilibrium_unbalanced_ratio", rc.numerics.equilibrium_unbalanced_ratio)
+      .add("equilibrium_stress_tolerance", rc.numerics.equilibrium_stress_tolerance)
+      .add("largest_stress_error_MPa", rve.largest_stress_error() * 1e-6)
+      .add("largest_relative_stress_error", rve.largest_relative_stress_error())
+      .add("breakdown_removed_fraction", rc.numerics.breakdown_removed_fraction)
+      .add("hold_after_removal", rc.numerics.hold_after_removal)
+      .add("wall_ramp_steps", rc.numerics.wall_ramp_steps)
+      .add("removal_holds", rve.removal_holds())
+      .add("removal_hold_steps", rve.removal_hold_steps())
+      .add("grains_with_one_critical_crack_final", rve.grains_with_one_critical_crack())
+      .add("max_inertial_number", rc.numerics.max_inertial_number)
+      .add("strain_rate_per_s", rc.numerics.strain_rate)
+      .add("density_scaling", rc.numerics.density_scaling)
+      .add("final_time_step_s", st.time_step)
+      .add("results", result.results)
+      .add("stages", stage_obj);
+  return j;
+}
+
+void write_run_outputs(const std::filesystem::path& out, const Rve& rve, const ProtocolResult& result,
+                       const RunInfo& info) {
+  std::filesystem::create_directories(out);
+  write_curves_csv(out / run_files::curves_csv, rve, info.command);
+  write_results_h5(out / run_files::results_h5, rve, result.status);
+  write_final_particles(out / run_files::final_particles_h5, rve);
+  run_summary(rve, result, info.wall_seconds).write(out / run_files::summary_json);
+}
+
+}  // namespace dem::rve

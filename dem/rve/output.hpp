@@ -1,0 +1,60 @@
+// The output folder of one RVE run, in one layout for every writer (sscm-rve run today; the RVE
+// FMU and the column can write the same for a material point):
+//   curves.csv          Rve::curves(): one row per record (every output_every steps, and every
+//                       equilibrium, flag 1), the unit in each column name (MPa, s, 1); comment
+//                       lines: the command and code version, the sign conventions, where the
+//                       stage names are
+//   results.h5          /curves: the same series (a "unit" attribute per column) with the
+//                       attribute stage_names (one per line, stage index = line); /failed_grains:
+//                       id, crack_a, crack_b (unit vectors, N x 3), position (m, N x 3), radius
+//                       (m), time (s), axial_strain at failure; root attributes case_file,
+//                       case_text, sscm_version, status
+//   final_particles.h5  the final particle snapshot (+ .xdmf for ParaView; dem/io/snapshot.hpp),
+//                       with the largest contact force on each grain as its force magnitude (N)
+//   summary.json        the case, status, cost, final state and the protocol's results
+//                       (dem/rve/protocol.hpp), units in the key names (DESIGN.md "Conventions")
+// Every file carries the case file and the code version (DESIGN.md "Conventions").
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dem/core/particles.hpp"
+#include "dem/io/json.hpp"
+#include "dem/io/snapshot.hpp"
+#include "dem/rve/protocol.hpp"
+#include "dem/rve/rve.hpp"
+
+namespace dem::rve {
+
+/// File names of a run's output folder (the plot script cases/lab/plot_run.py reads the same).
+namespace run_files {
+inline constexpr const char* curves_csv = "curves.csv";
+inline constexpr const char* results_h5 = "results.h5";
+inline constexpr const char* final_particles_h5 = "final_particles.h5";
+inline constexpr const char* summary_json = "summary.json";
+}  // namespace run_files
+
+/// How a run was made, for its outputs: `command` heads curves.csv ("sscm-rve run CASE"; the code
+/// version is added), `wall_seconds` is the run's wall-clock time (s), for its cost figures.
+struct RunInfo {
+  std::string command;
+  double wall_seconds = 0.0;
+};
+
+/// Writes the four files above into `out` (created if missing), from the RVE after its protocol
+/// and the protocol's result. Throws std::runtime_error when a file cannot be written.
+void write_run_outputs(const std::filesystem::path& out, const Rve& rve, const ProtocolResult& result,
+                       const RunInfo& info);
+
+/// The single files of write_run_outputs, for writers that want only some of them.
+void write_curves_csv(const std::filesystem::path& file, const Rve& rve, const std::string& command);
+void write_results_h5(const std::filesystem::path& file, const Rve& rve, Status status);
+void write_final_particles(const std::filesystem::path& file, const Rve& rve);
+io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, double wall_seconds);
+
+/// The snapshot (SI) of particles `p` at time `time_s` (s), with `force_N` (N, one per particle)
+/// as the force magnitude.
+io::ParticleSnapshot particle_snapshot(const Particles& p, double time_s, std::vector<double> force_N);
+
+}  // namespace dem::rve
