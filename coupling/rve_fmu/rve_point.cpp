@@ -235,10 +235,9 @@ bool RvePoint::step(const PointTargets& t) {
   if (!rve_) throw std::logic_error("RvePoint::step before initialize");
   const double sz = out_.sigma_MPa[2], ez = out_.eps[2];
   const dem::rve::TargetStage stage = stage_for(t);
-  // The stresses (time step, stresses) sampled once every strain axis is on target, for the
-  // drift a refusal reports.
+  // The stresses (time step, stresses) sampled once every strain axis is on target, over the last
+  // kDriftWindowSteps: how far they moved is what a refusal reports (computed only then).
   std::deque<std::pair<std::int64_t, std::array<double, 3>>> history;
-  double last_moved = std::nan("");  // Pa, over the last full window
   const auto watch_drift = [&](const dem::rve::RveState& s) {
     for (int k = 0; k < 3; ++k) {
       const dem::rve::AxisTarget& a = stage.axis[k];
@@ -248,11 +247,6 @@ bool RvePoint::step(const PointTargets& t) {
     }
     history.emplace_back(s.steps, s.stress);
     while (history.size() > 2 && history[1].first <= s.steps - kDriftWindowSteps) history.pop_front();
-    if (s.steps - history.front().first < kDriftWindowSteps) return false;
-    double moved = 0.0;
-    for (const auto& [steps, stress] : history)
-      for (int k = 0; k < 3; ++k) moved = std::max(moved, std::abs(stress[k] - s.stress[k]));
-    last_moved = moved;
     return false;  // never ends the step: equilibrium does
   };
   const dem::rve::Status st = rve_->drive(stage, "fmu step", watch_drift);
@@ -260,10 +254,17 @@ bool RvePoint::step(const PointTargets& t) {
   const double previous_tangent = out_.tangent_zz_MPa;
   measure(previous_tangent);
   if (st != dem::rve::Status::ok) {
+    // Pa; NaN unless the walls stood on target for a whole window.
+    double moved = std::nan("");
+    if (!history.empty() && history.back().first - history.front().first >= kDriftWindowSteps) {
+      moved = 0.0;
+      for (const auto& [steps, stress] : history)
+        for (int k = 0; k < 3; ++k) moved = std::max(moved, std::abs(stress[k] - history.back().second[k]));
+    }
     reason_ = fmt::format("step to eps_zz = {:.6g} failed: {} (sigma_zz' = {:.3f} MPa, {} grains broken, unbalanced "
                           "ratio {:.2e}, stresses moved {:.3g} kPa over the last {} time steps)",
                           t.eps[2], dem::rve::to_string(st), out_.sigma_MPa[2], out_.broken_grains,
-                          out_.unbalanced_ratio, last_moved * 1e-3, kDriftWindowSteps);
+                          out_.unbalanced_ratio, moved * 1e-3, kDriftWindowSteps);
     return false;
   }
   if (std::abs(out_.eps[2] - ez) > 1e-9) out_.tangent_zz_MPa = (out_.sigma_MPa[2] - sz) / (out_.eps[2] - ez);
