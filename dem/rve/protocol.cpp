@@ -64,19 +64,10 @@ void triaxial(Runner& r, const Protocol& p) {
   if (!r.drive(hydrostatic(p.confining), fmt::format("consolidate to {:g} MPa", p.confining * 1e-6))) return;
   consolidation_damage(r);
   const RveState start = r.rve.state();
-  double q_max = 0.0, strain_at_peak = 0.0;
-  bool past_peak = false;
-  auto watch = [&](const RveState& s) {
-    if (s.differential_stress > q_max) {
-      q_max = s.differential_stress;
-      strain_at_peak = s.strain[2] - start.strain[2];
-    }
-    // Past peak: q has fallen the drop fraction below its maximum and the sample has shortened a
-    // further 0.2 % since that maximum (so start-up transients of the servo are not a peak).
-    const double beyond = s.strain[2] - start.strain[2] - strain_at_peak;
-    if (q_max > 0.05 * p.confining && beyond > 0.002 && s.differential_stress < (1.0 - p.peak_drop_fraction) * q_max)
-      past_peak = true;
-  };
+  PeakWatch peak;
+  peak.confining = p.confining;
+  peak.drop_fraction = p.peak_drop_fraction;
+  auto watch = [&](const RveState& s) { peak.observe(s.differential_stress, s.strain[2] - start.strain[2]); };
   auto loading = [&](double strain_limit) {
     TargetStage t;
     t.axis[0] = t.axis[1] = {AxisTarget::Kind::stress, p.confining};
@@ -86,7 +77,7 @@ void triaxial(Runner& r, const Protocol& p) {
   const double strain_end = start.strain[2] + p.max_axial_strain;
   auto stop_rule = [&](const RveState& s) {
     watch(s);
-    if (p.stop == Protocol::Stop::past_peak) return past_peak;
+    if (p.stop == Protocol::Stop::past_peak) return peak.past_peak;
     if (p.stop == Protocol::Stop::stress) return s.differential_stress >= p.stop_differential;
     return false;
   };
@@ -104,7 +95,7 @@ void triaxial(Runner& r, const Protocol& p) {
                 reached = s.differential_stress >= next;
                 return end || reached;
               });
-      if (!r.ok || past_peak || !reached || r.rve.state().strain[2] >= strain_end) break;
+      if (!r.ok || peak.past_peak || !reached || r.rve.state().strain[2] >= strain_end) break;
       r.drive(loading(start.strain[2]), fmt::format("cycle {} unloading to q = {:g} MPa", cycle, p.cycle_unload_to * 1e-6),
               [&](const RveState& s) { return s.differential_stress <= p.cycle_unload_to; });
       next += p.cycle_increment;
@@ -115,13 +106,13 @@ void triaxial(Runner& r, const Protocol& p) {
   // reports q at breakdown under its own keys, whatever q was doing then.
   const RveState end = r.rve.state();
   r.out.results.add("confining_MPa", p.confining * 1e-6)
-      .add("max_differential_stress_MPa", q_max * 1e-6)
-      .add("axial_strain_at_max", strain_at_peak)
-      .add("past_peak", past_peak)
+      .add("max_differential_stress_MPa", peak.q_max * 1e-6)
+      .add("axial_strain_at_max", peak.strain_at_max)
+      .add("past_peak", peak.past_peak)
       .add("final_differential_stress_MPa", end.differential_stress * 1e-6)
       .add("final_axial_strain", end.strain[2] - start.strain[2]);
-  if (past_peak)
-    r.out.results.add("peak_differential_stress_MPa", q_max * 1e-6).add("axial_strain_at_peak", strain_at_peak);
+  if (peak.past_peak)
+    r.out.results.add("peak_differential_stress_MPa", peak.q_max * 1e-6).add("axial_strain_at_peak", peak.strain_at_max);
   if (r.out.status == Status::breakdown) {
     const double initial = static_cast<double>(r.rve.initial_grains());
     r.out.results.add("breakdown_differential_stress_MPa", end.differential_stress * 1e-6)

@@ -28,4 +28,36 @@ struct ProtocolResult {
 
 ProtocolResult run_protocol(Rve& rve);
 
+// The triaxial peak rule, on the differential stress q and the axial strain since the loading
+// began. A maximum of q is a peak once q has fallen past it, either
+// - gradually: q is `drop_fraction` below its maximum after a further kPeakStrainBeyond of axial
+//   strain (so a servo's start-up transient, or a dip that recovers, is not a peak), or
+// - in a collapse: q has fallen below kCollapseFraction of its maximum, the sample has shortened
+//   past the strain of that maximum, and the maximum came after kPeakStrainBeyond of loading
+//   (grain failures can halve q within 0.1 % of strain, before a gradual rule could see it).
+// Maxima below kPeakMinimumFraction of the confining stress are never peaks.
+struct PeakWatch {
+  static constexpr double kPeakStrainBeyond = 0.002;
+  static constexpr double kCollapseFraction = 0.5;
+  static constexpr double kPeakMinimumFraction = 0.05;
+
+  double confining = 0.0;
+  double drop_fraction = 0.05;
+  double q_max = 0.0;
+  double strain_at_max = 0.0;
+  bool past_peak = false;
+
+  void observe(double q, double axial_strain) {
+    if (q > q_max) {
+      q_max = q;
+      strain_at_max = axial_strain;
+    }
+    if (past_peak || q_max <= kPeakMinimumFraction * confining) return;
+    const double beyond = axial_strain - strain_at_max;
+    const bool gradual = beyond > kPeakStrainBeyond && q < (1.0 - drop_fraction) * q_max;
+    const bool collapse = beyond > 0.0 && strain_at_max > kPeakStrainBeyond && q < kCollapseFraction * q_max;
+    past_peak = gradual || collapse;
+  }
+};
+
 }  // namespace dem::rve

@@ -85,3 +85,66 @@ TEST(UniaxialDepletion, MeasuredStressRateTendsToTargetStressRate) {
 
 }  // namespace
 }  // namespace dem::rve
+
+// The triaxial peak rule (PeakWatch) on synthetic q(eps) paths, in MPa-sized numbers at
+// P_c = 20 MPa, sampled every 1e-5 of axial strain as a servoed loading would be.
+namespace peak_rule {
+
+using dem::rve::PeakWatch;
+
+constexpr double kPc = 20e6, kStep = 1e-5;
+
+template <class Q>
+PeakWatch run_path(Q q, double eps_end) {
+  PeakWatch w;
+  w.confining = kPc;
+  for (double e = 0.0; e <= eps_end && !w.past_peak; e += kStep) w.observe(q(e), e);
+  return w;
+}
+
+TEST(PeakRule, AGradualSofteningIsAPeakAfterTheStrainBeyondIt) {
+  // q rises to 50 MPa at eps 0.008 and softens 10 MPa per 1 % after it.
+  const auto q = [](double e) { return e < 0.008 ? 50e6 * e / 0.008 : 50e6 - 1e9 * (e - 0.008); };
+  const PeakWatch w = run_path(q, 0.05);
+  ASSERT_TRUE(w.past_peak);
+  EXPECT_NEAR(w.q_max, 50e6, 1e3);
+  EXPECT_NEAR(w.strain_at_max, 0.008, kStep);
+}
+
+TEST(PeakRule, AStartUpTransientAndARecoveredDipAreNoPeak) {
+  // A servo overshoot to 22 MPa within the first 0.05 % that settles to 20 MPa (and is passed
+  // within 0.2 % of strain), then a 10 % dip lasting 0.1 % of strain during the rise.
+  const auto q = [](double e) {
+    if (e < 5e-4) return 22e6;
+    double v = 20e6 + 4e9 * (e - 5e-4);
+    if (e > 0.006 && e < 0.007) v *= 0.9;
+    return v;
+  };
+  EXPECT_FALSE(run_path(q, 0.02).past_peak);
+  // The overshoot alone, falling to a third and staying there: the maximum is inside the start-up.
+  EXPECT_FALSE(run_path([](double e) { return e < 5e-4 ? 30e6 : 10e6; }, 0.0015).past_peak);
+}
+
+TEST(PeakRule, ACollapseFasterThanTheStrainBeyondIsAPeak) {
+  // q rises to 52 MPa at eps 0.006, then grain failures halve it within 0.05 % of strain and the
+  // run ends (a breakdown) 0.1 % after the maximum: the gradual rule alone would not see it.
+  const auto q = [](double e) { return e < 0.006 ? 52e6 * e / 0.006 : 52e6 - 6e10 * (e - 0.006); };
+  const PeakWatch w = run_path(q, 0.007);
+  ASSERT_TRUE(w.past_peak);
+  EXPECT_NEAR(w.q_max, 52e6, 1e3);
+  // A fall to 60 % of the maximum within that strain is not yet a collapse.
+  EXPECT_FALSE(run_path([](double e) { return e < 0.006 ? 52e6 * e / 0.006 : 31.2e6; }, 0.007).past_peak);
+}
+
+TEST(PeakRule, ReloadingAfterAnUnloadIsNoPeak) {
+  // Cyclic loading: to 40 MPa at eps 0.005, unloaded (not watched) to 2 MPa at a permanent strain
+  // of 0.003, reloaded stiffer: the reload starts far below half the maximum, short of its strain.
+  PeakWatch w;
+  w.confining = kPc;
+  for (double e = 0.0; e <= 0.005; e += kStep) w.observe(40e6 * e / 0.005, e);
+  for (double e = 0.003; e <= 0.0055; e += kStep) w.observe(2e6 + 38e6 * (e - 0.003) / 0.002, e);
+  EXPECT_FALSE(w.past_peak);
+  EXPECT_NEAR(w.q_max, 40e6 + 38e6 * 0.0005 / 0.002, 2e5);
+}
+
+}  // namespace peak_rule
