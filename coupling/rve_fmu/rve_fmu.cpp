@@ -51,7 +51,7 @@ enum class Vr : std::uint32_t {
   // parameters: quasi-static numerics
   time_step_safety, density_scaling, strain_rate_per_s, max_inertial_number, equilibrium_unbalanced_ratio,
   breakdown_removed_fraction, threads, use_cache, equilibrium_stress_tolerance, wall_ramp_steps,
-  step_max_inertial_number, step_equilibrium_unbalanced_ratio,
+  step_max_inertial_number, step_equilibrium_unbalanced_ratio, shear_form,
   // inputs
   eps_zz = 100, eps_xx, eps_yy, sigma_xx_target_MPa, sigma_yy_target_MPa,
   // outputs
@@ -125,6 +125,7 @@ const Variable kVariables[] = {
     parameter_of(Vr::wall_ramp_steps, numerics::wall_ramp_steps, Type::integer),
     parameter_of(Vr::step_max_inertial_number, point::step_max_inertial_number),
     parameter_of(Vr::step_equilibrium_unbalanced_ratio, point::step_equilibrium_unbalanced_ratio),
+    parameter_of(Vr::shear_form, material::shear_form, Type::integer),
 
     input(Vr::eps_zz, schema::eps_zz, 0.0),
     input(Vr::eps_xx, "eps_xx", 0.0, "1", "target strain along x (lateral_mode 0)"),
@@ -200,6 +201,7 @@ sscm::rve_fmu::PointSettings settings_from(const sscm::fmi::Values& v) {
   s.wall_ramp_steps = static_cast<std::int64_t>(v.get(Vr::wall_ramp_steps));
   s.step_max_inertial_number = v.get(Vr::step_max_inertial_number);
   s.step_equilibrium_unbalanced_ratio = v.get(Vr::step_equilibrium_unbalanced_ratio);
+  s.shear_form = static_cast<std::int64_t>(v.get(Vr::shear_form));
   return s;
 }
 

@@ -67,6 +67,9 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
     for (const auto& entry : dem::contact::kSscmParameters)
       if (entry.table1) m.insert_or_assign(entry.paper->name, s.material.*entry.field);
   }
+  if (const auto bad = dem::check(dem::contact::sscm_parameter::shear_form, static_cast<double>(s.shear_form)))
+    throw dem::ParameterError(*bad, "RVE point");
+  root["material"].as_table()->insert_or_assign("shear", dem::to_string(static_cast<dem::ShearForm>(s.shear_form)));
   toml::table num;
   num.insert("time_step_safety", s.time_step_safety);
   num.insert("density_scaling", s.density_scaling);

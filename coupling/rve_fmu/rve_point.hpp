@@ -72,6 +72,8 @@ struct PointSettings {
   double sigma_h0_MPa = dem::rve::parameter::initial_lateral_MPa.default_value;
   bool correlated_material = false;  // true: every SSCM parameter from the porosity correlations
   dem::contact::PaperParams material;  // Table 1 units, as a case file's [material] gives them
+  // dem::ShearForm as its number (also with correlated_material)
+  std::int64_t shear_form = static_cast<std::int64_t>(dem::contact::sscm_parameter::shear_form.default_value);
   Lateral lateral = Lateral::fixed_strain;
   // Quasi-static numerics (dem::rve::Numerics defaults)
   double time_step_safety = dem::rve::Numerics{}.time_step_safety, density_scaling = dem::rve::Numerics{}.density_scaling,

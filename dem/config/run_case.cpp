@@ -212,7 +212,7 @@ Material read_material(TableReader& material, double porosity) {
     }
   }
   // Issue 10, items 1-2 (cases/lab/README.md, "Interpretation choices").
-  const std::string shear = material.string_or("shear", "total");
+  const std::string shear = material.string_or("shear", to_string(SscmParams{}.shear_form));
   // Default: the film thickness T_c (beyond it the film of one grain no longer reaches the other;
   // cases/lab/README.md, "Interpretation choices"); 0 resets on opening as before issue 10.
   // (A T_c out of range is reported by from_paper_units below, not as a retention.)

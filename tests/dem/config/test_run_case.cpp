@@ -513,22 +513,22 @@ TEST(RunCaseReject, TomlSyntaxError) {
 }
 
 // Issue 10, items 1-3: the shear form, the history retention distance and clay at the walls.
-// Defaults (cases/lab/README.md, "Interpretation choices"): total shear, the film kept within T_c
+// Defaults (cases/lab/README.md, "Interpretation choices"): incremental shear, the film kept within T_c
 // of an opening, no film at the walls; history_retention_um = 0 is the reset on opening.
 TEST(RunCaseFidelity, ShearRetentionAndWallClayKeys) {
   const RunCase plain = parse(std::string(kValid));
-  EXPECT_EQ(plain.particle_law.shear_form, dem::ShearForm::total);
+  EXPECT_EQ(plain.particle_law.shear_form, dem::ShearForm::incremental);
   EXPECT_EQ(plain.history_retention, plain.particle_law.T_c);
   EXPECT_EQ(plain.wall_law.T_c, 0.0);
   EXPECT_EQ(parse(replaced("mu = 0.30", "mu = 0.30\nhistory_retention_um = 0")).history_retention, 0.0);
-  const RunCase set = parse(replaced("mu = 0.30", "mu = 0.30\nshear = \"incremental_scaled\"\nhistory_retention_um = 5.2") +
+  const RunCase set = parse(replaced("mu = 0.30", "mu = 0.30\nshear = \"total\"\nhistory_retention_um = 5.2") +
                             "\n[walls]\nclay_film = true\n");
-  EXPECT_EQ(set.particle_law.shear_form, dem::ShearForm::incremental_scaled);
+  EXPECT_EQ(set.particle_law.shear_form, dem::ShearForm::total);
   EXPECT_NEAR(set.history_retention, 5.2e-6, 1e-21);
   EXPECT_NEAR(set.wall_law.T_c, 5.2e-6, 1e-21);
   EXPECT_EQ(set.wall_law.K_IC, std::numeric_limits<double>::infinity());  // walls never crack grains
-  EXPECT_EQ(parse(replaced("mu = 0.30", "mu = 0.30\nshear = \"incremental\"")).particle_law.shear_form,
-            dem::ShearForm::incremental);
+  EXPECT_EQ(parse(replaced("mu = 0.30", "mu = 0.30\nshear = \"incremental_scaled\"")).particle_law.shear_form,
+            dem::ShearForm::incremental_scaled);
 }
 
 TEST(RunCaseReject, UnknownShearForm) {
