@@ -13,3 +13,6 @@ target_link_libraries(sscm-column PRIVATE sscm_reservoir CLI11::CLI11)
 # Its plot script, found beside the executable (bin/../share/sscm; dem/io/plot_script.hpp).
 sscm_share_file(${CMAKE_CURRENT_SOURCE_DIR}/plot_column.py)
 install(TARGETS sscm-column RUNTIME DESTINATION bin)
+# A study tool: one DEM point of a column checkpoint, stepped and watched (cases/study/point/).
+add_executable(sscm-point-hold apps/sscm_point_hold.cpp)
+target_link_libraries(sscm-point-hold PRIVATE sscm_reservoir CLI11::CLI11)

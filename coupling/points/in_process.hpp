@@ -77,6 +77,12 @@ class RveMaterialPoint final : public MaterialPoint {
                                                            rve_fmu::PointLog log = {});
   std::string_view kind() const override { return "rve"; }
   const rve_fmu::RvePoint& point() const { return point_; }
+  /// The sample itself, to drive outside trial and commit (sscm-point-hold). The point no longer
+  /// holds its committed state afterwards: for tools that discard it.
+  rve_fmu::RvePoint& point_for_study() {
+    live_is_committed_ = false;
+    return point_;
+  }
   bool loaded_from_cache() const { return point_.loaded_from_cache(); }
 
  private:

@@ -128,6 +128,8 @@ class RvePoint {
   const std::string& reason() const { return reason_; }
   const dem::rve::RunCase& run_case() const { return rc_; }
   const dem::rve::Rve& rve() const { return *rve_; }
+  /// The sample, to drive directly (study tools; outputs() is not updated by such drives).
+  dem::rve::Rve& rve_for_study() { return *rve_; }
   /// Where the consolidated state was (or would be) cached.
   std::filesystem::path cache_file() const;
   bool loaded_from_cache() const { return from_cache_; }
