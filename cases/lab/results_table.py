@@ -54,12 +54,16 @@ def headline(r):
     return ""
 
 
-lines = ["| sample | case | status | result | broken grains | wall s |", "|---|---|---|---|---|---|"]
+# The shear form (a run from before issue 10 has no key: it used "total") and the cost in
+# particle-steps (wall seconds depend on what else the machine ran).
+lines = ["| sample | case | shear | status | result | broken grains | particle-steps | wall s |",
+         "|---|---|---|---|---|---|---|---|"]
 for f in sorted(glob.glob(os.path.join(root, "*", "*", "summary.json"))):
     s = json.load(open(f))
     sample = os.path.basename(os.path.dirname(os.path.dirname(f)))
     status = s["status"] + (f" (in {s['failed_stage']})" if s["status"] != "ok" else "")
-    lines.append(f"| {sample} | {s['case']} | {status} | {headline(s['results'])} | {s['broken_grains']} | {s['wall_seconds']:.0f} |")
+    lines.append(f"| {sample} | {s['case']} | {s.get('shear', 'total')} | {status} | {headline(s['results'])} | "
+                 f"{s['broken_grains']} | {s['particle_steps']:.3g} | {s['wall_seconds']:.0f} |")
 print("\n".join(lines))
 if into_readme:
     readme = os.path.join(os.path.dirname(os.path.abspath(__file__)), "README.md")

@@ -242,12 +242,7 @@ bool RvePoint::step(const PointTargets& t) {
   // kDriftWindowSteps: how far they moved is what a refusal reports (computed only then).
   std::deque<std::pair<std::int64_t, std::array<double, 3>>> history;
   const auto watch_drift = [&](const dem::rve::RveState& s) {
-    for (int k = 0; k < 3; ++k) {
-      const dem::rve::AxisTarget& a = stage.axis[k];
-      if (a.kind == dem::rve::AxisTarget::Kind::strain &&
-          std::abs(s.strain[k] - a.value) > 1e-12 * std::max(1.0, std::abs(a.value)))
-        return false;
-    }
+    if (!dem::rve::Rve::strain_axes_on_target(stage, s)) return false;
     history.emplace_back(s.steps, s.stress);
     while (history.size() > 2 && history[1].first <= s.steps - kDriftWindowSteps) history.pop_front();
     return false;  // never ends the step: equilibrium does

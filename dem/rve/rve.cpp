@@ -60,9 +60,6 @@ constexpr std::int64_t kTimeStepAdaptEvery = 50;
 constexpr double kTimeStepGrowth = 1.05;
 // Steps between calls of the progress callback.
 constexpr std::int64_t kProgressEvery = 2000;
-// Strain within which a strain-controlled axis is at its target (relative to max(1, |target|)
-// on arrival): the round-off of the landing step, far below any strain a case asks for.
-constexpr double kLandingTolerance = 1e-12;
 
 // The speed of a strain-controlled wall on the trapezoidal profile of wall_ramp_steps = n (m/s):
 // it accelerates from rest at a = v_max / (n dt) and brakes at the same rate so as to come to
@@ -437,6 +434,16 @@ void Rve::run_block(Drive& d, std::int64_t steps) {
 }
 
 // Stops the walls of each strain-controlled axis that has reached (or passed) its target.
+bool Rve::strain_axes_on_target(const TargetStage& t, const RveState& s) {
+  for (int k = 0; k < 3; ++k) {
+    const AxisTarget& a = t.axis[k];
+    if (a.kind == AxisTarget::Kind::strain &&
+        std::abs(s.strain[k] - a.value) > kLandingTolerance * std::max(1.0, std::abs(a.value)))
+      return false;
+  }
+  return true;
+}
+
 void Rve::stop_arrived_axes(Drive& d) {
   if (d.holding) return;
   SscmEngine& e = *engine_;

@@ -76,6 +76,12 @@ class Rve {
   using StopFn = std::function<bool(const RveState&)>;
   using ProgressFn = std::function<void(const RveState&)>;
 
+  /// Strain within which a strain-controlled axis is at its target (relative to max(1, |target|)
+  /// on arrival): the round-off of the landing step, far below any strain a case asks for.
+  static constexpr double kLandingTolerance = 1e-12;
+  /// Whether every strain-controlled axis of `t` is on its target in `s` (kLandingTolerance).
+  static bool strain_axes_on_target(const TargetStage& t, const RveState& s);
+
   /// Generates the sample of `rc` (seeded), sets the reference gaps (force-free start).
   explicit Rve(const RunCase& rc);
 

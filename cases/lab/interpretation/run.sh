@@ -4,13 +4,16 @@
 # sample's porosity and grain sizes), each with one option changed, run one at a time with one
 # thread into OUT (default out/interpretation), then compare.py prints the table.
 #   cases/lab/interpretation/run.sh [VARIANT ...]   (default: all eleven, ~30 min on one core)
-# Env: SSCM_BIN (build/bin/sscm-rve), SSCM_OUT.
+# Env: SSCM_BIN (build/bin/sscm-rve), SSCM_OUT, SSCM_SIZE (0.6; 1.0 runs the full samples).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 bin=${SSCM_BIN:-build/bin/sscm-rve}
 out=${SSCM_OUT:-out/interpretation}
 mkdir -p "$out/cases"
-sed 's/^size_factor = 1.0 .*/size_factor = 0.6/' cases/lab/phi215/sample.toml > "$out/cases/sample.toml"
+size=${SSCM_SIZE:-0.6}
+[[ $size =~ ^[0-9]*\.?[0-9]+$ ]] || { echo "run.sh: SSCM_SIZE must be a positive number; got '$size'"; exit 2; }
+sed "s/^size_factor = 1.0 .*/size_factor = $size/" cases/lab/phi215/sample.toml > "$out/cases/sample.toml"
+grep -q "^size_factor = $size" "$out/cases/sample.toml" || { echo "run.sh: no size_factor line to change in phi215/sample.toml"; exit 2; }
 sed 's/^seed = 1/seed = 2/' "$out/cases/sample.toml" > "$out/cases/sample_s2.toml"
 # variant NAME CASE "[material] lines;separated;by;semicolons" "[walls] lines"
 variant() {

@@ -331,3 +331,27 @@ TEST(RveControl, WallRampStartsFromRestAndLandsOnTheTarget) {
 
 }  // namespace
 }  // namespace dem::rve
+
+namespace dem::rve {
+namespace {
+
+// The landing predicate the RVE's strain steps end on (and the point's drift watch uses).
+TEST(RveControl, StrainAxesOnTargetWithinTheLandingToleranceOnly) {
+  TargetStage t;
+  t.axis[0] = {AxisTarget::Kind::stress, 22e6};  // stress axes do not count
+  t.axis[1] = {AxisTarget::Kind::strain, 0.0};
+  t.axis[2] = {AxisTarget::Kind::strain, 2e-3};
+  RveState s;
+  s.strain = {0.5, 0.0, 2e-3};
+  EXPECT_TRUE(Rve::strain_axes_on_target(t, s));
+  s.strain[2] = 2e-3 + 0.5 * Rve::kLandingTolerance;
+  EXPECT_TRUE(Rve::strain_axes_on_target(t, s));
+  s.strain[2] = 2e-3 + 1e-9;  // a thousand times the tolerance: still moving
+  EXPECT_FALSE(Rve::strain_axes_on_target(t, s));
+  s.strain[2] = 2e-3;
+  s.strain[1] = -3.0 * Rve::kLandingTolerance;
+  EXPECT_FALSE(Rve::strain_axes_on_target(t, s));
+}
+
+}  // namespace
+}  // namespace dem::rve
