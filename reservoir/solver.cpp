@@ -76,6 +76,7 @@ struct ColumnSolver::Impl {
   std::vector<double> class_sigma0_Pa;        // sigma'_c(0): each point's stress at the in-situ state
   std::vector<double> class_sigma_h0_Pa;
   std::vector<double> class_tangent_Pa;       // the committed tangents (fallback for a bad trial tangent)
+  std::vector<double> class_offset_tangent_Pa;  // T_c of the cells' offsets: the in-situ tangent, fixed
   std::vector<StepRecord> records;
   std::size_t next_planned = 0;               // index into plan of the next target
   int steps_done = 0;                         // converged steps, all runs (restart included)
@@ -268,7 +269,7 @@ struct ColumnSolver::Impl {
       const Cell& cell = geometry.cells[i];
       const auto k = static_cast<std::size_t>(cell.point_class);
       sigma_eff[i] = class_data[k * f_count + f_sigma_v] + (cell.sigma_v0_eff_Pa - class_sigma0_Pa[k]) +
-                     class_tangent(k) * (eps_cell[i] - eps_class[k]);
+                     class_offset_tangent_Pa[k] * (eps_cell[i] - eps_class[k]);
       if (sigma_h) (*sigma_h)[i] = class_data[k * f_count + f_sigma_h] + (cell.sigma_h0_eff_Pa - class_sigma_h0_Pa[k]);
     }
   }
@@ -415,6 +416,7 @@ struct ColumnSolver::Impl {
       class_sigma_h0_Pa.resize(classes.size());
       for (std::size_t k = 0; k < classes.size(); ++k) {
         class_sigma0_Pa[k] = all[3 * k];
+        class_offset_tangent_Pa.push_back(class_tangent_Pa[k]);
         class_sigma_h0_Pa[k] = all[3 * k + 1];
       }
     }
@@ -725,6 +727,7 @@ struct ColumnSolver::Impl {
       f.write_array("/", "class_sigma0", class_sigma0_Pa, {}, "Pa");
       f.write_array("/", "class_sigma_h0", class_sigma_h0_Pa, {}, "Pa");
       f.write_array("/", "class_tangent", class_tangent_Pa, {}, "Pa");
+      f.write_array("/", "class_offset_tangent", class_offset_tangent_Pa, {}, "Pa");
       write_records(f, "/records");
       for (std::size_t k = 0; k < classes.size(); ++k) f.write_bytes("/points", fmt::format("{:06d}", k), bytes[k]);
       f.close();
@@ -748,6 +751,7 @@ struct ColumnSolver::Impl {
     class_sigma0_Pa = f.read_doubles("/class_sigma0");
     class_sigma_h0_Pa = f.read_doubles("/class_sigma_h0");
     class_tangent_Pa = f.read_doubles("/class_tangent");
+    class_offset_tangent_Pa = f.read_doubles("/class_offset_tangent");
     // Records.
     const auto day = f.read_doubles("/records/day");
     const auto p = f.read_doubles("/records/reservoir_pressure");

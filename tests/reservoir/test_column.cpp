@@ -297,6 +297,46 @@ TEST(ColumnSolver, RefusedTrialsCutTheStepAndTheRunCompletes) {
   EXPECT_NEAR(r.total_compaction_m, expected, 1e-12 * expected);
 }
 
+// Cells that share one point differ from it by T_c0 (eps_i - eps_c), T_c0 the point's in-situ
+// tangent held for the run. A linear law whose reported trial tangent scatters by +-20 % (as a
+// DEM secant does) must still give every cell its own closed form eps_i = C alpha dp_i: the
+// scatter may slow Newton (it is in the Jacobian) but not move the answer. With the trial's
+// tangent in the offsets, the offset strains (sigma_i - sigma_c) / T would scatter with it.
+TEST(ColumnSolver, SharedClassOffsetsDoNotFollowANoisyTangent) {
+  const auto dir = scratch("shared_noisy_tangent");
+  const double compliance = 1e-10;  // 1/Pa
+  PointMaker noisy = [=](const coupling::PointSpec& spec) -> std::unique_ptr<coupling::MaterialPoint> {
+    coupling::Response in_situ;
+    in_situ.sigma_v_Pa = spec.in_situ.sigma_v0_MPa * 1e6;
+    in_situ.sigma_h_Pa = spec.in_situ.sigma_h0_MPa * 1e6;
+    in_situ.tangent_Pa = 1.0 / compliance;
+    auto law = [=](double eps, double, double, const coupling::Trial& committed) {
+      coupling::Trial t;
+      t.response = committed.response;
+      t.response.sigma_v_Pa = in_situ.sigma_v_Pa + eps / compliance;
+      t.response.tangent_Pa = (1.0 + 0.2 * std::sin(3.1e6 * eps)) / compliance;
+      return t;
+    };
+    return std::make_unique<coupling::MockMaterialPoint>(law, in_situ);
+  };
+  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 250\nmax_step_bar = 50",
+                           "kind = \"linear\"\nclass_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10", 6,
+                           "[solver]\nresidual_atol_kPa = 1e-6\n");
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"), noisy);
+  ASSERT_EQ(s.classes().size(), 1u) << "the six blocks share one point";
+  const RunSummary r = s.run();
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const ColumnGeometry& g = s.geometry();
+  std::vector<double> eps;
+  for (const auto& row : csv_rows(dir / "out" / "compaction_log.csv")) eps.push_back(row[4]);
+  ASSERT_EQ(eps.size(), g.cells.size());
+  for (std::size_t i = 0; i < g.cells.size(); ++i) {
+    const double expected = compliance * (g.pore_pressure_Pa(i, 350e5) - g.pore_pressure_Pa(i, 100e5));
+    // 1e-6 kPa of residual over 1e10 Pa is a strain of 1e-13 (4e-11 relative): 1e-9 is ample.
+    EXPECT_NEAR(eps[i], expected, 1e-9 * expected) << i;
+  }
+}
+
 TEST(ColumnSolver, MaterialFailureStopsTheRunNamingTheCell) {
   const auto dir = scratch("failure");
   ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 20", "kind = \"linear\"", 3);
