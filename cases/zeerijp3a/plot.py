@@ -2,7 +2,8 @@
 """Figures of the Zeerijp-3a column: python3 cases/zeerijp3a/plot.py OUT [--field FIELD.csv] [--field-porosity LOG.csv]
 
 OUT holds one sscm-column run per material point: OUT/dem, OUT/linear, OUT/rticm (run.sh makes them;
-any may be missing). Writes OUT/compaction_log.png (depth against porosity, cumulative strain at the
+any may be missing), and DEM runs of other sample seeds as OUT/dem_s<k> (run.sh with SSCM_SEEDS), drawn
+dotted beside seed 1. Writes OUT/compaction_log.png (depth against porosity, cumulative strain at the
 end of the DSS window and strain per bar over it), OUT/rate_vs_porosity.png (strain per bar against
 porosity, with the lab-path rates of cases/lab/uniaxial_sweep/) and OUT/compaction_time.png (mean
 vertical strain of the column against time, with NAM's levelling-matched reservoir model at the
@@ -48,10 +49,15 @@ def main():
     out = Path(sys.argv[1])
     field = sys.argv[sys.argv.index("--field") + 1] if "--field" in sys.argv else None
     field_phi = sys.argv[sys.argv.index("--field-porosity") + 1] if "--field-porosity" in sys.argv else None
-    runs = {k: read(out / k / "compaction_log.csv") for k in STYLE if (out / k / "compaction_log.csv").exists()}
+    style = dict(STYLE)
+    for d in sorted(out.glob("dem_s*")):
+        if d.name[len("dem_s"):].isdigit():
+            style[d.name] = ("C0", f"DEM, sample seed {d.name[len('dem_s'):]}")
+    dash = {k: (":" if k.startswith("dem_s") else "-") for k in style}
+    runs = {k: read(out / k / "compaction_log.csv") for k in style if (out / k / "compaction_log.csv").exists()}
     # A run that stopped before the window's end has no window rate: its "strain per bar" is over
     # the steps it took, and its label says so.
-    names = {k: STYLE[k][1] + ("" if not any("window not reached" in c for c in runs[k][0]) else
+    names = {k: style[k][1] + ("" if not any("window not reached" in c for c in runs[k][0]) else
                                " (stopped before the window: mean rate of the run)") for k in runs}
     series = {k: read(out / k / "time_series.csv")[1] for k in runs}
     if not runs:
@@ -78,11 +84,11 @@ def main():
     ax[0].set_xlabel("porosity (-)")
     ax[0].set_ylabel("depth (m TVD)")
     for k, (c, r) in runs.items():
-        color, name = STYLE[k][0], names[k]
+        color, name = style[k][0], names[k]
         x, y = steps(top, bottom, [100 * v for v in col(r, "strain_at_window_end")])
-        ax[1].plot(x, y, color=color, label=name)
+        ax[1].plot(x, y, color=color, ls=dash[k], label=name)
         x, y = steps(top, bottom, [1e5 * v for v in col(r, "strain_per_bar")])
-        ax[2].plot(x, y, color=color, label=name)
+        ax[2].plot(x, y, color=color, ls=dash[k], label=name)
         bad = [r2 for r2 in r if r2["status"] not in ("0", "0.0")]
         for r2 in bad:
             ax[2].axhspan(float(r2["depth_top_m"]), float(r2["depth_bottom_m"]), color=color, alpha=0.15)
@@ -109,8 +115,9 @@ def main():
     # --- strain per bar against porosity
     fig, a = plt.subplots(figsize=(7, 5))
     for k, (c, r) in runs.items():
-        color, name = STYLE[k][0], names[k]
-        a.plot(col(r, "porosity"), [1e5 * v for v in col(r, "strain_per_bar")], "o", color=color, ms=4, label=name)
+        color, name = style[k][0], names[k]
+        a.plot(col(r, "porosity"), [1e5 * v for v in col(r, "strain_per_bar")], "o" if dash[k] == "-" else "x",
+               color=color, ms=4, label=name)
     _, lab = read(HERE / "lab_path_rates.csv")
     a.errorbar(col(lab, "porosity"), [1e5 * v for v in col(lab, "strain_per_bar")],
                yerr=[1e5 * float(r["strain_per_bar"]) * float(r["scatter_fraction"]) for r in lab], fmt="s-", color="k",
@@ -133,8 +140,9 @@ def main():
     fig, a = plt.subplots(figsize=(8, 5))
     thickness = bottom[-1] - top[0]
     for k, ts in series.items():
-        color, name = STYLE[k]
+        color, name = style[k]
         a.plot(col(ts, "decimal_year"), [100 * v / thickness for v in col(ts, "total_compaction_m")], color=color,
+               ls=dash[k],
                label=f"{name}: {series[k][-1]['total_compaction_m'][:6]} m over {thickness:.0f} m")
     a.plot([t for t, _ in NAM_MODEL], [100 * c / NAM_THICKNESS for _, c in NAM_MODEL], "o", color="C3",
            label="NAM reservoir model, Zeerijp cell (levelling-matched)")
