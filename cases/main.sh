@@ -1,24 +1,12 @@
 #!/usr/bin/env bash
-# The main job (README, first command). For now the richest lab case that exists: the three
-# digital samples of Mehranpour et al. (2021) generated and plotted, and the uniaxial-strain
-# depletion of the 21.5 % sample (35 -> 67 MPa, the paper's Fig. 13/14 path) with its figure.
-# It becomes the Zeerijp-3a column once that exists. Outputs under out/ (override with SSCM_OUT).
+# The main job (README, first command): the Zeerijp-3a compaction column (cases/zeerijp3a/)
+# computed from the digital sandstone through NAM's pressure history, with the linear and RTiCM
+# points NAM and TNO use beside it, and its figures. The DEM samples run on two MPI ranks
+# (SSCM_MPI_RANKS); their consolidated states are cached ($SSCM_RVE_CACHE_DIR, else
+# ~/.cache/sscm/rve_fmu), so a second run skips the consolidation. Outputs under
+# OUT/zeerijp3a (OUT: $SSCM_OUT, default out). The lab samples: cases/lab/run_samples.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${SSCM_OUT:-out}
-[ -x build/bin/sscm-rve ] || { echo "main.sh: build first (see README.md)"; exit 1; }
-for sample in phi134 phi215 phi264; do
-  build/bin/sscm-rve pack cases/lab/$sample/sample.toml --out "$out/lab/$sample"
-  /usr/bin/python3 cases/lab/plot_packing.py "$out/lab/$sample"
-done
-/usr/bin/python3 cases/lab/samples_table.py "$out/lab" | tee "$out/lab/samples_table.md"
-build/bin/sscm-rve run cases/lab/phi215/uniaxial_depletion.toml --out "$out/lab/phi215/uniaxial_depletion"
-# The Zeerijp-3a column (cases/zeerijp3a/) with the two continuum points NAM and TNO use, through
-# NAM's pressure history (a few seconds); the DEM column joins when its window rate is resolved
-# (issue 13: cases/zeerijp3a/README.md).
 [ -x build/bin/sscm-column ] || { echo "main.sh: build first (see README.md)"; exit 1; }
-for kind in linear rticm; do
-  build/bin/sscm-column cases/zeerijp3a/column.toml --out "$out/zeerijp3a/$kind" --set material.kind=$kind \
-    --set material.class_porosity_width=0 --quiet --no-plot
-done
-/usr/bin/python3 cases/zeerijp3a/plot.py "$out/zeerijp3a"
+SSCM_MPI_RANKS=${SSCM_MPI_RANKS:-2} bash cases/zeerijp3a/run.sh cases/zeerijp3a/column.toml "$out/zeerijp3a"
