@@ -252,8 +252,10 @@ struct ColumnSolver::Impl {
     }
   }
 
-  // The tangent the Jacobian and the offsets use for class k: the trial's when it is a positive
-  // finite number, else the committed one (a DEM secant of a tiny step can be noise).
+  // The tangent the Jacobian uses for class k: the trial's when it is a positive finite number,
+  // else the committed one (a DEM secant of a tiny step can be noise). The cells' offsets use
+  // the fixed class_offset_tangent_Pa instead; the Jacobian's diagonal is then approximate
+  // (exact: w_i T_c + (1 - w_i) T_c0), which Newton tolerates.
   double class_tangent(std::size_t k) const {
     const double t = class_data[k * f_count + f_tangent];
     return std::isfinite(t) && t > 0.0 ? t : class_tangent_Pa[k];
@@ -751,6 +753,10 @@ struct ColumnSolver::Impl {
     class_sigma0_Pa = f.read_doubles("/class_sigma0");
     class_sigma_h0_Pa = f.read_doubles("/class_sigma_h0");
     class_tangent_Pa = f.read_doubles("/class_tangent");
+    if (!f.exists("/class_offset_tangent"))
+      throw std::runtime_error(fmt::format("--restart: {} was written by an older sscm-column (no /class_offset_tangent, "
+                                           "the fixed tangent of a class's offsets); run the case from its start",
+                                           path.string()));
     class_offset_tangent_Pa = f.read_doubles("/class_offset_tangent");
     // Records.
     const auto day = f.read_doubles("/records/day");

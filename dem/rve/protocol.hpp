@@ -13,6 +13,7 @@
 //   effective-stress increase (each equilibrium within the stress tolerance of its target);
 // - targets: a list of per-axis stress/strain/fixed stages.
 #pragma once
+#include <algorithm>
 #include <string>
 
 #include "dem/io/json.hpp"
@@ -32,9 +33,10 @@ ProtocolResult run_protocol(Rve& rve);
 // began. A maximum of q is a peak once q has fallen past it, either
 // - gradually: q is `drop_fraction` below its maximum after a further kPeakStrainBeyond of axial
 //   strain (so a servo's start-up transient, or a dip that recovers, is not a peak), or
-// - in a collapse: q has fallen below kCollapseFraction of its maximum, the sample has shortened
-//   past the strain of that maximum, and the maximum came after kPeakStrainBeyond of loading
-//   (grain failures can halve q within 0.1 % of strain, before a gradual rule could see it).
+// - in a collapse: q has fallen below kCollapseFraction of its maximum (or below the gradual
+//   rule's 1 - drop_fraction, if that is lower), the sample has shortened past the strain of that
+//   maximum, and the maximum came after kPeakStrainBeyond of loading (grain failures can halve q
+//   within 0.1 % of strain, before a gradual rule could see it).
 // Maxima below kPeakMinimumFraction of the confining stress are never peaks.
 struct PeakWatch {
   static constexpr double kPeakStrainBeyond = 0.002;
@@ -42,7 +44,7 @@ struct PeakWatch {
   static constexpr double kPeakMinimumFraction = 0.05;
 
   double confining = 0.0;
-  double drop_fraction = 0.05;
+  double drop_fraction = Protocol{}.peak_drop_fraction;
   double q_max = 0.0;
   double strain_at_max = 0.0;
   bool past_peak = false;
@@ -55,7 +57,8 @@ struct PeakWatch {
     if (past_peak || q_max <= kPeakMinimumFraction * confining) return;
     const double beyond = axial_strain - strain_at_max;
     const bool gradual = beyond > kPeakStrainBeyond && q < (1.0 - drop_fraction) * q_max;
-    const bool collapse = beyond > 0.0 && strain_at_max > kPeakStrainBeyond && q < kCollapseFraction * q_max;
+    const bool collapse = beyond > 0.0 && strain_at_max > kPeakStrainBeyond &&
+                          q < std::min(kCollapseFraction, 1.0 - drop_fraction) * q_max;
     past_peak = gradual || collapse;
   }
 };

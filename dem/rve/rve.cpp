@@ -433,7 +433,6 @@ void Rve::run_block(Drive& d, std::int64_t steps) {
   particle_steps_ += steps * static_cast<std::int64_t>(e.particles().size());
 }
 
-// Stops the walls of each strain-controlled axis that has reached (or passed) its target.
 bool Rve::strain_axes_on_target(const TargetStage& t, const RveState& s) {
   for (int k = 0; k < 3; ++k) {
     const AxisTarget& a = t.axis[k];
@@ -444,6 +443,7 @@ bool Rve::strain_axes_on_target(const TargetStage& t, const RveState& s) {
   return true;
 }
 
+// Stops the walls of each strain-controlled axis that has reached (or passed) its target.
 void Rve::stop_arrived_axes(Drive& d) {
   if (d.holding) return;
   SscmEngine& e = *engine_;

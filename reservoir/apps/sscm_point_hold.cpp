@@ -2,7 +2,7 @@
 // Restores the point of porosity class K from a column checkpoint (the case file and --set list
 // of the run that wrote it), applies an axial strain increment --deps with the lateral strains
 // held, and every --every time steps prints the wall stresses, the unbalanced-force ratio, the
-// kinetic energy, how many pair contacts sit at the Coulomb cap, and how many compacted their
+// kinetic energy, how many loaded pair contacts sit at the Coulomb cap (|F_t| >= 0.999 mu F_n), and how many compacted their
 // clay film (dT grew) or raised F_max since the last line with the summed dT growth; then the
 // status and the time steps the increment took (at most --steps). With --fresh N it
 // consolidates the class's sample afresh and takes N increments of --deps, one line each.
@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <exception>
+#include <stdexcept>
 #include <memory>
 #include <vector>
 
@@ -34,7 +35,7 @@ int run(int argc, char** argv) {
   int fresh = 0;
   std::vector<std::string> sets;
   app.add_option("case", case_path, "the column case file of the run")->required()->check(CLI::ExistingFile);
-  app.add_option("checkpoint", ckpt, "its checkpoint.h5 (not read with --fresh)")->required();
+  app.add_option("checkpoint", ckpt, "its checkpoint.h5 (required unless --fresh)");
   app.add_option("--class", klass, "porosity class (0-based, as /points/NNNNNN of the checkpoint)")->check(CLI::NonNegativeNumber);
   app.add_option("--deps", deps, "axial strain increment, shortening positive")->check(CLI::Range(-0.05, 0.05));
   app.add_option("--steps", max_steps, "at most this many time steps per increment")->check(CLI::PositiveNumber);
@@ -58,6 +59,7 @@ int run(int argc, char** argv) {
   if (fresh > 0) {
     mp = factory.make(classes.at(klass).spec);
   } else {
+    if (ckpt.empty()) throw std::runtime_error("a CHECKPOINT.h5 is required unless --fresh N is given");
     const auto f = dem::io::H5File::open_read(ckpt);
     mp = factory.restore(classes.at(klass).spec, f.read_bytes(fmt::format("/points/{:06d}", klass)));
   }
@@ -117,12 +119,12 @@ int run(int argc, char** argv) {
   snapshot(keys_prev, dT_prev, fmax_prev);
   long last = s0.steps;
   fmt::print("{:>8} {:>12} {:>12} {:>12} {:>9} {:>9} {:>7} {:>7} {:>7} {:>11} {:>7}\n", "steps", "sxx_kPa", "syy_kPa",
-             "szz_kPa", "ub", "I", "KE_nJ", "slide", "dTgrow", "sum_ddT_nm", "Fmax+");
+             "szz_kPa", "ub", "I", "KE_nJ", "capped", "dTgrow", "sum_ddT_nm", "Fmax+");
   auto stop = [&](const dem::rve::RveState& s) {
     if (s.steps - last < every && s.steps - s0.steps < max_steps) return false;
     last = s.steps;
     const auto& P = e.particles();
-    long sliding = 0, grow = 0, fup = 0;
+    long sliding = 0, loaded = 0, grow = 0, fup = 0;
     double sum_ddT = 0.0;
     std::size_t a = 0;
     std::vector<std::pair<int, int>> keys;
@@ -131,10 +133,12 @@ int run(int argc, char** argv) {
     for (std::size_t b = 0; b < keys.size(); ++b) {
       const auto& cc = e.contacts()[b];
       if (cc.closed) {
-        dem::Vec3 n = P.position[cc.j] - P.position[cc.i];
+        // The unit normal from j to i: the stored force on i is F_n n + F_t with F_n >= 0.
+        dem::Vec3 n = P.position[cc.i] - P.position[cc.j];
         n = n * (1.0 / dem::norm(n));
         const double fn = dem::dot(cc.force, n);
         const dem::Vec3 ft = cc.force - n * fn;
+        if (fn > 0.0) ++loaded;
         if (fn > 0.0 && dem::norm(ft) >= 0.999 * mu * fn) ++sliding;
       }
       while (a < keys_prev.size() && keys_prev[a] < keys[b]) ++a;
@@ -144,9 +148,9 @@ int run(int argc, char** argv) {
       }
     }
     keys_prev = keys, dT_prev = dT, fmax_prev = fm;
-    fmt::print("{:>8} {:>12.3f} {:>12.3f} {:>12.3f} {:>9.2e} {:>9.2e} {:>7.3f} {:>7} {:>7} {:>11.4f} {:>7}\n",
+    fmt::print("{:>8} {:>12.3f} {:>12.3f} {:>12.3f} {:>9.2e} {:>9.2e} {:>7.3f} {:>7} {:>7} {:>11.4f} {:>7}  ({} loaded pair contacts)\n",
                s.steps - s0.steps, s.stress[0] * 1e-3, s.stress[1] * 1e-3, s.stress[2] * 1e-3, s.unbalanced_force_ratio,
-               s.inertial_number, e.kinetic_energy() * 1e9, sliding, grow, sum_ddT * 1e9, fup);
+               s.inertial_number, e.kinetic_energy() * 1e9, sliding, grow, sum_ddT * 1e9, fup, loaded);
     std::fflush(stdout);
     return s.steps - s0.steps >= max_steps;
   };

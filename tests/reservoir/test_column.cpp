@@ -20,6 +20,7 @@
 #include "coupling/points/in_process.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
 #include "dem/config/case_error.hpp"
+#include "dem/contact/sscm_parameters.hpp"
 #include "dem/packing/parameters.hpp"
 #include "dem/rve/parameters.hpp"
 #include "reservoir/column_case.hpp"
@@ -93,7 +94,8 @@ TEST(ColumnCase, RveKeysTakeTheCaseFilesRanges) {
   const Bad bad[] = {{"threads", "257", dem::rve::parameter::threads},
                      {"size_factor", "0", dem::packing::parameter::size_factor},
                      {"seed", "-1", dem::packing::parameter::seed},
-                     {"step_equilibrium_unbalanced_ratio", "1", dem::rve::parameter::equilibrium_unbalanced_ratio}};
+                     {"step_equilibrium_unbalanced_ratio", "1", dem::rve::parameter::equilibrium_unbalanced_ratio},
+                     {"shear_form", "3", dem::contact::sscm_parameter::shear_form}};
   for (const Bad& b : bad) {
     try {
       (void)make_case(dir, kLinearHistory, "", std::string("kind = \"rve\"\n") + b.key + " = " + b.value);
@@ -355,11 +357,16 @@ TEST(ColumnSolver, MaterialFailureStopsTheRunNamingTheCell) {
   EXPECT_NEAR(r.total_compaction_m, expected, 1e-12 * expected);
 }
 
-TEST(ColumnSolver, RestartEqualsTheUninterruptedRun) {
-  const auto dir = scratch("restart");
+// Also with the four cells sharing one RTiCM point, whose tangent changes along the path: the
+// restarted run must take the class's offset tangent from the checkpoint (the in-situ one), not
+// from the point's committed state at the restart.
+class ColumnRestart : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ColumnRestart, EqualsTheUninterruptedRun) {
+  const auto dir = scratch(std::string("restart_") + (std::string(GetParam()).empty() ? "own" : "shared"));
   ColumnCase c = make_case(dir, "date,pressure_bar\n1965-01-01,350\n1980-06-01,300\n2000-01-01,180\n2015-01-01,100\n",
                            "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 10",
-                           "kind = \"rticm\"\nC_m_per_MPa = 1e-4", 4);
+                           std::string("kind = \"rticm\"\nC_m_per_MPa = 1e-4\n") + GetParam(), 4);
   {
     ColumnSolver full(c, PETSC_COMM_WORLD, quiet(dir / "full"));
     ASSERT_EQ(full.run().status, "ok");
@@ -381,6 +388,12 @@ TEST(ColumnSolver, RestartEqualsTheUninterruptedRun) {
   EXPECT_EQ(body(dir / "full" / "compaction_log.csv"), body(dir / "part" / "compaction_log.csv"));
   EXPECT_EQ(body(dir / "full" / "time_series.csv"), body(dir / "part" / "time_series.csv"));
 }
+
+INSTANTIATE_TEST_SUITE_P(ColumnSolver, ColumnRestart,
+                         ::testing::Values("", "class_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           return std::string(info.param).empty() ? "OwnPoints" : "SharedPoint";
+                         });
 
 }  // namespace
 }  // namespace sscm::reservoir

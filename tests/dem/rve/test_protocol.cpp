@@ -103,10 +103,13 @@ PeakWatch run_path(Q q, double eps_end) {
 }
 
 TEST(PeakRule, AGradualSofteningIsAPeakAfterTheStrainBeyondIt) {
-  // q rises to 50 MPa at eps 0.008 and softens 10 MPa per 1 % after it.
+  // q rises to 50 MPa at eps 0.008 and softens 10 MPa per 1 % after it: 5 % below the maximum
+  // from eps 0.0105, 0.2 % beyond it from 0.010. The run ends at 0.0108, where q is still 44 MPa,
+  // far above half the maximum: only the gradual rule can have fired.
   const auto q = [](double e) { return e < 0.008 ? 50e6 * e / 0.008 : 50e6 - 1e9 * (e - 0.008); };
-  const PeakWatch w = run_path(q, 0.05);
+  const PeakWatch w = run_path(q, 0.0108);
   ASSERT_TRUE(w.past_peak);
+  EXPECT_FALSE(run_path(q, 0.0104).past_peak) << "not yet 5 % below the maximum";
   EXPECT_NEAR(w.q_max, 50e6, 1e3);
   EXPECT_NEAR(w.strain_at_max, 0.008, kStep);
 }
@@ -134,6 +137,19 @@ TEST(PeakRule, ACollapseFasterThanTheStrainBeyondIsAPeak) {
   EXPECT_NEAR(w.q_max, 52e6, 1e3);
   // A fall to 60 % of the maximum within that strain is not yet a collapse.
   EXPECT_FALSE(run_path([](double e) { return e < 0.006 ? 52e6 * e / 0.006 : 31.2e6; }, 0.007).past_peak);
+}
+
+TEST(PeakRule, ALargeDropFractionIsNotOverriddenByTheCollapseRule) {
+  // drop_fraction 0.8: the gradual rule waits for q below 20 % of its maximum, so a fall to 40 %
+  // within 0.1 % of strain (a "collapse" at the default) is no peak yet; below 20 % it is.
+  const auto q = [](double e) { return e < 0.006 ? 52e6 * e / 0.006 : 20.8e6; };
+  PeakWatch w;
+  w.confining = kPc;
+  w.drop_fraction = 0.8;
+  for (double e = 0.0; e <= 0.007; e += kStep) w.observe(q(e), e);
+  EXPECT_FALSE(w.past_peak);
+  w.observe(10e6, 0.0071);
+  EXPECT_TRUE(w.past_peak);
 }
 
 TEST(PeakRule, ReloadingAfterAnUnloadIsNoPeak) {
