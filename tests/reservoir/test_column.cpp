@@ -66,6 +66,13 @@ ColumnCase make_case(const fs::path& dir, const std::string& history, const std:
   return parse_column_case(text, (dir / "column.toml").string(), dir);
 }
 
+// Each block's cumulative strain from a run's compaction_log.csv (column 5, 17 digits).
+std::vector<double> logged_strains(const fs::path& out) {
+  std::vector<double> eps;
+  for (const auto& row : csv_rows(out / "compaction_log.csv")) eps.push_back(row[4]);
+  return eps;
+}
+
 const char* kLinearHistory = "date,pressure_bar\n1965-01-01,350\n2015-01-01,100\n";
 
 TEST(ColumnLinear, UniformDepletionGivesTheClosedFormCompaction) {
@@ -182,8 +189,7 @@ TEST(ColumnLinear, EachCellFollowsItsOwnPressureDrop) {
   ASSERT_EQ(r.status, "ok") << r.message;
   const ColumnGeometry& g = s.geometry();
   // From the written log (17 significant digits), against the closed form per cell.
-  std::vector<double> eps;
-  for (const auto& row : csv_rows(dir / "out" / "compaction_log.csv")) eps.push_back(row[4]);
+  const std::vector<double> eps = logged_strains(dir / "out");
   ASSERT_EQ(eps.size(), g.cells.size());
   double previous = 0.0;
   for (std::size_t i = 0; i < g.cells.size(); ++i) {
@@ -329,8 +335,7 @@ TEST(ColumnSolver, SharedClassOffsetsDoNotFollowANoisyTangent) {
   const RunSummary r = s.run();
   ASSERT_EQ(r.status, "ok") << r.message;
   const ColumnGeometry& g = s.geometry();
-  std::vector<double> eps;
-  for (const auto& row : csv_rows(dir / "out" / "compaction_log.csv")) eps.push_back(row[4]);
+  const std::vector<double> eps = logged_strains(dir / "out");
   ASSERT_EQ(eps.size(), g.cells.size());
   for (std::size_t i = 0; i < g.cells.size(); ++i) {
     const double expected = compliance * (g.pore_pressure_Pa(i, 350e5) - g.pore_pressure_Pa(i, 100e5));
