@@ -418,9 +418,9 @@ struct ColumnSolver::Impl {
       class_sigma_h0_Pa.resize(classes.size());
       for (std::size_t k = 0; k < classes.size(); ++k) {
         class_sigma0_Pa[k] = all[3 * k];
-        class_offset_tangent_Pa.push_back(class_tangent_Pa[k]);
         class_sigma_h0_Pa[k] = all[3 * k + 1];
       }
+      class_offset_tangent_Pa = class_tangent_Pa;  // the in-situ tangents, held for the run
     }
   }
 

@@ -436,9 +436,7 @@ void Rve::run_block(Drive& d, std::int64_t steps) {
 bool Rve::strain_axes_on_target(const TargetStage& t, const RveState& s) {
   for (int k = 0; k < 3; ++k) {
     const AxisTarget& a = t.axis[k];
-    if (a.kind == AxisTarget::Kind::strain &&
-        std::abs(s.strain[k] - a.value) > kLandingTolerance * std::max(1.0, std::abs(a.value)))
-      return false;
+    if (a.kind == AxisTarget::Kind::strain && !strain_on_target(s.strain[k], a.value)) return false;
   }
   return true;
 }
@@ -452,8 +450,7 @@ void Rve::stop_arrived_axes(Drive& d) {
     const double target = d.targets.axis[k].value;
     const double now = strain(k);
     const double v = e.axis_control(k).inward_velocity;
-    if ((v > 0.0 && now >= target) || (v < 0.0 && now <= target) ||
-        std::abs(target - now) <= kLandingTolerance * std::max(1.0, std::abs(target))) {
+    if ((v > 0.0 && now >= target) || (v < 0.0 && now <= target) || strain_on_target(now, target)) {
       AxisControl c = e.axis_control(k);
       c.inward_velocity = 0.0;
       e.set_axis_control(k, c);

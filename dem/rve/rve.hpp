@@ -21,6 +21,8 @@
 // Grain failure (eq. 6): a contact whose crack in the indented grain reaches that grain's radius
 // is a critical crack; a grain with two critical cracks fails and is removed with its contacts.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <memory>
@@ -79,7 +81,11 @@ class Rve {
   /// Strain within which a strain-controlled axis is at its target (relative to max(1, |target|)
   /// on arrival): the round-off of the landing step, far below any strain a case asks for.
   static constexpr double kLandingTolerance = 1e-12;
-  /// Whether every strain-controlled axis of `t` is on its target in `s` (kLandingTolerance).
+  /// Whether a strain is on its target within kLandingTolerance.
+  static bool strain_on_target(double strain, double target) {
+    return std::abs(strain - target) <= kLandingTolerance * std::max(1.0, std::abs(target));
+  }
+  /// Whether every strain-controlled axis of `t` is on its target in `s` (strain_on_target).
   static bool strain_axes_on_target(const TargetStage& t, const RveState& s);
 
   /// Generates the sample of `rc` (seeded), sets the reference gaps (force-free start).

@@ -74,14 +74,20 @@ int run(int argc, char** argv) {
   fmt::print("class {} porosity {:.4f}, {} grains, dt {:.3e} s\n", klass, classes[klass].sample_porosity,
              e.particles().position.size(), e.time_step());
 
+  // One increment: the lateral strains held where they are, the axial one moved by deps.
+  const auto increment_from = [&](const dem::rve::RveState& a) {
+    dem::rve::TargetStage t;
+    for (int k = 0; k < 2; ++k) t.axis[k] = {dem::rve::AxisTarget::Kind::strain, a.strain[k]};
+    t.axis[2] = {dem::rve::AxisTarget::Kind::strain, a.strain[2] + deps};
+    return t;
+  };
+
   if (fresh > 0) {
     fmt::print("{:>4} {:>8} {:>4} {:>12} {:>12} {:>9} {:>9}\n", "step", "tsteps", "eq", "szz_kPa", "dszz_kPa", "ub", "sd_kPa");
     double szz_prev = rve.state().stress[2];
     for (int n = 1; n <= fresh; ++n) {
       const dem::rve::RveState a = rve.state();
-      dem::rve::TargetStage t;
-      for (int k = 0; k < 2; ++k) t.axis[k] = {dem::rve::AxisTarget::Kind::strain, a.strain[k]};
-      t.axis[2] = {dem::rve::AxisTarget::Kind::strain, a.strain[2] + deps};
+      const dem::rve::TargetStage t = increment_from(a);
       bool cut = false;
       std::vector<double> tail;
       const auto st = rve.drive(t, "fresh step", [&](const dem::rve::RveState& s) {
@@ -102,11 +108,9 @@ int run(int argc, char** argv) {
     return 0;
   }
   const dem::rve::RveState s0 = rve.state();
-  dem::rve::TargetStage t;
-  for (int k = 0; k < 2; ++k) t.axis[k] = {dem::rve::AxisTarget::Kind::strain, s0.strain[k]};
-  t.axis[2] = {dem::rve::AxisTarget::Kind::strain, s0.strain[2] + deps};
+  const dem::rve::TargetStage t = increment_from(s0);
 
-  std::vector<double> dT_prev(e.contacts().size(), 0.0), fmax_prev(e.contacts().size(), 0.0);
+  std::vector<double> dT_prev, fmax_prev;
   std::vector<std::pair<int, int>> keys_prev;
   auto snapshot = [&](std::vector<std::pair<int, int>>& keys, std::vector<double>& dT, std::vector<double>& fm) {
     keys.clear(), dT.clear(), fm.clear();
