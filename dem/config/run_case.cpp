@@ -180,7 +180,7 @@ struct Material {
   double history_retention = 0.0;  // m
 };
 
-// [material] shear: the keyword table of the shear-spring forms (geometry.hpp, ShearForm).
+// [material] shear: the keyword table of the shear-spring forms (shear_spring.hpp, ShearForm).
 constexpr std::array<std::pair<std::string_view, ShearForm>, 3> kShearForms{{
     {"total", ShearForm::total},
     {"incremental", ShearForm::incremental},

@@ -9,7 +9,7 @@
 #pragma once
 #include <cmath>
 
-#include "dem/contact/geometry.hpp"
+#include "dem/contact/shear_spring.hpp"
 
 namespace dem {
 

@@ -15,7 +15,7 @@
 // needs no exp, log or cbrt in the common case (the 21.5 % depletion case: 1.76x faster, see
 // cases/lab/README.md).
 //   Shear:  spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n, in the form the
-//           parameters choose (geometry.hpp, ShearForm): the total elongation (F_t = -k_s s, the
+//           parameters choose (shear_spring.hpp, ShearForm): the total elongation (F_t = -k_s s, the
 //           default) or PFC's incremental force (F_t += -k_s v_t dt), optionally scaled down when
 //           k_s falls so that no loop creates energy.
 // Opening (issue 10, item 1): while the grains are apart but within the engine's retention
@@ -29,7 +29,7 @@
 #include <cstdint>
 #include <numbers>
 
-#include "dem/contact/geometry.hpp"
+#include "dem/contact/shear_spring.hpp"
 #include "dem/contact/sscm_parameters.hpp"  // SscmParams: Table 1 and SI forms, ranges, validation
 
 namespace dem {
@@ -197,7 +197,7 @@ struct SscmLaw {
       out.history.shear_stiffness = 0.0;
       return out;
     }
-    // Shear spring with the Coulomb cap (geometry.hpp), stiffness k_el / k_r.
+    // Shear spring with the Coulomb cap (shear_spring.hpp), stiffness k_el / k_r.
     const double shear_stiffness = k_el / p.k_r;
     const ShearSpringStep shear =
         p.shear_form == ShearForm::total

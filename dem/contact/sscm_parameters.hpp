@@ -25,7 +25,7 @@
 #include <limits>
 #include <optional>
 
-#include "dem/contact/geometry.hpp"
+#include "dem/contact/shear_spring.hpp"
 #include "dem/core/parameter.hpp"
 
 namespace dem {
@@ -50,7 +50,7 @@ inline constexpr Parameter mu{"mu", "1", 0.30, kNonNegative, "inter-granular fri
 inline constexpr Parameter clay_reference_stress_MPa{
     "clay_reference_stress_MPa", "MPa", 1.0, kPositive,
     "stress unit of the clay law (eq. 3; 1 MPa in the paper)"};
-// The shear spring's form (ShearForm, geometry.hpp). Default 1, incremental (PFC's): the total
+// The shear spring's form (ShearForm, shear_spring.hpp). Default 1, incremental (PFC's): the total
 // form keeps some samples vibrating at fixed strain (no equilibrium in 40,000 steps where the
 // incremental forms need 500), and incremental_scaled makes the stress depend on the number of
 // steps a strain is applied in (-1.3 % from 1 to 40 steps); cases/lab/README.md,
@@ -99,7 +99,7 @@ struct SscmParams {
   /// Pa, > 0. The stress unit of the clay law (eq. 3 gives the clay stress in MPa, i.e. an implicit
   /// 1 MPa reference). Exposed only as a sensitivity parameter; the paper's value is the default.
   double clay_reference_stress = 1e6;
-  ShearForm shear_form =  // how the shear spring carries its force (geometry.hpp)
+  ShearForm shear_form =  // how the shear spring carries its force (shear_spring.hpp)
       static_cast<ShearForm>(static_cast<std::int64_t>(contact::sscm_parameter::shear_form.default_value));
 
   /// Table 1 units to SI (GPa, -, Table 1 C_el (x 1e-3 m), um, -, -, um, MPa sqrt(m), -, -, MPa).

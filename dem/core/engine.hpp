@@ -1,5 +1,5 @@
 // The DEM engine: spheres between six axis-aligned walls, any contact law that follows the
-// interface of dem/contact/geometry.hpp. One step is an ordered list of named stages
+// interface of dem/core/contact_law.hpp. One step is an ordered list of named stages
 // (STYLE.md item 3):
 //   kick_and_drift(); update_neighbours(); compute_contact_forces(); apply_walls();
 //   apply_local_damping(); kick(); update_servos();
@@ -28,7 +28,7 @@
 #include <omp.h>
 #endif
 
-#include "dem/contact/geometry.hpp"
+#include "dem/core/contact_law.hpp"
 #include "dem/core/box.hpp"
 #include "dem/core/neighbour.hpp"
 #include "dem/core/particles.hpp"

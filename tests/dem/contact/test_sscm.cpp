@@ -384,7 +384,7 @@ TEST(SscmContact, ShearSpringAndCoulombCap) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Shear forms (geometry.hpp, ShearForm; issue 10, item 2). Clay off, overlap 1 um as above:
+// Shear forms (shear_spring.hpp, ShearForm; issue 10, item 2). Clay off, overlap 1 um as above:
 // k_s = 7.1177e5 N/m, mu F_n = 0.20425 N.
 
 SscmParams with_shear(ShearForm form) {
