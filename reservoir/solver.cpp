@@ -15,6 +15,7 @@
 
 #include "coupling/points/factory.hpp"
 #include "coupling/points/point_set.hpp"
+#include "dem/config/case_error.hpp"
 #include "dem/io/csv.hpp"
 #include "dem/io/h5.hpp"
 #include "dem/io/json.hpp"

@@ -48,7 +48,7 @@ std::string read_text(const std::filesystem::path& f) {
 
 int pack(const std::filesystem::path& case_file, const std::filesystem::path& out, bool quiet) {
   using namespace dem;
-  const config::SampleSpec spec = config::load_sample(case_file);
+  const packing::SampleSpec spec = config::load_sample(case_file);
   packing::PackingSpec ps = packing::packing_spec(spec);
   const auto t0 = std::chrono::steady_clock::now();
   io::Progress progress("pack " + spec.name + ": relax", static_cast<double>(ps.relax_max_steps), quiet);

@@ -1,4 +1,5 @@
-// The digital sample of a run: what the packing generator builds.
+// The [sample] table of a case file, read into the packing layer's SampleSpec
+// (dem/packing/sample_spec.hpp): what the packing generator builds.
 //
 // Mehranpour et al. (2021), section 3.1: spheres with a uniform size distribution by number
 // between d_min and d_max fill a box (2.5 x 2.5 x 6.25 mm for the paper's samples, H:L = 2.5)
@@ -31,21 +32,11 @@
 #include <string>
 
 #include "dem/config/case_error.hpp"
+#include "dem/packing/sample_spec.hpp"
 
 namespace dem::config {
 
-struct SampleSpec {
-  std::string name;             // case name, used in output file names
-  double porosity;              // 1 - sum(sphere volume) / box volume (packing::parameter::porosity)
-  double d_min_m;               // smallest sphere diameter [m], > 0
-  double d_max_m;               // largest sphere diameter [m], >= d_min_m
-  std::array<double, 3> box_m;  // box sides x, y, z [m], size_factor applied, each >= 2 d_max_m
-  std::uint64_t seed;           // random seed of the generator
-  double density_kg_m3;         // grain density [kg/m^3]
-  // Generation numerics (not physics; defaults suit the paper's samples).
-  double relax_tolerance;  // relative overlap tolerance ending relaxation, in (0, 1)
-  int relax_max_steps;     // relaxation step limit, >= 1
-};
+using packing::SampleSpec;  // dem/packing/sample_spec.hpp
 
 // Builds and validates a SampleSpec from a parsed case file. `file` names the case file in
 // error messages and gives the default name (its folder's name). Throws CaseError on any

@@ -5,7 +5,7 @@
 
 namespace dem::packing {
 
-PackingSpec packing_spec(const config::SampleSpec& spec) {
+PackingSpec packing_spec(const SampleSpec& spec) {
   PackingSpec p;
   p.porosity = spec.porosity;
   p.d_min = spec.d_min_m;

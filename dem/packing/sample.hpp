@@ -5,12 +5,12 @@
 #pragma once
 #include <cstdint>
 
-#include "dem/config/sample.hpp"
+#include "dem/packing/sample_spec.hpp"
 #include "dem/packing/generator.hpp"
 
 namespace dem::packing {
 
-PackingSpec packing_spec(const config::SampleSpec& spec);
+PackingSpec packing_spec(const SampleSpec& spec);
 
 struct SampleStats {
   std::int64_t particles = 0;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "dem/config/sample.hpp"
+#include "dem/packing/sample_spec.hpp"
 #include "dem/contact/sscm.hpp"
 #include "dem/rve/parameters.hpp"
 
@@ -101,7 +101,7 @@ struct RunCase {
   std::filesystem::path file;     // the case file
   std::string name;               // case name (file stem)
   std::string text;               // the case file's text, copied into outputs
-  config::SampleSpec sample;
+  packing::SampleSpec sample;
   SscmParams particle_law;        // particle-particle
   SscmParams wall_law;            // sphere-wall: elastic part of the particle law, mu = wall friction, no failure;
                                   //   no clay unless [walls] clay_film = true (then the particle law's film)
