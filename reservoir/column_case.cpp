@@ -194,8 +194,9 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
                           top_m + static_cast<double>(i + 1) * h, phi});
     c.porosity_source = "uniform";
   }
-  c.grain_density_kg_m3 = col.number_or("grain_density_kg_m3", 2650.0, "kg/m3");
-  col.check_range("grain_density_kg_m3", c.grain_density_kg_m3, 0.0, 2.0e4, true, true);
+  // The grain density's default and interval are the sample files' (dem/packing/parameters.hpp).
+  c.grain_density_kg_m3 = col.number_or("grain_density_kg_m3", dem::packing::parameter::kQuartzDensityKgM3, "kg/m3");
+  col.check_range("grain_density_kg_m3", c.grain_density_kg_m3, dem::packing::parameter::kGrainDensityKgM3);
   if (col_table.contains("bulk_density_kg_m3")) {
     c.bulk_density_kg_m3 = col.number("bulk_density_kg_m3", "kg/m3");
     col.check_range("bulk_density_kg_m3", *c.bulk_density_kg_m3, 0.0, 2.0e4, false, true);

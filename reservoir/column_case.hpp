@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "coupling/points/factory.hpp"
+#include "dem/packing/parameters.hpp"
 
 namespace sscm::reservoir {
 
@@ -44,7 +45,7 @@ struct ColumnCase {
   // [column]
   std::vector<Block> blocks;         // top to bottom, contiguous
   std::string porosity_source;       // "uniform" or the log file
-  double grain_density_kg_m3 = 2650.0;
+  double grain_density_kg_m3 = dem::packing::parameter::kQuartzDensityKgM3;
   std::optional<double> bulk_density_kg_m3;  // overrides (1 - phi) rho_grain + phi rho_fluid
   double biot = 1.0;                 // alpha in sigma' = sigma - alpha p
 

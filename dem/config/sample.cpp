@@ -49,7 +49,7 @@ SampleSpec parse_sample(const toml::table& root, const std::string& file) {
   const std::vector<double> box_mm = sample.numbers("box_mm", 3, "millimetres");
   const double size_factor = sample.number_or(parameter::size_factor);
   const std::int64_t seed = sample.integer_or(parameter::seed);
-  const double density_kg_m3 = sample.number_or("density_kg_m3", 2650.0, "kg/m^3");
+  const double density_kg_m3 = sample.number_or(parameter::density_kg_m3);
   const double relax_tolerance = generation.number_or("relax_tolerance", 1e-2);
   const std::int64_t relax_max_steps = generation.integer_or("relax_max_steps", 30000);
   sample.finish();
@@ -87,7 +87,7 @@ SampleSpec parse_sample(const toml::table& root, const std::string& file) {
     }
   }
   sample.check_range(parameter::seed, static_cast<double>(seed));
-  sample.check_range("density_kg_m3", density_kg_m3, 0.0, 1e5, true, true);
+  sample.check_range(parameter::density_kg_m3, density_kg_m3);
   generation.check_range("relax_tolerance", relax_tolerance, 0.0, 1.0, true, true);
   generation.check_range("relax_max_steps", static_cast<double>(relax_max_steps), 1.0,
                          static_cast<double>(INT_MAX), false, false);

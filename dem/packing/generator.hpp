@@ -4,6 +4,7 @@
 // spread evenly, then every overlap present is cancelled by a per-pair reference gap so the
 // sample starts force-free. Deterministic for a seed.
 #pragma once
+#include "dem/packing/parameters.hpp"
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -18,7 +19,7 @@ struct PackingSpec {
   double d_min = 110e-6, d_max = 300e-6; // m, 0 < d_min <= d_max
   std::array<double, 3> box{2.5e-3, 2.5e-3, 6.25e-3};  // m
   std::uint64_t seed = 1;
-  double density = 2650.0;               // kg/m^3
+  double density = parameter::kQuartzDensityKgM3;  // kg/m^3
   double relax_tolerance = 1e-2;         // unbalanced-force ratio that ends the relaxation
   std::int64_t relax_max_steps = 30000;
 };

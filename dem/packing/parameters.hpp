@@ -36,4 +36,14 @@ inline constexpr Parameter size_factor{
 inline constexpr Parameter seed{
     "seed", "", 1.0, {0.0, 2147483647.0, false, false}, "random seed of the packing"};
 
+/// Grain density, kg/m^3; default quartz (2650), the mineral of the Slochteren sandstone's grains.
+/// 500: lighter than any rock-forming mineral and than polymer analogue grains (~1000); it also
+/// catches a density written in g/cm^3 (2.65). 25000: above osmium (22,590), the densest element.
+/// The sample files' density_kg_m3 and the column's grain_density_kg_m3 (the rock's weight) share
+/// the interval and the default.
+inline constexpr Interval kGrainDensityKgM3{500.0, 25000.0, false, false};
+inline constexpr double kQuartzDensityKgM3 = 2650.0;
+inline constexpr Parameter density_kg_m3{"density_kg_m3", "kg/m3", kQuartzDensityKgM3, kGrainDensityKgM3,
+                                         "grain density"};
+
 }  // namespace dem::packing::parameter

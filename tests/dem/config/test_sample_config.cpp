@@ -221,6 +221,13 @@ TEST(SampleSpecReject, WrongUnitSuffixOnDensity) {
                          "did you mean density_kg_m3? densities are in kg/m^3");
 }
 
+// A density in g/cm^3 under the kg/m^3 key is caught by the range (dem/packing/parameters.hpp),
+// and the column's grain_density_kg_m3 shares it (tests/reservoir).
+TEST(SampleSpecReject, DensityInGramsPerCubicCentimetre) {
+  const CaseError error = rejection(replaced("density_kg_m3 = 2650.0", "density_kg_m3 = 2.65"));
+  expect_one_line_naming(error, "sample.density_kg_m3", "must be in [500, 25000]; got 2.65");
+}
+
 TEST(SampleSpecReject, UnknownKey) {
   const CaseError error = rejection(replaced("seed = 1", "seed = 1\ncolour = \"red\""));
   expect_one_line_naming(error, "sample.colour", "unknown key");
