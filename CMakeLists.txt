@@ -65,6 +65,19 @@ add_subdirectory(dem)
 add_subdirectory(coupling)
 add_subdirectory(reservoir)
 
+# The layer check (cmake/layers.cmake): every project #include obeys the layer graph, or the
+# build fails naming the file and line. Reruns whenever a source file changes.
+file(GLOB_RECURSE SSCM_LAYERED_SOURCES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/dem/*.hpp ${PROJECT_SOURCE_DIR}/dem/*.cpp ${PROJECT_SOURCE_DIR}/dem/*.h
+  ${PROJECT_SOURCE_DIR}/coupling/*.hpp ${PROJECT_SOURCE_DIR}/coupling/*.cpp ${PROJECT_SOURCE_DIR}/coupling/*.h
+  ${PROJECT_SOURCE_DIR}/reservoir/*.hpp ${PROJECT_SOURCE_DIR}/reservoir/*.cpp ${PROJECT_SOURCE_DIR}/reservoir/*.h)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/layers.ok
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSTAMP=${CMAKE_BINARY_DIR}/layers.ok
+          -P ${PROJECT_SOURCE_DIR}/cmake/layers.cmake
+  DEPENDS ${SSCM_LAYERED_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/layers.cmake
+  COMMENT "layer check (cmake/layers.cmake)" VERBATIM)
+add_custom_target(sscm_layer_check ALL DEPENDS ${CMAKE_BINARY_DIR}/layers.ok)
+
 include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)

@@ -17,11 +17,23 @@ sscm_test(test_dem_core
   dem/core/test_determinism.cpp
   dem/core/test_history_retention.cpp)
 sscm_test(test_dem_config dem/config/test_sample_config.cpp dem/config/test_run_case.cpp)
+sscm_test(test_dem_common dem/common/test_common.cpp)
 sscm_test(test_dem_io dem/io/test_io.cpp dem/io/test_json.cpp dem/io/test_plot_script.cpp)
 sscm_test(test_dem_packing dem/packing/test_packing.cpp)
 sscm_test(test_dem_contact dem/contact/test_sscm.cpp dem/contact/test_correlations.cpp)
 sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp dem/rve/test_protocol.cpp
   dem/rve/test_output.cpp)
+
+# The layers (cmake/layers.cmake): the repository passes its check, and planted back-edges fail it.
+add_test(NAME layer_check_names_back_edges
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/layer_check
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/layer_check.cmake)
+# The surrogate FMUs' binaries need only the C and C++ runtime: nothing of the DEM comes with them.
+foreach(fmu sscm_linear sscm_rticm)
+  add_test(NAME fmu_${fmu}_needs_only_the_runtime
+    COMMAND ${CMAKE_COMMAND} -DREADELF=${CMAKE_READELF} -DSO=$<TARGET_FILE:${fmu}>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/runtime_only.cmake)
+endforeach()
 
 # Command-line behaviour: a bad case file gives one clear line naming the key, and exit 1.
 foreach(bad missing_key wrong_unit porosity_range dmin_gt_dmax)

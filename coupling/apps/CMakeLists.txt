@@ -1,6 +1,6 @@
 # sscm-fmu-run: a short FMI 2.0 master over the importer.
 add_executable(sscm-fmu-run sscm_fmu_run.cpp)
-target_link_libraries(sscm-fmu-run PRIVATE sscm_points fmt::fmt CLI11::CLI11)
+target_link_libraries(sscm-fmu-run PRIVATE sscm_points sscm_io fmt::fmt CLI11::CLI11)
 
 # sscm-point-bench: per-call cost of a material point in process and through its FMU (not a test).
 add_executable(sscm-point-bench sscm_point_bench.cpp)

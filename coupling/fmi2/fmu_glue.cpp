@@ -34,7 +34,7 @@
 #include "coupling/fmi2/fmi2_abi.h"
 #include "coupling/fmi2/model.hpp"
 #include "coupling/fmi2/xml_writer.hpp"
-#include "dem/io/binary.hpp"
+#include "dem/common/binary.hpp"
 
 #define SSCM_FMI2_EXPORT extern "C" __attribute__((visibility("default")))
 
@@ -425,7 +425,7 @@ class Instance {
   std::vector<std::byte> serialize(fmi2FMUstate state, const char* fn) const {
     require(any_live, fn);
     const SavedState& s = *owned(state, fn);
-    dem::io::ByteWriter w;
+    dem::common::ByteWriter w;
     for (char c : state_magic) w.put(c);
     w.put_string(guid_);
     w.put(static_cast<std::uint32_t>(s.phase));
@@ -448,7 +448,7 @@ class Instance {
     if (*state != nullptr) owned(*state, "fmi2DeSerializeFMUstate");
     auto s = std::make_unique<SavedState>();
     try {
-      dem::io::ByteReader r(std::span(reinterpret_cast<const std::byte*>(bytes), size));
+      dem::common::ByteReader r(std::span(reinterpret_cast<const std::byte*>(bytes), size));
       for (char c : state_magic)
         if (r.get<char>() != c) throw Misuse("fmi2DeSerializeFMUstate: not a serialized sscm FMU state");
       if (r.get_string() != guid_) throw Misuse("fmi2DeSerializeFMUstate: state of another FMU (guid differs)");

@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <string>
 
-#include "dem/io/hash.hpp"
+#include "dem/common/hash.hpp"
 
 namespace sscm::fmi {
 
@@ -64,8 +64,8 @@ std::string model_guid(const ModelInfo& info) {
             number_text(v.min) + "|" + number_text(v.max) + "\n";
   }
   // Two independent passes (different offset bases), each finalised.
-  const std::uint64_t a = mix(dem::io::fnv1a(text));
-  const std::uint64_t b = mix(dem::io::fnv1a(text, 0x84222325cbf29ce4ULL) ^ a);
+  const std::uint64_t a = mix(dem::common::fnv1a(text));
+  const std::uint64_t b = mix(dem::common::fnv1a(text, 0x84222325cbf29ce4ULL) ^ a);
   char buf[40];
   std::snprintf(buf, sizeof buf, "{%08x-%04x-%04x-%04x-%012llx}", static_cast<unsigned>(a >> 32),
                 static_cast<unsigned>((a >> 16) & 0xffff), static_cast<unsigned>(a & 0xffff),

@@ -5,6 +5,7 @@
 add_library(sscm_point_core STATIC material_point.cpp)
 target_include_directories(sscm_point_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(sscm_point_core PUBLIC cxx_std_20)
+target_link_libraries(sscm_point_core PUBLIC sscm_common)
 
 find_package(Threads REQUIRED)
 add_library(sscm_points STATIC fmu_point.cpp in_process.cpp factory.cpp point_set.cpp)

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "coupling/surrogates/uniaxial.hpp"
-#include "dem/io/binary.hpp"
+#include "dem/common/binary.hpp"
 
 namespace sscm::coupling {
 namespace {
@@ -106,7 +106,7 @@ Trial RticmPoint::run_trial(double eps, double, double dt_s) {
 }
 
 std::vector<std::byte> RticmPoint::save_committed() const {
-  dem::io::ByteWriter w;
+  dem::common::ByteWriter w;
   w.tag(kRticmTag);
   w.put(committed_state_.time_s);
   w.put(committed_state_.eps);
@@ -121,7 +121,7 @@ std::unique_ptr<RticmPoint> RticmPoint::from_checkpoint(const rticm::Parameters&
   const CheckpointHeader h = parse_checkpoint(bytes);
   if (h.kind != "rticm") throw std::runtime_error("RTiCM point: a checkpoint of a '" + h.kind + "' point");
   auto point = std::make_unique<RticmPoint>(p, in_situ);
-  dem::io::ByteReader r(h.body);
+  dem::common::ByteReader r(h.body);
   r.expect_tag(kRticmTag, "an RTiCM point state");
   rticm::State s;
   s.time_s = r.get<double>();

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "dem/io/binary.hpp"
+#include "dem/common/binary.hpp"
 
 namespace sscm::coupling {
 namespace {
@@ -32,7 +32,7 @@ struct TrialFields {
   DemDiagnostics dem;
 };
 
-void put_trial(dem::io::ByteWriter& w, const Trial& t) {
+void put_trial(dem::common::ByteWriter& w, const Trial& t) {
   TrialFields f{};
   f.refusal = static_cast<std::uint8_t>(t.refusal);
   f.has_dem = t.dem.has_value();
@@ -60,7 +60,7 @@ void put_trial(dem::io::ByteWriter& w, const Trial& t) {
   w.put_string(t.reason);
 }
 
-Trial get_trial(dem::io::ByteReader& r) {
+Trial get_trial(dem::common::ByteReader& r) {
   Trial t;
   const auto refusal = r.get<std::uint8_t>();
   if (refusal > 2) throw std::runtime_error("material-point checkpoint: bad refusal code");
@@ -145,7 +145,7 @@ void MaterialPoint::set_committed(const Trial& committed, double eps, double tim
 }
 
 std::vector<std::byte> MaterialPoint::checkpoint() const {
-  dem::io::ByteWriter w;
+  dem::common::ByteWriter w;
   w.tag(kCheckpointTag);
   w.put_string(std::string(kind()));
   w.put(committed_eps_);
@@ -157,7 +157,7 @@ std::vector<std::byte> MaterialPoint::checkpoint() const {
 }
 
 CheckpointHeader parse_checkpoint(std::span<const std::byte> bytes) {
-  dem::io::ByteReader r(bytes);
+  dem::common::ByteReader r(bytes);
   r.expect_tag(kCheckpointTag, "a material-point checkpoint");
   CheckpointHeader h;
   h.kind = r.get_string();

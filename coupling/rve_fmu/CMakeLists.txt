@@ -8,7 +8,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS default_case.toml
 
 add_library(sscm_rve_point STATIC rve_point.cpp)
 target_include_directories(sscm_rve_point PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(sscm_rve_point PUBLIC sscm_dem)
+target_link_libraries(sscm_rve_point PUBLIC sscm_dem_config)
 
 if(COMMAND sscm_add_fmu)
   sscm_add_fmu(NAME sscm_rve SOURCES rve_fmu.cpp LIBS sscm_rve_point

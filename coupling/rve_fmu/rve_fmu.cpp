@@ -20,7 +20,7 @@
 #include "dem/contact/sscm_parameters.hpp"
 #include "dem/packing/parameters.hpp"
 #include "dem/rve/parameters.hpp"
-#include "dem/io/binary.hpp"
+#include "dem/common/binary.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace {
@@ -70,7 +70,7 @@ using sscm::fmi::table::output;
 using sscm::fmi::table::parameter;
 using sscm::fmi::table::with_range;
 
-// A parameter from its definition (dem/core/parameter.hpp): name, start (the default), unit,
+// A parameter from its definition (dem/common/parameter.hpp): name, start (the default), unit,
 // description and declared range, so that the FMU, the case files and the column read one
 // definition of each. FMI's min and max are closed: an open end (E_g_GPa > 0) is enforced when
 // the case is composed, with the case reader's message (rve_point.cpp).

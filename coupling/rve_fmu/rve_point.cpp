@@ -12,9 +12,9 @@
 #include <unistd.h>
 
 #include "dem/config/run_case.hpp"
-#include "dem/io/binary.hpp"
+#include "dem/common/binary.hpp"
 #include "dem/io/h5.hpp"
-#include "dem/io/hash.hpp"
+#include "dem/common/hash.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace sscm::rve_fmu {
@@ -37,7 +37,7 @@ std::filesystem::path cache_root() {
   return std::filesystem::temp_directory_path() / "sscm_rve_fmu_cache";
 }
 
-void put_outputs(dem::io::ByteWriter& w, const PointOutputs& o) {
+void put_outputs(dem::common::ByteWriter& w, const PointOutputs& o) {
   static_assert(std::is_trivially_copyable_v<PointOutputs>);
   w.put(o);
 }
@@ -104,7 +104,7 @@ std::filesystem::path RvePoint::cache_file() const {
   // tangent do not depend on it.
   const std::string key = fmt::format("{}\nversion {}\nprobe {:.17g}\nlateral {}\n", rc_.text, SSCM_VERSION,
                                       kProbeStrain, static_cast<int>(settings_.lateral));
-  return cache_root() / fmt::format("consolidated_{:016x}.h5", dem::io::fnv1a(key));
+  return cache_root() / fmt::format("consolidated_{:016x}.h5", dem::common::fnv1a(key));
 }
 
 // The RVE's strain (from the generated length L0) of a strain from the in-situ length L_is:
@@ -270,7 +270,7 @@ bool RvePoint::step(const PointTargets& t) {
 }
 
 std::vector<std::byte> RvePoint::save() const {
-  dem::io::ByteWriter w;
+  dem::common::ByteWriter w;
   w.tag(kPointTag);
   w.put<std::uint8_t>(rve_ ? 1 : 0);
   if (rve_) w.put_bytes(rve_->save_state());
@@ -284,7 +284,7 @@ std::vector<std::byte> RvePoint::save() const {
 }
 
 void RvePoint::restore(std::span<const std::byte> bytes) {
-  dem::io::ByteReader r(bytes);
+  dem::common::ByteReader r(bytes);
   r.expect_tag(kPointTag, "an sscm_rve material-point state");
   std::unique_ptr<dem::rve::Rve> rve;
   if (r.get<std::uint8_t>() != 0) rve = dem::rve::Rve::restore(step_rc_, r.get_bytes());

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "dem/config/case_error.hpp"
-#include "dem/core/parameter.hpp"
+#include "dem/common/parameter.hpp"
 
 namespace dem::config {
 
@@ -52,7 +52,7 @@ class TableReader {
   // Required array of exactly `expected_len` numbers (integers accepted).
   std::vector<double> numbers(std::string_view key, std::size_t expected_len,
                               std::string_view unit = {});
-  // The same for a parameter defined once (dem/core/parameter.hpp): its name is the key, its unit
+  // The same for a parameter defined once (dem/common/parameter.hpp): its name is the key, its unit
   // (or, for a dimensionless one, its description) the hint of "missing" messages, and the _or
   // forms default to its default_value unless given `def`.
   double number(const Parameter& p);

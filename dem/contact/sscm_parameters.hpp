@@ -26,7 +26,7 @@
 #include <optional>
 
 #include "dem/contact/shear_spring.hpp"
-#include "dem/core/parameter.hpp"
+#include "dem/common/parameter.hpp"
 
 namespace dem {
 namespace contact::sscm_parameter {

@@ -32,7 +32,7 @@
 #include "dem/core/box.hpp"
 #include "dem/core/neighbour.hpp"
 #include "dem/core/particles.hpp"
-#include "dem/io/binary.hpp"
+#include "dem/common/binary.hpp"
 
 namespace dem {
 
@@ -245,7 +245,7 @@ class Engine {
   /// the Verlet-list reference state, the last evaluation's sums, time and step count. Scratch
   /// buffers are not written (they are re-zeroed before use). load() of these bytes continues
   /// bitwise-identically to the engine that wrote them (same thread count).
-  void save(io::ByteWriter& w) const {
+  void save(common::ByteWriter& w) const {
     static_assert(std::is_trivially_copyable_v<Params> && std::is_trivially_copyable_v<PairContact<History>> &&
                   std::is_trivially_copyable_v<WallContact<History>> && std::is_trivially_copyable_v<EngineSettings>);
     w.tag(checkpoint_tag);
@@ -284,7 +284,7 @@ class Engine {
   }
 
   /// The engine that save() wrote (throws std::runtime_error on a truncated or foreign stream).
-  static Engine load(io::ByteReader& r) {
+  static Engine load(common::ByteReader& r) {
     Engine e{FromCheckpoint{}};
     r.expect_tag(checkpoint_tag, "an engine checkpoint");
     Particles& p = e.p_;

@@ -3,7 +3,7 @@
 // (dem/config/sample.cpp), the sscm_rve FMU (coupling/rve_fmu) and the column's RVE points
 // (reservoir/column_case.cpp). Defaults: the paper's 21.5 % sample.
 #pragma once
-#include "dem/core/parameter.hpp"
+#include "dem/common/parameter.hpp"
 
 namespace dem::packing::parameter {
 

@@ -9,7 +9,7 @@
 #pragma once
 #include <limits>
 
-#include "dem/core/parameter.hpp"
+#include "dem/common/parameter.hpp"
 
 namespace dem::rve::parameter {
 

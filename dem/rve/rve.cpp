@@ -9,7 +9,7 @@
 #include <optional>
 #include <type_traits>
 
-#include "dem/io/binary.hpp"
+#include "dem/common/binary.hpp"
 #include "dem/packing/sample.hpp"
 
 namespace dem::rve {
@@ -578,7 +578,7 @@ constexpr std::uint64_t rve_tag = 0x5343534d52564532ull;  // "SCSMRVE2" (2: RveS
 std::vector<std::byte> Rve::save_state() const {
   static_assert(std::is_trivially_copyable_v<FailedGrain> && std::is_trivially_copyable_v<RveState> &&
                 std::is_trivially_copyable_v<SscmParams>);
-  io::ByteWriter w;
+  common::ByteWriter w;
   w.tag(rve_tag);
   w.put(rc_.particle_law);
   w.put(rc_.wall_law);
@@ -620,7 +620,7 @@ std::vector<std::byte> Rve::save_state() const {
 }
 
 std::unique_ptr<Rve> Rve::restore(const RunCase& rc, std::span<const std::byte> bytes) {
-  io::ByteReader r(bytes);
+  common::ByteReader r(bytes);
   r.expect_tag(rve_tag, "an RVE checkpoint");
   const auto pl = r.get<SscmParams>();
   const auto wl = r.get<SscmParams>();

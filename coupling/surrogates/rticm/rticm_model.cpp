@@ -27,7 +27,7 @@
 #include "coupling/schema/point_variables.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
 #include "coupling/surrogates/uniaxial.hpp"
-#include "dem/io/binary.hpp"
+#include "dem/common/binary.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 
@@ -187,14 +187,14 @@ class RticmModel final : public Model {
   }
 
   std::vector<std::byte> save_state() const override {
-    dem::io::ByteWriter w;
+    dem::common::ByteWriter w;
     w.tag(state_tag);
     w.put(model_->state());
     return w.take();
   }
 
   void restore_state(std::span<const std::byte> bytes, const Values& v) override {
-    dem::io::ByteReader r(bytes);
+    dem::common::ByteReader r(bytes);
     r.expect_tag(state_tag, "an RTiCM state (format 1)");
     const auto s = r.get<rt::State>();
     if (!r.at_end()) throw std::runtime_error("RTiCM state: trailing bytes");

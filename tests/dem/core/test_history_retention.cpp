@@ -18,7 +18,7 @@
 
 #include "dem/contact/sscm.hpp"
 #include "dem/core/engine.hpp"
-#include "dem/io/binary.hpp"
+#include "dem/common/binary.hpp"
 
 namespace dem::test {
 namespace {
@@ -186,10 +186,10 @@ TEST(HistoryRetention, CheckpointWhileOpenContinuesBitwise) {
   }
   ASSERT_FALSE(a.contacts().front().closed);
   ASSERT_TRUE(a.contacts().front().has_history);
-  io::ByteWriter w;
+  common::ByteWriter w;
   a.save(w);
   const std::vector<std::byte> bytes = w.take();
-  io::ByteReader r(bytes);
+  common::ByteReader r(bytes);
   SscmEngine b = SscmEngine::load(r);
   a.run(5000);
   b.run(5000);

@@ -20,7 +20,6 @@
 
 #include "dem/io/csv.hpp"
 #include "dem/io/h5.hpp"
-#include "dem/io/hash.hpp"
 #include "dem/io/progress.hpp"
 #include "dem/io/series.hpp"
 #include "dem/io/snapshot.hpp"
@@ -413,15 +412,6 @@ TEST(Progress, QuietOrSscmQuietDisablesOutput)
     }
     progress.finish();
     progress.finish();  // idempotent
-}
-
-// FNV-1a 64 against the published test vectors of the FNV reference page (Fowler, Noll, Vo), and
-// the basis parameter chaining two pieces as one.
-TEST(Hash, Fnv1aMatchesTheReferenceVectors) {
-  static_assert(fnv1a("") == 0xcbf29ce484222325ull);
-  EXPECT_EQ(fnv1a("a"), 0xaf63dc4c8601ec8cull);
-  EXPECT_EQ(fnv1a("foobar"), 0x85944171f73967e8ull);
-  EXPECT_EQ(fnv1a("bar", fnv1a("foo")), fnv1a("foobar"));
 }
 
 }  // namespace

@@ -12,7 +12,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace dem::io {
+namespace dem::common {
 
 class ByteWriter {
  public:
@@ -98,4 +98,4 @@ class ByteReader {
   std::size_t pos_ = 0;
 };
 
-}  // namespace dem::io
+}  // namespace dem::common

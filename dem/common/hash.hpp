@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-namespace dem::io {
+namespace dem::common {
 
 inline constexpr std::uint64_t fnv1a_offset_basis = 0xcbf29ce484222325ull;
 
@@ -14,4 +14,4 @@ constexpr std::uint64_t fnv1a(std::string_view s, std::uint64_t h = fnv1a_offset
   return h;
 }
 
-}  // namespace dem::io
+}  // namespace dem::common

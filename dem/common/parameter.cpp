@@ -1,18 +1,32 @@
 // Messages about parameters; see parameter.hpp.
-#include "dem/core/parameter.hpp"
+#include "dem/common/parameter.hpp"
 
-#include <fmt/format.h>
-
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 namespace dem {
 
+namespace {
+
+std::string shortest(double value, std::chars_format form) {
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value, form);
+  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
+}
+
+}  // namespace
+
 std::string format_number(double value) {
-  // fmt's "{}" is the shortest round-trip form; only its exponent is padded ("1e-07").
-  std::string text = fmt::format("{}", value);
+  // The shortest round-trip digits (std::to_chars), written like printf's %g does with them:
+  // fixed while the decimal exponent X is in [-4, 16), scientific beyond (what fmt's "{}" writes,
+  // with the exponent unpadded: 1e-7, not 1e-07). This library depends on nothing (the FMUs link it).
+  if (!std::isfinite(value)) return shortest(value, std::chars_format::general);
+  std::string text = shortest(value, std::chars_format::scientific);
   const std::size_t e = text.find('e');
-  if (e == std::string::npos) return text;
+  const int exponent = std::atoi(text.c_str() + e + 1);
+  if (exponent >= -4 && exponent < 16) return shortest(value, std::chars_format::fixed);
   std::size_t digits = e + 1;
   if (digits < text.size() && text[digits] == '+') text.erase(digits, 1);
   if (digits < text.size() && text[digits] == '-') ++digits;
@@ -26,11 +40,11 @@ std::string describe(const Interval& range) {
   const bool lo_bounded = std::isfinite(range.lo);
   const bool hi_bounded = std::isfinite(range.hi);
   if (lo_bounded && hi_bounded) {
-    return fmt::format("in {}{}, {}{}", range.lo_open ? '(' : '[', format_number(range.lo),
-                       format_number(range.hi), range.hi_open ? ')' : ']');
+    return std::string("in ") + (range.lo_open ? '(' : '[') + format_number(range.lo) + ", " +
+           format_number(range.hi) + (range.hi_open ? ')' : ']');
   }
-  if (lo_bounded) return fmt::format("{} {}", range.lo_open ? ">" : ">=", format_number(range.lo));
-  if (hi_bounded) return fmt::format("{} {}", range.hi_open ? "<" : "<=", format_number(range.hi));
+  if (lo_bounded) return std::string(range.lo_open ? "> " : ">= ") + format_number(range.lo);
+  if (hi_bounded) return std::string(range.hi_open ? "< " : "<= ") + format_number(range.hi);
   return "a finite number";
 }
 
