@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "coupling/surrogates/parameters.hpp"
 #include "dem/config/case_error.hpp"
 #include "dem/config/reader.hpp"
 #include "dem/io/csv.hpp"
@@ -85,21 +86,20 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
                     const std::filesystem::path& directory, bool chosen, bool& grain_sizes_by_porosity) {
   using coupling::PointKind;
   if (spec.kind == PointKind::linear || spec.kind == PointKind::rticm) {
-    spec.C_m_per_MPa = r.number_or("C_m_per_MPa", 1e-4, "1/MPa");
-    r.check_range("C_m_per_MPa", spec.C_m_per_MPa, 0.0, 1e-2, true, false);
-    spec.in_situ.poisson_ratio = r.number_or("poisson_ratio", 0.2);
-    r.check_range("poisson_ratio", spec.in_situ.poisson_ratio, 0.0, 0.5, false, true);
+    // Defaults and ranges: coupling/surrogates/parameters.hpp, as the surrogate FMUs have them.
+    namespace surrogate = sscm::surrogates::parameter;
+    spec.C_m_per_MPa = r.checked_number_or(surrogate::C_m_per_MPa, surrogate::C_m_per_MPa.default_value);
+    spec.in_situ.poisson_ratio = r.checked_number_or(surrogate::poisson_ratio, surrogate::poisson_ratio.default_value);
   }
   if (spec.kind == PointKind::rticm) {
+    namespace surrogate = sscm::surrogates::parameter;
     rticm::Parameters& p = spec.rticm;
-    p.cmd_factor = r.number_or("cmd_factor", p.cmd_factor);
-    p.cmref_factor = r.number_or("cmref_factor", p.cmref_factor);
-    p.b = r.number_or("b", p.b);
-    p.sigma_ref_rate_MPa_per_yr = r.number_or("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, "MPa/yr");
-    r.check_range("cmd_factor", p.cmd_factor, 0.0, 10.0, true, false);
-    r.check_range("cmref_factor", p.cmref_factor, p.cmd_factor, 10.0, true, false);
-    r.check_range("b", p.b, 1e-3, 0.5, false, false);
-    r.check_range("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, 0.0, 1e3, true, false);
+    p.cmd_factor = r.checked_number_or(surrogate::cmd_factor, p.cmd_factor);
+    p.cmref_factor = r.checked_number_or(surrogate::cmref_factor, p.cmref_factor);
+    r.check_range(surrogate::cmref_factor.name, p.cmref_factor,
+                  dem::Interval{p.cmd_factor, surrogate::cmref_factor.range.hi, true, false});
+    p.b = r.checked_number_or(surrogate::b, p.b);
+    p.sigma_ref_rate_MPa_per_yr = r.checked_number_or(surrogate::sigma_ref_rate_MPa_per_yr, p.sigma_ref_rate_MPa_per_yr);
   }
   if (spec.kind == PointKind::rve) {
     // Keys, ranges and defaults as the case files and the sscm_rve FMU have them

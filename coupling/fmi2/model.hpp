@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "coupling/schema/point_variables.hpp"
+#include "dem/common/parameter.hpp"
 
 namespace sscm::fmi {
 
@@ -104,6 +105,19 @@ constexpr Variable with_range(Variable v, double min, double max) {
   v.min = min;
   v.max = max;
   return v;
+}
+/// A parameter from its definition (dem/common/parameter.hpp): name, start (the default), unit,
+/// description and declared range, so that the FMU, the case files and the column read one
+/// definition of each. FMI's min and max are closed: an open end (C_m_per_MPa > 0) is enforced
+/// by the model's own check, with the definition's wording.
+template <class E>
+constexpr Variable parameter_of(E vr, const dem::Parameter& p, Type type = Type::real) {
+  return parameter(vr, p.name, p.default_value, p.unit, p.description, p.range.lo, p.range.hi, type);
+}
+/// A shared variable (point_variables.hpp) with this model's range.
+template <class E>
+constexpr Variable parameter_of(E vr, const schema::PointVariable& e, double start, const dem::Interval& range) {
+  return with_range(parameter(vr, e, start), range.lo, range.hi);
 }
 }  // namespace table
 

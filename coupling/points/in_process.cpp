@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "coupling/surrogates/parameters.hpp"
 #include "coupling/surrogates/uniaxial.hpp"
 #include "dem/common/binary.hpp"
 
@@ -18,7 +19,9 @@ void validate(const SurrogateInSitu& s, const char* who) {
   if (!(s.porosity > 0.0 && s.porosity < 1.0)) fail("porosity", "in (0, 1)", s.porosity);
   if (!(s.sigma_v0_MPa > 0.0) || !std::isfinite(s.sigma_v0_MPa)) fail("sigma_v0_MPa", "> 0", s.sigma_v0_MPa);
   if (!(s.sigma_h0_MPa > 0.0) || !std::isfinite(s.sigma_h0_MPa)) fail("sigma_h0_MPa", "> 0", s.sigma_h0_MPa);
-  if (!(s.poisson_ratio >= 0.0 && s.poisson_ratio < 0.5)) fail("poisson_ratio", "in [0, 0.5)", s.poisson_ratio);
+  if (std::string problem = surrogates::parameter::out_of_range(surrogates::parameter::poisson_ratio, s.poisson_ratio);
+      !problem.empty())
+    throw std::invalid_argument(std::string(who) + ": " + problem);
 }
 
 // Response of a one-dimensional law from its vertical stress (MPa) and strain.
@@ -42,8 +45,9 @@ constexpr std::uint64_t kRticmTag = 0x314d434954524d50ull;  // "PMRTICM1"
 // LinearPoint
 
 LinearPoint::LinearPoint(double C_m_per_MPa, SurrogateInSitu in_situ) : C_m_per_MPa_(C_m_per_MPa), in_situ_(in_situ) {
-  if (!(C_m_per_MPa > 0.0) || !std::isfinite(C_m_per_MPa))
-    throw std::invalid_argument("linear point: C_m_per_MPa must be > 0; got " + std::to_string(C_m_per_MPa));
+  if (std::string problem = surrogates::parameter::out_of_range(surrogates::parameter::C_m_per_MPa, C_m_per_MPa);
+      !problem.empty())
+    throw std::invalid_argument("linear point: " + problem);
   validate(in_situ, "linear point");
   set_committed(evaluate(0.0), 0.0, 0.0);
 }

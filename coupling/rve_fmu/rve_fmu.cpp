@@ -70,17 +70,7 @@ using sscm::fmi::table::output;
 using sscm::fmi::table::parameter;
 using sscm::fmi::table::with_range;
 
-// A parameter from its definition (dem/common/parameter.hpp): name, start (the default), unit,
-// description and declared range, so that the FMU, the case files and the column read one
-// definition of each. FMI's min and max are closed: an open end (E_g_GPa > 0) is enforced when
-// the case is composed, with the case reader's message (rve_point.cpp).
-constexpr Variable parameter_of(Vr vr, const dem::Parameter& p, Type type = Type::real) {
-  return parameter(vr, p.name, p.default_value, p.unit, p.description, p.range.lo, p.range.hi, type);
-}
-// A shared variable (point_variables.hpp) with this model's range.
-constexpr Variable parameter_of(Vr vr, const schema::PointVariable& e, double start, const dem::Interval& range) {
-  return with_range(parameter(vr, e, start), range.lo, range.hi);
-}
+using sscm::fmi::table::parameter_of;  // from a definition: FMU, case files and column read one
 
 namespace sample = dem::packing::parameter;
 namespace numerics = dem::rve::parameter;

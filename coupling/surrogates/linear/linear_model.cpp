@@ -15,9 +15,11 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "coupling/fmi2/model.hpp"
 #include "coupling/schema/point_variables.hpp"
+#include "coupling/surrogates/parameters.hpp"
 #include "coupling/surrogates/uniaxial.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
@@ -25,6 +27,7 @@ namespace {
 
 using namespace sscm::fmi;
 namespace schema = sscm::schema;
+namespace surrogate = sscm::surrogates::parameter;
 
 enum class Vr : std::uint32_t {
   // parameters (fixed, exact)
@@ -50,14 +53,13 @@ enum class Vr : std::uint32_t {
 
 using sscm::fmi::table::output;
 using sscm::fmi::table::parameter;
-constexpr double nan = sscm::fmi::table::none;
 
 const Variable variables[] = {
     parameter(Vr::porosity, schema::porosity, 0.215),
-    parameter(Vr::C_m_per_MPa, "C_m_per_MPa", 1e-4, "1/MPa", "uniaxial compaction coefficient, > 0", 0.0, nan),
+    table::parameter_of(Vr::C_m_per_MPa, surrogate::C_m_per_MPa),
     parameter(Vr::sigma_v0_MPa, schema::sigma_v0, 35.0),
     parameter(Vr::sigma_h0_MPa, schema::sigma_h0, 22.0),
-    parameter(Vr::poisson_ratio, "poisson_ratio", 0.2, "1", "drained Poisson ratio, in [0, 0.5)", 0.0, 0.5),
+    table::parameter_of(Vr::poisson_ratio, surrogate::poisson_ratio),
     sscm::fmi::table::input(Vr::eps_zz, schema::eps_zz, 0.0),
     output(Vr::sigma_zz_MPa, schema::sigma_zz),
     output(Vr::sigma_xx_MPa, schema::sigma_xx),
@@ -86,9 +88,8 @@ class LinearModel final : public Model {
     const double nu = v.get(Vr::poisson_ratio);
     if (!(phi0 > 0.0 && phi0 < 1.0))
       throw InvalidValue("porosity must be in (0, 1); got " + std::to_string(phi0));
-    if (!(c_m > 0.0) || !std::isfinite(c_m))
-      throw InvalidValue("C_m_per_MPa must be > 0; got " + std::to_string(c_m));
-    if (!(nu >= 0.0 && nu < 0.5)) throw InvalidValue("poisson_ratio must be in [0, 0.5); got " + std::to_string(nu));
+    for (const auto& [p, value] : {std::pair{surrogate::C_m_per_MPa, c_m}, std::pair{surrogate::poisson_ratio, nu}})
+      if (std::string problem = surrogate::out_of_range(p, value); !problem.empty()) throw InvalidValue(problem);
     if (!(v.get(Vr::eps_zz) < 1.0)) throw InvalidValue("eps_zz must be < 1; got " + std::to_string(v.get(Vr::eps_zz)));
     evaluate(v);
   }

@@ -14,7 +14,7 @@ add_library(sscm_rticm_core STATIC rticm.cpp)
 set_target_properties(sscm_rticm_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(sscm_rticm_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(sscm_rticm_core SYSTEM PRIVATE ${SSCM_SUNDIALS_INCLUDE_DIR})
-target_link_libraries(sscm_rticm_core PUBLIC ${SSCM_SUNDIALS_CVODE_LIB} ${SSCM_SUNDIALS_NVECSERIAL_LIB} m)
+target_link_libraries(sscm_rticm_core PUBLIC sscm_common ${SSCM_SUNDIALS_CVODE_LIB} ${SSCM_SUNDIALS_NVECSERIAL_LIB} m)
 
 # The FMU (sscm_add_fmu comes from coupling/fmi2/SscmFmu.cmake).
 if(COMMAND sscm_add_fmu)

@@ -17,6 +17,8 @@
 // is positive at the reference state and eps_i never decreases (f >= 0 there).
 #include "coupling/surrogates/rticm/rticm.hpp"
 
+#include "coupling/surrogates/parameters.hpp"
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -124,19 +126,26 @@ std::string flag_name(int flag) {
 }  // namespace
 
 void validate(const Parameters& p) {
-  check_range("C_m_per_MPa", p.compressibility_per_MPa, 0.0, true, 1e-2, false);
-  check_range("cmd_factor", p.cmd_factor, 0.0, true, 10.0, false);
-  if (!(p.cmref_factor > p.cmd_factor) || !(p.cmref_factor <= 10.0) || !std::isfinite(p.cmref_factor)) {
+  namespace def = sscm::surrogates::parameter;
+  auto check = [](const dem::Parameter& d, double value) {
+    if (std::string problem = def::out_of_range(d, value); !problem.empty())
+      throw InvalidParameter("RTiCM parameter " + problem);
+  };
+  check(def::C_m_per_MPa, p.compressibility_per_MPa);
+  check(def::cmd_factor, p.cmd_factor);
+  check(def::cmref_factor, p.cmref_factor);
+  if (!(p.cmref_factor > p.cmd_factor)) {
     std::ostringstream range;
     range << "(cmd_factor = " << p.cmd_factor << ", 10] (c_mref > c_md, else the reference isotach "
           << "has no creep)";
     throw InvalidParameter(range_message("cmref_factor", range.str().c_str(), p.cmref_factor));
   }
-  check_range("b", p.b, 1e-3, false, 0.5, false);
-  check_range("sigma_ref_rate_MPa_per_yr", p.sigma_ref_rate_MPa_per_yr, 0.0, true, 1e3, false);
-  check_range("sigma_v0_MPa (the reference stress sigma_ref)", p.sigma_ref_MPa, 0.0, true, 1e3, false);
-  check_range("rtol", p.rtol, 1e-14, false, 1e-3, false);
-  check_range("atol_strain", p.atol_strain, 1e-20, false, 1e-6, false);
+  check(def::b, p.b);
+  check(def::sigma_ref_rate_MPa_per_yr, p.sigma_ref_rate_MPa_per_yr);
+  check_range("sigma_v0_MPa (the reference stress sigma_ref)", p.sigma_ref_MPa, def::kReferenceStressMPa.lo,
+              def::kReferenceStressMPa.lo_open, def::kReferenceStressMPa.hi, def::kReferenceStressMPa.hi_open);
+  check(def::rtol, p.rtol);
+  check(def::atol_strain, p.atol_strain);
   // The largest isotach factor, at c_m -> c_md, must be a finite double.
   if (!std::isfinite(std::pow(p.cmd_factor / p.cmref_factor, -1.0 / p.b)))
     throw InvalidParameter(range_message(

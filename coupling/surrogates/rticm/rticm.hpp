@@ -33,6 +33,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "coupling/surrogates/parameters.hpp"
+
 namespace sscm::rticm {
 
 /// Seconds in the year the rate parameter is given in (Julian year).
@@ -52,16 +54,17 @@ struct StepFailure : std::runtime_error {
   Cause cause;
 };
 
-/// Constant for a run. Ranges are checked by `validate` (and the constructor).
+/// Constant for a run. Defaults and ranges: coupling/surrogates/parameters.hpp (checked by
+/// `validate` and the constructor; cmref_factor also above cmd_factor).
 struct Parameters {
-  double compressibility_per_MPa = 1.0e-4;  // C_m (1/MPa), in (0, 1e-2]
-  double cmd_factor = 0.4;                  // c_md / C_m, in (0, 10]
-  double cmref_factor = 0.8;                // c_mref / C_m, in (cmd_factor, 10]
-  double b = 0.021;                         // rate exponent (-), in [1e-3, 0.5]
-  double sigma_ref_rate_MPa_per_yr = 3.16e-5;  // sigmadot_ref (MPa/yr), in (0, 1e3]
-  double sigma_ref_MPa = 35.0;              // reference (in-situ) effective stress, in (0, 1e3]
-  double rtol = 1.0e-10;                    // CVODE relative tolerance, in [1e-14, 1e-3]
-  double atol_strain = 1.0e-14;             // CVODE absolute tolerance on eps_i, in [1e-20, 1e-6]
+  double compressibility_per_MPa = surrogates::parameter::C_m_per_MPa.default_value;  // C_m (1/MPa)
+  double cmd_factor = surrogates::parameter::cmd_factor.default_value;                // c_md / C_m
+  double cmref_factor = surrogates::parameter::cmref_factor.default_value;            // c_mref / C_m
+  double b = surrogates::parameter::b.default_value;                                  // rate exponent (-)
+  double sigma_ref_rate_MPa_per_yr = surrogates::parameter::sigma_ref_rate_MPa_per_yr.default_value;  // MPa/yr
+  double sigma_ref_MPa = 35.0;  // reference (in-situ) effective stress (MPa), in (0, 1e3]
+  double rtol = surrogates::parameter::rtol.default_value;                // CVODE relative tolerance
+  double atol_strain = surrogates::parameter::atol_strain.default_value;  // CVODE absolute tolerance on eps_i
 
   double c_md() const { return cmd_factor * compressibility_per_MPa; }      // 1/MPa
   double c_mref() const { return cmref_factor * compressibility_per_MPa; }  // 1/MPa

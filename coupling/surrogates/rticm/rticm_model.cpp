@@ -25,6 +25,7 @@
 
 #include "coupling/fmi2/model.hpp"
 #include "coupling/schema/point_variables.hpp"
+#include "coupling/surrogates/parameters.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
 #include "coupling/surrogates/uniaxial.hpp"
 #include "dem/common/binary.hpp"
@@ -36,6 +37,7 @@ namespace {
 using namespace sscm::fmi;
 namespace rt = sscm::rticm;
 namespace schema = sscm::schema;
+namespace surrogate = sscm::surrogates::parameter;
 
 enum class Vr : std::uint32_t {
   // parameters (fixed, exact); 1-5 as in the linear surrogate
@@ -77,20 +79,17 @@ using sscm::fmi::table::with_range;
 
 const Variable variables[] = {
     parameter(Vr::porosity, schema::porosity, 0.215),
-    parameter(Vr::C_m_per_MPa, "C_m_per_MPa", 1e-4, "1/MPa", "compaction coefficient C_m", 0.0, 1e-2),
-    parameter(Vr::cmd_factor, "cmd_factor", 0.4, "1", "direct compressibility c_md / C_m", 0.0, 10.0),
-    parameter(Vr::cmref_factor, "cmref_factor", 0.8, "1", "reference isotach c_mref / C_m (> cmd_factor)",
-          0.0, 10.0),
-    parameter(Vr::b, "b", 0.021, "1", "rate exponent b of the isotach law", 1e-3, 0.5),
-    parameter(Vr::sigma_ref_rate_MPa_per_yr, "sigma_ref_rate_MPa_per_yr", 3.16e-5, "MPa/yr",
-          "reference loading rate sigmadot_ref", 0.0, 1e3),
+    table::parameter_of(Vr::C_m_per_MPa, surrogate::C_m_per_MPa),
+    table::parameter_of(Vr::cmd_factor, surrogate::cmd_factor),
+    table::parameter_of(Vr::cmref_factor, surrogate::cmref_factor),
+    table::parameter_of(Vr::b, surrogate::b),
+    table::parameter_of(Vr::sigma_ref_rate_MPa_per_yr, surrogate::sigma_ref_rate_MPa_per_yr),
     // sigma_v0 is also the RTiCM reference stress sigma_ref; both in (0, 1000] MPa.
-    with_range(parameter(Vr::sigma_v0_MPa, schema::sigma_v0, 35.0), 0.0, 1e3),
-    with_range(parameter(Vr::sigma_h0_MPa, schema::sigma_h0, 22.0), 0.0, 1e3),
-    parameter(Vr::poisson_ratio, "poisson_ratio", 0.2, "1", "Poisson ratio of the lateral response", 0.0, 0.5),
-    parameter(Vr::rtol, "rtol", 1e-10, "1", "CVODE relative tolerance", 1e-14, 1e-3),
-    parameter(Vr::atol_strain, "atol_strain", 1e-14, "1", "CVODE absolute tolerance on the inelastic strain",
-          1e-20, 1e-6),
+    table::parameter_of(Vr::sigma_v0_MPa, schema::sigma_v0, 35.0, surrogate::kReferenceStressMPa),
+    table::parameter_of(Vr::sigma_h0_MPa, schema::sigma_h0, 22.0, surrogate::kReferenceStressMPa),
+    table::parameter_of(Vr::poisson_ratio, surrogate::poisson_ratio),
+    table::parameter_of(Vr::rtol, surrogate::rtol),
+    table::parameter_of(Vr::atol_strain, surrogate::atol_strain),
     sscm::fmi::table::input(Vr::eps_zz, schema::eps_zz, 0.0),
     output(Vr::sigma_zz_MPa, schema::sigma_zz),
     output(Vr::sigma_xx_MPa, schema::sigma_xx),
@@ -148,9 +147,8 @@ void check_fmu_only_parameters(const Values& v) {
   const double sh = v.get(Vr::sigma_h0_MPa);
   if (!(sh > 0.0 && sh <= 1e3))
     throw InvalidValue("RTiCM parameter sigma_h0_MPa must be in (0, 1000]; got " + number(sh));
-  const double nu = v.get(Vr::poisson_ratio);
-  if (!(nu >= 0.0 && nu < 0.5))
-    throw InvalidValue("RTiCM parameter poisson_ratio must be in [0, 0.5); got " + number(nu));
+  if (std::string problem = surrogate::out_of_range(surrogate::poisson_ratio, v.get(Vr::poisson_ratio)); !problem.empty())
+    throw InvalidValue("RTiCM parameter " + problem);
 }
 
 class RticmModel final : public Model {

@@ -26,6 +26,7 @@
 #include "coupling/points/fmu_point.hpp"
 #include "coupling/points/in_process.hpp"
 #include "coupling/points/point_set.hpp"
+#include "coupling/surrogates/parameters.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
 
 namespace sscm::coupling::test {
@@ -244,6 +245,49 @@ TEST(RticmPoint, TensileTrialIsRefusedAndLeavesTheCommittedState) {
 // that was only instantiated, for the FMU kind) continue bitwise: the same committed state, then
 // the same trials and commits. In-process points also give byte-identical checkpoints after the
 // same history. A checkpoint of another kind is refused with a message naming both.
+// One definition per surrogate parameter (coupling/surrogates/parameters.hpp): each FMU declares
+// its default as start and its range as [min, max]; the in-process points and the RTiCM class
+// refuse a value outside it with the definition's range (the column reader: tests/reservoir,
+// column_bad_case_c_m_far_too_large).
+TEST(SurrogateParameters, FmuTablesAndPointsUseOneDefinition) {
+  namespace def = sscm::surrogates::parameter;
+  const std::vector<const dem::Parameter*> linear{&def::C_m_per_MPa, &def::poisson_ratio};
+  const std::vector<const dem::Parameter*> rticm_defs{&def::C_m_per_MPa, &def::poisson_ratio, &def::cmd_factor,
+                                                      &def::cmref_factor, &def::b, &def::sigma_ref_rate_MPa_per_yr,
+                                                      &def::rtol, &def::atol_strain};
+  for (const auto& [path, defs] : {std::pair{SSCM_LINEAR_FMU, linear}, std::pair{SSCM_RTICM_FMU, rticm_defs}}) {
+    const auto& md = factory().fmu(path)->model_description();
+    for (const dem::Parameter* p : defs) {
+      SCOPED_TRACE(std::string(path) + ": " + p->name);
+      const auto& v = md.variable(p->name);
+      EXPECT_EQ(v.start_value(), p->default_value);
+      ASSERT_TRUE(v.min.has_value() && v.max.has_value());
+      EXPECT_EQ(*v.min, p->range.lo);
+      EXPECT_EQ(*v.max, p->range.hi);
+    }
+  }
+  const auto message = [](auto&& make) {
+    try {
+      make();
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // A C_m above 1 % strain per MPa (far above any sandstone) is refused by every reader.
+  EXPECT_EQ(message([] { LinearPoint p(0.02, in_situ()); }), "linear point: C_m_per_MPa must be in (0, 0.01]; got 0.02");
+  SurrogateInSitu incompressible = in_situ();
+  incompressible.poisson_ratio = 0.5;
+  EXPECT_EQ(message([&] { LinearPoint p(linear_c_m, incompressible); }),
+            "linear point: poisson_ratio must be in [0, 0.5); got 0.5");
+  rticm::Parameters bad;
+  bad.compressibility_per_MPa = 0.02;
+  EXPECT_EQ(message([&] { rticm::Rticm model(bad); }), "RTiCM parameter C_m_per_MPa must be in (0, 0.01]; got 0.02");
+  rticm::Parameters slow;
+  slow.b = 0.6;
+  EXPECT_EQ(message([&] { rticm::Rticm model(slow); }), "RTiCM parameter b must be in [0.001, 0.5]; got 0.6");
+}
+
 TEST(PointFactory, CheckpointRestoredInAFreshPointContinuesBitwise) {
   for (const PointSpec& spec : {linear_spec(), linear_fmu_spec(), rticm_spec(), rticm_fmu_spec()}) {
     SCOPED_TRACE(spec.name);
