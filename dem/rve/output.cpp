@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <variant>
 
 #include "dem/io/csv.hpp"
 #include "dem/io/h5.hpp"
@@ -85,6 +86,67 @@ void write_final_particles(const std::filesystem::path& file, const Rve& rve) {
   w.append(particle_snapshot(p, e.time(), std::move(force)));
 }
 
+namespace {
+
+void add_consolidation(io::JsonObject& j, const ConsolidationDamage& d) {
+  j.add("grains_with_one_critical_crack_after_consolidation", d.grains_with_one_critical_crack)
+      .add("grains_failed_in_consolidation", d.grains_failed);
+}
+
+void add_result(io::JsonObject&, const std::monostate&) {}
+
+void add_result(io::JsonObject& j, const CyclesResult& c) {
+  j.add("peaks_MPa", c.peaks_MPa)
+      .add("volumetric_strain_at_peak", c.volumetric_strain_at_peak)
+      .add("permanent_volumetric_strain", c.permanent_volumetric_strain)
+      .add("irrecoverable_fraction", c.irrecoverable_fraction)
+      .add("reference_state_MPa", c.reference_state_MPa);
+}
+
+void add_result(io::JsonObject& j, const TriaxialResult& t) {
+  add_consolidation(j, t.consolidation);
+  j.add("confining_MPa", t.confining_MPa)
+      .add("max_differential_stress_MPa", t.max_differential_stress_MPa)
+      .add("axial_strain_at_max", t.axial_strain_at_max)
+      .add("past_peak", t.past_peak)
+      .add("final_differential_stress_MPa", t.final_differential_stress_MPa)
+      .add("final_axial_strain", t.final_axial_strain);
+  if (t.peak)
+    j.add("peak_differential_stress_MPa", t.peak->differential_stress_MPa)
+        .add("axial_strain_at_peak", t.peak->axial_strain);
+  if (t.breakdown)
+    j.add("breakdown_differential_stress_MPa", t.breakdown->differential_stress_MPa)
+        .add("axial_strain_at_breakdown", t.breakdown->axial_strain)
+        .add("removed_fraction_at_breakdown", t.breakdown->removed_fraction)
+        .add("breakdown_removed_fraction", t.breakdown->limit);
+}
+
+void add_result(io::JsonObject& j, const DepletionResult& d) {
+  add_consolidation(j, d.consolidation);
+  j.add("sigma1_MPa", d.sigma1_MPa)
+      .add("sigma1_target_MPa", d.sigma1_target_MPa)
+      .add("axial_strain_from_in_situ", d.axial_strain_from_in_situ)
+      .add("sigma3_MPa", d.sigma3_MPa)
+      .add("largest_axial_stress_error_MPa", d.largest_axial_stress_error_MPa);
+  if (d.rates)
+    j.add("compaction_rate_per_bar", d.rates->per_bar)
+        .add("compaction_rate_per_bar_target_stress", d.rates->per_bar_target_stress)
+        .add("compaction_rate_per_bar_tangent", d.rates->per_bar_tangent)
+        .add("lateral_stress_ratio_final", d.rates->lateral_stress_ratio_final);
+  j.add("depletion_reached_MPa", d.depletion_reached_MPa);
+}
+
+void add_result(io::JsonObject& j, const TargetsResult& t) { j.add("stages_completed", t.stages_completed); }
+
+}  // namespace
+
+io::JsonObject protocol_results_json(const ProtocolResult& result) {
+  io::JsonObject j;
+  std::visit([&](const auto& r) { add_result(j, r); }, result.results);
+  j.add("broken_grains", result.broken_grains);
+  return j;
+}
+
 io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, double wall_seconds) {
   const RunCase& rc = rve.run_case();
   const RveState st = rve.state();
@@ -130,7 +192,7 @@ io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, double 
       .add("strain_rate_per_s", rc.numerics.strain_rate)
       .add("density_scaling", rc.numerics.density_scaling)
       .add("final_time_step_s", st.time_step)
-      .add("results", result.results)
+      .add("results", protocol_results_json(result))
       .add("stages", stage_obj);
   return j;
 }

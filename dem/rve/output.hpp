@@ -52,6 +52,9 @@ void write_curves_csv(const std::filesystem::path& file, const Rve& rve, const s
 void write_results_h5(const std::filesystem::path& file, const Rve& rve, Status status);
 void write_final_particles(const std::filesystem::path& file, const Rve& rve);
 io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, double wall_seconds);
+/// The protocol's typed results as summary.json's "results" object: one key per field, with the
+/// unit in its name; optional parts (a peak, a breakdown, the rates) only when present.
+io::JsonObject protocol_results_json(const ProtocolResult& result);
 
 /// The snapshot (SI) of particles `p` at time `time_s` (s), with `force_N` (N, one per particle)
 /// as the force magnitude.

@@ -42,27 +42,25 @@ void hydrostatic_cycles(Runner& r, const Protocol& p) {
     permanent.push_back(after);
     total.push_back(at_peak);
   }
-  std::vector<double> fraction;
-  for (std::size_t k = 0; k < permanent.size(); ++k) fraction.push_back(total[k] > 0 ? permanent[k] / total[k] : 0.0);
-  std::vector<double> peaks_mpa;
-  for (std::size_t k = 0; k < permanent.size(); ++k) peaks_mpa.push_back(p.peaks[k] * 1e-6);
-  r.out.results.add("peaks_MPa", peaks_mpa)
-      .add("volumetric_strain_at_peak", peak_strain)
-      .add("permanent_volumetric_strain", permanent)
-      .add("irrecoverable_fraction", fraction)
-      .add("reference_state_MPa", p.start * 1e-6);
+  CyclesResult out;
+  for (std::size_t k = 0; k < permanent.size(); ++k) {
+    out.irrecoverable_fraction.push_back(total[k] > 0 ? permanent[k] / total[k] : 0.0);
+    out.peaks_MPa.push_back(p.peaks[k] * 1e-6);
+  }
+  out.volumetric_strain_at_peak = std::move(peak_strain);
+  out.permanent_volumetric_strain = std::move(permanent);
+  out.reference_state_MPa = p.start * 1e-6;
+  r.out.results = std::move(out);
 }
 
-// Grains that the consolidation left with one critical crack (one more fails them), and those it
-// failed: what the later loading starts from.
-void consolidation_damage(Runner& r) {
-  r.out.results.add("grains_with_one_critical_crack_after_consolidation", r.rve.grains_with_one_critical_crack())
-      .add("grains_failed_in_consolidation", static_cast<std::int64_t>(r.rve.failed_grains().size()));
+ConsolidationDamage consolidation_damage(const Rve& rve) {
+  return {rve.grains_with_one_critical_crack(), static_cast<std::int64_t>(rve.failed_grains().size())};
 }
 
 void triaxial(Runner& r, const Protocol& p) {
+  TriaxialResult out;
   if (!r.drive(hydrostatic(p.confining), fmt::format("consolidate to {:g} MPa", p.confining * 1e-6))) return;
-  consolidation_damage(r);
+  out.consolidation = consolidation_damage(r.rve);
   const RveState start = r.rve.state();
   PeakWatch peak;
   peak.confining = p.confining;
@@ -105,31 +103,31 @@ void triaxial(Runner& r, const Protocol& p) {
   // q is only where the loading ended. A run stopped by the removed-grain limit (breakdown)
   // reports q at breakdown under its own keys, whatever q was doing then.
   const RveState end = r.rve.state();
-  r.out.results.add("confining_MPa", p.confining * 1e-6)
-      .add("max_differential_stress_MPa", peak.q_max * 1e-6)
-      .add("axial_strain_at_max", peak.strain_at_max)
-      .add("past_peak", peak.past_peak)
-      .add("final_differential_stress_MPa", end.differential_stress * 1e-6)
-      .add("final_axial_strain", end.strain[2] - start.strain[2]);
-  if (peak.past_peak)
-    r.out.results.add("peak_differential_stress_MPa", peak.q_max * 1e-6).add("axial_strain_at_peak", peak.strain_at_max);
+  out.confining_MPa = p.confining * 1e-6;
+  out.max_differential_stress_MPa = peak.q_max * 1e-6;
+  out.axial_strain_at_max = peak.strain_at_max;
+  out.past_peak = peak.past_peak;
+  out.final_differential_stress_MPa = end.differential_stress * 1e-6;
+  out.final_axial_strain = end.strain[2] - start.strain[2];
+  if (peak.past_peak) out.peak = TriaxialResult::Peak{peak.q_max * 1e-6, peak.strain_at_max};
   if (r.out.status == Status::breakdown) {
     const double initial = static_cast<double>(r.rve.initial_grains());
-    r.out.results.add("breakdown_differential_stress_MPa", end.differential_stress * 1e-6)
-        .add("axial_strain_at_breakdown", end.strain[2] - start.strain[2])
-        .add("removed_fraction_at_breakdown", static_cast<double>(r.rve.initial_grains() - end.grains) / initial)
-        .add("breakdown_removed_fraction", r.rve.run_case().numerics.breakdown_removed_fraction);
+    out.breakdown = TriaxialResult::Breakdown{end.differential_stress * 1e-6, end.strain[2] - start.strain[2],
+                                              static_cast<double>(r.rve.initial_grains() - end.grains) / initial,
+                                              r.rve.run_case().numerics.breakdown_removed_fraction};
   }
+  r.out.results = std::move(out);
 }
 
 void uniaxial_depletion(Runner& r, const Protocol& p) {
   TargetStage in_situ;
   in_situ.axis[0] = in_situ.axis[1] = {AxisTarget::Kind::stress, p.initial_lateral};
   in_situ.axis[2] = {AxisTarget::Kind::stress, p.initial_axial};
+  DepletionResult out;
   if (!r.drive(in_situ, fmt::format("consolidate to sigma1' = {:g}, sigma3' = {:g} MPa", p.initial_axial * 1e-6,
                                     p.initial_lateral * 1e-6)))
     return;
-  consolidation_damage(r);
+  out.consolidation = consolidation_damage(r.rve);
   // sigma: the measured axial stress of each equilibrium (within equilibrium_stress_tolerance of
   // its target, not equal to it); target: what the stage asked for.
   const RveState in_situ_state = r.rve.state();
@@ -153,31 +151,32 @@ void uniaxial_depletion(Runner& r, const Protocol& p) {
   const std::size_t n = sigma.size();
   double largest_error = 0.0;
   for (std::size_t k = 0; k < n; ++k) largest_error = std::max(largest_error, std::abs(sigma[k] - target[k]));
-  r.out.results.add("sigma1_MPa", sigma)
-      .add("sigma1_target_MPa", target)
-      .add("axial_strain_from_in_situ", axial_strain)
-      .add("sigma3_MPa", lateral)
-      .add("largest_axial_stress_error_MPa", largest_error);
+  out.largest_axial_stress_error_MPa = largest_error;
   if (n >= 2 && r.ok) {
     // Rates per bar (0.1 MPa) of the measured effective-stress change; the target-stress form
     // (what was reported before issue 10) beside it, for comparison. The two differ by the
     // stress errors at the ends, each within equilibrium_stress_tolerance of its target.
-    r.out.results.add("compaction_rate_per_bar", axial_strain.back() / ((sigma.back() - sigma.front()) * 10.0))
-        .add("compaction_rate_per_bar_target_stress", axial_strain.back() / ((target.back() - target.front()) * 10.0));
     // Tangent at the final stress: slope over the last two increments (or one if only one).
     const std::size_t back = std::min<std::size_t>(2, n - 1);
-    const double tangent = (axial_strain[n - 1] - axial_strain[n - 1 - back]) / ((sigma[n - 1] - sigma[n - 1 - back]) * 10.0);
-    r.out.results.add("compaction_rate_per_bar_tangent", tangent);
-    r.out.results.add("lateral_stress_ratio_final", lateral.back() / sigma.back());
+    out.rates = DepletionResult::Rates{
+        axial_strain.back() / ((sigma.back() - sigma.front()) * 10.0),
+        axial_strain.back() / ((target.back() - target.front()) * 10.0),
+        (axial_strain[n - 1] - axial_strain[n - 1 - back]) / ((sigma[n - 1] - sigma[n - 1 - back]) * 10.0),
+        lateral.back() / sigma.back()};
   }
-  r.out.results.add("depletion_reached_MPa", target.back());
+  out.depletion_reached_MPa = target.back();
+  out.sigma1_MPa = std::move(sigma);
+  out.sigma1_target_MPa = std::move(target);
+  out.axial_strain_from_in_situ = std::move(axial_strain);
+  out.sigma3_MPa = std::move(lateral);
+  r.out.results = std::move(out);
 }
 
 void targets(Runner& r, const Protocol& p) {
   int k = 0;
   for (const TargetStage& t : p.stages)
     if (!r.drive(t, fmt::format("stage {}", ++k))) break;
-  r.out.results.add("stages_completed", static_cast<std::int64_t>(r.rve.stage_names().size()));
+  r.out.results = TargetsResult{static_cast<std::int64_t>(r.rve.stage_names().size())};
 }
 
 }  // namespace
@@ -191,7 +190,7 @@ ProtocolResult run_protocol(Rve& rve) {
     case ProtocolType::uniaxial_depletion: uniaxial_depletion(r, p); break;
     case ProtocolType::targets: targets(r, p); break;
   }
-  r.out.results.add("broken_grains", static_cast<std::int64_t>(rve.failed_grains().size()));
+  r.out.broken_grains = static_cast<std::int64_t>(rve.failed_grains().size());
   return std::move(r.out);
 }
 

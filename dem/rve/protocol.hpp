@@ -14,17 +14,85 @@
 // - targets: a list of per-axis stress/strain/fixed stages.
 #pragma once
 #include <algorithm>
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <variant>
+#include <vector>
 
-#include "dem/io/json.hpp"
 #include "dem/rve/rve.hpp"
 
 namespace dem::rve {
 
+// The protocols' results as typed values, in the units their names carry; summary.json is written
+// from them at the edge (run_summary in dem/rve/output.hpp), one key per field, same names.
+
+/// What the consolidation left: grains with one critical crack (one more fails them), and those it
+/// failed; what the later loading starts from.
+struct ConsolidationDamage {
+  std::int64_t grains_with_one_critical_crack = 0;
+  std::int64_t grains_failed = 0;
+};
+
+/// hydrostatic_cycles: one entry per completed cycle; strains from the state at `start`.
+struct CyclesResult {
+  std::vector<double> peaks_MPa;
+  std::vector<double> volumetric_strain_at_peak;
+  std::vector<double> permanent_volumetric_strain;  // after unloading to unload_to
+  std::vector<double> irrecoverable_fraction;       // permanent / at peak (0 when at peak <= 0)
+  double reference_state_MPa = 0.0;                 // the start stress
+};
+
+/// triaxial: q = sigma_z' - (sigma_x' + sigma_y') / 2, strains from the consolidated state. A peak
+/// is a maximum that q has fallen past (PeakWatch); a run stopped by the removed-grain limit
+/// reports q at breakdown, whatever q was doing then.
+struct TriaxialResult {
+  ConsolidationDamage consolidation;
+  double confining_MPa = 0.0;
+  double max_differential_stress_MPa = 0.0;
+  double axial_strain_at_max = 0.0;
+  bool past_peak = false;
+  double final_differential_stress_MPa = 0.0;
+  double final_axial_strain = 0.0;
+  struct Peak {
+    double differential_stress_MPa, axial_strain;
+  };
+  std::optional<Peak> peak;  // when past_peak
+  struct Breakdown {
+    double differential_stress_MPa, axial_strain, removed_fraction;
+    double limit;  // numerics.breakdown_removed_fraction
+  };
+  std::optional<Breakdown> breakdown;  // when the run ended in Status::breakdown
+};
+
+/// uniaxial_depletion: one entry per equilibrium, the in-situ state first. sigma1 is the measured
+/// axial stress (within equilibrium_stress_tolerance of its target), sigma3 the mean lateral one.
+struct DepletionResult {
+  ConsolidationDamage consolidation;
+  std::vector<double> sigma1_MPa, sigma1_target_MPa, axial_strain_from_in_situ, sigma3_MPa;
+  double largest_axial_stress_error_MPa = 0.0;
+  /// Per bar (0.1 MPa) of the measured stress change; beside it, the target-stress form (what was
+  /// reported before issue 10) and the tangent over the last two increments. When at least one
+  /// increment completed and the run ended ok.
+  struct Rates {
+    double per_bar, per_bar_target_stress, per_bar_tangent;
+    double lateral_stress_ratio_final;  // sigma3 / sigma1 at the end
+  };
+  std::optional<Rates> rates;
+  double depletion_reached_MPa = 0.0;  // the last target reached
+};
+
+/// targets: the stages the RVE completed.
+struct TargetsResult {
+  std::int64_t stages_completed = 0;
+};
+
 struct ProtocolResult {
   Status status = Status::ok;
   std::string failed_stage;  // stage where a non-ok status arose ("" if none)
-  io::JsonObject results;    // the protocol's figures, for summary.json
+  // monostate: the protocol stopped (status) before it had a result, in its consolidation
+  std::variant<std::monostate, CyclesResult, TriaxialResult, DepletionResult, TargetsResult> results;
+  std::int64_t broken_grains = 0;
 };
 
 ProtocolResult run_protocol(Rve& rve);

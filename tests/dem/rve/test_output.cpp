@@ -32,7 +32,8 @@ TEST(RveOutput, RunFolderHoldsTheCurvesWithUnitsAndTheSummary) {
   ProtocolResult result;
   result.status = rve.drive(to_5_MPa, "to 5 MPa");
   ASSERT_EQ(result.status, Status::ok);
-  result.results.add("example_MPa", 5.0);
+  result.results = TargetsResult{1};
+  result.broken_grains = 0;
 
   const fs::path out = fs::temp_directory_path() / ("sscm_rve_output_" + std::to_string(getpid()));
   fs::remove_all(out);
@@ -74,9 +75,46 @@ TEST(RveOutput, RunFolderHoldsTheCurvesWithUnitsAndTheSummary) {
   EXPECT_EQ(summary.at("steps").get<std::int64_t>(), rve.state().steps);
   EXPECT_EQ(summary.at("final_mean_stress_MPa").get<double>(), rve.state().mean_stress * 1e-6);
   EXPECT_EQ(summary.at("wall_seconds").get<double>(), 1.5);
-  EXPECT_EQ(summary.at("results").at("example_MPa").get<double>(), 5.0);
+  EXPECT_EQ(summary.at("results").at("stages_completed").get<std::int64_t>(), 1);
+  EXPECT_EQ(summary.at("results").at("broken_grains").get<std::int64_t>(), 0);
   EXPECT_EQ(summary.at("stages").at("0"), "to 5 MPa");
   fs::remove_all(out);
+}
+
+// The typed results become summary.json's "results" at the edge: a triaxial result's peak and
+// breakdown keys appear only when it has them, every value read back bitwise, and a protocol
+// that stopped in its consolidation (no result) writes only broken_grains.
+TEST(RveOutput, TypedResultsBecomeTheSummaryKeys) {
+  TriaxialResult t;
+  t.consolidation = {2, 1};
+  t.confining_MPa = 40.0;
+  t.max_differential_stress_MPa = 52.8;
+  t.axial_strain_at_max = 0.0123;
+  t.past_peak = false;
+  ProtocolResult result;
+  result.results = t;
+  result.broken_grains = 7;
+  nlohmann::json j = protocol_results_json(result).json();
+  EXPECT_EQ(j.at("confining_MPa").get<double>(), 40.0);
+  EXPECT_EQ(j.at("axial_strain_at_max").get<double>(), 0.0123);
+  EXPECT_EQ(j.at("grains_failed_in_consolidation").get<std::int64_t>(), 1);
+  EXPECT_EQ(j.at("broken_grains").get<std::int64_t>(), 7);
+  EXPECT_FALSE(j.contains("peak_differential_stress_MPa"));
+  EXPECT_FALSE(j.contains("breakdown_differential_stress_MPa"));
+
+  t.past_peak = true;
+  t.peak = TriaxialResult::Peak{52.8, 0.0123};
+  t.breakdown = TriaxialResult::Breakdown{31.5, 0.02, 0.051, 0.05};
+  result.results = t;
+  j = protocol_results_json(result).json();
+  EXPECT_EQ(j.at("peak_differential_stress_MPa").get<double>(), 52.8);
+  EXPECT_EQ(j.at("removed_fraction_at_breakdown").get<double>(), 0.051);
+  EXPECT_EQ(j.at("breakdown_removed_fraction").get<double>(), 0.05);
+
+  result.results = std::monostate{};
+  j = protocol_results_json(result).json();
+  EXPECT_EQ(j.size(), 1u);
+  EXPECT_TRUE(j.contains("broken_grains"));
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "dem/rve/protocol.hpp"
@@ -18,14 +19,6 @@
 
 namespace dem::rve {
 namespace {
-
-// The value of `key` in a JsonObject (a number or an array of numbers); empty when absent.
-std::vector<double> json_numbers(const io::JsonObject& o, const std::string& key) {
-  const auto it = o.json().find(key);
-  if (it == o.json().end()) return {};
-  if (!it->is_array()) return {it->get<double>()};
-  return it->get<std::vector<double>>();
-}
 
 struct Rates {
   double measured = 0.0, target = 0.0, largest_error = 0.0;  // per bar, per bar, MPa
@@ -45,12 +38,17 @@ Rates depletion(double tolerance) {
   const ProtocolResult res = run_protocol(rve);
   EXPECT_EQ(res.status, Status::ok) << res.failed_stage;
   Rates r;
-  r.measured = json_numbers(res.results, "compaction_rate_per_bar").at(0);
-  r.target = json_numbers(res.results, "compaction_rate_per_bar_target_stress").at(0);
-  r.largest_error = json_numbers(res.results, "largest_axial_stress_error_MPa").at(0);
-  r.sigma = json_numbers(res.results, "sigma1_MPa");
-  r.sigma_target = json_numbers(res.results, "sigma1_target_MPa");
-  r.strain = json_numbers(res.results, "axial_strain_from_in_situ");
+  const auto* d = std::get_if<DepletionResult>(&res.results);
+  if (d == nullptr || !d->rates) {
+    ADD_FAILURE() << "no depletion rates";
+    return r;
+  }
+  r.measured = d->rates->per_bar;
+  r.target = d->rates->per_bar_target_stress;
+  r.largest_error = d->largest_axial_stress_error_MPa;
+  r.sigma = d->sigma1_MPa;
+  r.sigma_target = d->sigma1_target_MPa;
+  r.strain = d->axial_strain_from_in_situ;
   EXPECT_EQ(r.sigma.size(), 3u);
   EXPECT_EQ(r.sigma_target.size(), r.sigma.size());
   std::printf("tolerance %g: rate %.9e (measured) %.9e (target), largest error %.3e MPa, %lld steps\n", tolerance,
@@ -59,9 +57,9 @@ Rates depletion(double tolerance) {
 }
 
 void expect_consistent(const Rates& r, double tolerance) {
-  // The rate is the measured-stress one: 12 printed digits bound the round trip.
+  // The rate is the measured-stress one, computed from the same numbers: equal bitwise.
   const double by_measured = r.strain.back() / ((r.sigma.back() - r.sigma.front()) * 10.0);
-  EXPECT_NEAR(r.measured, by_measured, 1e-10 * std::abs(by_measured));
+  EXPECT_EQ(r.measured, by_measured);
   // The reported largest error is that of the equilibria, each within the tolerance.
   double largest = 0.0;
   for (std::size_t k = 0; k < r.sigma.size(); ++k) largest = std::max(largest, std::abs(r.sigma[k] - r.sigma_target[k]));
