@@ -255,6 +255,7 @@ rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
   out.local_damping = numerics.number_or(parameter::local_damping);
   out.strain_rate = numerics.number_or(parameter::strain_rate_per_s);
   out.max_inertial_number = numerics.number_or(parameter::max_inertial_number);
+  const double stress_floor_MPa = numerics.number_or(parameter::auto_rate_stress_floor_MPa);
   out.equilibrium_unbalanced_ratio = numerics.number_or(parameter::equilibrium_unbalanced_ratio);
   out.equilibrium_stress_tolerance = numerics.number_or(parameter::equilibrium_stress_tolerance);
   out.max_steps_per_stage = numerics.integer_or(parameter::max_steps_per_stage);
@@ -276,6 +277,8 @@ rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
   numerics.check_range(parameter::local_damping, out.local_damping);
   numerics.check_range(parameter::strain_rate_per_s, out.strain_rate);
   numerics.check_range(parameter::max_inertial_number, out.max_inertial_number);
+  numerics.check_range(parameter::auto_rate_stress_floor_MPa, stress_floor_MPa);
+  out.auto_rate_stress_floor = stress_floor_MPa * 1e6;
   numerics.check_range(parameter::equilibrium_unbalanced_ratio, out.equilibrium_unbalanced_ratio);
   numerics.check_range(parameter::equilibrium_stress_tolerance, out.equilibrium_stress_tolerance);
   numerics.check_range(parameter::max_steps_per_stage, static_cast<double>(out.max_steps_per_stage));

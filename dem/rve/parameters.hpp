@@ -41,6 +41,13 @@ inline constexpr Parameter strain_rate_per_s{"strain_rate_per_s", "1/s", 10.0, k
 /// 3e-4: 1.65 % from 1e-4 (1e-3: 2.59 %); see default_max_inertial_number (run_spec.hpp).
 inline constexpr Parameter max_inertial_number{"max_inertial_number", "1", 3e-4, kPositive,
                                                "quasi-static threshold"};
+/// The mean stress (MPa) below which auto_rate computes the wall speed as if the sample carried
+/// this much: I = rate d sqrt(rho / p) goes to infinity as p goes to zero, so an unloaded sample
+/// must move at some finite rate; how fast it closes its gaps while it carries almost nothing is
+/// the choice this sets (issue 12). Below it (and below 1 MPa) the sample counts as unloaded and
+/// its inertial number is not checked (rve.cpp, quasi_static_check_from).
+inline constexpr Parameter auto_rate_stress_floor_MPa{"auto_rate_stress_floor_MPa", "MPa", 0.5, {0.0, 1000.0, true, true},
+                                                      "mean stress the wall-speed rule assumes below it"};
 /// Mean |net force| / mean |contact force|.
 inline constexpr Parameter equilibrium_unbalanced_ratio{"equilibrium_unbalanced_ratio", "1", 1e-3, kTolerance,
                                                         "unbalanced-force ratio that counts as equilibrium"};

@@ -26,6 +26,8 @@ struct Numerics {
                                           // at the current mean stress (floor 0.5 MPa); false:
                                           // always strain_rate, and I is only checked
   double max_inertial_number = parameter::max_inertial_number.default_value;  // quasi-static threshold (> 0)
+  // Pa: the mean stress the auto_rate rule assumes when the sample carries less
+  double auto_rate_stress_floor = parameter::auto_rate_stress_floor_MPa.default_value * 1e6;
   // mean |net force| / mean |contact force|, in (0, 1)
   double equilibrium_unbalanced_ratio = parameter::equilibrium_unbalanced_ratio.default_value;
   // |sigma - target| / target on stress-controlled axes, in (0, 1)

@@ -47,12 +47,17 @@ constexpr double kServoRelaxation = 0.5;
 // auto_rate: the wall speed cap keeps the inertial number at this fraction of
 // max_inertial_number (a margin for the mean stress changing within a control block), ...
 constexpr double kAutoRateInertialFraction = 0.8;
-// ... evaluated at the mean stress, or at this floor (Pa) below it: the rate that keeps
-// I = rate d sqrt(rho / p) fixed goes to zero with p, and an unloaded sample must still move.
-constexpr double kAutoRateStressFloor = 0.5e6;
-// The inertial number is checked against max_inertial_number once the mean stress exceeds this
-// (Pa): p is in its denominator, so a nearly unloaded sample has a large I whatever its rate.
+// ... evaluated at the mean stress, or at Numerics::auto_rate_stress_floor below it: the rate
+// that keeps I = rate d sqrt(rho / p) fixed goes to zero with p, and an unloaded sample must still
+// move.
+// The inertial number is checked against max_inertial_number once the mean stress exceeds both
+// kQuasiStaticCheckFromStress (Pa) and the floor: p is in I's denominator, so a nearly unloaded
+// sample has a large I whatever its rate; below the floor the sample counts as unloaded (above
+// it the rule holds I at 0.8 of the threshold).
 constexpr double kQuasiStaticCheckFromStress = 1e6;
+double quasi_static_check_from(const Numerics& num) {
+  return std::max(kQuasiStaticCheckFromStress, num.auto_rate_stress_floor);
+}
 // Steps between adaptations of a free time step to safety * critical: the critical step is a
 // sweep over every contact, too costly for each control check, and contacts stiffen slowly.
 constexpr std::int64_t kTimeStepAdaptEvery = 50;
@@ -366,7 +371,7 @@ void Rve::apply_rate(Drive& d, double mean_stress) {
   const Numerics& num = rc_.numerics;
   double rate = num.strain_rate;
   if (num.auto_rate) {
-    const double p_eff = std::max(mean_stress, kAutoRateStressFloor);
+    const double p_eff = std::max(mean_stress, num.auto_rate_stress_floor);
     rate = std::min(rate, kAutoRateInertialFraction * num.max_inertial_number /
                               (mean_diameter_ * std::sqrt(density_ / p_eff)));
   }
@@ -498,7 +503,7 @@ Rve::Next Rve::control_check(Drive& d, const StopFn& stop) {
     d.status = Status::breakdown;
     return Next::end;
   }
-  if (s.mean_stress > kQuasiStaticCheckFromStress && s.inertial_number > num.max_inertial_number) {
+  if (s.mean_stress > quasi_static_check_from(num) && s.inertial_number > num.max_inertial_number) {
     d.status = Status::not_quasi_static;
     return Next::end;
   }

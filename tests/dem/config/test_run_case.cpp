@@ -313,6 +313,17 @@ TEST(RunCaseParse, WallRampSteps) {
                          "numerics.wall_ramp_steps", "-5");
 }
 
+// The wall-speed rule's stress floor (issue 12): 0.5 MPa by default, in Pa inside; a floor of
+// zero would give an unloaded sample no speed at all, and is refused.
+TEST(RunCaseParse, AutoRateStressFloor) {
+  EXPECT_DOUBLE_EQ(parse(std::string(kValid)).numerics.auto_rate_stress_floor, 0.5e6);
+  EXPECT_DOUBLE_EQ(
+      parse(replaced("[protocol]", "[numerics]\nauto_rate_stress_floor_MPa = 10\n[protocol]")).numerics.auto_rate_stress_floor,
+      10e6);
+  expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nauto_rate_stress_floor_MPa = 0\n[protocol]")),
+                         "numerics.auto_rate_stress_floor_MPa", "must be in (0, 1000)");
+}
+
 TEST(RunCaseParse, NumericsWallsAndClayReference) {
   const RunCase run = parse(replaced("[protocol]", R"([walls]
 friction = 0.2
