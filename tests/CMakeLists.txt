@@ -22,6 +22,7 @@ sscm_test(test_dem_io dem/io/test_io.cpp dem/io/test_json.cpp dem/io/test_plot_s
 sscm_test(test_dem_packing dem/packing/test_packing.cpp)
 sscm_test(test_dem_contact dem/contact/test_sscm.cpp dem/contact/test_correlations.cpp)
 sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp dem/rve/test_protocol.cpp
+  dem/rve/test_control_accuracy.cpp
   dem/rve/test_output.cpp)
 
 # The layers (cmake/layers.cmake): the repository passes its check, and planted back-edges fail it.

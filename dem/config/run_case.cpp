@@ -667,6 +667,9 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
   // The loading-rate default depends on the protocol (rve::default_max_inertial_number).
   if (!(numerics && root.get("numerics")->as_table()->contains("max_inertial_number")))
     run.numerics.max_inertial_number = rve::default_max_inertial_number(run.protocol.type);
+  // So does the wall-speed rule's stress floor (rve::default_auto_rate_stress_floor).
+  if (!(numerics && root.get("numerics")->as_table()->contains("auto_rate_stress_floor_MPa")))
+    run.numerics.auto_rate_stress_floor = rve::default_auto_rate_stress_floor(run.protocol);
   return run;
 }
 

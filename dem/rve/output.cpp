@@ -189,6 +189,7 @@ io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, double 
       .add("removal_hold_steps", rve.removal_hold_steps())
       .add("grains_with_one_critical_crack_final", rve.grains_with_one_critical_crack())
       .add("max_inertial_number", rc.numerics.max_inertial_number)
+      .add("auto_rate_stress_floor_MPa", rc.numerics.auto_rate_stress_floor * 1e-6)
       .add("strain_rate_per_s", rc.numerics.strain_rate)
       .add("density_scaling", rc.numerics.density_scaling)
       .add("final_time_step_s", st.time_step)

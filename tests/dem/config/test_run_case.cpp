@@ -27,6 +27,8 @@ namespace {
 using dem::config::CaseError;
 using dem::rve::ProtocolType;
 using dem::rve::RunCase;
+using dem::rve::Protocol;
+using dem::rve::default_auto_rate_stress_floor;
 
 const std::filesystem::path kLab = std::filesystem::path(SSCM_SOURCE_DIR) / "cases" / "lab";
 constexpr std::string_view kFile = "cases/lab/test/run.toml";
@@ -316,7 +318,23 @@ TEST(RunCaseParse, WallRampSteps) {
 // The wall-speed rule's stress floor (issue 12): 0.5 MPa by default, in Pa inside; a floor of
 // zero would give an unloaded sample no speed at all, and is refused.
 TEST(RunCaseParse, AutoRateStressFloor) {
-  EXPECT_DOUBLE_EQ(parse(std::string(kValid)).numerics.auto_rate_stress_floor, 0.5e6);
+  // The default follows the protocol: half the mean stress of its first measured state, at most
+  // 10 MPa; 0.5 MPa for targets (rve::default_auto_rate_stress_floor).
+  Protocol p;
+  p.type = ProtocolType::hydrostatic_cycles;
+  p.start = 5e6;
+  EXPECT_DOUBLE_EQ(default_auto_rate_stress_floor(p), 2.5e6);
+  p.type = ProtocolType::triaxial;
+  p.confining = 40e6;
+  EXPECT_DOUBLE_EQ(default_auto_rate_stress_floor(p), 10e6);
+  p.confining = 10e6;
+  EXPECT_DOUBLE_EQ(default_auto_rate_stress_floor(p), 5e6);
+  p.type = ProtocolType::uniaxial_depletion;
+  EXPECT_DOUBLE_EQ(default_auto_rate_stress_floor(p), 10e6);  // (35 + 2 x 22) / 3 / 2 = 13.2 MPa, capped
+  p.type = ProtocolType::targets;
+  EXPECT_DOUBLE_EQ(default_auto_rate_stress_floor(p), 0.5e6);
+  const RunCase parsed = parse(std::string(kValid));
+  EXPECT_DOUBLE_EQ(parsed.numerics.auto_rate_stress_floor, default_auto_rate_stress_floor(parsed.protocol));
   EXPECT_DOUBLE_EQ(
       parse(replaced("[protocol]", "[numerics]\nauto_rate_stress_floor_MPa = 10\n[protocol]")).numerics.auto_rate_stress_floor,
       10e6);
