@@ -13,6 +13,11 @@ case_file=${3:-cases/lab/phi215/uniaxial_depletion.toml}
 out=${4:-out/speed_race}
 for b in "$old" "$new"; do [ -x "$b" ] || { echo "speed_race.sh: $b is not an executable"; exit 2; }; done
 mkdir -p "$out"
+# The machine, for the figures below (a ratio holds for one machine; absolute speeds differ 2-4x).
+cpu=$(lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -1)
+family=$(lscpu 2>/dev/null | sed -n 's/^CPU family: *//p' | head -1)
+model=$(lscpu 2>/dev/null | sed -n 's/^Model: *//p' | head -1)
+echo "CPU: ${cpu:-unknown} (family ${family:-?}, model ${model:-?}), $(nproc) cores; $(date -u +%F)"
 OMP_NUM_THREADS=1 taskset -c 0 "$old" run "$case_file" --out "$out/old" --quiet --no-plot > "$out/old.log" 2>&1 &
 a=$!
 OMP_NUM_THREADS=1 taskset -c 1 "$new" run "$case_file" --out "$out/new" --quiet --no-plot > "$out/new.log" 2>&1 &
