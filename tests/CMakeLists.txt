@@ -22,7 +22,7 @@ sscm_test(test_dem_io dem/io/test_io.cpp dem/io/test_json.cpp dem/io/test_plot_s
 sscm_test(test_dem_packing dem/packing/test_packing.cpp)
 sscm_test(test_dem_contact dem/contact/test_sscm.cpp dem/contact/test_correlations.cpp)
 sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp dem/rve/test_protocol.cpp
-  dem/rve/test_control_accuracy.cpp
+  dem/rve/test_control_accuracy.cpp dem/rve/test_consolidation_cache.cpp
   dem/rve/test_output.cpp)
 
 # The layers (cmake/layers.cmake): the repository passes its check, and planted back-edges fail it.
@@ -59,7 +59,8 @@ add_test(NAME cli_run_plot_from_relocated_build
           -DCASE=${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/tiny_hydrostatic.toml
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/relocated_plot
           -P ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/relocated_plot.cmake)
-set_tests_properties(cli_run_plot_from_relocated_build PROPERTIES TIMEOUT 300 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+set_tests_properties(cli_run_plot_from_relocated_build PROPERTIES TIMEOUT 300
+  ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;SSCM_RVE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/rve_run_cache")
 
 # summary.json is valid JSON. The tests that write one (sscm-rve pack and run below, on a tiny
 # sample whose name needs escaping, and the column tests in reservoir/) are setups of the
@@ -74,7 +75,13 @@ add_test(NAME cli_run_writes_summary
   COMMAND sscm-rve run ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/tiny_hydrostatic.toml
           --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_tiny --threads 1 --quiet --no-plot)
 set_tests_properties(cli_pack_writes_summary cli_run_writes_summary PROPERTIES
-  FIXTURES_SETUP summary_json_writers TIMEOUT 300 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+  FIXTURES_SETUP summary_json_writers TIMEOUT 300
+  ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;SSCM_RVE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/rve_run_cache")
+# The consolidated-state cache of sscm-rve run: saved once, reused, same curves as without it.
+add_test(NAME cli_run_reuses_the_consolidated_state
+  COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sscm-rve> -DCASE=${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/tiny_hydrostatic.toml
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cache_reuse -P ${CMAKE_CURRENT_SOURCE_DIR}/dem/apps/cache_reuse.cmake)
+set_tests_properties(cli_run_reuses_the_consolidated_state PROPERTIES TIMEOUT 300 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 add_subdirectory(coupling)
 add_subdirectory(reservoir)

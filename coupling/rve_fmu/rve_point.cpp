@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "dem/config/run_case.hpp"
+#include "dem/rve/consolidation_cache.hpp"
 #include "dem/common/binary.hpp"
 #include "dem/io/h5.hpp"
 #include "dem/common/hash.hpp"
@@ -30,12 +31,8 @@ const char kDefaultCase[] = {
 #include "default_case.inc"
 };
 
-std::filesystem::path cache_root() {
-  if (const char* d = std::getenv("SSCM_RVE_CACHE_DIR"); d && *d) return d;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "sscm" / "rve_fmu";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "sscm" / "rve_fmu";
-  return std::filesystem::temp_directory_path() / "sscm_rve_fmu_cache";
-}
+// The folder rule of every RVE cache (sscm-rve run's too): dem/rve/consolidation_cache.hpp.
+std::filesystem::path cache_root() { return dem::rve::cache_directory("rve_fmu"); }
 
 void put_outputs(dem::common::ByteWriter& w, const PointOutputs& o) {
   static_assert(std::is_trivially_copyable_v<PointOutputs>);

@@ -15,6 +15,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -28,6 +30,7 @@
 #include "dem/io/progress.hpp"
 #include "dem/io/snapshot.hpp"
 #include "dem/packing/sample.hpp"
+#include "dem/rve/consolidation_cache.hpp"
 #include "dem/rve/output.hpp"
 #include "dem/rve/protocol.hpp"
 #include "dem/rve/rve.hpp"
@@ -118,14 +121,41 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
   return 0;
 }
 
-int run(const std::filesystem::path& case_file, const std::filesystem::path& out, int threads, bool quiet, bool plot) {
+int run(const std::filesystem::path& case_file, const std::filesystem::path& out, int threads, bool quiet, bool plot,
+        bool use_cache) {
   using namespace dem;
   rve::RunCase rc = config::load_run_case(case_file);
   if (threads > 0) rc.numerics.threads = threads;
   const auto t0 = std::chrono::steady_clock::now();
   std::filesystem::create_directories(out);
-  if (!quiet) fmt::print(stderr, "{}: generating the sample ({})\n", rc.name, rc.sample.name);
-  rve::Rve rve(rc);
+  // The consolidated state: from the cache when a run of the same sample, law, numerics and first
+  // stage saved it (dem/rve/consolidation_cache.hpp), else made here and saved.
+  const std::optional<rve::ConsolidationStage> first = rve::consolidation_stage(rc.protocol);
+  std::string key;
+  std::filesystem::path cache_file;
+  std::unique_ptr<rve::Rve> restored;
+  if (use_cache && first) {
+    key = rve::consolidation_key(rc, first->target, first->name);
+    cache_file = rve::consolidation_file(rve::cache_directory("rve_run"), key);
+    if (const auto state = rve::load_consolidated(cache_file, key)) {
+      restored = rve::Rve::restore(rc, *state);
+      if (!quiet) fmt::print(stderr, "{}: consolidated state from {}\n", rc.name, cache_file.string());
+    }
+  }
+  if (!restored && !quiet) fmt::print(stderr, "{}: generating the sample ({})\n", rc.name, rc.sample.name);
+  std::unique_ptr<rve::Rve> generated = restored ? nullptr : std::make_unique<rve::Rve>(rc);
+  rve::Rve& rve = restored ? *restored : *generated;
+  rve::ConsolidationHooks hooks;
+  hooks.already_consolidated = restored != nullptr;
+  if (use_cache && first && !restored) {
+    hooks.after_consolidation = [&](const rve::Rve& r) {
+      try {
+        rve::store_consolidated(cache_file, key, r.save_state());
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "{}: consolidated state not cached ({}); the run goes on\n", rc.name, e.what());
+      }
+    };
+  }
   // Progress: stage k of the expected count (when the protocol fixes it), the state, and time.
   const rve::Protocol& proto = rc.protocol;
   std::size_t expected_stages = 0;
@@ -145,8 +175,8 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
                rc.name, frac, rve.stage_names().back(), s.mean_stress * 1e-6, s.differential_stress * 1e-6, s.strain[2],
                s.broken_grains, static_cast<double>(s.steps) / el, el, left);
   });
-  rve.record(true);
-  const rve::ProtocolResult res = rve::run_protocol(rve);
+  if (!restored) rve.record(true);
+  const rve::ProtocolResult res = rve::run_protocol(rve, hooks);
   if (show) fmt::print(stderr, "\n");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const rve::RveState st = rve.state();
@@ -183,10 +213,14 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--threads", run_threads, "OpenMP threads (default: the case's numerics.threads)")->check(CLI::Range(static_cast<int>(dem::rve::parameter::threads.range.lo), static_cast<int>(dem::rve::parameter::threads.range.hi)));
   run_cmd->add_flag("--quiet", quiet, "no progress or summary line");
   run_cmd->add_flag("--no-plot", no_plot, "do not run the plot script");
+  bool no_cache = false;
+  run_cmd->add_flag("--no-cache", no_cache,
+                    "consolidate even when a saved state of the same sample, law, numerics and first stage exists "
+                    "(and save none); cache folder: $SSCM_RVE_CACHE_DIR, else ~/.cache/sscm/rve_run");
   CLI11_PARSE(app, argc, argv);
   try {
     if (pack_cmd->parsed()) return pack(case_file, out, quiet);
-    if (run_cmd->parsed()) return run(case_file, out, run_threads, quiet, !no_plot);
+    if (run_cmd->parsed()) return run(case_file, out, run_threads, quiet, !no_plot, !no_cache);
   } catch (const std::exception& e) {
     std::cerr << "sscm-rve: " << e.what() << "\n";
     return 1;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <fmt/core.h>
 
 namespace dem::rve {
@@ -13,10 +14,31 @@ TargetStage hydrostatic(double p) {
   return t;
 }
 
+TargetStage in_situ_stage(const Protocol& p) {
+  TargetStage t;
+  t.axis[0] = t.axis[1] = {AxisTarget::Kind::stress, p.initial_lateral};
+  t.axis[2] = {AxisTarget::Kind::stress, p.initial_axial};
+  return t;
+}
+
 struct Runner {
   Rve& rve;
+  const ConsolidationHooks& hooks;
   ProtocolResult out;
   bool ok = true;
+  bool consolidated = false;
+  // The protocol's first stage (consolidation_stage): skipped when the RVE was restored after it,
+  // followed by the hook that saves the state otherwise.
+  bool consolidate(const ConsolidationStage& c) {
+    if (hooks.already_consolidated) {
+      if (rve.stage_names().empty() || rve.stage_names().back() != c.name)
+        throw std::logic_error("run_protocol: the restored RVE did not end with the stage '" + c.name + "'");
+      return true;
+    }
+    if (!drive(c.target, c.name)) return false;
+    if (hooks.after_consolidation) hooks.after_consolidation(rve);
+    return true;
+  }
   bool drive(const TargetStage& t, const std::string& stage, const Rve::StopFn& stop = {}) {
     if (!ok) return false;
     const Status s = rve.drive(t, stage, stop);
@@ -31,7 +53,7 @@ struct Runner {
 
 void hydrostatic_cycles(Runner& r, const Protocol& p) {
   std::vector<double> peak_strain, permanent, total;
-  if (!r.drive(hydrostatic(p.start), fmt::format("consolidate to {:g} MPa", p.start * 1e-6))) return;
+  if (!r.consolidate(*consolidation_stage(p))) return;
   const double reference = r.rve.state().volumetric_strain;
   for (double peak : p.peaks) {
     if (!r.drive(hydrostatic(peak), fmt::format("load to {:g} MPa", peak * 1e-6))) break;
@@ -59,7 +81,7 @@ ConsolidationDamage consolidation_damage(const Rve& rve) {
 
 void triaxial(Runner& r, const Protocol& p) {
   TriaxialResult out;
-  if (!r.drive(hydrostatic(p.confining), fmt::format("consolidate to {:g} MPa", p.confining * 1e-6))) return;
+  if (!r.consolidate(*consolidation_stage(p))) return;
   out.consolidation = consolidation_damage(r.rve);
   const RveState start = r.rve.state();
   PeakWatch peak;
@@ -120,13 +142,8 @@ void triaxial(Runner& r, const Protocol& p) {
 }
 
 void uniaxial_depletion(Runner& r, const Protocol& p) {
-  TargetStage in_situ;
-  in_situ.axis[0] = in_situ.axis[1] = {AxisTarget::Kind::stress, p.initial_lateral};
-  in_situ.axis[2] = {AxisTarget::Kind::stress, p.initial_axial};
   DepletionResult out;
-  if (!r.drive(in_situ, fmt::format("consolidate to sigma1' = {:g}, sigma3' = {:g} MPa", p.initial_axial * 1e-6,
-                                    p.initial_lateral * 1e-6)))
-    return;
+  if (!r.consolidate(*consolidation_stage(p))) return;
   out.consolidation = consolidation_damage(r.rve);
   // sigma: the measured axial stress of each equilibrium (within equilibrium_stress_tolerance of
   // its target, not equal to it); target: what the stage asked for.
@@ -181,8 +198,24 @@ void targets(Runner& r, const Protocol& p) {
 
 }  // namespace
 
-ProtocolResult run_protocol(Rve& rve) {
-  Runner r{rve, {}};
+std::optional<ConsolidationStage> consolidation_stage(const Protocol& p) {
+  switch (p.type) {
+    case ProtocolType::hydrostatic_cycles:
+      return ConsolidationStage{hydrostatic(p.start), fmt::format("consolidate to {:g} MPa", p.start * 1e-6)};
+    case ProtocolType::triaxial:
+      return ConsolidationStage{hydrostatic(p.confining), fmt::format("consolidate to {:g} MPa", p.confining * 1e-6)};
+    case ProtocolType::uniaxial_depletion:
+      return ConsolidationStage{in_situ_stage(p), fmt::format("consolidate to sigma1' = {:g}, sigma3' = {:g} MPa",
+                                                              p.initial_axial * 1e-6, p.initial_lateral * 1e-6)};
+    case ProtocolType::targets: return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+ProtocolResult run_protocol(Rve& rve, const ConsolidationHooks& hooks) {
+  if (hooks.already_consolidated && !consolidation_stage(rve.run_case().protocol))
+    throw std::logic_error("run_protocol: a targets protocol has no consolidation stage to skip");
+  Runner r{rve, hooks, {}};
   const Protocol& p = rve.run_case().protocol;
   switch (p.type) {
     case ProtocolType::hydrostatic_cycles: hydrostatic_cycles(r, p); break;

@@ -15,6 +15,7 @@
 #pragma once
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <variant>
@@ -95,7 +96,22 @@ struct ProtocolResult {
   std::int64_t broken_grains = 0;
 };
 
-ProtocolResult run_protocol(Rve& rve);
+/// The first stage of a protocol, which brings the generated sample to the state its measurements
+/// start from, and its name (the consolidated-state cache keys on both); nullopt for `targets`.
+struct ConsolidationStage {
+  TargetStage target;
+  std::string name;
+};
+std::optional<ConsolidationStage> consolidation_stage(const Protocol& protocol);
+
+/// How run_protocol treats that stage: `already_consolidated` (an RVE restored from a saved state
+/// that has run it) skips it; `after_consolidation` is called once it has run (to save the state).
+struct ConsolidationHooks {
+  bool already_consolidated = false;
+  std::function<void(const Rve&)> after_consolidation;
+};
+
+ProtocolResult run_protocol(Rve& rve, const ConsolidationHooks& hooks = {});
 
 // The triaxial peak rule, on the differential stress q and the axial strain since the loading
 // began. A maximum of q is a peak once q has fallen past it, either
