@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """Writes cases/lab/<sample>/README.md from the runs in out/lab_runs/<sample>/ (summary.json of
 each case): the paper's stated result (shared/data/lab/TARGETS.md), ours with numbers, and the
-commands that remake them. Usage: make_readmes.py [RUNS_DIR]"""
+commands that remake them. Usage: make_readmes.py [RUNS_DIR [FALLBACK_DIR]]
+A case with no run in RUNS_DIR is taken from FALLBACK_DIR (default out/lab_runs_total, the runs
+made before the shear spring's default became `incremental`, issue 10 item 2) and marked so in
+the README, with the shear form it was run with."""
 import glob
 import json
 import os
@@ -10,6 +13,7 @@ import sys
 here = os.path.dirname(os.path.abspath(__file__))
 runs = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "..", "out", "lab_runs")
 runs_root = runs
+fallback = sys.argv[2] if len(sys.argv) > 2 else os.path.join(here, "..", "..", "out", "lab_runs_total")
 paper_fit = {"phi134": ("−0.38 %", "−1.24 %", "0.45 %"), "phi215": ("1.47 %", "−1.07 %", "1.21 %"),
              "phi264": ("0.32 %", "3.58 %", "1.01 %")}
 names = {"phi134": "13.4 %", "phi215": "21.5 %", "phi264": "26.4 %"}
@@ -29,7 +33,14 @@ def affine(sample):
 
 def load(sample, case):
     f = os.path.join(runs, sample, case, "summary.json")
-    return json.load(open(f)) if os.path.exists(f) else None
+    if os.path.exists(f):
+        return json.load(open(f))
+    f = os.path.join(fallback, sample, case, "summary.json")
+    if not os.path.exists(f):
+        return None
+    s = json.load(open(f))
+    s["_fallback"] = True
+    return s
 
 
 def numerics_text(sample):
@@ -45,8 +56,10 @@ def numerics_text(sample):
     for c, s in sorted(runs.items()):
         by_i.setdefault(s["max_inertial_number"], []).append(c)
     limits = "; ".join(f"inertial number < {i:g} in {', '.join(cs)}" for i, cs in sorted(by_i.items()))
+    floors = sorted({s.get("auto_rate_stress_floor_MPa", 0.5) for s in runs.values()})
     return (f"equilibrium: unbalanced-force ratio < {'/'.join(f'{x:g}' for x in ur)}, stresses within "
-            f"{'/'.join(f'{100 * x:g}' for x in tol)} %; {limits}")
+            f"{'/'.join(f'{100 * x:g}' for x in tol)} %; {limits}; wall-speed stress floor "
+            f"{'/'.join(f'{x:g}' for x in floors)} MPa (0.5 MPa: the control before issue 12)")
 
 
 def disagreement(sample, ev, k1, k2):
@@ -77,7 +90,11 @@ def peak_q(r):
 
 
 def status(s):
-    return "ok" if s["status"] == "ok" else f"**{s['status']}** (in: {s['failed_stage']})"
+    text = "ok" if s["status"] == "ok" else f"**{s['status']}** (in: {s['failed_stage']})"
+    if s.get("_fallback"):
+        text += (f"; **run with the `{s.get('shear', 'total')}` shear form**, before the default became "
+                 "`incremental`, not yet rerun")
+    return text
 
 
 def hydro_rows(s):
@@ -98,7 +115,8 @@ def write(sample):
            "parameters (`shared/data/lab/sscm_table1.csv`), through the paper's lab protocols. Every case file",
            "here cites what it reproduces; the samples' recipe and counts are in `../README.md`.",
            "",
-           "Numbers below: seed 1, one thread, this 2-core machine (2026-12-13), defaults of",
+           "Numbers below: seed 1, one thread, this 2-core machine (2026-12-16), the `incremental` shear spring unless a",
+           "result says otherwise, defaults of",
            "`dem/rve/run_spec.hpp` (time-step safety 0.35, density scaling 100; " + numerics_text(sample) + ";",
            "breakdown when > 5 % of the grains have failed).",
            ""]
