@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <utility>
 #include <string>
 #include <variant>
 #include <vector>
@@ -46,30 +48,21 @@ TEST(ConsolidationCache, KeyFollowsWhatTheStateDependsOn) {
   later.protocol.cyclic = true;
   later.protocol.stop = Protocol::Stop::past_peak;
   EXPECT_EQ(key_of(later), key);
-  RunCase c = base;
-  c.protocol.confining = 20e6;
-  EXPECT_NE(key_of(c), key) << "confining";
-  c = base;
-  c.numerics.max_inertial_number *= 2.0;
-  EXPECT_NE(key_of(c), key) << "max_inertial_number";
-  c = base;
-  c.numerics.auto_rate_stress_floor = 1e6;
-  EXPECT_NE(key_of(c), key) << "stress floor";
-  c = base;
-  c.numerics.threads = 2;
-  EXPECT_NE(key_of(c), key) << "threads (results are bitwise per thread count)";
-  c = base;
-  c.particle_law.mu = 0.31;
-  EXPECT_NE(key_of(c), key) << "friction";
-  c = base;
-  c.sample.seed = 3;
-  EXPECT_NE(key_of(c), key) << "seed";
-  c = base;
-  c.history_retention = 1e-6;
-  EXPECT_NE(key_of(c), key) << "history retention";
-  c = base;
-  c.protocol.type = ProtocolType::hydrostatic_cycles;  // another first stage (start 5 MPa)
-  EXPECT_NE(key_of(c), key) << "protocol";
+  const std::pair<const char*, std::function<void(RunCase&)>> changes[] = {
+      {"confining", [](RunCase& c) { c.protocol.confining = 20e6; }},
+      {"max_inertial_number", [](RunCase& c) { c.numerics.max_inertial_number *= 2.0; }},
+      {"stress floor", [](RunCase& c) { c.numerics.auto_rate_stress_floor = 1e6; }},
+      {"threads (results are bitwise per thread count)", [](RunCase& c) { c.numerics.threads = 2; }},
+      {"friction", [](RunCase& c) { c.particle_law.mu = 0.31; }},
+      {"seed", [](RunCase& c) { c.sample.seed = 3; }},
+      {"history retention", [](RunCase& c) { c.history_retention = 1e-6; }},
+      {"protocol (cycles start at 5 MPa)", [](RunCase& c) { c.protocol.type = ProtocolType::hydrostatic_cycles; }},
+  };
+  for (const auto& [what, change] : changes) {
+    RunCase c = base;
+    change(c);
+    EXPECT_NE(key_of(c), key) << what;
+  }
   EXPECT_FALSE(consolidation_stage(Protocol{.type = ProtocolType::targets}).has_value());
 }
 
