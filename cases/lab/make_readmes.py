@@ -135,7 +135,11 @@ def write(sample):
                 f"**Ours** ({status(s)}, {s['wall_seconds']:.0f} s): volumetric strain from 5 to 40 MPa "
                 f"{ev[-1]:.2e}; secant bulk stiffness {k1:.2f} GPa over 5–10 MPa and {k2:.2f} GPa over 30–40 MPa, "
                 f"a **{k2 / k1:.1f}x** increase; largest permanent strain after unloading "
-                f"{max(r['permanent_volumetric_strain'], key=abs):.1e} (elastic, as it must be).",
+                f"{max(r['permanent_volumetric_strain'], key=abs):.1e}, "
+                f"{100 * abs(max(r['permanent_volumetric_strain'], key=abs)) / ev[-1]:.2f} % of the strain at 40 MPa "
+                "(clay and grain failure are off: only frictional slip at contacts leaves any. The `incremental` "
+                "shear spring keeps its force when the normal force falls, so it reaches the Coulomb cap more often "
+                "on unloading; it leaves 3-6x the permanent strain of the `total` form on the three samples).",
                 "",
                 disagreement(sample, ev[-1], k1, k2),
                 ""]
@@ -207,6 +211,25 @@ def write(sample):
                        "with the axial load)" if crack1 is not None else "")
                     + ". q against the removed-grain fraction at 20 and 40 MPa, with limits of 5, 10 and 20 % and with "
                     "the quasi-static removal variant: `../strength/README.md`. No constant was changed."]
+        peaks40 = [(c, peak_q(by[c]["results"])) for c in ("triaxial_pc40", "triaxial_pc40_cyclic") if c in by]
+        peaks40 = [(c, q) for c, q in peaks40 if q is not None]
+        p20 = peak_q(by["triaxial_pc20"]["results"]) if "triaxial_pc20" in by else None
+        if peaks40 and p20 is not None:
+            text = ", ".join(f"{q:.1f} MPa ({c})" for c, q in peaks40)
+            change = ", ".join(f"{100 * (q / p20 - 1):+.1f} %" for _, q in peaks40)
+            ratios = [q / p20 - 1 for _, q in peaks40]
+            if all(abs(x) < 0.05 for x in ratios):
+                verdict = "Doubling the confinement barely changes the strength (within 5 %)"
+            elif all(x < 0 for x in ratios):
+                verdict = "**The strength falls with confinement**"
+            elif all(x > 0 for x in ratios):
+                verdict = "The strength rises with confinement"
+            else:
+                verdict = "The two 40 MPa runs disagree in sign"
+            out += ["", f"**Strength against confinement**: peak q at P_c = 40 MPa {text} against {p20:.1f} MPa at "
+                    f"20 MPa ({change}). {verdict}: grain failure, not sliding, sets it (a frictional aggregate would "
+                    "gain strength with P_c; the paper states no 40 MPa strength to compare with). q against the "
+                    "removed-grain fraction at both confinements: `../strength/README.md`. No constant was changed."]
         if "size_1p5" in by and "triaxial_pc20" in by:
             a = peak_q(by["triaxial_pc20"]["results"])
             b = peak_q(by["size_1p5"]["results"])
