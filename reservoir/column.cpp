@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "dem/config/case_error.hpp"
+#include "dem/packing/generator.hpp"
 #include "dem/contact/correlations.hpp"
 
 namespace sscm::reservoir {
@@ -129,6 +130,23 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
           std::clamp(pc.sample_porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax));
       pc.spec.rve.d_min_um = group.d_min_um;
       pc.spec.rve.d_max_um = group.d_max_um;
+    }
+    if (pc.spec.kind == coupling::PointKind::rve && c.min_grains > 0) {
+      // The grain count of a sample is round(expected_count) of its box (dem/packing/generator.cpp),
+      // which grows with the cube of the size factor: raise the factor until the count reaches
+      // min_grains (a class that already holds as many keeps its factor).
+      dem::packing::PackingSpec ps;
+      ps.porosity = pc.sample_porosity;
+      ps.d_min = pc.spec.rve.d_min_um * 1e-6;
+      ps.d_max = pc.spec.rve.d_max_um * 1e-6;
+      for (int a = 0; a < 3; ++a) ps.box[a] = dem::packing::kPaperBoxM[a] * pc.spec.rve.size_factor;
+      const double grains = dem::packing::expected_count(ps);
+      if (std::llround(grains) < c.min_grains) {
+        const double factor = pc.spec.rve.size_factor * std::cbrt(static_cast<double>(c.min_grains) / grains) * (1.0 + 1e-12);
+        pc.spec.name += fmt::format(" [size factor {:.3f}: {} grains at {:g} are below min_grains = {}]", factor,
+                                    std::llround(grains), pc.spec.rve.size_factor, c.min_grains);
+        pc.spec.rve.size_factor = factor;
+      }
     }
     pc.spec.in_situ.sigma_v0_MPa = pc.sigma_v0_eff_Pa * 1e-6;
     pc.spec.in_situ.sigma_h0_MPa = pc.sigma_h0_eff_Pa * 1e-6;

@@ -83,7 +83,8 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
 // The keys of one material-point kind, from reader `r` over `table` ([material] or
 // [material.<kind>]); `chosen`: the kind the case runs (only then must an FMU file exist).
 void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpec& spec,
-                    const std::filesystem::path& directory, bool chosen, bool& grain_sizes_by_porosity) {
+                    const std::filesystem::path& directory, bool chosen, bool& grain_sizes_by_porosity,
+                    std::int64_t& min_grains) {
   using coupling::PointKind;
   if (spec.kind == PointKind::linear || spec.kind == PointKind::rticm) {
     // Defaults and ranges: coupling/surrogates/parameters.hpp, as the surrogate FMUs have them.
@@ -119,6 +120,11 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     // uniaxial sweep) unless both are given.
     if (chosen) grain_sizes_by_porosity = !(dmin && dmax);
     s.size_factor = r.checked_number_or(sample::size_factor, s.size_factor);
+    // A floor on each class's grain count (0: none): a class whose sample at size_factor would
+    // hold fewer grains gets a larger box (ColumnGeometry's classes, column.cpp).
+    const std::int64_t grains = r.integer_or("min_grains", 0);
+    r.check_range("min_grains", static_cast<double>(grains), 0.0, 1e6, false, false);
+    if (chosen) min_grains = grains;
     s.seed = r.checked_integer_or(sample::seed, s.seed);
     // A column spans porosities: by default every SSCM parameter follows the porosity (Fig. 9).
     s.correlated_material = r.boolean_or("correlated_material", true);
@@ -308,10 +314,10 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
     coupling::PointSpec scratch = spec;
     scratch.kind = k;
     read_kind_keys(*sub, *node->as_table(), k == spec.kind ? spec : scratch, directory, k == spec.kind,
-                   c.grain_sizes_by_porosity);
+                   c.grain_sizes_by_porosity, c.min_grains);
     sub->finish();
   }
-  if (!ma_table.contains(std::string(to_string(spec.kind)))) read_kind_keys(ma, ma_table, spec, directory, true, c.grain_sizes_by_porosity);
+  if (!ma_table.contains(std::string(to_string(spec.kind)))) read_kind_keys(ma, ma_table, spec, directory, true, c.grain_sizes_by_porosity, c.min_grains);
   spec.verbose = ma.boolean_or("verbose", false);
   c.class_porosity_width = ma.number_or("class_porosity_width", 0.0);
   ma.check_range("class_porosity_width", c.class_porosity_width, 0.0, 1.0, false, true);

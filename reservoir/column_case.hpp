@@ -70,6 +70,7 @@ struct ColumnCase {
   double class_porosity_width = 0.0; // cells whose porosity rounds to one class share a point (0: none share)
   double class_stress_tolerance_Pa = 0.0;  // ... and whose in-situ stresses lie within this
   bool grain_sizes_by_porosity = true;     // rve: d_min, d_max from the sample porosity (the lab sweep's groups)
+  std::int64_t min_grains = 0;             // rve: each class's sample holds at least this many grains (0: no floor)
 
   // [solver]
   JacobianKind jacobian = JacobianKind::tangent;

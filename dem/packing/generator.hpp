@@ -14,10 +14,14 @@
 
 namespace dem::packing {
 
+/// The paper's sample box (section 3.1: 2.5 x 2.5 x 6.25 mm, H:L = 2.5), before a size factor; the
+/// RVE FMU's default case (coupling/rve_fmu/default_case.toml) has the same (tested).
+inline constexpr std::array<double, 3> kPaperBoxM{2.5e-3, 2.5e-3, 6.25e-3};
+
 struct PackingSpec {
   double porosity = 0.2;                 // fraction, (0, 0.476)
   double d_min = 110e-6, d_max = 300e-6; // m, 0 < d_min <= d_max
-  std::array<double, 3> box{2.5e-3, 2.5e-3, 6.25e-3};  // m
+  std::array<double, 3> box = kPaperBoxM;  // m
   std::uint64_t seed = 1;
   double density = parameter::kQuartzDensityKgM3;  // kg/m^3
   double relax_tolerance = 1e-2;         // unbalanced-force ratio that ends the relaxation

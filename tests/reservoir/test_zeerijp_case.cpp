@@ -11,9 +11,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <toml++/toml.h>
+#include <utility>
 
 #include "coupling/points/in_process.hpp"
 #include "dem/io/csv.hpp"
+#include "coupling/rve_fmu/rve_point.hpp"
+#include "dem/packing/generator.hpp"
+#include "reservoir/column.hpp"
 #include "reservoir/column_case.hpp"
 #include "reservoir/solver.hpp"
 #include "helpers.hpp"
@@ -114,6 +119,50 @@ TEST(ZeerijpCase, RticmWindowRateEqualsASinglePointAlongTheBlockStressPath) {
     // change of 1.2e-5): 1e-6 relative.
     EXPECT_NEAR(rows[i][5], single, 1e-6 * single) << "block " << cell.block;
   }
+}
+
+// The per-class grain-count floor ([material.rve] min_grains): with the case's 0.6 size factor the
+// 26.4 % class holds 502 grains and the others 926-1,233 (the case README). A floor of 900 raises
+// only the classes below it, each to at least 900 grains by the generator's own count (round of
+// expected_count, dem/packing/generator.cpp), and leaves the others' factor as it was; 0 (the
+// default) changes nothing. The box is the paper's, as in the RVE FMU's default case.
+TEST(ZeerijpCase, MinGrainsRaisesOnlyTheClassesBelowIt) {
+  const auto classes_of = [](const std::vector<std::string>& overrides) {
+    const ColumnCase c = read_column_case(kCase, overrides);
+    ColumnGeometry g = build_column(c, PressureHistory::read(c.history_path));
+    return std::pair{c, group_cells(c, g, 2)};
+  };
+  const auto grains = [](const PointClass& pc) {
+    dem::packing::PackingSpec ps;
+    ps.porosity = pc.sample_porosity;
+    ps.d_min = pc.spec.rve.d_min_um * 1e-6;
+    ps.d_max = pc.spec.rve.d_max_um * 1e-6;
+    for (int a = 0; a < 3; ++a) ps.box[a] = dem::packing::kPaperBoxM[a] * pc.spec.rve.size_factor;
+    return std::llround(dem::packing::expected_count(ps));
+  };
+  const auto [plain_case, plain] = classes_of({"material.kind=\"rve\""});
+  EXPECT_EQ(plain_case.min_grains, 0);
+  const auto [floor_case, floored] = classes_of({"material.kind=\"rve\"", "material.rve.min_grains=900"});
+  EXPECT_EQ(floor_case.min_grains, 900);
+  ASSERT_EQ(plain.size(), floored.size());
+  int raised = 0;
+  for (std::size_t k = 0; k < plain.size(); ++k) {
+    const long long before = grains(plain[k]);
+    SCOPED_TRACE(plain[k].spec.name);
+    if (before >= 900) {
+      EXPECT_EQ(floored[k].spec.rve.size_factor, plain[k].spec.rve.size_factor);
+    } else {
+      ++raised;
+      EXPECT_GT(floored[k].spec.rve.size_factor, plain[k].spec.rve.size_factor);
+      EXPECT_GE(grains(floored[k]), 900);
+      EXPECT_LE(grains(floored[k]), 902);  // raised to the floor, not past it
+    }
+  }
+  EXPECT_GE(raised, 1) << "the 26.4 % class (502 grains) is below 900";
+  // The paper's box is the RVE FMU's default case's.
+  const toml::table def = toml::parse(sscm::rve_fmu::default_case_text());
+  const toml::array& box = *def["sample"]["box_mm"].as_array();
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(box[static_cast<std::size_t>(a)].value<double>().value() * 1e-3, dem::packing::kPaperBoxM[a]);
 }
 
 }  // namespace
