@@ -78,6 +78,15 @@ ColumnGeometry build_column(const ColumnCase& c, const PressureHistory& history)
   return g;
 }
 
+std::int64_t rve_sample_grains(const coupling::PointSpec& spec, double sample_porosity) {
+  dem::packing::PackingSpec ps;
+  ps.porosity = sample_porosity;
+  ps.d_min = spec.rve.d_min_um * 1e-6;
+  ps.d_max = spec.rve.d_max_um * 1e-6;
+  for (int a = 0; a < 3; ++a) ps.box[a] = dem::packing::kPaperBoxM[a] * spec.rve.size_factor;
+  return std::llround(dem::packing::expected_count(ps));
+}
+
 std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int ranks) {
   std::vector<PointClass> classes;
   const double width = c.class_porosity_width, tol = c.class_stress_tolerance_Pa;
@@ -132,19 +141,14 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
       pc.spec.rve.d_max_um = group.d_max_um;
     }
     if (pc.spec.kind == coupling::PointKind::rve && c.min_grains > 0) {
-      // The grain count of a sample is round(expected_count) of its box (dem/packing/generator.cpp),
-      // which grows with the cube of the size factor: raise the factor until the count reaches
-      // min_grains (a class that already holds as many keeps its factor).
-      dem::packing::PackingSpec ps;
-      ps.porosity = pc.sample_porosity;
-      ps.d_min = pc.spec.rve.d_min_um * 1e-6;
-      ps.d_max = pc.spec.rve.d_max_um * 1e-6;
-      for (int a = 0; a < 3; ++a) ps.box[a] = dem::packing::kPaperBoxM[a] * pc.spec.rve.size_factor;
-      const double grains = dem::packing::expected_count(ps);
-      if (std::llround(grains) < c.min_grains) {
-        const double factor = pc.spec.rve.size_factor * std::cbrt(static_cast<double>(c.min_grains) / grains) * (1.0 + 1e-12);
-        pc.spec.name += fmt::format(" [size factor {:.3f}: {} grains at {:g} are below min_grains = {}]", factor,
-                                    std::llround(grains), pc.spec.rve.size_factor, c.min_grains);
+      // The grain count grows with the cube of the size factor: raise the factor until the count
+      // reaches min_grains (a class that already holds as many keeps its factor).
+      const std::int64_t grains = rve_sample_grains(pc.spec, pc.sample_porosity);
+      if (grains < c.min_grains) {
+        const double factor =
+            pc.spec.rve.size_factor * std::cbrt(static_cast<double>(c.min_grains) / static_cast<double>(grains)) * (1.0 + 1e-12);
+        pc.spec.name += fmt::format(" [size factor {:.3f}: {} grains at {:g} are below min_grains = {}]", factor, grains,
+                                    pc.spec.rve.size_factor, c.min_grains);
         pc.spec.rve.size_factor = factor;
       }
     }

@@ -83,6 +83,11 @@ struct PointClass {
 /// (largest first onto the least loaded rank; deterministic).
 std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int ranks);
 
+/// The grain count of the RVE sample `spec` builds at `sample_porosity`: round(expected_count) of
+/// its box, the paper's times spec.rve.size_factor (dem/packing/generator.cpp), as the generator
+/// draws it.
+std::int64_t rve_sample_grains(const coupling::PointSpec& spec, double sample_porosity);
+
 /// A name for messages: "block 7 (2982.0-2989.0 m)".
 std::string describe_cell(const Cell& cell);
 

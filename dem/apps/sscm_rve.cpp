@@ -133,20 +133,23 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
   const std::optional<rve::ConsolidationStage> first = rve::consolidation_stage(rc.protocol);
   std::string key;
   std::filesystem::path cache_file;
-  std::unique_ptr<rve::Rve> restored;
+  std::unique_ptr<rve::Rve> owned;
   if (use_cache && first) {
     key = rve::consolidation_key(rc, first->target, first->name);
     cache_file = rve::consolidation_file(rve::cache_directory("rve_run"), key);
     if (const auto state = rve::load_consolidated(cache_file, key)) {
-      restored = rve::Rve::restore(rc, *state);
+      owned = rve::Rve::restore(rc, *state);
       if (!quiet) fmt::print(stderr, "{}: consolidated state from {}\n", rc.name, cache_file.string());
     }
   }
-  if (!restored && !quiet) fmt::print(stderr, "{}: generating the sample ({})\n", rc.name, rc.sample.name);
-  std::unique_ptr<rve::Rve> generated = restored ? nullptr : std::make_unique<rve::Rve>(rc);
-  rve::Rve& rve = restored ? *restored : *generated;
+  const bool restored = owned != nullptr;
+  if (!restored) {
+    if (!quiet) fmt::print(stderr, "{}: generating the sample ({})\n", rc.name, rc.sample.name);
+    owned = std::make_unique<rve::Rve>(rc);
+  }
+  rve::Rve& rve = *owned;
   rve::ConsolidationHooks hooks;
-  hooks.already_consolidated = restored != nullptr;
+  hooks.already_consolidated = restored;
   if (use_cache && first && !restored) {
     hooks.after_consolidation = [&](const rve::Rve& r) {
       try {

@@ -26,7 +26,6 @@ struct Runner {
   const ConsolidationHooks& hooks;
   ProtocolResult out;
   bool ok = true;
-  bool consolidated = false;
   // The protocol's first stage (consolidation_stage): skipped when the RVE was restored after it,
   // followed by the hook that saves the state otherwise.
   bool consolidate(const ConsolidationStage& c) {

@@ -66,19 +66,6 @@ inline double default_max_inertial_number(ProtocolType type) {
   return type == ProtocolType::triaxial ? 1e-4 : Numerics{}.max_inertial_number;
 }
 
-struct Protocol;
-/// The auto_rate stress floor a case gets when its [numerics] does not set one (issue 12). Below
-/// the floor the sample counts as unloaded and the walls close its gaps at the rate the floor's
-/// stress allows; that only shortens the way to the protocol's first measured state, so the floor
-/// is half that state's mean stress (the start of hydrostatic cycles, P_c of a triaxial test, the
-/// in-situ state of a depletion), and at most kAutoRateStressFloorCap. targets (no measured state
-/// known) keep parameter::auto_rate_stress_floor_MPa's 0.5 MPa. Measured (cases/lab/README.md,
-/// "What the cheaper consolidation costs"): on the three lab samples, three seeds each, the 10 MPa
-/// floor takes the uniaxial-depletion consolidation from 27,000-50,000 steps to 44-47 % of them and
-/// moves the compaction rate by -0.14 % to -1.23 % (sample means -0.26, -0.49, -0.56 %).
-inline constexpr double kAutoRateStressFloorCap = 10e6;  // Pa
-inline double default_auto_rate_stress_floor(const Protocol& protocol);  // defined below Protocol
-
 /// One axis of a `targets` stage: stress-servoed, strain-controlled, or fixed walls.
 struct AxisTarget {
   enum class Kind { stress, strain, fixed } kind = Kind::fixed;
@@ -113,6 +100,16 @@ struct Protocol {
   std::vector<TargetStage> stages;
 };
 
+/// The auto_rate stress floor a case gets when its [numerics] does not set one (issue 12). Below
+/// the floor the sample counts as unloaded and the walls close its gaps at the rate the floor's
+/// stress allows; that only shortens the way to the protocol's first measured state, so the floor
+/// is half that state's mean stress (the start of hydrostatic cycles, P_c of a triaxial test, the
+/// in-situ state of a depletion), and at most kAutoRateStressFloorCap. targets (no measured state
+/// known) keep parameter::auto_rate_stress_floor_MPa's 0.5 MPa. Measured (cases/lab/README.md,
+/// "What the cheaper consolidation costs"): on the three lab samples, three seeds each, the 10 MPa
+/// floor takes the uniaxial-depletion consolidation from 27,000-50,000 steps to 44-47 % of them and
+/// moves the compaction rate by -0.14 % to -1.23 % (sample means -0.26, -0.49, -0.56 %).
+inline constexpr double kAutoRateStressFloorCap = 10e6;  // Pa
 inline double default_auto_rate_stress_floor(const Protocol& p) {
   double first_measured_mean = 0.0;  // Pa
   switch (p.type) {

@@ -132,14 +132,7 @@ TEST(ZeerijpCase, MinGrainsRaisesOnlyTheClassesBelowIt) {
     ColumnGeometry g = build_column(c, PressureHistory::read(c.history_path));
     return std::pair{c, group_cells(c, g, 2)};
   };
-  const auto grains = [](const PointClass& pc) {
-    dem::packing::PackingSpec ps;
-    ps.porosity = pc.sample_porosity;
-    ps.d_min = pc.spec.rve.d_min_um * 1e-6;
-    ps.d_max = pc.spec.rve.d_max_um * 1e-6;
-    for (int a = 0; a < 3; ++a) ps.box[a] = dem::packing::kPaperBoxM[a] * pc.spec.rve.size_factor;
-    return std::llround(dem::packing::expected_count(ps));
-  };
+  const auto grains = [](const PointClass& pc) { return rve_sample_grains(pc.spec, pc.sample_porosity); };
   const auto [plain_case, plain] = classes_of({"material.kind=\"rve\""});
   EXPECT_EQ(plain_case.min_grains, 0);
   const auto [floor_case, floored] = classes_of({"material.kind=\"rve\"", "material.rve.min_grains=900"});
@@ -147,7 +140,7 @@ TEST(ZeerijpCase, MinGrainsRaisesOnlyTheClassesBelowIt) {
   ASSERT_EQ(plain.size(), floored.size());
   int raised = 0;
   for (std::size_t k = 0; k < plain.size(); ++k) {
-    const long long before = grains(plain[k]);
+    const std::int64_t before = grains(plain[k]);
     SCOPED_TRACE(plain[k].spec.name);
     if (before >= 900) {
       EXPECT_EQ(floored[k].spec.rve.size_factor, plain[k].spec.rve.size_factor);

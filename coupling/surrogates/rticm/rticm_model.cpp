@@ -75,7 +75,6 @@ enum class Vr : std::uint32_t {
 using sscm::fmi::table::local;
 using sscm::fmi::table::output;
 using sscm::fmi::table::parameter;
-using sscm::fmi::table::with_range;
 
 const Variable variables[] = {
     parameter(Vr::porosity, schema::porosity, 0.215),
@@ -145,7 +144,7 @@ void check_fmu_only_parameters(const Values& v) {
   if (!(phi > 0.0 && phi < 1.0))
     throw InvalidValue("RTiCM parameter porosity must be in (0, 1); got " + number(phi));
   const double sh = v.get(Vr::sigma_h0_MPa);
-  if (!(sh > 0.0 && sh <= 1e3))
+  if (!surrogate::kReferenceStressMPa.contains(sh))
     throw InvalidValue("RTiCM parameter sigma_h0_MPa must be in (0, 1000]; got " + number(sh));
   if (std::string problem = surrogate::out_of_range(surrogate::poisson_ratio, v.get(Vr::poisson_ratio)); !problem.empty())
     throw InvalidValue("RTiCM parameter " + problem);
