@@ -87,6 +87,28 @@ std::int64_t rve_sample_grains(const coupling::PointSpec& spec, double sample_po
   return std::llround(dem::packing::expected_count(ps));
 }
 
+namespace {
+// A class's surrogate parameters from the case's parameter table (ColumnCase::parameter_table).
+void apply_parameter_table(const std::vector<SurrogateRow>& table, PointClass& pc) {
+  // Linear in porosity between the rows around the point's; the end rows outside the table.
+  const double phi = std::clamp(pc.porosity, table.front().porosity, table.back().porosity);
+  if (phi != pc.porosity) pc.spec.name += fmt::format(" [parameters of porosity {:.3f}: the table's end]", phi);
+  std::size_t j = 0;
+  while (j + 2 < table.size() && table[j + 1].porosity < phi) ++j;
+  const SurrogateRow& a = table[j];
+  const SurrogateRow& b = table.size() > 1 ? table[j + 1] : table[j];
+  const double t = b.porosity > a.porosity ? (phi - a.porosity) / (b.porosity - a.porosity) : 0.0;
+  auto at = [&](double SurrogateRow::*f, double keep) {
+    const double va = a.*f, vb = b.*f;
+    return std::isnan(va) || std::isnan(vb) ? keep : va + t * (vb - va);
+  };
+  pc.spec.C_m_per_MPa = at(&SurrogateRow::C_m_per_MPa, pc.spec.C_m_per_MPa);
+  pc.spec.rticm.cmd_factor = at(&SurrogateRow::cmd_factor, pc.spec.rticm.cmd_factor);
+  pc.spec.rticm.cmref_factor = at(&SurrogateRow::cmref_factor, pc.spec.rticm.cmref_factor);
+  pc.spec.rticm.b = at(&SurrogateRow::b, pc.spec.rticm.b);
+}
+}  // namespace
+
 std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int ranks) {
   std::vector<PointClass> classes;
   const double width = c.class_porosity_width, tol = c.class_stress_tolerance_Pa;
@@ -152,6 +174,7 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
         pc.spec.rve.size_factor = factor;
       }
     }
+    if (!c.parameter_table.empty()) apply_parameter_table(c.parameter_table, pc);
     pc.spec.in_situ.sigma_v0_MPa = pc.sigma_v0_eff_Pa * 1e-6;
     pc.spec.in_situ.sigma_h0_MPa = pc.sigma_h0_eff_Pa * 1e-6;
     switch (pc.spec.kind) {

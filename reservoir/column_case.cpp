@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -80,17 +81,85 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
   return blocks;
 }
 
+// A surrogate parameter table: a `porosity` column (strictly increasing) and one or more of
+// C_m_per_MPa, cmd_factor, cmref_factor, b (the last three for rticm only), each value checked
+// against the key's range; a column not given is NaN (the case's value).
+std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& path, const TableReader& r, bool rticm) {
+  namespace surrogate = sscm::surrogates::parameter;
+  dem::io::CsvTable t;
+  try {
+    t = dem::io::read_csv(path);
+  } catch (const std::exception& e) {
+    r.fail("parameter_table", e.what());
+  }
+  const int phi = t.column("porosity");
+  if (phi < 0) r.fail("parameter_table", fmt::format("{} needs a porosity column", path.string()));
+  struct Col {
+    const dem::Parameter* p;
+    double SurrogateRow::*field;
+    int index;
+  };
+  std::vector<Col> cols = {{&surrogate::C_m_per_MPa, &SurrogateRow::C_m_per_MPa, t.column("C_m_per_MPa")}};
+  for (const auto& [p, field] : {std::pair{&surrogate::cmd_factor, &SurrogateRow::cmd_factor},
+                                 std::pair{&surrogate::cmref_factor, &SurrogateRow::cmref_factor},
+                                 std::pair{&surrogate::b, &SurrogateRow::b}}) {
+    const int index = t.column(std::string(p->name));
+    if (index >= 0 && !rticm)
+      r.fail("parameter_table", fmt::format("{}: column {} is an RTiCM parameter; the linear point has only C_m_per_MPa",
+                                            path.string(), p->name));
+    cols.push_back({p, field, index});
+  }
+  if (std::all_of(cols.begin(), cols.end(), [](const Col& c) { return c.index < 0; }))
+    r.fail("parameter_table", fmt::format("{} has no parameter column (C_m_per_MPa{})", path.string(),
+                                          rticm ? ", cmd_factor, cmref_factor, b" : ""));
+  std::vector<SurrogateRow> rows;
+  for (const auto& row : t.rows) {
+    SurrogateRow s;
+    s.porosity = parse_field(row, phi, path.string(), "porosity");
+    if (!(s.porosity > 0.0 && s.porosity < 1.0))
+      throw CaseError(path.string(), fmt::format("line {}: porosity", row.line),
+                      fmt::format("must be in (0, 1); got {}", dem::config::format_number(s.porosity)));
+    if (!rows.empty() && !(s.porosity > rows.back().porosity))
+      throw CaseError(path.string(), fmt::format("line {}: porosity", row.line),
+                      fmt::format("must increase down the table; got {} after {}", dem::config::format_number(s.porosity),
+                                  dem::config::format_number(rows.back().porosity)));
+    for (const Col& c : cols) {
+      s.*c.field = std::nan("");
+      if (c.index < 0) continue;
+      const double v = parse_field(row, c.index, path.string(), c.p->name);
+      if (const auto violation = dem::check(*c.p, v))
+        throw CaseError(path.string(), fmt::format("line {}: {}", row.line, c.p->name), dem::requirement(*violation, true));
+      s.*c.field = v;
+    }
+    if (rticm && !(std::isnan(s.cmd_factor) || std::isnan(s.cmref_factor)) && !(s.cmref_factor > s.cmd_factor))
+      throw CaseError(path.string(), fmt::format("line {}: cmref_factor", row.line),
+                      fmt::format("must be > cmd_factor ({}); got {}", dem::config::format_number(s.cmd_factor),
+                                  dem::config::format_number(s.cmref_factor)));
+    rows.push_back(s);
+  }
+  if (rows.empty()) r.fail("parameter_table", path.string() + " has no rows");
+  return rows;
+}
+
 // The keys of one material-point kind, from reader `r` over `table` ([material] or
-// [material.<kind>]); `chosen`: the kind the case runs (only then must an FMU file exist).
+// [material.<kind>]); `chosen`: the kind the case runs (only then must an FMU file exist, and
+// only then are the case-wide results, grain sizes, min_grains and the parameter table, kept in c).
 void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpec& spec,
-                    const std::filesystem::path& directory, bool chosen, bool& grain_sizes_by_porosity,
-                    std::int64_t& min_grains) {
+                    const std::filesystem::path& directory, bool chosen, ColumnCase& c) {
   using coupling::PointKind;
   if (spec.kind == PointKind::linear || spec.kind == PointKind::rticm) {
     // Defaults and ranges: coupling/surrogates/parameters.hpp, as the surrogate FMUs have them.
     namespace surrogate = sscm::surrogates::parameter;
     spec.C_m_per_MPa = r.checked_number_or(surrogate::C_m_per_MPa, surrogate::C_m_per_MPa.default_value);
     spec.in_situ.poisson_ratio = r.checked_number_or(surrogate::poisson_ratio, surrogate::poisson_ratio.default_value);
+    // Parameters by porosity (e.g. fitted to the digital lab: cases/study/column/).
+    const std::string file = r.string_or("parameter_table", "");
+    if (!file.empty()) {
+      const auto path = resolve(directory, file);
+      if (!std::filesystem::is_regular_file(path)) r.fail("parameter_table", fmt::format("no such file: {}", path.string()));
+      auto rows = read_parameter_table(path, r, spec.kind == PointKind::rticm);
+      if (chosen) c.parameter_table = std::move(rows), c.parameter_table_file = file;
+    }
   }
   if (spec.kind == PointKind::rticm) {
     namespace surrogate = sscm::surrogates::parameter;
@@ -118,13 +187,13 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
                   dem::Interval{s.d_min_um, sample::d_max_um.range.hi, false, sample::d_max_um.range.hi_open});
     // Grain sizes follow the sample porosity (dem::contact::grain_size_group, as the lab's
     // uniaxial sweep) unless both are given.
-    if (chosen) grain_sizes_by_porosity = !(dmin && dmax);
+    if (chosen) c.grain_sizes_by_porosity = !(dmin && dmax);
     s.size_factor = r.checked_number_or(sample::size_factor, s.size_factor);
     // A floor on each class's grain count (0: none): a class whose sample at size_factor would
     // hold fewer grains gets a larger box (ColumnGeometry's classes, column.cpp).
     const std::int64_t grains = r.integer_or("min_grains", 0);
     r.check_range("min_grains", static_cast<double>(grains), 0.0, 1e6, false, false);
-    if (chosen) min_grains = grains;
+    if (chosen) c.min_grains = grains;
     s.seed = r.checked_integer_or(sample::seed, s.seed);
     // A column spans porosities: by default every SSCM parameter follows the porosity (Fig. 9).
     s.correlated_material = r.boolean_or("correlated_material", true);
@@ -313,11 +382,10 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
     auto sub = ma.subtable(name);
     coupling::PointSpec scratch = spec;
     scratch.kind = k;
-    read_kind_keys(*sub, *node->as_table(), k == spec.kind ? spec : scratch, directory, k == spec.kind,
-                   c.grain_sizes_by_porosity, c.min_grains);
+    read_kind_keys(*sub, *node->as_table(), k == spec.kind ? spec : scratch, directory, k == spec.kind, c);
     sub->finish();
   }
-  if (!ma_table.contains(std::string(to_string(spec.kind)))) read_kind_keys(ma, ma_table, spec, directory, true, c.grain_sizes_by_porosity, c.min_grains);
+  if (!ma_table.contains(std::string(to_string(spec.kind)))) read_kind_keys(ma, ma_table, spec, directory, true, c);
   spec.verbose = ma.boolean_or("verbose", false);
   c.class_porosity_width = ma.number_or("class_porosity_width", 0.0);
   ma.check_range("class_porosity_width", c.class_porosity_width, 0.0, 1.0, false, true);
@@ -336,6 +404,10 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   // [solver]
   if (auto so_opt = top.subtable("solver")) {
     TableReader& so = *so_opt;
+    const std::string method = so.string_or("method", "newton");
+    if (method == "newton") c.method = SolverMethod::newton;
+    else if (method == "decoupled") c.method = SolverMethod::decoupled;
+    else so.fail("method", fmt::format("must be newton or decoupled; got \"{}\"", method));
     const std::string jac = so.string_or("jacobian", "tangent");
     if (jac == "tangent") c.jacobian = JacobianKind::tangent;
     else if (jac == "fd") c.jacobian = JacobianKind::fd;

@@ -10,7 +10,7 @@
 //               end_date, max_step_bar, output_dates, rate_window
 //   [material]  kind = linear | rticm | rve | fmu and its parameters; class_porosity_width,
 //               class_stress_tolerance_MPa (cells sharing one material point)
-//   [solver]    jacobian = tangent | fd | qn, residual_atol_kPa, rtol, max_newton_iterations,
+//   [solver]    method = newton | decoupled, jacobian = tangent | fd | qn, residual_atol_kPa, rtol, max_newton_iterations,
 //               max_cuts, threads, petsc_options
 //
 // See cases/column/README.md for every key with its default and meaning.
@@ -36,6 +36,18 @@ struct Block {
 };
 
 enum class JacobianKind { tangent, fd, qn };
+/// newton: PETSc SNES on the nodal displacements (the Jacobian by `jacobian`); decoupled: no global
+/// system, each point driven to its cells' known effective stress (exact for this statically
+/// determinate column: solver.hpp).
+enum class SolverMethod { newton, decoupled };
+
+/// One row of a surrogate parameter table (`[material.linear|rticm] parameter_table`): the
+/// parameters at one porosity; a column not in the file keeps the case's value (NaN here).
+struct SurrogateRow {
+  double porosity = 0.0;
+  double C_m_per_MPa = 0.0;
+  double cmd_factor = 0.0, cmref_factor = 0.0, b = 0.0;  // rticm; NaN: the case's value
+};
 
 struct ColumnCase {
   std::string file;  // as the user named it
@@ -71,8 +83,13 @@ struct ColumnCase {
   double class_stress_tolerance_Pa = 0.0;  // ... and whose in-situ stresses lie within this
   bool grain_sizes_by_porosity = true;     // rve: d_min, d_max from the sample porosity (the lab sweep's groups)
   std::int64_t min_grains = 0;             // rve: each class's sample holds at least this many grains (0: no floor)
+  // linear, rticm: parameters by porosity (increasing), interpolated linearly at each point's
+  // porosity and held at the end rows outside; empty: the case's values for every point.
+  std::vector<SurrogateRow> parameter_table;
+  std::string parameter_table_file;
 
   // [solver]
+  SolverMethod method = SolverMethod::newton;
   JacobianKind jacobian = JacobianKind::tangent;
   double residual_atol_Pa = 100.0;
   double rtol = 1e-12;

@@ -213,6 +213,11 @@ struct ColumnSolver::Impl {
   void evaluate_points(const double* u) {
     std::vector<double> eps_cell, eps_class;
     strains(u, eps_cell, eps_class);
+    evaluate_classes(eps_class);
+  }
+
+  // The same at given class strains (all classes; this rank's are computed).
+  void evaluate_classes(const std::vector<double>& eps_class) {
     std::vector<double> eps_local;
     for (int k : local_classes) eps_local.push_back(eps_class[static_cast<std::size_t>(k)]);
     const std::vector<coupling::Trial> trials = points.trials(eps_local, dt_s);
@@ -378,6 +383,80 @@ struct ColumnSolver::Impl {
       return PETSC_ERR_LIB;
     }
     return 0;
+  }
+
+  // ------------------------------------------------------------------------------------------
+  // The decoupled update (method = decoupled). The column is statically determinate: whatever
+  // the strains, equilibrium fixes every cell's total stress (lithostatic at mid-cell), so its
+  // effective stress at the step's end is known, S_i = sigma_i - alpha p_i(t). With the offsets of
+  // solver.hpp, the thickness-weighted mean over a class gives one scalar equation per point,
+  //   sigma'_c(eps_c) = sum_i w_i (S_i - sigma_v0'_i) + sigma'_c(0),
+  // solved by a Newton iteration on eps_c with the trial's tangent, each class on its own (a
+  // class that has converged is not trialled again); the cells then take
+  //   eps_i = eps_c + (S_i - sigma_v0'_i + sigma'_c(0) - sigma'_c*) / T_c0,
+  // whose weighted mean is eps_c exactly, and u follows from the base up. It stops when the
+  // residual of the coupled equations, ||F(u)||_2, is below residual_atol (the Newton test), for
+  // which every class within atol / (2 sqrt(N + 1)) suffices. Fills x; `solved_eps_class` keeps
+  // the exact class strains for the commit. Returns the iterations (updates after the first
+  // evaluation at the predictor, as SNES counts them), or -1 when the iteration did not converge
+  // (the step is cut); a refusal sets `refusal`.
+  std::vector<double> solved_eps_class;
+  int solve_decoupled(const double* u_start) {
+    const std::size_t n = cells(), nk = classes.size();
+    // Effective stress targets of the cells at the step's end (the residual F = 0 row by row).
+    std::vector<double> target(n);
+    double sigma_total = geometry.sigma_top_Pa;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Cell& c = geometry.cells[i];
+      const double half = 0.5 * gravity_m_s2 * c.bulk_density_kg_m3 * c.thickness_m;
+      sigma_total += half;
+      target[i] = sigma_total - geometry.biot * geometry.pore_pressure_Pa(i, pressure_ref_end_Pa);
+      sigma_total += half;
+    }
+    std::vector<double> class_target(nk, 0.0);
+    for (std::size_t k = 0; k < nk; ++k) {
+      for (std::size_t m = 0; m < classes[k].cells.size(); ++m) {
+        const auto i = static_cast<std::size_t>(classes[k].cells[m]);
+        class_target[k] += classes[k].weights[m] * (target[i] - geometry.cells[i].sigma_v0_eff_Pa);
+      }
+      class_target[k] += class_sigma0_Pa[k];
+    }
+    std::vector<double> eps_cell, eps_c;
+    strains(u_start, eps_cell, eps_c);  // the predictor's class strains
+    const double class_tol = cs.residual_atol_Pa / (2.0 * std::sqrt(static_cast<double>(nodes())));
+    std::vector<double> u(nodes()), F;
+    for (int it = 0; it <= cs.max_newton_iterations; ++it) {
+      evaluate_classes(eps_c);
+      if (refusal != coupling::Refusal::none) return -1;
+      // The cells' strains for these class strains (the offsets put each cell on its target
+      // when its point is on the class target), integrated from the fixed base.
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto k = static_cast<std::size_t>(geometry.cells[i].point_class);
+        eps_cell[i] = eps_c[k] + (target[i] - geometry.cells[i].sigma_v0_eff_Pa + class_sigma0_Pa[k] - class_target[k]) /
+                                     class_offset_tangent_Pa[k];
+      }
+      u[n] = 0.0;
+      for (std::size_t i = n; i-- > 0;) u[i] = u[i + 1] + eps_cell[i] * geometry.cells[i].thickness_m;
+      x_last = u;
+      residual_values(u.data(), F);
+      double norm2 = 0.0;
+      for (double f : F) norm2 += f * f;
+      if (std::sqrt(norm2) <= cs.residual_atol_Pa) {
+        solved_eps_class = eps_c;
+        PetscInt xs = 0, xm = 0;
+        check(DMDAGetCorners(da, &xs, nullptr, nullptr, &xm, nullptr, nullptr), "DMDAGetCorners");
+        PetscScalar* a = nullptr;
+        check(DMDAVecGetArray(da, x, &a), "DMDAVecGetArray");
+        for (PetscInt j = xs; j < xs + xm; ++j) a[j] = u[static_cast<std::size_t>(j)];
+        check(DMDAVecRestoreArray(da, x, &a), "DMDAVecRestoreArray");
+        return it;
+      }
+      for (std::size_t k = 0; k < nk; ++k) {
+        const double r = class_data[k * f_count + f_sigma_v] - class_target[k];
+        if (std::abs(r) > class_tol) eps_c[k] -= r / class_tangent(k);
+      }
+    }
+    return -1;
   }
 
   // ------------------------------------------------------------------------------------------
@@ -560,18 +639,29 @@ struct ColumnSolver::Impl {
         }
         refusal = coupling::Refusal::none;
         refused_class = -1;
-        check(SNESSolve(snes, nullptr, x), "SNESSolve");
-        SNESConvergedReason reason;
-        check(SNESGetConvergedReason(snes, &reason), "SNESGetConvergedReason");
+        SNESConvergedReason reason = SNES_CONVERGED_ITERATING;
         PetscInt its = 0;
-        check(SNESGetIterationNumber(snes, &its), "SNESGetIterationNumber");
+        const bool decoupled = cs.method == SolverMethod::decoupled;
+        if (decoupled) {
+          const int n_its = solve_decoupled(gather(x));
+          its = n_its >= 0 ? n_its : cs.max_newton_iterations;
+          reason = n_its >= 0 ? SNES_CONVERGED_FNORM_ABS
+                   : refusal != coupling::Refusal::none ? SNES_DIVERGED_FUNCTION_DOMAIN
+                                                        : SNES_DIVERGED_MAX_IT;
+        } else {
+          check(SNESSolve(snes, nullptr, x), "SNESSolve");
+          check(SNESGetConvergedReason(snes, &reason), "SNESGetConvergedReason");
+          check(SNESGetIterationNumber(snes, &its), "SNESGetIterationNumber");
+        }
         newton_iterations_total += its;
         if (reason > 0) {
           const double* u = gather(x);
-          // Commit at the converged strains; the last residual was at u, so these are memo hits.
-          evaluate_points(u);
+          // Commit at the converged strains; the last residual was at them, so these are memo
+          // hits (the decoupled update keeps its class strains exactly, not as differences of u).
           std::vector<double> eps_cell, eps_class, eps_local;
           strains(u, eps_cell, eps_class);
+          if (decoupled) eps_class = solved_eps_class;
+          evaluate_classes(eps_class);
           for (int k : local_classes) eps_local.push_back(eps_class[static_cast<std::size_t>(k)]);
           points.commit(eps_local, dt_s);
           gather_committed();
@@ -601,7 +691,10 @@ struct ColumnSolver::Impl {
         }
         const std::string why = refusal == coupling::Refusal::cut_increment
                                     ? shared_reason()
-                                    : fmt::format("SNES did not converge ({})", SNESConvergedReasons[reason]);
+                                    : cs.method == SolverMethod::decoupled
+                                        ? fmt::format("the decoupled update did not converge in {} iterations",
+                                                      cs.max_newton_iterations)
+                                        : fmt::format("SNES did not converge ({})", SNESConvergedReasons[reason]);
         if (++cuts > cs.max_cuts) {
           summary.status = "too_many_cuts";
           summary.message = stop_line(fmt::format("no convergence after {} cuts", cs.max_cuts).c_str(), why);
@@ -932,6 +1025,10 @@ struct ColumnSolver::Impl {
         .add("material_kind", std::string(to_string(cs.material.kind)))
         .add("steps", summary.steps)
         .add("cuts", summary.cuts)
+        .add("solver", cs.method == SolverMethod::decoupled ? std::string("decoupled")
+                       : cs.jacobian == JacobianKind::fd          ? std::string("newton_fd")
+                       : cs.jacobian == JacobianKind::qn          ? std::string("quasi_newton")
+                                                                  : std::string("newton_tangent"))
         .add("newton_iterations", static_cast<std::int64_t>(summary.newton_iterations))
         .add("material_point_steps", static_cast<std::int64_t>(summary.material_point_steps))
         .add("last_date", format_date(static_cast<std::int64_t>(std::floor(last.day))))

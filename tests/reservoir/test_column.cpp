@@ -120,11 +120,13 @@ TEST(ColumnLinear, EveryJacobianChoiceReachesTheClosedForm) {
   // The trial tangents, finite differences through trials (coloured) and quasi-Newton are three
   // routes to the same equilibrium: each must land on sum C_m alpha dp h within the residual
   // tolerance (1e-6 kPa over a tangent of 1e10 Pa: a strain of 1e-13; 1e-9 relative is ample).
-  for (const char* jacobian : {"tangent", "fd", "qn"}) {
+  // The decoupled update (no global system) is the fourth route.
+  for (const std::string jacobian : {"tangent", "fd", "qn", "decoupled"}) {
     const auto dir = scratch(std::string("jacobian_") + jacobian);
+    const std::string solver = jacobian == "decoupled" ? "method = \"decoupled\"\n" : "jacobian = \"" + jacobian + "\"\n";
     ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 50",
                              "kind = \"linear\"\nC_m_per_MPa = 1e-4", 4,
-                             std::string("[solver]\nresidual_atol_kPa = 1e-6\njacobian = \"") + jacobian + "\"\n");
+                             "[solver]\nresidual_atol_kPa = 1e-6\n" + solver);
     ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
     const RunSummary r = s.run();
     ASSERT_EQ(r.status, "ok") << jacobian << ": " << r.message;
@@ -327,20 +329,109 @@ TEST(ColumnSolver, SharedClassOffsetsDoNotFollowANoisyTangent) {
     };
     return std::make_unique<coupling::MockMaterialPoint>(law, in_situ);
   };
-  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 250\nmax_step_bar = 50",
-                           "kind = \"linear\"\nclass_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10", 6,
-                           "[solver]\nresidual_atol_kPa = 1e-6\n");
-  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"), noisy);
-  ASSERT_EQ(s.classes().size(), 1u) << "the six blocks share one point";
+  // Newton and the decoupled update (whose scalar iteration uses the same noisy tangent).
+  for (const std::string method : {"newton", "decoupled"}) {
+    ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 250\nmax_step_bar = 50",
+                             "kind = \"linear\"\nclass_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10", 6,
+                             "[solver]\nresidual_atol_kPa = 1e-6\nmethod = \"" + method + "\"\n");
+    ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / method), noisy);
+    ASSERT_EQ(s.classes().size(), 1u) << "the six blocks share one point";
+    const RunSummary r = s.run();
+    ASSERT_EQ(r.status, "ok") << method << ": " << r.message;
+    const ColumnGeometry& g = s.geometry();
+    const std::vector<double> eps = logged_strains(dir / method);
+    ASSERT_EQ(eps.size(), g.cells.size());
+    for (std::size_t i = 0; i < g.cells.size(); ++i) {
+      const double expected = compliance * (g.pore_pressure_Pa(i, 350e5) - g.pore_pressure_Pa(i, 100e5));
+      // 1e-6 kPa of residual over 1e10 Pa is a strain of 1e-13 (4e-11 relative): 1e-9 is ample.
+      EXPECT_NEAR(eps[i], expected, 1e-9 * expected) << method << " cell " << i;
+    }
+  }
+}
+
+// The decoupled update against Newton on a case where every part of the coupling matters: RTiCM
+// (a history-dependent law whose tangent changes with the step), a gas gradient (each cell its own
+// pressure drop), a porosity log of two classes of three cells each (shared points with offsets)
+// and steps of several sizes. Both routes solve F(u) = 0 to the same residual_atol (1 Pa here),
+// so at every converged step each cell's strain agrees within 2 atol / T (T >= 1e9 Pa for
+// C_m = 1e-4 /MPa and factors below 1: 2e-9) and the total compaction within its sum over the
+// column. The decoupled update trials each point only until that point has converged, so it
+// needs no more material-point steps than Newton, which trials all points every iteration.
+TEST(ColumnSolver, DecoupledUpdateGivesNewtonsColumn) {
+  const auto dir = scratch("decoupled");
+  write(dir / "porosity.csv",
+        "depth_top_m,depth_bottom_m,porosity\n2940,2947,0.11\n2947,2954,0.115\n2954,2961,0.21\n2961,2968,0.22\n"
+        "2968,2975,0.12\n2975,2982,0.215\n");
+  std::vector<std::vector<double>> strains;
+  std::vector<long> point_steps;
+  for (const std::string method : {"newton", "decoupled"}) {
+    write(dir / "history.csv", "date,pressure_bar\n1965-01-01,350\n1980-06-01,300\n2000-01-01,180\n2015-01-01,100\n");
+    const std::string text =
+        "[column]\nporosity_log = \"porosity.csv\"\n\n[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = 22.0\n\n"
+        "[pressure]\nhistory = \"history.csv\"\nfluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 7\n\n"
+        "[material]\nkind = \"rticm\"\nC_m_per_MPa = 1e-4\nclass_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10\n\n"
+        "[solver]\nresidual_atol_kPa = 1e-3\nmethod = \"" + method + "\"\n";
+    const ColumnCase c = parse_column_case(text, (dir / "column.toml").string(), dir);
+    ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / method));
+    ASSERT_EQ(s.classes().size(), 2u);
+    const RunSummary r = s.run();
+    ASSERT_EQ(r.status, "ok") << method << ": " << r.message;
+    EXPECT_EQ(r.cuts, 0) << method;
+    strains.push_back(logged_strains(dir / method));
+    point_steps.push_back(r.material_point_steps);
+  }
+  ASSERT_EQ(strains[0].size(), 6u);
+  for (std::size_t i = 0; i < strains[0].size(); ++i) EXPECT_NEAR(strains[1][i], strains[0][i], 2e-9) << "cell " << i;
+  EXPECT_LE(point_steps[1], point_steps[0]);
+}
+
+// A parameter table gives each point its C_m by linear interpolation in porosity, the end rows
+// outside the table: with a liquid (every cell the same pressure drop) each block then follows
+// the closed form eps_i = C_m(phi_i) alpha dp of the linear law.
+TEST(ColumnLinear, AParameterTableGivesEachBlockItsInterpolatedCm) {
+  const auto dir = scratch("parameter_table");
+  write(dir / "table.csv", "porosity,C_m_per_MPa\n0.10,5e-5\n0.20,1e-4\n0.30,2e-4\n");
+  write(dir / "porosity.csv",
+        "depth_top_m,depth_bottom_m,porosity\n2940,2947,0.08\n2947,2954,0.15\n2954,2961,0.2\n2961,2968,0.27\n"
+        "2968,2975,0.35\n");
+  write(dir / "history.csv", kLinearHistory);
+  const std::string text =
+      "[column]\nporosity_log = \"porosity.csv\"\n\n[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = 22.0\n\n"
+      "[pressure]\nhistory = \"history.csv\"\nfluid = \"liquid\"\nmax_step_bar = 50\n\n"
+      "[material]\nkind = \"linear\"\nparameter_table = \"table.csv\"\n\n[solver]\nresidual_atol_kPa = 1e-6\n";
+  const ColumnCase c = parse_column_case(text, (dir / "column.toml").string(), dir);
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
   const RunSummary r = s.run();
   ASSERT_EQ(r.status, "ok") << r.message;
-  const ColumnGeometry& g = s.geometry();
   const std::vector<double> eps = logged_strains(dir / "out");
-  ASSERT_EQ(eps.size(), g.cells.size());
-  for (std::size_t i = 0; i < g.cells.size(); ++i) {
-    const double expected = compliance * (g.pore_pressure_Pa(i, 350e5) - g.pore_pressure_Pa(i, 100e5));
-    // 1e-6 kPa of residual over 1e10 Pa is a strain of 1e-13 (4e-11 relative): 1e-9 is ample.
-    EXPECT_NEAR(eps[i], expected, 1e-9 * expected) << i;
+  const double expected_cm[] = {5e-5, 7.5e-5, 1e-4, 1.7e-4, 2e-4};  // /MPa: held, interpolated, row, interpolated, held
+  ASSERT_EQ(eps.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_NEAR(eps[i], expected_cm[i] * 25.0, 1e-9 * expected_cm[i] * 25.0) << i;
+  EXPECT_NE(s.classes()[0].spec.name.find("the table's end"), std::string::npos) << s.classes()[0].spec.name;
+  // Bad tables: one line naming the file, the line and the key.
+  struct Bad {
+    const char* kind;
+    const char* table;
+    const char* message;
+  };
+  const Bad bad[] = {
+      {"linear", "porosity,C_m_per_MPa\n0.2,1e-4\n0.1,2e-4\n", "line 3: porosity: must increase down the table"},
+      {"linear", "porosity,C_m_per_MPa\n0.2,0.02\n", "line 2: C_m_per_MPa: must be in (0, 0.01]"},
+      {"linear", "porosity,b\n0.2,0.02\n", "column b is an RTiCM parameter"},
+      {"linear", "porosity,other\n0.2,0.02\n", "has no parameter column"},
+      {"rticm", "porosity,cmd_factor,cmref_factor\n0.2,0.5,0.4\n", "line 2: cmref_factor: must be > cmd_factor (0.5)"},
+  };
+  for (const Bad& b : bad) {
+    write(dir / "bad.csv", b.table);
+    std::string t = text;
+    t.replace(t.find("\"table.csv\""), 11, "\"bad.csv\"");
+    t.replace(t.find("\"linear\""), 8, std::string("\"") + b.kind + "\"");
+    try {
+      (void)parse_column_case(t, (dir / "column.toml").string(), dir);
+      ADD_FAILURE() << b.table << " accepted";
+    } catch (const dem::config::CaseError& e) {
+      EXPECT_NE(std::string(e.what()).find(b.message), std::string::npos) << e.what() << "\n  expected " << b.message;
+    }
   }
 }
 
