@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""The column study's chart: the error of every strategy's 2016 log against its cost.
+
+    analyse.py [OUT]      (OUT: out/study_column, the folders run.sh wrote)
+
+Reference: OUT/dem_w0, one DEM sample per block (the case's sample size and strain-step control).
+For every run folder with a compaction_log.csv:
+  - window_rms, window_max: the RMS and the largest relative difference, over the 31 blocks, of
+    the strain per bar over the DSS window (April-November 2016) from the reference's;
+  - strain_2016_rms: the same for the cumulative strain at the window's end (November 2016);
+  - total_error: the relative difference of the total compaction by 2017;
+  - cost: wall seconds, the trials' seconds summed over every point (trials_all_points_s), the
+    consolidation, Newton iterations (or decoupled iterations), material-point steps (trials).
+Writes study_column.csv and study_column.png beside this script and prints the table (README).
+"""
+import csv
+import json
+import math
+import pathlib
+import sys
+
+HERE = pathlib.Path(__file__).resolve().parent
+
+LABELS = {
+    'dem_w0': 'DEM, one sample per block (reference)',
+    'dem_w002': 'DEM, 2 % classes',
+    'dem_w004': 'DEM, 4 % classes (main job)',
+    'dem_w008': 'DEM, 8 % classes',
+    'dem_w004_fd': 'DEM 4 %, Newton with FD tangents',
+    'dem_w004_qn': 'DEM 4 %, quasi-Newton (L-BFGS)',
+    'dem_w004_decoupled': 'DEM 4 %, decoupled per-cell update',
+    'linear_case': 'linear, C_m = 1e-5 /bar (the case)',
+    'linear_field_average': 'linear, field-average C_m (fitted)',
+    'linear_secant': 'linear, C_m(phi) secant fit',
+    'linear_window': 'linear, C_m(phi) window-tangent fit',
+    'rticm_case': 'RTiCM, NAM 2021, C_m = 1e-5 /bar',
+    'rticm_nam_shape': 'RTiCM, NAM factors, C_m(phi) fit',
+    'rticm_fit': 'RTiCM, c_md, c_mref, b fitted',
+    'rticm_fit_fd': 'RTiCM fit, FD tangents',
+    'rticm_fit_qn': 'RTiCM fit, quasi-Newton',
+    'rticm_fit_decoupled': 'RTiCM fit, decoupled',
+}
+
+
+def read_log(folder):
+    with open(folder / 'compaction_log.csv') as f:
+        return list(csv.DictReader(line for line in f if not line.startswith('#')))
+
+
+def rel_errors(rows, ref, key):
+    return [float(a[key]) / float(b[key]) - 1.0 for a, b in zip(rows, ref)]
+
+
+def main():
+    out = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else 'out/study_column')
+    ref_dir = out / 'dem_w0'
+    ref = read_log(ref_dir) if (ref_dir / 'compaction_log.csv').exists() else None
+    ref_total = json.loads((ref_dir / 'summary.json').read_text())['total_compaction_m'] if ref else None
+    results = []
+    for name in LABELS:
+        d = out / name
+        if not (d / 'compaction_log.csv').exists():
+            continue
+        s = json.loads((d / 'summary.json').read_text())
+        rows = read_log(d)
+        r = dict(name=name, label=LABELS[name], status=s['status'], wall_s=s['wall_seconds'],
+                 consolidation_s=s['time_split']['consolidation_s'], trials_cpu_s=s['time_split']['trials_all_points_s'],
+                 points=s['material_points'], steps=s['steps'], iterations=s['newton_iterations'],
+                 point_steps=s['material_point_steps'], total_m=s['total_compaction_m'], cpu=s['cpu'],
+                 ranks=s['ranks'])
+        if ref and s['status'] == 'ok':
+            w = rel_errors(rows, ref, 'strain_per_bar')
+            c = rel_errors(rows, ref, 'strain_at_window_end')
+            r.update(window_rms=math.sqrt(sum(x * x for x in w) / len(w)), window_max=max(abs(x) for x in w),
+                     strain_2016_rms=math.sqrt(sum(x * x for x in c) / len(c)), total_error=r['total_m'] / ref_total - 1.0)
+        results.append(r)
+    if not results:
+        sys.exit(f'analyse.py: no runs under {out}')
+    cols = ['name', 'label', 'status', 'wall_s', 'consolidation_s', 'trials_cpu_s', 'points', 'steps', 'iterations',
+            'point_steps', 'total_m', 'window_rms', 'window_max', 'strain_2016_rms', 'total_error', 'ranks', 'cpu']
+    with open(HERE / 'study_column.csv', 'w', newline='') as f:
+        f.write(f'# cases/study/column/analyse.py over {out}; errors relative to dem_w0 (one DEM sample per block); '
+                'wall_s etc. in seconds on the CPU named\n')
+        w = csv.DictWriter(f, fieldnames=cols, extrasaction='ignore')
+        w.writeheader()
+        for r in results:
+            w.writerow({k: (f'{v:.6g}' if isinstance(v, float) else v) for k, v in r.items()})
+
+    def pct(r, k):
+        return f'{100 * r[k]:+.2f} %' if k in r else '-'
+
+    print('| strategy | points | wall (s) | trials, all points (s) | iterations | point steps | window rate: RMS / max error '
+          '| strain Nov 2016: RMS error | total compaction (m), error |')
+    print('|---|---|---|---|---|---|---|---|---|')
+    for r in results:
+        win = f"{100 * r['window_rms']:.2f} / {100 * r['window_max']:.2f} %" if 'window_rms' in r else '-'
+        c16 = f"{100 * r['strain_2016_rms']:.2f} %" if 'strain_2016_rms' in r else '-'
+        print(f"| {r['label']} | {r['points']} | {r['wall_s']:.3g} | {r['trials_cpu_s']:.3g} | {r['iterations']} | "
+              f"{r['point_steps']} | {win} | {c16} | {r['total_m']:.4f}, {pct(r, 'total_error')} |")
+    print(f"CPU: {results[0]['cpu']}")
+
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 2, figsize=(13, 5.2))
+    for r in results:
+        if 'window_rms' not in r or r['name'] == 'dem_w0':
+            continue
+        dem = r['name'].startswith('dem')
+        marker = 'o' if dem else ('s' if r['name'].startswith('linear') else '^')
+        for a, key in ((ax[0], 'window_rms'), (ax[1], 'total_error')):
+            y = max(abs(r[key]) * 100, 1e-3)
+            a.loglog(r['wall_s'], y, marker, ms=7, color='C0' if dem else 'C1')
+            a.annotate(r['label'], (r['wall_s'], y), fontsize=6.5, xytext=(4, 2), textcoords='offset points')
+    ref_wall = next((r['wall_s'] for r in results if r['name'] == 'dem_w0'), None)
+    for a, title in ((ax[0], 'strain per bar, Apr-Nov 2016: RMS error over the blocks (%)'),
+                     (ax[1], 'total compaction by 2017: |error| (%)')):
+        if ref_wall:
+            a.axvline(ref_wall, color='grey', ls=':', lw=1)
+            a.text(ref_wall, a.get_ylim()[1], ' reference', fontsize=7, va='top', color='grey')
+        a.set_xlabel(f"wall time (s), {results[0]['cpu']}")
+        a.set_title(title, fontsize=10)
+        a.grid(True, which='both', alpha=0.3)
+    fig.suptitle('Zeerijp-3a column (ILLUSTRATIVE porosity log): error against the one-sample-per-block DEM column '
+                 'vs cost', fontsize=10)
+    fig.tight_layout()
+    fig.savefig(HERE / 'study_column.png', dpi=110)
+    print(f'analyse.py: {len(results)} runs -> {HERE / "study_column.csv"}, study_column.png')
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The column study (cases/study/column/README.md): the Zeerijp-3a column (cases/zeerijp3a/column.toml)
+# by every strategy of the chart, each run once into OUT/<name> (a run whose summary.json says ok
+# is kept; FORCE=1 reruns), then analyse.py draws the chart and writes study_column.csv here.
+#   cases/study/column/run.sh [OUT]        (default out/study_column)
+# Env: SSCM_COLUMN (build/bin/sscm-column), SSCM_MPI_RANKS (2), SSCM_STUDY_ONLY (names to run, e.g.
+#      "dem_w004 linear_secant"; default all), FORCE.
+# The DEM runs take about 1.5 h on 2 cores (the reference, one sample per block, about half of it);
+# every DEM run gets its own consolidation cache (OUT/<name>/cache), so each pays its consolidation.
+set -euo pipefail
+cd "$(dirname "$0")/../../.."
+out=${1:-out/study_column}
+bin=${SSCM_COLUMN:-build/bin/sscm-column}
+ranks=${SSCM_MPI_RANKS:-2}
+case_file=cases/zeerijp3a/column.toml
+here=cases/study/column
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mkdir -p "$out"
+
+# name | ranks (dem: $ranks, else 1) | overrides
+runs=(
+  "dem_w0|dem|--set material.class_porosity_width=0"
+  "dem_w002|dem|--set material.class_porosity_width=0.02"
+  "dem_w004|dem|"
+  "dem_w008|dem|--set material.class_porosity_width=0.08"
+  "dem_w004_fd|dem|--set solver.jacobian=\"fd\""
+  "dem_w004_qn|dem|--set solver.jacobian=\"qn\""
+  "dem_w004_decoupled|dem|--set solver.method=\"decoupled\""
+  "linear_case|1|--set material.kind=\"linear\" --set material.class_porosity_width=0"
+  "linear_field_average|1|--set material.kind=\"linear\" --set material.class_porosity_width=0 --set material.linear.C_m_per_MPa=@field_average"
+  "linear_secant|1|--set material.kind=\"linear\" --set material.class_porosity_width=0 --set material.linear.parameter_table=\"../study/column/fit_linear_secant.csv\""
+  "linear_window|1|--set material.kind=\"linear\" --set material.class_porosity_width=0 --set material.linear.parameter_table=\"../study/column/fit_linear_window.csv\""
+  "rticm_case|1|--set material.kind=\"rticm\" --set material.class_porosity_width=0"
+  "rticm_nam_shape|1|--set material.kind=\"rticm\" --set material.class_porosity_width=0 --set material.rticm.parameter_table=\"../study/column/fit_rticm_nam_shape.csv\""
+  "rticm_fit|1|--set material.kind=\"rticm\" --set material.class_porosity_width=0 --set material.rticm.parameter_table=\"../study/column/fit_rticm.csv\""
+  "rticm_fit_fd|1|--set material.kind=\"rticm\" --set material.class_porosity_width=0 --set material.rticm.parameter_table=\"../study/column/fit_rticm.csv\" --set solver.jacobian=\"fd\""
+  "rticm_fit_qn|1|--set material.kind=\"rticm\" --set material.class_porosity_width=0 --set material.rticm.parameter_table=\"../study/column/fit_rticm.csv\" --set solver.jacobian=\"qn\""
+  "rticm_fit_decoupled|1|--set material.kind=\"rticm\" --set material.class_porosity_width=0 --set material.rticm.parameter_table=\"../study/column/fit_rticm.csv\" --set solver.method=\"decoupled\""
+)
+field_average=$(sed -n 's/^# field_average_C_m_per_MPa = //p' $here/fit_linear_secant.csv)
+for entry in "${runs[@]}"; do
+  IFS='|' read -r name kind overrides <<<"$entry"
+  if [ -n "${SSCM_STUDY_ONLY:-}" ] && [[ " $SSCM_STUDY_ONLY " != *" $name "* ]]; then continue; fi
+  dir=$out/$name
+  if [ -z "${FORCE:-}" ] && [ -f "$dir/summary.json" ] && grep -q '"status": "ok"' "$dir/summary.json"; then
+    echo "study: $name done (FORCE=1 reruns)"; continue
+  fi
+  overrides=${overrides//@field_average/$field_average}
+  launch=()
+  if [ "$kind" = dem ]; then
+    [ "$ranks" -gt 1 ] && launch=(mpiexec --oversubscribe -np "$ranks")
+    export SSCM_RVE_CACHE_DIR=$dir/cache
+  fi
+  echo "study: $name ($(date +%H:%M:%S))"
+  read -ra args <<<"$overrides"  # words as written: the quotes of TOML strings stay in them
+  "${launch[@]}" "$bin" $case_file --out "$dir" --no-plot --quiet "${args[@]}" || echo "study: $name stopped (see $dir/summary.json)"
+done
+/usr/bin/python3 $here/analyse.py "$out"
