@@ -89,6 +89,13 @@ def main():
         ax[1].plot(x, y, color=color, ls=dash[k], label=name)
         x, y = steps(top, bottom, [1e5 * v for v in col(r, "strain_per_bar")])
         ax[2].plot(x, y, color=color, ls=dash[k], label=name)
+        if k == "dem" and (out / "zeerijp3a_log.csv").exists():
+            # The DEM rate with its uncertainty (make_log.py: solver resolution and sample scatter).
+            _, lg = read(out / "zeerijp3a_log.csv")
+            mid = [(a + b) / 2 for a, b in zip(col(lg, "depth_top_m"), col(lg, "depth_bottom_m"))]
+            ax[2].errorbar([1e5 * v for v in col(lg, "dem_strain_per_bar")], mid,
+                           xerr=[1e5 * v for v in col(lg, "u_total")], fmt="none", ecolor=color, elinewidth=0.8,
+                           capsize=1.5, label="DEM uncertainty (1 sd, zeerijp3a_log.csv)")
         bad = [r2 for r2 in r if r2["status"] not in ("0", "0.0")]
         for r2 in bad:
             ax[2].axhspan(float(r2["depth_top_m"]), float(r2["depth_bottom_m"]), color=color, alpha=0.15)

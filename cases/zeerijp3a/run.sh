@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The Zeerijp-3a column with the DEM point and the two continuum points, then the figures.
+# The Zeerijp-3a column with the DEM point and the two continuum points, then the log with its
+# uncertainty (OUT/zeerijp3a_log.csv, make_log.py) and the figures.
 #   cases/zeerijp3a/run.sh [CASE.toml] [OUT]     (default: column.toml -> out/zeerijp3a)
 # Env: SSCM_COLUMN (build/bin/sscm-column), SSCM_COLUMN_ARGS (extra arguments, e.g. --set ...),
 #      SSCM_MPI_RANKS (1; 2 spreads the DEM samples over two ranks with mpiexec),
@@ -31,5 +32,6 @@ for kind in linear rticm; do
   # The continuum points are cheap: every block its own (exact per block; classes are for the DEM).
   "$bin" "$case_file" --out "$out/$kind" --set material.kind=$kind --set material.class_porosity_width=0 --quiet --no-plot $extra
 done
+/usr/bin/python3 cases/zeerijp3a/make_log.py "$out"
 /usr/bin/python3 cases/zeerijp3a/plot.py "$out"
 echo "zeerijp3a: $(( $(date +%s) - start )) s (DEM column $(( dem_s - start )) s) on $(lscpu | sed -n 's/^Model name: *//p') -> $out"

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <petscsys.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <toml++/toml.h>
@@ -54,6 +55,42 @@ TEST(ZeerijpCase, BlocksMatchThePorosityLogAndTheWindowIsOnStepBoundaries) {
     EXPECT_EQ(hits, 2) << "both DSS window dates are step ends";
     EXPECT_EQ(c.rate_start_day, parse_date("2016-04-01"));
     EXPECT_EQ(c.rate_end_day, parse_date("2016-11-01"));
+  }
+}
+
+// The column study's fitted surrogates (cases/study/column/fit_*.csv) are parameter tables the
+// Zeerijp case accepts, and a linear column on the secant fit gives every block the C_m the table
+// interpolates at its porosity as its window rate (the closed form of the linear law).
+TEST(ZeerijpCase, TheStudysFittedTablesRunTheCase) {
+  const fs::path study = fs::path(SSCM_SOURCE_DIR) / "cases/study/column";
+  for (const char* table : {"fit_linear_secant.csv", "fit_linear_window.csv"})
+    EXPECT_FALSE(read_column_case(kCase, {"material.kind=\"linear\"",
+                                          std::string("material.linear.parameter_table=\"../study/column/") + table + "\""})
+                     .parameter_table.empty())
+        << table;
+  for (const char* table : {"fit_rticm.csv", "fit_rticm_nam_shape.csv"})
+    EXPECT_FALSE(read_column_case(kCase, {"material.kind=\"rticm\"",
+                                          std::string("material.rticm.parameter_table=\"../study/column/") + table + "\""})
+                     .parameter_table.empty())
+        << table;
+  const fs::path out = fs::path(SSCM_TEST_OUT) / "zeerijp_secant";
+  fs::remove_all(out);
+  const ColumnCase c = read_column_case(
+      kCase, {"material.kind=\"linear\"", "material.class_porosity_width=0", "solver.residual_atol_kPa=1e-6",
+              "material.linear.parameter_table=\"../study/column/fit_linear_secant.csv\""});
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(out));
+  ASSERT_EQ(s.run().status, "ok");
+  const auto rows = csv_rows(out / "compaction_log.csv");
+  const dem::io::CsvTable t = dem::io::read_csv(study / "fit_linear_secant.csv");
+  std::vector<double> phi, cm;
+  for (const auto& r : t.rows) phi.push_back(std::stod(r.fields[0])), cm.push_back(std::stod(r.fields[1]));
+  ASSERT_EQ(rows.size(), 31u);
+  for (const auto& r : rows) {
+    const double p = std::clamp(r[3], phi.front(), phi.back());
+    std::size_t j = 0;
+    while (j + 2 < phi.size() && phi[j + 1] < p) ++j;
+    const double expected = 0.1 * (cm[j] + (p - phi[j]) / (phi[j + 1] - phi[j]) * (cm[j + 1] - cm[j]));  // 1/bar
+    EXPECT_NEAR(r[5], expected, 1e-7 * expected) << "block " << r[0];
   }
 }
 

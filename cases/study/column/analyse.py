@@ -19,6 +19,8 @@ import math
 import pathlib
 import sys
 
+import numpy as np
+
 HERE = pathlib.Path(__file__).resolve().parent
 
 LABELS = {
@@ -29,6 +31,10 @@ LABELS = {
     'dem_w004_fd': 'DEM 4 %, Newton with FD tangents',
     'dem_w004_qn': 'DEM 4 %, quasi-Newton (L-BFGS)',
     'dem_w004_decoupled': 'DEM 4 %, decoupled per-cell update',
+    'dem_w004_atol02': 'DEM 4 %, residual 0.2 kPa',
+    'dem_w004_unb3e6': 'DEM 4 %, steps end at unbalanced 3e-6',
+    'dem_w004_s2': 'DEM 4 %, sample seed 2',
+    'dem_w004_s3': 'DEM 4 %, sample seed 3',
     'linear_case': 'linear, C_m = 1e-5 /bar (the case)',
     'linear_field_average': 'linear, field-average C_m (fitted)',
     'linear_secant': 'linear, C_m(phi) secant fit',
@@ -49,6 +55,95 @@ def read_log(folder):
 
 def rel_errors(rows, ref, key):
     return [float(a[key]) / float(b[key]) - 1.0 for a, b in zip(rows, ref)]
+
+
+def seed_scatter(out):
+    """cases/zeerijp3a/seed_scatter.csv from the main job's classes under seeds 1-3 (dem_w004, _s2, _s3):
+    per class, the rates of its first block and their relative standard deviation (make_log.py reads it)."""
+    names = ['dem_w004', 'dem_w004_s2', 'dem_w004_s3']
+    if not all((out / n / 'compaction_log.csv').exists() for n in names):
+        return
+    logs = [read_log(out / n) for n in names]
+    if any(json.loads((out / n / 'summary.json').read_text())['status'] != 'ok' for n in names):
+        print('seed_scatter: a seed run did not finish; seed_scatter.csv not written')
+        return
+    rows, seen = [], set()
+    for i, r in enumerate(logs[0]):
+        if r['point'] in seen:
+            continue
+        seen.add(r['point'])
+        rates = [float(l[i]['strain_per_bar']) for l in logs]
+        mean = sum(rates) / len(rates)
+        std = math.sqrt(sum((x - mean) ** 2 for x in rates) / (len(rates) - 1))
+        rows.append((float(r['sample_porosity']), rates, std / mean))
+    rows.sort()
+    path = HERE.parent.parent / 'zeerijp3a' / 'seed_scatter.csv'
+    with open(path, 'w') as f:
+        f.write('# the window strain per bar of the main job\'s classes (cases/zeerijp3a/column.toml) under sample seeds '
+                '1, 2, 3: written by cases/study/column/analyse.py from run.sh\'s dem_w004, dem_w004_s2, dem_w004_s3\n')
+        f.write('sample_porosity,rate_seed1,rate_seed2,rate_seed3,relative_std\n')
+        for phi, rates, rel in rows:
+            f.write(f'{phi:.6f},' + ','.join(f'{x:.6e}' for x in rates) + f',{rel:.6f}\n')
+    print('| class (sample porosity) | rate, seeds 1 / 2 / 3 (1e-5 /bar) | relative std |')
+    print('|---|---|---|')
+    for phi, rates, rel in rows:
+        print(f'| {100 * phi:.2f} % | ' + ' / '.join(f'{1e5 * x:.4f}' for x in rates) + f' | {100 * rel:.2f} % |')
+    print(f'seed_scatter: -> {path}')
+
+
+def window_widths(out):
+    """The strain per bar of each class over windows centred on the DSS window's centre, wider than it:
+    the records (steps of at most 5 bar) nearest to centre -/+ half a width. study_window.csv."""
+    import h5py
+    rows = []
+    for name in ('dem_w004', 'dem_w0'):
+        path = out / name / 'column.h5'
+        if not path.exists():
+            continue
+        with h5py.File(path, 'r') as f:
+            day = f['/steps/day'][:]
+            p = f['/steps/reservoir_pressure'][:] * 1e-5
+            eps = f['/steps/strain'][:]
+            pp = f['/steps/pore_pressure'][:] * 1e-5
+            cls = f['/cells/point_class'][:].astype(int)
+            phi = f['/cells/porosity'][:]
+        # the DSS window: 2016-04-01 .. 2016-11-01 (days from 1970)
+        d0, d1 = 16892.0, 17106.0
+        i0, i1 = int(np.argmin(abs(day - d0))), int(np.argmin(abs(day - d1)))
+        centre = 0.5 * (p[i0] + p[i1])
+        for half in (None, 2.5, 5.0, 10.0, 20.0):
+            if half is None:
+                a, b = i0, i1
+            else:
+                a = int(np.argmin(abs(p - (centre + half))))
+                b = int(np.argmin(abs(p - (centre - half))))
+            width = p[a] - p[b]
+            for k in sorted(set(cls)):
+                cells = np.where(cls == k)[0]
+                c = cells[0]
+                rate = (eps[b, c] - eps[a, c]) / (pp[a, c] - pp[b, c])
+                rows.append((name, k, float(np.mean(phi[cells])), 'DSS window' if half is None else f'+-{half:g} bar',
+                             float(width), float(rate)))
+    if not rows:
+        return
+    with open(HERE / 'study_window.csv', 'w') as f:
+        f.write('# analyse.py: strain per bar of the first block of each class over windows centred on the DSS '
+                'window (width: the reservoir-pressure drop over it, bar)\n')
+        f.write('run,class,porosity,window,width_bar,strain_per_bar\n')
+        for r in rows:
+            f.write(f'{r[0]},{r[1]},{r[2]:.4f},{r[3]},{r[4]:.3f},{r[5]:.6e}\n')
+    print('| run | class porosity | ' + ' | '.join(w for w in dict.fromkeys(r[3] for r in rows)) + ' |')
+    by = {}
+    for r in rows:
+        by.setdefault((r[0], r[1], r[2]), []).append(r)
+    print('|---|---|' + '---|' * len(dict.fromkeys(r[3] for r in rows)))
+    for (name, k, phi), rs in by.items():
+        if name == 'dem_w0' and k % 4:
+            continue  # one block in four of the reference
+        base = rs[0][5]
+        cells = [f'{1e5 * rs[0][5]:.4f} ({rs[0][4]:.2f} bar)'] + [
+            f'{100 * (r[5] / base - 1):+.1f} % ({r[4]:.1f} bar)' for r in rs[1:]]
+        print(f'| {name} | {100 * phi:.2f} % | ' + ' | '.join(cells) + ' |')
 
 
 def main():
@@ -98,6 +193,9 @@ def main():
         print(f"| {r['label']} | {r['points']} | {r['wall_s']:.3g} | {r['trials_cpu_s']:.3g} | {r['iterations']} | "
               f"{r['point_steps']} | {win} | {c16} | {r['total_m']:.4f}, {pct(r, 'total_error')} |")
     print(f"CPU: {results[0]['cpu']}")
+
+    seed_scatter(out)
+    window_widths(out)
 
     import matplotlib
     matplotlib.use('Agg')

@@ -70,6 +70,17 @@ SHORT = {  # setting -> tag in run names
 TOLERANCE = 0.02  # the 2 % criterion
 COST_MODE = "steps"  # set by --cost
 COST_RATE = 1.42e6  # particle-steps per second, set by --rate
+RATE_CPU = "rate of 2026-12-13, CPU model not recorded"  # where COST_RATE was measured, set by --rate-cpu
+
+
+def cpu_model():
+    """lscpu's model name (and family / model numbers), for every printed cost."""
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown CPU"
+    f = {l.split(":", 1)[0].strip(): l.split(":", 1)[1].strip() for l in out.splitlines() if ":" in l}
+    return f"{f.get('Model name', 'unknown')} (family {f.get('CPU family', '?')}, model {f.get('Model', '?')})"
 
 # Families: (series key, values, reference value = the most expensive one).
 FAMILIES = {
@@ -403,8 +414,9 @@ def print_table(variants, quantity):
               f"{pct(v['noise']):>7} {pct(v['ref_scatter']):>6}  [{seeds}]{mark}"
               + (f"  {v['note']}" if v["note"] else ""))
     print("  * error larger than twice its noise (a real difference)")
-    print(f"  cost_s: {'median particle-steps / %.3g per s' % COST_RATE if COST_MODE == 'steps' else 'median wall time'}; "
+    print(f"  cost_s: {'median particle-steps / %.3g per s (%s)' % (COST_RATE, RATE_CPU) if COST_MODE == 'steps' else 'median wall time'}; "
           "wall_s: median measured wall time (depends on the machine's load)")
+    print(f"  this machine: {cpu_model()}")
 
 
 def write_csv(variants, runs, out: Path, quantity):
@@ -506,8 +518,8 @@ def plot(variants, out: Path, quantity, smoke: bool):
         if walls:
             ax.set_xlim(min(walls) / 1.6, max(walls) * 1.6)
         ax.set_title(f"{fam}: {FAMILIES[fam][0]}", fontsize=10)
-        ax.set_xlabel(f"cost per run: median particle-steps / {COST_RATE:.3g} per s (one-core s)" if COST_MODE == "steps"
-                      else "median wall time per run (s, 1 thread)")
+        ax.set_xlabel(f"cost per run: median particle-steps / {COST_RATE:.3g} per s (one-core s; {RATE_CPU})"
+                      if COST_MODE == "steps" else f"median wall time per run (s, 1 thread, {cpu_model()})", fontsize=8)
         ax.grid(True, which="both", alpha=0.25)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="upper right")
@@ -527,7 +539,7 @@ def plot(variants, out: Path, quantity, smoke: bool):
 
 
 def main():
-    global BIN, COST_MODE, COST_RATE
+    global BIN, COST_MODE, COST_RATE, RATE_CPU
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quantity", choices=sorted(REFERENCE_CASES), default="compaction",
                    help="compaction: uniaxial_depletion.toml, compaction_rate_per_bar; "
@@ -548,6 +560,8 @@ def main():
     p.add_argument("--cost", choices=["steps", "wall"], default="steps",
                    help="cost axis: particle-steps at --rate (default; independent of the machine's load) or the "
                         "measured median wall time")
+    p.add_argument("--rate-cpu", default=RATE_CPU,
+                   help="where --rate was measured (the CPU model), printed with every cost")
     p.add_argument("--rate", type=float, default=1.42e6,
                    help="particle-steps per second of one core for --cost steps (default 1.42e6: the 21.5 %% "
                         "depletion case measured alone on this machine)")
@@ -564,7 +578,7 @@ def main():
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="extra [numerics] key for every case (e.g. max_steps_per_stage=2000000); repeatable")
     args = p.parse_args()
-    COST_MODE, COST_RATE = args.cost, args.rate
+    COST_MODE, COST_RATE, RATE_CPU = args.cost, args.rate, args.rate_cpu
     BIN = Path(args.bin).resolve()
     args.families = [f.strip() for f in args.families.split(",") if f.strip()]
     for f in args.families:

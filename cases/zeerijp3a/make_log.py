@@ -1,0 +1,116 @@
+#!/usr/bin/python3
+"""The Zeerijp-3a compaction log with its uncertainty: python3 cases/zeerijp3a/make_log.py OUT
+
+Reads the runs under OUT (run.sh: OUT/dem, OUT/linear, OUT/rticm, and OUT/dem_s<k> when
+SSCM_SEEDS was given) and writes OUT/zeerijp3a_log.csv, one row per block: the DEM strain per bar
+over the DSS window with its uncertainty, the cumulative strain by November 2016, and the linear
+and RTiCM values beside them.
+
+The DEM rate's uncertainty (one standard deviation) combines two parts:
+  - u_solver: the column solver's resolution (strain_per_bar_uncertainty of the DEM log: two
+    residual tolerances over the tangent and the block's pressure drop);
+  - u_sample: the sample-to-sample scatter of one packing draw. With seed runs under OUT
+    (dem_s<k>) it is the standard deviation over the seeds of each block's rate, and the rate is
+    their mean (the mean's own uncertainty is then u_sample / sqrt(seeds), given as well). Without
+    them it is the relative standard deviation measured by the column study's seed runs
+    (cases/zeerijp3a/seed_scatter.csv: cases/study/column/run.sh, three seeds of the main job's
+    classes), interpolated in the sample porosity and held at its ends.
+u_total = sqrt(u_solver^2 + u_sample^2 / n), n the number of seeds (1 without seed runs): the
+uncertainty of the rate as an estimate of the sample ensemble's mean (a 7 m block holds far more
+grains than one sample), also as a fraction of the rate. The header says which
+source u_sample came from and whether every block is below 10 %.
+"""
+import csv
+import math
+import statistics
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+
+def read(path):
+    lines = Path(path).read_text().splitlines()
+    return [l for l in lines if l.startswith('#')], list(csv.DictReader(l for l in lines if l and not l.startswith('#')))
+
+
+def interp(x, xs, ys):
+    if x <= xs[0]:
+        return ys[0]
+    if x >= xs[-1]:
+        return ys[-1]
+    for i in range(1, len(xs)):
+        if x <= xs[i]:
+            t = (x - xs[i - 1]) / (xs[i] - xs[i - 1])
+            return ys[i - 1] + t * (ys[i] - ys[i - 1])
+    return ys[-1]
+
+
+def main():
+    out = Path(sys.argv[1])
+    if not (out / 'dem' / 'compaction_log.csv').exists():
+        sys.exit(f'make_log.py: no DEM run under {out}/dem')
+    comments, dem = read(out / 'dem' / 'compaction_log.csv')
+    seeds = [read(d / 'compaction_log.csv')[1] for d in sorted(out.glob('dem_s*'))
+             if d.name[5:].isdigit() and (d / 'compaction_log.csv').exists()]
+    others = {k: read(out / k / 'compaction_log.csv')[1] for k in ('linear', 'rticm')
+              if (out / k / 'compaction_log.csv').exists()}
+    scatter_file = HERE / 'seed_scatter.csv'
+    if seeds:
+        source = f'the standard deviation over {1 + len(seeds)} sample seeds run here (rate: their mean)'
+    elif scatter_file.exists():
+        _, sc = read(scatter_file)
+        sc_phi = [float(r['sample_porosity']) for r in sc]
+        sc_rel = [float(r['relative_std']) for r in sc]
+        source = (f'the relative seed scatter of cases/zeerijp3a/seed_scatter.csv ({len(sc)} classes, 3 seeds), '
+                  'interpolated in the sample porosity')
+    else:
+        source = None
+    rows = []
+    for i, r in enumerate(dem):
+        rates = [float(r['strain_per_bar'])] + [float(s[i]['strain_per_bar']) for s in seeds]
+        rate = statistics.fmean(rates)
+        u_solver = float(r['strain_per_bar_uncertainty'])
+        if seeds:
+            u_sample = statistics.stdev(rates)
+        elif source:
+            u_sample = abs(rate) * interp(float(r['sample_porosity']), sc_phi, sc_rel)
+        else:
+            u_sample = float('nan')
+        u_total = math.hypot(u_solver, u_sample / math.sqrt(len(rates)))
+        row = {'block': r['block'], 'depth_top_m': r['depth_top_m'], 'depth_bottom_m': r['depth_bottom_m'],
+               'porosity': r['porosity'], 'sample_porosity': r['sample_porosity'], 'point': r['point'],
+               'dem_strain_per_bar': rate, 'u_solver': u_solver, 'u_sample': u_sample,
+               'u_mean': u_sample / math.sqrt(len(rates)) if seeds else float('nan'), 'u_total': u_total,
+               'u_total_relative': u_total / abs(rate),
+               'dem_strain_nov2016': statistics.fmean([float(r['strain_at_window_end'])] +
+                                                      [float(s[i]['strain_at_window_end']) for s in seeds]),
+               'dem_broken_grains': r['broken_grains']}
+        for k, o in others.items():
+            row[f'{k}_strain_per_bar'] = float(o[i]['strain_per_bar'])
+            row[f'{k}_strain_nov2016'] = float(o[i]['strain_at_window_end'])
+        rows.append(row)
+    worst = max(r['u_total_relative'] for r in rows)
+    path = out / 'zeerijp3a_log.csv'
+    with open(path, 'w', newline='') as f:
+        for c in comments:
+            if c.startswith('# porosity from') or c.startswith('# sscm-column'):
+                f.write(c + '\n')
+        f.write('# dem_strain_per_bar: DEM strain per bar of the block\'s pore-pressure drop over the DSS window '
+                '(1/bar); u_*: one standard deviation of it (1/bar)\n')
+        f.write('# u_solver: the column solver\'s resolution; u_sample: the sample-to-sample scatter, from '
+                f'{source or "nowhere (no seed runs and no seed_scatter.csv): NaN"}; u_mean: of the seeds\' mean; '
+                'u_total = hypot(u_solver, u_sample / sqrt(seeds))\n')
+        f.write(f'# largest u_total_relative over the blocks: {100 * worst:.2f} % '
+                f'({"below" if worst < 0.10 else "NOT below"} 10 %)\n')
+        f.write('# dem_strain_nov2016: cumulative vertical strain at the window\'s end (shortening +); linear_*, '
+                'rticm_*: the continuum columns of the same run\n')
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f'{v:.6g}' if isinstance(v, float) else v) for k, v in r.items()})
+    print(f'make_log.py: {len(rows)} blocks, largest relative uncertainty {100 * worst:.2f} % -> {path}')
+
+
+if __name__ == '__main__':
+    main()
