@@ -16,6 +16,7 @@
 #include "coupling/points/factory.hpp"
 #include "coupling/points/point_set.hpp"
 #include "dem/config/case_error.hpp"
+#include "dem/io/cpu.hpp"
 #include "dem/io/csv.hpp"
 #include "dem/io/h5.hpp"
 #include "dem/io/json.hpp"
@@ -996,15 +997,6 @@ struct ColumnSolver::Impl {
       write_records(f, "/steps");
       f.close();
     }
-    char cpu[256] = "unknown";
-    if (std::ifstream in("/proc/cpuinfo"); in) {
-      std::string line;
-      while (std::getline(in, line))
-        if (line.rfind("model name", 0) == 0) {
-          std::snprintf(cpu, sizeof cpu, "%s", line.substr(line.find(':') + 2).c_str());
-          break;
-        }
-    }
     dem::io::JsonObject time_split;
     time_split.add("consolidation_s", summary.consolidation_seconds)
         .add("trials_s", summary.trial_seconds)
@@ -1016,7 +1008,7 @@ struct ColumnSolver::Impl {
         .add("version", std::string(SSCM_VERSION))
         .add("case", cs.file)
         .add("wall_seconds", summary.wall_seconds)
-        .add("cpu", std::string(cpu))
+        .add("cpu", dem::io::cpu_model())
         .add("ranks", size)
         .add("threads_per_rank", points.threads())
         .add("total_compaction_m", summary.total_compaction_m)

@@ -1,5 +1,5 @@
 // sscm-bench: benchmarks that print figures (not timed tests).
-//   sscm-bench b1 --packing FILE --steps N --out DIR [--threads T] [--skin-um S]
+//   sscm-bench b1 --packing FILE --steps N --out DIR [--threads T] [--skin-um S] [--law linear|sscm]
 // B1 is defined in shared/peers/B1.md; DIR/summary.json and DIR/b1_series.csv are written.
 #include <chrono>
 #include <cstdio>
@@ -10,6 +10,7 @@
 
 #include "dem/bench/b1.hpp"
 #include "dem/core/packing_io.hpp"
+#include "dem/io/cpu.hpp"
 #include "dem/io/json.hpp"
 #include "dem/rve/parameters.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
@@ -17,17 +18,15 @@
 
 namespace {
 
-int run_b1(const std::filesystem::path& packing, const std::filesystem::path& out,
-           dem::bench::B1Settings s) {
+template <class Engine>
+int run_b1(Engine engine, std::size_t n, const std::string& law, const std::filesystem::path& packing,
+           const std::filesystem::path& out, const dem::bench::B1Settings& s) {
   using namespace dem;
-  Particles particles = read_text_packing(packing, bench::B1Physics::density);
-  const std::size_t n = particles.size();
-  auto engine = bench::make_b1_engine(std::move(particles), s);
   std::filesystem::create_directories(out);
   std::FILE* csv = std::fopen((out / "b1_series.csv").string().c_str(), "w");
   if (!csv) throw std::runtime_error("cannot write " + (out / "b1_series.csv").string());
-  std::fprintf(csv, "# B1 (shared/peers/B1.md), sscm %s, %zu spheres, %d thread(s)\n", SSCM_VERSION, n,
-               s.threads);
+  std::fprintf(csv, "# B1 (shared/peers/B1.md), law %s, sscm %s, %zu spheres, %d thread(s)\n", law.c_str(),
+               SSCM_VERSION, n, s.threads);
   std::fprintf(csv, "step,time_s,mean_wall_stress_MPa,pp_contacts\n");
   auto record = [&] {
     std::fprintf(csv, "%lld,%.10e,%.10e,%lld\n", static_cast<long long>(engine.steps()), engine.time(),
@@ -46,7 +45,9 @@ int run_b1(const std::filesystem::path& packing, const std::filesystem::path& ou
   std::fclose(csv);
   const double pss = static_cast<double>(n) * static_cast<double>(s.steps) / loop_seconds;
   io::JsonObject j;
-  j.add("benchmark", "B1")
+  j.add("benchmark", law == "linear" ? "B1" : "B1-SSCM")
+      .add("law", law)
+      .add("cpu", dem::io::cpu_model())
       .add("sscm_version", SSCM_VERSION)
       .add("packing", packing.string())
       .add("particles", static_cast<std::int64_t>(n))
@@ -61,10 +62,10 @@ int run_b1(const std::filesystem::path& packing, const std::filesystem::path& ou
       .add("wall_contacts", engine.touching_wall_contacts())
       .add("neighbour_builds", engine.neighbour_builds());
   j.write(out / "summary.json");
-  fmt::print("B1: {} spheres, {} steps, {} thread(s): {:.3f} s, {:.4g} particle-steps/s, "
-             "mean wall stress {:.8g} MPa, {} particle-particle contacts\n",
-             n, s.steps, s.threads, loop_seconds, pss, engine.mean_wall_stress() * 1e-6,
-             engine.touching_pairs());
+  fmt::print("B1 ({} law): {} spheres, {} steps, {} thread(s): {:.3f} s, {:.4g} particle-steps/s, "
+             "mean wall stress {:.8g} MPa, {} particle-particle contacts; {}\n",
+             law, n, s.steps, s.threads, loop_seconds, pss, engine.mean_wall_stress() * 1e-6,
+             engine.touching_pairs(), dem::io::cpu_model());
   return 0;
 }
 
@@ -74,7 +75,7 @@ int main(int argc, char** argv) {
   CLI::App app{"sscm benchmarks"};
   app.require_subcommand(1);
   auto* b1 = app.add_subcommand("b1", "B1 isotropic compression on a shared packing (shared/peers/B1.md)");
-  std::string packing, out;
+  std::string packing, out, law = "linear";
   dem::bench::B1Settings s;
   double skin_um = s.skin * 1e6;
   b1->add_option("--packing", packing, "text packing: N, then x y z r (m) per line")->required()->check(CLI::ExistingFile);
@@ -84,10 +85,21 @@ int main(int argc, char** argv) {
   b1->add_option("--threads", s.threads, "OpenMP threads")->check(CLI::Range(static_cast<int>(threads.lo), static_cast<int>(threads.hi)));
   b1->add_option("--skin-um", skin_um, "Verlet skin, micrometres")->check(CLI::PositiveNumber);
   b1->add_option("--box-scale", s.box_scale, "box sides relative to 2.5 x 2.5 x 6.25 mm")->check(CLI::PositiveNumber);
+  b1->add_option("--law", law, "linear (B1) or sscm (B1-SSCM: the same problem with Table 1's 21.5 % SSCM law)")
+      ->check(CLI::IsMember({"linear", "sscm"}));
   CLI11_PARSE(app, argc, argv);
   s.skin = skin_um * 1e-6;
   try {
-    if (b1->parsed()) return run_b1(packing, out, s);
+    if (b1->parsed()) {
+      dem::Particles particles = dem::read_text_packing(packing, dem::bench::B1Physics::density);
+      const std::size_t n = particles.size();
+      if (law == "sscm")
+        return run_b1(dem::bench::make_b1_engine<dem::SscmLaw>(std::move(particles), s,
+                                                               dem::bench::B1SscmPhysics::particle_params(),
+                                                               dem::bench::B1SscmPhysics::wall_params()),
+                      n, law, packing, out, s);
+      return run_b1(dem::bench::make_b1_engine(std::move(particles), s), n, law, packing, out, s);
+    }
   } catch (const std::exception& e) {
     std::cerr << "sscm-bench: " << e.what() << "\n";
     return 1;

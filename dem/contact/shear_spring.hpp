@@ -2,6 +2,7 @@
 // the incremental forms (issue 10, item 2), on the interface types of dem/core/contact_law.hpp.
 #pragma once
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "dem/core/contact_law.hpp"
@@ -22,8 +23,12 @@ struct ShearSpringStep {
 /// hold exactly the capped force (both spring forms end a step this way).
 inline ShearSpringStep coulomb_capped(Vec3 s, double stiffness, double max_force) {
   Vec3 ft = -stiffness * s;
-  const double ft_mag = norm(ft);
-  if (ft_mag > max_force) {
+  // The magnitude's square against the cap's first: a sticking contact (most of them in a
+  // quasi-static run) needs no square root. The same decision as norm(ft) > max_force except
+  // within a rounding of the tie, where the cap's scale is 1 to an ulp either way.
+  const double ft_sq = dot(ft, ft);
+  if (ft_sq > max_force * max_force) {
+    const double ft_mag = std::sqrt(ft_sq);
     const double scale = ft_mag > 0.0 ? max_force / ft_mag : 0.0;
     ft *= scale;
     s *= scale;

@@ -63,7 +63,9 @@ TEST(ConsolidationCache, KeyFollowsWhatTheStateDependsOn) {
     change(c);
     EXPECT_NE(key_of(c), key) << what;
   }
-  EXPECT_FALSE(consolidation_stage(Protocol{.type = ProtocolType::targets}).has_value());
+  Protocol targets;
+  targets.type = ProtocolType::targets;
+  EXPECT_FALSE(consolidation_stage(targets).has_value());
 }
 
 TEST(ConsolidationCache, FileIsUsedOnlyUnderItsKeyAndNeverWhenDamaged) {
