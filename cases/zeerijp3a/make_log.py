@@ -19,6 +19,12 @@ u_total = sqrt(u_solver^2 + u_sample^2 / n), n the number of seeds (1 without se
 uncertainty of the rate as an estimate of the sample ensemble's mean (a 7 m block holds far more
 grains than one sample), also as a fraction of the rate. The header says which
 source u_sample came from and whether every block is below 10 %.
+
+dem_strain_per_bar_centred is the same rate measured over a wider window centred on the DSS
+window's state (the converged steps nearest to its centre pressure -/+ 5 bar, about 8 bar), with
+its uncertainty u_total_centred from the same two parts: the DSS window is a single column step
+of about 1.3 bar, and the strain of one such step carries a step effect of the DEM point
+(window_step_effect, the relative difference; cases/zeerijp3a/README.md).
 """
 import csv
 import math
@@ -46,6 +52,31 @@ def interp(x, xs, ys):
     return ys[-1]
 
 
+def centred_rates(run, half_bar):
+    """Per block, from the run's column.h5: the strain per bar over the window centred on the DSS
+    window's centre pressure, between the converged steps nearest to centre + half_bar and
+    centre - half_bar ('rate'), the block's pore-pressure drop over it ('dp', bar) and over the DSS
+    window itself ('dp_window'); None without column.h5."""
+    path = run / 'column.h5'
+    if not path.exists():
+        return None
+    import h5py
+    import numpy as np
+    with h5py.File(path, 'r') as f:
+        day = f['/steps/day'][:]
+        p = f['/steps/reservoir_pressure'][:] * 1e-5
+        eps = f['/steps/strain'][:]
+        pp = f['/steps/pore_pressure'][:] * 1e-5
+    d0, d1 = 16892.0, 17106.0  # 2016-04-01, 2016-11-01 (days from 1970-01-01)
+    i0, i1 = int(np.argmin(abs(day - d0))), int(np.argmin(abs(day - d1)))
+    centre = 0.5 * (p[i0] + p[i1])
+    a = int(np.argmin(abs(p - (centre + half_bar))))
+    b = int(np.argmin(abs(p - (centre - half_bar))))
+    dp = pp[a] - pp[b]
+    return {'rate': list((eps[b] - eps[a]) / dp), 'dp': list(dp), 'dp_window': list(pp[i0] - pp[i1]),
+            'dates': (float(day[a]), float(day[b]))}
+
+
 def main():
     out = Path(sys.argv[1])
     if not (out / 'dem' / 'compaction_log.csv').exists():
@@ -66,6 +97,11 @@ def main():
                   'interpolated in the sample porosity')
     else:
         source = None
+    # The strain per bar at the window's state from a wider window centred on it (±5 bar): the
+    # DSS window's own 1.26 bar is one column step, whose rate carries a step effect of the DEM
+    # point (README: "The DSS window: one step is not a measurement").
+    centred = [centred_rates(d, 5.0) for d in [out / 'dem'] + sorted(out.glob('dem_s*')) if d.name == 'dem' or
+               (d.name[5:].isdigit() and (d / 'compaction_log.csv').exists())]
     rows = []
     for i, r in enumerate(dem):
         rates = [float(r['strain_per_bar'])] + [float(s[i]['strain_per_bar']) for s in seeds]
@@ -78,6 +114,16 @@ def main():
         else:
             u_sample = float('nan')
         u_total = math.hypot(u_solver, u_sample / math.sqrt(len(rates)))
+        if all(c is not None for c in centred):
+            c_rates = [c['rate'][i] for c in centred]
+            c_rate = statistics.fmean(c_rates)
+            # The solver's resolution scales with 1/dp: the same two tolerances over the wider drop.
+            u_solver_c = u_solver * centred[0]['dp_window'][i] / centred[0]['dp'][i]
+            u_sample_c = (statistics.stdev(c_rates) if seeds
+                          else abs(c_rate) * u_sample / abs(rate) if source else float('nan'))
+            u_total_c = math.hypot(u_solver_c, u_sample_c / math.sqrt(len(c_rates)))
+        else:
+            c_rate = u_total_c = float('nan')
         row = {'block': r['block'], 'depth_top_m': r['depth_top_m'], 'depth_bottom_m': r['depth_bottom_m'],
                'porosity': r['porosity'], 'sample_porosity': r['sample_porosity'], 'point': r['point'],
                'dem_strain_per_bar': rate, 'u_solver': u_solver, 'u_sample': u_sample,
@@ -85,7 +131,10 @@ def main():
                'u_total_relative': u_total / abs(rate),
                'dem_strain_nov2016': statistics.fmean([float(r['strain_at_window_end'])] +
                                                       [float(s[i]['strain_at_window_end']) for s in seeds]),
-               'dem_broken_grains': r['broken_grains']}
+               'dem_broken_grains': r['broken_grains'],
+               'dem_strain_per_bar_centred': c_rate, 'u_total_centred': u_total_c,
+               'u_total_centred_relative': u_total_c / abs(c_rate) if c_rate == c_rate else float('nan'),
+               'window_step_effect': rate / c_rate - 1.0 if c_rate == c_rate else float('nan')}
         for k, o in others.items():
             row[f'{k}_strain_per_bar'] = float(o[i]['strain_per_bar'])
             row[f'{k}_strain_nov2016'] = float(o[i]['strain_at_window_end'])
@@ -103,6 +152,17 @@ def main():
                 'u_total = hypot(u_solver, u_sample / sqrt(seeds))\n')
         f.write(f'# largest u_total_relative over the blocks: {100 * worst:.2f} % '
                 f'({"below" if worst < 0.10 else "NOT below"} 10 %)\n')
+        if rows[0]['dem_strain_per_bar_centred'] == rows[0]['dem_strain_per_bar_centred']:
+            worst_c = max(r['u_total_centred_relative'] for r in rows)
+            effect = [r['window_step_effect'] for r in rows]
+            f.write('# dem_strain_per_bar_centred: the strain per bar at the window\'s state from the converged steps '
+                    'nearest to its centre pressure -/+ 5 bar (about 8 bar; column.h5), with u_total_centred the same '
+                    f'two parts over that drop: largest {100 * worst_c:.2f} % '
+                    f'({"below" if worst_c < 0.10 else "NOT below"} 10 %)\n')
+            f.write('# window_step_effect: dem_strain_per_bar / dem_strain_per_bar_centred - 1, from '
+                    f'{100 * min(effect):+.1f} to {100 * max(effect):+.1f} %: the DSS window is one column step of '
+                    'about 1.3 bar, whose DEM strain carries a step effect the wider window averages out '
+                    '(cases/zeerijp3a/README.md)\n')
         f.write('# dem_strain_nov2016: cumulative vertical strain at the window\'s end (shortening +); linear_*, '
                 'rticm_*: the continuum columns of the same run\n')
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """The column study's chart: the error of every strategy's 2016 log against its cost.
 
-    analyse.py [OUT]      (OUT: out/study_column, the folders run.sh wrote)
+    analyse.py [OUT]      (OUT: out/study_column, the folders run.sh wrote; or results/ here, the
+                           committed copies of every run's compaction_log.csv, summary.json and
+                           time_series.csv, which the first form refreshes)
 
 Reference: OUT/dem_w0, one DEM sample per block (the case's sample size and strain-step control).
 For every run folder with a compaction_log.csv:
@@ -17,6 +19,7 @@ import csv
 import json
 import math
 import pathlib
+import shutil
 import sys
 
 import numpy as np
@@ -51,6 +54,14 @@ LABELS = {
 def read_log(folder):
     with open(folder / 'compaction_log.csv') as f:
         return list(csv.DictReader(line for line in f if not line.startswith('#')))
+
+
+def centred(folder):
+    """Each block's strain per bar over ±5 bar about the DSS window's centre (make_log.py), or None."""
+    sys.path.insert(0, str(HERE.parent.parent / 'zeerijp3a'))
+    import make_log
+    c = make_log.centred_rates(folder, 5.0)
+    return None if c is None else c['rate']
 
 
 def rel_errors(rows, ref, key):
@@ -164,6 +175,11 @@ def main():
                  point_steps=s['material_point_steps'], total_m=s['total_compaction_m'], cpu=s['cpu'],
                  ranks=s['ranks'])
         if ref and s['status'] == 'ok':
+            # the rate at the window's state over ±5 bar (make_log.py's dem_strain_per_bar_centred)
+            cr, cref = centred(d), centred(ref_dir)
+            if cr is not None and cref is not None:
+                ce = [a / b - 1.0 for a, b in zip(cr, cref)]
+                r.update(centred_rms=math.sqrt(sum(x * x for x in ce) / len(ce)), centred_max=max(abs(x) for x in ce))
             w = rel_errors(rows, ref, 'strain_per_bar')
             c = rel_errors(rows, ref, 'strain_at_window_end')
             r.update(window_rms=math.sqrt(sum(x * x for x in w) / len(w)), window_max=max(abs(x) for x in w),
@@ -172,7 +188,8 @@ def main():
     if not results:
         sys.exit(f'analyse.py: no runs under {out}')
     cols = ['name', 'label', 'status', 'wall_s', 'consolidation_s', 'trials_cpu_s', 'points', 'steps', 'iterations',
-            'point_steps', 'total_m', 'window_rms', 'window_max', 'strain_2016_rms', 'total_error', 'ranks', 'cpu']
+            'point_steps', 'total_m', 'window_rms', 'window_max', 'centred_rms', 'centred_max', 'strain_2016_rms',
+            'total_error', 'ranks', 'cpu']
     with open(HERE / 'study_column.csv', 'w', newline='') as f:
         f.write(f'# cases/study/column/analyse.py over {out}; errors relative to dem_w0 (one DEM sample per block); '
                 'wall_s etc. in seconds on the CPU named\n')
@@ -185,34 +202,48 @@ def main():
         return f'{100 * r[k]:+.2f} %' if k in r else '-'
 
     print('| strategy | points | wall (s) | trials, all points (s) | iterations | point steps | window rate: RMS / max error '
-          '| strain Nov 2016: RMS error | total compaction (m), error |')
-    print('|---|---|---|---|---|---|---|---|---|')
+          '| rate at the window, ±5 bar: RMS / max | strain Nov 2016: RMS error | total compaction (m), error |')
+    print('|---|---|---|---|---|---|---|---|---|---|')
     for r in results:
         win = f"{100 * r['window_rms']:.2f} / {100 * r['window_max']:.2f} %" if 'window_rms' in r else '-'
+        cen = f"{100 * r['centred_rms']:.2f} / {100 * r['centred_max']:.2f} %" if 'centred_rms' in r else '-'
         c16 = f"{100 * r['strain_2016_rms']:.2f} %" if 'strain_2016_rms' in r else '-'
         print(f"| {r['label']} | {r['points']} | {r['wall_s']:.3g} | {r['trials_cpu_s']:.3g} | {r['iterations']} | "
-              f"{r['point_steps']} | {win} | {c16} | {r['total_m']:.4f}, {pct(r, 'total_error')} |")
+              f"{r['point_steps']} | {win} | {cen} | {c16} | {r['total_m']:.4f}, {pct(r, 'total_error')} |")
     print(f"CPU: {results[0]['cpu']}")
 
     seed_scatter(out)
     window_widths(out)
+    # The runs' logs and summaries, committed beside the chart (results/), so that the numbers
+    # here can be checked without rerunning: analyse.py results/ reads them back the same way.
+    res = HERE / 'results'
+    if out.resolve() != res.resolve():
+        res.mkdir(exist_ok=True)
+        for r in results:
+            (res / r['name']).mkdir(exist_ok=True)
+            for f in ('compaction_log.csv', 'summary.json', 'time_series.csv'):
+                if (out / r['name'] / f).exists():
+                    shutil.copyfile(out / r['name'] / f, res / r['name'] / f)
 
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(1, 2, figsize=(13, 5.2))
+    fig, ax = plt.subplots(1, 3, figsize=(18, 5.6))
     for r in results:
         if 'window_rms' not in r or r['name'] == 'dem_w0':
             continue
         dem = r['name'].startswith('dem')
         marker = 'o' if dem else ('s' if r['name'].startswith('linear') else '^')
-        for a, key in ((ax[0], 'window_rms'), (ax[1], 'total_error')):
+        for a, key in ((ax[0], 'window_rms'), (ax[1], 'centred_rms'), (ax[2], 'total_error')):
+            if key not in r:
+                continue
             y = max(abs(r[key]) * 100, 1e-3)
             a.loglog(r['wall_s'], y, marker, ms=7, color='C0' if dem else 'C1')
             a.annotate(r['label'], (r['wall_s'], y), fontsize=6.5, xytext=(4, 2), textcoords='offset points')
     ref_wall = next((r['wall_s'] for r in results if r['name'] == 'dem_w0'), None)
-    for a, title in ((ax[0], 'strain per bar, Apr-Nov 2016: RMS error over the blocks (%)'),
-                     (ax[1], 'total compaction by 2017: |error| (%)')):
+    for a, title in ((ax[0], 'strain per bar over the DSS window (one step): RMS error over the blocks (%)'),
+                     (ax[1], 'strain per bar at the window, +-5 bar: RMS error over the blocks (%)'),
+                     (ax[2], 'total compaction by 2017: |error| (%)')):
         if ref_wall:
             a.axvline(ref_wall, color='grey', ls=':', lw=1)
             a.text(ref_wall, a.get_ylim()[1], ' reference', fontsize=7, va='top', color='grey')
