@@ -88,20 +88,24 @@ std::int64_t rve_sample_grains(const coupling::PointSpec& spec, double sample_po
 }
 
 namespace {
-// A class's surrogate parameters from the case's parameter table (ColumnCase::parameter_table).
-void apply_parameter_table(const std::vector<SurrogateRow>& table, PointClass& pc) {
-  // Linear in porosity between the rows around the point's; the end rows outside the table.
-  const double phi = std::clamp(pc.porosity, table.front().porosity, table.back().porosity);
-  if (phi != pc.porosity) pc.spec.name += fmt::format(" [parameters of porosity {:.3f}: the table's end]", phi);
+// A table's row at porosity phi: linear between the rows around it, the end rows outside; `keep`
+// for a column the table lacks (NaN there).
+double table_value(const std::vector<SurrogateRow>& table, double phi, double SurrogateRow::*f, double keep) {
+  phi = std::clamp(phi, table.front().porosity, table.back().porosity);
   std::size_t j = 0;
   while (j + 2 < table.size() && table[j + 1].porosity < phi) ++j;
   const SurrogateRow& a = table[j];
   const SurrogateRow& b = table.size() > 1 ? table[j + 1] : table[j];
   const double t = b.porosity > a.porosity ? (phi - a.porosity) / (b.porosity - a.porosity) : 0.0;
-  auto at = [&](double SurrogateRow::*f, double keep) {
-    const double va = a.*f, vb = b.*f;
-    return std::isnan(va) || std::isnan(vb) ? keep : va + t * (vb - va);
-  };
+  const double va = a.*f, vb = b.*f;
+  return std::isnan(va) || std::isnan(vb) ? keep : va + t * (vb - va);
+}
+
+// A class's surrogate parameters from the case's parameter table (ColumnCase::parameter_table).
+void apply_parameter_table(const std::vector<SurrogateRow>& table, PointClass& pc) {
+  const double phi = std::clamp(pc.porosity, table.front().porosity, table.back().porosity);
+  if (phi != pc.porosity) pc.spec.name += fmt::format(" [parameters of porosity {:.3f}: the table's end]", phi);
+  auto at = [&](double SurrogateRow::*f, double keep) { return table_value(table, pc.porosity, f, keep); };
   pc.spec.C_m_per_MPa = at(&SurrogateRow::C_m_per_MPa, pc.spec.C_m_per_MPa);
   pc.spec.rticm.cmd_factor = at(&SurrogateRow::cmd_factor, pc.spec.rticm.cmd_factor);
   pc.spec.rticm.cmref_factor = at(&SurrogateRow::cmref_factor, pc.spec.rticm.cmref_factor);
@@ -175,6 +179,14 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
       }
     }
     if (!c.parameter_table.empty()) apply_parameter_table(c.parameter_table, pc);
+    if (!c.class_scaling_table.empty() && pc.cells.size() > 1) {
+      // Each cell strains C_m(its porosity) / C_m(the point's) times its point's strain.
+      const double c_point = table_value(c.class_scaling_table, pc.sample_porosity, &SurrogateRow::C_m_per_MPa, 1.0);
+      for (int i : pc.cells) {
+        Cell& cell = g.cells[static_cast<std::size_t>(i)];
+        cell.compliance_scale = table_value(c.class_scaling_table, cell.porosity, &SurrogateRow::C_m_per_MPa, 1.0) / c_point;
+      }
+    }
     pc.spec.in_situ.sigma_v0_MPa = pc.sigma_v0_eff_Pa * 1e-6;
     pc.spec.in_situ.sigma_h0_MPa = pc.sigma_h0_eff_Pa * 1e-6;
     switch (pc.spec.kind) {

@@ -43,6 +43,9 @@ struct Cell {
   double sigma_v0_eff_Pa = 0.0;  // in-situ effective stresses at mid-cell
   double sigma_h0_eff_Pa = 0.0;
   int point_class = -1;          // which material point it uses
+  double compliance_scale = 1.0; // s = C_m(porosity) / C_m(its class's sample porosity) from the
+                                 // case's class_scaling_table (1 without): the cell strains s times
+                                 // its class point's strain (solver.hpp)
 };
 
 struct ColumnGeometry {

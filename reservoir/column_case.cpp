@@ -84,16 +84,17 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
 // A surrogate parameter table: a `porosity` column (strictly increasing) and one or more of
 // C_m_per_MPa, cmd_factor, cmref_factor, b (the last three for rticm only), each value checked
 // against the key's range; a column not given is NaN (the case's value).
-std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& path, const TableReader& r, bool rticm) {
+std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& path, const TableReader& r, bool rticm,
+                                               std::string_view key = "parameter_table") {
   namespace surrogate = sscm::surrogates::parameter;
   dem::io::CsvTable t;
   try {
     t = dem::io::read_csv(path);
   } catch (const std::exception& e) {
-    r.fail("parameter_table", e.what());
+    r.fail(key, e.what());
   }
   const int phi = t.column("porosity");
-  if (phi < 0) r.fail("parameter_table", fmt::format("{} needs a porosity column", path.string()));
+  if (phi < 0) r.fail(key, fmt::format("{} needs a porosity column", path.string()));
   struct Col {
     const dem::Parameter* p;
     double SurrogateRow::*field;
@@ -105,12 +106,12 @@ std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& path
                                  std::pair{&surrogate::b, &SurrogateRow::b}}) {
     const int index = t.column(std::string(p->name));
     if (index >= 0 && !rticm)
-      r.fail("parameter_table", fmt::format("{}: column {} is an RTiCM parameter; the linear point has only C_m_per_MPa",
+      r.fail(key, fmt::format("{}: column {} is an RTiCM parameter; the linear point has only C_m_per_MPa",
                                             path.string(), p->name));
     cols.push_back({p, field, index});
   }
   if (std::all_of(cols.begin(), cols.end(), [](const Col& c) { return c.index < 0; }))
-    r.fail("parameter_table", fmt::format("{} has no parameter column (C_m_per_MPa{})", path.string(),
+    r.fail(key, fmt::format("{} has no parameter column (C_m_per_MPa{})", path.string(),
                                           rticm ? ", cmd_factor, cmref_factor, b" : ""));
   std::vector<SurrogateRow> rows;
   for (const auto& row : t.rows) {
@@ -137,7 +138,7 @@ std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& path
                                   dem::config::format_number(s.cmref_factor)));
     rows.push_back(s);
   }
-  if (rows.empty()) r.fail("parameter_table", path.string() + " has no rows");
+  if (rows.empty()) r.fail(key, path.string() + " has no rows");
   return rows;
 }
 
@@ -389,6 +390,14 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   spec.verbose = ma.boolean_or("verbose", false);
   c.class_porosity_width = ma.number_or("class_porosity_width", 0.0);
   ma.check_range("class_porosity_width", c.class_porosity_width, 0.0, 1.0, false, true);
+  if (const std::string file = ma.string_or("class_scaling_table", ""); !file.empty()) {
+    const auto path = resolve(directory, file);
+    if (!std::filesystem::is_regular_file(path)) ma.fail("class_scaling_table", fmt::format("no such file: {}", path.string()));
+    c.class_scaling_table = read_parameter_table(path, ma, false, "class_scaling_table");
+    if (std::isnan(c.class_scaling_table.front().C_m_per_MPa))
+      ma.fail("class_scaling_table", fmt::format("{} has no C_m_per_MPa column", path.string()));
+    c.class_scaling_file = file;
+  }
   c.class_stress_tolerance_Pa = ma.number_or("class_stress_tolerance_MPa", 1.0, "MPa") * 1e6;
   ma.check_range("class_stress_tolerance_MPa", c.class_stress_tolerance_Pa * 1e-6, 0.0, 1e3, false, true);
   ma.finish();

@@ -87,6 +87,11 @@ struct ColumnCase {
   // porosity and held at the end rows outside; empty: the case's values for every point.
   std::vector<SurrogateRow> parameter_table;
   std::string parameter_table_file;
+  // [material] class_scaling_table: C_m by porosity (a parameter table's porosity and C_m_per_MPa
+  // columns); a cell that shares a point strains C_m(its porosity) / C_m(the point's) times as much
+  // (solver.hpp). Empty: every cell of a class strains as its point.
+  std::vector<SurrogateRow> class_scaling_table;
+  std::string class_scaling_file;
 
   // [solver]
   SolverMethod method = SolverMethod::newton;

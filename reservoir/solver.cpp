@@ -206,8 +206,10 @@ struct ColumnSolver::Impl {
     for (std::size_t i = 0; i < cells(); ++i) eps_cell[i] = (u[i] - u[i + 1]) / geometry.cells[i].thickness_m;
     eps_class.assign(classes.size(), 0.0);
     for (std::size_t k = 0; k < classes.size(); ++k)
-      for (std::size_t m = 0; m < classes[k].cells.size(); ++m)
-        eps_class[k] += classes[k].weights[m] * eps_cell[static_cast<std::size_t>(classes[k].cells[m])];
+      for (std::size_t m = 0; m < classes[k].cells.size(); ++m) {
+        const auto i = static_cast<std::size_t>(classes[k].cells[m]);
+        eps_class[k] += classes[k].weights[m] * eps_cell[i] / geometry.cells[i].compliance_scale;
+      }
   }
 
   // Trials of this rank's points at the class strains of `u`, exchanged: fills class_data.
@@ -278,7 +280,7 @@ struct ColumnSolver::Impl {
       const Cell& cell = geometry.cells[i];
       const auto k = static_cast<std::size_t>(cell.point_class);
       sigma_eff[i] = class_data[k * f_count + f_sigma_v] + (cell.sigma_v0_eff_Pa - class_sigma0_Pa[k]) +
-                     class_offset_tangent_Pa[k] * (eps_cell[i] - eps_class[k]);
+                     class_offset_tangent_Pa[k] * (eps_cell[i] / cell.compliance_scale - eps_class[k]);
       if (sigma_h) (*sigma_h)[i] = class_data[k * f_count + f_sigma_h] + (cell.sigma_h0_eff_Pa - class_sigma_h0_Pa[k]);
     }
   }
@@ -313,8 +315,8 @@ struct ColumnSolver::Impl {
   }
 
   double base_stiffness() const {
-    const auto k = static_cast<std::size_t>(geometry.cells.back().point_class);
-    return class_tangent_Pa[k] / geometry.cells.back().thickness_m;
+    const Cell& base = geometry.cells.back();
+    return class_tangent_Pa[static_cast<std::size_t>(base.point_class)] / (base.thickness_m * base.compliance_scale);
   }
 
   static PetscErrorCode form_function(SNES snes, Vec X, Vec F, void* ctx) {
@@ -355,7 +357,7 @@ struct ColumnSolver::Impl {
       std::vector<double> k(n);
       for (std::size_t i = 0; i < n; ++i)
         k[i] = self->class_tangent(static_cast<std::size_t>(self->geometry.cells[i].point_class)) /
-               self->geometry.cells[i].thickness_m;
+               (self->geometry.cells[i].thickness_m * self->geometry.cells[i].compliance_scale);
       PetscInt xs = 0, xm = 0;
       PetscCall(DMDAGetCorners(self->da, &xs, nullptr, nullptr, &xm, nullptr, nullptr));
       for (PetscInt j = xs; j < xs + xm; ++j) {
@@ -394,8 +396,8 @@ struct ColumnSolver::Impl {
   //   sigma'_c(eps_c) = sum_i w_i (S_i - sigma_v0'_i) + sigma'_c(0),
   // solved by a Newton iteration on eps_c with the trial's tangent, each class on its own (a
   // class that has converged is not trialled again); the cells then take
-  //   eps_i = eps_c + (S_i - sigma_v0'_i + sigma'_c(0) - sigma'_c*) / T_c0,
-  // whose weighted mean is eps_c exactly, and u follows from the base up. It stops when the
+  //   eps_i = s_i (eps_c + (S_i - sigma_v0'_i + sigma'_c(0) - sigma'_c*) / T_c0),
+  // whose weighted mean of eps_i / s_i is eps_c exactly, and u follows from the base up. It stops when the
   // residual of the coupled equations, ||F(u)||_2, is below residual_atol (the Newton test), for
   // which every class within atol / (2 sqrt(N + 1)) suffices. Fills x; `solved_eps_class` keeps
   // the exact class strains for the commit. Returns the iterations (updates after the first
@@ -433,8 +435,9 @@ struct ColumnSolver::Impl {
       // when its point is on the class target), integrated from the fixed base.
       for (std::size_t i = 0; i < n; ++i) {
         const auto k = static_cast<std::size_t>(geometry.cells[i].point_class);
-        eps_cell[i] = eps_c[k] + (target[i] - geometry.cells[i].sigma_v0_eff_Pa + class_sigma0_Pa[k] - class_target[k]) /
-                                     class_offset_tangent_Pa[k];
+        eps_cell[i] = geometry.cells[i].compliance_scale *
+                      (eps_c[k] + (target[i] - geometry.cells[i].sigma_v0_eff_Pa + class_sigma0_Pa[k] - class_target[k]) /
+                                      class_offset_tangent_Pa[k]);
       }
       u[n] = 0.0;
       for (std::size_t i = n; i-- > 0;) u[i] = u[i + 1] + eps_cell[i] * geometry.cells[i].thickness_m;

@@ -12,15 +12,17 @@
 // its solution has at every cell the lithostatic total stress at mid-cell.
 //
 // A cell's effective stress comes from its class's material point at the class strain
-// eps_c = sum_i w_i eps_i (thickness weights), with the cell's own offsets:
-//   sigma'_i = sigma'_c(eps_c) + (sigma_v0'_i - sigma'_c(0)) + T_c0 (eps_i - eps_c)
+// eps_c = sum_i w_i eps_i / s_i (thickness weights; s_i = 1 unless the case has a
+// class_scaling_table, then C_m(phi_i) / C_m(phi_c): a cell strains s_i times its point), with
+// the cell's own offsets:
+//   sigma'_i = sigma'_c(eps_c) + (sigma_v0'_i - sigma'_c(0)) + T_c0 (eps_i / s_i - eps_c)
 // The first offset makes each cell start exactly at its own in-situ stress (a DEM sample is
 // consolidated only to within its equilibrium tolerance, and a shared point to the class mean);
 // the second lets cells of one class differ to first order in the point's in-situ tangent T_c0,
 // held fixed for the run: a tangent that moved from step to step (a DEM secant scatters by 10 %)
 // would move every cell's offset strain (sigma_i - sigma_c) / T by far more than a window's
 // strain. With one cell per point both are zero beyond the consolidation mismatch. Jacobian:
-// dF/du from d sigma'_i / d eps_i = T_c (the trial's tangent), a tridiagonal matrix.
+// dF/du from d sigma'_i / d eps_i = T_c / s_i (the trial's tangent), a tridiagonal matrix.
 //
 // Each depletion step is one SNESSolve, started from the last converged increment scaled by the
 // step's pressure change; every residual is one batch of trials (coupling's

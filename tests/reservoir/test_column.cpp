@@ -435,6 +435,39 @@ TEST(ColumnLinear, AParameterTableGivesEachBlockItsInterpolatedCm) {
   }
 }
 
+// class_scaling_table: the cells of a shared point strain C_m(phi_i) / C_m(phi_point) times as
+// much as the point. A linear point (C_m = 1e-4 /MPa) shared by three cells of porosity 0.12, 0.14
+// and 0.16 (class porosity 0.14) with a table linear in porosity (C = 1e-3 phi) must give each
+// cell the closed form eps_i = (phi_i / 0.14) 1e-4 alpha dp under a uniform (liquid) depletion, by
+// Newton and by the decoupled update; without the table every cell strains as the point.
+TEST(ColumnSolver, ClassScalingGivesEachCellItsPorositysCompliance) {
+  const auto dir = scratch("class_scaling");
+  write(dir / "table.csv", "porosity,C_m_per_MPa\n0.10,1e-4\n0.20,2e-4\n");
+  write(dir / "porosity.csv", "depth_top_m,depth_bottom_m,porosity\n2940,2947,0.12\n2947,2954,0.14\n2954,2961,0.16\n");
+  write(dir / "history.csv", kLinearHistory);
+  for (const std::string method : {"newton", "decoupled"})
+    for (const bool scaled : {true, false}) {
+      const std::string text =
+          "[column]\nporosity_log = \"porosity.csv\"\n\n[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = 22.0\n\n"
+          "[pressure]\nhistory = \"history.csv\"\nfluid = \"liquid\"\nmax_step_bar = 50\n\n"
+          "[material]\nkind = \"linear\"\nC_m_per_MPa = 1e-4\nclass_porosity_width = 0.2\n"
+          "class_stress_tolerance_MPa = 10\n" + std::string(scaled ? "class_scaling_table = \"table.csv\"\n" : "") +
+          "\n[solver]\nresidual_atol_kPa = 1e-6\nmethod = \"" + method + "\"\n";
+      const ColumnCase c = parse_column_case(text, (dir / "column.toml").string(), dir);
+      const auto out = dir / (method + (scaled ? "_scaled" : "_plain"));
+      ColumnSolver s(c, PETSC_COMM_WORLD, quiet(out));
+      ASSERT_EQ(s.classes().size(), 1u);
+      const RunSummary r = s.run();
+      ASSERT_EQ(r.status, "ok") << method << ": " << r.message;
+      const std::vector<double> eps = logged_strains(out);
+      const double phi[] = {0.12, 0.14, 0.16};
+      for (std::size_t i = 0; i < 3; ++i) {
+        const double expected = (scaled ? phi[i] / 0.14 : 1.0) * 1e-4 * 25.0;
+        EXPECT_NEAR(eps[i], expected, 1e-9 * expected) << method << (scaled ? " scaled" : " plain") << " cell " << i;
+      }
+    }
+}
+
 TEST(ColumnSolver, MaterialFailureStopsTheRunNamingTheCell) {
   const auto dir = scratch("failure");
   ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 20", "kind = \"linear\"", 3);

@@ -34,6 +34,8 @@ LABELS = {
     'dem_w004_fd': 'DEM 4 %, Newton with FD tangents',
     'dem_w004_qn': 'DEM 4 %, quasi-Newton (L-BFGS)',
     'dem_w004_decoupled': 'DEM 4 %, decoupled per-cell update',
+    'dem_w004_scaled': 'DEM 4 %, cells scaled by the window-tangent fit',
+    'dem_w008_scaled': 'DEM 8 %, cells scaled by the window-tangent fit',
     'dem_w004_atol02': 'DEM 4 %, residual 0.2 kPa',
     'dem_w004_unb3e6': 'DEM 4 %, steps end at unbalanced 3e-6',
     'dem_w004_s2': 'DEM 4 %, sample seed 2',

@@ -28,6 +28,8 @@ runs=(
   "dem_w002|dem|--set material.class_porosity_width=0.02"
   "dem_w004_atol02|dem|--set solver.residual_atol_kPa=0.2"
   "dem_w004_unb3e6|dem|--set material.rve.step_equilibrium_unbalanced_ratio=3e-6"
+  "dem_w004_scaled|dem|--set material.class_scaling_table=\"../study/column/fit_linear_window.csv\""
+  "dem_w008_scaled|dem|--set material.class_porosity_width=0.08 --set material.class_scaling_table=\"../study/column/fit_linear_window.csv\""
   "dem_w004_qn|dem|--set solver.jacobian=\"qn\""
   "dem_w004_fd|dem|--set solver.jacobian=\"fd\""
   "linear_case|1|--set material.kind=\"linear\" --set material.class_porosity_width=0"
