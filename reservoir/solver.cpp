@@ -931,7 +931,8 @@ struct ColumnSolver::Impl {
       const double rate = dp_bar != 0.0 ? (w1->eps[i] - w0->eps[i]) / dp_bar : std::nan("");
       // The solver's resolution only: each end state's stress residual is below residual_atol,
       // i.e. its strain within atol / T; two ends. Not the material point's own scatter.
-      const double unc = dp_bar != 0.0 ? 2.0 * cs.residual_atol_Pa / class_tangent_Pa[k] / std::abs(dp_bar) : std::nan("");
+      const double unc = dp_bar != 0.0 ? 2.0 * cs.residual_atol_Pa * c.compliance_scale / class_tangent_Pa[k] / std::abs(dp_bar)
+                                       : std::nan("");
       const double status = refused_class == static_cast<int>(k) && summary.status != "ok" && summary.status != "stopped" ? 1.0 : 0.0;
       const double row[] = {static_cast<double>(c.block), c.top_m, c.bottom_m, c.porosity, last.eps[i], rate, unc,
                             last.broken_grains[k], status, static_cast<double>(k + 1), classes[k].sample_porosity,
