@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include "coupling/points/factory.hpp"
@@ -427,6 +428,13 @@ struct ColumnSolver::Impl {
     std::vector<double> eps_cell, eps_c;
     strains(u_start, eps_cell, eps_c);  // the predictor's class strains
     const double class_tol = cs.residual_atol_Pa / (2.0 * std::sqrt(static_cast<double>(nodes())));
+    // Brackets of each class's root from the residual signs seen (the stress rises with the
+    // strain): a Newton update that leaves them is replaced by their midpoint, and the tangent is
+    // held at no less than half the committed one, so that one soft trial (a secant across a
+    // rearrangement) cannot send the next trial far past the root, where a fragile sample may
+    // break down on a path the converged step never takes.
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> lo(nk, -inf), hi(nk, inf);
     std::vector<double> u(nodes()), F;
     for (int it = 0; it <= cs.max_newton_iterations; ++it) {
       evaluate_classes(eps_c);
@@ -457,7 +465,11 @@ struct ColumnSolver::Impl {
       }
       for (std::size_t k = 0; k < nk; ++k) {
         const double r = class_data[k * f_count + f_sigma_v] - class_target[k];
-        if (std::abs(r) > class_tol) eps_c[k] -= r / class_tangent(k);
+        if (!(std::abs(r) > class_tol)) continue;
+        (r > 0.0 ? hi[k] : lo[k]) = eps_c[k];
+        double next = eps_c[k] - r / std::max(class_tangent(k), 0.5 * class_tangent_Pa[k]);
+        if (std::isfinite(lo[k]) && std::isfinite(hi[k]) && !(next > lo[k] && next < hi[k])) next = 0.5 * (lo[k] + hi[k]);
+        eps_c[k] = next;
       }
     }
     return -1;
