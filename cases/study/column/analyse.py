@@ -70,6 +70,36 @@ def rel_errors(rows, ref, key):
     return [float(a[key]) / float(b[key]) - 1.0 for a, b in zip(rows, ref)]
 
 
+def solvers_first_steps(out):
+    """The four solvers on the DEM column over its first 30 steps (1960-1978), each from a fresh
+    consolidation: iterations, material-point steps (trials), the trials' seconds, wall seconds and
+    the largest difference of a block's cumulative strain from the tangent run's."""
+    names = [('dem_w004_30', 'Newton, trial tangents'), ('dem_w004_fd', 'Newton, finite-difference tangents'),
+             ('dem_w004_qn', 'quasi-Newton (L-BFGS)'), ('dem_w004_decoupled_30', 'decoupled per-cell update')]
+    have = [(n, l) for n, l in names if (out / n / 'summary.json').exists()]
+    if not have or have[0][0] != 'dem_w004_30':
+        return
+    base = read_log(out / 'dem_w004_30')
+    print('| solver (DEM, 4 % classes, first 30 steps) | status | iterations | material-point steps | trials, all points (s) '
+          '| wall (s) | largest strain difference from Newton-tangent |')
+    print('|---|---|---|---|---|---|---|')
+    rows = []
+    for n, l in have:
+        s = json.loads((out / n / 'summary.json').read_text())
+        log = read_log(out / n)
+        diff = max(abs(float(a['cumulative_strain']) - float(b['cumulative_strain'])) for a, b in zip(log, base))
+        rows.append((n, l, s['status'], s['steps'], s['newton_iterations'], s['material_point_steps'],
+                     s['time_split']['trials_all_points_s'], s['wall_seconds'], diff))
+        print(f"| {l} | {s['status']} ({s['steps']} steps) | {s['newton_iterations']} | {s['material_point_steps']} | "
+              f"{s['time_split']['trials_all_points_s']:.0f} | {s['wall_seconds']:.0f} | {diff:.2e} |")
+    with open(HERE / 'study_solvers.csv', 'w') as f:
+        f.write('# analyse.py: the solvers on the DEM column (4 % classes) over its first 30 steps; strain_difference: '
+                'the largest |cumulative strain - the Newton-tangent run\'s| over the blocks\n')
+        f.write('run,solver,status,steps,iterations,material_point_steps,trials_all_points_s,wall_s,strain_difference\n')
+        for r in rows:
+            f.write(','.join(str(x) for x in r) + '\n')
+
+
 def seed_scatter(out):
     """cases/zeerijp3a/seed_scatter.csv from the main job's classes under seeds 1-3 (dem_w004, _s2, _s3):
     per class, the rates of its first block and their relative standard deviation (make_log.py reads it)."""
@@ -216,6 +246,7 @@ def main():
 
     seed_scatter(out)
     window_widths(out)
+    solvers_first_steps(out)
     # The runs' logs and summaries, committed beside the chart (results/), so that the numbers
     # here can be checked without rerunning: analyse.py results/ reads them back the same way.
     res = HERE / 'results'

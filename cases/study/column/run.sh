@@ -5,7 +5,9 @@
 #   cases/study/column/run.sh [OUT]        (default out/study_column)
 # Env: SSCM_COLUMN (build/bin/sscm-column), SSCM_MPI_RANKS (2), SSCM_STUDY_ONLY (names to run, e.g.
 #      "dem_w004 linear_secant"; default all), FORCE.
-# The DEM runs take about 1.5 h on 2 cores (the reference, one sample per block, about half of it);
+# The DEM runs take about 2 h on 2 cores (the reference, one sample per block, about half of it);
+# the quasi-Newton and finite-difference DEM runs stop after 30 steps (1960-1978): their cost per
+# step against the tangent run's first 30 (analyse.py compares them there);
 # every DEM run gets its own consolidation cache (OUT/<name>/cache), so each pays its consolidation.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
@@ -26,12 +28,14 @@ runs=(
   "dem_w004_s2|dem|--set material.rve.seed=2"
   "dem_w004_s3|dem|--set material.rve.seed=3"
   "dem_w002|dem|--set material.class_porosity_width=0.02"
-  "dem_w004_atol02|dem|--set solver.residual_atol_kPa=0.2"
-  "dem_w004_unb3e6|dem|--set material.rve.step_equilibrium_unbalanced_ratio=3e-6"
   "dem_w004_scaled|dem|--set material.class_scaling_table=\"../study/column/fit_linear_window.csv\""
   "dem_w008_scaled|dem|--set material.class_porosity_width=0.08 --set material.class_scaling_table=\"../study/column/fit_linear_window.csv\""
-  "dem_w004_qn|dem|--set solver.jacobian=\"qn\""
-  "dem_w004_fd|dem|--set solver.jacobian=\"fd\""
+  "dem_w004_30|dem|--stop-after-steps 30"
+  "dem_w004_decoupled_30|dem|--set solver.method=\"decoupled\" --stop-after-steps 30"
+  "dem_w004_qn|dem|--set solver.jacobian=\"qn\" --stop-after-steps 30"
+  "dem_w004_fd|dem|--set solver.jacobian=\"fd\" --stop-after-steps 30"
+  "dem_w004_atol02|dem|--set solver.residual_atol_kPa=0.2"
+  "dem_w004_unb3e6|dem|--set material.rve.step_equilibrium_unbalanced_ratio=3e-6"
   "linear_case|1|--set material.kind=\"linear\" --set material.class_porosity_width=0"
   "linear_field_average|1|--set material.kind=\"linear\" --set material.class_porosity_width=0 --set material.linear.C_m_per_MPa=@field_average"
   "linear_secant|1|--set material.kind=\"linear\" --set material.class_porosity_width=0 --set material.linear.parameter_table=\"../study/column/fit_linear_secant.csv\""
@@ -48,7 +52,7 @@ for entry in "${runs[@]}"; do
   IFS='|' read -r name kind overrides <<<"$entry"
   if [ -n "${SSCM_STUDY_ONLY:-}" ] && [[ " $SSCM_STUDY_ONLY " != *" $name "* ]]; then continue; fi
   dir=$out/$name
-  if [ -z "${FORCE:-}" ] && [ -f "$dir/summary.json" ] && grep -q '"status": "ok"' "$dir/summary.json"; then
+  if [ -z "${FORCE:-}" ] && [ -f "$dir/summary.json" ] && grep -q '"status": "\(ok\|stopped\)"' "$dir/summary.json"; then
     echo "study: $name done (FORCE=1 reruns)"; continue
   fi
   overrides=${overrides//@field_average/$field_average}
