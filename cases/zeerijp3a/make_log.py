@@ -163,6 +163,9 @@ def main():
                     f'{100 * min(effect):+.1f} to {100 * max(effect):+.1f} %: the DSS window is one column step of '
                     'about 1.3 bar, whose DEM strain carries a step effect the wider window averages out '
                     '(cases/zeerijp3a/README.md)\n')
+        f.write('# not in u_total: (1) the sharing of one sample by the blocks of a porosity class (each block takes '
+                'its class\'s rate; the column study, cases/study/column/README.md, measures it against one sample per '
+                'block); (2) the step effect of the one-step window (window_step_effect), whose cause is not found\n')
         f.write('# dem_strain_nov2016: cumulative vertical strain at the window\'s end (shortening +); linear_*, '
                 'rticm_*: the continuum columns of the same run\n')
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
