@@ -97,7 +97,11 @@ TEST(ZeerijpCase, TheStudysFittedTablesRunTheCase) {
 TEST(ZeerijpCase, LinearWindowRateIsTheCompactionCoefficient) {
   const fs::path out = fs::path(SSCM_TEST_OUT) / "zeerijp_linear";
   fs::remove_all(out);
-  ColumnSolver s(read_column_case(kCase, {"material.kind=\"linear\"", "solver.residual_atol_kPa=1e-6"}), PETSC_COMM_WORLD,
+  // Every block its own point, as run.sh runs the continuum kinds (the case's classes would give each block
+  // its class's point, scaled by class_scaling_table).
+  ColumnSolver s(read_column_case(kCase, {"material.kind=\"linear\"", "material.class_porosity_width=0",
+                                          "solver.residual_atol_kPa=1e-6"}),
+                 PETSC_COMM_WORLD,
                  quiet(out));
   ASSERT_EQ(s.run().status, "ok");
   const auto rows = csv_rows(out / "compaction_log.csv");

@@ -8,7 +8,8 @@
 # The DEM runs take about 2 h on 2 cores (the reference, one sample per block, about half of it);
 # the quasi-Newton and finite-difference DEM runs stop after 30 steps (1960-1978): their cost per
 # step against the tangent run's first 30 (analyse.py compares them there);
-# every DEM run gets its own consolidation cache (OUT/<name>/cache), so each pays its consolidation.
+# column.toml's class_scaling_table (the main job's) is switched off for every DEM run but the
+# *_scaled ones; every DEM run gets its own consolidation cache (OUT/<name>/cache), so each pays its consolidation.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 out=${1:-out/study_column}
@@ -22,20 +23,20 @@ mkdir -p "$out"
 # name | ranks (dem: $ranks, else 1) | overrides
 runs=(
   "dem_w0|dem|--set material.class_porosity_width=0"
-  "dem_w004|dem|"
-  "dem_w004_decoupled|dem|--set solver.method=\"decoupled\""
-  "dem_w008|dem|--set material.class_porosity_width=0.08"
-  "dem_w004_s2|dem|--set material.rve.seed=2"
-  "dem_w004_s3|dem|--set material.rve.seed=3"
-  "dem_w002|dem|--set material.class_porosity_width=0.02"
-  "dem_w004_scaled|dem|--set material.class_scaling_table=\"../study/column/fit_linear_window.csv\""
-  "dem_w008_scaled|dem|--set material.class_porosity_width=0.08 --set material.class_scaling_table=\"../study/column/fit_linear_window.csv\""
-  "dem_w004_30|dem|--stop-after-steps 30"
-  "dem_w004_decoupled_30|dem|--set solver.method=\"decoupled\" --stop-after-steps 30"
-  "dem_w004_qn|dem|--set solver.jacobian=\"qn\" --stop-after-steps 30"
-  "dem_w004_fd|dem|--set solver.jacobian=\"fd\" --stop-after-steps 30"
-  "dem_w004_atol02|dem|--set solver.residual_atol_kPa=0.2"
-  "dem_w004_unb3e6|dem|--set material.rve.step_equilibrium_unbalanced_ratio=3e-6"
+  "dem_w004|dem|--set material.class_scaling_table=\"\""
+  "dem_w004_decoupled|dem|--set solver.method=\"decoupled\" --set material.class_scaling_table=\"\""
+  "dem_w008|dem|--set material.class_porosity_width=0.08 --set material.class_scaling_table=\"\""
+  "dem_w004_s2|dem|--set material.rve.seed=2 --set material.class_scaling_table=\"\""
+  "dem_w004_s3|dem|--set material.rve.seed=3 --set material.class_scaling_table=\"\""
+  "dem_w002|dem|--set material.class_porosity_width=0.02 --set material.class_scaling_table=\"\""
+  "dem_w004_scaled|dem|"
+  "dem_w008_scaled|dem|--set material.class_porosity_width=0.08"
+  "dem_w004_30|dem|--stop-after-steps 30 --set material.class_scaling_table=\"\""
+  "dem_w004_decoupled_30|dem|--set solver.method=\"decoupled\" --stop-after-steps 30 --set material.class_scaling_table=\"\""
+  "dem_w004_qn|dem|--set solver.jacobian=\"qn\" --stop-after-steps 30 --set material.class_scaling_table=\"\""
+  "dem_w004_fd|dem|--set solver.jacobian=\"fd\" --stop-after-steps 30 --set material.class_scaling_table=\"\""
+  "dem_w004_atol02|dem|--set solver.residual_atol_kPa=0.2 --set material.class_scaling_table=\"\""
+  "dem_w004_unb3e6|dem|--set material.rve.step_equilibrium_unbalanced_ratio=3e-6 --set material.class_scaling_table=\"\""
   "linear_case|1|--set material.kind=\"linear\" --set material.class_porosity_width=0"
   "linear_field_average|1|--set material.kind=\"linear\" --set material.class_porosity_width=0 --set material.linear.C_m_per_MPa=@field_average"
   "linear_secant|1|--set material.kind=\"linear\" --set material.class_porosity_width=0 --set material.linear.parameter_table=\"../study/column/fit_linear_secant.csv\""
