@@ -34,7 +34,11 @@ runs=(
   "dem_w004_30|dem|--stop-after-steps 30 --set material.class_scaling_table=\"\""
   "dem_w004_decoupled_30|dem|--set solver.method=\"decoupled\" --stop-after-steps 30 --set material.class_scaling_table=\"\""
   "dem_w004_qn|dem|--set solver.jacobian=\"qn\" --stop-after-steps 30 --set material.class_scaling_table=\"\""
-  "dem_w004_fd|dem|--set solver.jacobian=\"fd\" --stop-after-steps 30 --set material.class_scaling_table=\"\""
+  # Newton with finite-difference tangents on the DEM is left out: PETSc's perturbation moves a
+  # block's stress by about 0.01 Pa, below the 0.04 kPa to which a DEM trial is smooth, and the run
+  # converged no step in 11 minutes (README). To try it anyway, with a time limit of your own:
+  #   timeout 1800 build/bin/sscm-column cases/zeerijp3a/column.toml --out out/study_column/dem_w004_fd \
+  #     --set solver.jacobian='"fd"' --stop-after-steps 30 --set material.class_scaling_table='""'
   "dem_w004_atol02|dem|--set solver.residual_atol_kPa=0.2 --set material.class_scaling_table=\"\""
   "dem_w004_unb3e6|dem|--set material.rve.step_equilibrium_unbalanced_ratio=3e-6 --set material.class_scaling_table=\"\""
   "linear_case|1|--set material.kind=\"linear\" --set material.class_porosity_width=0"
