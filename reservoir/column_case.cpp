@@ -81,12 +81,15 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
   return blocks;
 }
 
-// A surrogate parameter table: a `porosity` column (strictly increasing) and one or more of
-// C_m_per_MPa, cmd_factor, cmref_factor, b (the last three for rticm only), each value checked
-// against the key's range; a column not given is NaN (the case's value).
-std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& path, const TableReader& r, bool rticm,
-                                               std::string_view key = "parameter_table") {
+// A surrogate parameter table, the file `file` (relative to `directory`) that key `key` of reader
+// `r` names: a `porosity` column (strictly increasing) and one or more of C_m_per_MPa, cmd_factor,
+// cmref_factor, b (the last three for rticm only), each value checked against the key's range; a
+// column not given is NaN (the case's value).
+std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& directory, const std::string& file,
+                                               const TableReader& r, bool rticm, std::string_view key) {
   namespace surrogate = sscm::surrogates::parameter;
+  const auto path = resolve(directory, file);
+  if (!std::filesystem::is_regular_file(path)) r.fail(key, fmt::format("no such file: {}", path.string()));
   dem::io::CsvTable t;
   try {
     t = dem::io::read_csv(path);
@@ -156,9 +159,7 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     // Parameters by porosity (e.g. fitted to the digital lab: cases/study/column/).
     const std::string file = r.string_or("parameter_table", "");
     if (!file.empty()) {
-      const auto path = resolve(directory, file);
-      if (!std::filesystem::is_regular_file(path)) r.fail("parameter_table", fmt::format("no such file: {}", path.string()));
-      auto rows = read_parameter_table(path, r, spec.kind == PointKind::rticm);
+      auto rows = read_parameter_table(directory, file, r, spec.kind == PointKind::rticm, "parameter_table");
       if (chosen) c.parameter_table = std::move(rows), c.parameter_table_file = file;
     }
   }
@@ -391,11 +392,9 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   c.class_porosity_width = ma.number_or("class_porosity_width", 0.0);
   ma.check_range("class_porosity_width", c.class_porosity_width, 0.0, 1.0, false, true);
   if (const std::string file = ma.string_or("class_scaling_table", ""); !file.empty()) {
-    const auto path = resolve(directory, file);
-    if (!std::filesystem::is_regular_file(path)) ma.fail("class_scaling_table", fmt::format("no such file: {}", path.string()));
-    c.class_scaling_table = read_parameter_table(path, ma, false, "class_scaling_table");
+    c.class_scaling_table = read_parameter_table(directory, file, ma, false, "class_scaling_table");
     if (std::isnan(c.class_scaling_table.front().C_m_per_MPa))
-      ma.fail("class_scaling_table", fmt::format("{} has no C_m_per_MPa column", path.string()));
+      ma.fail("class_scaling_table", fmt::format("{} has no C_m_per_MPa column", resolve(directory, file).string()));
     c.class_scaling_file = file;
   }
   c.class_stress_tolerance_Pa = ma.number_or("class_stress_tolerance_MPa", 1.0, "MPa") * 1e6;

@@ -407,16 +407,11 @@ struct ColumnSolver::Impl {
   std::vector<double> solved_eps_class;
   int solve_decoupled(const double* u_start) {
     const std::size_t n = cells(), nk = classes.size();
-    // Effective stress targets of the cells at the step's end (the residual F = 0 row by row).
+    // Effective stress targets of the cells at the step's end: the lithostatic total stress at
+    // mid-cell (the residual F = 0 row by row, Cell::sigma_v_total_Pa) less alpha p_i(t).
     std::vector<double> target(n);
-    double sigma_total = geometry.sigma_top_Pa;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Cell& c = geometry.cells[i];
-      const double half = 0.5 * gravity_m_s2 * c.bulk_density_kg_m3 * c.thickness_m;
-      sigma_total += half;
-      target[i] = sigma_total - geometry.biot * geometry.pore_pressure_Pa(i, pressure_ref_end_Pa);
-      sigma_total += half;
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      target[i] = geometry.cells[i].sigma_v_total_Pa - geometry.biot * geometry.pore_pressure_Pa(i, pressure_ref_end_Pa);
     std::vector<double> class_target(nk, 0.0);
     for (std::size_t k = 0; k < nk; ++k) {
       for (std::size_t m = 0; m < classes[k].cells.size(); ++m) {
