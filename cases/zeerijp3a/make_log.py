@@ -52,11 +52,24 @@ def interp(x, xs, ys):
     return ys[-1]
 
 
+def rate_window_days(case_text, day):
+    """The run's rate window ([pressure] rate_window of its case text) in days from 1970-01-01; the
+    run's first and last step without one (the column's default)."""
+    import datetime
+    import tomllib
+    window = tomllib.loads(case_text).get('pressure', {}).get('rate_window')
+    if not window:
+        return float(day[0]), float(day[-1])
+    epoch = datetime.date(1970, 1, 1)
+    return tuple(float((datetime.date.fromisoformat(d) - epoch).days) for d in window)
+
+
 def centred_rates(run, half_bar):
-    """Per block, from the run's column.h5: the strain per bar over the window centred on the DSS
-    window's centre pressure, between the converged steps nearest to centre + half_bar and
-    centre - half_bar ('rate'), the block's pore-pressure drop over it ('dp', bar) and over the DSS
-    window itself ('dp_window'); None without column.h5."""
+    """Per block, from the run's column.h5: the strain per bar over the window centred on the rate
+    window's (the DSS window's) centre pressure, between the converged steps nearest to centre +
+    half_bar and centre - half_bar, or over the rate window itself when half_bar is None ('rate'),
+    the block's pore-pressure drop over it ('dp', bar), the reservoir-pressure drop ('width', bar)
+    and the block's drop over the rate window itself ('dp_window'); None without column.h5."""
     path = run / 'column.h5'
     if not path.exists():
         return None
@@ -67,14 +80,18 @@ def centred_rates(run, half_bar):
         p = f['/steps/reservoir_pressure'][:] * 1e-5
         eps = f['/steps/strain'][:]
         pp = f['/steps/pore_pressure'][:] * 1e-5
-    d0, d1 = 16892.0, 17106.0  # 2016-04-01, 2016-11-01 (days from 1970-01-01)
+        text = f.attrs['case_text']
+    d0, d1 = rate_window_days(text.decode() if isinstance(text, bytes) else str(text), day)
     i0, i1 = int(np.argmin(abs(day - d0))), int(np.argmin(abs(day - d1)))
-    centre = 0.5 * (p[i0] + p[i1])
-    a = int(np.argmin(abs(p - (centre + half_bar))))
-    b = int(np.argmin(abs(p - (centre - half_bar))))
+    if half_bar is None:
+        a, b = i0, i1
+    else:
+        centre = 0.5 * (p[i0] + p[i1])
+        a = int(np.argmin(abs(p - (centre + half_bar))))
+        b = int(np.argmin(abs(p - (centre - half_bar))))
     dp = pp[a] - pp[b]
-    return {'rate': list((eps[b] - eps[a]) / dp), 'dp': list(dp), 'dp_window': list(pp[i0] - pp[i1]),
-            'dates': (float(day[a]), float(day[b]))}
+    return {'rate': list((eps[b] - eps[a]) / dp), 'dp': list(dp), 'width': float(p[a] - p[b]),
+            'dp_window': list(pp[i0] - pp[i1]), 'dates': (float(day[a]), float(day[b]))}
 
 
 def main():
@@ -82,8 +99,8 @@ def main():
     if not (out / 'dem' / 'compaction_log.csv').exists():
         sys.exit(f'make_log.py: no DEM run under {out}/dem')
     comments, dem = read(out / 'dem' / 'compaction_log.csv')
-    seeds = [read(d / 'compaction_log.csv')[1] for d in sorted(out.glob('dem_s*'))
-             if d.name[5:].isdigit() and (d / 'compaction_log.csv').exists()]
+    seed_dirs = [d for d in sorted(out.glob('dem_s*')) if d.name[5:].isdigit() and (d / 'compaction_log.csv').exists()]
+    seeds = [read(d / 'compaction_log.csv')[1] for d in seed_dirs]
     others = {k: read(out / k / 'compaction_log.csv')[1] for k in ('linear', 'rticm')
               if (out / k / 'compaction_log.csv').exists()}
     scatter_file = HERE / 'seed_scatter.csv'
@@ -100,8 +117,7 @@ def main():
     # The strain per bar at the window's state from a wider window centred on it (±5 bar): the
     # DSS window's own 1.26 bar is one column step, whose rate carries a step effect of the DEM
     # point (README: "The DSS window: one step is not a measurement").
-    centred = [centred_rates(d, 5.0) for d in [out / 'dem'] + sorted(out.glob('dem_s*')) if d.name == 'dem' or
-               (d.name[5:].isdigit() and (d / 'compaction_log.csv').exists())]
+    centred = [centred_rates(d, 5.0) for d in [out / 'dem'] + seed_dirs]
     rows = []
     for i, r in enumerate(dem):
         rates = [float(r['strain_per_bar'])] + [float(s[i]['strain_per_bar']) for s in seeds]

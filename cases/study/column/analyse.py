@@ -58,11 +58,16 @@ def read_log(folder):
         return list(csv.DictReader(line for line in f if not line.startswith('#')))
 
 
-def centred(folder):
-    """Each block's strain per bar over ±5 bar about the DSS window's centre (make_log.py), or None."""
+def zeerijp_make_log():
+    """cases/zeerijp3a/make_log.py as a module (its centred_rates measures the rate at the window)."""
     sys.path.insert(0, str(HERE.parent.parent / 'zeerijp3a'))
     import make_log
-    c = make_log.centred_rates(folder, 5.0)
+    return make_log
+
+
+def centred(folder):
+    """Each block's strain per bar over ±5 bar about the DSS window's centre (make_log.py), or None."""
+    c = zeerijp_make_log().centred_rates(folder, 5.0)
     return None if c is None else c['rate']
 
 
@@ -136,37 +141,25 @@ def seed_scatter(out):
 
 def window_widths(out):
     """The strain per bar of each class over windows centred on the DSS window's centre, wider than it:
-    the records (steps of at most 5 bar) nearest to centre -/+ half a width. study_window.csv."""
-    import h5py
+    the records (steps of at most 5 bar) nearest to centre -/+ half a width (make_log.centred_rates),
+    for the first block of each class. study_window.csv."""
+    make_log = zeerijp_make_log()
     rows = []
     for name in ('dem_w004', 'dem_w0'):
-        path = out / name / 'column.h5'
-        if not path.exists():
+        if not (out / name / 'column.h5').exists():
             continue
-        with h5py.File(path, 'r') as f:
-            day = f['/steps/day'][:]
-            p = f['/steps/reservoir_pressure'][:] * 1e-5
-            eps = f['/steps/strain'][:]
-            pp = f['/steps/pore_pressure'][:] * 1e-5
-            cls = f['/cells/point_class'][:].astype(int)
-            phi = f['/cells/porosity'][:]
-        # the DSS window: 2016-04-01 .. 2016-11-01 (days from 1970)
-        d0, d1 = 16892.0, 17106.0
-        i0, i1 = int(np.argmin(abs(day - d0))), int(np.argmin(abs(day - d1)))
-        centre = 0.5 * (p[i0] + p[i1])
+        log = read_log(out / name)
+        first = {}  # class (0-based) -> its first block's row index; and the class's mean porosity
+        phis = {}
+        for i, r in enumerate(log):
+            k = int(r['point']) - 1
+            first.setdefault(k, i)
+            phis.setdefault(k, []).append(float(r['porosity']))
         for half in (None, 2.5, 5.0, 10.0, 20.0):
-            if half is None:
-                a, b = i0, i1
-            else:
-                a = int(np.argmin(abs(p - (centre + half))))
-                b = int(np.argmin(abs(p - (centre - half))))
-            width = p[a] - p[b]
-            for k in sorted(set(cls)):
-                cells = np.where(cls == k)[0]
-                c = cells[0]
-                rate = (eps[b, c] - eps[a, c]) / (pp[a, c] - pp[b, c])
-                rows.append((name, k, float(np.mean(phi[cells])), 'DSS window' if half is None else f'+-{half:g} bar',
-                             float(width), float(rate)))
+            c = make_log.centred_rates(out / name, half)
+            for k in sorted(first):
+                rows.append((name, k, float(np.mean(phis[k])), 'DSS window' if half is None else f'+-{half:g} bar',
+                             c['width'], float(c['rate'][first[k]])))
     if not rows:
         return
     with open(HERE / 'study_window.csv', 'w') as f:
