@@ -112,7 +112,7 @@ const Variable kVariables[] = {
     parameter(Vr::use_cache, "use_cache", 1, "", "reuse a cached consolidated state (HDF5) when one matches", nan_, nan_,
         Type::boolean),
     parameter_of(Vr::equilibrium_stress_tolerance, point::equilibrium_stress_tolerance),
-    parameter_of(Vr::wall_ramp_steps, numerics::wall_ramp_steps, Type::integer),
+    parameter_of(Vr::wall_ramp_steps, point::step_wall_ramp_steps, Type::integer),
     parameter_of(Vr::step_max_inertial_number, point::step_max_inertial_number),
     parameter_of(Vr::step_equilibrium_unbalanced_ratio, point::step_equilibrium_unbalanced_ratio),
     parameter_of(Vr::shear_form, material::shear_form, Type::integer),

@@ -58,6 +58,18 @@ inline constexpr dem::Parameter step_max_inertial_number{
 inline constexpr dem::Parameter step_equilibrium_unbalanced_ratio{
     "step_equilibrium_unbalanced_ratio", "1", 1e-5, dem::rve::parameter::equilibrium_unbalanced_ratio.range,
     "unbalanced-force ratio that ends a strain step"};
+// The strain steps' walls start from rest and brake to rest over this many time steps (the
+// trapezoidal profile of dem::rve::Numerics::wall_ramp_steps). A wall that starts and stops at
+// full speed leaves a memory in the sample that the next step reads: on the Zeerijp column's 0.6
+// samples at about 60 MPa (13.5-23.7 %), a step of 1.26 bar after one of 2.69 bar came out 3-13 %
+// softer than the same step after equal ones, and the big step 1-5 % stiffer (the DSS window's
+// step effect, issue 13). Ramped over 300 / 600 / 1000 / 2000 steps the small step is within
+// 2.1 / 1.2 / 0.6 / 0.8 % of it, for about 1.1 / 1.3 / 1.5 / 2x the time steps of an unramped
+// step (cases/zeerijp3a/README.md). The ramp is a count of time steps: a larger sample needs a
+// longer one.
+inline constexpr dem::Parameter step_wall_ramp_steps{
+    "wall_ramp_steps", "", 1000.0, dem::rve::parameter::wall_ramp_steps.range,
+    "time steps over which a strain step's walls accelerate from rest and brake to rest (0: none)"};
 }  // namespace parameter
 
 enum class Lateral { fixed_strain = 0, stress_servo = 1 };
@@ -83,7 +95,7 @@ struct PointSettings {
   double equilibrium_stress_tolerance = parameter::equilibrium_stress_tolerance.default_value;
   double step_max_inertial_number = parameter::step_max_inertial_number.default_value;
   double step_equilibrium_unbalanced_ratio = parameter::step_equilibrium_unbalanced_ratio.default_value;
-  std::int64_t wall_ramp_steps = dem::rve::Numerics{}.wall_ramp_steps;
+  std::int64_t wall_ramp_steps = static_cast<std::int64_t>(parameter::step_wall_ramp_steps.default_value);
   std::int64_t threads = dem::rve::Numerics{}.threads;
   bool use_cache = true;
 };

@@ -33,6 +33,7 @@ int run(int argc, char** argv) {
   double deps = 2e-5;
   long max_steps = 150000, every = 2000;
   int fresh = 0;
+  std::vector<double> chain;
   std::vector<std::string> sets;
   app.add_option("case", case_path, "the column case file of the run")->required()->check(CLI::ExistingFile);
   app.add_option("checkpoint", ckpt, "its checkpoint.h5 (required unless --fresh)");
@@ -42,7 +43,16 @@ int run(int argc, char** argv) {
   app.add_option("--every", every, "time steps between printed lines")->check(CLI::PositiveNumber);
   app.add_option("--set", sets, "the --set list of the run (KEY=VALUE)");
   app.add_option("--fresh", fresh, "consolidate the class's sample afresh and take this many steps of --deps");
+  app.add_option("--chain", chain,
+                 "from the checkpoint, these axial strain increments one after another, each to the step's "
+                 "equilibrium (as the column's trials): D1,D2,...")
+      ->delimiter(',')
+      ->check(CLI::Range(-0.05, 0.05));
   CLI11_PARSE(app, argc, argv);
+  if (!chain.empty() && fresh > 0) {
+    fmt::print(stderr, "sscm-point-hold: --chain and --fresh exclude each other\n");
+    return 2;
+  }
 
   using namespace sscm;
   auto c = reservoir::read_column_case(case_path, sets);
@@ -104,6 +114,26 @@ int run(int argc, char** argv) {
                  dem::rve::to_string(st));
       std::fflush(stdout);
       szz_prev = b.stress[2];
+    }
+    return 0;
+  }
+  if (!chain.empty()) {
+    // The column's view of a sequence of steps: each increment from the state the previous one
+    // left, driven to the step's equilibrium; the stress change per step and per unit strain.
+    fmt::print("{:>4} {:>11} {:>8} {:>12} {:>12} {:>12} {:>9} {}\n", "step", "deps", "tsteps", "szz_kPa", "dszz_kPa",
+               "dszz/deps_GPa", "ub", "status");
+    for (std::size_t n = 0; n < chain.size(); ++n) {
+      deps = chain[n];
+      const dem::rve::RveState a = rve.state();
+      const auto st = rve.drive(increment_from(a), "chain step", [&](const dem::rve::RveState& s) {
+        return s.steps - a.steps >= max_steps;
+      });
+      const dem::rve::RveState b = rve.state();
+      const double ds = b.stress[2] - a.stress[2], de = b.strain[2] - a.strain[2];
+      fmt::print("{:>4} {:>11.4e} {:>8} {:>12.3f} {:>12.3f} {:>12.5f} {:>9.2e} {}\n", n + 1, de, b.steps - a.steps,
+                 b.stress[2] * 1e-3, ds * 1e-3, de != 0.0 ? ds / de * 1e-9 : 0.0, b.unbalanced_force_ratio,
+                 dem::rve::to_string(st));
+      std::fflush(stdout);
     }
     return 0;
   }

@@ -12,12 +12,15 @@
 // - strain steps are quasi-static: the same 2e-4 in one step and in 40 steps gives the same stress
 //   change within 1 %, where the consolidation's faster control (max_inertial_number 3e-4) comes
 //   out more than 2 % low in one step (the rate effect the slower step control removes; measured
-//   -5 % on this sample, cases/study/point).
+//   -5 % on this sample, cases/study/point, walls unramped);
+// - a step does not read the size of the one before it (the wall ramp; the DSS window's step
+//   effect of issue 13).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <vector>
 
 #include "coupling/rve_fmu/rve_point.hpp"
 #include "dem/config/case_error.hpp"
@@ -164,7 +167,46 @@ TEST(RvePoint, StrainStepsAreQuasiStaticWhateverTheirNumber) {
   EXPECT_NEAR(stress_change(s, 1) / fine, 1.0, 0.01);
   PointSettings fast = small();
   fast.step_max_inertial_number = fast.max_inertial_number;  // 3e-4, the consolidation's
+  fast.wall_ramp_steps = 0;  // walls at full speed from the start (with the default ramp: within 0.1 % here)
   EXPECT_LT(stress_change(fast, 1) / fine, 0.98);
+}
+
+// The secant modulus d sigma_zz / d eps_zz (MPa) of each of `increments`, applied one after
+// another from the in-situ state.
+std::vector<double> step_moduli(const PointSettings& s, const std::vector<double>& increments) {
+  RvePoint p(s);
+  EXPECT_TRUE(p.initialize()) << p.reason();
+  std::vector<double> m;
+  PointTargets t;
+  for (double d : increments) {
+    const PointOutputs a = p.outputs();
+    t.eps[2] += d;
+    EXPECT_TRUE(p.step(t)) << p.reason();
+    m.push_back((p.outputs().sigma_MPa[2] - a.sigma_MPa[2]) / (p.outputs().eps[2] - a.eps[2]));
+  }
+  return m;
+}
+
+// The DSS window's step effect (issue 13): a step must not read the size of the one before it.
+// At the column's step control (step_max_inertial_number 2e-5) and the paper's in-situ stresses,
+// five equal steps of 5e-6 and then one of 5e-6 again, against the same after a step of 1.1e-5:
+// with the default wall ramp the last step's modulus is the same within 1 % (measured within
+// 0.4 % over seeds 1-3 at 13.5 and 21.5 %); with walls that start and stop at full speed it
+// comes out 7-14 % softer (the test requires 5 %, so that it would fail without the ramp).
+TEST(RvePoint, AStepDoesNotFeelTheSizeOfTheOneBefore) {
+  PointSettings s = small();
+  s.sigma_v0_MPa = 35.0;
+  s.sigma_h0_MPa = 22.0;
+  s.correlated_material = true;
+  s.step_max_inertial_number = 2e-5;
+  ASSERT_GT(s.wall_ramp_steps, 0);
+  const double d = 5e-6;
+  const std::vector<double> equal{d, d, d, d, d, d, d}, after_big{d, d, d, d, d, 2.2 * d, d};
+  const double ramped = step_moduli(s, after_big).back() / step_moduli(s, equal).back();
+  EXPECT_NEAR(ramped, 1.0, 0.01);
+  s.wall_ramp_steps = 0;
+  const double abrupt = step_moduli(s, after_big).back() / step_moduli(s, equal).back();
+  EXPECT_LT(abrupt, 0.95) << "without the ramp the effect should show (7-14 % measured)";
 }
 
 }  // namespace
