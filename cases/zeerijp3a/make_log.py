@@ -23,8 +23,9 @@ source u_sample came from and whether every block is below 10 %.
 dem_strain_per_bar_centred is the same rate measured over a wider window centred on the DSS
 window's state (the converged steps nearest to its centre pressure -/+ 5 bar, about 8 bar), with
 its uncertainty u_total_centred from the same two parts: the DSS window is a single column step
-of about 1.3 bar, and the strain of one such step carries a step effect of the DEM point
-(window_step_effect, the relative difference; cases/zeerijp3a/README.md).
+of about 1.3 bar, and until the strain steps' walls were ramped (session 9) the strain of one
+such step read the size of the step before it; window_step_effect, the relative difference, is
+the check that it no longer does (within 0.6 % on the main job; cases/zeerijp3a/README.md).
 """
 import csv
 import math
@@ -115,8 +116,8 @@ def main():
     else:
         source = None
     # The strain per bar at the window's state from a wider window centred on it (±5 bar): the
-    # DSS window's own 1.26 bar is one column step, whose rate carries a step effect of the DEM
-    # point (README: "The DSS window: one step is not a measurement").
+    # DSS window's own 1.26 bar is one column step, and the two agree only if a step does not
+    # read the one before it (README: "The DSS window's step effect").
     centred = [centred_rates(d, 5.0) for d in [out / 'dem'] + seed_dirs]
     rows = []
     for i, r in enumerate(dem):
@@ -177,11 +178,12 @@ def main():
                     f'({"below" if worst_c < 0.10 else "NOT below"} 10 %)\n')
             f.write('# window_step_effect: dem_strain_per_bar / dem_strain_per_bar_centred - 1, from '
                     f'{100 * min(effect):+.1f} to {100 * max(effect):+.1f} %: the DSS window is one column step of '
-                    'about 1.3 bar, whose DEM strain carries a step effect the wider window averages out '
-                    '(cases/zeerijp3a/README.md)\n')
+                    'about 1.3 bar; the two agree when a step does not read the size of the step before it '
+                    '(the strain steps\' wall ramp; cases/zeerijp3a/README.md)\n')
         f.write('# not in u_total: (1) the sharing of one sample by the blocks of a porosity class (each block takes '
                 'its class\'s rate; the column study, cases/study/column/README.md, measures it against one sample per '
-                'block); (2) the step effect of the one-step window (window_step_effect), whose cause is not found\n')
+                'block); (2) what is left of the sequence effect of unequal steps with the wall ramp (about 2 % on one step '
+                'when the steps end at unbalanced ratios of 1e-6 or 1e-7; within 0.4 % at the case\'s 1e-5)\n')
         f.write('# dem_strain_nov2016: cumulative vertical strain at the window\'s end (shortening +); linear_*, '
                 'rticm_*: the continuum columns of the same run\n')
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
