@@ -79,7 +79,7 @@ inline const char* to_string(ShearForm form) {
 ///   s = R(s_old) (k_old / k_new) + v_t dt,
 /// with the factor k_old / k_new capped at 1 for incremental_scaled (F_old scaled by k_new/k_old
 /// when the spring softens). Then |k_new s| <= max_force (the Coulomb cap).
-inline ShearSpringStep incremental_shear_spring_step(const ContactGeometry& g, const Vec3& shear_displacement,
+[[gnu::always_inline]] inline ShearSpringStep incremental_shear_spring_step(const ContactGeometry& g, const Vec3& shear_displacement,
                                                      double old_stiffness, double stiffness, double max_force,
                                                      ShearForm form) {
   const Vec3& n = g.normal;

@@ -152,9 +152,19 @@ struct SscmLaw {
   /// Whether resetting this history erases a compacted clay film (the engine counts those).
   static bool carries_film(const History& h) { return h.clay_thickness_change > 0.0; }
 
-  static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g, const History& h) {
+  /// Always inlined, with the clay solve and the shear spring: the engine calls it once per contact
+  /// per step, and as calls the geometry and the result went through memory and the unused
+  /// g.effective_mass took a division; inlined, the compiler keeps them in registers and drops
+  /// what the law does not read (cases/bench/b1/README.md, B1-SSCM).
+  [[gnu::always_inline]] static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g,
+                                                                const History& h) {
     ContactResult<History> out;
     out.history = h;
+    // Every field of the result written as a scalar, the carried-over flag too: GCC 12 then keeps
+    // the whole result in registers. With one byte only block-copied it keeps the result in memory,
+    // and the engine's copy into the contact reads it back in 16-byte loads that straddle the 8-byte
+    // stores just made, a store-forwarding stall per contact (cases/bench/b1/README.md, B1-SSCM).
+    out.history.i_is_indented = h.i_is_indented;
     const double area = contact_area(p, g.radius_i, g.radius_j);
     const double length = contact_length(g.radius_i, g.radius_j);
 
@@ -261,8 +271,9 @@ struct SscmLaw {
     double thickness_change;  // m, dT'
     double force;             // N, F_clay(dT') to the solve tolerance
   };
-  static ClaySolution solve_clay_thickness_change(const Params& p, double area, double length, double overlap,
-                                                  double lower, double lower_force, double trial_force) {
+  [[gnu::always_inline]] static ClaySolution solve_clay_thickness_change(const Params& p, double area, double length,
+                                                                         double overlap, double lower,
+                                                                         double lower_force, double trial_force) {
     constexpr double tolerance = 1e-15;
     constexpr int max_iterations = 100;
     const double compaction_scale = p.gamma * p.T_c;                        // m

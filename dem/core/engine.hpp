@@ -681,7 +681,10 @@ class Engine {
       }
       c.closed = true;
       const double dist = std::sqrt(dist2);
-      const Vec3 normal = (1.0 / dist) * d;
+      // normal, r and force are not const: GCC 12 keeps a const aggregate that an inlined call
+      // initialises in memory ("store to a read-only decl" stops its scalar replacement), and the
+      // copies into the contact then stall on store forwarding.
+      Vec3 normal = (1.0 / dist) * d;
       const double geometric_overlap = ri + rj - dist;
       // Lever arms from each centre to the contact point (middle of the overlap lens).
       const double cri = ri - 0.5 * geometric_overlap, crj = rj - 0.5 * geometric_overlap;
@@ -694,9 +697,9 @@ class Engine {
       g.radius_j = rj;
       g.effective_mass = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
       g.dt = dt;
-      const ContactResult<History> r = Law::evaluate(particle_params_, g, c.history);
+      ContactResult<History> r = Law::evaluate(particle_params_, g, c.history);
       c.history = r.history;
-      const Vec3 force = r.normal_force * normal + r.tangential_force;
+      Vec3 force = r.normal_force * normal + r.tangential_force;
       c.force = force;
       c.stiffness = r.normal_stiffness;
       f[i] += force;
@@ -766,9 +769,9 @@ class Engine {
         g.radius_j = 0.0;
         g.effective_mass = p_.mass[a];
         g.dt = dt;
-        const ContactResult<History> r = Law::evaluate(wall_params_, g, c.history);
+        ContactResult<History> r = Law::evaluate(wall_params_, g, c.history);  // not const: see the pair loop
         c.history = r.history;
-        const Vec3 force = r.normal_force * n + r.tangential_force;
+        Vec3 force = r.normal_force * n + r.tangential_force;
         c.force = force;
         c.stiffness = r.normal_stiffness;
         p_.force[a] += force;
