@@ -13,7 +13,10 @@
 // Cost: a quasi-static step puts nearly every contact on the virgin curve, so the film solve is the
 // hot path. It carries (dT, F_clay(dT)) from step to step and takes the increment from there, which
 // needs no exp, log or cbrt in the common case (the 21.5 % depletion case: 1.76x faster, see
-// cases/lab/README.md).
+// cases/lab/README.md). E_g / L is taken once per contact (SscmLaw::ElasticColumn) and eq. 1 is
+// products with it, so such a step (one Newton step, linear branch) costs five divisions in the
+// normal law: E_g / L, 1 / k_0, the film's 1 / (A_ini sigma_ref + F_lo), the Newton step and the
+// series stiffness (B1-SSCM, cases/bench/b1/README.md).
 //   Shear:  spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n, in the form the
 //           parameters choose (shear_spring.hpp, ShearForm): the total elongation (F_t = -k_s s, the
 //           default) or PFC's incremental force (F_t += -k_s v_t dt), optionally scaled down when
@@ -70,17 +73,35 @@ struct SscmLaw {
     return radius_j > 0.0 ? radius_i + radius_j : radius_i;
   }
 
-  /// Eq. 1 stiffness k_el(d_el), N/m; area m^2, length m, elastic_overlap m.
-  static double elastic_stiffness(const Params& p, double area, double length, double elastic_overlap) {
+  /// The two constants of eq. 1 for one contact: A_ini (m^2) and E_g / L (Pa/m). evaluate computes
+  /// them once, so that every k_el and F_el it takes is a product, with no division by L.
+  struct ElasticColumn {
+    double area;                 // m^2, A_ini
+    double modulus_over_length;  // Pa/m, E_g / L
+  };
+  static ElasticColumn elastic_column(const Params& p, double radius_i, double radius_j) {
+    return {contact_area(p, radius_i, radius_j), p.E_g / contact_length(radius_i, radius_j)};
+  }
+
+  /// Eq. 1 stiffness k_el(d_el), N/m; elastic_overlap m.
+  static double elastic_stiffness(const Params& p, const ElasticColumn& c, double elastic_overlap) {
     const double beyond = std::max(0.0, elastic_overlap - p.delta_c);
-    return (p.C_el * beyond + area) * p.E_g / length;
+    return (p.C_el * beyond + c.area) * c.modulus_over_length;
+  }
+  /// The same with A_ini (m^2) and L (m) given.
+  static double elastic_stiffness(const Params& p, double area, double length, double elastic_overlap) {
+    return elastic_stiffness(p, ElasticColumn{area, p.E_g / length}, elastic_overlap);
   }
 
   /// Exact integral of eq. 1 from 0 to d_el, N; 0 for d_el <= 0 (no tension).
-  static double elastic_force(const Params& p, double area, double length, double elastic_overlap) {
+  static double elastic_force(const Params& p, const ElasticColumn& c, double elastic_overlap) {
     if (!(elastic_overlap > 0.0)) return 0.0;
     const double beyond = std::max(0.0, elastic_overlap - p.delta_c);
-    return p.E_g / length * (area * elastic_overlap + 0.5 * p.C_el * beyond * beyond);
+    return c.modulus_over_length * (c.area * elastic_overlap + 0.5 * p.C_el * beyond * beyond);
+  }
+  /// The same with A_ini (m^2) and L (m) given.
+  static double elastic_force(const Params& p, double area, double length, double elastic_overlap) {
+    return elastic_force(p, ElasticColumn{area, p.E_g / length}, elastic_overlap);
   }
 
   /// Clay film force at compaction dT (m), N: A_ini sigma_ref (exp(dT/(gamma T_c)) - 1), eq. 3
@@ -165,9 +186,6 @@ struct SscmLaw {
     // and the engine's copy into the contact reads it back in 16-byte loads that straddle the 8-byte
     // stores just made, a store-forwarding stall per contact (cases/bench/b1/README.md, B1-SSCM).
     out.history.i_is_indented = h.i_is_indented;
-    const double area = contact_area(p, g.radius_i, g.radius_j);
-    const double length = contact_length(g.radius_i, g.radius_j);
-
     double thickness_change = h.clay_thickness_change;
     double elastic_overlap = g.overlap - thickness_change;
     if (!(elastic_overlap > 0.0)) {
@@ -178,25 +196,29 @@ struct SscmLaw {
       return out;
     }
 
-    double normal_force = elastic_force(p, area, length, elastic_overlap);
-    double k_el = elastic_stiffness(p, area, length, elastic_overlap);
-    double normal_stiffness = k_el;
+    const ElasticColumn column = elastic_column(p, g.radius_i, g.radius_j);
+    double normal_force = elastic_force(p, column, elastic_overlap);
+    double k_el, normal_stiffness;
     if (p.T_c > 0.0 && normal_force > h.max_normal_force) {
-      const ClaySolution clay = solve_clay_thickness_change(p, area, length, g.overlap, thickness_change,
+      const ClaySolution clay = solve_clay_thickness_change(p, column, g.overlap, thickness_change,
                                                             h.max_normal_force, normal_force);
       thickness_change = clay.thickness_change;
       elastic_overlap = g.overlap - thickness_change;
-      normal_force = elastic_force(p, area, length, elastic_overlap);
-      k_el = elastic_stiffness(p, area, length, elastic_overlap);
+      normal_force = elastic_force(p, column, elastic_overlap);
+      k_el = elastic_stiffness(p, column, elastic_overlap);
       // Eq. 4 at dT': k_inel = sigma_ref A_ini / (gamma T_c) exp(dT'/(gamma T_c)), which is
-      // (A_ini sigma_ref + F_clay(dT')) / (gamma T_c): no exponential needed.
-      const double k_inel = (area * p.clay_reference_stress + clay.force) / (p.gamma * p.T_c);
-      normal_stiffness = k_el / (1.0 + k_el / k_inel);  // series
+      // (A_ini sigma_ref + F_clay(dT')) / (gamma T_c): no exponential needed. In series with k_el:
+      // k_el k_inel / (k_el + k_inel) = k_el S / (S + k_el gamma T_c), S = A_ini sigma_ref +
+      // F_clay(dT') (N), with one division.
+      const double film_force_scale = column.area * p.clay_reference_stress + clay.force;  // N
+      normal_stiffness = k_el * film_force_scale / (film_force_scale + k_el * (p.gamma * p.T_c));
       out.history.clay_thickness_change = thickness_change;
       // The film's force, not F_el(delta - dT') (they agree to the solve tolerance): the pair
       // (dT', F_clay(dT')) anchors the next solve without an exponential.
       out.history.max_normal_force = clay.force;
     } else {
+      k_el = elastic_stiffness(p, column, elastic_overlap);
+      normal_stiffness = k_el;
       out.history.max_normal_force = std::max(h.max_normal_force, normal_force);  // and so the crack
     }
     out.normal_force = normal_force;
@@ -222,22 +244,22 @@ struct SscmLaw {
 
  private:
   /// Inverse of elastic_force: the elastic overlap (m) carrying normal force F >= 0 (N), and the
-  /// grown contact area A_ini + C_el max(0, d - delta_c) there (m^2, k_el = that E_g / L). Linear
-  /// branch d = F L / (E_g A_ini); beyond delta_c the root u = d - delta_c of
-  /// C_el/2 u^2 + A_ini u - (F L / E_g - A_ini delta_c) = 0, written without cancellation, and
-  /// A_ini + C_el u = sqrt(A_ini^2 + 2 C_el (F L / E_g - A_ini delta_c)) (square the quadratic).
-  /// length_over_modulus = L / E_g (m/Pa), passed in so that the solver's loop has no division by it.
+  /// compliance 1 / k_el there (m/N). Eq. 1 in stiffness form: k_0 = E_g A_ini / L on the linear
+  /// branch (linear_stiffness, N/m, with linear_compliance = 1 / k_0 passed in, so that the
+  /// solver's loop does not divide by it), and S = C_el E_g / L beyond (stiffening, N/m^2). Linear
+  /// branch d = F / k_0; beyond delta_c, with the excess force X = F - k_0 delta_c, the root
+  /// u = d - delta_c of S/2 u^2 + k_0 u - X = 0, written without cancellation as
+  /// u = 2 X / (k_0 + k_el), where k_el = k_0 + S u = sqrt(k_0^2 + 2 S X) (square the quadratic).
   struct ElasticInverse {
-    double overlap;  // m
-    double area;     // m^2
+    double overlap;     // m
+    double compliance;  // m/N, 1 / k_el
   };
-  static ElasticInverse elastic_overlap_at_force(const Params& p, double area, double length_over_modulus,
-                                                 double force) {
-    const double area_overlap = force * length_over_modulus;  // m^3: A_ini d on the linear branch
-    const double excess = area_overlap - area * p.delta_c;
-    if (excess <= 0.0) return {area_overlap / area, area};
-    const double grown = std::sqrt(area * area + 2.0 * p.C_el * excess);
-    return {p.delta_c + 2.0 * excess / (area + grown), grown};
+  static ElasticInverse elastic_overlap_at_force(const Params& p, double linear_stiffness, double linear_compliance,
+                                                 double stiffening, double force) {
+    const double excess = force - linear_stiffness * p.delta_c;  // N, beyond the linear branch's force
+    if (excess <= 0.0) return {force * linear_compliance, linear_compliance};
+    const double grown = std::sqrt(linear_stiffness * linear_stiffness + 2.0 * stiffening * excess);  // N/m
+    return {p.delta_c + 2.0 * excess / (linear_stiffness + grown), 1.0 / grown};
   }
 
   /// log1p(u) for the small relative force increments of a quasi-static step: the series through
@@ -271,23 +293,27 @@ struct SscmLaw {
     double thickness_change;  // m, dT'
     double force;             // N, F_clay(dT') to the solve tolerance
   };
-  [[gnu::always_inline]] static ClaySolution solve_clay_thickness_change(const Params& p, double area, double length,
+  [[gnu::always_inline]] static ClaySolution solve_clay_thickness_change(const Params& p, const ElasticColumn& column,
                                                                          double overlap, double lower,
                                                                          double lower_force, double trial_force) {
     constexpr double tolerance = 1e-15;
     constexpr int max_iterations = 100;
-    const double compaction_scale = p.gamma * p.T_c;                        // m
-    const double film_scale = area * p.clay_reference_stress;               // N, A_ini sigma_ref
+    const double compaction_scale = p.gamma * p.T_c;                         // m
+    const double film_scale = column.area * p.clay_reference_stress;         // N, A_ini sigma_ref
     const double inverse_anchored_scale = 1.0 / (film_scale + lower_force);  // 1/N
     const auto film_compaction = [&](double force) {  // m, dT(F) - lower
       return compaction_scale * log1p_near_zero((force - lower_force) * inverse_anchored_scale);
     };
-    const double length_over_modulus = length / p.E_g;            // m/Pa
-    const double stiffening = p.C_el / length_over_modulus;        // N/m^2, dk_el/dd_el beyond delta_c
+    const double linear_stiffness = column.area * column.modulus_over_length;  // N/m, k_el up to delta_c
+    const double linear_compliance = 1.0 / linear_stiffness;                   // m/N
+    const double stiffening = p.C_el * column.modulus_over_length;             // N/m^2, dk_el/dd_el beyond delta_c
     double lo = lower_force, hi = trial_force;
     double force = lo;
+    // 1 / (A_ini sigma_ref + F) at the current F (1/N); at the start F = F_lo, whose value is at hand.
+    double inverse_film_force = inverse_anchored_scale;
     for (int it = 0; it < max_iterations; ++it) {
-      const ElasticInverse el = elastic_overlap_at_force(p, area, length_over_modulus, force);
+      const ElasticInverse el =
+          elastic_overlap_at_force(p, linear_stiffness, linear_compliance, stiffening, force);
       const double compaction = it == 0 ? 0.0 : film_compaction(force);
       const double mismatch = el.overlap + lower + compaction - overlap;
       if (std::abs(mismatch) <= 1e-12 * overlap) break;
@@ -299,8 +325,7 @@ struct SscmLaw {
       // h'(F): the series compliance 1/k_el + 1/k_inel, with k_inel = (A_ini sigma_ref + F)/(gamma T_c);
       // -h''(F) = (dk_el/dd_el) / k_el^3 + gamma T_c / (A_ini sigma_ref + F)^2, dk_el/dd_el = C_el E_g / L
       // beyond delta_c and 0 on the linear branch.
-      const double elastic_compliance = length_over_modulus / el.area;  // 1/k_el
-      const double inverse_film_force = 1.0 / (film_scale + force);
+      const double elastic_compliance = el.compliance;  // 1/k_el
       const double film_compliance = compaction_scale * inverse_film_force;
       const double compliance = elastic_compliance + film_compliance;
       const double curvature =
@@ -318,6 +343,7 @@ struct SscmLaw {
       }
       force = next;
       if (converged) break;
+      inverse_film_force = 1.0 / (film_scale + force);
     }
     // The film never decompacts (round-off may put the root an ulp below the locked film).
     if (!(force > lower_force)) return {lower, lower_force};
