@@ -83,14 +83,19 @@ inline const char* to_string(ShearForm form) {
                                                      double old_stiffness, double stiffness, double max_force,
                                                      ShearForm form) {
   const Vec3& n = g.normal;
-  // Rotate the stored elongation with the contact plane: project it and restore its length.
+  // The stiffness that carries the stored force over, k_old (k_new for a fresh spring, whose
+  // elongation is 0; at most k_new for incremental_scaled): s_old is scaled by kept / k_new.
+  double kept_stiffness = old_stiffness > 0.0 ? old_stiffness : stiffness;
+  if (form == ShearForm::incremental_scaled) kept_stiffness = std::min(kept_stiffness, stiffness);
+  // Rotate the stored elongation with the contact plane: project it and restore its length, so
+  // s = P(s_old) (|s_old| / |P(s_old)|) (kept / k_new). The two ratios are taken as one: the square
+  // root of |kept s_old|^2 / |k_new P(s_old)|^2, squared forces (N^2, no overflow), which costs one
+  // square root and one division instead of two roots and two divisions.
   Vec3 s = shear_displacement - dot(shear_displacement, n) * n;
-  const double in_plane = norm(s);
-  if (in_plane > 0.0) s *= norm(shear_displacement) / in_plane;
-  if (old_stiffness > 0.0) {
-    double factor = old_stiffness / stiffness;
-    if (form == ShearForm::incremental_scaled) factor = std::min(factor, 1.0);
-    s *= factor;
+  const double in_plane_force_sq = stiffness * stiffness * norm2(s);
+  if (in_plane_force_sq > 0.0) {
+    const double kept_force_sq = kept_stiffness * kept_stiffness * norm2(shear_displacement);
+    s *= std::sqrt(kept_force_sq / in_plane_force_sq);
   }
   const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
   s += g.dt * vt;
