@@ -19,8 +19,8 @@
 // series stiffness (B1-SSCM, cases/bench/b1/README.md). The incremental shear spring adds two
 // (k_el / k_r, and the rotation with the stiffness ratio) and one square root.
 //   Shear:  spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n, in the form the
-//           parameters choose (shear_spring.hpp, ShearForm): the total elongation (F_t = -k_s s, the
-//           default) or PFC's incremental force (F_t += -k_s v_t dt), optionally scaled down when
+//           parameters choose (shear_spring.hpp, ShearForm): the total elongation (F_t = -k_s s) or
+//           PFC's incremental force (F_t += -k_s v_t dt, the default), optionally scaled down when
 //           k_s falls so that no loop creates energy.
 // Opening (issue 10, item 1): while the grains are apart but within the engine's retention
 // distance, the contact keeps the film (dT, F_clay(dT)), F_max (so the crack) and the indented
@@ -141,18 +141,6 @@ struct SscmLaw {
     return p.K_IC * std::sqrt(radius * radius * radius / p.kappa);
   }
 
-  /// One contact evaluation (precondition: p validated, g.overlap > 0). Pure: returns the force on
-  /// particle i and the new history; crack_is_critical(p, result.history, r) tells the engine whether
-  /// the crack in the indented grain (history.i_is_indented) has reached that grain's radius r.
-  ///
-  /// The clay film is solved exactly, not incrementally, so the result depends only on the overlap
-  /// and the history, never on the step size. With the clay locked at dT the trial force is
-  /// F_el(delta - dT). If it exceeds F_n_max, the contact is on the virgin curve: the film compacts
-  /// to the dT' >= dT at which the series springs carry the same force, F_el(delta - dT') =
-  /// F_clay(dT'), and F_n_max becomes that force. Otherwise the film stays locked and the contact
-  /// unloads or reloads elastically. Since F_n_max = F_clay(dT) on the virgin curve, "trial force
-  /// > F_n_max" is exactly the paper's "compressing further and F_n >= F_n_max" rule of eq. 5 (the
-  /// paper's sign words for loading are inconsistent; this is the physical reading).
   /// A contact that forms: the indented grain drawn at random (one bit of a seeded draw).
   static History fresh_history(std::uint64_t draw) {
     History h;
@@ -174,6 +162,19 @@ struct SscmLaw {
   /// Whether resetting this history erases a compacted clay film (the engine counts those).
   static bool carries_film(const History& h) { return h.clay_thickness_change > 0.0; }
 
+  /// One contact evaluation (precondition: p validated, g.overlap > 0). Pure: returns the force on
+  /// particle i and the new history; crack_is_critical(p, result.history, r) tells the engine whether
+  /// the crack in the indented grain (history.i_is_indented) has reached that grain's radius r.
+  ///
+  /// The clay film is solved exactly, not incrementally, so the result depends only on the overlap
+  /// and the history, never on the step size. With the clay locked at dT the trial force is
+  /// F_el(delta - dT). If it exceeds F_n_max, the contact is on the virgin curve: the film compacts
+  /// to the dT' >= dT at which the series springs carry the same force, F_el(delta - dT') =
+  /// F_clay(dT'), and F_n_max becomes that force. Otherwise the film stays locked and the contact
+  /// unloads or reloads elastically. Since F_n_max = F_clay(dT) on the virgin curve, "trial force
+  /// > F_n_max" is exactly the paper's "compressing further and F_n >= F_n_max" rule of eq. 5 (the
+  /// paper's sign words for loading are inconsistent; this is the physical reading).
+  ///
   /// Always inlined, with the clay solve and the shear spring: the engine calls it once per contact
   /// per step, and as calls the geometry and the result went through memory and the unused
   /// g.effective_mass took a division; inlined, the compiler keeps them in registers and drops
