@@ -189,8 +189,8 @@ std::vector<double> step_moduli(const PointSettings& s, const std::vector<double
 
 // The DSS window's step effect (issue 13): a step must not read the size of the one before it.
 // At the column's step control (step_max_inertial_number 2e-5) and the paper's in-situ stresses,
-// five equal steps of 5e-6 and then one of 5e-6 again, against the same after a step of 1.1e-5:
-// with the default wall ramp the last step's modulus is the same within 1 % (measured within
+// the modulus of a seventh step of 5e-6 after six equal ones, against the same step after five
+// equal ones and one of 1.1e-5: with the default wall ramp the two agree within 1 % (measured within
 // 0.4 % over seeds 1-3 at 13.5 and 21.5 %); with walls that start and stop at full speed it
 // comes out 7-14 % softer (the test requires 5 %, so that it would fail without the ramp).
 TEST(RvePoint, AStepDoesNotFeelTheSizeOfTheOneBefore) {
