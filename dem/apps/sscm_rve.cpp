@@ -143,6 +143,9 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
     }
   }
   const bool restored = owned != nullptr;
+  // What a restored state had cost: part of the run's path, not of this process's speed.
+  const std::int64_t restored_particle_steps = restored ? owned->particle_steps() : 0;
+  const std::int64_t restored_steps = restored ? owned->state().steps : 0;
   if (!restored) {
     if (!quiet) fmt::print(stderr, "{}: generating the sample ({})\n", rc.name, rc.sample.name);
     owned = std::make_unique<rve::Rve>(rc);
@@ -176,7 +179,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
     if (expected_stages && k > 1) left = fmt::format(", ~{:.0f} s left", el / (k - 1) * (expected_stages - k + 1));
     fmt::print(stderr, "\r[{}] {} ({}): p = {:.2f} MPa, q = {:.2f} MPa, eps_z = {:.5f}, broken {}, {:.2g} steps/s, {:.0f} s{}   ",
                rc.name, frac, rve.stage_names().back(), s.mean_stress * 1e-6, s.differential_stress * 1e-6, s.strain[2],
-               s.broken_grains, static_cast<double>(s.steps) / el, el, left);
+               s.broken_grains, static_cast<double>(s.steps - restored_steps) / el, el, left);
   });
   if (!restored) rve.record(true);
   const rve::ProtocolResult res = rve::run_protocol(rve, hooks);
@@ -184,7 +187,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const rve::RveState st = rve.state();
 
-  rve::write_run_outputs(out, rve, res, {"sscm-rve run " + case_file.string(), seconds});
+  rve::write_run_outputs(out, rve, res, {"sscm-rve run " + case_file.string(), seconds, restored, restored_particle_steps});
   if (plot) {
     const std::string why_not = io::run_plot_script(
         "plot_run.py", {out.string()}, quiet ? io::ScriptOutput::stdout_silenced : io::ScriptOutput::shown);
@@ -193,7 +196,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
   if (!quiet)
     fmt::print("{}: status {}, {} broken grains, {:.1f} s, {:.3g} particle-steps/s -> {}\n", rc.name,
                rve::to_string(res.status), st.broken_grains, seconds,
-               static_cast<double>(rve.particle_steps()) / seconds, out.string());
+               static_cast<double>(rve.particle_steps() - restored_particle_steps) / seconds, out.string());
   return res.status == rve::Status::ok ? 0 : 3;
 }
 

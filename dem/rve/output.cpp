@@ -147,8 +147,9 @@ io::JsonObject protocol_results_json(const ProtocolResult& result) {
   return j;
 }
 
-io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, double wall_seconds) {
+io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, const RunInfo& info) {
   const RunCase& rc = rve.run_case();
+  const std::int64_t computed = rve.particle_steps() - info.restored_particle_steps;
   const RveState st = rve.state();
   const std::vector<std::string>& stages = rve.stage_names();
   io::JsonObject stage_obj;
@@ -164,9 +165,11 @@ io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, double 
       .add("correlated_material", rc.correlated_material)
       .add("status", to_string(result.status))
       .add("failed_stage", result.failed_stage)
-      .add("wall_seconds", wall_seconds)
+      .add("wall_seconds", info.wall_seconds)
+      .add("consolidation_from_cache", info.consolidation_from_cache)
       .add("particle_steps", rve.particle_steps())
-      .add("particle_steps_per_second", static_cast<double>(rve.particle_steps()) / wall_seconds)
+      .add("particle_steps_computed", computed)
+      .add("particle_steps_per_second", static_cast<double>(computed) / info.wall_seconds)
       .add("steps", st.steps)
       .add("threads", rc.numerics.threads)
       .add("grains_initial", rve.initial_grains())
@@ -204,7 +207,7 @@ void write_run_outputs(const std::filesystem::path& out, const Rve& rve, const P
   write_curves_csv(out / run_files::curves_csv, rve, info.command);
   write_results_h5(out / run_files::results_h5, rve, result.status);
   write_final_particles(out / run_files::final_particles_h5, rve);
-  run_summary(rve, result, info.wall_seconds).write(out / run_files::summary_json);
+  run_summary(rve, result, info).write(out / run_files::summary_json);
 }
 
 }  // namespace dem::rve

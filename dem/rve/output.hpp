@@ -15,6 +15,7 @@
 //                       (dem/rve/protocol.hpp), units in the key names (DESIGN.md "Conventions")
 // Every file carries the case file and the code version (DESIGN.md "Conventions").
 #pragma once
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -37,9 +38,15 @@ inline constexpr const char* summary_json = "summary.json";
 
 /// How a run was made, for its outputs: `command` heads curves.csv ("sscm-rve run CASE"; the code
 /// version is added), `wall_seconds` is the run's wall-clock time (s), for its cost figures.
+/// A run that started from a cached consolidated state (dem/rve/consolidation_cache.hpp) says so
+/// and gives the particle-steps that state had cost: they belong to the run's path (the RVE's
+/// counters include them) but were not computed in this process, so summary.json's speed is
+/// taken over the rest.
 struct RunInfo {
   std::string command;
   double wall_seconds = 0.0;
+  bool consolidation_from_cache = false;
+  std::int64_t restored_particle_steps = 0;
 };
 
 /// Writes the four files above into `out` (created if missing), from the RVE after its protocol
@@ -51,7 +58,10 @@ void write_run_outputs(const std::filesystem::path& out, const Rve& rve, const P
 void write_curves_csv(const std::filesystem::path& file, const Rve& rve, const std::string& command);
 void write_results_h5(const std::filesystem::path& file, const Rve& rve, Status status);
 void write_final_particles(const std::filesystem::path& file, const Rve& rve);
-io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, double wall_seconds);
+/// summary.json: particle_steps is the whole path's (restored consolidation included),
+/// particle_steps_computed what this process computed, particle_steps_per_second the latter over
+/// wall_seconds.
+io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, const RunInfo& info);
 /// The protocol's typed results as summary.json's "results" object: one key per field, with the
 /// unit in its name; optional parts (a peak, a breakdown, the rates) only when present.
 io::JsonObject protocol_results_json(const ProtocolResult& result);

@@ -253,8 +253,9 @@ def run_one(run, out: Path, timeout: float, retry: bool):
     if marker.exists() and not retry:
         return run["id"], "failed before: " + json.loads(marker.read_text()).get("outcome", "?")
     d.mkdir(parents=True, exist_ok=True)
+    # --no-cache: a run's cost is the study's cost axis, so every run consolidates for itself.
     cmd = [str(BIN), "run", str(out / "cases" / f"{run['id']}.toml"), "--out", str(d),
-           "--threads", "1", "--quiet", "--no-plot"]
+           "--threads", "1", "--quiet", "--no-plot", "--no-cache"]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     t0 = time.time()
     with open(d / "log.txt", "w") as log:

@@ -1,6 +1,8 @@
 # sscm-rve run with the consolidated-state cache (dem/rve/consolidation_cache.hpp): the first run
 # saves one state, the second starts from it, and both give the curves of a run with --no-cache,
-# line for line.  cmake -DEXE=<sscm-rve> -DCASE=<case.toml> -DWORK=<scratch folder> -P cache_reuse.cmake
+# line for line. The second run's summary says it was restored, and counts as computed only the
+# particle-steps after the consolidation, so its speed is not inflated by steps it did not take.
+#   cmake -DEXE=<sscm-rve> -DCASE=<case.toml> -DWORK=<scratch folder> -P cache_reuse.cmake
 file(REMOVE_RECURSE ${WORK})
 set(ENV{SSCM_RVE_CACHE_DIR} ${WORK}/cache)
 foreach(run first second)
@@ -32,3 +34,19 @@ foreach(run second uncached)
     message(FATAL_ERROR "the ${run} run's curves differ from the first run's")
   endif()
 endforeach()
+# summary.json: the restored run's path is the same length, but it computed only the part after
+# the consolidation.
+foreach(run first second uncached)
+  file(READ ${WORK}/${run}/summary.json summary_${run})
+  string(JSON cached_${run} GET "${summary_${run}}" consolidation_from_cache)
+  string(JSON total_${run} GET "${summary_${run}}" particle_steps)
+  string(JSON computed_${run} GET "${summary_${run}}" particle_steps_computed)
+endforeach()
+if(cached_first OR NOT cached_second OR cached_uncached)
+  message(FATAL_ERROR "consolidation_from_cache: first ${cached_first}, second ${cached_second}, uncached ${cached_uncached}")
+endif()
+if(NOT computed_first EQUAL total_first OR NOT total_second EQUAL total_first OR NOT computed_second LESS total_second
+   OR NOT computed_second GREATER 0)
+  message(FATAL_ERROR "particle-steps (total / computed): first ${total_first} / ${computed_first}, "
+                      "second ${total_second} / ${computed_second}")
+endif()

@@ -75,6 +75,10 @@ TEST(RveOutput, RunFolderHoldsTheCurvesWithUnitsAndTheSummary) {
   EXPECT_EQ(summary.at("steps").get<std::int64_t>(), rve.state().steps);
   EXPECT_EQ(summary.at("final_mean_stress_MPa").get<double>(), rve.state().mean_stress * 1e-6);
   EXPECT_EQ(summary.at("wall_seconds").get<double>(), 1.5);
+  // Not restored from a cache: everything on the path was computed here, and the speed is over it.
+  EXPECT_FALSE(summary.at("consolidation_from_cache").get<bool>());
+  EXPECT_EQ(summary.at("particle_steps_computed").get<std::int64_t>(), rve.particle_steps());
+  EXPECT_DOUBLE_EQ(summary.at("particle_steps_per_second").get<double>(), static_cast<double>(rve.particle_steps()) / 1.5);
   EXPECT_EQ(summary.at("results").at("stages_completed").get<std::int64_t>(), 1);
   EXPECT_EQ(summary.at("results").at("broken_grains").get<std::int64_t>(), 0);
   EXPECT_EQ(summary.at("stages").at("0"), "to 5 MPa");
