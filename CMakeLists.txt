@@ -17,6 +17,9 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(SSCM_NATIVE "Tune for the building machine (-march=native)" OFF)
 add_compile_options(-Wall -Wextra)
+# No code reads errno after a math call, and with it set the compiler guards every std::sqrt with a
+# domain check and a call into libm: on the contact loop's dependency chains (cases/bench/b1/README.md).
+add_compile_options(-fno-math-errno)
 # No source-tree path in a binary: __FILE__ (PETSc's error macros, assertions) relative to the
 # repository root, so a build runs the same wherever it and the sources lie.
 add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
