@@ -100,12 +100,11 @@ inline const char* to_string(ShearForm form) {
   const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
   const double inverse_stiffness = 1.0 / stiffness;  // m/N, for s = -F / k_new (off the force's chain)
   Vec3 ft = -carried * in_plane - (stiffness * g.dt) * vt;
-  // The Coulomb cap as in coulomb_capped, on the force.
-  const double ft_sq = dot(ft, ft);
-  if (ft_sq > max_force * max_force) {
-    const double ft_mag = std::sqrt(ft_sq);
-    ft *= ft_mag > 0.0 ? max_force / ft_mag : 0.0;
-  }
+  // The Coulomb cap, on the force, without a branch: F *= min(1, max_force / |F|) (max_force >= 0;
+  // |F| = 0 gives inf or NaN, and min takes 1). The same cap as coulomb_capped's except within a
+  // rounding of the tie. Whether a contact slides is decided at the very end of the law's chain,
+  // so a branch on it that the predictor misses throws away the work started on the next contacts.
+  ft *= std::min(1.0, max_force / std::sqrt(dot(ft, ft)));
   return {ft, -inverse_stiffness * ft};
 }
 
