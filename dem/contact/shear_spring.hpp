@@ -74,8 +74,8 @@ inline const char* to_string(ShearForm form) {
 /// One step of the incremental shear spring (ShearForm::incremental or incremental_scaled).
 /// The state is kept as the elastic elongation s = -F_t / k_s of the last step (m), so the three
 /// forms share one history field: with s_old, k_old (N/m; 0 for a fresh spring) from the last
-/// step and k_new (> 0) from this one, the stored force F_old = -k_old s_old is rotated into the
-/// plane normal to g.normal (magnitude kept), then F = F_old - k_new v_t dt, i.e.
+/// step and k_new from this one, the stored force F_old = -k_old s_old is rotated into the plane
+/// normal to g.normal (magnitude kept), then F = F_old - k_new v_t dt, i.e.
 ///   s = R(s_old) (k_old / k_new) + v_t dt,
 /// with the factor k_old / k_new capped at 1 for incremental_scaled (F_old scaled by k_new/k_old
 /// when the spring softens). Then |k_new s| <= max_force (the Coulomb cap).
@@ -84,28 +84,22 @@ inline const char* to_string(ShearForm form) {
                                                      ShearForm form) {
   const Vec3& n = g.normal;
   // The stiffness that carries the stored force over, k_old (k_new for a fresh spring, whose
-  // elongation is 0; at most k_new for incremental_scaled).
+  // elongation is 0; at most k_new for incremental_scaled): s_old is scaled by kept / k_new.
   double kept_stiffness = old_stiffness > 0.0 ? old_stiffness : stiffness;
   if (form == ShearForm::incremental_scaled) kept_stiffness = std::min(kept_stiffness, stiffness);
-  // Rotate the stored elongation with the contact plane: project it and restore its length,
-  // P(s_old) |s_old| / |P(s_old)|, one square root of a ratio of squared lengths. The force is
-  // built directly, F = -k_kept (rotated s_old) - k_new v_t dt, and s = -F / k_new after the cap:
-  // the same equations as s = R(s_old) k_kept / k_new + v_t dt, F = -k_new s, but the rotation's
-  // root and division do not wait for k_new (the end of the normal law's chain), and k_new
-  // enters the force by a product (cases/bench/b1/README.md, B1-SSCM).
-  const Vec3 in_plane = shear_displacement - dot(shear_displacement, n) * n;
-  const double in_plane_sq = norm2(in_plane);
-  double carried = kept_stiffness;  // N/m, k_kept |s_old| / |P(s_old)|
-  if (in_plane_sq > 0.0) carried *= std::sqrt(norm2(shear_displacement) / in_plane_sq);
+  // Rotate the stored elongation with the contact plane: project it and restore its length, so
+  // s = P(s_old) (|s_old| / |P(s_old)|) (kept / k_new). The two ratios are taken as one: the square
+  // root of |kept s_old|^2 / |k_new P(s_old)|^2, squared forces (N^2, no overflow), which costs one
+  // square root and one division instead of two roots and two divisions.
+  Vec3 s = shear_displacement - dot(shear_displacement, n) * n;
+  const double in_plane_force_sq = stiffness * stiffness * norm2(s);
+  if (in_plane_force_sq > 0.0) {
+    const double kept_force_sq = kept_stiffness * kept_stiffness * norm2(shear_displacement);
+    s *= std::sqrt(kept_force_sq / in_plane_force_sq);
+  }
   const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
-  const double inverse_stiffness = 1.0 / stiffness;  // m/N, for s = -F / k_new (off the force's chain)
-  Vec3 ft = -carried * in_plane - (stiffness * g.dt) * vt;
-  // The Coulomb cap, on the force, without a branch: F *= min(1, max_force / |F|) (max_force >= 0;
-  // |F| = 0 gives inf or NaN, and min takes 1). The same cap as coulomb_capped's except within a
-  // rounding of the tie. Whether a contact slides is decided at the very end of the law's chain,
-  // so a branch on it that the predictor misses throws away the work started on the next contacts.
-  ft *= std::min(1.0, max_force / std::sqrt(dot(ft, ft)));
-  return {ft, -inverse_stiffness * ft};
+  s += g.dt * vt;
+  return coulomb_capped(s, stiffness, max_force);
 }
 
 }  // namespace dem
