@@ -20,9 +20,6 @@ add_compile_options(-Wall -Wextra)
 # No code reads errno after a math call, and with it set the compiler guards every std::sqrt with a
 # domain check and a call into libm: on the contact loop's dependency chains (cases/bench/b1/README.md).
 add_compile_options(-fno-math-errno)
-# Nothing reads or traps on floating-point exception flags either: without this, a division that
-# runs on only some paths of a loop (SSCM's 1 / k_r) is never taken out of it.
-add_compile_options(-fno-trapping-math)
 # No source-tree path in a binary: __FILE__ (PETSc's error macros, assertions) relative to the
 # repository root, so a build runs the same wherever it and the sources lie.
 add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)

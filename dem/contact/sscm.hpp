@@ -231,10 +231,8 @@ struct SscmLaw {
       out.history.shear_stiffness = 0.0;
       return out;
     }
-    // Shear spring with the Coulomb cap (shear_spring.hpp), stiffness k_el / k_r, as a product with
-    // 1 / k_r: the engine passes a local copy of the parameters, so the compiler takes the
-    // reciprocal out of its contact loop.
-    const double shear_stiffness = k_el * (1.0 / p.k_r);
+    // Shear spring with the Coulomb cap (shear_spring.hpp), stiffness k_el / k_r.
+    const double shear_stiffness = k_el / p.k_r;
     const ShearSpringStep shear =
         p.shear_form == ShearForm::total
             ? shear_spring_step(g, h.shear_displacement, shear_stiffness, p.mu * normal_force)

@@ -647,10 +647,6 @@ class Engine {
     std::int64_t touching = 0, film_resets = 0;
     double force_sum = 0.0;
     const double retention = settings_.history_retention;
-    // The law's parameters as a local copy: the loop's stores (forces, contacts) could alias the
-    // member as far as the compiler knows, so it would reload them per contact and could not take
-    // the law's loop-invariant arithmetic (SSCM's 1 / k_r) out of the loop.
-    const Params params = particle_params_;
     for (std::size_t k = c0; k < c1; ++k) {
       PairContact<History>& c = contacts_[k];
       const std::int32_t i = c.i, j = c.j;
@@ -701,7 +697,7 @@ class Engine {
       g.radius_j = rj;
       g.effective_mass = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
       g.dt = dt;
-      ContactResult<History> r = Law::evaluate(params, g, c.history);
+      ContactResult<History> r = Law::evaluate(particle_params_, g, c.history);
       c.history = r.history;
       Vec3 force = r.normal_force * normal + r.tangential_force;
       c.force = force;
@@ -735,7 +731,6 @@ class Engine {
   // [a0, a1) (lists are sorted by particle) and adds to the particle arrays directly.
   void apply_walls(std::size_t a0, std::size_t a1, ThreadStats& stats) {
     const double dt = settings_.time_step;
-    const Params params = wall_params_;  // a local copy, as in the pair loop
     for (int w = 0; w < 6; ++w) {
       const Vec3 n = wall_normal(w);
       const Vec3 wall_v = wall_velocity_[w] * n;  // inward speed along the inward normal
@@ -774,7 +769,7 @@ class Engine {
         g.radius_j = 0.0;
         g.effective_mass = p_.mass[a];
         g.dt = dt;
-        ContactResult<History> r = Law::evaluate(params, g, c.history);  // not const: see the pair loop
+        ContactResult<History> r = Law::evaluate(wall_params_, g, c.history);  // not const: see the pair loop
         c.history = r.history;
         Vec3 force = r.normal_force * n + r.tangential_force;
         c.force = force;
