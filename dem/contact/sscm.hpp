@@ -17,8 +17,8 @@
 // products with it, so such a step (one Newton step, linear branch) costs five divisions in the
 // normal law: E_g / L, 1 / k_0, the film's 1 / (A_ini sigma_ref + F_lo), the Newton step and the
 // series stiffness (B1-SSCM, cases/bench/b1/README.md). The incremental shear spring adds two
-// (k_el / k_r, and the rotation with the stiffness ratio) and one square root. In B1-SSCM nearly
-// every solve takes a second Newton step (the first one's predicted error is above the 1e-15
+// (k_el / k_r, and the rotation with the stiffness ratio) and one square root. In B1-SSCM at least
+// 88 % of the solves take a second Newton step (the first one's predicted error is above the 1e-15
 // tolerance), which adds two divisions and a log1p series: seven divisions in the normal law.
 //   Shear:  spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n, in the form the
 //           parameters choose (shear_spring.hpp, ShearForm): the total elongation (F_t = -k_s s) or
