@@ -14,12 +14,15 @@
 // hot path. It carries (dT, F_clay(dT)) from step to step and takes the increment from there, which
 // needs no exp, log or cbrt in the common case (the 21.5 % depletion case: 1.76x faster, see
 // cases/lab/README.md). E_g / L is taken once per contact (SscmLaw::ElasticColumn) and eq. 1 is
-// products with it, so such a step (one Newton step, linear branch) costs five divisions in the
-// normal law: E_g / L, 1 / k_0, the film's 1 / (A_ini sigma_ref + F_lo), the Newton step and the
-// series stiffness (B1-SSCM, cases/bench/b1/README.md). The incremental shear spring adds two
-// (k_el / k_r, and the rotation with the stiffness ratio) and one square root. In B1-SSCM at least
-// 88 % of the solves take a second Newton step (the first one's predicted error is above the 1e-15
-// tolerance), which adds two divisions and a log1p series: seven divisions in the normal law.
+// products with it, so a solve that stops after one Newton step (linear branch) costs five divisions
+// in the normal law: E_g / L, 1 / k_0, the film's 1 / (A_ini sigma_ref + F_lo), the Newton step and
+// the series stiffness (B1-SSCM, cases/bench/b1/README.md). The incremental shear spring adds two
+// (k_el / k_r, and the rotation with the stiffness ratio) and one square root. Nearly every solve
+// takes a second Newton step, which adds two divisions and a log1p series (seven divisions in the
+// normal law): at least 88 % in B1-SSCM, and 99.99 % of those that converge in the depletion stages
+// of the 21.5 % case, whose force increments per time step (2e-5 to 2e-4 of F) leave the first step
+// 1e-10 to 1e-8 of F short of the 1e-15 tolerance (counted in session 10; Halley's method stops
+// after one step in only 5 % of that run's solves, cases/bench/b1/README.md).
 //   Shear:  spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n, in the form the
 //           parameters choose (shear_spring.hpp, ShearForm): the total elongation (F_t = -k_s s) or
 //           PFC's incremental force (F_t += -k_s v_t dt, the default), optionally scaled down when
@@ -290,8 +293,8 @@ struct SscmLaw {
   /// recomputed, and keeps F_lo = F_clay(dT) to round-off (a test takes 10^5 steps and checks).
   /// Newton from the left end converges monotonically; bisection guards the bracket against
   /// round-off. Stops when the error left by the last Newton step, predicted from h'', is below
-  /// 1e-15 of F (at most 100 iterations; two overlap evaluations, one of them free, for a
-  /// quasi-static step), or when the overlap mismatch is below 1e-12 of the overlap (1e-18 m here).
+  /// 1e-15 of F (at most 100 iterations; in practice two Newton steps, so three overlap evaluations,
+  /// the first of them free), or when the overlap mismatch is below 1e-12 of the overlap (1e-18 m here).
   /// Returns dT' and the force F the film carries there.
   struct ClaySolution {
     double thickness_change;  // m, dT'
