@@ -17,6 +17,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -170,13 +171,21 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
   if (proto.type == rve::ProtocolType::hydrostatic_cycles) expected_stages = 1 + 2 * proto.peaks.size();
   if (proto.type == rve::ProtocolType::targets) expected_stages = proto.stages.size();
   const bool show = io::Progress::enabled(quiet);
+  std::optional<std::pair<double, std::size_t>> past_first_stage;  // (s since start, stage) of that report
   rve.set_progress([&](const rve::RveState& s) {
     if (!show) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::size_t k = rve.stage_names().size();
     std::string frac = expected_stages ? fmt::format("stage {}/{}", k, expected_stages) : fmt::format("stage {}", k);
+    // Time left: the time per stage since the first report past the first stage (the
+    // consolidation, which costs most of a fresh run and nothing of a restored one, would skew
+    // it), times the stages to go.
+    if (k >= 2 && !past_first_stage) past_first_stage = std::pair{el, k};
     std::string left;
-    if (expected_stages && k > 1) left = fmt::format(", ~{:.0f} s left", el / (k - 1) * (expected_stages - k + 1));
+    if (expected_stages && past_first_stage && k > past_first_stage->second)
+      left = fmt::format(", ~{:.0f} s left", (el - past_first_stage->first) /
+                                                 static_cast<double>(k - past_first_stage->second) *
+                                                 static_cast<double>(expected_stages - k + 1));
     fmt::print(stderr, "\r[{}] {} ({}): p = {:.2f} MPa, q = {:.2f} MPa, eps_z = {:.5f}, broken {}, {:.2g} steps/s, {:.0f} s{}   ",
                rc.name, frac, rve.stage_names().back(), s.mean_stress * 1e-6, s.differential_stress * 1e-6, s.strain[2],
                s.broken_grains, static_cast<double>(s.steps - restored_steps) / el, el, left);

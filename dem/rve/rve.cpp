@@ -63,7 +63,8 @@ double quasi_static_check_from(const Numerics& num) {
 constexpr std::int64_t kTimeStepAdaptEvery = 50;
 // Largest growth of a free time step per adaptation (it shrinks at once).
 constexpr double kTimeStepGrowth = 1.05;
-// Steps between calls of the progress callback.
+// Steps between calls of the progress callback, counted across drives (a depletion stage takes a
+// few hundred steps, so a count per drive never reached it and the stages ran without progress).
 constexpr std::int64_t kProgressEvery = 2000;
 
 // The speed of a strain-controlled wall on the trapezoidal profile of wall_ramp_steps = n (m/s):
@@ -288,7 +289,6 @@ struct Rve::Drive {
     std::int64_t hold = 0;             // of the current removal hold; against max_steps_per_stage
     std::int64_t since_record = 0;     // against output_every
     std::int64_t since_time_step = 0;  // against kTimeStepAdaptEvery
-    std::int64_t since_progress = 0;   // against kProgressEvery
   };
   const TargetStage& targets;
   std::int64_t block;  // steps between control checks (failure_check_every, at least 1)
@@ -434,7 +434,7 @@ void Rve::run_block(Drive& d, std::int64_t steps) {
   }
   d.steps.since_record += steps;
   d.steps.since_time_step += steps;
-  d.steps.since_progress += steps;
+  steps_since_progress_ += steps;
   particle_steps_ += steps * static_cast<std::int64_t>(e.particles().size());
 }
 
@@ -495,8 +495,8 @@ Rve::Next Rve::control_check(Drive& d, const StopFn& stop) {
     d.steps.since_record = 0;
     record(false);
   }
-  if (progress_ && d.steps.since_progress >= kProgressEvery) {
-    d.steps.since_progress = 0;
+  if (progress_ && steps_since_progress_ >= kProgressEvery) {
+    steps_since_progress_ = 0;
     progress_(s);
   }
   if (static_cast<double>(initial_grains_ - s.grains) > num.breakdown_removed_fraction * initial_grains_) {

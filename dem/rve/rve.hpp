@@ -170,6 +170,7 @@ class Rve {
   // Critical cracks per grain id: (partner id, direction from the grain centre to the contact).
   std::map<std::int64_t, std::vector<std::pair<std::int64_t, Vec3>>> critical_cracks_;
   ProgressFn progress_;
+  std::int64_t steps_since_progress_ = 0;  // against kProgressEvery (rve.cpp); not in checkpoints
   // The last state with finite values: what state() reports once the integration has blown up
   // (a fixed time step above the critical one), so no output ever carries NaN or garbage.
   RveState last_good_{};
