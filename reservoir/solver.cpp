@@ -113,13 +113,26 @@ struct ColumnSolver::Impl {
     for (std::size_t k = 0; k < classes.size(); ++k)
       if (classes[k].rank == rank) local_classes.push_back(static_cast<int>(k));
     plan = plan_steps(history, cs.start_day, cs.end_day, cs.max_step_Pa, cs.output_days);
-    int threads = options.threads > 0 ? options.threads : cs.threads > 0 ? cs.threads : coupling::default_threads(size);
+    int threads = options.threads > 0 ? options.threads : cs.threads > 0 ? cs.threads : default_point_threads();
     threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, local_classes.size()))));
     points = coupling::PointSet(threads);
     if (!make) make = [this](const coupling::PointSpec& s) { return factory.make(s); };
     if (!restore_point)
       restore_point = [this](const coupling::PointSpec& s, std::span<const std::byte> b) { return factory.restore(s, b); };
     setup_petsc();
+  }
+
+  // The points' threads when neither the options nor the case set them: the cores this rank may
+  // run on over the ranks on its node (coupling::default_threads).
+  int default_point_threads() const {
+    MPI_Comm node = MPI_COMM_NULL;
+    int ranks_on_node = size;
+    if (MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node) == MPI_SUCCESS &&
+        node != MPI_COMM_NULL) {
+      MPI_Comm_size(node, &ranks_on_node);
+      MPI_Comm_free(&node);
+    }
+    return coupling::default_threads(coupling::usable_cores(), ranks_on_node);
   }
 
   ~Impl() {

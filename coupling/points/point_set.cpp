@@ -1,5 +1,8 @@
 #include "coupling/points/point_set.hpp"
 
+#include <sched.h>
+
+#include <algorithm>
 #include <atomic>
 #include <exception>
 #include <mutex>
@@ -9,11 +12,18 @@
 
 namespace sscm::coupling {
 
-int default_threads(int ranks) {
+int usable_cores() {
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  if (sched_getaffinity(0, sizeof(mask), &mask) == 0) {
+    const int n = CPU_COUNT(&mask);
+    if (n > 0) return n;
+  }
   const unsigned hw = std::thread::hardware_concurrency();
-  const int cores = hw == 0 ? 1 : static_cast<int>(hw);
-  return std::max(1, cores / std::max(1, ranks));
+  return hw == 0 ? 1 : static_cast<int>(hw);
 }
+
+int default_threads(int cores, int ranks_on_node) { return std::max(1, cores / std::max(1, ranks_on_node)); }
 
 PointSet::PointSet(int threads) : threads_(threads) {
   if (threads < 1) throw std::invalid_argument("PointSet: threads must be >= 1; got " + std::to_string(threads));

@@ -6,8 +6,9 @@
 // touched by two threads at once. Threads do not change any answer: each point's trial depends
 // only on its own committed state and arguments.
 //
-// Threads times ranks must not exceed the cores: default_threads() is the cores over the ranks
-// (at least 1). An RVE point's own OpenMP threads (PointSettings::threads) multiply on top.
+// Threads times ranks must not exceed the cores: default_threads() is the cores this process may
+// run on over the ranks that share a node (at least 1). An RVE point's own OpenMP threads
+// (PointSettings::threads) multiply on top.
 #pragma once
 #include <memory>
 #include <span>
@@ -17,8 +18,14 @@
 
 namespace sscm::coupling {
 
-/// Hardware threads over `ranks` (>= 1), at least 1.
-int default_threads(int ranks);
+/// The CPUs this process may run on: its affinity mask (taskset, a batch system's cpuset, an MPI
+/// launcher's binding), not the machine's count, which std::thread::hardware_concurrency gives
+/// whatever the mask; that count where the mask cannot be read. At least 1.
+int usable_cores();
+/// Threads for the points of one rank: `cores` over `ranks_on_node` (ranks on this node), at
+/// least 1. With usable_cores(), unbound ranks (each seeing all the node's cores) share them, and
+/// ranks a launcher bound to a core each get one thread each, not the node's count on one core.
+int default_threads(int cores, int ranks_on_node);
 
 class PointSet {
  public:

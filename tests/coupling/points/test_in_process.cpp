@@ -10,7 +10,8 @@
 //   only extra arithmetic, MPa -> Pa (x 1e6) and the mean of two equal lateral stresses, is the
 //   same on both sides or exact;
 // - checkpoint() -> PointFactory::restore in a fresh point continues bitwise;
-// - PointSet on two threads gives bitwise the trials of one thread;
+// - PointSet on two threads gives bitwise the trials of one thread, and its default thread count
+//   follows the process's affinity mask;
 // - a trial that makes the RTiCM stress tensile is refused (cut_increment), nothing committed.
 // The surrogate FMUs are being changed (DEM outputs removed, Integer `status` and
 // `tangent_is_exact` added): these tests hold with or without those variables.
@@ -18,6 +19,7 @@
 
 #include <cmath>
 #include <memory>
+#include <sched.h>
 #include <string>
 #include <vector>
 
@@ -356,6 +358,30 @@ TEST(PointSet, TwoThreadsGiveTheTrialsOfOne) {
   }
   for (std::size_t i = 0; i < 8; ++i) EXPECT_EQ(serial[i].checkpoint(), threaded[i].checkpoint());
   EXPECT_THROW(serial.trials(std::vector<double>(7, 0.0), 1.0), std::invalid_argument);
+}
+
+
+// The default thread count follows the CPUs this process may run on, not the machine's count: a
+// process bound to one CPU (here by its own affinity mask, as taskset, a cpuset or an MPI
+// launcher's binding would set it) gets one point thread, where hardware_concurrency would have
+// given every core of the machine onto that one CPU. Ranks on a node share what they see.
+TEST(PointSet, DefaultThreadsFollowTheAffinityMask) {
+  cpu_set_t saved;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(saved), &saved), 0);
+  EXPECT_EQ(usable_cores(), CPU_COUNT(&saved));
+  int first = 0;
+  while (!CPU_ISSET(first, &saved)) ++first;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(first, &one);
+  ASSERT_EQ(sched_setaffinity(0, sizeof(one), &one), 0);
+  const int bound = usable_cores();
+  ASSERT_EQ(sched_setaffinity(0, sizeof(saved), &saved), 0);  // restore before any expectation
+  EXPECT_EQ(bound, 1);
+  EXPECT_EQ(default_threads(bound, 1), 1);
+  EXPECT_EQ(default_threads(8, 2), 4);   // two unbound ranks share a node's 8 cores
+  EXPECT_EQ(default_threads(1, 2), 1);   // bound to one core each: one thread each, never 0
+  EXPECT_EQ(default_threads(7, 0), 7);   // a bad rank count counts as one
 }
 
 }  // namespace
