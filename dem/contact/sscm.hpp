@@ -22,7 +22,9 @@
 // normal law): at least 88 % in B1-SSCM, and 99.99 % of those that converge in the depletion stages
 // of the 21.5 % case, whose force increments per time step (2e-5 to 2e-4 of F) leave the first step
 // 1e-10 to 1e-8 of F short of the 1e-15 tolerance (counted in session 10; Halley's method stops
-// after one step in only 5 % of that run's solves, cases/bench/b1/README.md).
+// after one step in only 5 % of that run's solves, cases/bench/b1/README.md). The engine's pair
+// loop calls evaluate_block, which solves the films of two contacts at once in the lanes of a
+// 2-wide vector (solve_clay_pair), bitwise as evaluate does (session 11, same README).
 //   Shear:  spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n, in the form the
 //           parameters choose (shear_spring.hpp, ShearForm): the total elongation (F_t = -k_s s) or
 //           PFC's incremental force (F_t += -k_s v_t dt, the default), optionally scaled down when
@@ -34,11 +36,15 @@
 // energy is dissipated by the clay film, friction and whatever damping the engine applies.
 #pragma once
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <span>
+
 
 #include "dem/contact/shear_spring.hpp"
+#include "dem/core/double2.hpp"
 #include "dem/contact/sscm_parameters.hpp"  // SscmParams: Table 1 and SI forms, ranges, validation
 
 namespace dem {
@@ -61,6 +67,8 @@ struct SscmLaw {
   using Params = SscmParams;
   using History = SscmHistory;
   static constexpr const char* name = "sscm";
+  /// ContactGeometry::effective_mass is not read (no dashpot): the engine need not compute it.
+  static constexpr bool reads_effective_mass = false;
 
   /// Initial contact area A_ini = pi (R_r min(R1, R2))^2, m^2. Radii in m; radius_j = 0 is a wall,
   /// for which the particle's own radius is used: A_ini = pi (R_r R1)^2.
@@ -187,56 +195,152 @@ struct SscmLaw {
   [[gnu::always_inline]] static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g,
                                                                 const History& h) {
     ContactResult<History> out;
+    ElasticColumn column;
+    double trial_force;
+    switch (begin_evaluation(p, g, h, out, column, trial_force)) {
+      case Stage::done: return out;
+      case Stage::elastic: finish_elastic(p, g, h, column, trial_force, out); break;
+      case Stage::virgin:
+        finish_virgin(p, g, h, column,
+                      solve_clay_thickness_change(p, column, g.overlap, h.clay_thickness_change,
+                                                  h.max_normal_force, trial_force),
+                      out);
+        break;
+    }
+    return out;
+  }
+
+  /// evaluate for a block of at most block_size contacts: out[k] = evaluate(p, g[k], *h[k]),
+  /// bitwise (the engine's pair loop calls it). The film solves, the long dependent chain of
+  /// divisions and log1p series in a contact's evaluation, run after the first stage of the whole
+  /// block, two at a time (solve_clay_pair), so that the chains of two contacts go in step and
+  /// those of the next pairs overlap them in the processor. Measured on B1-SSCM
+  /// (cases/bench/b1/README.md, session 11): the stages alone, 1.00-1.06x; with solve_clay_pair,
+  /// a further 1.05-1.08x.
+  static constexpr std::size_t block_size = 64;
+  static void evaluate_block(const Params& p, std::span<const ContactGeometry> g, std::span<const History* const> h,
+                             std::span<ContactResult<History>> out) {
+    std::array<ElasticColumn, block_size> column;
+    std::array<double, block_size> trial_force;
+    std::array<std::uint8_t, block_size> virgin;  // indices of the contacts on the virgin curve
+    std::size_t n_virgin = 0;
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      switch (begin_evaluation(p, g[k], *h[k], out[k], column[k], trial_force[k])) {
+        case Stage::done: break;
+        case Stage::elastic: finish_elastic(p, g[k], *h[k], column[k], trial_force[k], out[k]); break;
+        case Stage::virgin: virgin[n_virgin++] = static_cast<std::uint8_t>(k); break;
+      }
+    }
+    std::array<ClaySolution, block_size> clay;
+    const auto solve_one = [&](std::size_t v) {
+      const std::size_t k = virgin[v];
+      clay[v] = solve_clay_thickness_change(p, column[k], g[k].overlap, h[k]->clay_thickness_change,
+                                            h[k]->max_normal_force, trial_force[k]);
+    };
+    std::size_t pair_start = 0;
+    for (; pair_start + 1 < n_virgin; pair_start += 2) {
+      const std::size_t v = pair_start, a = virgin[v], b = virgin[v + 1];
+      const ClayPairSolution pair = solve_clay_pair(
+          p, Double2{column[a].area, column[b].area},
+          Double2{column[a].modulus_over_length, column[b].modulus_over_length}, Double2{g[a].overlap, g[b].overlap},
+          Double2{h[a]->clay_thickness_change, h[b]->clay_thickness_change},
+          Double2{h[a]->max_normal_force, h[b]->max_normal_force}, Double2{trial_force[a], trial_force[b]});
+      for (int lane = 0; lane < 2; ++lane) {
+        if (pair.solved[lane])
+          clay[v + lane] = {pair.thickness_change[lane], pair.force[lane]};
+        else
+          solve_one(v + lane);
+      }
+    }
+    if (pair_start < n_virgin) solve_one(pair_start);  // an odd one out
+    for (std::size_t v = 0; v < n_virgin; ++v) {
+      const std::size_t k = virgin[v];
+      finish_virgin(p, g[k], *h[k], column[k], clay[v], out[k]);
+    }
+  }
+
+ private:
+  // evaluate in stages, so that evaluate_block can run the film solves of many contacts side by
+  // side between the first and the last: begin_evaluation, then finish_elastic, or the film solve
+  // and finish_virgin. evaluate and evaluate_block run the same operations in the same order, so
+  // a contact's result does not depend on which one took it.
+  enum class Stage { done, elastic, virgin };
+  /// The film solve's result (solve_clay_thickness_change).
+  struct ClaySolution {
+    double thickness_change;  // m, dT'
+    double force;             // N, F_clay(dT') to the solve tolerance
+  };
+
+  /// The result's history and, when the grains touch the film, the elastic column and the trial
+  /// force F_el(delta - dT) (N). done: out is the whole result (the grains have backed off).
+  [[gnu::always_inline]] static Stage begin_evaluation(const Params& p, const ContactGeometry& g, const History& h,
+                                                       ContactResult<History>& out, ElasticColumn& column,
+                                                       double& trial_force) {
     out.history = h;
     // Every field of the result written as a scalar, the carried-over flag too: GCC 12 then keeps
     // the whole result in registers. With one byte only block-copied it keeps the result in memory,
     // and the engine's copy into the contact reads it back in 16-byte loads that straddle the 8-byte
     // stores just made, a store-forwarding stall per contact (cases/bench/b1/README.md, B1-SSCM).
     out.history.i_is_indented = h.i_is_indented;
-    double thickness_change = h.clay_thickness_change;
-    double elastic_overlap = g.overlap - thickness_change;
+    const double elastic_overlap = g.overlap - h.clay_thickness_change;
     if (!(elastic_overlap > 0.0)) {
       // The grains have backed off the compacted film: no force at all. The film stays compacted
-      // (history kept), the shear spring has nothing to hold on to and restarts.
+      // (history kept), the shear spring has nothing to hold on to and restarts. (The forces are
+      // written too: evaluate_block reuses its results.)
+      out.normal_force = 0.0;
+      out.normal_stiffness = 0.0;
+      out.tangential_force = Vec3{};
       out.history.shear_displacement = Vec3{};
       out.history.shear_stiffness = 0.0;
-      return out;
+      return Stage::done;
     }
+    column = elastic_column(p, g.radius_i, g.radius_j);
+    trial_force = elastic_force(p, column, elastic_overlap);
+    return p.T_c > 0.0 && trial_force > h.max_normal_force ? Stage::virgin : Stage::elastic;
+  }
 
-    const ElasticColumn column = elastic_column(p, g.radius_i, g.radius_j);
-    double normal_force = elastic_force(p, column, elastic_overlap);
-    double k_el, normal_stiffness;
-    if (p.T_c > 0.0 && normal_force > h.max_normal_force) {
-      const ClaySolution clay = solve_clay_thickness_change(p, column, g.overlap, thickness_change,
-                                                            h.max_normal_force, normal_force);
-      thickness_change = clay.thickness_change;
-      elastic_overlap = g.overlap - thickness_change;
-      normal_force = elastic_force(p, column, elastic_overlap);
-      k_el = elastic_stiffness(p, column, elastic_overlap);
-      // Eq. 4 at dT': k_inel = sigma_ref A_ini / (gamma T_c) exp(dT'/(gamma T_c)), which is
-      // (A_ini sigma_ref + F_clay(dT')) / (gamma T_c): no exponential needed. In series with k_el:
-      // k_el k_inel / (k_el + k_inel) = k_el S / (S + k_el gamma T_c), S = A_ini sigma_ref +
-      // F_clay(dT') (N), with one division.
-      const double film_force_scale = column.area * p.clay_reference_stress + clay.force;  // N
-      normal_stiffness = k_el * film_force_scale / (film_force_scale + k_el * (p.gamma * p.T_c));
-      out.history.clay_thickness_change = thickness_change;
-      // The film's force, not F_el(delta - dT') (they agree to the solve tolerance): the pair
-      // (dT', F_clay(dT')) anchors the next solve without an exponential.
-      out.history.max_normal_force = clay.force;
-    } else {
-      k_el = elastic_stiffness(p, column, elastic_overlap);
-      normal_stiffness = k_el;
-      out.history.max_normal_force = std::max(h.max_normal_force, normal_force);  // and so the crack
-    }
+  /// The film stays locked: the contact unloads or reloads elastically at the trial force.
+  [[gnu::always_inline]] static void finish_elastic(const Params& p, const ContactGeometry& g, const History& h,
+                                                    const ElasticColumn& column, double normal_force,
+                                                    ContactResult<History>& out) {
+    const double elastic_overlap = g.overlap - h.clay_thickness_change;
+    const double k_el = elastic_stiffness(p, column, elastic_overlap);
+    out.history.max_normal_force = std::max(h.max_normal_force, normal_force);  // and so the crack
     out.normal_force = normal_force;
-    out.normal_stiffness = normal_stiffness;
+    out.normal_stiffness = k_el;
+    finish_shear(p, g, h, k_el, normal_force, out);
+  }
 
+  /// The virgin curve with the film solved: the force, the series stiffness and the new film.
+  [[gnu::always_inline]] static void finish_virgin(const Params& p, const ContactGeometry& g, const History& h,
+                                                   const ElasticColumn& column, const ClaySolution& clay,
+                                                   ContactResult<History>& out) {
+    const double elastic_overlap = g.overlap - clay.thickness_change;
+    const double normal_force = elastic_force(p, column, elastic_overlap);
+    const double k_el = elastic_stiffness(p, column, elastic_overlap);
+    // Eq. 4 at dT': k_inel = sigma_ref A_ini / (gamma T_c) exp(dT'/(gamma T_c)), which is
+    // (A_ini sigma_ref + F_clay(dT')) / (gamma T_c): no exponential needed. In series with k_el:
+    // k_el k_inel / (k_el + k_inel) = k_el S / (S + k_el gamma T_c), S = A_ini sigma_ref +
+    // F_clay(dT') (N), with one division.
+    const double film_force_scale = column.area * p.clay_reference_stress + clay.force;  // N
+    out.history.clay_thickness_change = clay.thickness_change;
+    // The film's force, not F_el(delta - dT') (they agree to the solve tolerance): the pair
+    // (dT', F_clay(dT')) anchors the next solve without an exponential.
+    out.history.max_normal_force = clay.force;
+    out.normal_force = normal_force;
+    out.normal_stiffness = k_el * film_force_scale / (film_force_scale + k_el * (p.gamma * p.T_c));
+    finish_shear(p, g, h, k_el, normal_force, out);
+  }
+
+  /// The shear spring with the Coulomb cap (shear_spring.hpp), stiffness k_el / k_r (N/m).
+  [[gnu::always_inline]] static void finish_shear(const Params& p, const ContactGeometry& g, const History& h,
+                                                  double k_el, double normal_force, ContactResult<History>& out) {
     if (!(p.mu > 0.0)) {
+      out.tangential_force = Vec3{};
       out.history.shear_displacement = Vec3{};
       out.history.shear_stiffness = 0.0;
-      return out;
+      return;
     }
-    // Shear spring with the Coulomb cap (shear_spring.hpp), stiffness k_el / k_r.
     const double shear_stiffness = k_el / p.k_r;
     const ShearSpringStep shear =
         p.shear_form == ShearForm::total
@@ -246,10 +350,8 @@ struct SscmLaw {
     out.tangential_force = shear.force;
     out.history.shear_displacement = shear.shear_displacement;
     out.history.shear_stiffness = shear_stiffness;
-    return out;
   }
 
- private:
   /// Inverse of elastic_force: the elastic overlap (m) carrying normal force F >= 0 (N), and the
   /// compliance 1 / k_el there (m/N). Eq. 1 in stiffness form: k_0 = E_g A_ini / L on the linear
   /// branch (linear_stiffness, N/m, with linear_compliance = 1 / k_0 passed in, so that the
@@ -271,10 +373,91 @@ struct SscmLaw {
 
   /// log1p(u) for the small relative force increments of a quasi-static step: the series through
   /// u^6 when |u| < 2^-10 (truncation u^6 / 7 < 2e-19 relative, below an ulp), std::log1p beyond.
+  static constexpr double log1p_series_limit = 0x1p-10;
+  template <class Real>  // double, or Double2 for solve_clay_pair
+  [[gnu::always_inline]] static Real log1p_series(Real u) {
+    return u * (1.0 - u * (1.0 / 2 - u * (1.0 / 3 - u * (1.0 / 4 - u * (1.0 / 5 - u * (1.0 / 6))))));
+  }
   static double log1p_near_zero(double u) {
-    if (std::abs(u) < 0x1p-10)
-      return u * (1.0 - u * (1.0 / 2 - u * (1.0 / 3 - u * (1.0 / 4 - u * (1.0 / 5 - u * (1.0 / 6))))));
+    if (std::abs(u) < log1p_series_limit) return log1p_series(u);
     return std::log1p(u);
+  }
+
+  /// solve_clay_thickness_change for two contacts at once, one per lane of a Double2 (double2.hpp), for
+  /// the path nearly every quasi-static solve takes: Newton on the linear elastic branch, log1p by
+  /// its series, a stop within lockstep_iterations. Each lane runs the scalar solver's operations
+  /// in its order (a lane that has stopped is left as it is while the other goes on), so where it
+  /// is solved the result is the scalar one, bitwise. A lane that leaves that path (bisection,
+  /// beyond delta_c, std::log1p, no stop in time, a root at F_lo) is marked unsolved, and the
+  /// caller solves it with the scalar solver. The two lanes' chains of divisions overlap, and each
+  /// operation is one instruction for both contacts.
+  struct ClayPairSolution {
+    Double2 thickness_change;  // m, dT' per lane
+    Double2 force;             // N
+    Mask2 solved;              // lanes with the scalar solver's result
+  };
+  [[gnu::always_inline]] static ClayPairSolution solve_clay_pair(const Params& p, Double2 area,
+                                                                 Double2 modulus_over_length, Double2 overlap,
+                                                                 Double2 lower, Double2 lower_force,
+                                                                 Double2 trial_force) {
+    constexpr double tolerance = 1e-15;      // as in solve_clay_thickness_change
+    // B1-SSCM: 2 or 3 Newton steps nearly always (10,000 steps: 2 % of the lanes go to the scalar
+    // solver). A fixed 3 steps with no early exit measured the same, 4 slower.
+    constexpr int lockstep_iterations = 4;
+    const double compaction_scale = p.gamma * p.T_c;
+    const Double2 film_scale = area * p.clay_reference_stress;
+    const Double2 inverse_anchored_scale = 1.0 / (film_scale + lower_force);
+    const Double2 linear_stiffness = area * modulus_over_length;
+    const Double2 linear_compliance = 1.0 / linear_stiffness;
+    const Double2 stiffening = p.C_el * modulus_over_length;
+    const Double2 mismatch_tolerance = 1e-12 * overlap;
+    const auto film_compaction = [&](Double2 force, Mask2& series_ok) {  // m, dT(F) - lower
+      const Double2 u = (force - lower_force) * inverse_anchored_scale;
+      series_ok = abs2(u) < log1p_series_limit;
+      return compaction_scale * log1p_series(u);
+    };
+    Double2 lo = lower_force, hi = trial_force;
+    Double2 force = lo;
+    Double2 inverse_film_force = inverse_anchored_scale;
+    Mask2 solved = ~Mask2{};
+    Mask2 running = ~Mask2{};  // lanes that have not stopped
+    for (int it = 0; it < lockstep_iterations; ++it) {
+      // elastic_overlap_at_force on its linear branch.
+      solved &= ~running | (force - linear_stiffness * p.delta_c <= 0.0);
+      const Double2 elastic_overlap = force * linear_compliance;
+      Double2 compaction = Double2{};
+      if (it > 0) {
+        Mask2 series_ok;
+        compaction = film_compaction(force, series_ok);
+        solved &= ~running | series_ok;
+      }
+      const Double2 mismatch = elastic_overlap + lower + compaction - overlap;
+      running &= ~(abs2(mismatch) <= mismatch_tolerance);
+      const Mask2 below = mismatch < 0.0;
+      lo = running & below ? force : lo;
+      hi = running & ~below ? force : hi;
+      const Double2 elastic_compliance = linear_compliance;
+      const Double2 film_compliance = compaction_scale * inverse_film_force;
+      const Double2 compliance = elastic_compliance + film_compliance;
+      const Double2 stiffening_term = stiffening * elastic_compliance * elastic_compliance * elastic_compliance;
+      const Double2 curvature =
+          (elastic_overlap > p.delta_c ? stiffening_term : Double2{}) + film_compliance * inverse_film_force;
+      const Double2 next = force - mismatch / compliance;
+      const Double2 step = next - force;
+      const Mask2 converged =
+          (curvature * step * step <= tolerance * next * compliance) | (abs2(step) <= tolerance * next);
+      solved &= ~running | ((next > lo) & (next < hi));  // else bisection
+      force = running ? next : force;
+      running &= ~converged;
+      if (!any2(running & solved)) break;
+      inverse_film_force = 1.0 / (film_scale + force);
+    }
+    solved &= ~running;
+    // The film never decompacts: a root at or below F_lo goes to the scalar solver, which keeps it.
+    solved &= force > lower_force;
+    Mask2 series_ok;
+    const Double2 thickness_change = lower + film_compaction(force, series_ok);
+    return {thickness_change, force, solved & series_ok};
   }
 
   /// Virgin-curve compaction: the dT' >= lower (m) at which the grain and the film carry the same
@@ -296,10 +479,6 @@ struct SscmLaw {
   /// 1e-15 of F (at most 100 iterations; in practice two Newton steps, so three overlap evaluations,
   /// the first of them free), or when the overlap mismatch is below 1e-12 of the overlap (1e-18 m here).
   /// Returns dT' and the force F the film carries there.
-  struct ClaySolution {
-    double thickness_change;  // m, dT'
-    double force;             // N, F_clay(dT') to the solve tolerance
-  };
   [[gnu::always_inline]] static ClaySolution solve_clay_thickness_change(const Params& p, const ElasticColumn& column,
                                                                          double overlap, double lower,
                                                                          double lower_force, double trial_force) {

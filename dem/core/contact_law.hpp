@@ -19,7 +19,8 @@ struct ContactGeometry {
   Vec3 relative_velocity;  // m/s, velocity of i's contact point minus the partner's
   double radius_i = 0.0;   // m
   double radius_j = 0.0;   // m; 0 for a wall (a plane has no curvature radius to offer)
-  double effective_mass = 0.0;  // kg, m_i m_j / (m_i + m_j), or m_i against a wall
+  double effective_mass = 0.0;  // kg, m_i m_j / (m_i + m_j), or m_i against a wall (pairs: left 0
+                                //   for a law with reads_effective_mass = false, engine.hpp)
   double dt = 0.0;         // s, time step (for incremental springs)
 };
 

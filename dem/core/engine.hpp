@@ -17,6 +17,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -30,6 +31,7 @@
 
 #include "dem/core/contact_law.hpp"
 #include "dem/core/box.hpp"
+#include "dem/core/double2.hpp"
 #include "dem/core/neighbour.hpp"
 #include "dem/core/particles.hpp"
 #include "dem/common/binary.hpp"
@@ -91,6 +93,26 @@ typename Law::History opened_history(const typename Law::History& h) {
   else
     return typename Law::History{};
 }
+
+/// Whether a law evaluates a block of contacts at once (SscmLaw::evaluate_block): result k is
+/// evaluate(p, g[k], *h[k]), bitwise, for blocks of at most Law::block_size contacts.
+template <class Law>
+concept has_block_evaluation = requires(const typename Law::Params& p, std::span<const ContactGeometry> g,
+                                        std::span<const typename Law::History* const> h,
+                                        std::span<ContactResult<typename Law::History>> r) {
+  Law::block_size;
+  Law::evaluate_block(p, g, h, r);
+};
+
+/// Whether a law reads ContactGeometry::effective_mass (true unless it says otherwise, as SscmLaw
+/// does); when it does not, the engine may leave it 0.
+template <class Law>
+constexpr bool reads_effective_mass = [] {
+  if constexpr (requires { Law::reads_effective_mass; })
+    return Law::reads_effective_mass;
+  else
+    return true;
+}();
 
 /// Whether a history carries a compacted clay film (Law::carries_film); false for other laws.
 template <class Law>
@@ -636,6 +658,13 @@ class Engine {
   }
 
   void compute_contact_forces(int t, ForceSink sink, ThreadStats& stats) {
+    if constexpr (has_block_evaluation<Law>) {
+      compute_contact_forces_in_blocks(t, sink, stats);
+      return;
+    }
+    // The one-contact loop is written out here rather than through the block loop's helpers
+    // (pair_touches, pair_geometry, apply_pair_result): through them, the linear law's B1 ran
+    // 0.68x as fast (session 11).
     const int nt = settings_.threads;
     const std::size_t nc = contacts_.size();
     const std::size_t c0 = nc * t / nt, c1 = nc * (t + 1) / nt;
@@ -713,6 +742,143 @@ class Engine {
     stats.touching_pairs = touching;
     stats.film_resets += film_resets;
     stats.contact_force_sum += force_sum;
+  }
+
+  // The pair loop for a law with evaluate_block (has_block_evaluation): the work of
+  // compute_contact_forces, in blocks of contacts.
+  void compute_contact_forces_in_blocks(int t, ForceSink sink, ThreadStats& stats) {
+    const int nt = settings_.threads;
+    const std::size_t nc = contacts_.size();
+    const std::size_t c0 = nc * t / nt, c1 = nc * (t + 1) / nt;
+    Vec3* f = sink.force;
+    Vec3* tq = sink.torque;
+    PairTally tally;  // local, as in compute_contact_forces
+    // Blocks of contacts: the geometry of a block, the law on the whole block (so that the law
+    // can overlap the long dependent chains of many contacts, SscmLaw::evaluate_block), then the
+    // forces, in contact order. Each contact gets the operations of compute_contact_forces, in
+    // the same order: the results are bitwise the same (B1-SSCM, cases/bench/b1/README.md).
+    constexpr std::size_t block = Law::block_size;
+    std::array<ContactGeometry, block> geometry;
+    std::array<const History*, block> history;
+    std::array<ContactResult<History>, block> result;
+    std::array<PairContact<History>*, block> contact;
+    std::array<LeverArms, block> arms;
+    for (std::size_t k0 = c0; k0 < c1; k0 += block) {
+      const std::size_t k1 = std::min(c1, k0 + block);
+      // The touching contacts first, then their geometry: the open/closed test's branch then
+      // stays out of the loop with the square root and the division, whose chains overlap.
+      std::size_t n = 0;
+      std::array<Vec3, block> centre_offset;
+      std::array<double, block> centre_distance2;
+      for (std::size_t k = k0; k < k1; ++k) {
+        PairContact<History>& c = contacts_[k];
+        if (!pair_touches(c, centre_offset[n], centre_distance2[n], tally)) continue;
+        contact[n++] = &c;
+      }
+      // Two contacts' square roots and divisions at once (double2.hpp: the same IEEE operations
+      // as the scalar path). An odd last one is paired with a dummy.
+      if (n % 2 == 1) centre_distance2[n] = 1.0;
+      for (std::size_t m = 0; m < n; m += 2) {
+        const Double2 dist = sqrt2(Double2{centre_distance2[m], centre_distance2[m + 1]});
+        const Double2 inverse_dist = 1.0 / dist;
+        pair_geometry(*contact[m], centre_offset[m], dist[0], inverse_dist[0], geometry[m], arms[m]);
+        if (m + 1 < n)
+          pair_geometry(*contact[m + 1], centre_offset[m + 1], dist[1], inverse_dist[1], geometry[m + 1], arms[m + 1]);
+      }
+      for (std::size_t m = 0; m < n; ++m) history[m] = &contact[m]->history;
+      Law::evaluate_block(particle_params_, std::span(geometry.data(), n), std::span(history.data(), n),
+                          std::span(result.data(), n));
+      for (std::size_t m = 0; m < n; ++m)
+        apply_pair_result(*contact[m], geometry[m].normal, arms[m], result[m], f, tq, tally);
+    }
+    stats.touching_pairs = tally.touching;
+    stats.film_resets += tally.film_resets;
+    stats.contact_force_sum += tally.force_sum;
+  }
+
+  struct PairTally {
+    std::int64_t touching = 0, film_resets = 0;
+    double force_sum = 0.0;
+  };
+  struct LeverArms {
+    double i = 0.0, j = 0.0;  // m, from each centre to the contact point (middle of the overlap lens)
+  };
+
+  // Whether a pair contact touches, with the centre-to-centre vector d (m) and its square (m^2).
+  // When it is open, the history is kept, opened or reset as the retention distance says, and the
+  // contact carries no force.
+  [[gnu::always_inline]] bool pair_touches(PairContact<History>& c, Vec3& d, double& dist2, PairTally& tally) {
+    d = p_.position[c.i] - p_.position[c.j];
+    const double reach = p_.radius[c.i] + p_.radius[c.j] - c.reference_overlap;
+    dist2 = norm2(d);
+    if (dist2 < reach * reach) return true;
+    // Open contact: no force. Within the retention distance the law keeps what survives an
+    // opening; beyond it the history starts afresh at the next touch. (Open contacts without
+    // a history cost no memory writes.)
+    if (c.has_history) {
+      const double retained = reach + settings_.history_retention;
+      if (dist2 >= retained * retained) {
+        tally.film_resets += carries_film<Law>(c.history);
+        c.history = History{};
+        c.has_history = false;
+      } else if (c.closed) {
+        c.history = opened_history<Law>(c.history);
+      }
+      c.force = Vec3{};
+      c.stiffness = 0.0;
+      c.closed = false;
+    }
+    return false;
+  }
+
+  // A touching pair contact's geometry, from pair_touches' d, its length dist = sqrt(dist2) (m) and
+  // 1 / dist.
+  [[gnu::always_inline]] void pair_geometry(PairContact<History>& c, const Vec3& d, double dist, double inverse_dist,
+                                            ContactGeometry& g, LeverArms& arms) {
+    const std::int32_t i = c.i, j = c.j;
+    const double ri = p_.radius[i], rj = p_.radius[j];
+    if (!c.has_history) {
+      // A new contact: its draw depends on the pair's ids and the seed only.
+      const auto id_i = static_cast<std::uint64_t>(p_.id[i]), id_j = static_cast<std::uint64_t>(p_.id[j]);
+      c.history = fresh_history<Law>(mix64(settings_.seed ^ mix64((id_i << 32) ^ id_j)));
+      c.has_history = true;
+    }
+    c.closed = true;
+    // normal is not const: GCC 12 keeps a const aggregate that an inlined call initialises in
+    // memory ("store to a read-only decl" stops its scalar replacement), and the copies into the
+    // contact then stall on store forwarding.
+    Vec3 normal = inverse_dist * d;
+    const double geometric_overlap = ri + rj - dist;
+    arms.i = ri - 0.5 * geometric_overlap;
+    arms.j = rj - 0.5 * geometric_overlap;
+    g.normal = normal;
+    g.overlap = ri + rj - c.reference_overlap - dist;
+    g.relative_velocity = p_.velocity[i] - p_.velocity[j] -
+                          cross(arms.i * p_.angular_velocity[i] + arms.j * p_.angular_velocity[j], normal);
+    g.radius_i = ri;
+    g.radius_j = rj;
+    // A division the SSCM law does not need: in the one-contact loop the inlined law lets the
+    // compiler drop it, in the block loop it would be stored (B1-SSCM: 1.06x without it).
+    if constexpr (reads_effective_mass<Law>) g.effective_mass = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+    g.dt = settings_.time_step;
+  }
+
+  // The law's result into the contact, the forces and torques on both particles, and the tallies.
+  [[gnu::always_inline]] static void apply_pair_result(PairContact<History>& c, const Vec3& normal, const LeverArms& arms,
+                                                       const ContactResult<History>& r, Vec3* f, Vec3* tq,
+                                                       PairTally& tally) {
+    const std::int32_t i = c.i, j = c.j;
+    c.history = r.history;
+    Vec3 force = r.normal_force * normal + r.tangential_force;  // not const: see pair_geometry
+    c.force = force;
+    c.stiffness = r.normal_stiffness;
+    f[i] += force;
+    f[j] -= force;
+    const Vec3 arm_torque = cross(normal, r.tangential_force);
+    tq[i] -= arms.i * arm_torque;
+    tq[j] -= arms.j * arm_torque;
+    ++tally.touching;
+    tally.force_sum += norm(force);
   }
 
   Vec3 wall_normal(int w) const {
