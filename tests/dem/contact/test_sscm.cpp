@@ -10,10 +10,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -708,6 +710,80 @@ TEST(SscmParameters, PaperUnitsViolationIsDataInTable1Terms) {
   EXPECT_EQ(si.C_el, 7.0 * 1e-3);
   EXPECT_EQ(si.T_c, 5.2 * 1e-6);
   EXPECT_EQ(si.K_IC, 1.0 * 1e6);
+}
+
+// The engine's pair loop calls SscmLaw::evaluate_block, which must give every contact exactly
+// evaluate's result: the same IEEE operations in the same order, whether its film solve ran in a
+// lane of solve_clay_pair or in the scalar solver (cases/bench/b1/README.md, session 11). An
+// invariant, so the comparison is exact. Random load paths cover both and the fallbacks: quasi-
+// static loading (relative force increments of 1e-9 to 1e-4: the two-lane path), jumps (std::log1p
+// beyond the series), overlaps beyond delta_c, unloading, parting (no force), walls, a sliding
+// and a rotating contact plane, the three shear forms, and blocks of odd and full size.
+TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
+  constexpr std::size_t block = SscmLaw::block_size;
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (ShearForm form : {ShearForm::incremental, ShearForm::incremental_scaled, ShearForm::total}) {
+    SscmParams p = table1_215();
+    p.shear_form = form;
+    for (std::size_t n : {std::size_t{37}, block}) {
+      std::array<ContactGeometry, block> g;
+      std::array<SscmHistory, block> h_scalar, h_block;
+      std::array<const SscmHistory*, block> h_pointer;
+      std::array<Result, block> r_block;
+      std::array<double, block> angle{};
+      for (std::size_t k = 0; k < n; ++k) {
+        g[k] = pair_geometry(0.0, {}, 1e-8, (0.6 + 0.8 * unit(rng)) * kRadius,
+                             k % 5 == 0 ? 0.0 : (0.6 + 0.8 * unit(rng)) * kRadius);
+        h_scalar[k] = h_block[k] = SscmLaw::fresh_history(rng());
+      }
+      for (int step = 0; step < 3000; ++step) {
+        for (std::size_t k = 0; k < n; ++k) {
+          const double draw = unit(rng);
+          double increment = 1e-12 * std::pow(1e3, unit(rng));  // m, loading, 1e-12 to 1e-9
+          if (draw < 0.02) increment = 2e-7 * unit(rng);          // a jump
+          else if (draw < 0.12) increment = -3e-9 * unit(rng);    // unloading
+          g[k].overlap = std::clamp(g[k].overlap + increment, -1e-7, 4e-6);
+          angle[k] += 1e-3 * (unit(rng) - 0.5);
+          g[k].normal = {std::cos(angle[k]), std::sin(angle[k]), 0.0};
+          g[k].relative_velocity = {1e-3 * (unit(rng) - 0.5), 1e-2 * (unit(rng) - 0.5), 1e-2 * (unit(rng) - 0.5)};
+          h_pointer[k] = &h_block[k];
+        }
+        // A contact whose overlap is not positive is open: the engine does not call the law.
+        std::array<ContactGeometry, block> touching;
+        std::array<std::size_t, block> index;
+        std::size_t m = 0;
+        for (std::size_t k = 0; k < n; ++k)
+          if (g[k].overlap > 0.0) {
+            touching[m] = g[k];
+            h_pointer[m] = &h_block[k];
+            index[m++] = k;
+          }
+        SscmLaw::evaluate_block(p, std::span(touching.data(), m), std::span(h_pointer.data(), m),
+                                std::span(r_block.data(), m));
+        for (std::size_t c = 0; c < m; ++c) {
+          const std::size_t k = index[c];
+          const Result r = SscmLaw::evaluate(p, g[k], h_scalar[k]);
+          ASSERT_EQ(r_block[c].normal_force, r.normal_force) << "step " << step << ", contact " << k;
+          ASSERT_EQ(r_block[c].normal_stiffness, r.normal_stiffness);
+          ASSERT_EQ(r_block[c].tangential_force.x, r.tangential_force.x);
+          ASSERT_EQ(r_block[c].tangential_force.y, r.tangential_force.y);
+          ASSERT_EQ(r_block[c].tangential_force.z, r.tangential_force.z);
+          ASSERT_EQ(r_block[c].history.clay_thickness_change, r.history.clay_thickness_change);
+          ASSERT_EQ(r_block[c].history.max_normal_force, r.history.max_normal_force);
+          ASSERT_EQ(r_block[c].history.shear_stiffness, r.history.shear_stiffness);
+          ASSERT_EQ(r_block[c].history.shear_displacement.x, r.history.shear_displacement.x);
+          ASSERT_EQ(r_block[c].history.shear_displacement.y, r.history.shear_displacement.y);
+          ASSERT_EQ(r_block[c].history.shear_displacement.z, r.history.shear_displacement.z);
+          ASSERT_EQ(r_block[c].history.i_is_indented, r.history.i_is_indented);
+          h_scalar[k] = r.history;
+          h_block[k] = r_block[c].history;
+        }
+      }
+      // The paths did load the film: the solves were exercised, not only the elastic branch.
+      for (std::size_t k = 0; k < n; ++k) EXPECT_GT(h_scalar[k].clay_thickness_change, 0.0) << "contact " << k;
+    }
+  }
 }
 
 // The defaults are Table 1's 21.5 % row, as the correlations' calibration table prints it.
