@@ -24,7 +24,10 @@ add_compile_options(-fno-math-errno)
 # repository root, so a build runs the same wherever it and the sources lie.
 add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 if(SSCM_NATIVE)
-  add_compile_options(-march=native)
+  # No fused multiply-adds: GCC would contract the SSCM law's scalar and two-lane paths
+  # (dem/core/double2.hpp) differently, and their results must agree bitwise (test_sscm's
+  # SscmBlock.EvaluateBlockIsEvaluateBitwise fails with contraction on).
+  add_compile_options(-march=native -ffp-contract=off)
 endif()
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)

@@ -384,11 +384,11 @@ struct SscmLaw {
   }
 
   /// solve_clay_thickness_change for two contacts at once, one per lane of a Double2 (double2.hpp), for
-  /// the path nearly every quasi-static solve takes: Newton on the linear elastic branch, log1p by
+  /// the path nearly every quasi-static solve takes: Newton on either branch of eq. 1, log1p by
   /// its series, a stop within lockstep_iterations. Each lane runs the scalar solver's operations
   /// in its order (a lane that has stopped is left as it is while the other goes on), so where it
   /// is solved the result is the scalar one, bitwise. A lane that leaves that path (bisection,
-  /// beyond delta_c, std::log1p, no stop in time, a root at F_lo) is marked unsolved, and the
+  /// std::log1p, no stop in time, a root at F_lo) is marked unsolved, and the
   /// caller solves it with the scalar solver. The two lanes' chains of divisions overlap, and each
   /// operation is one instruction for both contacts.
   struct ClayPairSolution {
@@ -422,9 +422,18 @@ struct SscmLaw {
     Mask2 solved = ~Mask2{};
     Mask2 running = ~Mask2{};  // lanes that have not stopped
     for (int it = 0; it < lockstep_iterations; ++it) {
-      // elastic_overlap_at_force on its linear branch.
-      solved &= ~running | (force - linear_stiffness * p.delta_c <= 0.0);
-      const Double2 elastic_overlap = force * linear_compliance;
+      // elastic_overlap_at_force, lane by lane: the linear branch, and beyond delta_c (where most
+      // contacts of a sample at its in-situ stresses are) the stiffening one, taken only when a
+      // running lane needs it. A lane on the linear branch discards what the other branch gave it.
+      const Double2 excess = force - linear_stiffness * p.delta_c;
+      const Mask2 beyond = excess > 0.0;
+      Double2 elastic_overlap = force * linear_compliance;
+      Double2 elastic_compliance = linear_compliance;
+      if (any2(running & beyond)) {
+        const Double2 grown = sqrt2(linear_stiffness * linear_stiffness + 2.0 * stiffening * excess);
+        elastic_overlap = beyond ? p.delta_c + 2.0 * excess / (linear_stiffness + grown) : elastic_overlap;
+        elastic_compliance = beyond ? 1.0 / grown : elastic_compliance;
+      }
       Double2 compaction = Double2{};
       if (it > 0) {
         Mask2 series_ok;
@@ -436,7 +445,6 @@ struct SscmLaw {
       const Mask2 below = mismatch < 0.0;
       lo = running & below ? force : lo;
       hi = running & ~below ? force : hi;
-      const Double2 elastic_compliance = linear_compliance;
       const Double2 film_compliance = compaction_scale * inverse_film_force;
       const Double2 compliance = elastic_compliance + film_compliance;
       const Double2 stiffening_term = stiffening * elastic_compliance * elastic_compliance * elastic_compliance;

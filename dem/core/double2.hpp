@@ -2,7 +2,7 @@
 // square roots in step (the SSCM film solve, the pair loop's geometry). GCC's vector extension:
 // each operation is the IEEE operation of each lane, so a lane's result is the scalar code's,
 // bitwise (as long as neither path contracts into FMA: the default build has no -march, so no
-// FMA instructions). On x86-64 the operations are SSE2 instructions; elsewhere GCC lowers them
+// FMA instructions, and SSCM_NATIVE builds with -ffp-contract=off, CMakeLists.txt). On x86-64 the operations are SSE2 instructions; elsewhere GCC lowers them
 // to what the target has, scalar code at worst.
 #pragma once
 #include <cmath>

@@ -689,16 +689,7 @@ class Engine {
         // a history cost no memory writes.)
         if (c.has_history) {
           const double retained = reach + retention;
-          if (dist2 >= retained * retained) {
-            film_resets += carries_film<Law>(c.history);
-            c.history = History{};
-            c.has_history = false;
-          } else if (c.closed) {
-            c.history = opened_history<Law>(c.history);
-          }
-          c.force = Vec3{};
-          c.stiffness = 0.0;
-          c.closed = false;
+          release_open_contact(c, dist2 >= retained * retained, film_resets);
         }
         continue;
       }
@@ -796,6 +787,23 @@ class Engine {
     stats.contact_force_sum += tally.force_sum;
   }
 
+  // An open contact (pair or wall) that has a history carries no force. Within the retention
+  // distance the law keeps what survives an opening; beyond it (beyond_retention) the history
+  // starts afresh at the next touch, and a film lost so is counted.
+  template <class Contact>
+  [[gnu::always_inline]] static void release_open_contact(Contact& c, bool beyond_retention, std::int64_t& film_resets) {
+    if (beyond_retention) {
+      film_resets += carries_film<Law>(c.history);
+      c.history = History{};
+      c.has_history = false;
+    } else if (c.closed) {
+      c.history = opened_history<Law>(c.history);
+    }
+    c.force = Vec3{};
+    c.stiffness = 0.0;
+    c.closed = false;
+  }
+
   struct PairTally {
     std::int64_t touching = 0, film_resets = 0;
     double force_sum = 0.0;
@@ -817,16 +825,7 @@ class Engine {
     // a history cost no memory writes.)
     if (c.has_history) {
       const double retained = reach + settings_.history_retention;
-      if (dist2 >= retained * retained) {
-        tally.film_resets += carries_film<Law>(c.history);
-        c.history = History{};
-        c.has_history = false;
-      } else if (c.closed) {
-        c.history = opened_history<Law>(c.history);
-      }
-      c.force = Vec3{};
-      c.stiffness = 0.0;
-      c.closed = false;
+      release_open_contact(c, dist2 >= retained * retained, tally.film_resets);
     }
     return false;
   }
@@ -910,18 +909,8 @@ class Engine {
         const double gap = wall_gap(w, a);
         const double overlap = p_.radius[a] - gap - c.reference_overlap;
         if (overlap <= 0.0) {
-          if (c.has_history) {  // as for pairs (compute_contact_forces)
-            if (-overlap >= settings_.history_retention) {
-              stats.film_resets += carries_film<Law>(c.history);
-              c.history = History{};
-              c.has_history = false;
-            } else if (c.closed) {
-              c.history = opened_history<Law>(c.history);
-            }
-            c.force = Vec3{};
-            c.stiffness = 0.0;
-            c.closed = false;
-          }
+          if (c.has_history)  // as for pairs (compute_contact_forces)
+            release_open_contact(c, -overlap >= settings_.history_retention, stats.film_resets);
           continue;
         }
         c.closed = true;

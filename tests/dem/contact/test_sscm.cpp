@@ -717,7 +717,7 @@ TEST(SscmParameters, PaperUnitsViolationIsDataInTable1Terms) {
 // lane of solve_clay_pair or in the scalar solver (cases/bench/b1/README.md, session 11). An
 // invariant, so the comparison is exact. Random load paths cover both and the fallbacks: quasi-
 // static loading (relative force increments of 1e-9 to 1e-4: the two-lane path), jumps (std::log1p
-// beyond the series), overlaps beyond delta_c, unloading, parting (no force), walls, a sliding
+// beyond the series), virgin solves beyond delta_c (counted), unloading, parting (no force), walls, a sliding
 // and a rotating contact plane, the three shear forms, and blocks of odd and full size.
 TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
   constexpr std::size_t block = SscmLaw::block_size;
@@ -732,6 +732,7 @@ TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
       std::array<const SscmHistory*, block> h_pointer;
       std::array<Result, block> r_block;
       std::array<double, block> angle{};
+      int virgin_beyond_delta_c = 0;
       for (std::size_t k = 0; k < n; ++k) {
         g[k] = pair_geometry(0.0, {}, 1e-8, (0.6 + 0.8 * unit(rng)) * kRadius,
                              k % 5 == 0 ? 0.0 : (0.6 + 0.8 * unit(rng)) * kRadius);
@@ -776,12 +777,19 @@ TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
           ASSERT_EQ(r_block[c].history.shear_displacement.y, r.history.shear_displacement.y);
           ASSERT_EQ(r_block[c].history.shear_displacement.z, r.history.shear_displacement.z);
           ASSERT_EQ(r_block[c].history.i_is_indented, r.history.i_is_indented);
+          // A virgin solve (the film compacted further) whose root lies beyond delta_c: the
+          // stiffening branch of the solvers was taken.
+          if (r.history.clay_thickness_change > h_scalar[k].clay_thickness_change &&
+              g[k].overlap - r.history.clay_thickness_change > p.delta_c)
+            ++virgin_beyond_delta_c;
           h_scalar[k] = r.history;
           h_block[k] = r_block[c].history;
         }
       }
-      // The paths did load the film: the solves were exercised, not only the elastic branch.
+      // The paths did load the film: the solves were exercised, not only the elastic branch, and
+      // on both branches of eq. 1.
       for (std::size_t k = 0; k < n; ++k) EXPECT_GT(h_scalar[k].clay_thickness_change, 0.0) << "contact " << k;
+      EXPECT_GT(virgin_beyond_delta_c, 100);
     }
   }
 }
