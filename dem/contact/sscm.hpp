@@ -42,10 +42,9 @@
 #include <numbers>
 #include <span>
 
-
 #include "dem/contact/shear_spring.hpp"
-#include "dem/core/double2.hpp"
 #include "dem/contact/sscm_parameters.hpp"  // SscmParams: Table 1 and SI forms, ranges, validation
+#include "dem/core/double2.hpp"
 
 namespace dem {
 
