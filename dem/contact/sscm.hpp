@@ -358,15 +358,24 @@ struct SscmLaw {
   /// branch d = F / k_0; beyond delta_c, with the excess force X = F - k_0 delta_c, the root
   /// u = d - delta_c of S/2 u^2 + k_0 u - X = 0, written without cancellation as
   /// u = 2 X / (k_0 + k_el), where k_el = k_0 + S u = sqrt(k_0^2 + 2 S X) (square the quadratic).
+  template <class Real>  // double, or Double2 for solve_clay_pair
   struct ElasticInverse {
-    double overlap;     // m
-    double compliance;  // m/N, 1 / k_el
+    Real overlap;     // m
+    Real compliance;  // m/N, 1 / k_el
   };
-  static ElasticInverse elastic_overlap_at_force(const Params& p, double linear_stiffness, double linear_compliance,
-                                                 double stiffening, double force) {
+  static ElasticInverse<double> elastic_overlap_at_force(const Params& p, double linear_stiffness,
+                                                         double linear_compliance, double stiffening, double force) {
     const double excess = force - linear_stiffness * p.delta_c;  // N, beyond the linear branch's force
     if (excess <= 0.0) return {force * linear_compliance, linear_compliance};
-    const double grown = std::sqrt(linear_stiffness * linear_stiffness + 2.0 * stiffening * excess);  // N/m
+    return elastic_overlap_beyond_delta_c(p, linear_stiffness, stiffening, excess);
+  }
+  /// Its stiffening branch, from the excess force X > 0 (N), written once for the scalar solver
+  /// and the two lanes of solve_clay_pair, so that both take the same operations.
+  template <class Real>
+  [[gnu::always_inline]] static ElasticInverse<Real> elastic_overlap_beyond_delta_c(const Params& p,
+                                                                                   Real linear_stiffness,
+                                                                                   Real stiffening, Real excess) {
+    const Real grown = sqrt2(linear_stiffness * linear_stiffness + 2.0 * stiffening * excess);  // N/m
     return {p.delta_c + 2.0 * excess / (linear_stiffness + grown), 1.0 / grown};
   }
 
@@ -429,9 +438,9 @@ struct SscmLaw {
       Double2 elastic_overlap = force * linear_compliance;
       Double2 elastic_compliance = linear_compliance;
       if (any2(running & beyond)) {
-        const Double2 grown = sqrt2(linear_stiffness * linear_stiffness + 2.0 * stiffening * excess);
-        elastic_overlap = beyond ? p.delta_c + 2.0 * excess / (linear_stiffness + grown) : elastic_overlap;
-        elastic_compliance = beyond ? 1.0 / grown : elastic_compliance;
+        const ElasticInverse<Double2> stiff = elastic_overlap_beyond_delta_c(p, linear_stiffness, stiffening, excess);
+        elastic_overlap = beyond ? stiff.overlap : elastic_overlap;
+        elastic_compliance = beyond ? stiff.compliance : elastic_compliance;
       }
       Double2 compaction = Double2{};
       if (it > 0) {
@@ -505,7 +514,7 @@ struct SscmLaw {
     // 1 / (A_ini sigma_ref + F) at the current F (1/N); at the start F = F_lo, whose value is at hand.
     double inverse_film_force = inverse_anchored_scale;
     for (int it = 0; it < max_iterations; ++it) {
-      const ElasticInverse el =
+      const ElasticInverse<double> el =
           elastic_overlap_at_force(p, linear_stiffness, linear_compliance, stiffening, force);
       const double compaction = it == 0 ? 0.0 : film_compaction(force);
       const double mismatch = el.overlap + lower + compaction - overlap;

@@ -820,9 +820,7 @@ class Engine {
     const double reach = p_.radius[c.i] + p_.radius[c.j] - c.reference_overlap;
     dist2 = norm2(d);
     if (dist2 < reach * reach) return true;
-    // Open contact: no force. Within the retention distance the law keeps what survives an
-    // opening; beyond it the history starts afresh at the next touch. (Open contacts without
-    // a history cost no memory writes.)
+    // Open contact (release_open_contact; open contacts without a history cost no memory writes).
     if (c.has_history) {
       const double retained = reach + settings_.history_retention;
       release_open_contact(c, dist2 >= retained * retained, tally.film_resets);

@@ -360,7 +360,6 @@ TEST(PointSet, TwoThreadsGiveTheTrialsOfOne) {
   EXPECT_THROW(serial.trials(std::vector<double>(7, 0.0), 1.0), std::invalid_argument);
 }
 
-
 // The default thread count follows the CPUs this process may run on, not the machine's count: a
 // process bound to one CPU (here by its own affinity mask, as taskset, a cpuset or an MPI
 // launcher's binding would set it) gets one point thread, where hardware_concurrency would have
