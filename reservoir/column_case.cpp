@@ -203,6 +203,7 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     s.use_cache = r.boolean_or("use_cache", true);
     s.strain_rate_per_s = r.checked_number_or(numerics::strain_rate_per_s, s.strain_rate_per_s);
     s.max_inertial_number = r.checked_number_or(numerics::max_inertial_number, s.max_inertial_number);
+    s.mass_scaling_max = r.checked_number_or(numerics::mass_scaling_max, s.mass_scaling_max);
     s.breakdown_removed_fraction =
         r.checked_number_or(numerics::breakdown_removed_fraction, s.breakdown_removed_fraction);
     s.equilibrium_stress_tolerance =

@@ -70,6 +70,7 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   toml::table num;
   num.insert("time_step_safety", s.time_step_safety);
   num.insert("density_scaling", s.density_scaling);
+  num.insert("mass_scaling_max", s.mass_scaling_max);
   num.insert("strain_rate_per_s", s.strain_rate_per_s);
   num.insert("max_inertial_number", s.max_inertial_number);
   num.insert("equilibrium_unbalanced_ratio", s.equilibrium_unbalanced_ratio);

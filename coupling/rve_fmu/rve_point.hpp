@@ -91,7 +91,8 @@ struct PointSettings {
   double time_step_safety = dem::rve::Numerics{}.time_step_safety, density_scaling = dem::rve::Numerics{}.density_scaling,
          strain_rate_per_s = dem::rve::Numerics{}.strain_rate, max_inertial_number = dem::rve::Numerics{}.max_inertial_number,
          equilibrium_unbalanced_ratio = dem::rve::Numerics{}.equilibrium_unbalanced_ratio,
-         breakdown_removed_fraction = dem::rve::Numerics{}.breakdown_removed_fraction;
+         breakdown_removed_fraction = dem::rve::Numerics{}.breakdown_removed_fraction,
+         mass_scaling_max = dem::rve::Numerics{}.mass_scaling_max;
   double equilibrium_stress_tolerance = parameter::equilibrium_stress_tolerance.default_value;
   double step_max_inertial_number = parameter::step_max_inertial_number.default_value;
   double step_equilibrium_unbalanced_ratio = parameter::step_equilibrium_unbalanced_ratio.default_value;

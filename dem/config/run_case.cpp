@@ -252,6 +252,7 @@ rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
   const bool has_time_step = raw.contains(parameter::time_step_s.name);
   const double time_step = numerics.number_or(parameter::time_step_s, 0.0);
   out.density_scaling = numerics.number_or(parameter::density_scaling);
+  out.mass_scaling_max = numerics.number_or(parameter::mass_scaling_max);
   out.local_damping = numerics.number_or(parameter::local_damping);
   out.strain_rate = numerics.number_or(parameter::strain_rate_per_s);
   out.max_inertial_number = numerics.number_or(parameter::max_inertial_number);
@@ -274,6 +275,7 @@ rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
     out.time_step = time_step;
   }
   numerics.check_range(parameter::density_scaling, out.density_scaling);
+  numerics.check_range(parameter::mass_scaling_max, out.mass_scaling_max);
   numerics.check_range(parameter::local_damping, out.local_damping);
   numerics.check_range(parameter::strain_rate_per_s, out.strain_rate);
   numerics.check_range(parameter::max_inertial_number, out.max_inertial_number);

@@ -20,7 +20,8 @@
 //   [numerics]               # optional, every key optional (rve::Numerics defaults; the
 //                            # max_inertial_number default is rve::default_max_inertial_number
 //                            # of the protocol: 1e-4 for triaxial, 3e-4 otherwise):
-//                            # time_step_safety, time_step_s, density_scaling, local_damping,
+//                            # time_step_safety, time_step_s, density_scaling, mass_scaling_max,
+//                            # local_damping,
 //                            # strain_rate_per_s, max_inertial_number, equilibrium_unbalanced_ratio,
 //                            # equilibrium_stress_tolerance, max_steps_per_stage,
 //                            # breakdown_removed_fraction, hold_after_removal (false:

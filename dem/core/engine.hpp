@@ -280,6 +280,7 @@ class Engine {
     w.put_vector(p_.mass);
     w.put_vector(p_.inv_mass);
     w.put_vector(p_.inv_inertia);
+    w.put_vector(p_.mass_scale);
     w.put_vector(p_.id);
     w.put(box_);
     w.put(particle_params_);
@@ -319,10 +320,12 @@ class Engine {
     p.mass = r.get_vector<double>();
     p.inv_mass = r.get_vector<double>();
     p.inv_inertia = r.get_vector<double>();
+    p.mass_scale = r.get_vector<double>();
     p.id = r.get_vector<std::int64_t>();
     const std::size_t n = p.radius.size();
     for (std::size_t len : {p.position.size(), p.velocity.size(), p.angular_velocity.size(), p.force.size(),
-                            p.torque.size(), p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(), p.id.size()})
+                            p.torque.size(), p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(), p.mass_scale.size(),
+                            p.id.size()})
       if (len != n) throw std::runtime_error("engine checkpoint: particle arrays of different lengths");
     e.box_ = r.get<Box>();
     e.particle_params_ = r.get<Params>();
@@ -428,18 +431,19 @@ class Engine {
     return 0.5 * (s + s.transpose());
   }
 
-  /// Kinetic energy (translational + rotational), J.
+  /// Kinetic energy (translational + rotational) of the moving spheres (with mass_scale), J.
   double kinetic_energy() const {
     double e = 0.0;
     for (std::size_t a = 0; a < p_.size(); ++a)
-      e += 0.5 * p_.mass[a] * norm2(p_.velocity[a]) +
+      e += 0.5 * (p_.mass[a] * p_.mass_scale[a]) * norm2(p_.velocity[a]) +
            0.5 / p_.inv_inertia[a] * norm2(p_.angular_velocity[a]);
     return e;
   }
 
   /// Largest stable time step estimate, s: for each sphere, 2/omega with omega^2 bounded
-  /// (Gershgorin) by 2 K_i / m_i, K_i the summed normal stiffness of its contacts, i.e.
-  /// dt_crit = min_i sqrt(2 m_i / K_i). Spheres without contacts do not limit it.
+  /// (Gershgorin) by 2 K_i / m_i, K_i the summed normal stiffness of its contacts and m_i the
+  /// mass it moves with (times mass_scale), i.e. dt_crit = min_i sqrt(2 m_i / K_i). Spheres without
+  /// contacts do not limit it.
   double critical_time_step() const {
     return critical_time_step([](const PairContact<History>& c) { return c.stiffness; },
                               [](int, const WallContact<History>& c) { return c.stiffness; });
@@ -449,6 +453,20 @@ class Engine {
   /// unloading stiffness plus its shear spring): pair_k(PairContact), wall_k(wall, WallContact).
   template <class PairStiffness, class WallStiffness>
   double critical_time_step(PairStiffness pair_k, WallStiffness wall_k) const {
+    return critical_time_step(contact_stiffness_sums(pair_k, wall_k));
+  }
+
+  /// The bound from each sphere's summed contact stiffness k (N/m, as contact_stiffness_sums).
+  double critical_time_step(const std::vector<double>& k) const {
+    double dt = INFINITY;
+    for (std::size_t a = 0; a < p_.size(); ++a)
+      if (k[a] > 0.0) dt = std::min(dt, std::sqrt(2.0 * (p_.mass[a] * p_.mass_scale[a]) / k[a]));
+    return dt;
+  }
+
+  /// Each sphere's summed stiffness of its closed contacts (N/m; pair_k, wall_k as above).
+  template <class PairStiffness, class WallStiffness>
+  std::vector<double> contact_stiffness_sums(PairStiffness pair_k, WallStiffness wall_k) const {
     std::vector<double> k(p_.size(), 0.0);
     for (const auto& c : contacts_) {
       if (!c.closed) continue;
@@ -459,18 +477,32 @@ class Engine {
     for (int w = 0; w < 6; ++w)
       for (const auto& c : wall_contacts_[w])
         if (c.closed) k[c.i] += wall_k(w, c);
-    double dt = INFINITY;
-    for (std::size_t a = 0; a < p_.size(); ++a)
-      if (k[a] > 0.0) dt = std::min(dt, std::sqrt(2.0 * p_.mass[a] / k[a]));
-    return dt;
+    return k;
+  }
+
+  /// Per-sphere mass scaling (quasi-static runs): sphere a moves with its mass and moment of
+  /// inertia times scale[a] >= 1 from now on (indexed like particles()). Forces, the laws'
+  /// effective masses and the body forces keep the sphere's own mass. A sphere whose scale is
+  /// unchanged keeps its inverse mass and inertia bitwise; velocities are kept.
+  void set_mass_scale(std::span<const double> scale) {
+    if (scale.size() != p_.size()) throw std::invalid_argument("set_mass_scale: one scale per sphere");
+    for (double s : scale)
+      if (!(s >= 1.0) || !std::isfinite(s)) throw std::invalid_argument("set_mass_scale: a scale must be finite and >= 1");
+    for (std::size_t a = 0; a < p_.size(); ++a) {
+      if (scale[a] == p_.mass_scale[a]) continue;
+      const double m = p_.mass[a] * scale[a], r = p_.radius[a];
+      p_.inv_mass[a] = 1.0 / m;
+      p_.inv_inertia[a] = 1.0 / (0.4 * m * r * r);
+      p_.mass_scale[a] = scale[a];
+    }
   }
 
  private:
-  // "SCSMENG2" (2: has_history, retention, the film-reset counter), mixed with the sizes of the
+  // "SCSMENG3" (2: has_history, retention, the film-reset counter; 3: mass_scale), mixed with the sizes of the
   // contact records: a stream written by a build whose law history has another layout is refused
   // as foreign instead of being misread.
   static constexpr std::uint64_t checkpoint_tag =
-      0x5343534d454e4732ull ^ (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
+      0x5343534d454e4733ull ^ (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
       (std::uint64_t{sizeof(WallContact<History>)} << 52);
   struct FromCheckpoint {};
   explicit Engine(FromCheckpoint) {}

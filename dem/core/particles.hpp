@@ -17,8 +17,11 @@ struct Particles {
   std::vector<Vec3> torque;            // N m, accumulated each step
   std::vector<double> radius;          // m
   std::vector<double> mass;            // kg (includes any density scaling)
-  std::vector<double> inv_mass;        // 1/kg
-  std::vector<double> inv_inertia;     // 1/(kg m^2)
+  std::vector<double> inv_mass;        // 1/kg, of the moving sphere (mass * mass_scale)
+  std::vector<double> inv_inertia;     // 1/(kg m^2), of the moving sphere (times mass_scale)
+  std::vector<double> mass_scale;      // >= 1: the sphere moves with mass * mass_scale and
+                                       // moment of inertia times the same (per-sphere mass
+                                       // scaling); 1 unscaled. inv_mass and inv_inertia include it.
   std::vector<std::int64_t> id;        // stable identifier (input order), survives sorting
 
   std::size_t size() const { return radius.size(); }
@@ -36,6 +39,7 @@ struct Particles {
     mass.push_back(m);
     inv_mass.push_back(1.0 / m);
     inv_inertia.push_back(1.0 / (0.4 * m * r * r));
+    mass_scale.push_back(1.0);
     id.push_back(static_cast<std::int64_t>(id.size()));
   }
 

@@ -37,7 +37,7 @@ std::filesystem::path cache_directory(std::string_view kind) {
 std::string consolidation_key(const RunCase& rc, const TargetStage& stage, const std::string& stage_name) {
   // Every field of Numerics is below; a new field changes the size and stops the build here until
   // it is added to the key (a field left out would let two different controls share a state).
-  static_assert(sizeof(Numerics) == 152, "Numerics changed: add the new field to consolidation_key");
+  static_assert(sizeof(Numerics) == 160, "Numerics changed: add the new field to consolidation_key");
   static_assert(std::is_trivially_copyable_v<SscmParams>);
   const Numerics& n = rc.numerics;
   const packing::SampleSpec& s = rc.sample;
@@ -50,11 +50,11 @@ std::string consolidation_key(const RunCase& rc, const TargetStage& stage, const
   key += "wall law " + hex_bytes(&rc.wall_law, sizeof rc.wall_law) + "\n";
   key += fmt::format("history retention {:.17g}\n", rc.history_retention);
   key += fmt::format(
-      "numerics safety {:.17g} time_step {} density_scaling {:.17g} damping {:.17g} rate {:.17g} auto {} I {:.17g} "
+      "numerics safety {:.17g} time_step {} density_scaling {:.17g} mass_scaling_max {:.17g} damping {:.17g} rate {:.17g} auto {} I {:.17g} "
       "floor {:.17g} unbalanced {:.17g} tolerance {:.17g} max_steps {} breakdown {:.17g} hold {} ramp {} skin {:.17g} "
       "threads {} output_every {} failure_check_every {}\n",
       n.time_step_safety, n.time_step ? fmt::format("{:.17g}", *n.time_step) : std::string("estimate"),
-      n.density_scaling, n.local_damping, n.strain_rate, n.auto_rate, n.max_inertial_number, n.auto_rate_stress_floor,
+      n.density_scaling, n.mass_scaling_max, n.local_damping, n.strain_rate, n.auto_rate, n.max_inertial_number, n.auto_rate_stress_floor,
       n.equilibrium_unbalanced_ratio, n.equilibrium_stress_tolerance, n.max_steps_per_stage,
       n.breakdown_removed_fraction, n.hold_after_removal, n.wall_ramp_steps, n.skin_fraction, n.threads,
       n.output_every, n.failure_check_every);

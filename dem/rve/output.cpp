@@ -195,6 +195,8 @@ io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, const R
       .add("auto_rate_stress_floor_MPa", rc.numerics.auto_rate_stress_floor * 1e-6)
       .add("strain_rate_per_s", rc.numerics.strain_rate)
       .add("density_scaling", rc.numerics.density_scaling)
+      .add("mass_scaling_max", rc.numerics.mass_scaling_max)
+      .add("mass_scaled_grains_final", rve.mass_scaled_grains())
       .add("final_time_step_s", st.time_step)
       .add("results", protocol_results_json(result))
       .add("stages", stage_obj);

@@ -33,6 +33,16 @@ inline constexpr Parameter time_step_s{
 /// the stable time step shorter, for nothing.
 inline constexpr Parameter density_scaling{"density_scaling", "1", 100.0, kAtLeastOne,
                                            "grain mass multiplier (quasi-static)"};
+/// Per-grain mass scaling: the time step follows the lightest grain for its contact stiffness
+/// (time_step_safety), so the grains whose own critical step is the shortest (small grains, and
+/// grains on the walls, whose contacts are twice as stiff) move with their mass and moment of
+/// inertia multiplied by up to this factor, until their critical step reaches sqrt(factor) times
+/// the shortest; the time step is then sqrt(factor) longer (rve.cpp, Rve::scale_masses). 1: none.
+/// 1.3 (issue 12, cases/lab/README.md): 12 % fewer steps on the 21.5 % uniaxial depletion; from
+/// 1.5 up the grains' inertial forces hold the unbalanced-force ratio above 1e-3 while the walls
+/// move, and every depletion stage waits to settle (2.4x the steps per stage).
+inline constexpr Parameter mass_scaling_max{"mass_scaling_max", "1", 1.3, kAtLeastOne,
+                                            "largest per-grain mass multiplier for a longer time step"};
 /// PFC local damping; 1 would cancel every unbalanced force along the motion, and nothing could move.
 inline constexpr Parameter local_damping{
     "local_damping", "1", 0.7, {0.0, 1.0, false, true}, "PFC local damping"};

@@ -21,6 +21,7 @@ struct Numerics {
   double time_step_safety = parameter::time_step_safety.default_value;  // dt = safety * critical estimate, (0, 1]
   std::optional<double> time_step;        // s, fixed time step instead (checked against the critical one)
   double density_scaling = parameter::density_scaling.default_value;  // >= 1, masses multiplied (statics unchanged)
+  double mass_scaling_max = parameter::mass_scaling_max.default_value;  // >= 1, per-grain mass factor (1: none)
   double local_damping = parameter::local_damping.default_value;      // PFC local damping, [0, 1)
   double strain_rate = parameter::strain_rate_per_s.default_value;    // 1/s, largest wall strain rate while loading
   bool auto_rate = true;                  // lower the rate so that I <= 0.8 max_inertial_number

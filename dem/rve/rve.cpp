@@ -197,12 +197,12 @@ void Rve::record(bool equilibrium) {
 // softer series value) and its shear spring: per sphere K_i = sum_c k_el (1 + 3.5 / k_r)
 // (with_shear_spring); dt_crit = min_i sqrt(2 m_i / K_i) (Gershgorin bound on the largest
 // frequency).
-double Rve::critical_time_step() const {
+std::vector<double> Rve::contact_stiffness_sums() const {
   const Particles& p = engine_->particles();
   const SscmParams& law = rc_.particle_law;
   const double shear_factor = with_shear_spring(law.k_r);
   const double wall_shear_factor = with_shear_spring(rc_.wall_law.k_r);
-  return engine_->critical_time_step(
+  return engine_->contact_stiffness_sums(
       [&](const PairContact<SscmHistory>& c) {
         const double dist = norm(p.position[c.i] - p.position[c.j]);
         const double overlap = p.radius[c.i] + p.radius[c.j] - dist - c.reference_overlap;
@@ -214,8 +214,37 @@ double Rve::critical_time_step() const {
       [&](int, const WallContact<SscmHistory>& c) { return c.stiffness * wall_shear_factor; });
 }
 
+double Rve::critical_time_step() const { return engine_->critical_time_step(contact_stiffness_sums()); }
+
+// Per-grain mass scaling (Numerics::mass_scaling_max = c > 1): with t_a = sqrt(2 m_a / K_a) each
+// grain's own critical step (K_a as in critical_time_step), every grain with t_a < sqrt(c) min t
+// moves with its mass and inertia times min(c, (sqrt(c) min t / t_a)^2), so that the critical
+// step of the whole sample becomes sqrt(c) min t. Re-evaluated with the time step, as contacts
+// stiffen; a grain without contacts moves unscaled.
+void Rve::scale_masses(const std::vector<double>& k) {
+  const double c = rc_.numerics.mass_scaling_max;
+  if (!(c > 1.0)) return;
+  const Particles& p = engine_->particles();
+  std::vector<double> own(p.size(), INFINITY);
+  double shortest = INFINITY;
+  for (std::size_t a = 0; a < p.size(); ++a)
+    if (k[a] > 0.0) shortest = std::min(shortest, own[a] = std::sqrt(2.0 * p.mass[a] / k[a]));
+  const double target = std::sqrt(c) * shortest;
+  std::vector<double> scale(p.size(), 1.0);
+  for (std::size_t a = 0; a < p.size(); ++a)
+    if (own[a] < target) scale[a] = std::min(c, (target / own[a]) * (target / own[a]));
+  engine_->set_mass_scale(scale);
+}
+
+std::int64_t Rve::mass_scaled_grains() const {
+  const std::vector<double>& s = engine_->particles().mass_scale;
+  return std::count_if(s.begin(), s.end(), [](double x) { return x > 1.0; });
+}
+
 void Rve::adapt_time_step(Status& status) {
-  const double crit = critical_time_step();
+  const std::vector<double> k = contact_stiffness_sums();
+  if (!rc_.numerics.time_step) scale_masses(k);
+  const double crit = engine_->critical_time_step(k);
   if (!std::isfinite(crit)) return;
   const double dt = engine_->time_step();
   if (rc_.numerics.time_step) {

@@ -10,7 +10,9 @@
 // - the inertial number I = eps_rate d_mean sqrt(rho / p) (rho including density scaling, p the
 //   mean stress, checked once p > 1 MPa) stays below `max_inertial_number`, else not_quasi_static;
 // - the time step stays below the critical one (elastic contact stiffness, Gershgorin bound),
-//   else unstable_time_step (fixed dt) — or dt follows safety * critical (default);
+//   else unstable_time_step (fixed dt) — or dt follows safety * critical (default), where the
+//   grains with the shortest critical steps move with their mass scaled by up to
+//   `mass_scaling_max` (the critical step then sqrt of that longer; Rve::scale_masses);
 // - removed grains stay below `breakdown_removed_fraction`, else breakdown;
 // - an equilibrium is reached within `max_steps_per_stage`, else no_equilibrium.
 // With `hold_after_removal`, a removal stops the strain-controlled walls until the state is an
@@ -103,6 +105,8 @@ class Rve {
   std::int64_t initial_grains() const { return initial_grains_; }
   /// Grains holding exactly one critical crack now (one more fails them; eq. 6).
   std::int64_t grains_with_one_critical_crack() const;
+  /// Grains that move with a scaled mass now (Numerics::mass_scaling_max).
+  std::int64_t mass_scaled_grains() const;
   /// Largest |sigma_k - target_k| over the stress-controlled axes of every equilibrium reached so
   /// far (ends of stages and of removal holds), Pa; and the same relative to |target_k|.
   double largest_stress_error() const { return largest_stress_error_; }
@@ -133,6 +137,8 @@ class Rve {
   struct FromCheckpoint {};
   Rve(const RunCase& rc, FromCheckpoint) : rc_(rc) {}
   double critical_time_step() const;
+  std::vector<double> contact_stiffness_sums() const;
+  void scale_masses(const std::vector<double>& k);  // Numerics::mass_scaling_max
   void adapt_time_step(Status& status);
   void check_failures();
   double strain_rate_now() const;

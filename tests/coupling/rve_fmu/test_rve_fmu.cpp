@@ -135,6 +135,7 @@ TEST(RveFmu, ParameterDefaultsAndRangesAreTheCaseFilesOnes) {
       {"K_IC_MPa_sqrt_m", "material", material::K_IC_MPa_sqrt_m, false},
       {"threads", "numerics", numerics::threads, true},
       {"time_step_safety", "numerics", numerics::time_step_safety, false},
+      {"mass_scaling_max", "numerics", numerics::mass_scaling_max, false},
       {"equilibrium_unbalanced_ratio", "numerics", numerics::equilibrium_unbalanced_ratio, false},
   };
   constexpr double inf = std::numeric_limits<double>::infinity();

@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "helpers.hpp"
 
@@ -48,7 +50,8 @@ struct Drift {
   double final_rel;        // (E_end - E0) / E0
 };
 
-Drift run(double friction, double dt_fraction, int steps) {
+// scale: every other sphere moves with this factor on its mass and inertia (Engine::set_mass_scale).
+Drift run(double friction, double dt_fraction, int steps, double scale = 1.0) {
   const double r_min = 8e-5, r_max = 1.2e-4, k = 1e5;
   Particles p = lattice_particles(6, r_min, r_max, 1.02, 0.5, 7);
   const double side = 6 * 2.0 * r_max * 1.02;
@@ -57,6 +60,11 @@ Drift run(double friction, double dt_fraction, int steps) {
   LinearParams pp{k, k / 2.5, 0.0, friction};
   LinearParams pw{k, 0.0, 0.0, 0.0};
   LinearEngine e(std::move(p), cube_box(0.0, side), pp, pw, settings(dt, 0.3 * r_min));
+  if (scale != 1.0) {
+    std::vector<double> s(e.particles().size(), 1.0);
+    for (std::size_t a = 0; a < s.size(); a += 2) s[a] = scale;
+    e.set_mass_scale(s);
+  }
   const double e0 = total_energy(e);
   Drift d{0.0, 0.0, 0.0, 0.0};
   int samples = 0;
@@ -78,6 +86,14 @@ TEST(EnergyBalance, ConservedWithoutDampingOrFriction) {
   // small part of the energy sits in contacts at any time; the Verlet error does not grow:
   // 2e-4 bounds it (measured ~2e-5).
   const Drift d = run(0.0, 0.05, 20000);
+  EXPECT_NEAR(d.max_rel_error, 0.0, 2e-4);
+}
+
+// With every other sphere moving with 3x its mass and inertia, the energy of the spheres as they
+// move (kinetic energy with the scaled masses) is conserved as well as without scaling.
+TEST(EnergyBalance, ConservedWithScaledMasses) {
+  const Drift d = run(0.0, 0.05, 20000, 3.0);
+  std::printf("scaled masses: largest relative energy error %.3g\n", d.max_rel_error);
   EXPECT_NEAR(d.max_rel_error, 0.0, 2e-4);
 }
 

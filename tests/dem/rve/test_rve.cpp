@@ -8,12 +8,15 @@
 //   stresses follow the removal;
 // - with hold_after_removal the axial walls stand still after a removal until equilibrium;
 // - with wall_ramp_steps a strain-controlled wall starts from rest, changes speed by no more than
-//   its ramp's acceleration allows, and comes to rest on its target (without: full speed at once).
+//   its ramp's acceleration allows, and comes to rest on its target (without: full speed at once);
+// - with mass_scaling_max = c the grains with the shortest critical steps move with masses scaled
+//   by at most c, and the time step is sqrt(c) longer.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include "dem/rve/protocol.hpp"
@@ -38,6 +41,33 @@ TEST(RveControl, EquilibriumMeetsTheStatedCriteria) {
   EXPECT_LT(s.unbalanced_force_ratio, rc.numerics.equilibrium_unbalanced_ratio);
   EXPECT_GT(s.volumetric_strain, 0.0);  // it compacted
   EXPECT_LT(s.inertial_number, rc.numerics.max_inertial_number);
+}
+
+TEST(RveControl, MassScalingLengthensTheTimeStepBySqrtOfItsCap) {
+  const auto consolidate = [](double cap) {
+    RunCase rc = small_case(3, 1.0);
+    rc.numerics.mass_scaling_max = cap;
+    auto rve = std::make_unique<Rve>(rc);
+    EXPECT_EQ(rve->drive(hydrostatic(10e6), "to 10 MPa"), Status::ok);
+    return rve;
+  };
+  const auto plain = consolidate(1.0), scaled = consolidate(2.0);
+  EXPECT_EQ(plain->mass_scaled_grains(), 0);
+  const std::vector<double>& s = scaled->engine().particles().mass_scale;
+  EXPECT_GT(scaled->mass_scaled_grains(), 0);
+  EXPECT_LT(scaled->mass_scaled_grains(), static_cast<std::int64_t>(s.size()));  // the shortest steps only
+  for (double x : s) {
+    EXPECT_GE(x, 1.0);
+    EXPECT_LE(x, 2.0);
+  }
+  // The same stress state, so nearly the same contact stiffnesses: the time step is sqrt(2) longer
+  // up to the difference of the two states (measured 1.41), and fewer steps reach it.
+  const double ratio = scaled->state().time_step / plain->state().time_step;
+  std::printf("time step ratio %.4f, steps %lld / %lld, scaled grains %lld of %zu\n", ratio,
+              static_cast<long long>(scaled->state().steps), static_cast<long long>(plain->state().steps),
+              static_cast<long long>(scaled->mass_scaled_grains()), s.size());
+  EXPECT_NEAR(ratio, std::sqrt(2.0), 0.05 * std::sqrt(2.0));
+  EXPECT_LT(scaled->state().steps, plain->state().steps);
 }
 
 TEST(RveControl, TimeStepAboveCriticalIsReported) {
