@@ -24,7 +24,8 @@
 // 1e-10 to 1e-8 of F short of the 1e-15 tolerance (counted in session 10; Halley's method stops
 // after one step in only 5 % of that run's solves, cases/bench/b1/README.md). The engine's pair
 // loop calls evaluate_block, which solves the films of two contacts at once in the lanes of a
-// 2-wide vector (solve_clay_pair), bitwise as evaluate does (session 11, same README).
+// 2-wide vector (solve_clay_pair), bitwise as evaluate does (session 11, same README), and takes
+// the first stage and the incremental shear springs two at a time too (fourth pass, same README).
 //   Shear:  spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n, in the form the
 //           parameters choose (shear_spring.hpp, ShearForm): the total elongation (F_t = -k_s s) or
 //           PFC's incremental force (F_t += -k_s v_t dt, the default), optionally scaled down when
@@ -71,9 +72,12 @@ struct SscmLaw {
 
   /// Initial contact area A_ini = pi (R_r min(R1, R2))^2, m^2. Radii in m; radius_j = 0 is a wall,
   /// for which the particle's own radius is used: A_ini = pi (R_r R1)^2.
-  static double contact_area(const Params& p, double radius_i, double radius_j) {
-    const double r = radius_j > 0.0 ? std::min(radius_i, radius_j) : radius_i;
-    const double a = p.R_r * r;
+  /// Written once for double and for the two lanes of a Double2 (evaluate_block).
+  template <class Real>
+  static Real contact_area(const Params& p, Real radius_i, Real radius_j) {
+    const Real smaller = radius_j < radius_i ? radius_j : radius_i;  // std::min(radius_i, radius_j)
+    const Real r = radius_j > 0.0 ? smaller : radius_i;
+    const Real a = p.R_r * r;
     return std::numbers::pi * a * a;
   }
 
@@ -82,7 +86,8 @@ struct SscmLaw {
   /// L = R1. On the linear branch this is exact (the mirrored pair sees twice the wall overlap over
   /// twice the length); beyond delta_c and in the clay film the wall applies the pair law per unit
   /// of wall overlap, a convention rather than an identity.
-  static double contact_length(double radius_i, double radius_j) {
+  template <class Real>  // double, or Double2 as contact_area
+  static Real contact_length(Real radius_i, Real radius_j) {
     return radius_j > 0.0 ? radius_i + radius_j : radius_i;
   }
 
@@ -109,8 +114,17 @@ struct SscmLaw {
   /// Exact integral of eq. 1 from 0 to d_el, N; 0 for d_el <= 0 (no tension).
   static double elastic_force(const Params& p, const ElasticColumn& c, double elastic_overlap) {
     if (!(elastic_overlap > 0.0)) return 0.0;
-    const double beyond = std::max(0.0, elastic_overlap - p.delta_c);
-    return c.modulus_over_length * (c.area * elastic_overlap + 0.5 * p.C_el * beyond * beyond);
+    return compressed_elastic_force(p, c.area, c.modulus_over_length, elastic_overlap);
+  }
+  /// Its value for d_el > 0 (m), from A_ini (m^2) and E_g / L (Pa/m), written once for double and
+  /// for the two lanes of a Double2 (evaluate_block).
+  template <class Real>
+  [[gnu::always_inline]] static Real compressed_elastic_force(const Params& p, Real area,
+                                                              Real modulus_over_length,
+                                                              Real elastic_overlap) {
+    const Real excess = elastic_overlap - p.delta_c;
+    const Real beyond = excess > 0.0 ? excess : Real{};  // std::max(0.0, excess)
+    return modulus_over_length * (area * elastic_overlap + 0.5 * p.C_el * beyond * beyond);
   }
   /// The same with A_ini (m^2) and L (m) given.
   static double elastic_force(const Params& p, double area, double length, double elastic_overlap) {
@@ -215,20 +229,47 @@ struct SscmLaw {
   /// block, two at a time (solve_clay_pair), so that the chains of two contacts go in step and
   /// those of the next pairs overlap them in the processor. Measured on B1-SSCM
   /// (cases/bench/b1/README.md, session 11): the stages alone, 1.00-1.06x; with solve_clay_pair,
-  /// a further 1.05-1.08x.
+  /// a further 1.05-1.08x. The first stage's elastic columns and trial forces (E_g / L) and the
+  /// shear springs of the incremental forms (finish_shear_pair: k_el / k_r, the rotation's root and
+  /// the Coulomb cap) go two at a time as well, the springs last, after every normal force is
+  /// known. In the two lanes the cap is a select, not a branch: a quarter of B1-SSCM's springs
+  /// slide, in no pattern a predictor learns, and a mispredicted cap at the end of a contact's chain
+  /// of divisions threw away the work begun on the next ones (fourth pass, same README: B1-SSCM
+  /// 1.06x, the first stage about 1.01x more).
   static constexpr std::size_t block_size = 64;
   static void evaluate_block(const Params& p, std::span<const ContactGeometry> g, std::span<const History* const> h,
                              std::span<ContactResult<History>> out) {
     std::array<ElasticColumn, block_size> column;
     std::array<double, block_size> trial_force;
     std::array<std::uint8_t, block_size> virgin;  // indices of the contacts on the virgin curve
-    std::size_t n_virgin = 0;
+    std::array<std::uint8_t, block_size> touching;     // indices of the contacts that carry a force
+    std::array<double, block_size> elastic_stiffness;  // N/m, k_el of those (for the shear springs)
+    std::size_t n_virgin = 0, n_touching = 0;
+    // The elastic columns and trial forces two at a time (an odd last contact fills both lanes).
+    // Contacts that turn out not to touch discard theirs.
+    for (std::size_t k = 0; k < g.size(); k += 2) {
+      const std::size_t b = std::min(k + 1, g.size() - 1);
+      const Double2 radius_i{g[k].radius_i, g[b].radius_i}, radius_j{g[k].radius_j, g[b].radius_j};
+      const Double2 area = contact_area(p, radius_i, radius_j);
+      const Double2 modulus_over_length = p.E_g / contact_length(radius_i, radius_j);
+      const Double2 elastic_overlap = Double2{g[k].overlap, g[b].overlap} -
+                                      Double2{h[k]->clay_thickness_change, h[b]->clay_thickness_change};
+      const Double2 trial = compressed_elastic_force(p, area, modulus_over_length, elastic_overlap);
+      // k + 1 < block_size even when b = k: an odd count is below block_size (even).
+      column[k] = {area[0], modulus_over_length[0]};
+      column[k + 1] = {area[1], modulus_over_length[1]};
+      trial_force[k] = trial[0];
+      trial_force[k + 1] = trial[1];
+    }
     for (std::size_t k = 0; k < g.size(); ++k) {
-      switch (begin_evaluation(p, g[k], *h[k], out[k], column[k], trial_force[k])) {
-        case Stage::done: break;
-        case Stage::elastic: finish_elastic(p, g[k], *h[k], column[k], trial_force[k], out[k]); break;
+      switch (classify(p, g[k], *h[k], trial_force[k], out[k])) {
+        case Stage::done: continue;
+        case Stage::elastic:
+          elastic_stiffness[k] = finish_elastic_normal(p, g[k], *h[k], column[k], trial_force[k], out[k]);
+          break;
         case Stage::virgin: virgin[n_virgin++] = static_cast<std::uint8_t>(k); break;
       }
+      touching[n_touching++] = static_cast<std::uint8_t>(k);
     }
     std::array<ClaySolution, block_size> clay;
     const auto solve_one = [&](std::size_t v) {
@@ -254,7 +295,20 @@ struct SscmLaw {
     if (pair_start < n_virgin) solve_one(pair_start);  // an odd one out
     for (std::size_t v = 0; v < n_virgin; ++v) {
       const std::size_t k = virgin[v];
-      finish_virgin(p, g[k], *h[k], column[k], clay[v], out[k]);
+      elastic_stiffness[k] = finish_virgin_normal(p, g[k], column[k], clay[v], out[k]);
+    }
+    // The shear springs last, those of the incremental forms two at a time (finish_shear_pair).
+    std::size_t shear_start = 0;
+    if (p.mu > 0.0 && p.shear_form != ShearForm::total) {
+      for (; shear_start + 1 < n_touching; shear_start += 2) {
+        const std::size_t a = touching[shear_start], b = touching[shear_start + 1];
+        finish_shear_pair(p, g[a], g[b], *h[a], *h[b], Double2{elastic_stiffness[a], elastic_stiffness[b]},
+                          Double2{out[a].normal_force, out[b].normal_force}, out[a], out[b]);
+      }
+    }
+    for (; shear_start < n_touching; ++shear_start) {
+      const std::size_t k = touching[shear_start];
+      finish_shear(p, g[k], *h[k], elastic_stiffness[k], out[k].normal_force, out[k]);
     }
   }
 
@@ -275,6 +329,26 @@ struct SscmLaw {
   [[gnu::always_inline]] static Stage begin_evaluation(const Params& p, const ContactGeometry& g, const History& h,
                                                        ContactResult<History>& out, ElasticColumn& column,
                                                        double& trial_force) {
+    if (!begin_result(g, h, out)) return Stage::done;
+    column = elastic_column(p, g.radius_i, g.radius_j);
+    trial_force = elastic_force(p, column, g.overlap - h.clay_thickness_change);
+    return stage_at(p, h, trial_force);
+  }
+  /// begin_evaluation with the trial force (N) taken beforehand, as compressed_elastic_force of the
+  /// elastic overlap: not read when the grains have backed off (done).
+  [[gnu::always_inline]] static Stage classify(const Params& p, const ContactGeometry& g, const History& h,
+                                               double trial_force, ContactResult<History>& out) {
+    if (!begin_result(g, h, out)) return Stage::done;
+    return stage_at(p, h, trial_force);
+  }
+  /// On the virgin curve when the film is on and the trial force exceeds the largest carried.
+  [[gnu::always_inline]] static Stage stage_at(const Params& p, const History& h, double trial_force) {
+    return p.T_c > 0.0 && trial_force > h.max_normal_force ? Stage::virgin : Stage::elastic;
+  }
+  /// The result's history; whether the grains touch the film (elastic overlap > 0). When they do
+  /// not, out is the whole result.
+  [[gnu::always_inline]] static bool begin_result(const ContactGeometry& g, const History& h,
+                                                  ContactResult<History>& out) {
     out.history = h;
     // Every field of the result written as a scalar, the carried-over flag too: GCC 12 then keeps
     // the whole result in registers. With one byte only block-copied it keeps the result in memory,
@@ -291,29 +365,43 @@ struct SscmLaw {
       out.tangential_force = Vec3{};
       out.history.shear_displacement = Vec3{};
       out.history.shear_stiffness = 0.0;
-      return Stage::done;
+      return false;
     }
-    column = elastic_column(p, g.radius_i, g.radius_j);
-    trial_force = elastic_force(p, column, elastic_overlap);
-    return p.T_c > 0.0 && trial_force > h.max_normal_force ? Stage::virgin : Stage::elastic;
+    return true;
   }
 
   /// The film stays locked: the contact unloads or reloads elastically at the trial force.
   [[gnu::always_inline]] static void finish_elastic(const Params& p, const ContactGeometry& g, const History& h,
                                                     const ElasticColumn& column, double normal_force,
                                                     ContactResult<History>& out) {
+    const double k_el = finish_elastic_normal(p, g, h, column, normal_force, out);
+    finish_shear(p, g, h, k_el, normal_force, out);
+  }
+  /// Its normal part; returns k_el (N/m) for the shear spring.
+  [[gnu::always_inline]] static double finish_elastic_normal(const Params& p, const ContactGeometry& g,
+                                                             const History& h, const ElasticColumn& column,
+                                                             double normal_force,
+                                                             ContactResult<History>& out) {
     const double elastic_overlap = g.overlap - h.clay_thickness_change;
     const double k_el = elastic_stiffness(p, column, elastic_overlap);
     out.history.max_normal_force = std::max(h.max_normal_force, normal_force);  // and so the crack
     out.normal_force = normal_force;
     out.normal_stiffness = k_el;
-    finish_shear(p, g, h, k_el, normal_force, out);
+    return k_el;
   }
 
   /// The virgin curve with the film solved: the force, the series stiffness and the new film.
   [[gnu::always_inline]] static void finish_virgin(const Params& p, const ContactGeometry& g, const History& h,
                                                    const ElasticColumn& column, const ClaySolution& clay,
                                                    ContactResult<History>& out) {
+    const double k_el = finish_virgin_normal(p, g, column, clay, out);  // before out.normal_force is read
+    finish_shear(p, g, h, k_el, out.normal_force, out);
+  }
+  /// Its normal part; returns k_el (N/m) for the shear spring.
+  [[gnu::always_inline]] static double finish_virgin_normal(const Params& p, const ContactGeometry& g,
+                                                            const ElasticColumn& column,
+                                                            const ClaySolution& clay,
+                                                            ContactResult<History>& out) {
     const double elastic_overlap = g.overlap - clay.thickness_change;
     const double normal_force = elastic_force(p, column, elastic_overlap);
     const double k_el = elastic_stiffness(p, column, elastic_overlap);
@@ -328,7 +416,7 @@ struct SscmLaw {
     out.history.max_normal_force = clay.force;
     out.normal_force = normal_force;
     out.normal_stiffness = k_el * film_force_scale / (film_force_scale + k_el * (p.gamma * p.T_c));
-    finish_shear(p, g, h, k_el, normal_force, out);
+    return k_el;
   }
 
   /// The shear spring with the Coulomb cap (shear_spring.hpp), stiffness k_el / k_r (N/m).
@@ -349,6 +437,25 @@ struct SscmLaw {
     out.tangential_force = shear.force;
     out.history.shear_displacement = shear.shear_displacement;
     out.history.shear_stiffness = shear_stiffness;
+  }
+  /// finish_shear for two contacts a and b, bitwise lane by lane (incremental_shear_spring_pair):
+  /// k_el (N/m) and the normal force (N) per lane. Precondition: mu > 0 and an incremental form.
+  [[gnu::always_inline]] static void finish_shear_pair(const Params& p, const ContactGeometry& ga,
+                                                       const ContactGeometry& gb, const History& ha,
+                                                       const History& hb, Double2 k_el, Double2 normal_force,
+                                                       ContactResult<History>& out_a,
+                                                       ContactResult<History>& out_b) {
+    const Double2 shear_stiffness = k_el / p.k_r;
+    ShearSpringStep shear_a, shear_b;
+    incremental_shear_spring_pair(ga, gb, ha.shear_displacement, hb.shear_displacement,
+                                  Double2{ha.shear_stiffness, hb.shear_stiffness}, shear_stiffness,
+                                  p.mu * normal_force, p.shear_form, shear_a, shear_b);
+    out_a.tangential_force = shear_a.force;
+    out_a.history.shear_displacement = shear_a.shear_displacement;
+    out_a.history.shear_stiffness = shear_stiffness[0];
+    out_b.tangential_force = shear_b.force;
+    out_b.history.shear_displacement = shear_b.shear_displacement;
+    out_b.history.shear_stiffness = shear_stiffness[1];
   }
 
   /// Inverse of elastic_force: the elastic overlap (m) carrying normal force F >= 0 (N), and the

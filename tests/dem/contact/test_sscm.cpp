@@ -718,7 +718,8 @@ TEST(SscmParameters, PaperUnitsViolationIsDataInTable1Terms) {
 // invariant, so the comparison is exact. Random load paths cover both and the fallbacks: quasi-
 // static loading (relative force increments of 1e-9 to 1e-4: the two-lane path), jumps (std::log1p
 // beyond the series), virgin solves beyond delta_c (counted), unloading, parting (no force), walls, a sliding
-// and a rotating contact plane, the three shear forms, and blocks of odd and full size.
+// and a rotating contact plane, the three shear forms (the incremental ones in two lanes, sliding and
+// sticking: both counted), and blocks of odd and full size.
 TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
   constexpr std::size_t block = SscmLaw::block_size;
   std::mt19937_64 rng(12);
@@ -733,6 +734,7 @@ TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
       std::array<Result, block> r_block;
       std::array<double, block> angle{};
       int virgin_beyond_delta_c = 0;
+      int sliding = 0, sticking = 0;  // evaluations with the shear spring on the Coulomb cone, and off it
       for (std::size_t k = 0; k < n; ++k) {
         g[k] = pair_geometry(0.0, {}, 1e-8, (0.6 + 0.8 * unit(rng)) * kRadius,
                              k % 5 == 0 ? 0.0 : (0.6 + 0.8 * unit(rng)) * kRadius);
@@ -782,6 +784,12 @@ TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
           if (r.history.clay_thickness_change > h_scalar[k].clay_thickness_change &&
               g[k].overlap - r.history.clay_thickness_change > p.delta_c)
             ++virgin_beyond_delta_c;
+          // On the cone |F_t| = mu F_n to a few roundings; |F_t| below it by more is sticking.
+          const double cap = p.mu * r.normal_force, shear = norm(r.tangential_force);
+          if (std::abs(shear - cap) <= 1e-12 * cap)
+            ++sliding;
+          else if (shear < cap)
+            ++sticking;
           h_scalar[k] = r.history;
           h_block[k] = r_block[c].history;
         }
@@ -790,6 +798,9 @@ TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
       // on both branches of eq. 1.
       for (std::size_t k = 0; k < n; ++k) EXPECT_GT(h_scalar[k].clay_thickness_change, 0.0) << "contact " << k;
       EXPECT_GT(virgin_beyond_delta_c, 100);
+      // Both sides of the Coulomb cap (a select in the two lanes of the incremental forms).
+      EXPECT_GT(sliding, 1000);
+      EXPECT_GT(sticking, 1000);
     }
   }
 }
