@@ -23,11 +23,14 @@ add_compile_options(-fno-math-errno)
 # No source-tree path in a binary: __FILE__ (PETSc's error macros, assertions) relative to the
 # repository root, so a build runs the same wherever it and the sources lie.
 add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
+# No fused multiply-adds: GCC would contract the SSCM law's scalar and two-lane paths
+# (dem/core/double2.hpp) differently, and their results must agree bitwise (test_sscm's
+# SscmBlock.EvaluateBlockIsEvaluateBitwise fails with contraction on, checked with -march=native).
+# Plain x86-64 has no FMA, so this changes nothing there; it matters with SSCM_NATIVE and on targets
+# where FMA is part of the base instruction set (aarch64).
+add_compile_options(-ffp-contract=off)
 if(SSCM_NATIVE)
-  # No fused multiply-adds: GCC would contract the SSCM law's scalar and two-lane paths
-  # (dem/core/double2.hpp) differently, and their results must agree bitwise (test_sscm's
-  # SscmBlock.EvaluateBlockIsEvaluateBitwise fails with contraction on).
-  add_compile_options(-march=native -ffp-contract=off)
+  add_compile_options(-march=native)
 endif()
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)

@@ -313,9 +313,10 @@ struct SscmLaw {
   }
 
  private:
-  // evaluate in stages, so that evaluate_block can run the film solves of many contacts side by
-  // side between the first and the last: begin_evaluation, then finish_elastic, or the film solve
-  // and finish_virgin. evaluate and evaluate_block run the same operations in the same order, so
+  // evaluate in stages, so that evaluate_block can run the film solves and the shear springs of
+  // many contacts side by side: begin_result and classify (stage_at), then finish_elastic_normal,
+  // or the film solve and finish_virgin_normal, then finish_shear (finish_shear_pair, two
+  // contacts at once). evaluate and evaluate_block run the same operations in the same order, so
   // a contact's result does not depend on which one took it.
   enum class Stage { done, elastic, virgin };
   /// The film solve's result (solve_clay_thickness_change).

@@ -152,6 +152,8 @@ class Engine {
     if (settings_.local_damping < 0.0 || settings_.local_damping >= 1.0)
       throw std::invalid_argument("local_damping must be in [0, 1)");
     if (settings_.threads < 1) throw std::invalid_argument("threads must be >= 1");
+    if (p_.mass_scale.size() != p_.size())
+      throw std::invalid_argument("particles: one mass_scale per sphere (Particles::add sets 1)");
     if (!(settings_.density_scaling >= 1.0)) throw std::invalid_argument("density_scaling must be >= 1");
     if (!(settings_.history_retention >= 0.0)) throw std::invalid_argument("history_retention must be >= 0 m");
     if (settings_.history_retention > settings_.skin) {
@@ -458,6 +460,7 @@ class Engine {
 
   /// The bound from each sphere's summed contact stiffness k (N/m, as contact_stiffness_sums).
   double critical_time_step(const std::vector<double>& k) const {
+    if (k.size() != p_.size()) throw std::invalid_argument("critical_time_step: one stiffness per sphere");
     double dt = INFINITY;
     for (std::size_t a = 0; a < p_.size(); ++a)
       if (k[a] > 0.0) dt = std::min(dt, std::sqrt(2.0 * (p_.mass[a] * p_.mass_scale[a]) / k[a]));
@@ -483,7 +486,8 @@ class Engine {
   /// Per-sphere mass scaling (quasi-static runs): sphere a moves with its mass and moment of
   /// inertia times scale[a] >= 1 from now on (indexed like particles()). Forces, the laws'
   /// effective masses and the body forces keep the sphere's own mass. A sphere whose scale is
-  /// unchanged keeps its inverse mass and inertia bitwise; velocities are kept.
+  /// unchanged keeps its inverse mass and inertia bitwise (one set back to 1 gets 1 / m, which
+  /// may differ from its first inverse by an ulp); velocities are kept.
   void set_mass_scale(std::span<const double> scale) {
     if (scale.size() != p_.size()) throw std::invalid_argument("set_mass_scale: one scale per sphere");
     for (double s : scale)

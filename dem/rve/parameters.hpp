@@ -41,7 +41,12 @@ inline constexpr Parameter density_scaling{"density_scaling", "1", 100.0, kAtLea
 /// 1.3 (issue 12, cases/lab/README.md): 12 % fewer steps on the 21.5 % uniaxial depletion; from
 /// 1.5 up the grains' inertial forces hold the unbalanced-force ratio above 1e-3 while the walls
 /// move, and every depletion stage waits to settle (2.4x the steps per stage).
-inline constexpr Parameter mass_scaling_max{"mass_scaling_max", "1", 1.3, kAtLeastOne,
+/// At most 4: a grain that touches nothing at a re-evaluation moves unscaled until the next one,
+/// and a contact it makes meanwhile sees a step sqrt(c) times nearer its own limit. For the same
+/// reason the factor used is at most 1 / time_step_safety^2, so that the step stays within the
+/// lightest grain's own bound (no scaling at time_step_safety = 1; at the default 0.35 the bound is
+/// 8.2). Ignored with a fixed time step (time_step_s).
+inline constexpr Parameter mass_scaling_max{"mass_scaling_max", "1", 1.3, {1.0, 4.0, false, false},
                                             "largest per-grain mass multiplier for a longer time step"};
 /// PFC local damping; 1 would cancel every unbalanced force along the motion, and nothing could move.
 inline constexpr Parameter local_damping{

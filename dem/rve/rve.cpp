@@ -195,8 +195,8 @@ void Rve::record(bool equilibrium) {
 
 // Critical time step with the stiffness a contact has on unloading (elastic k_el, never the
 // softer series value) and its shear spring: per sphere K_i = sum_c k_el (1 + 3.5 / k_r)
-// (with_shear_spring); dt_crit = min_i sqrt(2 m_i / K_i) (Gershgorin bound on the largest
-// frequency).
+// (with_shear_spring); dt_crit = min_i sqrt(2 m_i s_i / K_i) (Gershgorin bound on the largest
+// frequency), s_i the sphere's mass scale (scale_masses).
 std::vector<double> Rve::contact_stiffness_sums() const {
   const Particles& p = engine_->particles();
   const SscmParams& law = rc_.particle_law;
@@ -216,19 +216,34 @@ std::vector<double> Rve::contact_stiffness_sums() const {
 
 double Rve::critical_time_step() const { return engine_->critical_time_step(contact_stiffness_sums()); }
 
+// The cap scale_masses uses: mass_scaling_max, at most 1 / time_step_safety^2 (so that the step,
+// safety * sqrt(c) min t, stays within the lightest grain's own bound), and 1 (none) with a fixed
+// time step.
+static double mass_scaling_used(const Numerics& n) {
+  if (n.time_step) return 1.0;
+  return std::min(n.mass_scaling_max, 1.0 / (n.time_step_safety * n.time_step_safety));
+}
+
 // Per-grain mass scaling (Numerics::mass_scaling_max = c > 1): with t_a = sqrt(2 m_a / K_a) each
 // grain's own critical step (K_a as in critical_time_step), every grain with t_a < sqrt(c) min t
 // moves with its mass and inertia times min(c, (sqrt(c) min t / t_a)^2), so that the critical
 // step of the whole sample becomes sqrt(c) min t. Re-evaluated with the time step, as contacts
-// stiffen; a grain without contacts moves unscaled.
+// stiffen; a grain without contacts moves unscaled. With c = 1 or a fixed time step no grain is
+// scaled, also in a state restored from a run that scaled them.
 void Rve::scale_masses(const std::vector<double>& k) {
-  const double c = rc_.numerics.mass_scaling_max;
-  if (!(c > 1.0)) return;
+  const double c = mass_scaling_used(rc_.numerics);
   const Particles& p = engine_->particles();
+  if (!(c > 1.0)) {
+    if (mass_scaled_grains() > 0) engine_->set_mass_scale(std::vector<double>(p.size(), 1.0));
+    return;
+  }
   std::vector<double> own(p.size(), INFINITY);
   double shortest = INFINITY;
   for (std::size_t a = 0; a < p.size(); ++a)
-    if (k[a] > 0.0) shortest = std::min(shortest, own[a] = std::sqrt(2.0 * p.mass[a] / k[a]));
+    if (k[a] > 0.0) {
+      own[a] = std::sqrt(2.0 * p.mass[a] / k[a]);
+      shortest = std::min(shortest, own[a]);
+    }
   const double target = std::sqrt(c) * shortest;
   std::vector<double> scale(p.size(), 1.0);
   for (std::size_t a = 0; a < p.size(); ++a)
@@ -243,7 +258,7 @@ std::int64_t Rve::mass_scaled_grains() const {
 
 void Rve::adapt_time_step(Status& status) {
   const std::vector<double> k = contact_stiffness_sums();
-  if (!rc_.numerics.time_step) scale_masses(k);
+  scale_masses(k);
   const double crit = engine_->critical_time_step(k);
   if (!std::isfinite(crit)) return;
   const double dt = engine_->time_step();
@@ -699,6 +714,9 @@ std::unique_ptr<Rve> Rve::restore(const RunCase& rc, std::span<const std::byte> 
   v->removal_hold_steps_ = r.get<std::int64_t>();
   r.expect_tag(rve_tag, "the end of an RVE checkpoint");
   if (!r.at_end()) throw std::runtime_error("RVE checkpoint: trailing bytes");
+  // A state saved with mass scaling, restored into a case without it (or with a fixed time step):
+  // its grains move with their own masses from the first step, before any check of the step.
+  if (!(mass_scaling_used(rc.numerics) > 1.0)) v->scale_masses({});
   return v;
 }
 

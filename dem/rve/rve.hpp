@@ -7,8 +7,9 @@
 // equilibrium: every stress-controlled axis within `equilibrium_stress_tolerance` of its target,
 // every strain-controlled axis at its target, and the unbalanced-force ratio (mean |net force| /
 // mean |contact force|) below `equilibrium_unbalanced_ratio`. While it runs it checks:
-// - the inertial number I = eps_rate d_mean sqrt(rho / p) (rho including density scaling, p the
-//   mean stress, checked once p > 1 MPa) stays below `max_inertial_number`, else not_quasi_static;
+// - the inertial number I = eps_rate d_mean sqrt(rho / p) (rho including density scaling but not
+//   the per-grain mass scaling, p the mean stress, checked once p > 1 MPa) stays below
+//   `max_inertial_number`, else not_quasi_static;
 // - the time step stays below the critical one (elastic contact stiffness, Gershgorin bound),
 //   else unstable_time_step (fixed dt) — or dt follows safety * critical (default), where the
 //   grains with the shortest critical steps move with their mass scaled by up to

@@ -315,6 +315,16 @@ TEST(RunCaseParse, WallRampSteps) {
                          "numerics.wall_ramp_steps", "-5");
 }
 
+// Per-grain mass scaling (issue 12): 1.3 by default, within [1, 4].
+TEST(RunCaseParse, MassScalingMax) {
+  EXPECT_EQ(parse(std::string(kValid)).numerics.mass_scaling_max, 1.3);
+  EXPECT_EQ(parse(replaced("[protocol]", "[numerics]\nmass_scaling_max = 1\n[protocol]")).numerics.mass_scaling_max, 1.0);
+  expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nmass_scaling_max = 5\n[protocol]")),
+                         "numerics.mass_scaling_max", "5");
+  expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nmass_scaling_max = 0.9\n[protocol]")),
+                         "numerics.mass_scaling_max", "0.9");
+}
+
 // The wall-speed rule's stress floor (issue 12): 0.5 MPa by default, in Pa inside; a floor of
 // zero would give an unloaded sample no speed at all, and is refused.
 TEST(RunCaseParse, AutoRateStressFloor) {

@@ -786,7 +786,7 @@ TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
             ++virgin_beyond_delta_c;
           // On the cone |F_t| = mu F_n to a few roundings; |F_t| below it by more is sticking.
           const double cap = p.mu * r.normal_force, shear = norm(r.tangential_force);
-          if (std::abs(shear - cap) <= 1e-12 * cap)
+          if (cap > 0.0 && std::abs(shear - cap) <= 1e-12 * cap)
             ++sliding;
           else if (shear < cap)
             ++sticking;
@@ -798,8 +798,9 @@ TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
       // on both branches of eq. 1.
       for (std::size_t k = 0; k < n; ++k) EXPECT_GT(h_scalar[k].clay_thickness_change, 0.0) << "contact " << k;
       EXPECT_GT(virgin_beyond_delta_c, 100);
-      // Both sides of the Coulomb cap (a select in the two lanes of the incremental forms).
-      EXPECT_GT(sliding, 1000);
+      // Both sides of the Coulomb cap (a select in the two lanes of the incremental forms); sliding
+      // counts only contacts with a normal force (measured 543-996 per form).
+      EXPECT_GT(sliding, 300);
       EXPECT_GT(sticking, 1000);
     }
   }

@@ -4,7 +4,8 @@
 // - under gravity alone it accelerates at g / s (velocity Verlet is exact for a constant force);
 // - the critical step bound sqrt(2 s m / K) grows as sqrt(s);
 // - scale 1 leaves the inverse mass and inertia bitwise as they were, and a checkpoint, a
-//   removal and the spatial sort keep each sphere's scale with it;
+//   removal and a reordering (Particles::permute, as the spatial sort does) keep each sphere's
+//   scale with it;
 // - energy conservation with scaled spheres is in test_energy.cpp.
 #include <gtest/gtest.h>
 
@@ -106,6 +107,14 @@ TEST(MassScale, UnitScaleIsBitwiseAndTheScaleTravelsWithItsSphere) {
   ASSERT_EQ(copy.particles().size(), 2u);
   for (std::size_t a = 0; a < 2; ++a)
     EXPECT_EQ(copy.particles().mass_scale[a], 1.0 + static_cast<double>(copy.particles().id[a]));
+}
+
+TEST(MassScale, PermuteKeepsTheScaleWithItsSphere) {
+  Particles p;
+  for (int k = 0; k < 3; ++k) p.add({1e-3 * k, 0.0, 0.0}, 1e-4 * (k + 1), 2650.0);
+  p.mass_scale = {1.0, 2.0, 3.0};
+  p.permute({2, 0, 1});
+  for (std::size_t a = 0; a < 3; ++a) EXPECT_EQ(p.mass_scale[a], 1.0 + static_cast<double>(p.id[a]));
 }
 
 TEST(MassScale, RejectsAScaleBelowOneOrOfTheWrongLength) {

@@ -74,6 +74,27 @@ TEST(RveCheckpoint, RestoredStateContinuesBitwise) {
   EXPECT_GT(max_crack, 0.0);
 }
 
+// A state saved while grains moved with scaled masses, restored into a case without mass scaling
+// or with a fixed time step: every grain moves with its own mass again.
+TEST(RveCheckpoint, RestoredIntoACaseWithoutMassScalingMovesUnscaled) {
+  RunCase scaled = small_case(5, 0.3);
+  scaled.numerics.mass_scaling_max = 2.0;
+  Rve a(scaled);
+  ASSERT_EQ(a.drive(stage(8e6, 12e6, false), "in situ"), Status::ok);
+  ASSERT_GT(a.mass_scaled_grains(), 0);
+  const std::vector<std::byte> saved = a.save_state();
+  EXPECT_GT(Rve::restore(scaled, saved)->mass_scaled_grains(), 0);
+  RunCase off = scaled;
+  off.numerics.mass_scaling_max = 1.0;
+  EXPECT_EQ(Rve::restore(off, saved)->mass_scaled_grains(), 0);
+  RunCase fixed = scaled;
+  fixed.numerics.time_step = 0.5 * a.state().time_step;
+  const auto f = Rve::restore(fixed, saved);
+  EXPECT_EQ(f->mass_scaled_grains(), 0);
+  for (std::size_t k = 0; k < f->engine().particles().size(); ++k)
+    ASSERT_NEAR(f->engine().particles().inv_mass[k] * f->engine().particles().mass[k], 1.0, 1e-15) << "grain " << k;
+}
+
 TEST(RveCheckpoint, SaveOfARestoredStateGivesTheSameBytes) {
   const RunCase rc = small_case(5, 0.3);
   Rve a(rc);
