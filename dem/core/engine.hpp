@@ -494,9 +494,9 @@ class Engine {
       if (!(s >= 1.0) || !std::isfinite(s)) throw std::invalid_argument("set_mass_scale: a scale must be finite and >= 1");
     for (std::size_t a = 0; a < p_.size(); ++a) {
       if (scale[a] == p_.mass_scale[a]) continue;
-      const double m = p_.mass[a] * scale[a], r = p_.radius[a];
+      const double m = p_.mass[a] * scale[a];
       p_.inv_mass[a] = 1.0 / m;
-      p_.inv_inertia[a] = 1.0 / (0.4 * m * r * r);
+      p_.inv_inertia[a] = Particles::inverse_inertia(m, p_.radius[a]);
       p_.mass_scale[a] = scale[a];
     }
   }

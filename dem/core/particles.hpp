@@ -26,6 +26,9 @@ struct Particles {
 
   std::size_t size() const { return radius.size(); }
 
+  /// 1 / I of a solid sphere of mass m (kg) and radius r (m): I = 2/5 m r^2.
+  static double inverse_inertia(double m, double r) { return 1.0 / (0.4 * m * r * r); }
+
   /// Appends a sphere at rest. radius > 0 m, density > 0 kg/m^3.
   void add(const Vec3& x, double r, double density) {
     constexpr double pi = 3.14159265358979323846;
@@ -38,7 +41,7 @@ struct Particles {
     radius.push_back(r);
     mass.push_back(m);
     inv_mass.push_back(1.0 / m);
-    inv_inertia.push_back(1.0 / (0.4 * m * r * r));
+    inv_inertia.push_back(inverse_inertia(m, r));
     mass_scale.push_back(1.0);
     id.push_back(static_cast<std::int64_t>(id.size()));
   }

@@ -232,11 +232,11 @@ static double mass_scaling_used(const Numerics& n) {
 // scaled, also in a state restored from a run that scaled them.
 void Rve::scale_masses(const std::vector<double>& k) {
   const double c = mass_scaling_used(rc_.numerics);
-  const Particles& p = engine_->particles();
   if (!(c > 1.0)) {
-    if (mass_scaled_grains() > 0) engine_->set_mass_scale(std::vector<double>(p.size(), 1.0));
+    unscale_masses();
     return;
   }
+  const Particles& p = engine_->particles();
   std::vector<double> own(p.size(), INFINITY);
   double shortest = INFINITY;
   for (std::size_t a = 0; a < p.size(); ++a)
@@ -249,6 +249,10 @@ void Rve::scale_masses(const std::vector<double>& k) {
   for (std::size_t a = 0; a < p.size(); ++a)
     if (own[a] < target) scale[a] = std::min(c, (target / own[a]) * (target / own[a]));
   engine_->set_mass_scale(scale);
+}
+
+void Rve::unscale_masses() {
+  if (mass_scaled_grains() > 0) engine_->set_mass_scale(std::vector<double>(engine_->particles().size(), 1.0));
 }
 
 std::int64_t Rve::mass_scaled_grains() const {
@@ -716,7 +720,7 @@ std::unique_ptr<Rve> Rve::restore(const RunCase& rc, std::span<const std::byte> 
   if (!r.at_end()) throw std::runtime_error("RVE checkpoint: trailing bytes");
   // A state saved with mass scaling, restored into a case without it (or with a fixed time step):
   // its grains move with their own masses from the first step, before any check of the step.
-  if (!(mass_scaling_used(rc.numerics) > 1.0)) v->scale_masses({});
+  if (!(mass_scaling_used(rc.numerics) > 1.0)) v->unscale_masses();
   return v;
 }
 

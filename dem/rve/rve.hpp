@@ -140,6 +140,7 @@ class Rve {
   double critical_time_step() const;
   std::vector<double> contact_stiffness_sums() const;
   void scale_masses(const std::vector<double>& k);  // Numerics::mass_scaling_max
+  void unscale_masses();                            // every grain with its own mass
   void adapt_time_step(Status& status);
   void check_failures();
   double strain_rate_now() const;
