@@ -66,7 +66,7 @@ TEST(RveControl, MassScalingLengthensTheTimeStepBySqrtOfItsCap) {
   std::printf("time step ratio %.4f, steps %lld / %lld, scaled grains %lld of %zu\n", ratio,
               static_cast<long long>(scaled->state().steps), static_cast<long long>(plain->state().steps),
               static_cast<long long>(scaled->mass_scaled_grains()), s.size());
-  EXPECT_NEAR(ratio, std::sqrt(2.0), 0.05 * std::sqrt(2.0));
+  EXPECT_NEAR(ratio, std::sqrt(2.0), 0.01 * std::sqrt(2.0));  // 1 % of the ratio, 3 % of the 41 % it resolves
   EXPECT_LT(scaled->state().steps, plain->state().steps);
 }
 
