@@ -46,6 +46,7 @@ enum Field : int {
 // One converged step, for the outputs.
 struct StepRecord {
   double day = 0.0, pressure_ref_Pa = 0.0, total_compaction_m = 0.0;
+  double residual_norm_Pa = std::nan("");  // ||F||_2 at the converged state (NaN: a restart file without it)
   int newton_iterations = 0, cuts = 0;
   long trials = 0;
   bool output = false;
@@ -328,6 +329,17 @@ struct ColumnSolver::Impl {
     F[n] = base_stiffness() * u[n];
   }
 
+  // ||F(u)||_2 (Pa) from the class data evaluated at u, summed in node order on every rank (the
+  // same on every rank layout, unlike a parallel VecNorm): at a converged step, the residual the
+  // Newton test accepted.
+  double residual_norm(const double* u) const {
+    std::vector<double> F;
+    residual_values(u, F);
+    double norm2 = 0.0;
+    for (double f : F) norm2 += f * f;
+    return std::sqrt(norm2);
+  }
+
   double base_stiffness() const {
     const Cell& base = geometry.cells.back();
     return class_tangent_Pa[static_cast<std::size_t>(base.point_class)] / (base.thickness_m * base.compliance_scale);
@@ -567,6 +579,7 @@ struct ColumnSolver::Impl {
     dt_s = 0.0;
     evaluate_points(u_committed.data());  // trial(0, 0): the committed states themselves
     records.push_back(record(u_committed.data(), day_committed, 0, 0, 0, true));
+    records.back().residual_norm_Pa = residual_norm(u_committed.data());
   }
 
   long trials_before_restart = 0;  // material-point steps of the runs before a restart
@@ -686,11 +699,13 @@ struct ColumnSolver::Impl {
           strains(u, eps_cell, eps_class);
           if (decoupled) eps_class = solved_eps_class;
           evaluate_classes(eps_class);
+          const double accepted_residual = residual_norm(u);
           for (int k : local_classes) eps_local.push_back(eps_class[static_cast<std::size_t>(k)]);
           points.commit(eps_local, dt_s);
           gather_committed();
           const bool landed = day_try == target.day;
           records.push_back(record(u, day_try, static_cast<int>(its), cuts, total_trials(), landed && target.output));
+          records.back().residual_norm_Pa = accepted_residual;
           du_last.resize(nodes());
           for (std::size_t j = 0; j < nodes(); ++j) du_last[j] = u[j] - u_committed[j];
           last_dp_Pa = pressure_ref_end_Pa - history.pressure_Pa(day_committed);
@@ -792,12 +807,13 @@ struct ColumnSolver::Impl {
 
   void write_records(dem::io::H5File& f, const std::string& group) const {
     const std::size_t ns = records.size(), nc = cells(), nk = classes.size();
-    std::vector<double> day, p, comp, its, cuts, trials, output;
+    std::vector<double> day, p, comp, res, its, cuts, trials, output;
     std::vector<double> eps, sv, sh, pp, por, broken, unb, psteps;
     for (const auto& s : records) {
       day.push_back(s.day);
       p.push_back(s.pressure_ref_Pa);
       comp.push_back(s.total_compaction_m);
+      res.push_back(s.residual_norm_Pa);
       its.push_back(s.newton_iterations);
       cuts.push_back(s.cuts);
       trials.push_back(static_cast<double>(s.trials));
@@ -814,6 +830,7 @@ struct ColumnSolver::Impl {
     f.write_array(group, "day", day, {}, "d (days from 1970-01-01)");
     f.write_array(group, "reservoir_pressure", p, {}, "Pa");
     f.write_array(group, "total_compaction", comp, {}, "m");
+    f.write_array(group, "residual_norm", res, {}, "Pa (||F||_2 at the converged state)");
     f.write_array(group, "newton_iterations", its, {}, "");
     f.write_array(group, "cuts", cuts, {}, "");
     f.write_array(group, "material_point_steps", trials, {}, "");
@@ -881,6 +898,9 @@ struct ColumnSolver::Impl {
     const auto p = f.read_doubles("/records/reservoir_pressure");
     const auto comp = f.read_doubles("/records/total_compaction");
     const auto its = f.read_doubles("/records/newton_iterations");
+    // Written since session 13; a restart file from before has none (NaN for its steps).
+    const auto res = f.exists("/records/residual_norm") ? f.read_doubles("/records/residual_norm")
+                                                        : std::vector<double>(day.size(), std::nan(""));
     const auto cuts = f.read_doubles("/records/cuts");
     const auto trials = f.read_doubles("/records/material_point_steps");
     const auto output = f.read_doubles("/records/output_date");
@@ -894,6 +914,7 @@ struct ColumnSolver::Impl {
       r.day = day[s];
       r.pressure_ref_Pa = p[s];
       r.total_compaction_m = comp[s];
+      r.residual_norm_Pa = res[s];
       r.newton_iterations = static_cast<int>(its[s]);
       r.cuts = static_cast<int>(cuts[s]);
       r.trials = static_cast<long>(trials[s]);
@@ -979,11 +1000,11 @@ struct ColumnSolver::Impl {
 
     dem::io::Series ts;
     for (const char* name : {"day", "decimal_year", "reservoir_pressure_bar", "total_compaction_m", "newton_iterations",
-                             "cuts", "material_point_steps", "output_date"})
+                             "final_residual_kPa", "cuts", "material_point_steps", "output_date"})
       ts.add_column(name, "");
     for (const auto& r : records) {
       const double row[] = {r.day,          decimal_year(r.day),   r.pressure_ref_Pa * 1e-5,  r.total_compaction_m,
-                            static_cast<double>(r.newton_iterations), static_cast<double>(r.cuts),
+                            static_cast<double>(r.newton_iterations), r.residual_norm_Pa * 1e-3, static_cast<double>(r.cuts),
                             static_cast<double>(r.trials), r.output ? 1.0 : 0.0};
       ts.append_row(row);
     }
@@ -992,6 +1013,9 @@ struct ColumnSolver::Impl {
                        {fmt::format("sscm-column {} case {}", SSCM_VERSION, cs.file),
                         "day: days from 1970-01-01; reservoir pressure at the reference depth; total compaction = "
                         "top displacement (base fixed)",
+                        fmt::format("final_residual_kPa: ||F||_2 of the equilibrium equations at the converged state, "
+                                    "which the Newton test holds below residual_atol = {:g} kPa",
+                                    cs.residual_atol_Pa * 1e-3),
                         fmt::format("dates: {} to {}", format_date(static_cast<std::int64_t>(records.front().day)),
                                     format_date(static_cast<std::int64_t>(std::floor(last.day))))},
                        17);

@@ -356,7 +356,8 @@ TEST(ColumnSolver, SharedClassOffsetsDoNotFollowANoisyTangent) {
 // so at every converged step each cell's strain agrees within 2 atol / T (T >= 1e9 Pa for
 // C_m = 1e-4 /MPa and factors below 1: 2e-9) and the total compaction within its sum over the
 // column. The decoupled update trials each point only until that point has converged, so it
-// needs no more material-point steps than Newton, which trials all points every iteration.
+// needs no more material-point steps than Newton, which trials all points every iteration. Both
+// record each step's accepted residual (time_series.csv, final_residual_kPa) within atol.
 TEST(ColumnSolver, DecoupledUpdateGivesNewtonsColumn) {
   const auto dir = scratch("decoupled");
   write(dir / "porosity.csv",
@@ -379,6 +380,17 @@ TEST(ColumnSolver, DecoupledUpdateGivesNewtonsColumn) {
     EXPECT_EQ(r.cuts, 0) << method;
     strains.push_back(logged_strains(dir / method));
     point_steps.push_back(r.material_point_steps);
+    // time_series.csv's final_residual_kPa (column 6): every converged step's residual is the one
+    // the Newton test accepted, at most residual_atol (1e-3 kPa) and not zero for this nonlinear
+    // law; the first row (the in-situ start, lithostatic by construction) is below it too.
+    const auto rows = csv_rows(dir / method / "time_series.csv");
+    ASSERT_GT(rows.size(), 2u) << method;
+    for (std::size_t s = 0; s < rows.size(); ++s) {
+      EXPECT_LE(rows[s][5], 1e-3) << method << " step " << s;
+      if (s > 0) {
+        EXPECT_GT(rows[s][5], 0.0) << method << " step " << s;
+      }
+    }
   }
   ASSERT_EQ(strains[0].size(), 6u);
   for (std::size_t i = 0; i < strains[0].size(); ++i) EXPECT_NEAR(strains[1][i], strains[0][i], 2e-9) << "cell " << i;
