@@ -16,7 +16,8 @@ sscm_test(test_dem_core
   dem/core/test_neighbour.cpp
   dem/core/test_determinism.cpp
   dem/core/test_history_retention.cpp
-  dem/core/test_mass_scale.cpp)
+  dem/core/test_mass_scale.cpp
+  dem/core/test_affine_flow.cpp)
 sscm_test(test_dem_config dem/config/test_sample_config.cpp dem/config/test_run_case.cpp)
 sscm_test(test_dem_common dem/common/test_common.cpp)
 sscm_test(test_dem_io dem/io/test_io.cpp dem/io/test_json.cpp dem/io/test_plot_script.cpp)

@@ -77,6 +77,10 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   num.insert("breakdown_removed_fraction", s.breakdown_removed_fraction);
   num.insert("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance);
   num.insert("threads", s.threads);
+  // The affine flow (dem/rve/run_spec.hpp, default_affine_flow) stays off for the FMU and the
+  // column's points until the column has been checked with it (issue 12): its default would
+  // otherwise follow this case's uniaxial-depletion protocol.
+  num.insert("affine_flow", false);
   root.insert_or_assign("numerics", std::move(num));
   auto& protocol = *root["protocol"].as_table();
   protocol.insert_or_assign("initial_axial_MPa", s.sigma_v0_MPa);

@@ -262,6 +262,7 @@ rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
   out.max_steps_per_stage = numerics.integer_or(parameter::max_steps_per_stage);
   out.breakdown_removed_fraction = numerics.number_or(parameter::breakdown_removed_fraction);
   out.hold_after_removal = numerics.boolean_or("hold_after_removal", out.hold_after_removal);
+  out.affine_flow = numerics.boolean_or("affine_flow", out.affine_flow);
   out.wall_ramp_steps = numerics.integer_or(parameter::wall_ramp_steps);
   out.skin_fraction = numerics.number_or(parameter::skin_fraction);
   const std::int64_t threads = numerics.integer_or(parameter::threads);
@@ -669,9 +670,12 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
   // The loading-rate default depends on the protocol (rve::default_max_inertial_number).
   if (!(numerics && root.get("numerics")->as_table()->contains("max_inertial_number")))
     run.numerics.max_inertial_number = rve::default_max_inertial_number(run.protocol.type);
-  // So does the wall-speed rule's stress floor (rve::default_auto_rate_stress_floor).
+  // So do the affine flow (rve::default_affine_flow) and the wall-speed rule's stress floor
+  // (rve::default_auto_rate_stress_floor, which follows the affine flow).
+  if (!(numerics && root.get("numerics")->as_table()->contains("affine_flow")))
+    run.numerics.affine_flow = rve::default_affine_flow(run.protocol.type);
   if (!(numerics && root.get("numerics")->as_table()->contains("auto_rate_stress_floor_MPa")))
-    run.numerics.auto_rate_stress_floor = rve::default_auto_rate_stress_floor(run.protocol);
+    run.numerics.auto_rate_stress_floor = rve::default_auto_rate_stress_floor(run.protocol, run.numerics.affine_flow);
   return run;
 }
 

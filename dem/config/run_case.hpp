@@ -26,7 +26,10 @@
 //                            # equilibrium_stress_tolerance, max_steps_per_stage,
 //                            # breakdown_removed_fraction, hold_after_removal (false:
 //                            # true holds the strain-controlled walls after each grain removal
-//                            # until equilibrium), wall_ramp_steps (0: strain-controlled
+//                            # until equilibrium), affine_flow (default
+//                            # rve::default_affine_flow of the protocol: true for
+//                            # uniaxial_depletion; grains move with the walls' homogeneous
+//                            # strain), wall_ramp_steps (0: strain-controlled
 //                            # walls start and stop at full speed), skin_fraction, threads,
 //                            # output_every_steps, failure_check_every_steps
 //   [protocol]               # type = "uniaxial_depletion" | "hydrostatic_cycles" | "triaxial" |

@@ -12,6 +12,13 @@
 // (Law::opened; SSCM: the clay film, F_max and the crack) while the surfaces stay closer than
 // `history_retention`; beyond it, the history starts afresh. The skin must be at least the
 // retention distance, so that a pair within it is never dropped from the Verlet list.
+// With `affine_flow` every sphere also moves with the homogeneous strain that the walls impose
+// (the background flow of a periodic cell, made to fit the walls): per axis the map
+// x -> lo' + (x - lo) (hi' - lo') / (hi - lo) of each step's wall motion. The stored velocities
+// are then the fluctuations about that flow (local damping and the kinetic energy see those),
+// and the contacts' relative velocities include the flow's difference between the two centres.
+// A wall-driven sample then strains as a whole from the first step instead of from a layer next
+// to the walls that carries more than the interior while the walls move (cases/lab/README.md).
 #pragma once
 #include <algorithm>
 #include <array>
@@ -43,6 +50,9 @@ struct EngineSettings {
   double skin = 0.0;           // m, > 0: Verlet skin (rebuild when a sphere moved skin/2)
   double local_damping = 0.0;  // PFC local damping coefficient in [0, 1); 0.7 is PFC's default
   int threads = 1;             // OpenMP threads, >= 1; results are bitwise-repeatable per count
+  bool affine_flow = false;    // spheres move with the walls' homogeneous strain (file comment);
+                               // beside threads, in the padding before the next double, so that
+                               // the struct's raw checkpoint bytes keep their size and layout
   double density_scaling = 1.0;  // >= 1: masses and inertias multiplied by this factor
                                  // (quasi-static runs: larger stable time step, same statics)
   Vec3 gravity;                // m/s^2, body acceleration (acts on the scaled mass)
@@ -372,6 +382,9 @@ class Engine {
   std::int64_t steps() const { return steps_; }
   double time_step() const { return settings_.time_step; }
   const EngineSettings& settings() const { return settings_; }
+  /// Turns the affine background flow on or off (EngineSettings::affine_flow), e.g. for a state
+  /// restored into a run with the other choice; the next step's drift takes the walls' rates.
+  void set_affine_flow(bool on) { settings_.affine_flow = on; }
   const Params& particle_params() const { return particle_params_; }
   const Params& wall_params() const { return wall_params_; }
   std::int64_t neighbour_builds() const { return neighbour_builds_; }
@@ -502,11 +515,11 @@ class Engine {
   }
 
  private:
-  // "SCSMENG3" (2: has_history, retention, the film-reset counter; 3: mass_scale), mixed with the sizes of the
-  // contact records: a stream written by a build whose law history has another layout is refused
-  // as foreign instead of being misread.
+  // "SCSMENG4" (2: has_history, retention, the film-reset counter; 3: mass_scale; 4: affine_flow), mixed with the sizes of the
+  // settings and the contact records: a stream written by a build whose settings or law history
+  // have another layout is refused as foreign instead of being misread.
   static constexpr std::uint64_t checkpoint_tag =
-      0x5343534d454e4733ull ^ (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
+      0x5343534d454e4734ull ^ (std::uint64_t{sizeof(EngineSettings)} << 32) ^ (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
       (std::uint64_t{sizeof(WallContact<History>)} << 52);
   struct FromCheckpoint {};
   explicit Engine(FromCheckpoint) {}
@@ -516,18 +529,50 @@ class Engine {
     const double dt = settings_.time_step, half = 0.5 * dt;
     const std::size_t n = p_.size();
     double max_disp2 = 0.0;
+    if (settings_.affine_flow) {
+      set_affine_flow_rates();
 #pragma omp parallel for num_threads(settings_.threads) schedule(static) reduction(max : max_disp2)
-    for (std::size_t a = 0; a < n; ++a) {
-      p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
-      p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
-      p_.position[a] += dt * p_.velocity[a];
-      max_disp2 = std::max(max_disp2, norm2(p_.position[a] - position_at_build_[a]));
+      for (std::size_t a = 0; a < n; ++a) {
+        p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
+        p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
+        p_.position[a] += dt * (p_.velocity[a] + affine_velocity(p_.position[a]));
+        max_disp2 = std::max(max_disp2, norm2(p_.position[a] - position_at_build_[a]));
+      }
+    } else {
+#pragma omp parallel for num_threads(settings_.threads) schedule(static) reduction(max : max_disp2)
+      for (std::size_t a = 0; a < n; ++a) {
+        p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
+        p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
+        p_.position[a] += dt * p_.velocity[a];
+        max_disp2 = std::max(max_disp2, norm2(p_.position[a] - position_at_build_[a]));
+      }
     }
     max_displacement_ = std::sqrt(max_disp2);
     for (int axis = 0; axis < 3; ++axis) {
       box_.lo[axis] += dt * wall_velocity_[wall_index(axis, 0)];
       box_.hi[axis] -= dt * wall_velocity_[wall_index(axis, 1)];
     }
+  }
+
+  // The affine flow of this step's wall motion, from the box before the walls move: per axis the
+  // strain rate -(v_lo + v_hi) / (hi - lo) (inward wall speeds) and the speed v_lo at x = lo.
+  void set_affine_flow_rates() {
+    for (int axis = 0; axis < 3; ++axis) {
+      const double v_lo = wall_velocity_[wall_index(axis, 0)], v_hi = wall_velocity_[wall_index(axis, 1)];
+      affine_.rate[axis] = -(v_lo + v_hi) / (box_.hi[axis] - box_.lo[axis]);
+      affine_.lo_speed[axis] = v_lo;
+      affine_.lo[axis] = box_.lo[axis];
+    }
+  }
+  // The flow's velocity at x (m/s), and its difference between two points d apart (zero without
+  // affine_flow: the rates are then zero and the functions unused).
+  Vec3 affine_velocity(const Vec3& x) const {
+    return {affine_.lo_speed[0] + (x.x - affine_.lo[0]) * affine_.rate[0],
+            affine_.lo_speed[1] + (x.y - affine_.lo[1]) * affine_.rate[1],
+            affine_.lo_speed[2] + (x.z - affine_.lo[2]) * affine_.rate[2]};
+  }
+  Vec3 affine_difference(const Vec3& d) const {
+    return {affine_.rate[0] * d.x, affine_.rate[1] * d.y, affine_.rate[2] * d.z};
   }
 
   void update_neighbours() {
@@ -749,6 +794,7 @@ class Engine {
       g.overlap = reach - dist;
       g.relative_velocity = p_.velocity[i] - p_.velocity[j] -
                             cross(cri * p_.angular_velocity[i] + crj * p_.angular_velocity[j], normal);
+      if (settings_.affine_flow) g.relative_velocity += affine_difference(d);
       g.radius_i = ri;
       g.radius_j = rj;
       g.effective_mass = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
@@ -888,6 +934,7 @@ class Engine {
     g.overlap = ri + rj - c.reference_overlap - dist;
     g.relative_velocity = p_.velocity[i] - p_.velocity[j] -
                           cross(arms.i * p_.angular_velocity[i] + arms.j * p_.angular_velocity[j], normal);
+    if (settings_.affine_flow) g.relative_velocity += affine_difference(p_.position[i] - p_.position[j]);
     g.radius_i = ri;
     g.radius_j = rj;
     // A division the SSCM law does not need: in the one-contact loop the inlined law lets the
@@ -954,6 +1001,7 @@ class Engine {
         g.normal = n;
         g.overlap = overlap;
         g.relative_velocity = p_.velocity[a] - wall_v - cross(cr * p_.angular_velocity[a], n);
+        if (settings_.affine_flow) g.relative_velocity += affine_velocity(p_.position[a]);
         g.radius_i = p_.radius[a];
         g.radius_j = 0.0;
         g.effective_mass = p_.mass[a];
@@ -1040,6 +1088,9 @@ class Engine {
   EngineSettings settings_;
   std::array<AxisControl, 3> control_{};
   std::array<double, 6> wall_velocity_{};
+  struct AffineFlow {
+    std::array<double, 3> rate{}, lo_speed{}, lo{};  // 1/s, m/s, m: set_affine_flow_rates
+  } affine_;
   std::array<double, 6> wall_force_{};
   std::array<double, 6> wall_stiffness_{};
 

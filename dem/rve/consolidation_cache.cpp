@@ -51,12 +51,12 @@ std::string consolidation_key(const RunCase& rc, const TargetStage& stage, const
   key += fmt::format("history retention {:.17g}\n", rc.history_retention);
   key += fmt::format(
       "numerics safety {:.17g} time_step {} density_scaling {:.17g} mass_scaling_max {:.17g} damping {:.17g} rate {:.17g} auto {} I {:.17g} "
-      "floor {:.17g} unbalanced {:.17g} tolerance {:.17g} max_steps {} breakdown {:.17g} hold {} ramp {} skin {:.17g} "
+      "floor {:.17g} unbalanced {:.17g} tolerance {:.17g} max_steps {} breakdown {:.17g} hold {} affine {} ramp {} skin {:.17g} "
       "threads {} output_every {} failure_check_every {}\n",
       n.time_step_safety, n.time_step ? fmt::format("{:.17g}", *n.time_step) : std::string("estimate"),
       n.density_scaling, n.mass_scaling_max, n.local_damping, n.strain_rate, n.auto_rate, n.max_inertial_number, n.auto_rate_stress_floor,
       n.equilibrium_unbalanced_ratio, n.equilibrium_stress_tolerance, n.max_steps_per_stage,
-      n.breakdown_removed_fraction, n.hold_after_removal, n.wall_ramp_steps, n.skin_fraction, n.threads,
+      n.breakdown_removed_fraction, n.hold_after_removal, n.affine_flow, n.wall_ramp_steps, n.skin_fraction, n.threads,
       n.output_every, n.failure_check_every);
   for (int k = 0; k < 3; ++k)
     key += fmt::format("stage axis {} kind {} value {:.17g}\n", k, static_cast<int>(stage.axis[k].kind), stage.axis[k].value);

@@ -187,6 +187,7 @@ io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, const R
       .add("largest_relative_stress_error", rve.largest_relative_stress_error())
       .add("breakdown_removed_fraction", rc.numerics.breakdown_removed_fraction)
       .add("hold_after_removal", rc.numerics.hold_after_removal)
+      .add("affine_flow", rc.numerics.affine_flow)
       .add("wall_ramp_steps", rc.numerics.wall_ramp_steps)
       .add("removal_holds", rve.removal_holds())
       .add("removal_hold_steps", rve.removal_hold_steps())

@@ -42,6 +42,11 @@ struct Numerics {
   // (unbalanced-force ratio and stress tolerance as above), then loading resumes. false: loading
   // goes on through each removal at the wall speed (the default, as before).
   bool hold_after_removal = false;
+  // Affine background flow (EngineSettings::affine_flow): every grain also moves with the
+  // homogeneous strain of the walls, so that the sample strains as a whole from the first step.
+  // false in a bare Numerics and for targets, hydrostatic cycles and triaxial tests (their lab
+  // cases were not rerun with it); true for uniaxial depletion (default_affine_flow).
+  bool affine_flow = false;
   // Strain-controlled walls start from rest and stop on their target on a trapezoidal velocity
   // profile: they accelerate to their speed over this many time steps and brake over as many
   // (Rve::drive). 0: full speed at once, stopped on the target (an impulse at both ends).
@@ -101,6 +106,12 @@ struct Protocol {
   std::vector<TargetStage> stages;
 };
 
+/// The affine flow a case gets when its [numerics] does not set affine_flow (issue 12,
+/// cases/lab/README.md "Session 13"): on for uniaxial depletion, where it was measured (the three
+/// lab samples, three seeds: the compaction rate no longer depends on how fast the sample was
+/// consolidated, within 0.1 % of the study's slow reference on phi215), off elsewhere.
+inline bool default_affine_flow(ProtocolType type) { return type == ProtocolType::uniaxial_depletion; }
+
 /// The auto_rate stress floor a case gets when its [numerics] does not set one (issue 12). Below
 /// the floor the sample counts as unloaded and the walls close its gaps at the rate the floor's
 /// stress allows; that only shortens the way to the protocol's first measured state, so the floor
@@ -111,7 +122,10 @@ struct Protocol {
 /// floor takes the uniaxial-depletion consolidation from 27,000-50,000 steps to 44-47 % of them and
 /// moves the compaction rate by -0.14 % to -1.23 % (sample means -0.26, -0.49, -0.56 %).
 inline constexpr double kAutoRateStressFloorCap = 10e6;  // Pa
-inline double default_auto_rate_stress_floor(const Protocol& p) {
+/// With the affine flow on (a uniaxial depletion by default) the wall speed no longer sets the
+/// state the consolidation reaches, and the floor is that state's whole mean stress, not capped:
+/// the walls run at the strain-rate cap until the first measured state.
+inline double default_auto_rate_stress_floor(const Protocol& p, bool affine_flow = false) {
   double first_measured_mean = 0.0;  // Pa
   switch (p.type) {
     case ProtocolType::hydrostatic_cycles: first_measured_mean = p.start; break;
@@ -119,6 +133,7 @@ inline double default_auto_rate_stress_floor(const Protocol& p) {
     case ProtocolType::uniaxial_depletion: first_measured_mean = (p.initial_axial + 2.0 * p.initial_lateral) / 3.0; break;
     case ProtocolType::targets: return parameter::auto_rate_stress_floor_MPa.default_value * 1e6;
   }
+  if (affine_flow) return first_measured_mean;
   return std::min(kAutoRateStressFloorCap, 0.5 * first_measured_mean);
 }
 

@@ -133,6 +133,7 @@ Rve::Rve(const RunCase& rc) : rc_(rc) {
   es.density_scaling = rc.numerics.density_scaling;
   es.seed = rc.sample.seed;
   es.history_retention = rc.history_retention;  // parse_run_case made the skin at least this
+  es.affine_flow = rc.numerics.affine_flow;
   // Before any contact is loaded: twelve linear-branch contacts on the lightest sphere.
   const double m_min = density_ * 4.0 / 3.0 * pi * r_min * r_min * r_min;
   const double k0 =
@@ -721,6 +722,8 @@ std::unique_ptr<Rve> Rve::restore(const RunCase& rc, std::span<const std::byte> 
   // A state saved with mass scaling, restored into a case without it (or with a fixed time step):
   // its grains move with their own masses from the first step, before any check of the step.
   if (!(mass_scaling_used(rc.numerics) > 1.0)) v->unscale_masses();
+  // The affine flow is the restoring case's choice, as the other numerics are.
+  v->engine_->set_affine_flow(rc.numerics.affine_flow);
   return v;
 }
 

@@ -16,6 +16,9 @@
 //   `mass_scaling_max` (the critical step then sqrt of that longer; Rve::scale_masses);
 // - removed grains stay below `breakdown_removed_fraction`, else breakdown;
 // - an equilibrium is reached within `max_steps_per_stage`, else no_equilibrium.
+// With `affine_flow` (the default of a uniaxial depletion) the grains also move with the walls'
+// homogeneous strain (dem/core/engine.hpp), so the whole sample strains as the walls move instead
+// of a layer next to them first; the wall-speed rule and the checks above are unchanged.
 // With `hold_after_removal`, a removal stops the strain-controlled walls until the state is an
 // equilibrium again (a removal hold, at most `max_steps_per_stage` steps, else no_equilibrium);
 // the stress servos go on meanwhile. Hold steps do not count against the stage's step limit.

@@ -341,15 +341,45 @@ TEST(RunCaseParse, AutoRateStressFloor) {
   EXPECT_DOUBLE_EQ(default_auto_rate_stress_floor(p), 5e6);
   p.type = ProtocolType::uniaxial_depletion;
   EXPECT_DOUBLE_EQ(default_auto_rate_stress_floor(p), 10e6);  // (35 + 2 x 22) / 3 / 2 = 13.2 MPa, capped
+  // With the affine flow: the whole in-situ mean stress, uncapped.
+  EXPECT_DOUBLE_EQ(default_auto_rate_stress_floor(p, true), (35e6 + 2.0 * 22e6) / 3.0);
   p.type = ProtocolType::targets;
   EXPECT_DOUBLE_EQ(default_auto_rate_stress_floor(p), 0.5e6);
   const RunCase parsed = parse(std::string(kValid));
-  EXPECT_DOUBLE_EQ(parsed.numerics.auto_rate_stress_floor, default_auto_rate_stress_floor(parsed.protocol));
+  EXPECT_DOUBLE_EQ(parsed.numerics.auto_rate_stress_floor,
+                   default_auto_rate_stress_floor(parsed.protocol, parsed.numerics.affine_flow));
   EXPECT_DOUBLE_EQ(
       parse(replaced("[protocol]", "[numerics]\nauto_rate_stress_floor_MPa = 10\n[protocol]")).numerics.auto_rate_stress_floor,
       10e6);
   expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nauto_rate_stress_floor_MPa = 0\n[protocol]")),
                          "numerics.auto_rate_stress_floor_MPa", "must be in (0, 1000)");
+}
+
+// The affine flow (issue 12): on by default for uniaxial depletion only, a case key either way;
+// turning it off there brings the floor back to half the in-situ mean stress, capped at 10 MPa.
+TEST(RunCaseParse, AffineFlowFollowsTheProtocol) {
+  EXPECT_TRUE(dem::rve::default_affine_flow(ProtocolType::uniaxial_depletion));
+  for (ProtocolType t : {ProtocolType::triaxial, ProtocolType::hydrostatic_cycles, ProtocolType::targets})
+    EXPECT_FALSE(dem::rve::default_affine_flow(t));
+  EXPECT_FALSE(dem::rve::Numerics{}.affine_flow);
+  const RunCase triaxial = parse(std::string(kValid));
+  EXPECT_FALSE(triaxial.numerics.affine_flow);
+  EXPECT_TRUE(parse(replaced("[protocol]", "[numerics]\naffine_flow = true\n[protocol]")).numerics.affine_flow);
+  const std::string depletion = "[protocol]\ntype = \"uniaxial_depletion\"\ninitial_axial_MPa = 35.0\n"
+                                "initial_lateral_MPa = 22.0\nfinal_axial_MPa = 67.0\nincrement_MPa = 1.0\n";
+  const auto with_protocol = [&](const std::string& numerics) {
+    std::string text(kValid);
+    text = text.substr(0, text.find("[protocol]")) + numerics + depletion;
+    return parse(text);
+  };
+  const RunCase on = with_protocol("");
+  EXPECT_TRUE(on.numerics.affine_flow);
+  EXPECT_DOUBLE_EQ(on.numerics.auto_rate_stress_floor, (35e6 + 2.0 * 22e6) / 3.0);
+  const RunCase off = with_protocol("[numerics]\naffine_flow = false\n");
+  EXPECT_FALSE(off.numerics.affine_flow);
+  EXPECT_DOUBLE_EQ(off.numerics.auto_rate_stress_floor, 10e6);
+  expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\naffine_flow = 1\n[protocol]")),
+                         "numerics.affine_flow", "must be true or false");
 }
 
 TEST(RunCaseParse, NumericsWallsAndClayReference) {

@@ -1,5 +1,5 @@
-// The accuracy guard of the RVE's cheaper control (issue 12): a faster wall-speed rule and the
-// per-grain mass scaling are accepted only if what they change is small against what changing the
+// The accuracy guard of the RVE's cheaper control (issue 12): a faster wall-speed rule, the
+// per-grain mass scaling and the affine background flow are accepted only if what they change is small against what changing the
 // sample changes. On the small sample (three packing seeds), each seed is consolidated to the
 // uniaxial-depletion in-situ state (sigma_z' = 35, sigma_x' = sigma_y' = 22 MPa) by the reference
 // control and by the faster one, then taken through the same strain path (1e-3 of axial strain,
@@ -25,10 +25,11 @@ struct Outcome {
   std::int64_t steps = 0;
 };
 
-Outcome consolidate_and_strain(std::uint64_t seed, double stress_floor_Pa, double mass_scaling_max) {
+Outcome consolidate_and_strain(std::uint64_t seed, double stress_floor_Pa, double mass_scaling_max, bool affine_flow) {
   RunCase rc = small_case(seed, 1.0);
   rc.numerics.auto_rate_stress_floor = stress_floor_Pa;
   rc.numerics.mass_scaling_max = mass_scaling_max;
+  rc.numerics.affine_flow = affine_flow;
   Rve rve(rc);
   TargetStage in_situ;
   in_situ.axis[0] = in_situ.axis[1] = {AxisTarget::Kind::stress, 22e6};
@@ -49,19 +50,24 @@ Outcome consolidate_and_strain(std::uint64_t seed, double stress_floor_Pa, doubl
 }
 
 TEST(ControlAccuracy, FasterConsolidationStaysWithinTheSeedScatter) {
-  // The reference: the floor of 0.5 MPa the RVE used before issue 12, without mass scaling; the
-  // faster control: what a uniaxial-depletion case gets by default now (floor 10 MPa, grain masses
-  // scaled by up to mass_scaling_max).
+  // The reference: the floor of 0.5 MPa the RVE used before issue 12, without mass scaling or the
+  // affine flow; the faster control: what a uniaxial-depletion case gets by default now (the
+  // affine flow, and with it the floor at the in-situ mean stress, 26.3 MPa; grain masses scaled
+  // by up to mass_scaling_max).
   Protocol depletion;
   depletion.type = ProtocolType::uniaxial_depletion;
-  const double reference_floor = 0.5e6, faster_floor = default_auto_rate_stress_floor(depletion);  // Pa
+  depletion.initial_axial = 35e6;
+  depletion.initial_lateral = 22e6;
+  const bool faster_affine = default_affine_flow(depletion.type);
+  ASSERT_TRUE(faster_affine);
+  const double reference_floor = 0.5e6, faster_floor = default_auto_rate_stress_floor(depletion, faster_affine);  // Pa
   const double faster_mass_scaling = Numerics{}.mass_scaling_max;
   ASSERT_GT(faster_floor, reference_floor);
   ASSERT_GT(faster_mass_scaling, 1.0);
   std::array<Outcome, 3> ref, fast;
   for (int k = 0; k < 3; ++k) {
-    ref[k] = consolidate_and_strain(k + 1, reference_floor, 1.0);
-    fast[k] = consolidate_and_strain(k + 1, faster_floor, faster_mass_scaling);
+    ref[k] = consolidate_and_strain(k + 1, reference_floor, 1.0, false);
+    fast[k] = consolidate_and_strain(k + 1, faster_floor, faster_mass_scaling, faster_affine);
     std::printf("seed %d: porosity %.6f / %.6f, eps_z %.6e / %.6e, sigma_z %.4f / %.4f MPa, consolidation "
                 "steps %lld / %lld\n",
                 k + 1, ref[k].porosity, fast[k].porosity, ref[k].eps_z, fast[k].eps_z, ref[k].sigma_z_MPa,
