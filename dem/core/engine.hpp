@@ -382,6 +382,11 @@ class Engine {
   std::int64_t steps() const { return steps_; }
   double time_step() const { return settings_.time_step; }
   const EngineSettings& settings() const { return settings_; }
+  /// Sphere a's velocity in the lab frame (m/s): the stored velocity, plus the affine flow at its
+  /// centre when that is on (the stored one is then the fluctuation about the flow).
+  Vec3 total_velocity(std::size_t a) const {
+    return settings_.affine_flow ? p_.velocity.at(a) + affine_velocity(p_.position.at(a)) : p_.velocity.at(a);
+  }
   /// Turns the affine background flow on or off (EngineSettings::affine_flow), e.g. for a state
   /// restored into a run with the other choice; the next step's drift takes the walls' rates.
   void set_affine_flow(bool on) { settings_.affine_flow = on; }

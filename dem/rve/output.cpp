@@ -82,8 +82,11 @@ void write_final_particles(const std::filesystem::path& file, const Rve& rve) {
     force[c.i] = std::max(force[c.i], f);
     force[c.j] = std::max(force[c.j], f);
   }
+  // Velocities in the lab frame: with the affine flow the engine stores the fluctuations.
+  Particles lab = p;
+  for (std::size_t a = 0; a < lab.size(); ++a) lab.velocity[a] = e.total_velocity(a);
   io::SnapshotWriter w(file);
-  w.append(particle_snapshot(p, e.time(), std::move(force)));
+  w.append(particle_snapshot(lab, e.time(), std::move(force)));
 }
 
 namespace {

@@ -62,7 +62,10 @@ inline constexpr Parameter max_inertial_number{"max_inertial_number", "1", 3e-4,
 /// the choice this sets (issue 12). Below it (and below 1 MPa) the sample counts as unloaded and
 /// its inertial number is not checked (rve.cpp, quasi_static_check_from). 0.5 MPa is the default of
 /// `targets` cases and of a bare Numerics; the other protocols default to half the mean stress of
-/// their first measured state, at most 10 MPa (default_auto_rate_stress_floor, run_spec.hpp).
+/// their first measured state, at most 10 MPa, and with the affine flow on (the default of a
+/// uniaxial depletion) to that whole mean stress, uncapped: the walls then run at
+/// strain_rate_per_s, and the inertial number goes unchecked, up to the first measured state
+/// (default_auto_rate_stress_floor, run_spec.hpp).
 inline constexpr Parameter auto_rate_stress_floor_MPa{"auto_rate_stress_floor_MPa", "MPa", 0.5, {0.0, 1000.0, true, true},
                                                       "mean stress the wall-speed rule assumes below it"};
 /// Mean |net force| / mean |contact force|.

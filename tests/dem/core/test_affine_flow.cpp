@@ -6,7 +6,8 @@
 //   which no disturbance from the walls has reached yet, carries the force of the affine overlap,
 //   where without the flow it carries none;
 // - the contacts see the flow's relative motion: a touching pair at 45 degrees to the strain
-//   axis builds the shear force k_t |tangential part of the affine displacement|.
+//   axis builds the shear force -k_t (tangential part of the affine change of x_i - x_j), and a
+//   sphere pressed on a wall that the flow carries along it builds -k_t dx in the wall contact.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -117,17 +118,53 @@ TEST(AffineFlow, TheShearSpringTakesTheFlowsTangentialMotion) {
       EXPECT_EQ(norm(c.force), 0.0);
       continue;
     }
-    // The flow's change of the centre-to-centre vector: its z part scaled by L' / L.
+    // The flow's change of d = x_i - x_j (the contact's own order; its force acts on i): the z
+    // part scaled by L' / L. The spring force on i opposes i's tangential motion relative to j,
+    // F_t = -k_t (change)_t; the normal force pushes i away from j, k_n times the overlap gained.
     const double scale = (side - 2.0 * v * n * dt) / side;
-    const Vec3 d0 = x2 - x1;
-    const Vec3 change{0.0, 0.0, d0.z * (scale - 1.0)};
+    const Particles& q = e.particles();
+    const Vec3 d_now = q.position[c.i] - q.position[c.j];
+    const Vec3 d0{d_now.x, d_now.y, d_now.z / scale};
+    const Vec3 change = d_now - d0;
     const Vec3 normal = (1.0 / norm(d0)) * d0;
     const Vec3 tangential = change - dot(change, normal) * normal;
+    const Vec3 expected_shear = -kLaw.tangential_stiffness * tangential;
+    const Vec3 expected_normal = (-kLaw.normal_stiffness * dot(change, normal)) * normal;  // change . n < 0: approach
+    ASSERT_LT(dot(change, normal), 0.0);
     const Vec3 normal_force = dot(c.force, normal) * normal;
-    const double shear = norm(c.force - normal_force);
-    EXPECT_NEAR(shear, kLaw.tangential_stiffness * norm(tangential), 2e-3 * kLaw.tangential_stiffness * norm(tangential));
-    EXPECT_NEAR(norm(normal_force), kLaw.normal_stiffness * std::abs(dot(change, normal)),
-                2e-3 * kLaw.normal_stiffness * std::abs(dot(change, normal)));
+    EXPECT_LT(norm(c.force - normal_force - expected_shear), 2e-3 * norm(expected_shear));
+    EXPECT_LT(norm(normal_force - expected_normal), 2e-3 * norm(expected_normal));
+  }
+}
+
+// A sphere pressed against the z-lo wall while the x walls close: the flow carries it along +x
+// (it sits in the lower quarter of x), the wall does not move in x, so the wall contact's shear
+// spring must take the flow's x displacement, F_x = -k_t dx, with the wall's friction. Without
+// the flow the sphere stays where it is and the spring takes nothing.
+TEST(AffineFlow, AWallContactTakesTheFlowAlongTheWall) {
+  const double r = 1e-4, side = 1e-2, v = 0.05, dt = 1e-8, indent = 1e-8;
+  const int n = 200;
+  const Vec3 x0{0.25 * side, 0.5 * side, r - indent};  // pressed 10 nm into the z-lo wall
+  for (const bool affine : {true, false}) {
+    Particles p;
+    p.add(x0, r, 2.65e12);
+    LinearEngine e = engine(std::move(p), cube_box(0.0, side), affine, dt);
+    drive_walls(e, {v, 0.0, 0.0});
+    e.run(n);
+    ASSERT_EQ(e.touching_wall_contacts(), 1);
+    const Vec3& x = e.particles().position[0];
+    const double dx = x.x - x0.x;
+    const Vec3 f = e.particles().force[0];
+    if (!affine) {
+      EXPECT_EQ(dx, 0.0);
+      EXPECT_EQ(f.x, 0.0);
+      continue;
+    }
+    const double lo = n * dt * v, expected_x = lo + (x0.x - 0.0) * (side - 2.0 * lo) / side;
+    EXPECT_NEAR(x.x, expected_x, 1e-15);
+    ASSERT_GT(dx, 0.0);
+    EXPECT_NEAR(f.x, -kLaw.tangential_stiffness * dx, 2e-3 * kLaw.tangential_stiffness * dx);
+    EXPECT_NEAR(f.z, kLaw.normal_stiffness * indent, 1e-6 * kLaw.normal_stiffness * indent);
   }
 }
 
