@@ -7,12 +7,16 @@
 //   where without the flow it carries none;
 // - the contacts see the flow's relative motion: a touching pair at 45 degrees to the strain
 //   axis builds the shear force -k_t (tangential part of the affine change of x_i - x_j), and a
-//   sphere pressed on a wall that the flow carries along it builds -k_t dx in the wall contact.
+//   sphere pressed on a wall that the flow carries along it builds -k_t dx in the wall contact;
+//   the SSCM law's two-lane block path (its own relative-velocity code) builds a shear force
+//   against the flow's tangential motion too.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
+#include "dem/contact/sscm.hpp"
 #include "helpers.hpp"
 
 namespace dem::test {
@@ -165,6 +169,50 @@ TEST(AffineFlow, AWallContactTakesTheFlowAlongTheWall) {
     ASSERT_GT(dx, 0.0);
     EXPECT_NEAR(f.x, -kLaw.tangential_stiffness * dx, 2e-3 * kLaw.tangential_stiffness * dx);
     EXPECT_NEAR(f.z, kLaw.normal_stiffness * indent, 1e-6 * kLaw.normal_stiffness * indent);
+  }
+}
+
+// The SSCM pair path (Engine's block evaluation, not the generic one the linear law takes): two
+// heavy Table 1 grains touching at 45 degrees in x-z, the z walls closing. With the flow the pair
+// compacts its clay film and its shear spring pulls i back against the flow's tangential change
+// of x_i - x_j (at most mu F_n); without it nothing moves and no force builds.
+TEST(AffineFlow, TheSscmBlockPathTakesTheFlowsTangentialMotion) {
+  const double r = 1e-4, v = 0.05, dt = 1e-9, side = 1e-2;
+  const int n = 400;
+  SscmParams law = SscmParams::from_paper_units({});  // Table 1, 21.5 % row
+  law.K_IC = std::numeric_limits<double>::infinity();
+  const Vec3 x1{5e-3, 5e-3, 5e-3};
+  const Vec3 x2 = x1 + Vec3{2.0 * r / std::sqrt(2.0), 0.0, 2.0 * r / std::sqrt(2.0)};
+  for (const bool affine : {true, false}) {
+    Particles p;
+    p.add(x1, r, 2.65e12);
+    p.add(x2, r, 2.65e12);
+    EngineSettings es = settings(dt, 6e-6);
+    es.history_retention = 5.2e-6;
+    es.affine_flow = affine;
+    Engine<SscmLaw> e(std::move(p), cube_box(0.0, side), law, law, es);
+    AxisControl c;
+    c.mode = WallControl::velocity;
+    c.inward_velocity = v;
+    e.set_axis_control(2, c);
+    e.run(n);
+    ASSERT_EQ(e.contacts().size(), 1u);
+    const auto& k = e.contacts().front();
+    const Particles& q = e.particles();
+    const Vec3 d_now = q.position[k.i] - q.position[k.j];
+    const Vec3 normal = (1.0 / norm(d_now)) * d_now;
+    const Vec3 shear = k.force - dot(k.force, normal) * normal;
+    if (!affine) {
+      EXPECT_EQ(norm(k.force), 0.0);
+      continue;
+    }
+    const double scale = (side - 2.0 * v * n * dt) / side;
+    const Vec3 change = d_now - Vec3{d_now.x, d_now.y, d_now.z / scale};
+    const Vec3 tangential = change - dot(change, normal) * normal;
+    ASSERT_GT(dot(k.force, normal), 0.0);  // compressed: pushes i away from j
+    ASSERT_GT(norm(shear), 0.0);
+    EXPECT_LT(dot(shear, tangential), -0.999 * norm(shear) * norm(tangential));  // antiparallel
+    EXPECT_LE(norm(shear), law.mu * dot(k.force, normal) * (1.0 + 1e-12));
   }
 }
 
