@@ -40,8 +40,13 @@ bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
-TEST(RveCheckpoint, RestoredStateContinuesBitwise) {
-  const RunCase rc = small_case(5, 0.3);
+// Without and with the affine flow (whose rates the engine does not store: the first step after
+// a restore takes them from the walls again).
+class RveCheckpointFlow : public ::testing::TestWithParam<bool> {};
+
+TEST_P(RveCheckpointFlow, RestoredStateContinuesBitwise) {
+  RunCase rc = small_case(5, 0.3);
+  rc.numerics.affine_flow = GetParam();
   Rve a(rc);
   ASSERT_EQ(a.drive(stage(8e6, 12e6, false), "in situ"), Status::ok);
   const std::vector<std::byte> saved = a.save_state();
@@ -73,6 +78,8 @@ TEST(RveCheckpoint, RestoredStateContinuesBitwise) {
   for (const auto& c : a.engine().contacts()) max_crack = std::max(max_crack, SscmLaw::crack_length(a.run_case().particle_law, c.history));
   EXPECT_GT(max_crack, 0.0);
 }
+INSTANTIATE_TEST_SUITE_P(AffineFlow, RveCheckpointFlow, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "WithFlow" : "WithoutFlow"; });
 
 // A state saved while grains moved with scaled masses, restored into a case without mass scaling
 // or with a fixed time step: every grain moves with its own mass again.
