@@ -455,7 +455,7 @@ struct ColumnSolver::Impl {
     // break down on a path the converged step never takes.
     const double inf = std::numeric_limits<double>::infinity();
     std::vector<double> lo(nk, -inf), hi(nk, inf);
-    std::vector<double> u(nodes()), F;
+    std::vector<double> u(nodes());
     for (int it = 0; it <= cs.max_newton_iterations; ++it) {
       evaluate_classes(eps_c);
       if (refusal != coupling::Refusal::none) return -1;
@@ -470,10 +470,7 @@ struct ColumnSolver::Impl {
       u[n] = 0.0;
       for (std::size_t i = n; i-- > 0;) u[i] = u[i + 1] + eps_cell[i] * geometry.cells[i].thickness_m;
       x_last = u;
-      residual_values(u.data(), F);
-      double norm2 = 0.0;
-      for (double f : F) norm2 += f * f;
-      if (std::sqrt(norm2) <= cs.residual_atol_Pa) {
+      if (residual_norm(u.data()) <= cs.residual_atol_Pa) {
         solved_eps_class = eps_c;
         PetscInt xs = 0, xm = 0;
         check(DMDAGetCorners(da, &xs, nullptr, nullptr, &xm, nullptr, nullptr), "DMDAGetCorners");

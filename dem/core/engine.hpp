@@ -531,32 +531,34 @@ class Engine {
 
   // --- stages -------------------------------------------------------------------------------
   void kick_and_drift() {
-    const double dt = settings_.time_step, half = 0.5 * dt;
-    const std::size_t n = p_.size();
-    double max_disp2 = 0.0;
-    if (settings_.affine_flow) {
-      set_affine_flow_rates();
-#pragma omp parallel for num_threads(settings_.threads) schedule(static) reduction(max : max_disp2)
-      for (std::size_t a = 0; a < n; ++a) {
-        p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
-        p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
-        p_.position[a] += dt * (p_.velocity[a] + affine_velocity(p_.position[a]));
-        max_disp2 = std::max(max_disp2, norm2(p_.position[a] - position_at_build_[a]));
-      }
-    } else {
-#pragma omp parallel for num_threads(settings_.threads) schedule(static) reduction(max : max_disp2)
-      for (std::size_t a = 0; a < n; ++a) {
-        p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
-        p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
-        p_.position[a] += dt * p_.velocity[a];
-        max_disp2 = std::max(max_disp2, norm2(p_.position[a] - position_at_build_[a]));
-      }
-    }
-    max_displacement_ = std::sqrt(max_disp2);
+    const double dt = settings_.time_step;
+    if (settings_.affine_flow) set_affine_flow_rates();
+    max_displacement_ = std::sqrt(settings_.affine_flow ? kick_and_drift_spheres<true>(dt) : kick_and_drift_spheres<false>(dt));
     for (int axis = 0; axis < 3; ++axis) {
       box_.lo[axis] += dt * wall_velocity_[wall_index(axis, 0)];
       box_.hi[axis] -= dt * wall_velocity_[wall_index(axis, 1)];
     }
+  }
+
+  // The spheres' half kick and drift (with the affine flow: the flow's displacement added, one
+  // loop for both so that the plain one stays as it was); returns the largest squared displacement
+  // since the last Verlet build.
+  template <bool kWithFlow>
+  double kick_and_drift_spheres(double dt) {
+    const double half = 0.5 * dt;
+    const std::size_t n = p_.size();
+    double max_disp2 = 0.0;
+#pragma omp parallel for num_threads(settings_.threads) schedule(static) reduction(max : max_disp2)
+    for (std::size_t a = 0; a < n; ++a) {
+      p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
+      p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
+      if constexpr (kWithFlow)
+        p_.position[a] += dt * (p_.velocity[a] + affine_velocity(p_.position[a]));
+      else
+        p_.position[a] += dt * p_.velocity[a];
+      max_disp2 = std::max(max_disp2, norm2(p_.position[a] - position_at_build_[a]));
+    }
+    return max_disp2;
   }
 
   // The affine flow of this step's wall motion, from the box before the walls move: per axis the
@@ -569,8 +571,8 @@ class Engine {
       affine_.lo[axis] = box_.lo[axis];
     }
   }
-  // The flow's velocity at x (m/s), and its difference between two points d apart (zero without
-  // affine_flow: the rates are then zero and the functions unused).
+  // The flow's velocity at x (m/s), and its difference between two points d apart (from the rates
+  // of the last set_affine_flow_rates; used only with affine_flow).
   Vec3 affine_velocity(const Vec3& x) const {
     return {affine_.lo_speed[0] + (x.x - affine_.lo[0]) * affine_.rate[0],
             affine_.lo_speed[1] + (x.y - affine_.lo[1]) * affine_.rate[1],

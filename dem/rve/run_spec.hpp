@@ -109,7 +109,7 @@ struct Protocol {
 /// The affine flow a case gets when its [numerics] does not set affine_flow (issue 12,
 /// cases/lab/README.md "Session 13"): on for uniaxial depletion, where it was measured (the three
 /// lab samples, three seeds: the compaction rate no longer depends on how fast the sample was
-/// consolidated, within 0.1 % of the study's slow reference on phi215), off elsewhere.
+/// consolidated, and lies within 0.33 % of the study's slow reference on all nine), off elsewhere.
 inline bool default_affine_flow(ProtocolType type) { return type == ProtocolType::uniaxial_depletion; }
 
 /// The auto_rate stress floor a case gets when its [numerics] does not set one (issue 12). Below
