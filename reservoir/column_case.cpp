@@ -212,6 +212,7 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     s.step_equilibrium_unbalanced_ratio =
         r.checked_number_or(point::step_equilibrium_unbalanced_ratio, s.step_equilibrium_unbalanced_ratio);
     s.wall_ramp_steps = r.checked_integer_or(point::step_wall_ramp_steps, s.wall_ramp_steps);
+    s.step_affine_flow = r.boolean_or("step_affine_flow", s.step_affine_flow);
     s.shear_form = r.checked_integer_or(dem::contact::sscm_parameter::shear_form, s.shear_form);
   }
   if (spec.kind == PointKind::fmu) {

@@ -51,7 +51,7 @@ enum class Vr : std::uint32_t {
   // parameters: quasi-static numerics
   time_step_safety, density_scaling, strain_rate_per_s, max_inertial_number, equilibrium_unbalanced_ratio,
   breakdown_removed_fraction, threads, use_cache, equilibrium_stress_tolerance, wall_ramp_steps,
-  step_max_inertial_number, step_equilibrium_unbalanced_ratio, shear_form, mass_scaling_max,
+  step_max_inertial_number, step_equilibrium_unbalanced_ratio, shear_form, mass_scaling_max, step_affine_flow,
   // inputs
   eps_zz = 100, eps_xx, eps_yy, sigma_xx_target_MPa, sigma_yy_target_MPa,
   // outputs
@@ -117,6 +117,10 @@ const Variable kVariables[] = {
     parameter_of(Vr::step_equilibrium_unbalanced_ratio, point::step_equilibrium_unbalanced_ratio),
     parameter_of(Vr::shear_form, material::shear_form, Type::integer),
     parameter_of(Vr::mass_scaling_max, numerics::mass_scaling_max),
+    parameter(Vr::step_affine_flow, "step_affine_flow", kPoint.step_affine_flow ? 1 : 0, "",
+        "true: the strain steps move every grain with the walls' homogeneous strain (the affine background flow), "
+        "so the whole sample strains from the first time step; false: only the walls move",
+        nan_, nan_, Type::boolean),
 
     input(Vr::eps_zz, schema::eps_zz, 0.0),
     input(Vr::eps_xx, "eps_xx", 0.0, "1", "target strain along x (lateral_mode 0)"),
@@ -194,6 +198,7 @@ sscm::rve_fmu::PointSettings settings_from(const sscm::fmi::Values& v) {
   s.step_equilibrium_unbalanced_ratio = v.get(Vr::step_equilibrium_unbalanced_ratio);
   s.shear_form = static_cast<std::int64_t>(v.get(Vr::shear_form));
   s.mass_scaling_max = v.get(Vr::mass_scaling_max);
+  s.step_affine_flow = v.get(Vr::step_affine_flow) != 0.0;
   return s;
 }
 

@@ -77,9 +77,9 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   num.insert("breakdown_removed_fraction", s.breakdown_removed_fraction);
   num.insert("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance);
   num.insert("threads", s.threads);
-  // The affine flow (dem/rve/run_spec.hpp, default_affine_flow) stays off for the FMU and the
-  // column's points until the column has been checked with it (issue 12): its default would
-  // otherwise follow this case's uniaxial-depletion protocol.
+  // The affine flow (dem/rve/run_spec.hpp, default_affine_flow) stays off for the consolidation of
+  // the FMU's and the column's points (its default would otherwise follow this case's
+  // uniaxial-depletion protocol); the strain steps have their own switch, step_affine_flow.
   num.insert("affine_flow", false);
   root.insert_or_assign("numerics", std::move(num));
   auto& protocol = *root["protocol"].as_table();
@@ -99,6 +99,7 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   step_rc_.numerics.max_inertial_number = s.step_max_inertial_number;
   step_rc_.numerics.equilibrium_unbalanced_ratio = s.step_equilibrium_unbalanced_ratio;
   step_rc_.numerics.wall_ramp_steps = s.wall_ramp_steps;
+  step_rc_.numerics.affine_flow = s.step_affine_flow;
 }
 
 std::filesystem::path RvePoint::cache_file() const {

@@ -16,7 +16,8 @@
 // Control: the consolidation and the probe use the case's numerics (max_inertial_number,
 // equilibrium_unbalanced_ratio, and equilibrium_stress_tolerance for the in-situ stresses); the
 // strain steps use their own, slower and tighter (step_max_inertial_number,
-// step_equilibrium_unbalanced_ratio, wall_ramp_steps), which the cache key does not include.
+// step_equilibrium_unbalanced_ratio, wall_ramp_steps, step_affine_flow), which the cache key does
+// not include.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -44,13 +45,15 @@ namespace parameter {
 inline constexpr dem::Parameter equilibrium_stress_tolerance{
     "equilibrium_stress_tolerance", "1", 1e-3, dem::rve::parameter::equilibrium_stress_tolerance.range,
     "relative stress error that counts as on target (the in-situ state)"};
-// Strain steps (step()) load slower than the consolidation and equilibrate tighter. On the
-// full-size 21.5 % sample, a step of 2e-4 from the in-situ state (1.557 MPa at
-// max_inertial_number 3e-6, the same in 1 and 10 steps) comes out 29 % low at 3e-4, 1.6 % low at
-// 3e-5 and within 0.4 % at 1e-5, in 1 or 10 steps (cases/study/point). A 0.4 sample needs less
-// (3e-5: within 0.5 %). Not part of the consolidation, so not of its cache key.
+// Strain steps (step()) run with the affine background flow (step_affine_flow), and then at the
+// consolidation's speed. On the full-size 21.5 % sample, a step of 2e-4 from the in-situ state
+// (1.5676 MPa at max_inertial_number 3e-6 without the flow, in 10 steps) comes out within 0.03 %
+// with the flow at 3e-4, in 1 or 10 steps, in 1,359 time steps for one step (cases/study/point,
+// session 14). Without the flow the walls alone strain the sample and a step must be slow: 29 % low
+// at 3e-4 unramped, within 0.4 % at 1e-5 (7,858 time steps). Not part of the consolidation, so
+// not of its cache key.
 inline constexpr dem::Parameter step_max_inertial_number{
-    "step_max_inertial_number", "1", 1e-5, dem::rve::parameter::max_inertial_number.range,
+    "step_max_inertial_number", "1", 3e-4, dem::rve::parameter::max_inertial_number.range,
     "quasi-static threshold of the strain steps (the consolidation uses max_inertial_number)"};
 // A step ends at an unbalanced-force ratio of 1e-5: at 1e-4 the stress of a 0.4 sample, as a
 // function of the step's strain, scatters by +-3 to 5 kPa about a straight line over +-6e-7
@@ -97,6 +100,11 @@ struct PointSettings {
   double step_max_inertial_number = parameter::step_max_inertial_number.default_value;
   double step_equilibrium_unbalanced_ratio = parameter::step_equilibrium_unbalanced_ratio.default_value;
   std::int64_t wall_ramp_steps = static_cast<std::int64_t>(parameter::step_wall_ramp_steps.default_value);
+  // The strain steps with the affine background flow ([numerics] affine_flow, dem/core/engine.hpp):
+  // every grain follows the walls' homogeneous strain, so the whole sample strains from the first
+  // time step (see step_max_inertial_number). Not part of the cache key (the consolidation runs
+  // without it). With it off, give step_max_inertial_number 1e-5 or less (full size).
+  bool step_affine_flow = true;
   std::int64_t threads = dem::rve::Numerics{}.threads;
   bool use_cache = true;
 };

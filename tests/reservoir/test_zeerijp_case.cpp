@@ -6,6 +6,7 @@
 //     block's stress path sigma'(t) = sigma_v0' + alpha (p(t0) - p(t)) over the same steps (a scalar
 //     Newton on the point's exact tangent, no column, no PETSc): the column adds nothing but the
 //     equilibrium, to the solver's tolerance.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <petscsys.h>
 
@@ -159,6 +160,29 @@ TEST(ZeerijpCase, RticmWindowRateEqualsASinglePointAlongTheBlockStressPath) {
     // Both solve the same equilibria to residuals below 1e-3 Pa (1e-13 in strain over a window
     // change of 1.2e-5): 1e-6 relative.
     EXPECT_NEAR(rows[i][5], single, 1e-6 * single) << "block " << cell.block;
+  }
+}
+
+// [material.rve] step_affine_flow reaches every class's point; a value that is not a boolean is
+// refused naming the key.
+TEST(ZeerijpCase, StepAffineFlowKeyReachesEveryClass) {
+  const auto flows = [](const std::vector<std::string>& overrides) {
+    const ColumnCase c = read_column_case(kCase, overrides);
+    ColumnGeometry g = build_column(c, PressureHistory::read(c.history_path));
+    std::vector<bool> f;
+    for (const PointClass& pc : group_cells(c, g, 2)) f.push_back(pc.spec.rve.step_affine_flow);
+    return f;
+  };
+  for (const bool on : {false, true}) {
+    const std::vector<bool> f = flows({"material.kind=\"rve\"", fmt::format("material.rve.step_affine_flow={}", on)});
+    ASSERT_FALSE(f.empty());
+    for (const bool x : f) EXPECT_EQ(x, on);
+  }
+  try {
+    (void)read_column_case(kCase, {"material.kind=\"rve\"", "material.rve.step_affine_flow=3"});
+    ADD_FAILURE() << "step_affine_flow = 3 accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("step_affine_flow"), std::string::npos) << e.what();
   }
 }
 

@@ -11,6 +11,7 @@
 //   state steps again;
 // - tangent_is_exact is 0 (the tangent is a secant);
 // - a bad parameter value fails initialisation with a message naming it;
+// - step_affine_flow reaches the strain steps (the same stress as RvePoint's with the flow);
 // - the parameters' defaults and declared ranges are the case files' (one definition of each).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -193,6 +194,45 @@ TEST(RveFmu, TypicalMasterSequenceReachesTheTarget) {
     previous = c.get_real("sigma_zz_MPa");
     EXPECT_LT(c.get_real("unbalanced_ratio"), 1e-3);  // the equilibrium criterion
   }
+}
+
+// step_affine_flow (a Boolean parameter) reaches the strain steps: one fast, unramped step of 2e-4
+// comes out stiffer with the flow than without, as RvePoint measures it (-1 % against -5 % of the
+// slow control on this sample, test_rve_point.cpp), and the same as RvePoint's with the flow.
+TEST(RveFmu, StepAffineFlowReachesTheStrainSteps) {
+  EXPECT_EQ(fmu()->model_description().variable("step_affine_flow").start_value(),
+            sscm::rve_fmu::PointSettings{}.step_affine_flow ? 1.0 : 0.0);
+  const auto step = [](bool flow) {
+    Instance c(fmu(), flow ? "flow" : "walls");
+    small(c);
+    c.set_boolean("step_affine_flow", flow);
+    c.set_real("step_max_inertial_number", 3e-4);
+    c.set_integer("wall_ramp_steps", 0);
+    c.setup_experiment(0.0);
+    c.enter_initialization_mode();
+    c.exit_initialization_mode();
+    const double s0 = c.get_real("sigma_zz_MPa");
+    c.set_real("eps_zz", 2e-4);
+    EXPECT_EQ(c.do_step(0.0, 0.1), StepStatus::ok);
+    return c.get_real("sigma_zz_MPa") - s0;
+  };
+  const double with_flow = step(true), walls_only = step(false);
+  EXPECT_GT(with_flow, 1.02 * walls_only);
+  sscm::rve_fmu::PointSettings s;
+  s.size_factor = 0.3;
+  s.sigma_v0_MPa = 10.0;
+  s.sigma_h0_MPa = 6.0;
+  s.use_cache = false;
+  s.step_affine_flow = true;
+  s.step_max_inertial_number = 3e-4;
+  s.wall_ramp_steps = 0;
+  sscm::rve_fmu::RvePoint p(s);
+  ASSERT_TRUE(p.initialize()) << p.reason();
+  const double s0 = p.outputs().sigma_MPa[2];
+  sscm::rve_fmu::PointTargets t;
+  t.eps[2] = 2e-4;
+  ASSERT_TRUE(p.step(t)) << p.reason();
+  EXPECT_EQ(with_flow, p.outputs().sigma_MPa[2] - s0);
 }
 
 TEST(RveFmu, RestoredStateRepeatsAStepBitwise) {

@@ -12,7 +12,8 @@
 // - strain steps are quasi-static: the same 2e-4 in one step and in 40 steps gives the same stress
 //   change within 1 %, where the consolidation's faster control (max_inertial_number 3e-4) comes
 //   out more than 2 % low in one step (the rate effect the slower step control removes; measured
-//   -5 % on this sample, cases/study/point, walls unramped);
+//   -5 % on this sample, cases/study/point, walls unramped); with the affine flow for the strain
+//   steps, one step at that faster control is within 2 % of the 40 slow ones (-1.0 % measured);
 // - a step does not read the size of the one before it (the wall ramp; the DSS window's step
 //   effect of issue 13).
 #include <gtest/gtest.h>
@@ -166,9 +167,27 @@ TEST(RvePoint, StrainStepsAreQuasiStaticWhateverTheirNumber) {
   ASSERT_GT(fine, 0.0);
   EXPECT_NEAR(stress_change(s, 1) / fine, 1.0, 0.01);
   PointSettings fast = small();
+  fast.step_affine_flow = false;  // the walls alone strain the sample
   fast.step_max_inertial_number = fast.max_inertial_number;  // 3e-4, the consolidation's
   fast.wall_ramp_steps = 0;  // walls at full speed from the start (with the default ramp: within 0.1 % here)
   EXPECT_LT(stress_change(fast, 1) / fine, 0.98);
+}
+
+// With the affine background flow (step_affine_flow) every grain follows the walls' strain from
+// the first time step, so the sample-scale lag of a wall-driven step goes: at the consolidation's
+// control, walls unramped, where the wall-driven step above comes out more than 2 % low (-5.0 %
+// on this sample), one step with the flow is within 2 % of the slow control's 40 steps (-1.0 %
+// measured: what is left is the grains' own inertia at that speed, which the default wall ramp
+// removes, -0.04 %). On the full-size sample the flow at that speed is within 0.03 % in 1,359
+// time steps, against 7,858 at the point's default (cases/study/point, session 14).
+TEST(RvePoint, StrainStepsWithTheAffineFlowAreQuasiStaticAtTheConsolidationsSpeed) {
+  const double fine = stress_change(small(), 40);
+  ASSERT_GT(fine, 0.0);
+  PointSettings flow = small();
+  flow.step_affine_flow = true;
+  flow.step_max_inertial_number = flow.max_inertial_number;  // 3e-4
+  flow.wall_ramp_steps = 0;
+  EXPECT_NEAR(stress_change(flow, 1) / fine, 1.0, 0.02);
 }
 
 // The secant modulus d sigma_zz / d eps_zz (MPa) of each of `increments`, applied one after
@@ -188,25 +207,30 @@ std::vector<double> step_moduli(const PointSettings& s, const std::vector<double
 }
 
 // The DSS window's step effect (issue 13): a step must not read the size of the one before it.
-// At the column's step control (step_max_inertial_number 2e-5) and the paper's in-situ stresses,
-// the modulus of a seventh step of 5e-6 after six equal ones, against the same step after five
-// equal ones and one of 1.1e-5: with the default wall ramp the two agree within 1 % (measured within
-// 0.4 % over seeds 1-3 at 13.5 and 21.5 %); with walls that start and stop at full speed it
-// comes out 7-14 % softer (the test requires 5 %, so that it would fail without the ramp).
+// At the point's step control (the affine flow at step_max_inertial_number 3e-4, walls ramped over
+// 1000 time steps) and the paper's in-situ stresses, the modulus of a seventh step of 5e-6 after
+// six equal ones, against the same step after five equal ones and one of 1.1e-5: the two agree
+// within 1 % (measured 0.9997-1.0013 over seeds 1-3 at 13.5 and 21.5 %). With the walls alone
+// straining the sample (no flow, 2e-5, the column's control before session 14) and walls that
+// start and stop at full speed, the small step comes out 7-13 % softer (the test requires 5 %, so
+// that it would fail without a remedy). With the flow and no ramp it is within 1.1 % on this
+// sample, but 4-8 % stiffer on the 0.6 samples of the Zeerijp column, hence the ramp.
 TEST(RvePoint, AStepDoesNotFeelTheSizeOfTheOneBefore) {
   PointSettings s = small();
   s.sigma_v0_MPa = 35.0;
   s.sigma_h0_MPa = 22.0;
   s.correlated_material = true;
-  s.step_max_inertial_number = 2e-5;
+  ASSERT_TRUE(s.step_affine_flow);
   ASSERT_GT(s.wall_ramp_steps, 0);
   const double d = 5e-6;
   const std::vector<double> equal{d, d, d, d, d, d, d}, after_big{d, d, d, d, d, 2.2 * d, d};
   const double ramped = step_moduli(s, after_big).back() / step_moduli(s, equal).back();
   EXPECT_NEAR(ramped, 1.0, 0.01);
+  s.step_affine_flow = false;
+  s.step_max_inertial_number = 2e-5;
   s.wall_ramp_steps = 0;
   const double abrupt = step_moduli(s, after_big).back() / step_moduli(s, equal).back();
-  EXPECT_LT(abrupt, 0.95) << "without the ramp the effect should show (7-14 % measured)";
+  EXPECT_LT(abrupt, 0.95) << "walls alone and unramped: the effect should show (7-13 % measured)";
 }
 
 }  // namespace
