@@ -26,6 +26,10 @@ constexpr double kProbeStrain = 1e-4;
 // time steps with the walls on target (creep at fixed strain; see cases/study/point).
 constexpr std::int64_t kDriftWindowSteps = 1000;
 constexpr std::uint64_t kPointTag = 0x5343534d50544e31ull;  // "SCSMPTN1"
+// Without the affine flow the walls alone strain the sample, and a strain step faster than this
+// reads the wall speed (cases/study/point: a 2e-4 step of the full sample 1.3 % low at 3e-4, 0.7 %
+// at 1e-4, ramped; the Zeerijp column's 0.6 samples ran at 2e-5).
+constexpr double kWallsOnlyStepInertialNumber = 2e-5;
 
 const char kDefaultCase[] = {
 #include "default_case.inc"
@@ -100,6 +104,12 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   step_rc_.numerics.equilibrium_unbalanced_ratio = s.step_equilibrium_unbalanced_ratio;
   step_rc_.numerics.wall_ramp_steps = s.wall_ramp_steps;
   step_rc_.numerics.affine_flow = s.step_affine_flow;
+  if (!s.step_affine_flow && s.step_max_inertial_number > kWallsOnlyStepInertialNumber)
+    log_.warning(fmt::format("step_affine_flow is off and step_max_inertial_number = {:g}: the walls alone strain the "
+                             "sample, and its strain steps then come out too soft (a 2e-4 step of the full-size sample "
+                             "1.3 % low at 3e-4, cases/study/point); give step_max_inertial_number {:g} or less, or "
+                             "turn step_affine_flow on",
+                             s.step_max_inertial_number, kWallsOnlyStepInertialNumber));
 }
 
 std::filesystem::path RvePoint::cache_file() const {

@@ -7,7 +7,8 @@
 // - the consolidated-state cache: a second point of the same case loads the HDF5 file and is
 //   bitwise the one that consolidated; a different seed does not hit it;
 // - lateral stress servo: sigma_xx, sigma_yy end within the equilibrium tolerance of the target;
-// - bad settings: one clear error naming the key;
+// - bad settings: one clear error naming the key; fast walls-only strain steps a warning naming
+//   step_affine_flow and step_max_inertial_number;
 // - in-situ stresses within the point's tolerance (0.1 %);
 // - strain steps are quasi-static: the same 2e-4 in one step and in 40 steps gives the same stress
 //   change within 1 %, where the consolidation's faster control (max_inertial_number 3e-4) comes
@@ -136,6 +137,27 @@ TEST(RvePoint, BadSettingsNameTheKey) {
   s = small();
   s.material.mu = -1.0;
   EXPECT_THROW(RvePoint{s}, std::exception);
+}
+
+// The walls-only strain steps at a speed that reads the wall speed are allowed, with a warning
+// that names both keys; the default control and a slow walls-only one warn of nothing.
+TEST(RvePoint, WallsOnlyFastStepsWarn) {
+  const auto warnings = [](const PointSettings& s) {
+    std::vector<std::string> w;
+    PointLog log;
+    log.warning = [&](const std::string& m) { w.push_back(m); };
+    RvePoint p(s, log);
+    return w;
+  };
+  EXPECT_TRUE(warnings(small()).empty());
+  PointSettings s = small();
+  s.step_affine_flow = false;
+  const std::vector<std::string> w = warnings(s);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("step_affine_flow"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("step_max_inertial_number = 0.0003"), std::string::npos) << w[0];
+  s.step_max_inertial_number = 1e-5;
+  EXPECT_TRUE(warnings(s).empty());
 }
 
 TEST(RvePoint, InSituStressesWithinTheTolerance) {
