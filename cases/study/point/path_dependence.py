@@ -11,7 +11,8 @@ wall time, and writes them to OUT/path_dependence.csv.
 Each --setting is a label and FMU parameters (`--set` of sscm-fmu-run); the consolidation is
 shared by settings that differ only in step_* and wall_ramp_steps (it is cached under
 SSCM_RVE_CACHE_DIR, default OUT/cache). The reference is the first setting's largest N unless
---reference names a setting (then its largest N)."""
+--reference names a setting (then its largest N). The FMU's strain steps run with the affine
+flow by default (step_affine_flow, session 14): a walls-only setting needs step_affine_flow=0."""
 import argparse
 import csv
 import os
