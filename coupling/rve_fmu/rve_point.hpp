@@ -15,7 +15,7 @@
 //
 // Control: the consolidation and the probe use the case's numerics (max_inertial_number,
 // equilibrium_unbalanced_ratio, and equilibrium_stress_tolerance for the in-situ stresses); the
-// strain steps use their own, slower and tighter (step_max_inertial_number,
+// strain steps use their own, tighter (step_max_inertial_number,
 // step_equilibrium_unbalanced_ratio, wall_ramp_steps, step_affine_flow), which the cache key does
 // not include.
 #pragma once
