@@ -47,7 +47,7 @@ inline constexpr dem::Parameter equilibrium_stress_tolerance{
     "relative stress error that counts as on target (the in-situ state)"};
 // Strain steps (step()) run with the affine background flow (step_affine_flow), and then at the
 // consolidation's speed. On the full-size 21.5 % sample, a step of 2e-4 from the in-situ state
-// (1.5676 MPa at max_inertial_number 3e-6 without the flow, in 10 steps) comes out within 0.03 %
+// (1.5676 MPa at max_inertial_number 3e-6 without the flow, in 10 steps) comes out within 0.06 %
 // with the flow at 3e-4, in 1 or 10 steps, in 1,359 time steps for one step (cases/study/point,
 // session 14). Without the flow the walls alone strain the sample and a step must be slow: 29 % low
 // at 3e-4 unramped, within 0.4 % at 1e-5 (7,858 time steps). Not part of the consolidation, so

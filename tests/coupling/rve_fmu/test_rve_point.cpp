@@ -200,7 +200,7 @@ TEST(RvePoint, StrainStepsAreQuasiStaticWhateverTheirNumber) {
 // control, walls unramped, where the wall-driven step above comes out more than 2 % low (-5.0 %
 // on this sample), one step with the flow is within 2 % of the slow control's 40 steps (-1.0 %
 // measured: what is left is the grains' own inertia at that speed, which the default wall ramp
-// removes, -0.04 %). On the full-size sample the flow at that speed is within 0.03 % in 1,359
+// removes, -0.04 %). On the full-size sample the flow at that speed is within 0.06 % in 1,359
 // time steps, against 7,858 at the point's default (cases/study/point, session 14).
 TEST(RvePoint, StrainStepsWithTheAffineFlowAreQuasiStaticAtTheConsolidationsSpeed) {
   const double fine = stress_change(small(), 40);
