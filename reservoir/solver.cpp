@@ -543,9 +543,10 @@ struct ColumnSolver::Impl {
     pressure_ref_end_Pa = history.pressure_Pa(day);
   }
 
-  StepRecord record(const double* u, double day, int its, int cuts, long trials, bool output) {
+  StepRecord record(const double* u, double day, int its, int cuts, long trials, bool output, double residual_norm_Pa) {
     StepRecord s;
     s.day = day;
+    s.residual_norm_Pa = residual_norm_Pa;
     s.pressure_ref_Pa = history.pressure_Pa(day);
     s.total_compaction_m = u[0] - u[cells()];
     s.newton_iterations = its;
@@ -575,8 +576,7 @@ struct ColumnSolver::Impl {
     start_step(day_committed);
     dt_s = 0.0;
     evaluate_points(u_committed.data());  // trial(0, 0): the committed states themselves
-    records.push_back(record(u_committed.data(), day_committed, 0, 0, 0, true));
-    records.back().residual_norm_Pa = residual_norm(u_committed.data());
+    records.push_back(record(u_committed.data(), day_committed, 0, 0, 0, true, residual_norm(u_committed.data())));
   }
 
   long trials_before_restart = 0;  // material-point steps of the runs before a restart
@@ -701,8 +701,8 @@ struct ColumnSolver::Impl {
           points.commit(eps_local, dt_s);
           gather_committed();
           const bool landed = day_try == target.day;
-          records.push_back(record(u, day_try, static_cast<int>(its), cuts, total_trials(), landed && target.output));
-          records.back().residual_norm_Pa = accepted_residual;
+          records.push_back(
+              record(u, day_try, static_cast<int>(its), cuts, total_trials(), landed && target.output, accepted_residual));
           du_last.resize(nodes());
           for (std::size_t j = 0; j < nodes(); ++j) du_last[j] = u[j] - u_committed[j];
           last_dp_Pa = pressure_ref_end_Pa - history.pressure_Pa(day_committed);

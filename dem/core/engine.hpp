@@ -941,7 +941,7 @@ class Engine {
     g.overlap = ri + rj - c.reference_overlap - dist;
     g.relative_velocity = p_.velocity[i] - p_.velocity[j] -
                           cross(arms.i * p_.angular_velocity[i] + arms.j * p_.angular_velocity[j], normal);
-    if (settings_.affine_flow) g.relative_velocity += affine_difference(p_.position[i] - p_.position[j]);
+    if (settings_.affine_flow) g.relative_velocity += affine_difference(d);  // d: pair_touches' x_i - x_j
     g.radius_i = ri;
     g.radius_j = rj;
     // A division the SSCM law does not need: in the one-contact loop the inlined law lets the
