@@ -127,7 +127,7 @@ class MaterialPoint {
     Trial trial;
   };
   static constexpr std::size_t memo_size = 4;
-  std::vector<Memo> memo_;  // most recent last
+  std::vector<Memo> memo_;         // most recent last
   bool last_run_is_live_ = false;  // the implementation's live state is the last memo entry's
   double last_run_eps_ = 0.0, last_run_dt_ = 0.0;
   Trial committed_;

@@ -7,8 +7,8 @@
 #include <numeric>
 
 #include "dem/config/case_error.hpp"
-#include "dem/packing/generator.hpp"
 #include "dem/contact/correlations.hpp"
+#include "dem/packing/generator.hpp"
 
 namespace sscm::reservoir {
 
@@ -39,7 +39,8 @@ ColumnGeometry build_column(const ColumnCase& c, const PressureHistory& history)
     cell.mid_m = 0.5 * (b.top_m + b.bottom_m);
     cell.porosity = b.porosity;
     cell.bulk_density_kg_m3 = c.bulk_density_kg_m3 ? *c.bulk_density_kg_m3
-                                                   : (1.0 - b.porosity) * c.grain_density_kg_m3 + b.porosity * c.fluid_density_kg_m3;
+                                                   : (1.0 - b.porosity) * c.grain_density_kg_m3 +
+                                                         b.porosity * c.fluid_density_kg_m3;
     g.cells.push_back(cell);
   }
   // Weight (Pa) of the column from its top down to depth z: through the cells, with the
@@ -53,12 +54,14 @@ ColumnGeometry build_column(const ColumnCase& c, const PressureHistory& history)
       if (below <= 0.0) break;
       w += cell.bulk_density_kg_m3 * gravity_m_s2 * below;
     }
-    if (z > g.cells.back().bottom_m) w += g.cells.back().bulk_density_kg_m3 * gravity_m_s2 * (z - g.cells.back().bottom_m);
+    if (z > g.cells.back().bottom_m)
+      w += g.cells.back().bulk_density_kg_m3 * gravity_m_s2 * (z - g.cells.back().bottom_m);
     return w;
   };
   const double z_ref = c.stress_reference_depth_m;
   const double rho_f0 = c.fluid_density_kg_m3;
-  const double p0_at_ref = g.start_pressure_ref_Pa + rho_f0 * gravity_m_s2 * (z_ref - g.pressure_reference_depth_m);
+  const double p0_at_ref =
+      g.start_pressure_ref_Pa + rho_f0 * gravity_m_s2 * (z_ref - g.pressure_reference_depth_m);
   g.sigma_top_Pa = c.sigma_v_eff_ref_Pa + c.biot * p0_at_ref - weight_to(z_ref);
   double above = 0.0;  // weight of the cells above the current one
   for (std::size_t i = 0; i < g.cells.size(); ++i) {
@@ -67,11 +70,13 @@ ColumnGeometry build_column(const ColumnCase& c, const PressureHistory& history)
     cell.sigma_v_total_Pa = g.sigma_top_Pa + above + 0.5 * w;
     above += w;
     cell.sigma_v0_eff_Pa = cell.sigma_v_total_Pa - c.biot * g.pore_pressure_Pa(i, g.start_pressure_ref_Pa);
-    cell.sigma_h0_eff_Pa = c.sigma_h_eff_ref_Pa + c.horizontal_ratio * (cell.sigma_v0_eff_Pa - c.sigma_v_eff_ref_Pa);
+    cell.sigma_h0_eff_Pa =
+        c.sigma_h_eff_ref_Pa + c.horizontal_ratio * (cell.sigma_v0_eff_Pa - c.sigma_v_eff_ref_Pa);
     if (!(cell.sigma_v0_eff_Pa > 0.0) || !(cell.sigma_h0_eff_Pa > 0.0))
       throw dem::config::CaseError(
           c.file, "stress",
-          fmt::format("{} starts at sigma_v' = {:.3f} MPa, sigma_h' = {:.3f} MPa: both must be > 0 (check the reference "
+          fmt::format("{} starts at sigma_v' = {:.3f} MPa, sigma_h' = {:.3f} MPa: both must be > 0 (check "
+                      "the reference "
                       "stresses, densities and pressure)",
                       describe_cell(cell), cell.sigma_v0_eff_Pa * 1e-6, cell.sigma_h0_eff_Pa * 1e-6));
   }
@@ -104,7 +109,8 @@ double table_value(const std::vector<SurrogateRow>& table, double phi, double Su
 // A class's surrogate parameters from the case's parameter table (ColumnCase::parameter_table).
 void apply_parameter_table(const std::vector<SurrogateRow>& table, PointClass& pc) {
   const double phi = std::clamp(pc.porosity, table.front().porosity, table.back().porosity);
-  if (phi != pc.porosity) pc.spec.name += fmt::format(" [parameters of porosity {:.3f}: the table's end]", phi);
+  if (phi != pc.porosity)
+    pc.spec.name += fmt::format(" [parameters of porosity {:.3f}: the table's end]", phi);
   auto at = [&](double SurrogateRow::*f, double keep) { return table_value(table, pc.porosity, f, keep); };
   pc.spec.C_m_per_MPa = at(&SurrogateRow::C_m_per_MPa, pc.spec.C_m_per_MPa);
   pc.spec.rticm.cmd_factor = at(&SurrogateRow::cmd_factor, pc.spec.rticm.cmd_factor);
@@ -123,7 +129,8 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
     if (width > 0.0) {
       for (std::size_t k = 0; k < classes.size() && found < 0; ++k) {
         const Cell& first = g.cells[static_cast<std::size_t>(classes[k].cells.front())];
-        if (key(first.porosity) == key(cell.porosity) && std::abs(first.sigma_v0_eff_Pa - cell.sigma_v0_eff_Pa) <= tol &&
+        if (key(first.porosity) == key(cell.porosity) &&
+            std::abs(first.sigma_v0_eff_Pa - cell.sigma_v0_eff_Pa) <= tol &&
             std::abs(first.sigma_h0_eff_Pa - cell.sigma_h0_eff_Pa) <= tol)
           found = static_cast<int>(k);
       }
@@ -149,20 +156,21 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
     }
     pc.spec = c.material;
     pc.spec.name = pc.cells.size() == 1 ? describe_cell(g.cells[static_cast<std::size_t>(pc.cells.front())])
-                                        : fmt::format("class {} ({} blocks, porosity {:.3f})", k + 1, pc.cells.size(), pc.porosity);
+                                        : fmt::format("class {} ({} blocks, porosity {:.3f})", k + 1,
+                                                      pc.cells.size(), pc.porosity);
     // A correlated DEM sample is held inside the correlations' porosity range (Fig. 9).
     pc.sample_porosity = pc.porosity;
     if (pc.spec.kind == coupling::PointKind::rve && pc.spec.rve.correlated_material) {
-      pc.sample_porosity =
-          std::clamp(pc.porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax);
+      pc.sample_porosity = std::clamp(pc.porosity, dem::contact::kCorrelationPorosityMin,
+                                      dem::contact::kCorrelationPorosityMax);
       if (pc.sample_porosity != pc.porosity)
         pc.spec.name += fmt::format(" [sample at porosity {:.2f}: the correlations' range is 0.10-0.30]",
                                     pc.sample_porosity);
     }
     pc.spec.in_situ.porosity = pc.sample_porosity;
     if (pc.spec.kind == coupling::PointKind::rve && c.grain_sizes_by_porosity) {
-      const auto group = dem::contact::grain_size_group(
-          std::clamp(pc.sample_porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax));
+      const auto group = dem::contact::grain_size_group(std::clamp(
+          pc.sample_porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax));
       pc.spec.rve.d_min_um = group.d_min_um;
       pc.spec.rve.d_max_um = group.d_max_um;
     }
@@ -171,35 +179,47 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
       // reaches min_grains (a class that already holds as many keeps its factor).
       const std::int64_t grains = rve_sample_grains(pc.spec, pc.sample_porosity);
       if (grains < c.min_grains) {
-        const double factor =
-            pc.spec.rve.size_factor * std::cbrt(static_cast<double>(c.min_grains) / static_cast<double>(grains)) * (1.0 + 1e-12);
-        pc.spec.name += fmt::format(" [size factor {:.3f}: {} grains at {:g} are below min_grains = {}]", factor, grains,
-                                    pc.spec.rve.size_factor, c.min_grains);
+        const double factor = pc.spec.rve.size_factor *
+                              std::cbrt(static_cast<double>(c.min_grains) / static_cast<double>(grains)) *
+                              (1.0 + 1e-12);
+        pc.spec.name += fmt::format(" [size factor {:.3f}: {} grains at {:g} are below min_grains = {}]",
+                                    factor, grains, pc.spec.rve.size_factor, c.min_grains);
         pc.spec.rve.size_factor = factor;
       }
     }
     if (!c.parameter_table.empty()) apply_parameter_table(c.parameter_table, pc);
     if (!c.class_scaling_table.empty() && pc.cells.size() > 1) {
       // Each cell strains C_m(its porosity) / C_m(the point's) times its point's strain.
-      const double c_point = table_value(c.class_scaling_table, pc.sample_porosity, &SurrogateRow::C_m_per_MPa, 1.0);
+      const double c_point =
+          table_value(c.class_scaling_table, pc.sample_porosity, &SurrogateRow::C_m_per_MPa, 1.0);
       for (int i : pc.cells) {
         Cell& cell = g.cells[static_cast<std::size_t>(i)];
-        cell.compliance_scale = table_value(c.class_scaling_table, cell.porosity, &SurrogateRow::C_m_per_MPa, 1.0) / c_point;
+        cell.compliance_scale =
+            table_value(c.class_scaling_table, cell.porosity, &SurrogateRow::C_m_per_MPa, 1.0) / c_point;
       }
     }
     pc.spec.in_situ.sigma_v0_MPa = pc.sigma_v0_eff_Pa * 1e-6;
     pc.spec.in_situ.sigma_h0_MPa = pc.sigma_h0_eff_Pa * 1e-6;
     switch (pc.spec.kind) {
-      case coupling::PointKind::linear: pc.cost = 1.0; break;
-      case coupling::PointKind::rticm: pc.cost = 10.0; break;
-      case coupling::PointKind::rve: pc.cost = 1e4 * std::pow(pc.spec.rve.size_factor, 3); break;
-      case coupling::PointKind::fmu: pc.cost = coupling::is_dem(pc.spec) ? 1e4 : 10.0; break;
+      case coupling::PointKind::linear:
+        pc.cost = 1.0;
+        break;
+      case coupling::PointKind::rticm:
+        pc.cost = 10.0;
+        break;
+      case coupling::PointKind::rve:
+        pc.cost = 1e4 * std::pow(pc.spec.rve.size_factor, 3);
+        break;
+      case coupling::PointKind::fmu:
+        pc.cost = coupling::is_dem(pc.spec) ? 1e4 : 10.0;
+        break;
     }
   }
   // Largest first onto the least loaded rank (ties: the lower class index, the lower rank).
   std::vector<std::size_t> order(classes.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return classes[a].cost > classes[b].cost; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return classes[a].cost > classes[b].cost; });
   std::vector<double> load(static_cast<std::size_t>(std::max(1, ranks)), 0.0);
   for (std::size_t k : order) {
     const auto r = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());

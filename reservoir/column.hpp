@@ -35,22 +35,22 @@ namespace sscm::reservoir {
 inline constexpr double gravity_m_s2 = 9.81;
 
 struct Cell {
-  int block = 0;                 // the block's id
+  int block = 0;  // the block's id
   double top_m = 0.0, bottom_m = 0.0, thickness_m = 0.0, mid_m = 0.0;
-  double porosity = 0.0;         // block porosity (fraction)
+  double porosity = 0.0;  // block porosity (fraction)
   double bulk_density_kg_m3 = 0.0;
-  double sigma_v_total_Pa = 0.0; // total vertical stress at mid-cell (constant in time)
-  double sigma_v0_eff_Pa = 0.0;  // in-situ effective stresses at mid-cell
+  double sigma_v_total_Pa = 0.0;  // total vertical stress at mid-cell (constant in time)
+  double sigma_v0_eff_Pa = 0.0;   // in-situ effective stresses at mid-cell
   double sigma_h0_eff_Pa = 0.0;
-  int point_class = -1;          // which material point it uses
-  double compliance_scale = 1.0; // s = C_m(porosity) / C_m(its class's sample porosity) from the
-                                 // case's class_scaling_table (1 without): the cell strains s times
-                                 // its class point's strain (solver.hpp)
+  int point_class = -1;           // which material point it uses
+  double compliance_scale = 1.0;  // s = C_m(porosity) / C_m(its class's sample porosity) from the
+                                  // case's class_scaling_table (1 without): the cell strains s times
+                                  // its class point's strain (solver.hpp)
 };
 
 struct ColumnGeometry {
-  std::vector<Cell> cells;       // top to bottom
-  double sigma_top_Pa = 0.0;     // total vertical stress on the top (overburden), constant
+  std::vector<Cell> cells;    // top to bottom
+  double sigma_top_Pa = 0.0;  // total vertical stress on the top (overburden), constant
   double biot = 1.0;
   double start_pressure_ref_Pa = 0.0;
   double pressure_reference_depth_m = 0.0;
@@ -77,9 +77,9 @@ struct PointClass {
                                  // correlations' range [0.10, 0.30] (Fig. 9 of the paper)
   double sigma_v0_eff_Pa = 0.0;  // thickness-weighted means: the point's in-situ state
   double sigma_h0_eff_Pa = 0.0;
-  coupling::PointSpec spec;      // what to build
-  double cost = 1.0;             // relative cost of a trial (distribution over ranks)
-  int rank = 0;                  // the MPI rank that owns the point
+  coupling::PointSpec spec;  // what to build
+  double cost = 1.0;         // relative cost of a trial (distribution over ranks)
+  int rank = 0;              // the MPI rank that owns the point
 };
 
 /// Groups the cells (sets Cell::point_class) and spreads the classes over `ranks` by cost

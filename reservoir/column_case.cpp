@@ -58,23 +58,27 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
   const int top = t.column("depth_top_m"), bottom = t.column("depth_bottom_m"), phi = t.column("porosity"),
             id = t.column("block");
   if (top < 0 || bottom < 0 || phi < 0)
-    r.fail("porosity_log", fmt::format("{} needs the columns depth_top_m, depth_bottom_m and porosity", path.string()));
+    r.fail("porosity_log",
+           fmt::format("{} needs the columns depth_top_m, depth_bottom_m and porosity", path.string()));
   std::vector<Block> blocks;
   for (const auto& row : t.rows) {
     Block b;
     b.top_m = parse_field(row, top, path.string(), "depth_top_m");
     b.bottom_m = parse_field(row, bottom, path.string(), "depth_bottom_m");
     b.porosity = parse_field(row, phi, path.string(), "porosity");
-    b.id = id >= 0 ? static_cast<int>(parse_field(row, id, path.string(), "block")) : static_cast<int>(blocks.size()) + 1;
+    b.id = id >= 0 ? static_cast<int>(parse_field(row, id, path.string(), "block"))
+                   : static_cast<int>(blocks.size()) + 1;
     if (!(b.bottom_m > b.top_m))
       throw CaseError(path.string(), fmt::format("line {}: depth_bottom_m", row.line),
                       fmt::format("must be > depth_top_m ({}); got {}", dem::config::format_number(b.top_m),
                                   dem::config::format_number(b.bottom_m)));
     if (!blocks.empty() && std::abs(b.top_m - blocks.back().bottom_m) > 1e-6)
-      throw CaseError(path.string(), fmt::format("line {}: depth_top_m", row.line),
-                      fmt::format("blocks must be contiguous and increasing in depth: this block starts at {} m, the "
-                                  "one above ends at {} m",
-                                  dem::config::format_number(b.top_m), dem::config::format_number(blocks.back().bottom_m)));
+      throw CaseError(
+          path.string(), fmt::format("line {}: depth_top_m", row.line),
+          fmt::format("blocks must be contiguous and increasing in depth: this block starts at {} m, the "
+                      "one above ends at {} m",
+                      dem::config::format_number(b.top_m),
+                      dem::config::format_number(blocks.back().bottom_m)));
     blocks.push_back(b);
   }
   if (blocks.empty()) r.fail("porosity_log", path.string() + " has no blocks");
@@ -85,8 +89,9 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
 // `r` names: a `porosity` column (strictly increasing) and one or more of C_m_per_MPa, cmd_factor,
 // cmref_factor, b (the last three for rticm only), each value checked against the key's range; a
 // column not given is NaN (the case's value).
-std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& directory, const std::string& file,
-                                               const TableReader& r, bool rticm, std::string_view key) {
+std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& directory,
+                                               const std::string& file, const TableReader& r, bool rticm,
+                                               std::string_view key) {
   namespace surrogate = sscm::surrogates::parameter;
   const auto path = resolve(directory, file);
   if (!std::filesystem::is_regular_file(path)) r.fail(key, fmt::format("no such file: {}", path.string()));
@@ -110,12 +115,12 @@ std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& dire
     const int index = t.column(std::string(p->name));
     if (index >= 0 && !rticm)
       r.fail(key, fmt::format("{}: column {} is an RTiCM parameter; the linear point has only C_m_per_MPa",
-                                            path.string(), p->name));
+                              path.string(), p->name));
     cols.push_back({p, field, index});
   }
   if (std::all_of(cols.begin(), cols.end(), [](const Col& c) { return c.index < 0; }))
     r.fail(key, fmt::format("{} has no parameter column (C_m_per_MPa{})", path.string(),
-                                          rticm ? ", cmd_factor, cmref_factor, b" : ""));
+                            rticm ? ", cmd_factor, cmref_factor, b" : ""));
   std::vector<SurrogateRow> rows;
   for (const auto& row : t.rows) {
     SurrogateRow s;
@@ -124,21 +129,25 @@ std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& dire
       throw CaseError(path.string(), fmt::format("line {}: porosity", row.line),
                       fmt::format("must be in (0, 1); got {}", dem::config::format_number(s.porosity)));
     if (!rows.empty() && !(s.porosity > rows.back().porosity))
-      throw CaseError(path.string(), fmt::format("line {}: porosity", row.line),
-                      fmt::format("must increase down the table; got {} after {}", dem::config::format_number(s.porosity),
-                                  dem::config::format_number(rows.back().porosity)));
+      throw CaseError(
+          path.string(), fmt::format("line {}: porosity", row.line),
+          fmt::format("must increase down the table; got {} after {}", dem::config::format_number(s.porosity),
+                      dem::config::format_number(rows.back().porosity)));
     for (const Col& c : cols) {
       s.*c.field = std::nan("");
       if (c.index < 0) continue;
       const double v = parse_field(row, c.index, path.string(), c.p->name);
       if (const auto violation = dem::check(*c.p, v))
-        throw CaseError(path.string(), fmt::format("line {}: {}", row.line, c.p->name), dem::requirement(*violation, true));
+        throw CaseError(path.string(), fmt::format("line {}: {}", row.line, c.p->name),
+                        dem::requirement(*violation, true));
       s.*c.field = v;
     }
-    if (rticm && !(std::isnan(s.cmd_factor) || std::isnan(s.cmref_factor)) && !(s.cmref_factor > s.cmd_factor))
-      throw CaseError(path.string(), fmt::format("line {}: cmref_factor", row.line),
-                      fmt::format("must be > cmd_factor ({}); got {}", dem::config::format_number(s.cmd_factor),
-                                  dem::config::format_number(s.cmref_factor)));
+    if (rticm && !(std::isnan(s.cmd_factor) || std::isnan(s.cmref_factor)) &&
+        !(s.cmref_factor > s.cmd_factor))
+      throw CaseError(
+          path.string(), fmt::format("line {}: cmref_factor", row.line),
+          fmt::format("must be > cmd_factor ({}); got {}", dem::config::format_number(s.cmd_factor),
+                      dem::config::format_number(s.cmref_factor)));
     rows.push_back(s);
   }
   if (rows.empty()) r.fail(key, path.string() + " has no rows");
@@ -155,7 +164,8 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     // Defaults and ranges: coupling/surrogates/parameters.hpp, as the surrogate FMUs have them.
     namespace surrogate = sscm::surrogates::parameter;
     spec.C_m_per_MPa = r.checked_number_or(surrogate::C_m_per_MPa, surrogate::C_m_per_MPa.default_value);
-    spec.in_situ.poisson_ratio = r.checked_number_or(surrogate::poisson_ratio, surrogate::poisson_ratio.default_value);
+    spec.in_situ.poisson_ratio =
+        r.checked_number_or(surrogate::poisson_ratio, surrogate::poisson_ratio.default_value);
     // Parameters by porosity (e.g. fitted to the digital lab: cases/study/column/).
     const std::string file = r.string_or("parameter_table", "");
     if (!file.empty()) {
@@ -171,7 +181,8 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     r.check_range(surrogate::cmref_factor.name, p.cmref_factor,
                   dem::Interval{p.cmd_factor, surrogate::cmref_factor.range.hi, true, false});
     p.b = r.checked_number_or(surrogate::b, p.b);
-    p.sigma_ref_rate_MPa_per_yr = r.checked_number_or(surrogate::sigma_ref_rate_MPa_per_yr, p.sigma_ref_rate_MPa_per_yr);
+    p.sigma_ref_rate_MPa_per_yr =
+        r.checked_number_or(surrogate::sigma_ref_rate_MPa_per_yr, p.sigma_ref_rate_MPa_per_yr);
   }
   if (spec.kind == PointKind::rve) {
     // Keys, ranges and defaults as the case files and the sscm_rve FMU have them
@@ -185,8 +196,9 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     const toml::node* dmax = table.get(sample::d_max_um.name);
     s.d_min_um = r.checked_number_or(sample::d_min_um, s.d_min_um);
     s.d_max_um = r.checked_number_or(sample::d_max_um, s.d_max_um);
-    r.check_range(sample::d_max_um.name, s.d_max_um,
-                  dem::Interval{s.d_min_um, sample::d_max_um.range.hi, false, sample::d_max_um.range.hi_open});
+    r.check_range(
+        sample::d_max_um.name, s.d_max_um,
+        dem::Interval{s.d_min_um, sample::d_max_um.range.hi, false, sample::d_max_um.range.hi_open});
     // Grain sizes follow the sample porosity (dem::contact::grain_size_group, as the lab's
     // uniaxial sweep) unless both are given.
     if (chosen) c.grain_sizes_by_porosity = !(dmin && dmax);
@@ -208,7 +220,8 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
         r.checked_number_or(numerics::breakdown_removed_fraction, s.breakdown_removed_fraction);
     s.equilibrium_stress_tolerance =
         r.checked_number_or(point::equilibrium_stress_tolerance, s.equilibrium_stress_tolerance);
-    s.step_max_inertial_number = r.checked_number_or(point::step_max_inertial_number, s.step_max_inertial_number);
+    s.step_max_inertial_number =
+        r.checked_number_or(point::step_max_inertial_number, s.step_max_inertial_number);
     s.step_equilibrium_unbalanced_ratio =
         r.checked_number_or(point::step_equilibrium_unbalanced_ratio, s.step_equilibrium_unbalanced_ratio);
     s.wall_ramp_steps = r.checked_integer_or(point::step_wall_ramp_steps, s.wall_ramp_steps);
@@ -219,16 +232,21 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
     const std::string fmu = r.string_or("fmu_file", "");
     if (fmu.empty()) r.fail("fmu_file", "missing required key (the .fmu file, relative to the case file)");
     spec.fmu_path = resolve(directory, fmu);
-    if (chosen && !std::filesystem::exists(spec.fmu_path)) r.fail("fmu_file", fmt::format("no such file: {}", spec.fmu_path.string()));
+    if (chosen && !std::filesystem::exists(spec.fmu_path))
+      r.fail("fmu_file", fmt::format("no such file: {}", spec.fmu_path.string()));
     if (const toml::node* n = table.get("parameters")) {
       const toml::table* t = n->as_table();
       if (!t) r.fail("parameters", "must be a table of NAME = number");
       for (auto&& [k, v] : *t) {
         double x = 0.0;
-        if (const auto* f = v.as_floating_point()) x = f->get();
-        else if (const auto* i = v.as_integer()) x = static_cast<double>(i->get());
-        else if (const auto* b = v.as_boolean()) x = b->get() ? 1.0 : 0.0;
-        else r.fail(fmt::format("parameters.{}", k.str()), "must be a number or a boolean");
+        if (const auto* f = v.as_floating_point())
+          x = f->get();
+        else if (const auto* i = v.as_integer())
+          x = static_cast<double>(i->get());
+        else if (const auto* b = v.as_boolean())
+          x = b->get() ? 1.0 : 0.0;
+        else
+          r.fail(fmt::format("parameters.{}", k.str()), "must be a number or a boolean");
         spec.fmu_parameters.emplace_back(std::string(k.str()), x);
       }
       (void)r.subtable("parameters");
@@ -238,7 +256,8 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
 
 }  // namespace
 
-ColumnCase parse_column_case(const std::string& text, const std::string& file, const std::filesystem::path& directory) {
+ColumnCase parse_column_case(const std::string& text, const std::string& file,
+                             const std::filesystem::path& directory) {
   const toml::table root = dem::config::parse_case_text(text, file);
   TableReader top(root, file, "");
   ColumnCase c;
@@ -255,9 +274,11 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   if (!log.empty()) {
     if (col_table.contains("porosity") || col_table.contains("blocks") || col_table.contains("top_depth_m") ||
         col_table.contains("block_thickness_m"))
-      col.fail("porosity_log", "give either porosity_log or top_depth_m, blocks, block_thickness_m and porosity");
+      col.fail("porosity_log",
+               "give either porosity_log or top_depth_m, blocks, block_thickness_m and porosity");
     const auto path = resolve(directory, log);
-    if (!std::filesystem::is_regular_file(path)) col.fail("porosity_log", fmt::format("no such file: {}", path.string()));
+    if (!std::filesystem::is_regular_file(path))
+      col.fail("porosity_log", fmt::format("no such file: {}", path.string()));
     c.blocks = read_porosity_log(path, col);
     c.porosity_source = path.string();
   } else {
@@ -274,7 +295,8 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
     c.porosity_source = "uniform";
   }
   // The grain density's default and interval are the sample files' (dem/packing/parameters.hpp).
-  c.grain_density_kg_m3 = col.number_or("grain_density_kg_m3", dem::packing::parameter::kQuartzDensityKgM3, "kg/m3");
+  c.grain_density_kg_m3 =
+      col.number_or("grain_density_kg_m3", dem::packing::parameter::kQuartzDensityKgM3, "kg/m3");
   col.check_range("grain_density_kg_m3", c.grain_density_kg_m3, dem::packing::parameter::kGrainDensityKgM3);
   if (col_table.contains("bulk_density_kg_m3")) {
     c.bulk_density_kg_m3 = col.number("bulk_density_kg_m3", "kg/m3");
@@ -286,7 +308,8 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   for (const Block& b : c.blocks)
     if (!(b.porosity > 0.0 && b.porosity < 1.0))
       col.fail(log.empty() ? "porosity" : "porosity_log",
-               fmt::format("block {}: porosity must be in (0, 1); got {}", b.id, dem::config::format_number(b.porosity)));
+               fmt::format("block {}: porosity must be in (0, 1); got {}", b.id,
+                           dem::config::format_number(b.porosity)));
   const double column_mid = 0.5 * (c.blocks.front().top_m + c.blocks.back().bottom_m);
 
   // [stress]
@@ -310,7 +333,8 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   TableReader& pr = *pr_opt;
   const toml::table& pr_table = *root["pressure"].as_table();
   c.history_path = resolve(directory, pr.string_or("history", ""));
-  if (!pr_table.contains("history")) pr.fail("history", "missing required key (a CSV with date, pressure_bar)");
+  if (!pr_table.contains("history"))
+    pr.fail("history", "missing required key (a CSV with date, pressure_bar)");
   if (!std::filesystem::is_regular_file(c.history_path))
     pr.fail("history", fmt::format("no such file: {}", c.history_path.string()));
   std::optional<PressureHistory> history;
@@ -321,7 +345,8 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   }
   c.pressure_reference_depth_m = pr.number_or("reference_depth_m", c.stress_reference_depth_m, "m");
   const std::string fluid = pr.string_or("fluid", "gas");
-  if (fluid != "gas" && fluid != "liquid") pr.fail("fluid", fmt::format("must be \"gas\" or \"liquid\"; got \"{}\"", fluid));
+  if (fluid != "gas" && fluid != "liquid")
+    pr.fail("fluid", fmt::format("must be \"gas\" or \"liquid\"; got \"{}\"", fluid));
   c.gas = fluid == "gas";
   c.fluid_density_kg_m3 = pr.number_or("fluid_density_kg_m3", 0.0, "kg/m3");
   pr.check_range("fluid_density_kg_m3", c.fluid_density_kg_m3, 0.0, 2000.0, false, false);
@@ -329,13 +354,15 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   const std::string end = pr.string_or("end_date", format_date(history->last_day()));
   c.start_day = date_of(pr, "start_date", start);
   c.end_day = date_of(pr, "end_date", end);
-  const std::string covered = fmt::format("the history {} covers {} to {}", c.history_path.filename().string(),
-                                          format_date(history->first_day()), format_date(history->last_day()));
+  const std::string covered =
+      fmt::format("the history {} covers {} to {}", c.history_path.filename().string(),
+                  format_date(history->first_day()), format_date(history->last_day()));
   if (c.start_day < history->first_day() || c.start_day > history->last_day())
     pr.fail("start_date", fmt::format("{} is outside the pressure history ({})", start, covered));
   if (c.end_day < history->first_day() || c.end_day > history->last_day())
     pr.fail("end_date", fmt::format("{} is outside the pressure history ({})", end, covered));
-  if (c.end_day <= c.start_day) pr.fail("end_date", fmt::format("must be after start_date ({}); got {}", start, end));
+  if (c.end_day <= c.start_day)
+    pr.fail("end_date", fmt::format("must be after start_date ({}); got {}", start, end));
   const double max_bar = pr.number_or("max_step_bar", 5.0, "bar");
   if (!(max_bar > 0.0) || !std::isfinite(max_bar))
     pr.fail("max_step_bar", fmt::format("must be > 0; got {}", dem::config::format_number(max_bar)));
@@ -355,8 +382,9 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
     c.rate_start_day = date_of(pr, "rate_window", window[0]);
     c.rate_end_day = date_of(pr, "rate_window", window[1]);
     if (c.rate_start_day < c.start_day || c.rate_end_day > c.end_day || c.rate_end_day <= c.rate_start_day)
-      pr.fail("rate_window", fmt::format("must be two increasing dates inside the run ({} to {}); got [{}, {}]", start,
-                                         end, window[0], window[1]));
+      pr.fail("rate_window",
+              fmt::format("must be two increasing dates inside the run ({} to {}); got [{}, {}]", start, end,
+                          window[0], window[1]));
     c.output_days.push_back(c.rate_start_day);
     c.output_days.push_back(c.rate_end_day);
   }
@@ -369,12 +397,18 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   const toml::table& ma_table = *root["material"].as_table();
   const std::string kind = ma.string_or("kind", "");
   coupling::PointSpec& spec = c.material;
-  if (kind == "linear") spec.kind = coupling::PointKind::linear;
-  else if (kind == "rticm") spec.kind = coupling::PointKind::rticm;
-  else if (kind == "rve") spec.kind = coupling::PointKind::rve;
-  else if (kind == "fmu") spec.kind = coupling::PointKind::fmu;
-  else if (kind.empty()) ma.fail("kind", "missing required key (linear, rticm, rve or fmu)");
-  else ma.fail("kind", fmt::format("must be linear, rticm, rve or fmu; got \"{}\"", kind));
+  if (kind == "linear")
+    spec.kind = coupling::PointKind::linear;
+  else if (kind == "rticm")
+    spec.kind = coupling::PointKind::rticm;
+  else if (kind == "rve")
+    spec.kind = coupling::PointKind::rve;
+  else if (kind == "fmu")
+    spec.kind = coupling::PointKind::fmu;
+  else if (kind.empty())
+    ma.fail("kind", "missing required key (linear, rticm, rve or fmu)");
+  else
+    ma.fail("kind", fmt::format("must be linear, rticm, rve or fmu; got \"{}\"", kind));
   // The chosen kind's keys come from [material.<kind>] when that table is there, else from
   // [material] itself. The tables of the other kinds are checked too (so that one case file can
   // carry every kind's parameters and `--set material.kind=...` switches between them).
@@ -389,14 +423,16 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
     read_kind_keys(*sub, *node->as_table(), k == spec.kind ? spec : scratch, directory, k == spec.kind, c);
     sub->finish();
   }
-  if (!ma_table.contains(std::string(to_string(spec.kind)))) read_kind_keys(ma, ma_table, spec, directory, true, c);
+  if (!ma_table.contains(std::string(to_string(spec.kind))))
+    read_kind_keys(ma, ma_table, spec, directory, true, c);
   spec.verbose = ma.boolean_or("verbose", false);
   c.class_porosity_width = ma.number_or("class_porosity_width", 0.0);
   ma.check_range("class_porosity_width", c.class_porosity_width, 0.0, 1.0, false, true);
   if (const std::string file = ma.string_or("class_scaling_table", ""); !file.empty()) {
     c.class_scaling_table = read_parameter_table(directory, file, ma, false, "class_scaling_table");
     if (std::isnan(c.class_scaling_table.front().C_m_per_MPa))
-      ma.fail("class_scaling_table", fmt::format("{} has no C_m_per_MPa column", resolve(directory, file).string()));
+      ma.fail("class_scaling_table",
+              fmt::format("{} has no C_m_per_MPa column", resolve(directory, file).string()));
     c.class_scaling_file = file;
   }
   c.class_stress_tolerance_Pa = ma.number_or("class_stress_tolerance_MPa", 1.0, "MPa") * 1e6;
@@ -415,20 +451,28 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   if (auto so_opt = top.subtable("solver")) {
     TableReader& so = *so_opt;
     const std::string method = so.string_or("method", "newton");
-    if (method == "newton") c.method = SolverMethod::newton;
-    else if (method == "decoupled") c.method = SolverMethod::decoupled;
-    else so.fail("method", fmt::format("must be newton or decoupled; got \"{}\"", method));
+    if (method == "newton")
+      c.method = SolverMethod::newton;
+    else if (method == "decoupled")
+      c.method = SolverMethod::decoupled;
+    else
+      so.fail("method", fmt::format("must be newton or decoupled; got \"{}\"", method));
     const std::string jac = so.string_or("jacobian", "tangent");
-    if (jac == "tangent") c.jacobian = JacobianKind::tangent;
-    else if (jac == "fd") c.jacobian = JacobianKind::fd;
-    else if (jac == "qn") c.jacobian = JacobianKind::qn;
-    else so.fail("jacobian", fmt::format("must be tangent, fd or qn; got \"{}\"", jac));
+    if (jac == "tangent")
+      c.jacobian = JacobianKind::tangent;
+    else if (jac == "fd")
+      c.jacobian = JacobianKind::fd;
+    else if (jac == "qn")
+      c.jacobian = JacobianKind::qn;
+    else
+      so.fail("jacobian", fmt::format("must be tangent, fd or qn; got \"{}\"", jac));
     c.residual_atol_Pa = so.number_or("residual_atol_kPa", 0.1, "kPa") * 1e3;
     so.check_range("residual_atol_kPa", c.residual_atol_Pa * 1e-3, 0.0, 1e4, true, true);
     c.rtol = so.number_or("rtol", c.rtol);
     so.check_range("rtol", c.rtol, 0.0, 1.0, false, true);
     const auto its = so.integer_or("max_newton_iterations", c.max_newton_iterations);
-    if (its < 1 || its > 1000) so.fail("max_newton_iterations", fmt::format("must be in [1, 1000]; got {}", its));
+    if (its < 1 || its > 1000)
+      so.fail("max_newton_iterations", fmt::format("must be in [1, 1000]; got {}", its));
     c.max_newton_iterations = static_cast<int>(its);
     const auto cuts = so.integer_or("max_cuts", c.max_cuts);
     if (cuts < 0 || cuts > 40) so.fail("max_cuts", fmt::format("must be in [0, 40]; got {}", cuts));
@@ -446,7 +490,8 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file, c
   return c;
 }
 
-std::string apply_overrides(const std::string& text, const std::string& file, const std::vector<std::string>& overrides) {
+std::string apply_overrides(const std::string& text, const std::string& file,
+                            const std::vector<std::string>& overrides) {
   if (overrides.empty()) return text;
   toml::table root = dem::config::parse_case_text(text, file);
   std::string listed;

@@ -10,7 +10,8 @@
 //               end_date, max_step_bar, output_dates, rate_window
 //   [material]  kind = linear | rticm | rve | fmu and its parameters; class_porosity_width,
 //               class_stress_tolerance_MPa (cells sharing one material point)
-//   [solver]    method = newton | decoupled, jacobian = tangent | fd | qn, residual_atol_kPa, rtol, max_newton_iterations,
+//   [solver]    method = newton | decoupled, jacobian = tangent | fd | qn, residual_atol_kPa, rtol,
+//   max_newton_iterations,
 //               max_cuts, threads, petsc_options
 //
 // See cases/column/README.md for every key with its default and meaning.
@@ -29,10 +30,10 @@ namespace sscm::reservoir {
 
 /// One block (cell) of the column, depths true vertical, positive down.
 struct Block {
-  int id = 0;              // 1-based, top to bottom (the log's block number when given)
-  double top_m = 0.0;      // depth of the top, m
-  double bottom_m = 0.0;   // depth of the bottom, m (> top)
-  double porosity = 0.0;   // fraction
+  int id = 0;             // 1-based, top to bottom (the log's block number when given)
+  double top_m = 0.0;     // depth of the top, m
+  double bottom_m = 0.0;  // depth of the bottom, m (> top)
+  double porosity = 0.0;  // fraction
 };
 
 enum class JacobianKind { tangent, fd, qn };
@@ -50,22 +51,22 @@ struct SurrogateRow {
 };
 
 struct ColumnCase {
-  std::string file;  // as the user named it
-  std::string text;  // the whole case file, copied into every output
+  std::string file;                 // as the user named it
+  std::string text;                 // the whole case file, copied into every output
   std::filesystem::path directory;  // relative paths in the case are relative to this
 
   // [column]
-  std::vector<Block> blocks;         // top to bottom, contiguous
-  std::string porosity_source;       // "uniform" or the log file
+  std::vector<Block> blocks;    // top to bottom, contiguous
+  std::string porosity_source;  // "uniform" or the log file
   double grain_density_kg_m3 = dem::packing::parameter::kQuartzDensityKgM3;
   std::optional<double> bulk_density_kg_m3;  // overrides (1 - phi) rho_grain + phi rho_fluid
-  double biot = 1.0;                 // alpha in sigma' = sigma - alpha p
+  double biot = 1.0;                         // alpha in sigma' = sigma - alpha p
 
   // [stress] effective stresses at the reference depth at the start date
   double stress_reference_depth_m = 0.0;
   double sigma_v_eff_ref_Pa = 0.0;
   double sigma_h_eff_ref_Pa = 0.0;
-  double horizontal_ratio = 0.0;     // d sigma_h' / d sigma_v' with depth
+  double horizontal_ratio = 0.0;  // d sigma_h' / d sigma_v' with depth
 
   // [pressure]
   std::filesystem::path history_path;
@@ -78,11 +79,12 @@ struct ColumnCase {
   std::int64_t rate_start_day = 0, rate_end_day = 0;  // window of strain_per_bar
 
   // [material]
-  coupling::PointSpec material;      // kind and parameters; in-situ values are set per point
-  double class_porosity_width = 0.0; // cells whose porosity rounds to one class share a point (0: none share)
+  coupling::PointSpec material;  // kind and parameters; in-situ values are set per point
+  double class_porosity_width =
+      0.0;  // cells whose porosity rounds to one class share a point (0: none share)
   double class_stress_tolerance_Pa = 0.0;  // ... and whose in-situ stresses lie within this
-  bool grain_sizes_by_porosity = true;     // rve: d_min, d_max from the sample porosity (the lab sweep's groups)
-  std::int64_t min_grains = 0;             // rve: each class's sample holds at least this many grains (0: no floor)
+  bool grain_sizes_by_porosity = true;  // rve: d_min, d_max from the sample porosity (the lab sweep's groups)
+  std::int64_t min_grains = 0;  // rve: each class's sample holds at least this many grains (0: no floor)
   // linear, rticm: parameters by porosity (increasing), interpolated linearly at each point's
   // porosity and held at the end rows outside; empty: the case's values for every point.
   std::vector<SurrogateRow> parameter_table;
@@ -100,7 +102,7 @@ struct ColumnCase {
   double rtol = 1e-12;
   int max_newton_iterations = 25;
   int max_cuts = 8;
-  int threads = 0;                   // 0: cores over ranks
+  int threads = 0;  // 0: cores over ranks
   std::string petsc_options;
 };
 
@@ -108,10 +110,13 @@ struct ColumnCase {
 /// `overrides` are "dotted.key=TOML value" pairs (`material.kind="linear"`, `pressure.max_step_bar=2`)
 /// applied to the file's text before it is checked; the text copied into the outputs is the
 /// overridden one, with the overrides listed in a comment.
-ColumnCase read_column_case(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
+ColumnCase read_column_case(const std::filesystem::path& path,
+                            const std::vector<std::string>& overrides = {});
 /// The case text with `overrides` applied (see read_column_case); CaseError for a bad one.
-std::string apply_overrides(const std::string& text, const std::string& file, const std::vector<std::string>& overrides);
+std::string apply_overrides(const std::string& text, const std::string& file,
+                            const std::vector<std::string>& overrides);
 /// The same from text (`file` names it in messages, `directory` resolves relative paths).
-ColumnCase parse_column_case(const std::string& text, const std::string& file, const std::filesystem::path& directory);
+ColumnCase parse_column_case(const std::string& text, const std::string& file,
+                             const std::filesystem::path& directory);
 
 }  // namespace sscm::reservoir

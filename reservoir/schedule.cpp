@@ -71,7 +71,8 @@ double decimal_year(double days) {
   return static_cast<double>(y) + (days - jan1) / (leap(y) ? 366.0 : 365.0);
 }
 
-PressureHistory::PressureHistory(std::vector<std::int64_t> days, std::vector<double> pressures_Pa, std::string source)
+PressureHistory::PressureHistory(std::vector<std::int64_t> days, std::vector<double> pressures_Pa,
+                                 std::string source)
     : days_(std::move(days)), pressures_Pa_(std::move(pressures_Pa)), source_(std::move(source)) {
   if (days_.size() != pressures_Pa_.size() || days_.size() < 2)
     throw std::invalid_argument(source_ + ": a pressure history needs at least two dated pressures");
@@ -99,15 +100,17 @@ PressureHistory PressureHistory::read(const std::filesystem::path& path) {
     const auto& f = row.fields[pc];
     const auto r = std::from_chars(f.data(), f.data() + f.size(), bar);
     if (r.ec != std::errc() || r.ptr != f.data() + f.size() || !std::isfinite(bar) || bar < 0.0)
-      throw std::runtime_error(
-          fmt::format("{}: line {}: pressure_bar: must be a number >= 0; got '{}'", path.string(), row.line, f));
+      throw std::runtime_error(fmt::format("{}: line {}: pressure_bar: must be a number >= 0; got '{}'",
+                                           path.string(), row.line, f));
     if (!days.empty() && day <= days.back())
-      throw std::runtime_error(fmt::format("{}: line {}: dates must increase strictly; {} follows {}", path.string(),
-                                           row.line, format_date(day), format_date(days.back())));
+      throw std::runtime_error(fmt::format("{}: line {}: dates must increase strictly; {} follows {}",
+                                           path.string(), row.line, format_date(day),
+                                           format_date(days.back())));
     days.push_back(day);
     p.push_back(bar * 1e5);
   }
-  if (days.size() < 2) throw std::runtime_error(fmt::format("{}: fewer than two dated pressures", path.string()));
+  if (days.size() < 2)
+    throw std::runtime_error(fmt::format("{}: fewer than two dated pressures", path.string()));
   return PressureHistory(std::move(days), std::move(p), path.string());
 }
 
@@ -115,7 +118,8 @@ double PressureHistory::pressure_Pa(double day) const {
   if (!(day >= static_cast<double>(days_.front()) && day <= static_cast<double>(days_.back())))
     throw std::out_of_range(fmt::format("{}: no pressure at day {} (history covers {} to {})", source_, day,
                                         format_date(days_.front()), format_date(days_.back())));
-  const auto it = std::upper_bound(days_.begin(), days_.end(), day, [](double x, std::int64_t d) { return x < d; });
+  const auto it =
+      std::upper_bound(days_.begin(), days_.end(), day, [](double x, std::int64_t d) { return x < d; });
   if (it == days_.end()) return pressures_Pa_.back();
   const std::size_t i = static_cast<std::size_t>(it - days_.begin());  // days_[i-1] <= day < days_[i]
   const double d0 = static_cast<double>(days_[i - 1]), d1 = static_cast<double>(days_[i]);
@@ -141,14 +145,16 @@ std::vector<PlannedStep> plan_steps(const PressureHistory& h, std::int64_t start
   for (const auto b : breaks) {
     const double day1 = static_cast<double>(b);
     const double p1 = h.pressure_Pa(day1);
-    const auto n = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(std::abs(p1 - p0) / max_step_Pa)));
+    const auto n =
+        std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(std::abs(p1 - p0) / max_step_Pa)));
     for (std::int64_t k = 1; k <= n; ++k) {
       PlannedStep s;
       s.day = k == n ? day1 : day0 + (day1 - day0) * static_cast<double>(k) / static_cast<double>(n);
       s.pressure_Pa = k == n ? p1 : h.pressure_Pa(s.day);
       steps.push_back(s);
     }
-    steps.back().output = std::find(output_days.begin(), output_days.end(), b) != output_days.end() || b == end_day;
+    steps.back().output =
+        std::find(output_days.begin(), output_days.end(), b) != output_days.end() || b == end_day;
     day0 = day1;
     p0 = p1;
   }

@@ -29,7 +29,9 @@ namespace sscm::reservoir {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // PETSc error codes inside C++: throw with the code (the callbacks turn exceptions back into codes).
 void check(PetscErrorCode ierr, const char* what) {
@@ -39,8 +41,20 @@ void check(PetscErrorCode ierr, const char* what) {
 // Per-class numbers exchanged between ranks after every batch of trials (one MPI_Allreduce:
 // each class is filled by its owner only, the others contribute zeros, so the sum is exact).
 enum Field : int {
-  f_sigma_v, f_sigma_h, f_tangent, f_tangent_exact, f_porosity, f_eps_vol, f_refusal, f_has_dem, f_broken, f_contacts,
-  f_unbalanced, f_inertial, f_particle_steps, f_count
+  f_sigma_v,
+  f_sigma_h,
+  f_tangent,
+  f_tangent_exact,
+  f_porosity,
+  f_eps_vol,
+  f_refusal,
+  f_has_dem,
+  f_broken,
+  f_contacts,
+  f_unbalanced,
+  f_inertial,
+  f_particle_steps,
+  f_count
 };
 
 // One converged step, for the outputs.
@@ -50,7 +64,7 @@ struct StepRecord {
   int newton_iterations = 0, cuts = 0;
   long trials = 0;
   bool output = false;
-  std::vector<double> eps, sigma_v_eff_Pa, sigma_h_eff_Pa, pore_pressure_Pa;  // per cell
+  std::vector<double> eps, sigma_v_eff_Pa, sigma_h_eff_Pa, pore_pressure_Pa;      // per cell
   std::vector<double> point_porosity, broken_grains, unbalanced, particle_steps;  // per class (NaN: no DEM)
 };
 
@@ -73,25 +87,25 @@ struct ColumnSolver::Impl {
   PointRestorer restore_point;
 
   // --- committed state ----------------------------------------------------------------------
-  std::vector<double> u_committed;            // nodal displacements (m), N+1
-  std::vector<double> du_last;                // the last converged step's increment of u (m), predictor
-  double last_dp_Pa = 0.0;                    // its change of the reservoir pressure
-  double day_committed = 0.0;                 // days from 1970-01-01
-  std::vector<double> class_sigma0_Pa;        // sigma'_c(0): each point's stress at the in-situ state
+  std::vector<double> u_committed;      // nodal displacements (m), N+1
+  std::vector<double> du_last;          // the last converged step's increment of u (m), predictor
+  double last_dp_Pa = 0.0;              // its change of the reservoir pressure
+  double day_committed = 0.0;           // days from 1970-01-01
+  std::vector<double> class_sigma0_Pa;  // sigma'_c(0): each point's stress at the in-situ state
   std::vector<double> class_sigma_h0_Pa;
-  std::vector<double> class_tangent_Pa;       // the committed tangents (fallback for a bad trial tangent)
+  std::vector<double> class_tangent_Pa;         // the committed tangents (fallback for a bad trial tangent)
   std::vector<double> class_offset_tangent_Pa;  // T_c of the cells' offsets: the in-situ tangent, fixed
   std::vector<StepRecord> records;
-  std::size_t next_planned = 0;               // index into plan of the next target
-  int steps_done = 0;                         // converged steps, all runs (restart included)
+  std::size_t next_planned = 0;  // index into plan of the next target
+  int steps_done = 0;            // converged steps, all runs (restart included)
 
   // --- the step being solved ----------------------------------------------------------------
   double day_end = 0.0, dt_s = 0.0, pressure_ref_end_Pa = 0.0;
-  std::vector<double> class_data;             // classes x f_count, of the last residual
-  std::vector<double> x_last;                 // where the last residual was evaluated
+  std::vector<double> class_data;  // classes x f_count, of the last residual
+  std::vector<double> x_last;      // where the last residual was evaluated
   int refused_class = -1;
   coupling::Refusal refusal = coupling::Refusal::none;
-  std::string refusal_reason;                 // on the owner rank
+  std::string refusal_reason;  // on the owner rank
   long newton_iterations_total = 0;
 
   // --- PETSc objects (RAII by the destructor) -----------------------------------------------
@@ -105,8 +119,12 @@ struct ColumnSolver::Impl {
   Clock::time_point started = Clock::now();
 
   Impl(ColumnCase c, MPI_Comm comm_, RunOptions o, PointMaker m, PointRestorer rp)
-      : cs(std::move(c)), options(std::move(o)), comm(comm_), history(PressureHistory::read(cs.history_path)),
-        make(std::move(m)), restore_point(std::move(rp)) {
+      : cs(std::move(c)),
+        options(std::move(o)),
+        comm(comm_),
+        history(PressureHistory::read(cs.history_path)),
+        make(std::move(m)),
+        restore_point(std::move(rp)) {
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &size);
     geometry = build_column(cs, history);
@@ -114,12 +132,17 @@ struct ColumnSolver::Impl {
     for (std::size_t k = 0; k < classes.size(); ++k)
       if (classes[k].rank == rank) local_classes.push_back(static_cast<int>(k));
     plan = plan_steps(history, cs.start_day, cs.end_day, cs.max_step_Pa, cs.output_days);
-    int threads = options.threads > 0 ? options.threads : cs.threads > 0 ? cs.threads : default_point_threads();
-    threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, local_classes.size()))));
+    int threads = options.threads > 0 ? options.threads
+                  : cs.threads > 0    ? cs.threads
+                                      : default_point_threads();
+    threads =
+        std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, local_classes.size()))));
     points = coupling::PointSet(threads);
     if (!make) make = [this](const coupling::PointSpec& s) { return factory.make(s); };
     if (!restore_point)
-      restore_point = [this](const coupling::PointSpec& s, std::span<const std::byte> b) { return factory.restore(s, b); };
+      restore_point = [this](const coupling::PointSpec& s, std::span<const std::byte> b) {
+        return factory.restore(s, b);
+      };
     setup_petsc();
   }
 
@@ -209,7 +232,8 @@ struct ColumnSolver::Impl {
         check(SNESSetJacobian(snes, J, J, &Impl::form_jacobian, this), "SNESSetJacobian");
         break;
     }
-    check(SNESSetTolerances(snes, cs.residual_atol_Pa, cs.rtol, PETSC_DEFAULT, cs.max_newton_iterations, PETSC_DEFAULT),
+    check(SNESSetTolerances(snes, cs.residual_atol_Pa, cs.rtol, PETSC_DEFAULT, cs.max_newton_iterations,
+                            PETSC_DEFAULT),
           "SNESSetTolerances");
     check(SNESSetFromOptions(snes), "SNESSetFromOptions");
   }
@@ -251,7 +275,8 @@ struct ColumnSolver::Impl {
       d[f_porosity] = t.response.porosity;
       d[f_eps_vol] = t.response.eps_vol;
       d[f_refusal] = static_cast<double>(t.refusal);
-      if (!t.ok() && refusal_reason.empty()) refusal_reason = classes[static_cast<std::size_t>(local_classes[m])].spec.name + ": " + t.reason;
+      if (!t.ok() && refusal_reason.empty())
+        refusal_reason = classes[static_cast<std::size_t>(local_classes[m])].spec.name + ": " + t.reason;
       if (t.dem) {
         d[f_has_dem] = 1.0;
         d[f_broken] = static_cast<double>(t.dem->broken_grains);
@@ -286,7 +311,8 @@ struct ColumnSolver::Impl {
   }
 
   // Effective vertical stress of every cell from the last evaluation at nodal vector u.
-  void cell_stresses(const double* u, std::vector<double>& sigma_eff, std::vector<double>* sigma_h = nullptr) const {
+  void cell_stresses(const double* u, std::vector<double>& sigma_eff,
+                     std::vector<double>* sigma_h = nullptr) const {
     std::vector<double> eps_cell, eps_class;
     strains(u, eps_cell, eps_class);
     sigma_eff.resize(cells());
@@ -296,7 +322,8 @@ struct ColumnSolver::Impl {
       const auto k = static_cast<std::size_t>(cell.point_class);
       sigma_eff[i] = class_data[k * f_count + f_sigma_v] + (cell.sigma_v0_eff_Pa - class_sigma0_Pa[k]) +
                      class_offset_tangent_Pa[k] * (eps_cell[i] / cell.compliance_scale - eps_class[k]);
-      if (sigma_h) (*sigma_h)[i] = class_data[k * f_count + f_sigma_h] + (cell.sigma_h0_eff_Pa - class_sigma_h0_Pa[k]);
+      if (sigma_h)
+        (*sigma_h)[i] = class_data[k * f_count + f_sigma_h] + (cell.sigma_h0_eff_Pa - class_sigma_h0_Pa[k]);
     }
   }
 
@@ -342,7 +369,8 @@ struct ColumnSolver::Impl {
 
   double base_stiffness() const {
     const Cell& base = geometry.cells.back();
-    return class_tangent_Pa[static_cast<std::size_t>(base.point_class)] / (base.thickness_m * base.compliance_scale);
+    return class_tangent_Pa[static_cast<std::size_t>(base.point_class)] /
+           (base.thickness_m * base.compliance_scale);
   }
 
   static PetscErrorCode form_function(SNES snes, Vec X, Vec F, void* ctx) {
@@ -378,7 +406,8 @@ struct ColumnSolver::Impl {
       // check: a line search may have moved on.
       std::vector<double> before = self->x_last;
       const double* u = self->gather(X);
-      if (!std::equal(before.begin(), before.end(), self->x_last.begin()) || self->class_data.empty()) self->evaluate_points(u);
+      if (!std::equal(before.begin(), before.end(), self->x_last.begin()) || self->class_data.empty())
+        self->evaluate_points(u);
       const std::size_t n = self->cells();
       std::vector<double> k(n);
       for (std::size_t i = 0; i < n; ++i)
@@ -436,7 +465,8 @@ struct ColumnSolver::Impl {
     // mid-cell (the residual F = 0 row by row, Cell::sigma_v_total_Pa) less alpha p_i(t).
     std::vector<double> target(n);
     for (std::size_t i = 0; i < n; ++i)
-      target[i] = geometry.cells[i].sigma_v_total_Pa - geometry.biot * geometry.pore_pressure_Pa(i, pressure_ref_end_Pa);
+      target[i] = geometry.cells[i].sigma_v_total_Pa -
+                  geometry.biot * geometry.pore_pressure_Pa(i, pressure_ref_end_Pa);
     std::vector<double> class_target(nk, 0.0);
     for (std::size_t k = 0; k < nk; ++k) {
       for (std::size_t m = 0; m < classes[k].cells.size(); ++m) {
@@ -463,9 +493,10 @@ struct ColumnSolver::Impl {
       // when its point is on the class target), integrated from the fixed base.
       for (std::size_t i = 0; i < n; ++i) {
         const auto k = static_cast<std::size_t>(geometry.cells[i].point_class);
-        eps_cell[i] = geometry.cells[i].compliance_scale *
-                      (eps_c[k] + (target[i] - geometry.cells[i].sigma_v0_eff_Pa + class_sigma0_Pa[k] - class_target[k]) /
-                                      class_offset_tangent_Pa[k]);
+        eps_cell[i] =
+            geometry.cells[i].compliance_scale * (eps_c[k] + (target[i] - geometry.cells[i].sigma_v0_eff_Pa +
+                                                              class_sigma0_Pa[k] - class_target[k]) /
+                                                                 class_offset_tangent_Pa[k]);
       }
       u[n] = 0.0;
       for (std::size_t i = n; i-- > 0;) u[i] = u[i + 1] + eps_cell[i] * geometry.cells[i].thickness_m;
@@ -485,7 +516,8 @@ struct ColumnSolver::Impl {
         if (!(std::abs(r) > class_tol)) continue;
         (r > 0.0 ? hi[k] : lo[k]) = eps_c[k];
         double next = eps_c[k] - r / std::max(class_tangent(k), 0.5 * class_tangent_Pa[k]);
-        if (std::isfinite(lo[k]) && std::isfinite(hi[k]) && !(next > lo[k] && next < hi[k])) next = 0.5 * (lo[k] + hi[k]);
+        if (std::isfinite(lo[k]) && std::isfinite(hi[k]) && !(next > lo[k] && next < hi[k]))
+          next = 0.5 * (lo[k] + hi[k]);
         eps_c[k] = next;
       }
     }
@@ -499,11 +531,14 @@ struct ColumnSolver::Impl {
     const auto t0 = Clock::now();
     for (int k : local_classes) {
       const PointClass& pc = classes[static_cast<std::size_t>(k)];
-      if (progress_on()) std::fprintf(stderr, "creating %s (%s)\n", pc.spec.name.c_str(), std::string(to_string(pc.spec.kind)).c_str());
+      if (progress_on())
+        std::fprintf(stderr, "creating %s (%s)\n", pc.spec.name.c_str(),
+                     std::string(to_string(pc.spec.kind)).c_str());
       try {
         points.add(make(pc.spec));
       } catch (const std::exception& e) {
-        throw std::runtime_error(fmt::format("{}: the material point could not be created: {}", pc.spec.name, e.what()));
+        throw std::runtime_error(
+            fmt::format("{}: the material point could not be created: {}", pc.spec.name, e.what()));
       }
     }
     double secs = seconds_since(t0);
@@ -524,7 +559,8 @@ struct ColumnSolver::Impl {
     class_tangent_Pa.resize(classes.size());
     for (std::size_t k = 0; k < classes.size(); ++k) {
       const double t = all[3 * k + 2];
-      class_tangent_Pa[k] = std::isfinite(t) && t > 0.0 ? t : (class_tangent_Pa[k] > 0.0 ? class_tangent_Pa[k] : 1e10);
+      class_tangent_Pa[k] =
+          std::isfinite(t) && t > 0.0 ? t : (class_tangent_Pa[k] > 0.0 ? class_tangent_Pa[k] : 1e10);
     }
     if (class_sigma0_Pa.empty()) {
       class_sigma0_Pa.resize(classes.size());
@@ -543,7 +579,8 @@ struct ColumnSolver::Impl {
     pressure_ref_end_Pa = history.pressure_Pa(day);
   }
 
-  StepRecord record(const double* u, double day, int its, int cuts, long trials, bool output, double residual_norm_Pa) {
+  StepRecord record(const double* u, double day, int its, int cuts, long trials, bool output,
+                    double residual_norm_Pa) {
     StepRecord s;
     s.day = day;
     s.residual_norm_Pa = residual_norm_Pa;
@@ -556,7 +593,8 @@ struct ColumnSolver::Impl {
     std::vector<double> eps_class;
     strains(u, s.eps, eps_class);
     cell_stresses(u, s.sigma_v_eff_Pa, &s.sigma_h_eff_Pa);
-    for (std::size_t i = 0; i < cells(); ++i) s.pore_pressure_Pa.push_back(geometry.pore_pressure_Pa(i, s.pressure_ref_Pa));
+    for (std::size_t i = 0; i < cells(); ++i)
+      s.pore_pressure_Pa.push_back(geometry.pore_pressure_Pa(i, s.pressure_ref_Pa));
     const double nan = std::nan("");
     for (std::size_t k = 0; k < classes.size(); ++k) {
       const double* d = &class_data[k * f_count];
@@ -576,7 +614,8 @@ struct ColumnSolver::Impl {
     start_step(day_committed);
     dt_s = 0.0;
     evaluate_points(u_committed.data());  // trial(0, 0): the committed states themselves
-    records.push_back(record(u_committed.data(), day_committed, 0, 0, 0, true, residual_norm(u_committed.data())));
+    records.push_back(
+        record(u_committed.data(), day_committed, 0, 0, 0, true, residual_norm(u_committed.data())));
   }
 
   long trials_before_restart = 0;  // material-point steps of the runs before a restart
@@ -614,9 +653,10 @@ struct ColumnSolver::Impl {
         where += (where.empty() ? "" : ", ") + describe_cell(geometry.cells[static_cast<std::size_t>(i)]);
     }
     return fmt::format("{} in {} on {} at reservoir pressure {:.2f} bar (step from {}): {}", what,
-                       where.empty() ? "the column" : where, format_date(static_cast<std::int64_t>(std::floor(day_end))),
-                       pressure_ref_end_Pa * 1e-5, format_date(static_cast<std::int64_t>(std::floor(day_committed))),
-                       reason);
+                       where.empty() ? "the column" : where,
+                       format_date(static_cast<std::int64_t>(std::floor(day_end))),
+                       pressure_ref_end_Pa * 1e-5,
+                       format_date(static_cast<std::int64_t>(std::floor(day_committed))), reason);
   }
 
   // ------------------------------------------------------------------------------------------
@@ -645,8 +685,9 @@ struct ColumnSolver::Impl {
     while (next_planned < plan.size()) {
       if (options.stop_after_steps >= 0 && steps_this_run >= options.stop_after_steps) {
         summary.status = "stopped";
-        summary.message = fmt::format("stopped after {} converged steps (--stop-after-steps); continue with --restart {}",
-                                      steps_this_run, options.out.string());
+        summary.message =
+            fmt::format("stopped after {} converged steps (--stop-after-steps); continue with --restart {}",
+                        steps_this_run, options.out.string());
         break;
       }
       const PlannedStep& target = plan[next_planned];
@@ -679,7 +720,7 @@ struct ColumnSolver::Impl {
         if (decoupled) {
           const int n_its = solve_decoupled(gather(x));
           its = n_its >= 0 ? n_its : cs.max_newton_iterations;
-          reason = n_its >= 0 ? SNES_CONVERGED_FNORM_ABS
+          reason = n_its >= 0                           ? SNES_CONVERGED_FNORM_ABS
                    : refusal != coupling::Refusal::none ? SNES_DIVERGED_FUNCTION_DOMAIN
                                                         : SNES_DIVERGED_MAX_IT;
         } else {
@@ -701,8 +742,8 @@ struct ColumnSolver::Impl {
           points.commit(eps_local, dt_s);
           gather_committed();
           const bool landed = day_try == target.day;
-          records.push_back(
-              record(u, day_try, static_cast<int>(its), cuts, total_trials(), landed && target.output, accepted_residual));
+          records.push_back(record(u, day_try, static_cast<int>(its), cuts, total_trials(),
+                                   landed && target.output, accepted_residual));
           du_last.resize(nodes());
           for (std::size_t j = 0; j < nodes(); ++j) du_last[j] = u[j] - u_committed[j];
           last_dp_Pa = pressure_ref_end_Pa - history.pressure_Pa(day_committed);
@@ -725,12 +766,11 @@ struct ColumnSolver::Impl {
           summary.message = stop_line("material failure", shared_reason());
           break;
         }
-        const std::string why = refusal == coupling::Refusal::cut_increment
-                                    ? shared_reason()
-                                    : cs.method == SolverMethod::decoupled
-                                        ? fmt::format("the decoupled update did not converge in {} iterations",
-                                                      cs.max_newton_iterations)
-                                        : fmt::format("SNES did not converge ({})", SNESConvergedReasons[reason]);
+        const std::string why = refusal == coupling::Refusal::cut_increment ? shared_reason()
+                                : cs.method == SolverMethod::decoupled
+                                    ? fmt::format("the decoupled update did not converge in {} iterations",
+                                                  cs.max_newton_iterations)
+                                    : fmt::format("SNES did not converge ({})", SNESConvergedReasons[reason]);
         if (++cuts > cs.max_cuts) {
           summary.status = "too_many_cuts";
           summary.message = stop_line(fmt::format("no convergence after {} cuts", cs.max_cuts).c_str(), why);
@@ -758,19 +798,23 @@ struct ColumnSolver::Impl {
   }
 
   // Time left from the share of this run's pressure change done so far (steps when it is none).
-  void report_progress(Clock::time_point run_started, const std::vector<double>& dp_done, std::size_t first_planned) {
+  void report_progress(Clock::time_point run_started, const std::vector<double>& dp_done,
+                       std::size_t first_planned) {
     if (!progress_on()) return;
     auto at = [&](std::size_t n) { return n == 0 ? 0.0 : dp_done[n - 1]; };  // |dp| of the first n steps
     const double total = at(plan.size()) - at(first_planned), done = at(next_planned) - at(first_planned);
-    const double frac = total > 0.0 ? done / total
-                                    : static_cast<double>(next_planned - first_planned) /
-                                          static_cast<double>(std::max<std::size_t>(1, plan.size() - first_planned));
+    const double frac = total > 0.0
+                            ? done / total
+                            : static_cast<double>(next_planned - first_planned) /
+                                  static_cast<double>(std::max<std::size_t>(1, plan.size() - first_planned));
     const double elapsed = seconds_since(run_started);
     const double left = frac > 0.0 ? elapsed * (1.0 - frac) / frac : 0.0;
     const StepRecord& s = records.back();
-    std::fprintf(stderr, "\r%s  p = %7.2f bar  step %zu/%zu  Newton %d  point steps %ld  compaction %.4f m  ~%.0f s left   ",
-                 format_date(static_cast<std::int64_t>(std::floor(s.day))).c_str(), s.pressure_ref_Pa * 1e-5,
-                 next_planned, plan.size(), s.newton_iterations, s.trials, s.total_compaction_m, left);
+    std::fprintf(
+        stderr,
+        "\r%s  p = %7.2f bar  step %zu/%zu  Newton %d  point steps %ld  compaction %.4f m  ~%.0f s left   ",
+        format_date(static_cast<std::int64_t>(std::floor(s.day))).c_str(), s.pressure_ref_Pa * 1e-5,
+        next_planned, plan.size(), s.newton_iterations, s.trials, s.total_compaction_m, left);
     std::fflush(stderr);
   }
 
@@ -783,7 +827,9 @@ struct ColumnSolver::Impl {
       const int owner = classes[k].rank;
       std::vector<std::byte> bytes;
       if (rank == owner) {
-        const auto m = static_cast<std::size_t>(std::find(local_classes.begin(), local_classes.end(), static_cast<int>(k)) - local_classes.begin());
+        const auto m = static_cast<std::size_t>(
+            std::find(local_classes.begin(), local_classes.end(), static_cast<int>(k)) -
+            local_classes.begin());
         bytes = points[m].checkpoint();
       }
       if (owner != 0) {
@@ -863,7 +909,8 @@ struct ColumnSolver::Impl {
       f.write_array("/", "class_tangent", class_tangent_Pa, {}, "Pa");
       f.write_array("/", "class_offset_tangent", class_offset_tangent_Pa, {}, "Pa");
       write_records(f, "/records");
-      for (std::size_t k = 0; k < classes.size(); ++k) f.write_bytes("/points", fmt::format("{:06d}", k), bytes[k]);
+      for (std::size_t k = 0; k < classes.size(); ++k)
+        f.write_bytes("/points", fmt::format("{:06d}", k), bytes[k]);
       f.close();
     }
     std::filesystem::rename(tmp, path);
@@ -886,9 +933,10 @@ struct ColumnSolver::Impl {
     class_sigma_h0_Pa = f.read_doubles("/class_sigma_h0");
     class_tangent_Pa = f.read_doubles("/class_tangent");
     if (!f.exists("/class_offset_tangent"))
-      throw std::runtime_error(fmt::format("--restart: {} was written by an older sscm-column (no /class_offset_tangent, "
-                                           "the fixed tangent of a class's offsets); run the case from its start",
-                                           path.string()));
+      throw std::runtime_error(
+          fmt::format("--restart: {} was written by an older sscm-column (no /class_offset_tangent, "
+                      "the fixed tangent of a class's offsets); run the case from its start",
+                      path.string()));
     class_offset_tangent_Pa = f.read_doubles("/class_offset_tangent");
     // Records.
     const auto day = f.read_doubles("/records/day");
@@ -902,9 +950,10 @@ struct ColumnSolver::Impl {
     const auto trials = f.read_doubles("/records/material_point_steps");
     const auto output = f.read_doubles("/records/output_date");
     auto per = [&](const char* name) { return f.read_doubles(std::string("/records/") + name); };
-    const auto eps = per("strain"), sv = per("sigma_v_eff"), sh = per("sigma_h_eff"), pp = per("pore_pressure");
-    const auto por = per("point_porosity"), broken = per("point_broken_grains"), unb = per("point_unbalanced_ratio"),
-               psteps = per("point_particle_steps");
+    const auto eps = per("strain"), sv = per("sigma_v_eff"), sh = per("sigma_h_eff"),
+               pp = per("pore_pressure");
+    const auto por = per("point_porosity"), broken = per("point_broken_grains"),
+               unb = per("point_unbalanced_ratio"), psteps = per("point_particle_steps");
     const std::size_t nc = cells(), nk = classes.size();
     for (std::size_t s = 0; s < day.size(); ++s) {
       StepRecord r;
@@ -917,7 +966,8 @@ struct ColumnSolver::Impl {
       r.trials = static_cast<long>(trials[s]);
       r.output = output[s] != 0.0;
       auto slice = [&](const std::vector<double>& v, std::size_t n) {
-        return std::vector<double>(v.begin() + static_cast<long>(s * n), v.begin() + static_cast<long>((s + 1) * n));
+        return std::vector<double>(v.begin() + static_cast<long>(s * n),
+                                   v.begin() + static_cast<long>((s + 1) * n));
       };
       r.eps = slice(eps, nc);
       r.sigma_v_eff_Pa = slice(sv, nc);
@@ -958,9 +1008,9 @@ struct ColumnSolver::Impl {
     if (!w0) w0 = &records.front();
     if (!w1) w1 = &last;
     dem::io::Series log;
-    for (const char* name : {"block", "depth_top_m", "depth_bottom_m", "porosity", "cumulative_strain", "strain_per_bar",
-                             "strain_per_bar_uncertainty", "broken_grains", "status", "point", "sample_porosity",
-                             "sample_porosity_in_situ", "strain_at_window_end"})
+    for (const char* name : {"block", "depth_top_m", "depth_bottom_m", "porosity", "cumulative_strain",
+                             "strain_per_bar", "strain_per_bar_uncertainty", "broken_grains", "status",
+                             "point", "sample_porosity", "sample_porosity_in_situ", "strain_at_window_end"})
       log.add_column(name, "");
     for (std::size_t i = 0; i < cells(); ++i) {
       const Cell& c = geometry.cells[i];
@@ -969,53 +1019,81 @@ struct ColumnSolver::Impl {
       const double rate = dp_bar != 0.0 ? (w1->eps[i] - w0->eps[i]) / dp_bar : std::nan("");
       // The solver's resolution only: each end state's stress residual is below residual_atol,
       // i.e. its strain within atol / T; two ends. Not the material point's own scatter.
-      const double unc = dp_bar != 0.0 ? 2.0 * cs.residual_atol_Pa * c.compliance_scale / class_tangent_Pa[k] / std::abs(dp_bar)
+      const double unc = dp_bar != 0.0 ? 2.0 * cs.residual_atol_Pa * c.compliance_scale /
+                                             class_tangent_Pa[k] / std::abs(dp_bar)
                                        : std::nan("");
-      const double status = refused_class == static_cast<int>(k) && summary.status != "ok" && summary.status != "stopped" ? 1.0 : 0.0;
-      const double row[] = {static_cast<double>(c.block), c.top_m, c.bottom_m, c.porosity, last.eps[i], rate, unc,
-                            last.broken_grains[k], status, static_cast<double>(k + 1), classes[k].sample_porosity,
-                            records.front().point_porosity[k], w1->eps[i]};
+      const double status =
+          refused_class == static_cast<int>(k) && summary.status != "ok" && summary.status != "stopped" ? 1.0
+                                                                                                        : 0.0;
+      const double row[] = {static_cast<double>(c.block),
+                            c.top_m,
+                            c.bottom_m,
+                            c.porosity,
+                            last.eps[i],
+                            rate,
+                            unc,
+                            last.broken_grains[k],
+                            status,
+                            static_cast<double>(k + 1),
+                            classes[k].sample_porosity,
+                            records.front().point_porosity[k],
+                            w1->eps[i]};
       log.append_row(row);
     }
     std::vector<std::string> comments = {
         fmt::format("sscm-column {} case {}", SSCM_VERSION, cs.file),
         fmt::format("status {}{}", summary.status, summary.message.empty() ? "" : ": " + summary.message),
-        "cumulative_strain: vertical strain of the block from the start date to the last converged step (shortening +)",
-        fmt::format("strain_per_bar: strain change over {} to {} divided by the block's pore-pressure drop (1/bar){}",
-                    format_date(cs.rate_start_day), format_date(cs.rate_end_day),
-                    window_complete ? "" : " (window not reached: over the steps taken)"),
-        "strain_per_bar_uncertainty: the solver's resolution only (2 residual_atol / tangent / dp), not the material "
+        "cumulative_strain: vertical strain of the block from the start date to the last converged step "
+        "(shortening +)",
+        fmt::format(
+            "strain_per_bar: strain change over {} to {} divided by the block's pore-pressure drop (1/bar){}",
+            format_date(cs.rate_start_day), format_date(cs.rate_end_day),
+            window_complete ? "" : " (window not reached: over the steps taken)"),
+        "strain_per_bar_uncertainty: the solver's resolution only (2 residual_atol / tangent / dp), not the "
+        "material "
         "point's scatter",
-        "broken_grains: of the block's material point (shared by every block of its class; NaN: not a DEM point)",
+        "broken_grains: of the block's material point (shared by every block of its class; NaN: not a DEM "
+        "point)",
         "status: 1 for the blocks of the material point that stopped the run, else 0",
-        "point: the material point (class) of the block, 1-based; sample_porosity: the porosity its sample or law is "
-        "built for (the block's, held in [0.10, 0.30] for a correlated DEM sample); sample_porosity_in_situ: the "
-        "point's porosity after consolidation to its in-situ state; strain_at_window_end: the cumulative strain at "
+        "point: the material point (class) of the block, 1-based; sample_porosity: the porosity its sample "
+        "or law is "
+        "built for (the block's, held in [0.10, 0.30] for a correlated DEM sample); sample_porosity_in_situ: "
+        "the "
+        "point's porosity after consolidation to its in-situ state; strain_at_window_end: the cumulative "
+        "strain at "
         "the end of the rate window",
         fmt::format("porosity from {}", cs.porosity_source)};
     dem::io::write_csv(options.out / "compaction_log.csv", log, comments, 17);
 
     dem::io::Series ts;
-    for (const char* name : {"day", "decimal_year", "reservoir_pressure_bar", "total_compaction_m", "newton_iterations",
-                             "final_residual_kPa", "cuts", "material_point_steps", "output_date"})
+    for (const char* name :
+         {"day", "decimal_year", "reservoir_pressure_bar", "total_compaction_m", "newton_iterations",
+          "final_residual_kPa", "cuts", "material_point_steps", "output_date"})
       ts.add_column(name, "");
     for (const auto& r : records) {
-      const double row[] = {r.day,          decimal_year(r.day),   r.pressure_ref_Pa * 1e-5,  r.total_compaction_m,
-                            static_cast<double>(r.newton_iterations), r.residual_norm_Pa * 1e-3, static_cast<double>(r.cuts),
-                            static_cast<double>(r.trials), r.output ? 1.0 : 0.0};
+      const double row[] = {r.day,
+                            decimal_year(r.day),
+                            r.pressure_ref_Pa * 1e-5,
+                            r.total_compaction_m,
+                            static_cast<double>(r.newton_iterations),
+                            r.residual_norm_Pa * 1e-3,
+                            static_cast<double>(r.cuts),
+                            static_cast<double>(r.trials),
+                            r.output ? 1.0 : 0.0};
       ts.append_row(row);
     }
     // Dates as text beside the numbers: a second file keeps the numeric CSV plain.
-    dem::io::write_csv(options.out / "time_series.csv", ts,
-                       {fmt::format("sscm-column {} case {}", SSCM_VERSION, cs.file),
-                        "day: days from 1970-01-01; reservoir pressure at the reference depth; total compaction = "
-                        "top displacement (base fixed)",
-                        fmt::format("final_residual_kPa: ||F||_2 of the equilibrium equations at the converged state, "
-                                    "which the Newton test holds below residual_atol = {:g} kPa",
-                                    cs.residual_atol_Pa * 1e-3),
-                        fmt::format("dates: {} to {}", format_date(static_cast<std::int64_t>(records.front().day)),
-                                    format_date(static_cast<std::int64_t>(std::floor(last.day))))},
-                       17);
+    dem::io::write_csv(
+        options.out / "time_series.csv", ts,
+        {fmt::format("sscm-column {} case {}", SSCM_VERSION, cs.file),
+         "day: days from 1970-01-01; reservoir pressure at the reference depth; total compaction = "
+         "top displacement (base fixed)",
+         fmt::format("final_residual_kPa: ||F||_2 of the equilibrium equations at the converged state, "
+                     "which the Newton test holds below residual_atol = {:g} kPa",
+                     cs.residual_atol_Pa * 1e-3),
+         fmt::format("dates: {} to {}", format_date(static_cast<std::int64_t>(records.front().day)),
+                     format_date(static_cast<std::int64_t>(std::floor(last.day))))},
+        17);
     {
       dem::io::H5File f(options.out / "column.h5");
       f.write_attribute("/", "case_text", cs.text);
@@ -1046,7 +1124,8 @@ struct ColumnSolver::Impl {
     time_split.add("consolidation_s", summary.consolidation_seconds)
         .add("trials_s", summary.trial_seconds)
         .add("trials_all_points_s", summary.trial_cpu_seconds)
-        .add("solver_and_io_s", std::max(0.0, summary.wall_seconds - summary.consolidation_seconds - summary.trial_seconds));
+        .add("solver_and_io_s",
+             std::max(0.0, summary.wall_seconds - summary.consolidation_seconds - summary.trial_seconds));
     dem::io::JsonObject j;
     j.add("status", summary.status)
         .add("message", summary.message)
@@ -1063,9 +1142,9 @@ struct ColumnSolver::Impl {
         .add("steps", summary.steps)
         .add("cuts", summary.cuts)
         .add("solver", cs.method == SolverMethod::decoupled ? std::string("decoupled")
-                       : cs.jacobian == JacobianKind::fd          ? std::string("newton_fd")
-                       : cs.jacobian == JacobianKind::qn          ? std::string("quasi_newton")
-                                                                  : std::string("newton_tangent"))
+                       : cs.jacobian == JacobianKind::fd    ? std::string("newton_fd")
+                       : cs.jacobian == JacobianKind::qn    ? std::string("quasi_newton")
+                                                            : std::string("newton_tangent"))
         .add("newton_iterations", static_cast<std::int64_t>(summary.newton_iterations))
         .add("material_point_steps", static_cast<std::int64_t>(summary.material_point_steps))
         .add("last_date", format_date(static_cast<std::int64_t>(std::floor(last.day))))
@@ -1081,8 +1160,10 @@ struct ColumnSolver::Impl {
   }
 };
 
-ColumnSolver::ColumnSolver(ColumnCase c, MPI_Comm comm, RunOptions options, PointMaker make, PointRestorer restore)
-    : impl_(std::make_unique<Impl>(std::move(c), comm, std::move(options), std::move(make), std::move(restore))) {}
+ColumnSolver::ColumnSolver(ColumnCase c, MPI_Comm comm, RunOptions options, PointMaker make,
+                           PointRestorer restore)
+    : impl_(std::make_unique<Impl>(std::move(c), comm, std::move(options), std::move(make),
+                                   std::move(restore))) {}
 ColumnSolver::~ColumnSolver() = default;
 RunSummary ColumnSolver::run() { return impl_->run(); }
 const ColumnGeometry& ColumnSolver::geometry() const { return impl_->geometry; }

@@ -48,17 +48,17 @@
 namespace sscm::reservoir {
 
 struct RunOptions {
-  std::filesystem::path out;                  // output folder (created)
+  std::filesystem::path out;                     // output folder (created)
   std::optional<std::filesystem::path> restart;  // folder with a checkpoint.h5 to continue from
-  int stop_after_steps = -1;                  // stop cleanly after this many converged steps (-1: no)
-  bool quiet = false;                         // no progress lines
-  int threads = 0;                            // threads per rank (0: the case's, else cores / ranks)
-  bool plot = true;                           // run the plot script at the end
+  int stop_after_steps = -1;                     // stop cleanly after this many converged steps (-1: no)
+  bool quiet = false;                            // no progress lines
+  int threads = 0;                               // threads per rank (0: the case's, else cores / ranks)
+  bool plot = true;                              // run the plot script at the end
 };
 
 struct RunSummary {
-  std::string status;             // ok, stopped, material_failure, too_many_cuts
-  std::string message;            // the stop line when not ok
+  std::string status;   // ok, stopped, material_failure, too_many_cuts
+  std::string message;  // the stop line when not ok
   double wall_seconds = 0.0;
   double consolidation_seconds = 0.0;  // creating the points (max over ranks)
   double trial_seconds = 0.0;          // computing trials: the largest per rank (wall time)
@@ -66,20 +66,21 @@ struct RunSummary {
   double total_compaction_m = 0.0;
   int steps = 0, cuts = 0;
   long newton_iterations = 0;
-  long material_point_steps = 0;       // trials actually computed (memo misses), all points
+  long material_point_steps = 0;  // trials actually computed (memo misses), all points
 };
 
 /// Builds a material point from a spec; the default is coupling::PointFactory::make. Tests pass
 /// mocks. `restore` the same from checkpoint bytes.
 using PointMaker = std::function<std::unique_ptr<coupling::MaterialPoint>(const coupling::PointSpec&)>;
-using PointRestorer =
-    std::function<std::unique_ptr<coupling::MaterialPoint>(const coupling::PointSpec&, std::span<const std::byte>)>;
+using PointRestorer = std::function<std::unique_ptr<coupling::MaterialPoint>(const coupling::PointSpec&,
+                                                                             std::span<const std::byte>)>;
 
 class ColumnSolver {
  public:
   /// PETSc must be initialised. Builds the geometry and the classes and creates this rank's
   /// material points (consolidating DEM samples, one at a time). Collective on `comm`.
-  ColumnSolver(ColumnCase c, MPI_Comm comm, RunOptions options, PointMaker make = {}, PointRestorer restore = {});
+  ColumnSolver(ColumnCase c, MPI_Comm comm, RunOptions options, PointMaker make = {},
+               PointRestorer restore = {});
   ~ColumnSolver();
   ColumnSolver(const ColumnSolver&) = delete;
   ColumnSolver& operator=(const ColumnSolver&) = delete;

@@ -31,6 +31,15 @@ sscm_test(test_dem_rve dem/rve/test_rve.cpp dem/rve/test_checkpoint.cpp dem/rve/
 add_test(NAME layer_check_names_back_edges
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/layer_check
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/layer_check.cmake)
+# The tree is formatted by its .clang-format (clang-format 14; skipped when it is not installed).
+find_program(SSCM_CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(SSCM_CLANG_FORMAT)
+  add_test(NAME format_matches_clang_format
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DCLANG_FORMAT=${SSCM_CLANG_FORMAT}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/format_check.cmake)
+else()
+  message(STATUS "clang-format not found: the format test is left out (bash .ci/install-deps installs it)")
+endif()
 # The surrogate FMUs' binaries need only the C and C++ runtime: nothing of the DEM comes with them.
 foreach(fmu sscm_linear sscm_rticm)
   add_test(NAME fmu_${fmu}_needs_only_the_runtime

@@ -2,15 +2,16 @@
 // sscm_rticm, or any FMU with a Real input eps_zz), sets parameters, initialises, and steps it
 // through a list of eps_zz targets, one communication step each (time step --dt seconds).
 // Runs on the MaterialPoint interface (coupling/points/fmu_point.hpp): a refused trial is
-// retried in halves (up to --max-halvings) from the committed state, as the column does. Writes a CSV of every Real and Integer output per step.
+// retried in halves (up to --max-halvings) from the committed state, as the column does. Writes a CSV of
+// every Real and Integer output per step.
 //
 //   sscm-fmu-run build/fmu/sscm_rve.fmu --eps 1e-4,2e-4,5e-4 --out run.csv
 //   sscm-fmu-run build/fmu/sscm_rve.fmu --eps-file strains.csv --set porosity=0.25 --out run.csv
 //     (strains.csv: a header line, then the targets in a column eps_zz or the first column)
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -43,7 +44,8 @@ std::vector<double> parse_list(const std::string& text, const std::string& what)
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used != item.size() || !std::isfinite(x)) throw std::runtime_error(fmt::format("{}: '{}' is not a number", what, item));
+    if (used != item.size() || !std::isfinite(x))
+      throw std::runtime_error(fmt::format("{}: '{}' is not a number", what, item));
     v.push_back(x);
   }
   return v;
@@ -61,7 +63,8 @@ std::vector<double> read_eps_file(const std::string& path) {
   const int c = std::max(0, t.column("eps_zz"));
   std::vector<double> v;
   for (const auto& row : t.rows) {
-    const auto x = parse_list(row.fields[static_cast<std::size_t>(c)], fmt::format("--eps-file {} line {}", path, row.line));
+    const auto x = parse_list(row.fields[static_cast<std::size_t>(c)],
+                              fmt::format("--eps-file {} line {}", path, row.line));
     v.insert(v.end(), x.begin(), x.end());
   }
   if (v.empty()) throw std::runtime_error(fmt::format("--eps-file {}: no strains in it", path));
@@ -79,18 +82,22 @@ int main(int argc, char** argv) {
   int max_halvings = 4;
   bool verbose = false;
   app.add_option("fmu", fmu_path, "the .fmu file (or an unpacked FMU folder)")->required();
-  app.add_option("--eps", eps_list, "comma-separated eps_zz targets (strain from the in-situ state, shortening positive)")
+  app.add_option("--eps", eps_list,
+                 "comma-separated eps_zz targets (strain from the in-situ state, shortening positive)")
       ->delimiter(',');
-  app.add_option("--eps-file", eps_file, "CSV of eps_zz targets with a header line (column eps_zz, else the first)");
+  app.add_option("--eps-file", eps_file,
+                 "CSV of eps_zz targets with a header line (column eps_zz, else the first)");
   app.add_option("--set", sets, "parameter NAME=VALUE before initialisation (repeatable)");
   app.add_option("--dt", dt, "communication step size, s (> 0)")->check(CLI::PositiveNumber);
-  app.add_option("--max-halvings", max_halvings, "retries of a discarded step in halves")->check(CLI::Range(0, 20));
+  app.add_option("--max-halvings", max_halvings, "retries of a discarded step in halves")
+      ->check(CLI::Range(0, 20));
   app.add_option("--out", out, "CSV of the outputs per step");
   app.add_flag("--verbose", verbose, "print the FMU's log lines");
   CLI11_PARSE(app, argc, argv);
 
   try {
-    if (eps_list.empty() == eps_file.empty()) throw std::runtime_error("give exactly one of --eps and --eps-file");
+    if (eps_list.empty() == eps_file.empty())
+      throw std::runtime_error("give exactly one of --eps and --eps-file");
     for (const double e : eps_list)
       if (!std::isfinite(e)) throw std::runtime_error(fmt::format("--eps: {} is not a finite strain", e));
     const std::vector<double> targets = eps_file.empty() ? eps_list : read_eps_file(eps_file);
@@ -103,15 +110,18 @@ int main(int argc, char** argv) {
       const std::string name = s.substr(0, eq);
       const auto* var = md.find(name);
       if (!var || var->causality != Causality::parameter)
-        throw std::runtime_error(fmt::format("--set {}: {} is not a parameter of {} (parameters: {})", s, name,
-                                             md.model_name, fmt::join(md.names_with(Causality::parameter), ", ")));
+        throw std::runtime_error(fmt::format("--set {}: {} is not a parameter of {} (parameters: {})", s,
+                                             name, md.model_name,
+                                             fmt::join(md.names_with(Causality::parameter), ", ")));
       parameters.emplace_back(name, parse_list(s.substr(eq + 1), "--set " + name).at(0));
     }
     std::vector<std::string> reals, ints;
     for (const auto& v : md.variables) {
       if (v.causality != Causality::output) continue;
-      if (v.type == VariableType::real) reals.push_back(v.name);
-      else if (v.type == VariableType::integer) ints.push_back(v.name);
+      if (v.type == VariableType::real)
+        reals.push_back(v.name);
+      else if (v.type == VariableType::integer)
+        ints.push_back(v.name);
     }
     std::ofstream csv(out);
     if (!csv) throw std::runtime_error(fmt::format("--out {}: cannot be written", out));
@@ -157,10 +167,11 @@ int main(int argc, char** argv) {
         }
         const std::string why = r.reason.empty() ? "(no reason logged)" : r.reason;
         if (r.refusal == sscm::coupling::Refusal::material_failure)
-          throw std::runtime_error(fmt::format("step {} to eps_zz = {:.6g}: material failure: {}", k + 1, goal, why));
-        if (++halvings > max_halvings)
           throw std::runtime_error(
-              fmt::format("step {} to eps_zz = {:.6g} refused after {} halvings: {}", k + 1, targets[k], max_halvings, why));
+              fmt::format("step {} to eps_zz = {:.6g}: material failure: {}", k + 1, goal, why));
+        if (++halvings > max_halvings)
+          throw std::runtime_error(fmt::format("step {} to eps_zz = {:.6g} refused after {} halvings: {}",
+                                               k + 1, targets[k], max_halvings, why));
         fmt::print("  step {} refused ({}); retrying in halves\n", k + 1, why);
         pending.push_back(0.5 * (point.committed_eps() + goal));
       }
@@ -168,7 +179,8 @@ int main(int argc, char** argv) {
       row(static_cast<int>(k + 1), targets[k], secs);
       const auto& resp = point.committed().response;
       fmt::print("[{}/{}] eps_zz = {:.6e}: sigma_zz = {:.4f} MPa, sigma_xx = {:.4f} MPa ({:.1f} s)\n", k + 1,
-                 targets.size(), md.find("eps_zz_actual") ? point.instance().get_real("eps_zz_actual") : targets[k],
+                 targets.size(),
+                 md.find("eps_zz_actual") ? point.instance().get_real("eps_zz_actual") : targets[k],
                  resp.sigma_v_Pa * 1e-6, point.instance().get_real("sigma_xx_MPa"), secs);
       std::fflush(stdout);
     }

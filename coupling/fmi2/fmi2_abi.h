@@ -50,7 +50,8 @@ typedef fmi2Status fmi2SetDebugLoggingTYPE(fmi2Component, fmi2Boolean, size_t, c
 typedef fmi2Component fmi2InstantiateTYPE(fmi2String, fmi2Type, fmi2String, fmi2String,
                                           const fmi2CallbackFunctions*, fmi2Boolean, fmi2Boolean);
 typedef void fmi2FreeInstanceTYPE(fmi2Component);
-typedef fmi2Status fmi2SetupExperimentTYPE(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real);
+typedef fmi2Status fmi2SetupExperimentTYPE(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean,
+                                           fmi2Real);
 typedef fmi2Status fmi2EnterInitializationModeTYPE(fmi2Component);
 typedef fmi2Status fmi2ExitInitializationModeTYPE(fmi2Component);
 typedef fmi2Status fmi2TerminateTYPE(fmi2Component);
@@ -70,7 +71,8 @@ typedef fmi2Status fmi2SerializedFMUstateSizeTYPE(fmi2Component, fmi2FMUstate, s
 typedef fmi2Status fmi2SerializeFMUstateTYPE(fmi2Component, fmi2FMUstate, fmi2Byte[], size_t);
 typedef fmi2Status fmi2DeSerializeFMUstateTYPE(fmi2Component, const fmi2Byte[], size_t, fmi2FMUstate*);
 typedef fmi2Status fmi2GetDirectionalDerivativeTYPE(fmi2Component, const fmi2ValueReference[], size_t,
-                                                    const fmi2ValueReference[], size_t, const fmi2Real[], fmi2Real[]);
+                                                    const fmi2ValueReference[], size_t, const fmi2Real[],
+                                                    fmi2Real[]);
 /* Co-Simulation functions (9). */
 typedef fmi2Status fmi2SetRealInputDerivativesTYPE(fmi2Component, const fmi2ValueReference[], size_t,
                                                    const fmi2Integer[], const fmi2Real[]);
@@ -88,13 +90,19 @@ typedef fmi2Status fmi2GetStringStatusTYPE(fmi2Component, const fmi2StatusKind, 
  * checked against their TYPEs), the importer (which resolves each by name) and the tests:
  * SSCM_FMI2_FUNCTIONS(X) calls X(name) for every fmi2<name>. Common functions (25), then the
  * Co-Simulation functions (9). */
-#define SSCM_FMI2_FUNCTIONS(X)                                                                                  \
-  X(GetTypesPlatform) X(GetVersion) X(SetDebugLogging) X(Instantiate) X(FreeInstance) X(SetupExperiment)       \
-  X(EnterInitializationMode) X(ExitInitializationMode) X(Terminate) X(Reset) X(GetReal) X(GetInteger)          \
-  X(GetBoolean) X(GetString) X(SetReal) X(SetInteger) X(SetBoolean) X(SetString) X(GetFMUstate) X(SetFMUstate) \
-  X(FreeFMUstate) X(SerializedFMUstateSize) X(SerializeFMUstate) X(DeSerializeFMUstate)                        \
-  X(GetDirectionalDerivative) X(SetRealInputDerivatives) X(GetRealOutputDerivatives) X(DoStep) X(CancelStep)   \
-  X(GetStatus) X(GetRealStatus) X(GetIntegerStatus) X(GetBooleanStatus) X(GetStringStatus)
+/* clang-format off */
+#define SSCM_FMI2_FUNCTIONS(X)                                                                  \
+  X(GetTypesPlatform) X(GetVersion) X(SetDebugLogging) X(Instantiate) X(FreeInstance)           \
+  X(SetupExperiment) X(EnterInitializationMode) X(ExitInitializationMode) X(Terminate) X(Reset) \
+  X(GetReal) X(GetInteger) X(GetBoolean) X(GetString)                                           \
+  X(SetReal) X(SetInteger) X(SetBoolean) X(SetString)                                           \
+  X(GetFMUstate) X(SetFMUstate) X(FreeFMUstate)                                                 \
+  X(SerializedFMUstateSize) X(SerializeFMUstate) X(DeSerializeFMUstate)                         \
+  X(GetDirectionalDerivative)                                                                   \
+  X(SetRealInputDerivatives) X(GetRealOutputDerivatives)                                        \
+  X(DoStep) X(CancelStep) X(GetStatus) X(GetRealStatus) X(GetIntegerStatus)                     \
+  X(GetBooleanStatus) X(GetStringStatus)
+/* clang-format on */
 
 #ifdef __cplusplus
 }

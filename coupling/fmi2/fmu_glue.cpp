@@ -54,24 +54,33 @@ enum class Phase : std::uint32_t {
 
 const char* phase_name(Phase p) {
   switch (p) {
-    case Phase::instantiated: return "instantiated";
-    case Phase::initialization_mode: return "initializationMode";
-    case Phase::step_complete: return "stepComplete";
-    case Phase::step_failed: return "stepFailed";
-    case Phase::terminated: return "terminated";
-    case Phase::error: return "error";
-    case Phase::fatal: return "fatal";
+    case Phase::instantiated:
+      return "instantiated";
+    case Phase::initialization_mode:
+      return "initializationMode";
+    case Phase::step_complete:
+      return "stepComplete";
+    case Phase::step_failed:
+      return "stepFailed";
+    case Phase::terminated:
+      return "terminated";
+    case Phase::error:
+      return "error";
+    case Phase::fatal:
+      return "fatal";
   }
   return "unknown";
 }
 
 constexpr unsigned bit(Phase p) { return 1u << static_cast<unsigned>(p); }
 // Phase masks of the FMI 2.0 CS state machine (section 4.2.4, table of allowed calls).
-constexpr unsigned any_live = bit(Phase::instantiated) | bit(Phase::initialization_mode) | bit(Phase::step_complete) |
-                              bit(Phase::step_failed) | bit(Phase::terminated) | bit(Phase::error);
-constexpr unsigned can_get = bit(Phase::initialization_mode) | bit(Phase::step_complete) | bit(Phase::step_failed) |
-                             bit(Phase::terminated) | bit(Phase::error);
-constexpr unsigned can_set = bit(Phase::instantiated) | bit(Phase::initialization_mode) | bit(Phase::step_complete);
+constexpr unsigned any_live = bit(Phase::instantiated) | bit(Phase::initialization_mode) |
+                              bit(Phase::step_complete) | bit(Phase::step_failed) | bit(Phase::terminated) |
+                              bit(Phase::error);
+constexpr unsigned can_get = bit(Phase::initialization_mode) | bit(Phase::step_complete) |
+                             bit(Phase::step_failed) | bit(Phase::terminated) | bit(Phase::error);
+constexpr unsigned can_set =
+    bit(Phase::instantiated) | bit(Phase::initialization_mode) | bit(Phase::step_complete);
 constexpr unsigned can_status = bit(Phase::step_complete) | bit(Phase::step_failed) | bit(Phase::terminated);
 constexpr unsigned can_save = bit(Phase::instantiated) | bit(Phase::initialization_mode) |
                               bit(Phase::step_complete) | bit(Phase::step_failed) | bit(Phase::terminated);
@@ -126,7 +135,8 @@ class Instance {
   // ---- logging (never throws) ----
   void log(fmi2Status status, const char* category, const std::string& message) noexcept {
     if (callbacks_.logger == nullptr) return;
-    callbacks_.logger(callbacks_.componentEnvironment, name_.c_str(), status, category, "%s", message.c_str());
+    callbacks_.logger(callbacks_.componentEnvironment, name_.c_str(), status, category, "%s",
+                      message.c_str());
   }
   void log_error(const std::string& m) noexcept {
     if (error_on_) log(fmi2Error, "logStatusError", m);
@@ -170,12 +180,15 @@ class Instance {
     for (bool* f : chosen) *f = on;
   }
 
-  void setup_experiment(bool tolerance_defined, double tolerance, double start, bool stop_defined, double stop) {
+  void setup_experiment(bool tolerance_defined, double tolerance, double start, bool stop_defined,
+                        double stop) {
     require(bit(Phase::instantiated), "fmi2SetupExperiment");
-    if (!std::isfinite(start)) throw Misuse("fmi2SetupExperiment: startTime " + number(start) + " is not finite");
+    if (!std::isfinite(start))
+      throw Misuse("fmi2SetupExperiment: startTime " + number(start) + " is not finite");
     if (stop_defined && !(stop >= start))
       throw Misuse("fmi2SetupExperiment: stopTime " + number(stop) + " before startTime " + number(start));
-    if (tolerance_defined) log_info("tolerance " + number(tolerance) + " ignored (no internal error control)");
+    if (tolerance_defined)
+      log_info("tolerance " + number(tolerance) + " ignored (no internal error control)");
     start_time_ = start;
     time_ = start;
     last_successful_time_ = start;
@@ -232,8 +245,9 @@ class Instance {
       throw Misuse(std::string(fn) + ": unknown value reference " + std::to_string(vr));
     }
     const Variable& v = info_.variables[i];
-    if (v.type != type) throw Misuse(std::string(fn) + ": variable " + v.name + " (value reference " +
-                                     std::to_string(vr) + ") has another type");
+    if (v.type != type)
+      throw Misuse(std::string(fn) + ": variable " + v.name + " (value reference " + std::to_string(vr) +
+                   ") has another type");
     return v;
   }
 
@@ -264,7 +278,8 @@ class Instance {
       const Variable& v = variable(vr[k], type, fn);
       check_settable(v, fn);
       x[k] = type == Type::boolean ? (in[k] != 0 ? 1.0 : 0.0) : static_cast<double>(in[k]);
-      if (std::isnan(x[k])) throw InvalidValue(std::string(fn) + ": variable " + v.name + " = nan is not a number");
+      if (std::isnan(x[k]))
+        throw InvalidValue(std::string(fn) + ": variable " + v.name + " = nan is not a number");
       const bool below = !std::isnan(v.min) && x[k] < v.min;
       const bool above = !std::isnan(v.max) && x[k] > v.max;
       if (below || above)
@@ -290,7 +305,8 @@ class Instance {
     require(bit(Phase::step_complete), "fmi2DoStep");
     if (!(h > 0.0) || !std::isfinite(h))
       throw Misuse("fmi2DoStep: communicationStepSize " + number(h) + " must be > 0");
-    if (!std::isfinite(t)) throw Misuse("fmi2DoStep: currentCommunicationPoint " + number(t) + " is not finite");
+    if (!std::isfinite(t))
+      throw Misuse("fmi2DoStep: currentCommunicationPoint " + number(t) + " is not finite");
     // The master's time may differ from ours in the last bits (sums of step sizes).
     if (std::abs(t - time_) > 1e-9 * std::max(1.0, std::abs(t)) + 1e-12)
       throw Misuse("fmi2DoStep: currentCommunicationPoint " + number(t) + " differs from the FMU time " +
@@ -300,7 +316,8 @@ class Instance {
     } catch (const StepDiscarded& e) {
       phase_ = Phase::step_failed;
       last_step_status_ = fmi2Discard;
-      log_discard(std::string("fmi2DoStep from t = ") + number(t) + " by " + number(h) + " discarded: " + e.what());
+      log_discard(std::string("fmi2DoStep from t = ") + number(t) + " by " + number(h) +
+                  " discarded: " + e.what());
       return fmi2Discard;
     } catch (const std::exception&) {
       phase_ = Phase::error;
@@ -451,9 +468,11 @@ class Instance {
       dem::common::ByteReader r(std::span(reinterpret_cast<const std::byte*>(bytes), size));
       for (char c : state_magic)
         if (r.get<char>() != c) throw Misuse("fmi2DeSerializeFMUstate: not a serialized sscm FMU state");
-      if (r.get_string() != guid_) throw Misuse("fmi2DeSerializeFMUstate: state of another FMU (guid differs)");
+      if (r.get_string() != guid_)
+        throw Misuse("fmi2DeSerializeFMUstate: state of another FMU (guid differs)");
       const auto phase = r.get<std::uint32_t>();
-      if (phase > static_cast<std::uint32_t>(Phase::terminated) || phase == static_cast<std::uint32_t>(Phase::error))
+      if (phase > static_cast<std::uint32_t>(Phase::terminated) ||
+          phase == static_cast<std::uint32_t>(Phase::error))
         throw Misuse("fmi2DeSerializeFMUstate: bad lifecycle phase in the state");
       s->phase = static_cast<Phase>(phase);
       s->initialised = r.get<std::uint8_t>() != 0;
@@ -467,7 +486,8 @@ class Instance {
         throw Misuse("fmi2DeSerializeFMUstate: bad step status in the state");
       s->last_step_status = static_cast<fmi2Status>(st);
       s->values = r.get_vector<double>();
-      if (s->values.size() != values_.raw().size()) throw Misuse("fmi2DeSerializeFMUstate: state of another FMU");
+      if (s->values.size() != values_.raw().size())
+        throw Misuse("fmi2DeSerializeFMUstate: state of another FMU");
       const auto mb = r.get_bytes();
       s->model_bytes.assign(mb.begin(), mb.end());
       if (!r.at_end()) throw Misuse("fmi2DeSerializeFMUstate: trailing bytes after the state");
@@ -550,7 +570,8 @@ std::string resource_path(const char* uri) {
   std::string s(uri);
   if (s.size() < 5) return "";
   std::string scheme = s.substr(0, 5);
-  std::transform(scheme.begin(), scheme.end(), scheme.begin(), [](unsigned char ch) { return std::tolower(ch); });
+  std::transform(scheme.begin(), scheme.end(), scheme.begin(),
+                 [](unsigned char ch) { return std::tolower(ch); });
   if (scheme != "file:") return "";
   std::string rest = s.substr(5);
   if (rest.rfind("//", 0) == 0) {  // authority: empty or localhost
@@ -576,7 +597,8 @@ std::string resource_path(const char* uri) {
 
 void log_without_instance(const fmi2CallbackFunctions* cb, fmi2String name, const std::string& m) noexcept {
   if (cb != nullptr && cb->logger != nullptr)
-    cb->logger(cb->componentEnvironment, name == nullptr ? "" : name, fmi2Error, "logStatusError", "%s", m.c_str());
+    cb->logger(cb->componentEnvironment, name == nullptr ? "" : name, fmi2Error, "logStatusError", "%s",
+               m.c_str());
 }
 
 }  // namespace
@@ -607,8 +629,9 @@ SSCM_FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type
       return nullptr;
     }
     if (fmuType != fmi2CoSimulation) {
-      log_without_instance(functions, instanceName,
-                           "fmi2Instantiate: this FMU supports Co-Simulation only (fmuType must be fmi2CoSimulation)");
+      log_without_instance(
+          functions, instanceName,
+          "fmi2Instantiate: this FMU supports Co-Simulation only (fmuType must be fmi2CoSimulation)");
       return nullptr;
     }
     const std::string guid = sscm::fmi::model_guid(sscm_fmu_model_info());
@@ -644,8 +667,9 @@ SSCM_FMI2_EXPORT void fmi2FreeInstance(fmi2Component c) {
   }
 }
 
-SSCM_FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+SSCM_FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
+                                                fmi2Real tolerance, fmi2Real startTime,
+                                                fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
   return guarded(c, "fmi2SetupExperiment", [&](Instance& inst) {
     inst.setup_experiment(toleranceDefined != fmi2False, tolerance, startTime, stopTimeDefined != fmi2False,
                           stopTime);
@@ -780,8 +804,8 @@ SSCM_FMI2_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUs
   });
 }
 
-SSCM_FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[],
-                                                  size_t size) {
+SSCM_FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate,
+                                                  fmi2Byte serializedState[], size_t size) {
   return guarded(c, "fmi2SerializeFMUstate", [&](Instance& inst) {
     const auto bytes = inst.serialize(FMUstate, "fmi2SerializeFMUstate");
     if (serializedState == nullptr || size < bytes.size())
@@ -792,38 +816,42 @@ SSCM_FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate 
   });
 }
 
-SSCM_FMI2_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
-                                                    fmi2FMUstate* FMUstate) {
+SSCM_FMI2_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[],
+                                                    size_t size, fmi2FMUstate* FMUstate) {
   return guarded(c, "fmi2DeSerializeFMUstate", [&](Instance& inst) {
     inst.deserialize(serializedState, size, FMUstate);
     return fmi2OK;
   });
 }
 
-SSCM_FMI2_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[],
-                                                         size_t nUnknown, const fmi2ValueReference vKnown_ref[],
-                                                         size_t nKnown, const fmi2Real dvKnown[],
-                                                         fmi2Real dvUnknown[]) {
+SSCM_FMI2_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c,
+                                                         const fmi2ValueReference vUnknown_ref[],
+                                                         size_t nUnknown,
+                                                         const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                                         const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
   (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown, (void)dvUnknown;
   return guarded(c, "fmi2GetDirectionalDerivative", [&](Instance&) -> fmi2Status {
     throw Misuse(
-        "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=\"false\"); read the tangent "
+        "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=\"false\"); read the "
+        "tangent "
         "output or finite-difference with fmi2GetFMUstate/fmi2SetFMUstate");
   });
 }
 
 // ------------------------------------------------------------------ co-simulation functions (9)
 
-SSCM_FMI2_EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                                                        const fmi2Integer order[], const fmi2Real value[]) {
+SSCM_FMI2_EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                                        size_t nvr, const fmi2Integer order[],
+                                                        const fmi2Real value[]) {
   (void)vr, (void)nvr, (void)order, (void)value;
   return guarded(c, "fmi2SetRealInputDerivatives", [&](Instance&) -> fmi2Status {
     throw Misuse("fmi2SetRealInputDerivatives: inputs are not interpolated (canInterpolateInputs=\"false\")");
   });
 }
 
-SSCM_FMI2_EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                                                         const fmi2Integer order[], fmi2Real value[]) {
+SSCM_FMI2_EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                                         size_t nvr, const fmi2Integer order[],
+                                                         fmi2Real value[]) {
   (void)vr, (void)nvr, (void)order, (void)value;
   return guarded(c, "fmi2GetRealOutputDerivatives", [&](Instance&) -> fmi2Status {
     throw Misuse("fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder=\"0\")");
@@ -831,15 +859,18 @@ SSCM_FMI2_EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const 
 }
 
 SSCM_FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
-                                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+                                       fmi2Real communicationStepSize,
+                                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
   (void)noSetFMUStatePriorToCurrentPoint;  // saved states stay valid until freed
-  return guarded(c, "fmi2DoStep",
-                 [&](Instance& inst) { return inst.do_step(currentCommunicationPoint, communicationStepSize); });
+  return guarded(c, "fmi2DoStep", [&](Instance& inst) {
+    return inst.do_step(currentCommunicationPoint, communicationStepSize);
+  });
 }
 
 SSCM_FMI2_EXPORT fmi2Status fmi2CancelStep(fmi2Component c) {
   return guarded(c, "fmi2CancelStep", [&](Instance&) -> fmi2Status {
-    throw Misuse("fmi2CancelStep: fmi2DoStep is synchronous (canRunAsynchronuously=\"false\"); nothing to cancel");
+    throw Misuse(
+        "fmi2CancelStep: fmi2DoStep is synchronous (canRunAsynchronuously=\"false\"); nothing to cancel");
   });
 }
 
@@ -851,20 +882,25 @@ SSCM_FMI2_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusK
   return guarded(c, "fmi2GetRealStatus", [&](Instance& inst) { return inst.real_status(s, value); });
 }
 
-SSCM_FMI2_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer* value) {
-  return guarded(c, "fmi2GetIntegerStatus", [&](Instance& inst) { return inst.other_status("fmi2GetIntegerStatus", s, value); });
+SSCM_FMI2_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s,
+                                                 fmi2Integer* value) {
+  return guarded(c, "fmi2GetIntegerStatus",
+                 [&](Instance& inst) { return inst.other_status("fmi2GetIntegerStatus", s, value); });
 }
 
-SSCM_FMI2_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean* value) {
+SSCM_FMI2_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s,
+                                                 fmi2Boolean* value) {
   return guarded(c, "fmi2GetBooleanStatus", [&](Instance& inst) { return inst.boolean_status(s, value); });
 }
 
 SSCM_FMI2_EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String* value) {
-  return guarded(c, "fmi2GetStringStatus", [&](Instance& inst) { return inst.other_status("fmi2GetStringStatus", s, value); });
+  return guarded(c, "fmi2GetStringStatus",
+                 [&](Instance& inst) { return inst.other_status("fmi2GetStringStatus", s, value); });
 }
 
 // The exported functions have exactly the standard's types.
-#define SSCM_CHECK_TYPE(f) static_assert(std::is_same_v<decltype(&f), f##TYPE*>, #f " has the wrong signature")
+#define SSCM_CHECK_TYPE(f) \
+  static_assert(std::is_same_v<decltype(&f), f##TYPE*>, #f " has the wrong signature")
 #define SSCM_CHECK_ONE(name) SSCM_CHECK_TYPE(fmi2##name);
 SSCM_FMI2_FUNCTIONS(SSCM_CHECK_ONE)
 #undef SSCM_CHECK_ONE

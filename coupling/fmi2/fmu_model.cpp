@@ -2,14 +2,13 @@
 // reference, and the guid, a 128-bit hash of a canonical text of the model table (identifier,
 // version, every variable's fields), so that the guid changes whenever the interface does and
 // the XML generator and the shared object always agree on it.
-#include "coupling/fmi2/model.hpp"
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
+#include "coupling/fmi2/model.hpp"
 #include "dem/common/hash.hpp"
 
 namespace sscm::fmi {
@@ -59,8 +58,9 @@ std::string model_guid(const ModelInfo& info) {
   text += std::string(info.model_identifier) + "\n" + info.version + "\n";
   for (const Variable& v : info.variables) {
     text += std::to_string(v.vr) + "|" + v.name + "|" + std::to_string(static_cast<int>(v.type)) + "|" +
-            std::to_string(static_cast<int>(v.causality)) + "|" + std::to_string(static_cast<int>(v.variability)) +
-            "|" + std::to_string(static_cast<int>(v.initial)) + "|" + number_text(v.start) + "|" + v.unit + "|" +
+            std::to_string(static_cast<int>(v.causality)) + "|" +
+            std::to_string(static_cast<int>(v.variability)) + "|" +
+            std::to_string(static_cast<int>(v.initial)) + "|" + number_text(v.start) + "|" + v.unit + "|" +
             number_text(v.min) + "|" + number_text(v.max) + "\n";
   }
   // Two independent passes (different offset bases), each finalised.
@@ -80,11 +80,15 @@ namespace sscm::fmi {
 Initial effective_initial(const Variable& v) {
   if (v.initial != Initial::none) return v.initial;
   switch (v.causality) {
-    case Causality::parameter: return Initial::exact;
-    case Causality::input: return Initial::none;
-    case Causality::calculated_parameter: return Initial::calculated;
+    case Causality::parameter:
+      return Initial::exact;
+    case Causality::input:
+      return Initial::none;
+    case Causality::calculated_parameter:
+      return Initial::calculated;
     case Causality::output:
-    case Causality::local: return v.variability == Variability::constant ? Initial::exact : Initial::calculated;
+    case Causality::local:
+      return v.variability == Variability::constant ? Initial::exact : Initial::calculated;
   }
   return Initial::calculated;
 }
@@ -112,15 +116,20 @@ void check_model_info(const ModelInfo& info) {
       fail(v, "a (calculated) parameter must be fixed or tunable");
     if (c == Causality::input && !discrete_or_continuous) fail(v, "an input must be discrete or continuous");
     if (c == Causality::output && fixed_or_tunable) fail(v, "an output cannot be fixed or tunable");
-    if (va == Variability::continuous && v.type != Type::real) fail(v, "only Real variables can be continuous");
+    if (va == Variability::continuous && v.type != Type::real)
+      fail(v, "only Real variables can be continuous");
     const Initial in = v.initial;
     bool ok = true;
     switch (c) {
-      case Causality::parameter: ok = in == Initial::none || in == Initial::exact; break;
+      case Causality::parameter:
+        ok = in == Initial::none || in == Initial::exact;
+        break;
       case Causality::calculated_parameter:
         ok = in == Initial::none || in == Initial::approx || in == Initial::calculated;
         break;
-      case Causality::input: ok = in == Initial::none; break;
+      case Causality::input:
+        ok = in == Initial::none;
+        break;
       case Causality::output:
       case Causality::local:
         if (va == Variability::constant)

@@ -32,14 +32,14 @@ enum class Initial { none, exact, approx, calculated };
 /// One ScalarVariable. Values of Integer and Boolean variables are stored as double (exact for
 /// 32-bit integers; booleans 0/1). `min`/`max` NaN when not declared.
 struct Variable {
-  std::uint32_t vr;          // value reference, unique per model
+  std::uint32_t vr;  // value reference, unique per model
   const char* name;
   Type type;
   Causality causality;
   Variability variability;
   Initial initial;
-  double start;              // written as start= when causality/initial allow it
-  const char* unit;          // "" for none (Real only); written as a Unit definition
+  double start;      // written as start= when causality/initial allow it
+  const char* unit;  // "" for none (Real only); written as a Unit definition
   const char* description;
   double min;
   double max;
@@ -54,27 +54,55 @@ inline constexpr double none = std::numeric_limits<double>::quiet_NaN();
 template <class E>
 constexpr Variable parameter(E vr, const char* name, double start, const char* unit, const char* description,
                              double min = none, double max = none, Type type = Type::real) {
-  return {static_cast<std::uint32_t>(vr), name, type, Causality::parameter, Variability::fixed, Initial::exact,
-          start, unit, description, min, max};
+  return {static_cast<std::uint32_t>(vr),
+          name,
+          type,
+          Causality::parameter,
+          Variability::fixed,
+          Initial::exact,
+          start,
+          unit,
+          description,
+          min,
+          max};
 }
 template <class E>
 constexpr Variable input(E vr, const char* name, double start, const char* unit, const char* description) {
-  return {static_cast<std::uint32_t>(vr), name, Type::real, Causality::input, Variability::continuous,
-          Initial::none, start, unit, description, none, none};
+  return {static_cast<std::uint32_t>(vr),
+          name,
+          Type::real,
+          Causality::input,
+          Variability::continuous,
+          Initial::none,
+          start,
+          unit,
+          description,
+          none,
+          none};
 }
 template <class E>
-constexpr Variable calculated(E vr, Causality causality, const char* name, const char* unit, const char* description,
-                              Type type) {
-  return {static_cast<std::uint32_t>(vr), name, type, causality,
-          type == Type::real ? Variability::continuous : Variability::discrete, Initial::calculated, 0.0,
-          type == Type::real ? unit : "", description, none, none};
+constexpr Variable calculated(E vr, Causality causality, const char* name, const char* unit,
+                              const char* description, Type type) {
+  return {static_cast<std::uint32_t>(vr),
+          name,
+          type,
+          causality,
+          type == Type::real ? Variability::continuous : Variability::discrete,
+          Initial::calculated,
+          0.0,
+          type == Type::real ? unit : "",
+          description,
+          none,
+          none};
 }
 template <class E>
-constexpr Variable output(E vr, const char* name, const char* unit, const char* description, Type type = Type::real) {
+constexpr Variable output(E vr, const char* name, const char* unit, const char* description,
+                          Type type = Type::real) {
   return calculated(vr, Causality::output, name, unit, description, type);
 }
 template <class E>
-constexpr Variable local(E vr, const char* name, const char* unit, const char* description, Type type = Type::real) {
+constexpr Variable local(E vr, const char* name, const char* unit, const char* description,
+                         Type type = Type::real) {
   return calculated(vr, Causality::local, name, unit, description, type);
 }
 
@@ -116,7 +144,8 @@ constexpr Variable parameter_of(E vr, const dem::Parameter& p, Type type = Type:
 }
 /// A shared variable (point_variables.hpp) with this model's range.
 template <class E>
-constexpr Variable parameter_of(E vr, const schema::PointVariable& e, double start, const dem::Interval& range) {
+constexpr Variable parameter_of(E vr, const schema::PointVariable& e, double start,
+                                const dem::Interval& range) {
   return with_range(parameter(vr, e, start), range.lo, range.hi);
 }
 }  // namespace table
@@ -126,7 +155,7 @@ struct ModelInfo {
   const char* model_name;        // modelName
   const char* model_identifier;  // the .so file name and the CoSimulation modelIdentifier
   const char* description;
-  const char* version;           // project version (SSCM_VERSION)
+  const char* version;  // project version (SSCM_VERSION)
   std::span<const Variable> variables;
   // Default experiment (written to the XML).
   double default_start_time = 0.0;
@@ -154,9 +183,13 @@ class Values {
  public:
   explicit Values(std::span<const Variable> vars);
   template <class E>
-  double get(E vr) const { return value_.at(index(static_cast<std::uint32_t>(vr))); }
+  double get(E vr) const {
+    return value_.at(index(static_cast<std::uint32_t>(vr)));
+  }
   template <class E>
-  void set(E vr, double v) { value_.at(index(static_cast<std::uint32_t>(vr))) = v; }
+  void set(E vr, double v) {
+    value_.at(index(static_cast<std::uint32_t>(vr))) = v;
+  }
   /// Position of a value reference in the table; throws std::out_of_range for an unknown one.
   std::size_t index(std::uint32_t vr) const;
   std::span<const Variable> variables() const { return vars_; }

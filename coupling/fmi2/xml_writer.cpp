@@ -18,14 +18,29 @@ std::string escape(std::string_view s) {
   out.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      case '\n': out += "&#10;"; break;
-      case '\t': out += "&#9;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      case '\n':
+        out += "&#10;";
+        break;
+      case '\t':
+        out += "&#9;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -46,32 +61,46 @@ std::string attr(const char* name, const std::string& value) {
 
 const char* causality_text(Causality c) {
   switch (c) {
-    case Causality::parameter: return "parameter";
-    case Causality::calculated_parameter: return "calculatedParameter";
-    case Causality::input: return "input";
-    case Causality::output: return "output";
-    case Causality::local: return "local";
+    case Causality::parameter:
+      return "parameter";
+    case Causality::calculated_parameter:
+      return "calculatedParameter";
+    case Causality::input:
+      return "input";
+    case Causality::output:
+      return "output";
+    case Causality::local:
+      return "local";
   }
   return "local";
 }
 
 const char* variability_text(Variability v) {
   switch (v) {
-    case Variability::constant: return "constant";
-    case Variability::fixed: return "fixed";
-    case Variability::tunable: return "tunable";
-    case Variability::discrete: return "discrete";
-    case Variability::continuous: return "continuous";
+    case Variability::constant:
+      return "constant";
+    case Variability::fixed:
+      return "fixed";
+    case Variability::tunable:
+      return "tunable";
+    case Variability::discrete:
+      return "discrete";
+    case Variability::continuous:
+      return "continuous";
   }
   return "continuous";
 }
 
 const char* initial_text(Initial i) {
   switch (i) {
-    case Initial::exact: return "exact";
-    case Initial::approx: return "approx";
-    case Initial::calculated: return "calculated";
-    case Initial::none: return "";
+    case Initial::exact:
+      return "exact";
+    case Initial::approx:
+      return "approx";
+    case Initial::calculated:
+      return "calculated";
+    case Initial::none:
+      return "";
   }
   return "";
 }
@@ -84,9 +113,9 @@ struct KnownUnit {
   double factor;
 };
 constexpr KnownUnit known_units[] = {
-    {"Pa", 1, -1, -2, 1.0},  {"MPa", 1, -1, -2, 1e6}, {"1/Pa", -1, 1, 2, 1.0}, {"1/MPa", -1, 1, 2, 1e-6},
-    {"s", 0, 0, 1, 1.0},     {"m", 0, 1, 0, 1.0},     {"mm", 0, 1, 0, 1e-3},   {"kg", 1, 0, 0, 1.0},
-    {"N", 1, 1, -2, 1.0},    {"1", 0, 0, 0, 1.0},     {"1/s", 0, 0, -1, 1.0},  {"kg/m3", 1, -3, 0, 1.0},
+    {"Pa", 1, -1, -2, 1.0}, {"MPa", 1, -1, -2, 1e6}, {"1/Pa", -1, 1, 2, 1.0}, {"1/MPa", -1, 1, 2, 1e-6},
+    {"s", 0, 0, 1, 1.0},    {"m", 0, 1, 0, 1.0},     {"mm", 0, 1, 0, 1e-3},   {"kg", 1, 0, 0, 1.0},
+    {"N", 1, 1, -2, 1.0},   {"1", 0, 0, 0, 1.0},     {"1/s", 0, 0, -1, 1.0},  {"kg/m3", 1, -3, 0, 1.0},
 };
 
 std::string unit_xml(const std::string& name) {
@@ -110,15 +139,15 @@ std::string model_description_xml(const ModelInfo& info) {
   const auto vars = info.variables;
   std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   x += "<fmiModelDescription" + attr("fmiVersion", "2.0") + attr("modelName", info.model_name) +
-       attr("guid", model_guid(info)) + attr("description", info.description) + attr("version", info.version) +
-       attr("generationTool", std::string("sscm ") + info.version) + attr("variableNamingConvention", "flat") +
-       attr("numberOfEventIndicators", "0") + ">\n";
+       attr("guid", model_guid(info)) + attr("description", info.description) +
+       attr("version", info.version) + attr("generationTool", std::string("sscm ") + info.version) +
+       attr("variableNamingConvention", "flat") + attr("numberOfEventIndicators", "0") + ">\n";
   x += "  <CoSimulation" + attr("modelIdentifier", info.model_identifier) +
        attr("canHandleVariableCommunicationStepSize", "true") + attr("canInterpolateInputs", "false") +
        attr("maxOutputDerivativeOrder", "0") + attr("canRunAsynchronuously", "false") +
-       attr("canBeInstantiatedOnlyOncePerProcess", "false") + attr("canNotUseMemoryManagementFunctions", "true") +
-       attr("canGetAndSetFMUstate", "true") + attr("canSerializeFMUstate", "true") +
-       attr("providesDirectionalDerivative", "false") + "/>\n";
+       attr("canBeInstantiatedOnlyOncePerProcess", "false") +
+       attr("canNotUseMemoryManagementFunctions", "true") + attr("canGetAndSetFMUstate", "true") +
+       attr("canSerializeFMUstate", "true") + attr("providesDirectionalDerivative", "false") + "/>\n";
 
   std::vector<std::string> units;
   for (const Variable& v : vars)
@@ -140,8 +169,8 @@ std::string model_description_xml(const ModelInfo& info) {
   x += "    <Category name=\"logInfo\" description=\"progress messages (with debug logging on)\"/>\n";
   x += "  </LogCategories>\n";
   x += "  <DefaultExperiment" + attr("startTime", real_text(info.default_start_time)) +
-       attr("stopTime", real_text(info.default_stop_time)) + attr("stepSize", real_text(info.default_step_size)) +
-       "/>\n";
+       attr("stopTime", real_text(info.default_stop_time)) +
+       attr("stepSize", real_text(info.default_step_size)) + "/>\n";
 
   x += "  <ModelVariables>\n";
   for (std::size_t i = 0; i < vars.size(); ++i) {
@@ -149,7 +178,8 @@ std::string model_description_xml(const ModelInfo& info) {
     x += "    <!-- index " + std::to_string(i + 1) + " -->\n";
     x += "    <ScalarVariable" + attr("name", v.name) + attr("valueReference", std::to_string(v.vr));
     if (v.description != nullptr && *v.description != '\0') x += attr("description", v.description);
-    x += attr("causality", causality_text(v.causality)) + attr("variability", variability_text(v.variability));
+    x +=
+        attr("causality", causality_text(v.causality)) + attr("variability", variability_text(v.variability));
     if (v.initial != Initial::none) x += attr("initial", initial_text(v.initial));
     x += ">\n      ";
     const bool start = has_start(v);
@@ -190,7 +220,8 @@ std::string model_description_xml(const ModelInfo& info) {
   }
   x += "  <ModelStructure>\n";
   if (!outputs.empty()) x += "    <Outputs>\n" + outputs + "    </Outputs>\n";
-  if (!initial_unknowns.empty()) x += "    <InitialUnknowns>\n" + initial_unknowns + "    </InitialUnknowns>\n";
+  if (!initial_unknowns.empty())
+    x += "    <InitialUnknowns>\n" + initial_unknowns + "    </InitialUnknowns>\n";
   x += "  </ModelStructure>\n";
   x += "</fmiModelDescription>\n";
   return x;

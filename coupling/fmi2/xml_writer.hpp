@@ -13,6 +13,7 @@ namespace sscm::fmi {
 std::string model_description_xml(const ModelInfo& info);
 
 /// The log categories every sscm FMU declares and fmi2SetDebugLogging accepts.
-inline constexpr const char* log_categories[] = {"logStatusError", "logStatusDiscard", "logWarning", "logInfo"};
+inline constexpr const char* log_categories[] = {"logStatusError", "logStatusDiscard", "logWarning",
+                                                 "logInfo"};
 
 }  // namespace sscm::fmi

@@ -41,10 +41,14 @@ rve_fmu::PointLog log_of(const PointSpec& s) {
 
 std::string_view to_string(PointKind k) {
   switch (k) {
-    case PointKind::linear: return "linear";
-    case PointKind::rticm: return "rticm";
-    case PointKind::rve: return "rve";
-    case PointKind::fmu: return "fmu";
+    case PointKind::linear:
+      return "linear";
+    case PointKind::rticm:
+      return "rticm";
+    case PointKind::rve:
+      return "rve";
+    case PointKind::fmu:
+      return "fmu";
   }
   return "unknown";
 }
@@ -89,11 +93,12 @@ std::unique_ptr<MaterialPoint> PointFactory::make(const PointSpec& spec) {
   throw std::logic_error("PointFactory::make: unknown kind");
 }
 
-std::unique_ptr<MaterialPoint> PointFactory::restore(const PointSpec& spec, std::span<const std::byte> bytes) {
+std::unique_ptr<MaterialPoint> PointFactory::restore(const PointSpec& spec,
+                                                     std::span<const std::byte> bytes) {
   const CheckpointHeader h = parse_checkpoint(bytes);
   if (h.kind != to_string(spec.kind))
-    throw std::runtime_error(fmt::format("{}: the checkpoint holds a '{}' point, the case asks for '{}'", spec.name,
-                                         h.kind, to_string(spec.kind)));
+    throw std::runtime_error(fmt::format("{}: the checkpoint holds a '{}' point, the case asks for '{}'",
+                                         spec.name, h.kind, to_string(spec.kind)));
   switch (spec.kind) {
     case PointKind::linear:
       return LinearPoint::from_checkpoint(spec.C_m_per_MPa, spec.in_situ, bytes);
@@ -102,7 +107,8 @@ std::unique_ptr<MaterialPoint> PointFactory::restore(const PointSpec& spec, std:
     case PointKind::rve:
       return RveMaterialPoint::from_checkpoint(rve_of(spec), bytes, log_of(spec));
     case PointKind::fmu:
-      return FmuMaterialPoint::from_checkpoint(fmu(spec.fmu_path), spec.name, bytes, FmuPointOptions{spec.verbose});
+      return FmuMaterialPoint::from_checkpoint(fmu(spec.fmu_path), spec.name, bytes,
+                                               FmuPointOptions{spec.verbose});
   }
   throw std::logic_error("PointFactory::restore: unknown kind");
 }

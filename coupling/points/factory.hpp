@@ -25,14 +25,14 @@ std::string_view to_string(PointKind k);
 
 struct PointSpec {
   PointKind kind = PointKind::linear;
-  std::string name;           // for messages and FMU instance names ("cell 12", "class 3")
-  SurrogateInSitu in_situ;    // porosity and in-situ effective stresses (all kinds)
-  double C_m_per_MPa = 1e-4;  // linear: eps = C_m (sigma - sigma_v0); rticm: its C_m
-  rticm::Parameters rticm;    // rticm (sigma_ref_MPa is set from in_situ.sigma_v0_MPa)
-  rve_fmu::PointSettings rve; // rve (porosity, stresses set from in_situ)
-  std::filesystem::path fmu_path;                        // fmu
+  std::string name;                // for messages and FMU instance names ("cell 12", "class 3")
+  SurrogateInSitu in_situ;         // porosity and in-situ effective stresses (all kinds)
+  double C_m_per_MPa = 1e-4;       // linear: eps = C_m (sigma - sigma_v0); rticm: its C_m
+  rticm::Parameters rticm;         // rticm (sigma_ref_MPa is set from in_situ.sigma_v0_MPa)
+  rve_fmu::PointSettings rve;      // rve (porosity, stresses set from in_situ)
+  std::filesystem::path fmu_path;  // fmu
   std::vector<std::pair<std::string, double>> fmu_parameters;  // fmu: set before initialisation
-  bool verbose = false;       // fmu: print its log; rve: print progress lines
+  bool verbose = false;  // fmu: print its log; rve: print progress lines
 };
 
 /// Whether a spec's point is a DEM sample: the in-process RVE, or an FMU whose file name says

@@ -24,19 +24,20 @@ std::string join(const std::vector<std::string>& items, const char* separator) {
   return s;
 }
 
-constexpr const schema::PointVariable* real_outputs[] = {&schema::sigma_zz, &schema::sigma_xx, &schema::sigma_yy,
-                                                          &schema::tangent_zz, &schema::eps_vol,
-                                                          &schema::porosity_current};
+constexpr const schema::PointVariable* real_outputs[] = {&schema::sigma_zz, &schema::sigma_xx,
+                                                         &schema::sigma_yy, &schema::tangent_zz,
+                                                         &schema::eps_vol,  &schema::porosity_current};
 
 }  // namespace
 
-FmuMaterialPoint::FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name, Options options,
-                                   Uninitialised) {
+FmuMaterialPoint::FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name,
+                                   Options options, Uninitialised) {
   if (!fmu) throw std::invalid_argument("FmuMaterialPoint: null Fmu");
   const importer::ModelDescription& md = fmu->model_description();
   // Check the interface before instantiating, so that a wrong FMU fails with one clear message.
   std::vector<std::string> problems;
-  auto check = [&](const importer::ScalarVariable* v, std::initializer_list<VariableType> types, Causality causality) {
+  auto check = [&](const importer::ScalarVariable* v, std::initializer_list<VariableType> types,
+                   Causality causality) {
     if (v->causality != causality) {
       problems.push_back("'" + v->name + "' is " + std::string(to_string(v->causality)) + ", not " +
                          std::string(to_string(causality)));
@@ -48,7 +49,8 @@ FmuMaterialPoint::FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::stri
     }
     return true;
   };
-  auto require = [&](const schema::PointVariable& entry, std::initializer_list<VariableType> types, Causality causality) {
+  auto require = [&](const schema::PointVariable& entry, std::initializer_list<VariableType> types,
+                     Causality causality) {
     const importer::ScalarVariable* v = md.find(entry.name);
     if (!v) {
       problems.push_back(std::string("no variable '") + entry.name + "'");
@@ -57,17 +59,19 @@ FmuMaterialPoint::FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::stri
     check(v, types, causality);
     return v->value_reference;
   };
-  auto optional = [&](const schema::PointVariable& entry, std::initializer_list<VariableType> types)
-      -> std::optional<std::uint32_t> {
+  auto optional = [&](const schema::PointVariable& entry,
+                      std::initializer_list<VariableType> types) -> std::optional<std::uint32_t> {
     const importer::ScalarVariable* v = md.find(entry.name);
     if (!v || !check(v, types, Causality::output)) return std::nullopt;
     return v->value_reference;
   };
   eps_zz_vr_ = require(schema::eps_zz, {VariableType::real}, Causality::input);
-  for (const auto* entry : real_outputs) real_vrs_.push_back(require(*entry, {VariableType::real}, Causality::output));
+  for (const auto* entry : real_outputs)
+    real_vrs_.push_back(require(*entry, {VariableType::real}, Causality::output));
   status_vr_ = optional(schema::status, {VariableType::integer});
   tangent_exact_vr_ = optional(schema::tangent_is_exact, {VariableType::integer, VariableType::boolean});
-  if (tangent_exact_vr_) tangent_exact_is_boolean_ = md.find(schema::tangent_is_exact.name)->type == VariableType::boolean;
+  if (tangent_exact_vr_)
+    tangent_exact_is_boolean_ = md.find(schema::tangent_is_exact.name)->type == VariableType::boolean;
   // DEM diagnostics: all or nothing.
   const auto broken = optional(schema::broken_grains, {VariableType::integer});
   const auto contacts = optional(schema::contacts, {VariableType::integer});
@@ -82,11 +86,13 @@ FmuMaterialPoint::FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::stri
   if (!problems.empty())
     throw FmuError("FMU '" + md.model_name + "' is not a material point: " + join(problems, "; "));
   if (!fmu->co_simulation().can_get_and_set_fmu_state)
-    throw FmuError("FMU '" + md.model_name + "' cannot be a material point: no canGetAndSetFMUstate (rollback)");
+    throw FmuError("FMU '" + md.model_name +
+                   "' cannot be a material point: no canGetAndSetFMUstate (rollback)");
 
   importer::InstanceOptions instance_options;
   instance_options.verbose = options.verbose;
-  instance_ = std::make_unique<importer::Instance>(std::move(fmu), std::move(instance_name), instance_options);
+  instance_ =
+      std::make_unique<importer::Instance>(std::move(fmu), std::move(instance_name), instance_options);
 }
 
 FmuMaterialPoint::FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name,
@@ -157,7 +163,8 @@ Trial FmuMaterialPoint::read_trial() {
 
 Trial FmuMaterialPoint::run_trial(double eps, double, double dt_s) {
   if (!(dt_s > 0.0))
-    throw std::invalid_argument("FmuMaterialPoint: an FMU step needs dt_s > 0 (fmi2DoStep); got " + std::to_string(dt_s));
+    throw std::invalid_argument("FmuMaterialPoint: an FMU step needs dt_s > 0 (fmi2DoStep); got " +
+                                std::to_string(dt_s));
   if (!live_is_committed_) instance_->set_state(*committed_state_);
   live_is_committed_ = false;
   const std::uint64_t log_before = instance_->log_count();
@@ -168,12 +175,15 @@ Trial FmuMaterialPoint::run_trial(double eps, double, double dt_s) {
     if (status_vr_) {
       std::int32_t status = 0;
       instance_->get_integer(std::span(&*status_vr_, 1), std::span(&status, 1));
-      if (status >= 0 && status <= 6) t.refusal = schema::refusal_of(static_cast<schema::PointStatus>(status));
-      if (t.refusal == Refusal::none) t.refusal = Refusal::cut_increment;  // discarded with status ok: still refused
+      if (status >= 0 && status <= 6)
+        t.refusal = schema::refusal_of(static_cast<schema::PointStatus>(status));
+      if (t.refusal == Refusal::none)
+        t.refusal = Refusal::cut_increment;  // discarded with status ok: still refused
     }
     const auto lines = instance_->log_since(log_before);
-    t.reason = lines.empty() ? "fmi2DoStep returned fmi2Discard at t = " + std::to_string(committed_time()) + " s"
-                             : join(lines, "\n");
+    t.reason = lines.empty()
+                   ? "fmi2DoStep returned fmi2Discard at t = " + std::to_string(committed_time()) + " s"
+                   : join(lines, "\n");
     t.response = committed().response;
     return t;
   }
@@ -185,14 +195,18 @@ void FmuMaterialPoint::accept(double, double) {
   live_is_committed_ = true;
 }
 
-std::vector<std::byte> FmuMaterialPoint::save_committed() const { return instance_->serialize(*committed_state_); }
+std::vector<std::byte> FmuMaterialPoint::save_committed() const {
+  return instance_->serialize(*committed_state_);
+}
 
 std::unique_ptr<FmuMaterialPoint> FmuMaterialPoint::from_checkpoint(std::shared_ptr<importer::Fmu> fmu,
                                                                     std::string instance_name,
-                                                                    std::span<const std::byte> bytes, Options options) {
+                                                                    std::span<const std::byte> bytes,
+                                                                    Options options) {
   const CheckpointHeader h = parse_checkpoint(bytes);
   if (h.kind != "fmu")
-    throw FmuError("FmuMaterialPoint::from_checkpoint: a checkpoint of a '" + h.kind + "' point, not of an FMU point");
+    throw FmuError("FmuMaterialPoint::from_checkpoint: a checkpoint of a '" + h.kind +
+                   "' point, not of an FMU point");
   std::unique_ptr<FmuMaterialPoint> mp(
       new FmuMaterialPoint(std::move(fmu), std::move(instance_name), options, Uninitialised{}));
   mp->committed_state_ = mp->instance_->deserialize(h.body);

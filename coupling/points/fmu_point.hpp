@@ -31,8 +31,8 @@ class FmuMaterialPoint final : public MaterialPoint {
   /// enter / exit initialisation mode: the committed state is the in-situ state at time 0.
   /// Throws importer::FmuError for an unknown parameter (the message lists the FMU's
   /// parameters), a missing interface variable, no canGetAndSetFMUstate, or an FMU error.
-  FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name, const Parameters& parameters = {},
-                   Options options = {});
+  FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name,
+                   const Parameters& parameters = {}, Options options = {});
   ~FmuMaterialPoint() override;
 
   /// A point continuing from checkpoint() bytes of an FmuMaterialPoint of the same FMU:
@@ -40,7 +40,8 @@ class FmuMaterialPoint final : public MaterialPoint {
   /// of shared/FMI_NOTES.md). Needs canSerializeFMUstate.
   static std::unique_ptr<FmuMaterialPoint> from_checkpoint(std::shared_ptr<importer::Fmu> fmu,
                                                            std::string instance_name,
-                                                           std::span<const std::byte> bytes, Options options = {});
+                                                           std::span<const std::byte> bytes,
+                                                           Options options = {});
 
   std::string_view kind() const override { return "fmu"; }
   importer::Instance& instance() { return *instance_; }
@@ -48,7 +49,8 @@ class FmuMaterialPoint final : public MaterialPoint {
 
  private:
   struct Uninitialised {};
-  FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name, Options options, Uninitialised);
+  FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name, Options options,
+                   Uninitialised);
   Trial read_trial();
   Trial run_trial(double eps, double t_end_s, double dt_s) override;
   void accept(double eps, double t_end_s) override;
@@ -58,11 +60,13 @@ class FmuMaterialPoint final : public MaterialPoint {
   std::optional<importer::Instance::State> committed_state_;
   bool live_is_committed_ = true;  // the instance is at the committed state (no trial since)
   std::uint32_t eps_zz_vr_ = 0;
-  std::vector<std::uint32_t> real_vrs_;  // sigma_zz, sigma_xx, sigma_yy, tangent_zz, eps_vol, porosity_current
+  std::vector<std::uint32_t>
+      real_vrs_;  // sigma_zz, sigma_xx, sigma_yy, tangent_zz, eps_vol, porosity_current
   std::optional<std::uint32_t> status_vr_, tangent_exact_vr_;
   bool tangent_exact_is_boolean_ = false;
   bool has_dem_ = false;
-  std::vector<std::uint32_t> dem_int_vrs_, dem_real_vrs_;  // broken_grains, contacts; unbalanced, inertial, steps
+  std::vector<std::uint32_t> dem_int_vrs_,
+      dem_real_vrs_;  // broken_grains, contacts; unbalanced, inertial, steps
 };
 
 }  // namespace sscm::coupling

@@ -14,12 +14,14 @@ namespace {
 
 void validate(const SurrogateInSitu& s, const char* who) {
   auto fail = [&](const char* key, const char* range, double value) {
-    throw std::invalid_argument(std::string(who) + ": " + key + " must be " + range + "; got " + std::to_string(value));
+    throw std::invalid_argument(std::string(who) + ": " + key + " must be " + range + "; got " +
+                                std::to_string(value));
   };
   if (!(s.porosity > 0.0 && s.porosity < 1.0)) fail("porosity", "in (0, 1)", s.porosity);
   if (!(s.sigma_v0_MPa > 0.0) || !std::isfinite(s.sigma_v0_MPa)) fail("sigma_v0_MPa", "> 0", s.sigma_v0_MPa);
   if (!(s.sigma_h0_MPa > 0.0) || !std::isfinite(s.sigma_h0_MPa)) fail("sigma_h0_MPa", "> 0", s.sigma_h0_MPa);
-  if (std::string problem = surrogates::parameter::out_of_range(surrogates::parameter::poisson_ratio, s.poisson_ratio);
+  if (std::string problem =
+          surrogates::parameter::out_of_range(surrogates::parameter::poisson_ratio, s.poisson_ratio);
       !problem.empty())
     throw std::invalid_argument(std::string(who) + ": " + problem);
 }
@@ -29,7 +31,8 @@ Response uniaxial_response(const SurrogateInSitu& in, double sigma_v_MPa, double
   Response r;
   r.sigma_v_Pa = sigma_v_MPa * 1e6;
   r.sigma_h_Pa =
-      surrogates::uniaxial_lateral_stress(in.sigma_h0_MPa, in.poisson_ratio, sigma_v_MPa, in.sigma_v0_MPa) * 1e6;
+      surrogates::uniaxial_lateral_stress(in.sigma_h0_MPa, in.poisson_ratio, sigma_v_MPa, in.sigma_v0_MPa) *
+      1e6;
   r.tangent_Pa = tangent_MPa * 1e6;
   r.tangent_exact = true;
   r.eps_vol = eps;  // no lateral strain
@@ -44,8 +47,10 @@ constexpr std::uint64_t kRticmTag = 0x314d434954524d50ull;  // "PMRTICM1"
 // ---------------------------------------------------------------------------------------------
 // LinearPoint
 
-LinearPoint::LinearPoint(double C_m_per_MPa, SurrogateInSitu in_situ) : C_m_per_MPa_(C_m_per_MPa), in_situ_(in_situ) {
-  if (std::string problem = surrogates::parameter::out_of_range(surrogates::parameter::C_m_per_MPa, C_m_per_MPa);
+LinearPoint::LinearPoint(double C_m_per_MPa, SurrogateInSitu in_situ)
+    : C_m_per_MPa_(C_m_per_MPa), in_situ_(in_situ) {
+  if (std::string problem =
+          surrogates::parameter::out_of_range(surrogates::parameter::C_m_per_MPa, C_m_per_MPa);
       !problem.empty())
     throw std::invalid_argument("linear point: " + problem);
   validate(in_situ, "linear point");
@@ -97,8 +102,10 @@ Trial RticmPoint::response_of(const rticm::State& s) const {
 Trial RticmPoint::run_trial(double eps, double, double dt_s) {
   model_.set_state(committed_state_);
   try {
-    if (dt_s > 0.0) model_.step(eps, dt_s);
-    else model_.impose_instantaneous_strain(eps);
+    if (dt_s > 0.0)
+      model_.step(eps, dt_s);
+    else
+      model_.impose_instantaneous_strain(eps);
   } catch (const rticm::StepFailure& e) {
     model_.set_state(committed_state_);
     Trial t = committed();
@@ -180,7 +187,8 @@ Trial RveMaterialPoint::read_trial() const {
   t.response.tangent_exact = false;  // the secant of the step (or of the probe)
   t.response.porosity = o.porosity;
   t.response.eps_vol = o.eps_vol;
-  t.dem = DemDiagnostics{o.broken_grains, o.contacts, o.unbalanced_ratio, o.inertial_number, o.particle_steps};
+  t.dem =
+      DemDiagnostics{o.broken_grains, o.contacts, o.unbalanced_ratio, o.inertial_number, o.particle_steps};
   return t;
 }
 

@@ -23,10 +23,10 @@ namespace sscm::coupling {
 
 /// What the one-dimensional laws share (field units, as the FMUs' parameters).
 struct SurrogateInSitu {
-  double porosity = 0.215;      // in-situ porosity (fraction), in (0, 1)
-  double sigma_v0_MPa = 35.0;   // in-situ vertical effective stress
-  double sigma_h0_MPa = 22.0;   // in-situ horizontal effective stress
-  double poisson_ratio = 0.2;   // drained, in [0, 0.5): lateral stress at zero lateral strain
+  double porosity = 0.215;     // in-situ porosity (fraction), in (0, 1)
+  double sigma_v0_MPa = 35.0;  // in-situ vertical effective stress
+  double sigma_h0_MPa = 22.0;  // in-situ horizontal effective stress
+  double poisson_ratio = 0.2;  // drained, in [0, 0.5): lateral stress at zero lateral strain
 };
 
 class LinearPoint final : public MaterialPoint {

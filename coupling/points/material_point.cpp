@@ -14,13 +14,16 @@ namespace {
 
 constexpr std::uint64_t kCheckpointTag = 0x3254504d4d435353ull;  // "SSCMMPT2"
 
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
 
 void check_arguments(double eps, double dt_s) {
   if (!std::isfinite(eps))
     throw std::invalid_argument("MaterialPoint::trial: eps must be finite; got " + std::to_string(eps));
   if (!(dt_s >= 0.0) || !std::isfinite(dt_s))
-    throw std::invalid_argument("MaterialPoint::trial: dt_s must be finite and >= 0; got " + std::to_string(dt_s));
+    throw std::invalid_argument("MaterialPoint::trial: dt_s must be finite and >= 0; got " +
+                                std::to_string(dt_s));
 }
 
 // Plain fields of a Trial; the reason is written separately (a string).
@@ -122,8 +125,9 @@ void MaterialPoint::commit(double eps, double dt_s) {
     trial_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++trials_computed_;
     if (!again.ok())
-      throw std::logic_error("MaterialPoint::commit: a re-run of an accepted trial was refused (not reproducible): " +
-                             again.reason);
+      throw std::logic_error(
+          "MaterialPoint::commit: a re-run of an accepted trial was refused (not reproducible): " +
+          again.reason);
     last_run_is_live_ = true;
     last_run_eps_ = eps;
     last_run_dt_ = dt_s;

@@ -26,7 +26,8 @@ int usable_cores() {
 int default_threads(int cores, int ranks_on_node) { return std::max(1, cores / std::max(1, ranks_on_node)); }
 
 PointSet::PointSet(int threads) : threads_(threads) {
-  if (threads < 1) throw std::invalid_argument("PointSet: threads must be >= 1; got " + std::to_string(threads));
+  if (threads < 1)
+    throw std::invalid_argument("PointSet: threads must be >= 1; got " + std::to_string(threads));
 }
 
 void PointSet::add(std::unique_ptr<MaterialPoint> point) {

@@ -17,10 +17,10 @@
 #include "coupling/fmi2/model.hpp"
 #include "coupling/rve_fmu/rve_point.hpp"
 #include "coupling/schema/point_variables.hpp"
+#include "dem/common/binary.hpp"
 #include "dem/contact/sscm_parameters.hpp"
 #include "dem/packing/parameters.hpp"
 #include "dem/rve/parameters.hpp"
-#include "dem/common/binary.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace {
@@ -37,7 +37,8 @@ namespace schema = sscm::schema;
 static_assert(static_cast<int>(dem::rve::Status::ok) == static_cast<int>(schema::PointStatus::ok));
 static_assert(static_cast<int>(dem::rve::Status::not_quasi_static) ==
               static_cast<int>(schema::PointStatus::not_quasi_static));
-static_assert(static_cast<int>(dem::rve::Status::breakdown) == static_cast<int>(schema::PointStatus::breakdown));
+static_assert(static_cast<int>(dem::rve::Status::breakdown) ==
+              static_cast<int>(schema::PointStatus::breakdown));
 static_assert(static_cast<int>(dem::rve::Status::unstable_time_step) ==
               static_cast<int>(schema::PointStatus::unstable_time_step));
 static_assert(static_cast<int>(dem::rve::Status::no_equilibrium) ==
@@ -45,18 +46,64 @@ static_assert(static_cast<int>(dem::rve::Status::no_equilibrium) ==
 
 enum class Vr : std::uint32_t {
   // parameters: the sample
-  porosity = 1, d_min_um, d_max_um, size_factor, seed, sigma_v0_MPa, sigma_h0_MPa, correlated_material,
-  E_g_GPa, R_r, C_el, delta_c_um, k_r, gamma, T_c_um, K_IC_MPa_sqrt_m, kappa, mu,
+  porosity = 1,
+  d_min_um,
+  d_max_um,
+  size_factor,
+  seed,
+  sigma_v0_MPa,
+  sigma_h0_MPa,
+  correlated_material,
+  E_g_GPa,
+  R_r,
+  C_el,
+  delta_c_um,
+  k_r,
+  gamma,
+  T_c_um,
+  K_IC_MPa_sqrt_m,
+  kappa,
+  mu,
   lateral_mode,
   // parameters: quasi-static numerics
-  time_step_safety, density_scaling, strain_rate_per_s, max_inertial_number, equilibrium_unbalanced_ratio,
-  breakdown_removed_fraction, threads, use_cache, equilibrium_stress_tolerance, wall_ramp_steps,
-  step_max_inertial_number, step_equilibrium_unbalanced_ratio, shear_form, mass_scaling_max, step_affine_flow,
+  time_step_safety,
+  density_scaling,
+  strain_rate_per_s,
+  max_inertial_number,
+  equilibrium_unbalanced_ratio,
+  breakdown_removed_fraction,
+  threads,
+  use_cache,
+  equilibrium_stress_tolerance,
+  wall_ramp_steps,
+  step_max_inertial_number,
+  step_equilibrium_unbalanced_ratio,
+  shear_form,
+  mass_scaling_max,
+  step_affine_flow,
   // inputs
-  eps_zz = 100, eps_xx, eps_yy, sigma_xx_target_MPa, sigma_yy_target_MPa,
+  eps_zz = 100,
+  eps_xx,
+  eps_yy,
+  sigma_xx_target_MPa,
+  sigma_yy_target_MPa,
   // outputs
-  sigma_xx_MPa = 200, sigma_yy_MPa, sigma_zz_MPa, eps_xx_out, eps_yy_out, eps_zz_out, eps_vol, porosity_now,
-  broken_grains, contacts, grains, unbalanced_ratio, inertial_number, tangent_zz_MPa, particle_steps, status,
+  sigma_xx_MPa = 200,
+  sigma_yy_MPa,
+  sigma_zz_MPa,
+  eps_xx_out,
+  eps_yy_out,
+  eps_zz_out,
+  eps_vol,
+  porosity_now,
+  broken_grains,
+  contacts,
+  grains,
+  unbalanced_ratio,
+  inertial_number,
+  tangent_zz_MPa,
+  particle_steps,
+  status,
   tangent_is_exact,
 };
 
@@ -84,10 +131,11 @@ const Variable kVariables[] = {
     parameter_of(Vr::size_factor, sample::size_factor),
     parameter_of(Vr::seed, sample::seed, Type::integer),
     parameter_of(Vr::sigma_v0_MPa, schema::sigma_v0, kPoint.sigma_v0_MPa, numerics::initial_axial_MPa.range),
-    parameter_of(Vr::sigma_h0_MPa, schema::sigma_h0, kPoint.sigma_h0_MPa, numerics::initial_lateral_MPa.range),
+    parameter_of(Vr::sigma_h0_MPa, schema::sigma_h0, kPoint.sigma_h0_MPa,
+                 numerics::initial_lateral_MPa.range),
     parameter(Vr::correlated_material, "correlated_material", 0, "",
-        "true: every SSCM parameter from the porosity correlations (Fig. 9); false: the values below", nan_, nan_,
-        Type::boolean),
+              "true: every SSCM parameter from the porosity correlations (Fig. 9); false: the values below",
+              nan_, nan_, Type::boolean),
     parameter_of(Vr::E_g_GPa, material::E_g_GPa),
     parameter_of(Vr::R_r, material::R_r),
     parameter_of(Vr::C_el, material::C_el),
@@ -99,9 +147,10 @@ const Variable kVariables[] = {
     parameter_of(Vr::kappa, material::kappa),
     parameter_of(Vr::mu, material::mu),
     parameter(Vr::lateral_mode, "lateral_mode", 0, "",
-        "0: lateral walls follow the strain inputs eps_xx, eps_yy (0: uniaxial strain); 1: lateral stress servo to "
-        "sigma_xx_target_MPa, sigma_yy_target_MPa",
-        0, 1, Type::integer),
+              "0: lateral walls follow the strain inputs eps_xx, eps_yy (0: uniaxial strain); 1: lateral "
+              "stress servo to "
+              "sigma_xx_target_MPa, sigma_yy_target_MPa",
+              0, 1, Type::integer),
     parameter_of(Vr::time_step_safety, numerics::time_step_safety),
     parameter_of(Vr::density_scaling, numerics::density_scaling),
     parameter_of(Vr::strain_rate_per_s, numerics::strain_rate_per_s),
@@ -109,8 +158,8 @@ const Variable kVariables[] = {
     parameter_of(Vr::equilibrium_unbalanced_ratio, numerics::equilibrium_unbalanced_ratio),
     parameter_of(Vr::breakdown_removed_fraction, numerics::breakdown_removed_fraction),
     parameter_of(Vr::threads, numerics::threads, Type::integer),
-    parameter(Vr::use_cache, "use_cache", 1, "", "reuse a cached consolidated state (HDF5) when one matches", nan_, nan_,
-        Type::boolean),
+    parameter(Vr::use_cache, "use_cache", 1, "", "reuse a cached consolidated state (HDF5) when one matches",
+              nan_, nan_, Type::boolean),
     parameter_of(Vr::equilibrium_stress_tolerance, point::equilibrium_stress_tolerance),
     parameter_of(Vr::wall_ramp_steps, point::step_wall_ramp_steps, Type::integer),
     parameter_of(Vr::step_max_inertial_number, point::step_max_inertial_number),
@@ -118,15 +167,18 @@ const Variable kVariables[] = {
     parameter_of(Vr::shear_form, material::shear_form, Type::integer),
     parameter_of(Vr::mass_scaling_max, numerics::mass_scaling_max),
     parameter(Vr::step_affine_flow, "step_affine_flow", kPoint.step_affine_flow ? 1 : 0, "",
-        "true: the strain steps move every grain with the walls' homogeneous strain (the affine background flow), "
-        "so the whole sample strains from the first time step; false: only the walls move",
-        nan_, nan_, Type::boolean),
+              "true: the strain steps move every grain with the walls' homogeneous strain (the affine "
+              "background flow), "
+              "so the whole sample strains from the first time step; false: only the walls move",
+              nan_, nan_, Type::boolean),
 
     input(Vr::eps_zz, schema::eps_zz, 0.0),
     input(Vr::eps_xx, "eps_xx", 0.0, "1", "target strain along x (lateral_mode 0)"),
     input(Vr::eps_yy, "eps_yy", 0.0, "1", "target strain along y (lateral_mode 0)"),
-    input(Vr::sigma_xx_target_MPa, "sigma_xx_target_MPa", 22.0, "MPa", "lateral effective stress target along x (lateral_mode 1)"),
-    input(Vr::sigma_yy_target_MPa, "sigma_yy_target_MPa", 22.0, "MPa", "lateral effective stress target along y (lateral_mode 1)"),
+    input(Vr::sigma_xx_target_MPa, "sigma_xx_target_MPa", 22.0, "MPa",
+          "lateral effective stress target along x (lateral_mode 1)"),
+    input(Vr::sigma_yy_target_MPa, "sigma_yy_target_MPa", 22.0, "MPa",
+          "lateral effective stress target along y (lateral_mode 1)"),
 
     // The stresses are those on the walls.
     output(Vr::sigma_xx_MPa, schema::sigma_xx),
@@ -154,7 +206,8 @@ const sscm::fmi::ModelInfo kInfo{
     "sscm_rve",
     "sscm_rve",
     "DEM digital sample of Slochteren sandstone with the SSCM contact model (Mehranpour et al. 2021) as a "
-    "strain-driven material point: consolidated to the in-situ effective stresses at initialisation, then each step "
+    "strain-driven material point: consolidated to the in-situ effective stresses at initialisation, then "
+    "each step "
     "drives the walls quasi-statically to the strain targets",
     SSCM_VERSION,
     kVariables,
@@ -183,7 +236,8 @@ sscm::rve_fmu::PointSettings settings_from(const sscm::fmi::Values& v) {
                 .K_IC_MPa_sqrt_m = v.get(Vr::K_IC_MPa_sqrt_m),
                 .kappa = v.get(Vr::kappa),
                 .mu = v.get(Vr::mu)};
-  s.lateral = v.get(Vr::lateral_mode) != 0.0 ? sscm::rve_fmu::Lateral::stress_servo : sscm::rve_fmu::Lateral::fixed_strain;
+  s.lateral = v.get(Vr::lateral_mode) != 0.0 ? sscm::rve_fmu::Lateral::stress_servo
+                                             : sscm::rve_fmu::Lateral::fixed_strain;
   s.time_step_safety = v.get(Vr::time_step_safety);
   s.density_scaling = v.get(Vr::density_scaling);
   s.strain_rate_per_s = v.get(Vr::strain_rate_per_s);
@@ -224,7 +278,9 @@ class RveModel final : public sscm::fmi::Model {
     if (!ok) throw sscm::fmi::StepDiscarded(point_->reason());
   }
 
-  std::vector<std::byte> save_state() const override { return point_ ? point_->save() : std::vector<std::byte>{}; }
+  std::vector<std::byte> save_state() const override {
+    return point_ ? point_->save() : std::vector<std::byte>{};
+  }
 
   void restore_state(std::span<const std::byte> bytes, const sscm::fmi::Values& v) override {
     if (bytes.empty()) {

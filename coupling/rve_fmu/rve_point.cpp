@@ -2,20 +2,20 @@
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
-
-#include <chrono>
-#include <deque>
-#include <cmath>
-#include <cstdlib>
-#include <sstream>
-#include <stdexcept>
 #include <unistd.h>
 
-#include "dem/config/run_case.hpp"
-#include "dem/rve/consolidation_cache.hpp"
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <deque>
+#include <sstream>
+#include <stdexcept>
+
 #include "dem/common/binary.hpp"
-#include "dem/io/h5.hpp"
 #include "dem/common/hash.hpp"
+#include "dem/config/run_case.hpp"
+#include "dem/io/h5.hpp"
+#include "dem/rve/consolidation_cache.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace sscm::rve_fmu {
@@ -68,9 +68,11 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
     for (const auto& entry : dem::contact::kSscmParameters)
       if (entry.table1) m.insert_or_assign(entry.paper->name, s.material.*entry.field);
   }
-  if (const auto bad = dem::check(dem::contact::sscm_parameter::shear_form, static_cast<double>(s.shear_form)))
+  if (const auto bad =
+          dem::check(dem::contact::sscm_parameter::shear_form, static_cast<double>(s.shear_form)))
     throw dem::ParameterError(*bad, "RVE point");
-  root["material"].as_table()->insert_or_assign("shear", dem::to_string(static_cast<dem::ShearForm>(s.shear_form)));
+  root["material"].as_table()->insert_or_assign("shear",
+                                                dem::to_string(static_cast<dem::ShearForm>(s.shear_form)));
   toml::table num;
   num.insert("time_step_safety", s.time_step_safety);
   num.insert("density_scaling", s.density_scaling);
@@ -95,9 +97,10 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   text << "# sscm_rve FMU case, composed from default_case.toml and the FMU's parameters\n" << root << "\n";
   rc_ = dem::config::parse_run_case_text(text.str(), "sscm_rve_fmu.toml");
   // The strain steps' control is not part of the case: checked here, against the same ranges.
-  for (const auto& [p, value] : {std::pair{&parameter::step_max_inertial_number, s.step_max_inertial_number},
-                                 std::pair{&parameter::step_equilibrium_unbalanced_ratio, s.step_equilibrium_unbalanced_ratio},
-                                 std::pair{&dem::rve::parameter::wall_ramp_steps, static_cast<double>(s.wall_ramp_steps)}})
+  for (const auto& [p, value] :
+       {std::pair{&parameter::step_max_inertial_number, s.step_max_inertial_number},
+        std::pair{&parameter::step_equilibrium_unbalanced_ratio, s.step_equilibrium_unbalanced_ratio},
+        std::pair{&dem::rve::parameter::wall_ramp_steps, static_cast<double>(s.wall_ramp_steps)}})
     if (const auto bad = dem::check(*p, value)) throw dem::ParameterError(*bad, "RVE point");
   step_rc_ = rc_;
   step_rc_.numerics.max_inertial_number = s.step_max_inertial_number;
@@ -105,11 +108,12 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   step_rc_.numerics.wall_ramp_steps = s.wall_ramp_steps;
   step_rc_.numerics.affine_flow = s.step_affine_flow;
   if (!s.step_affine_flow && s.step_max_inertial_number > kWallsOnlyStepInertialNumber)
-    log_.warning(fmt::format("step_affine_flow is off and step_max_inertial_number = {:g}: the walls alone strain the "
-                             "sample, and its strain steps then come out too soft (a 2e-4 step of the full-size sample "
-                             "1.3 % low at 3e-4, cases/study/point); give step_max_inertial_number {:g} or less, or "
-                             "turn step_affine_flow on",
-                             s.step_max_inertial_number, kWallsOnlyStepInertialNumber));
+    log_.warning(fmt::format(
+        "step_affine_flow is off and step_max_inertial_number = {:g}: the walls alone strain the "
+        "sample, and its strain steps then come out too soft (a 2e-4 step of the full-size sample "
+        "1.3 % low at 3e-4, cases/study/point); give step_max_inertial_number {:g} or less, or "
+        "turn step_affine_flow on",
+        s.step_max_inertial_number, kWallsOnlyStepInertialNumber));
 }
 
 std::filesystem::path RvePoint::cache_file() const {
@@ -163,33 +167,38 @@ bool RvePoint::initialize() {
   if (settings_.use_cache && std::filesystem::exists(cache)) {
     try {
       const auto f = dem::io::H5File::open_read(cache);
-      if (f.read_string_attribute("/", "case_text") == rc_.text && f.read_string_attribute("/", "version") == SSCM_VERSION) {
+      if (f.read_string_attribute("/", "case_text") == rc_.text &&
+          f.read_string_attribute("/", "version") == SSCM_VERSION) {
         bytes = f.read_bytes("/state");
         probe_tangent_MPa_ = f.read_double_attribute("/", "probe_tangent_MPa");
         rve_ = dem::rve::Rve::restore(step_rc_, bytes);
         from_cache_ = true;
         log_.info(fmt::format("consolidated state loaded from {}", cache.string()));
       } else {
-        log_.warning(fmt::format("cache file {} is for another case or version; consolidating again", cache.string()));
+        log_.warning(
+            fmt::format("cache file {} is for another case or version; consolidating again", cache.string()));
       }
     } catch (const std::exception& e) {
-      log_.warning(fmt::format("cache file {} unreadable ({}); consolidating again", cache.string(), e.what()));
+      log_.warning(
+          fmt::format("cache file {} unreadable ({}); consolidating again", cache.string(), e.what()));
       rve_.reset();
     }
   }
   if (!from_cache_) {
     const auto t0 = std::chrono::steady_clock::now();
     rve_ = std::make_unique<dem::rve::Rve>(rc_);
-    log_.info(fmt::format("sample generated: {} grains, porosity {:.4f}; consolidating to sigma_v' = {:g}, "
-                          "sigma_h' = {:g} MPa",
-                          rve_->initial_grains(), rve_->state().porosity, settings_.sigma_v0_MPa, settings_.sigma_h0_MPa));
+    log_.info(fmt::format(
+        "sample generated: {} grains, porosity {:.4f}; consolidating to sigma_v' = {:g}, "
+        "sigma_h' = {:g} MPa",
+        rve_->initial_grains(), rve_->state().porosity, settings_.sigma_v0_MPa, settings_.sigma_h0_MPa));
     auto last = std::chrono::steady_clock::now();
     rve_->set_progress([&](const dem::rve::RveState& s) {
       const auto now = std::chrono::steady_clock::now();
       if (now - last < std::chrono::seconds(10)) return;
       last = now;
       log_.info(fmt::format("consolidating: sigma = ({:.2f}, {:.2f}, {:.2f}) MPa, unbalanced {:.2e}",
-                            s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, s.unbalanced_force_ratio));
+                            s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6,
+                            s.unbalanced_force_ratio));
     });
     dem::rve::TargetStage in_situ;
     in_situ.axis[0] = in_situ.axis[1] = {AxisTarget::Kind::stress, settings_.sigma_h0_MPa * 1e6};
@@ -197,8 +206,8 @@ bool RvePoint::initialize() {
     const dem::rve::Status st = rve_->drive(in_situ, "consolidate to the in-situ state");
     rve_->set_progress({});
     if (st != dem::rve::Status::ok) {
-      reason_ = fmt::format("consolidation to sigma_v' = {:g}, sigma_h' = {:g} MPa failed: {}", settings_.sigma_v0_MPa,
-                            settings_.sigma_h0_MPa, dem::rve::to_string(st));
+      reason_ = fmt::format("consolidation to sigma_v' = {:g}, sigma_h' = {:g} MPa failed: {}",
+                            settings_.sigma_v0_MPa, settings_.sigma_h0_MPa, dem::rve::to_string(st));
       out_.status = static_cast<int>(st);
       return false;
     }
@@ -212,24 +221,27 @@ bool RvePoint::initialize() {
     probe.lateral_MPa = {settings_.sigma_h0_MPa, settings_.sigma_h0_MPa};
     const dem::rve::Status sp = rve_->drive(stage_for(probe), "tangent probe");
     const dem::rve::RveState s1 = rve_->state();
-    probe_tangent_MPa_ = sp == dem::rve::Status::ok ? (s1.stress[2] - s0.stress[2]) * 1e-6 / (s1.strain[2] - s0.strain[2])
-                                                    : std::nan("");
+    probe_tangent_MPa_ = sp == dem::rve::Status::ok
+                             ? (s1.stress[2] - s0.stress[2]) * 1e-6 / (s1.strain[2] - s0.strain[2])
+                             : std::nan("");
     rve_ = dem::rve::Rve::restore(step_rc_, bytes);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     log_.info(fmt::format("consolidated in {:.1f} s; probe tangent {:.1f} MPa", secs, probe_tangent_MPa_));
     if (settings_.use_cache) {
       try {
         std::filesystem::create_directories(cache.parent_path());
-        const auto tmp = cache.parent_path() / (cache.filename().string() + fmt::format(".tmp{}", ::getpid()));
+        const auto tmp =
+            cache.parent_path() / (cache.filename().string() + fmt::format(".tmp{}", ::getpid()));
         {
           dem::io::H5File f(tmp);
           f.write_bytes("/", "state", bytes);
           f.write_attribute("/", "case_text", rc_.text);
           f.write_attribute("/", "version", std::string_view(SSCM_VERSION));
           f.write_attribute("/", "probe_tangent_MPa", probe_tangent_MPa_);
-          f.write_attribute("/", "description",
-                            std::string_view("sscm_rve FMU: RVE checkpoint (dem::rve::Rve::save_state) consolidated to "
-                                             "the in-situ state of case_text"));
+          f.write_attribute(
+              "/", "description",
+              std::string_view("sscm_rve FMU: RVE checkpoint (dem::rve::Rve::save_state) consolidated to "
+                               "the in-situ state of case_text"));
           f.close();
         }
         std::filesystem::rename(tmp, cache);
@@ -272,10 +284,11 @@ bool RvePoint::step(const PointTargets& t) {
       for (const auto& [steps, stress] : history)
         for (int k = 0; k < 3; ++k) moved = std::max(moved, std::abs(stress[k] - history.back().second[k]));
     }
-    reason_ = fmt::format("step to eps_zz = {:.6g} failed: {} (sigma_zz' = {:.3f} MPa, {} grains broken, unbalanced "
-                          "ratio {:.2e}, stresses moved {:.3g} kPa over the last {} time steps)",
-                          t.eps[2], dem::rve::to_string(st), out_.sigma_MPa[2], out_.broken_grains,
-                          out_.unbalanced_ratio, moved * 1e-3, kDriftWindowSteps);
+    reason_ = fmt::format(
+        "step to eps_zz = {:.6g} failed: {} (sigma_zz' = {:.3f} MPa, {} grains broken, unbalanced "
+        "ratio {:.2e}, stresses moved {:.3g} kPa over the last {} time steps)",
+        t.eps[2], dem::rve::to_string(st), out_.sigma_MPa[2], out_.broken_grains, out_.unbalanced_ratio,
+        moved * 1e-3, kDriftWindowSteps);
     return false;
   }
   if (std::abs(out_.eps[2] - ez) > 1e-9) out_.tangent_zz_MPa = (out_.sigma_MPa[2] - sz) / (out_.eps[2] - ez);

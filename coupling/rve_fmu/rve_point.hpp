@@ -85,14 +85,16 @@ struct PointSettings {
   std::int64_t seed = static_cast<std::int64_t>(dem::packing::parameter::seed.default_value);
   double sigma_v0_MPa = dem::rve::parameter::initial_axial_MPa.default_value;
   double sigma_h0_MPa = dem::rve::parameter::initial_lateral_MPa.default_value;
-  bool correlated_material = false;  // true: every SSCM parameter from the porosity correlations
+  bool correlated_material = false;    // true: every SSCM parameter from the porosity correlations
   dem::contact::PaperParams material;  // Table 1 units, as a case file's [material] gives them
   // dem::ShearForm as its number (also with correlated_material)
   std::int64_t shear_form = static_cast<std::int64_t>(dem::contact::sscm_parameter::shear_form.default_value);
   Lateral lateral = Lateral::fixed_strain;
   // Quasi-static numerics (dem::rve::Numerics defaults)
-  double time_step_safety = dem::rve::Numerics{}.time_step_safety, density_scaling = dem::rve::Numerics{}.density_scaling,
-         strain_rate_per_s = dem::rve::Numerics{}.strain_rate, max_inertial_number = dem::rve::Numerics{}.max_inertial_number,
+  double time_step_safety = dem::rve::Numerics{}.time_step_safety,
+         density_scaling = dem::rve::Numerics{}.density_scaling,
+         strain_rate_per_s = dem::rve::Numerics{}.strain_rate,
+         max_inertial_number = dem::rve::Numerics{}.max_inertial_number,
          equilibrium_unbalanced_ratio = dem::rve::Numerics{}.equilibrium_unbalanced_ratio,
          breakdown_removed_fraction = dem::rve::Numerics{}.breakdown_removed_fraction,
          mass_scaling_max = dem::rve::Numerics{}.mass_scaling_max;
@@ -124,8 +126,8 @@ struct PointOutputs {
   std::int64_t broken_grains = 0, contacts = 0, grains = 0;
   double unbalanced_ratio = 0.0, inertial_number = 0.0;
   double tangent_zz_MPa = 0.0;
-  double particle_steps = 0.0;        // cumulative
-  std::int64_t status = 0;            // dem::rve::Status of the last drive (0 ok)
+  double particle_steps = 0.0;  // cumulative
+  std::int64_t status = 0;      // dem::rve::Status of the last drive (0 ok)
 };
 
 /// Logging hooks (the FMU passes its importer's logger).

@@ -32,33 +32,42 @@ inline constexpr PointVariable sigma_v0{"sigma_v0_MPa", "MPa", "in-situ vertical
 inline constexpr PointVariable sigma_h0{"sigma_h0_MPa", "MPa", "in-situ horizontal effective stress (x, y)"};
 
 // The input: total vertical strain at the end of the step.
-inline constexpr PointVariable eps_zz{"eps_zz", "1",
-                                      "target vertical strain at the end of the step, from the in-situ state, "
-                                      "shortening positive"};
+inline constexpr PointVariable eps_zz{
+    "eps_zz", "1",
+    "target vertical strain at the end of the step, from the in-situ state, "
+    "shortening positive"};
 
 // Outputs every material point has.
-inline constexpr PointVariable sigma_zz{"sigma_zz_MPa", "MPa", "effective vertical stress (z), compression positive"};
-inline constexpr PointVariable sigma_xx{"sigma_xx_MPa", "MPa", "effective horizontal stress (x), compression positive"};
-inline constexpr PointVariable sigma_yy{"sigma_yy_MPa", "MPa", "effective horizontal stress (y), compression positive"};
-inline constexpr PointVariable eps_vol{"eps_vol", "1", "volumetric strain from the in-situ state, shortening positive"};
+inline constexpr PointVariable sigma_zz{"sigma_zz_MPa", "MPa",
+                                        "effective vertical stress (z), compression positive"};
+inline constexpr PointVariable sigma_xx{"sigma_xx_MPa", "MPa",
+                                        "effective horizontal stress (x), compression positive"};
+inline constexpr PointVariable sigma_yy{"sigma_yy_MPa", "MPa",
+                                        "effective horizontal stress (y), compression positive"};
+inline constexpr PointVariable eps_vol{"eps_vol", "1",
+                                       "volumetric strain from the in-situ state, shortening positive"};
 inline constexpr PointVariable porosity_current{"porosity_current", "1", "current porosity (fraction)"};
-inline constexpr PointVariable tangent_zz{"tangent_zz_MPa", "MPa",
-                                          "d sigma_zz / d eps_zz of the last step, for a Newton master "
-                                          "(tangent_is_exact says whether it is the exact derivative or a secant)"};
-inline constexpr PointVariable tangent_is_exact{"tangent_is_exact", "",
-                                                "1: tangent_zz_MPa is the exact derivative of the step's end stress "
-                                                "with respect to its end strain; 0: a secant estimate"};
-inline constexpr PointVariable status{"status", "",
-                                      "outcome of the last step: 0 ok, 1 not_quasi_static, 2 breakdown, 3 "
-                                      "unstable_time_step, 4 no_equilibrium, 5 solver_failure, 6 outside_domain",
-                                      0.0, 6.0};
+inline constexpr PointVariable tangent_zz{
+    "tangent_zz_MPa", "MPa",
+    "d sigma_zz / d eps_zz of the last step, for a Newton master "
+    "(tangent_is_exact says whether it is the exact derivative or a secant)"};
+inline constexpr PointVariable tangent_is_exact{
+    "tangent_is_exact", "",
+    "1: tangent_zz_MPa is the exact derivative of the step's end stress "
+    "with respect to its end strain; 0: a secant estimate"};
+inline constexpr PointVariable status{
+    "status", "",
+    "outcome of the last step: 0 ok, 1 not_quasi_static, 2 breakdown, 3 "
+    "unstable_time_step, 4 no_equilibrium, 5 solver_failure, 6 outside_domain",
+    0.0, 6.0};
 
 // DEM-only outputs (the RVE FMU; the surrogates do not have them).
 inline constexpr PointVariable broken_grains{"broken_grains", "", "grains removed after grain failure"};
 inline constexpr PointVariable contacts{"contacts", "", "grain-grain contacts carrying force"};
-inline constexpr PointVariable unbalanced_ratio{"unbalanced_ratio", "1",
-                                                "mean unbalanced force over mean contact force (quasi-static check)"};
-inline constexpr PointVariable inertial_number{"inertial_number", "1", "inertial number of the loading (quasi-static check)"};
+inline constexpr PointVariable unbalanced_ratio{
+    "unbalanced_ratio", "1", "mean unbalanced force over mean contact force (quasi-static check)"};
+inline constexpr PointVariable inertial_number{"inertial_number", "1",
+                                               "inertial number of the loading (quasi-static check)"};
 inline constexpr PointVariable particle_steps{"particle_steps", "1", "cumulative particle-steps (cost)"};
 
 /// Values of the `status` output.
@@ -68,8 +77,8 @@ enum class PointStatus : std::int32_t {
   breakdown = 2,
   unstable_time_step = 3,
   no_equilibrium = 4,
-  solver_failure = 5,   // an integrator (CVODE) failed
-  outside_domain = 6,   // the target leaves the law's domain (tensile stress, no volume left)
+  solver_failure = 5,  // an integrator (CVODE) failed
+  outside_domain = 6,  // the target leaves the law's domain (tensile stress, no volume left)
 };
 
 /// What a master does with a refused step.
@@ -92,22 +101,32 @@ inline constexpr Refusal refusal_of(PointStatus s) {
 
 inline constexpr std::string_view to_string(PointStatus s) {
   switch (s) {
-    case PointStatus::ok: return "ok";
-    case PointStatus::not_quasi_static: return "not_quasi_static";
-    case PointStatus::breakdown: return "breakdown";
-    case PointStatus::unstable_time_step: return "unstable_time_step";
-    case PointStatus::no_equilibrium: return "no_equilibrium";
-    case PointStatus::solver_failure: return "solver_failure";
-    case PointStatus::outside_domain: return "outside_domain";
+    case PointStatus::ok:
+      return "ok";
+    case PointStatus::not_quasi_static:
+      return "not_quasi_static";
+    case PointStatus::breakdown:
+      return "breakdown";
+    case PointStatus::unstable_time_step:
+      return "unstable_time_step";
+    case PointStatus::no_equilibrium:
+      return "no_equilibrium";
+    case PointStatus::solver_failure:
+      return "solver_failure";
+    case PointStatus::outside_domain:
+      return "outside_domain";
   }
   return "unknown";
 }
 
 inline constexpr std::string_view to_string(Refusal r) {
   switch (r) {
-    case Refusal::none: return "none";
-    case Refusal::cut_increment: return "cut_increment";
-    case Refusal::material_failure: return "material_failure";
+    case Refusal::none:
+      return "none";
+    case Refusal::cut_increment:
+      return "cut_increment";
+    case Refusal::material_failure:
+      return "material_failure";
   }
   return "unknown";
 }

@@ -13,6 +13,8 @@ inline double uniaxial_lateral_stress(double sigma_h0, double nu, double sigma_v
 
 /// Porosity after volumetric strain eps_vol (shortening positive) from porosity phi0, with the
 /// solid volume conserved: 1 - (1 - phi0) / (1 - eps_vol).
-inline double porosity_after_strain(double phi0, double eps_vol) { return 1.0 - (1.0 - phi0) / (1.0 - eps_vol); }
+inline double porosity_after_strain(double phi0, double eps_vol) {
+  return 1.0 - (1.0 - phi0) / (1.0 - eps_vol);
+}
 
 }  // namespace sscm::surrogates

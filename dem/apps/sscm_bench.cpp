@@ -1,12 +1,12 @@
 // sscm-bench: benchmarks that print figures (not timed tests).
 //   sscm-bench b1 --packing FILE --steps N --out DIR [--threads T] [--skin-um S] [--law linear|sscm]
 // B1 is defined in shared/peers/B1.md; DIR/summary.json and DIR/b1_series.csv are written.
+#include <fmt/core.h>
+
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-
-#include <CLI/CLI.hpp>
-#include <fmt/core.h>
 
 #include "dem/bench/b1.hpp"
 #include "dem/core/packing_io.hpp"
@@ -14,7 +14,6 @@
 #include "dem/io/json.hpp"
 #include "dem/rve/parameters.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
-
 
 namespace {
 
@@ -62,10 +61,11 @@ int run_b1(Engine engine, std::size_t n, const std::string& law, const std::file
       .add("wall_contacts", engine.touching_wall_contacts())
       .add("neighbour_builds", engine.neighbour_builds());
   j.write(out / "summary.json");
-  fmt::print("B1 ({} law): {} spheres, {} steps, {} thread(s): {:.3f} s, {:.4g} particle-steps/s, "
-             "mean wall stress {:.8g} MPa, {} particle-particle contacts; {}\n",
-             law, n, s.steps, s.threads, loop_seconds, pss, engine.mean_wall_stress() * 1e-6,
-             engine.touching_pairs(), dem::io::cpu_model());
+  fmt::print(
+      "B1 ({} law): {} spheres, {} steps, {} thread(s): {:.3f} s, {:.4g} particle-steps/s, "
+      "mean wall stress {:.8g} MPa, {} particle-particle contacts; {}\n",
+      law, n, s.steps, s.threads, loop_seconds, pss, engine.mean_wall_stress() * 1e-6,
+      engine.touching_pairs(), dem::io::cpu_model());
   return 0;
 }
 
@@ -78,14 +78,19 @@ int main(int argc, char** argv) {
   std::string packing, out, law = "linear";
   dem::bench::B1Settings s;
   double skin_um = s.skin * 1e6;
-  b1->add_option("--packing", packing, "text packing: N, then x y z r (m) per line")->required()->check(CLI::ExistingFile);
+  b1->add_option("--packing", packing, "text packing: N, then x y z r (m) per line")
+      ->required()
+      ->check(CLI::ExistingFile);
   b1->add_option("--steps", s.steps, "time steps")->check(CLI::PositiveNumber);
   b1->add_option("--out", out, "output folder")->required();
   const dem::Interval& threads = dem::rve::parameter::threads.range;  // as a case's numerics.threads
-  b1->add_option("--threads", s.threads, "OpenMP threads")->check(CLI::Range(static_cast<int>(threads.lo), static_cast<int>(threads.hi)));
+  b1->add_option("--threads", s.threads, "OpenMP threads")
+      ->check(CLI::Range(static_cast<int>(threads.lo), static_cast<int>(threads.hi)));
   b1->add_option("--skin-um", skin_um, "Verlet skin, micrometres")->check(CLI::PositiveNumber);
-  b1->add_option("--box-scale", s.box_scale, "box sides relative to 2.5 x 2.5 x 6.25 mm")->check(CLI::PositiveNumber);
-  b1->add_option("--law", law, "linear (B1) or sscm (B1-SSCM: the same problem with Table 1's 21.5 % SSCM law)")
+  b1->add_option("--box-scale", s.box_scale, "box sides relative to 2.5 x 2.5 x 6.25 mm")
+      ->check(CLI::PositiveNumber);
+  b1->add_option("--law", law,
+                 "linear (B1) or sscm (B1-SSCM: the same problem with Table 1's 21.5 % SSCM law)")
       ->check(CLI::IsMember({"linear", "sscm"}));
   CLI11_PARSE(app, argc, argv);
   s.skin = skin_um * 1e-6;

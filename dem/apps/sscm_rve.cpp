@@ -11,6 +11,9 @@
 //     beside the executable (bin/../share/sscm, dem/io/plot_script.hpp), or one line saying why
 //     there is no figure.
 // A bad case file gives one error line naming the key, and exit status 1.
+#include <fmt/core.h>
+
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,9 +21,6 @@
 #include <memory>
 #include <optional>
 #include <utility>
-
-#include <CLI/CLI.hpp>
-#include <fmt/core.h>
 
 #include "dem/config/run_case.hpp"
 #include "dem/config/sample.hpp"
@@ -56,8 +56,8 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
   packing::PackingSpec ps = packing::packing_spec(spec);
   const auto t0 = std::chrono::steady_clock::now();
   io::Progress progress("pack " + spec.name + ": relax", static_cast<double>(ps.relax_max_steps), quiet);
-  const packing::Packing pk =
-      packing::generate(ps, [&](std::int64_t done, std::int64_t) { progress.update(static_cast<double>(done)); });
+  const packing::Packing pk = packing::generate(
+      ps, [&](std::int64_t done, std::int64_t) { progress.update(static_cast<double>(done)); });
   progress.finish();
   const packing::SampleStats st = packing::sample_stats(pk);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -86,7 +86,8 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
     h5.write_attribute("/packing", "sscm_version", SSCM_VERSION);
     h5.write_attribute("/packing", "seed", static_cast<std::int64_t>(spec.seed));
     h5.write_attribute("/packing", "porosity", st.porosity);
-    for (int k = 0; k < 3; ++k) h5.write_attribute("/packing", std::string("box_") + "xyz"[k] + "_m", pk.box.length(k));
+    for (int k = 0; k < 3; ++k)
+      h5.write_attribute("/packing", std::string("box_") + "xyz"[k] + "_m", pk.box.length(k));
   }
   write_text_packing(out / "packing.txt", p);
 
@@ -108,22 +109,25 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
       .add("d_min_um", st.d_min_m * 1e6)
       .add("d_max_um", st.d_max_m * 1e6)
       .add("radius_scale_factor", pk.scale_factor)
-      .add("box_mm", std::vector<double>{pk.box.length(0) * 1e3, pk.box.length(1) * 1e3, pk.box.length(2) * 1e3})
+      .add("box_mm",
+           std::vector<double>{pk.box.length(0) * 1e3, pk.box.length(1) * 1e3, pk.box.length(2) * 1e3})
       .add("relax_steps", pk.relax_steps)
       .add("relax_unbalanced_force_ratio", pk.relax_unbalanced_ratio)
       .add("relax_converged", pk.relax_converged)
       .add("wall_seconds", seconds);
   j.write(out / "summary.json");
   if (!quiet)
-    fmt::print("{}: {} particles, {} contacts, coordination {:.2f} (walls counted; {:.2f} without), porosity {:.4f}, "
-               "max contact force {:.3g} N, {:.1f} s -> {}\n",
-               spec.name, st.particles, st.contacts, st.coordination_with_walls, st.coordination, st.porosity,
-               st.max_contact_force_N, seconds, out.string());
+    fmt::print(
+        "{}: {} particles, {} contacts, coordination {:.2f} (walls counted; {:.2f} without), porosity "
+        "{:.4f}, "
+        "max contact force {:.3g} N, {:.1f} s -> {}\n",
+        spec.name, st.particles, st.contacts, st.coordination_with_walls, st.coordination, st.porosity,
+        st.max_contact_force_N, seconds, out.string());
   return 0;
 }
 
-int run(const std::filesystem::path& case_file, const std::filesystem::path& out, int threads, bool quiet, bool plot,
-        bool use_cache) {
+int run(const std::filesystem::path& case_file, const std::filesystem::path& out, int threads, bool quiet,
+        bool plot, bool use_cache) {
   using namespace dem;
   rve::RunCase rc = config::load_run_case(case_file);
   if (threads > 0) rc.numerics.threads = threads;
@@ -145,7 +149,8 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
         owned = rve::Rve::restore(rc, *state);
         if (!quiet) fmt::print(stderr, "{}: consolidated state from {}\n", rc.name, cache_file.string());
       } catch (const std::runtime_error& e) {
-        fmt::print(stderr, "{}: cached state {} unreadable ({}); consolidating again\n", rc.name, cache_file.string(), e.what());
+        fmt::print(stderr, "{}: cached state {} unreadable ({}); consolidating again\n", rc.name,
+                   cache_file.string(), e.what());
       }
     }
   }
@@ -173,7 +178,8 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
   const rve::Protocol& proto = rc.protocol;
   std::size_t expected_stages = 0;
   if (proto.type == rve::ProtocolType::uniaxial_depletion)
-    expected_stages = 1 + static_cast<std::size_t>(std::ceil((proto.final_axial - proto.initial_axial) / proto.increment - 1e-9));
+    expected_stages = 1 + static_cast<std::size_t>(
+                              std::ceil((proto.final_axial - proto.initial_axial) / proto.increment - 1e-9));
   if (proto.type == rve::ProtocolType::hydrostatic_cycles) expected_stages = 1 + 2 * proto.peaks.size();
   if (proto.type == rve::ProtocolType::targets) expected_stages = proto.stages.size();
   const bool show = io::Progress::enabled(quiet);
@@ -182,7 +188,8 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
     if (!show) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::size_t k = rve.stage_names().size();
-    std::string frac = expected_stages ? fmt::format("stage {}/{}", k, expected_stages) : fmt::format("stage {}", k);
+    std::string frac =
+        expected_stages ? fmt::format("stage {}/{}", k, expected_stages) : fmt::format("stage {}", k);
     // Time left: the time per stage since the first report past the first stage (the
     // consolidation, which costs most of a fresh run and nothing of a restored one, would skew
     // it), times the stages to go.
@@ -192,9 +199,11 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
       left = fmt::format(", ~{:.0f} s left", (el - past_first_stage->first) /
                                                  static_cast<double>(k - past_first_stage->second) *
                                                  static_cast<double>(expected_stages - k + 1));
-    fmt::print(stderr, "\r[{}] {} ({}): p = {:.2f} MPa, q = {:.2f} MPa, eps_z = {:.5f}, broken {}, {:.2g} steps/s, {:.0f} s{}   ",
-               rc.name, frac, rve.stage_names().back(), s.mean_stress * 1e-6, s.differential_stress * 1e-6, s.strain[2],
-               s.broken_grains, static_cast<double>(s.steps - restored_steps) / el, el, left);
+    fmt::print(stderr,
+               "\r[{}] {} ({}): p = {:.2f} MPa, q = {:.2f} MPa, eps_z = {:.5f}, broken {}, {:.2g} steps/s, "
+               "{:.0f} s{}   ",
+               rc.name, frac, rve.stage_names().back(), s.mean_stress * 1e-6, s.differential_stress * 1e-6,
+               s.strain[2], s.broken_grains, static_cast<double>(s.steps - restored_steps) / el, el, left);
   });
   if (!restored) rve.record(true);
   const rve::ProtocolResult res = rve::run_protocol(rve, hooks);
@@ -202,7 +211,8 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const rve::RveState st = rve.state();
 
-  rve::write_run_outputs(out, rve, res, {"sscm-rve run " + case_file.string(), seconds, restored, restored_particle_steps});
+  rve::write_run_outputs(out, rve, res,
+                         {"sscm-rve run " + case_file.string(), seconds, restored, restored_particle_steps});
   if (plot) {
     const std::string why_not = io::run_plot_script(
         "plot_run.py", {out.string()}, quiet ? io::ScriptOutput::stdout_silenced : io::ScriptOutput::shown);
@@ -228,16 +238,20 @@ int main(int argc, char** argv) {
   pack_cmd->add_flag("--quiet", quiet, "no progress or summary line");
   bool no_plot = false;
   int run_threads = 0;
-  auto* run_cmd = app.add_subcommand("run", "run a case's loading protocol (elastic, cycles, triaxial, uniaxial depletion)");
+  auto* run_cmd = app.add_subcommand(
+      "run", "run a case's loading protocol (elastic, cycles, triaxial, uniaxial depletion)");
   run_cmd->add_option("case", case_file, "case file (TOML)")->required();
   run_cmd->add_option("--out", out, "output folder")->required();
-  run_cmd->add_option("--threads", run_threads, "OpenMP threads (default: the case's numerics.threads)")->check(CLI::Range(static_cast<int>(dem::rve::parameter::threads.range.lo), static_cast<int>(dem::rve::parameter::threads.range.hi)));
+  run_cmd->add_option("--threads", run_threads, "OpenMP threads (default: the case's numerics.threads)")
+      ->check(CLI::Range(static_cast<int>(dem::rve::parameter::threads.range.lo),
+                         static_cast<int>(dem::rve::parameter::threads.range.hi)));
   run_cmd->add_flag("--quiet", quiet, "no progress or summary line");
   run_cmd->add_flag("--no-plot", no_plot, "do not run the plot script");
   bool no_cache = false;
-  run_cmd->add_flag("--no-cache", no_cache,
-                    "consolidate even when a saved state of the same sample, law, numerics and first stage exists "
-                    "(and save none); cache folder: $SSCM_RVE_CACHE_DIR, else ~/.cache/sscm/rve_run");
+  run_cmd->add_flag(
+      "--no-cache", no_cache,
+      "consolidate even when a saved state of the same sample, law, numerics and first stage exists "
+      "(and save none); cache folder: $SSCM_RVE_CACHE_DIR, else ~/.cache/sscm/rve_run");
   CLI11_PARSE(app, argc, argv);
   try {
     if (pack_cmd->parsed()) return pack(case_file, out, quiet);

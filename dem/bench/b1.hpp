@@ -24,8 +24,8 @@ namespace dem::bench {
 struct B1Settings {
   std::int64_t steps = 20000;
   int threads = 1;
-  double skin = 11e-6;         // m, Verlet skin (0.2 r_min of the packing)
-  double box_scale = 1.0;      // box sides relative to 2.5 x 2.5 x 6.25 mm (larger packings)
+  double skin = 11e-6;     // m, Verlet skin (0.2 r_min of the packing)
+  double box_scale = 1.0;  // box sides relative to 2.5 x 2.5 x 6.25 mm (larger packings)
   std::int64_t output_every = 1000;
 };
 

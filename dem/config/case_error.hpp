@@ -41,8 +41,7 @@ class CaseError : public std::runtime_error {
     }
     return text;
   }
-  static std::string compose(const std::string& file, const std::string& key,
-                             const std::string& message) {
+  static std::string compose(const std::string& file, const std::string& key, const std::string& message) {
     std::string out = one_line(file);
     out += ": ";
     if (!key.empty()) {

@@ -49,8 +49,7 @@ constexpr UnitSuffix kUnitSuffixes[] = {
 
 bool iequal(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) ==
-                  std::tolower(static_cast<unsigned char>(y));
+           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
          });
 }
 
@@ -69,8 +68,7 @@ const UnitSuffix* unit_suffix(std::string_view key) {
 // The key without its unit: a recognised unit suffix is stripped; otherwise whatever follows
 // the last '_' is taken as the unit; a key without '_' is its own stem.
 std::string_view stem(std::string_view key) {
-  if (const auto* suffix = unit_suffix(key))
-    return key.substr(0, key.size() - suffix->suffix.size() - 1);
+  if (const auto* suffix = unit_suffix(key)) return key.substr(0, key.size() - suffix->suffix.size() - 1);
   const auto pos = key.rfind('_');
   if (pos == std::string_view::npos || pos == 0) return key;
   return key.substr(0, pos);
@@ -168,8 +166,7 @@ void TableReader::fail(std::string_view key, std::string message) const {
 }
 
 bool TableReader::is_known(std::string_view key) const {
-  return std::any_of(known_.begin(), known_.end(),
-                     [key](const KnownKey& known) { return known.key == key; });
+  return std::any_of(known_.begin(), known_.end(), [key](const KnownKey& known) { return known.key == key; });
 }
 
 const toml::node* TableReader::find(std::string_view key, std::string_view unit, bool is_table) {
@@ -235,8 +232,7 @@ std::int64_t TableReader::integer(std::string_view key, std::string_view unit) {
   fail(key, "must be an integer; got " + describe(*node));
 }
 
-std::int64_t TableReader::integer_or(std::string_view key, std::int64_t def,
-                                     std::string_view unit) {
+std::int64_t TableReader::integer_or(std::string_view key, std::int64_t def, std::string_view unit) {
   if (table_->get(key) == nullptr) {
     find(key, unit);
     return def;
@@ -332,8 +328,8 @@ std::optional<TableReader> TableReader::subtable(std::string_view key) {
   return TableReader(*table, file_, full_key(key));
 }
 
-void TableReader::check_range(std::string_view key, double value, double lo, double hi,
-                              bool lo_open, bool hi_open) const {
+void TableReader::check_range(std::string_view key, double value, double lo, double hi, bool lo_open,
+                              bool hi_open) const {
   check_range(key, value, Interval{lo, hi, lo_open, hi_open});
 }
 
@@ -363,8 +359,7 @@ void TableReader::finish() const {
     }
   }
   if (first_node != nullptr) {
-    throw CaseError(file_, full_key(first_key->str()),
-                    unknown_message(first_key->str(), *first_node));
+    throw CaseError(file_, full_key(first_key->str()), unknown_message(first_key->str(), *first_node));
   }
 }
 
@@ -375,16 +370,16 @@ toml::table parse_case_text(std::string_view text, const std::string& file) {
   } catch (const toml::parse_error& error) {
     const auto& begin = error.source().begin;
     throw CaseError(file, "",
-                    fmt::format("line {}, column {}: TOML syntax error: {}", begin.line,
-                                begin.column, error.description()));
+                    fmt::format("line {}, column {}: TOML syntax error: {}", begin.line, begin.column,
+                                error.description()));
   }
 #else
   auto result = toml::parse(text, file);
   if (!result) {
     const auto& begin = result.error().source().begin;
     throw CaseError(file, "",
-                    fmt::format("line {}, column {}: TOML syntax error: {}", begin.line,
-                                begin.column, result.error().description()));
+                    fmt::format("line {}, column {}: TOML syntax error: {}", begin.line, begin.column,
+                                result.error().description()));
   }
   return std::move(result).table();
 #endif

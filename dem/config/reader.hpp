@@ -21,8 +21,8 @@
 #include <string_view>
 #include <vector>
 
-#include "dem/config/case_error.hpp"
 #include "dem/common/parameter.hpp"
+#include "dem/config/case_error.hpp"
 
 namespace dem::config {
 
@@ -50,8 +50,7 @@ class TableReader {
   // Optional array of strings: `def` when absent.
   std::vector<std::string> strings_or(std::string_view key, std::vector<std::string> def = {});
   // Required array of exactly `expected_len` numbers (integers accepted).
-  std::vector<double> numbers(std::string_view key, std::size_t expected_len,
-                              std::string_view unit = {});
+  std::vector<double> numbers(std::string_view key, std::size_t expected_len, std::string_view unit = {});
   // The same for a parameter defined once (dem/common/parameter.hpp): its name is the key, its unit
   // (or, for a dimensionless one, its description) the hint of "missing" messages, and the _or
   // forms default to its default_value unless given `def`.

@@ -206,7 +206,8 @@ Material read_material(TableReader& material, double porosity) {
     if (!entry.table1) {
       paper.*entry.field = material.number_or(parameter);
     } else if (correlated) {
-      paper.*entry.field = material.number_or(parameter, correlated_values ? *correlated_values.*entry.field : 0.0);
+      paper.*entry.field =
+          material.number_or(parameter, correlated_values ? *correlated_values.*entry.field : 0.0);
     } else {
       paper.*entry.field = material.number(parameter);
     }
@@ -216,12 +217,15 @@ Material read_material(TableReader& material, double porosity) {
   // Default: the film thickness T_c (beyond it the film of one grain no longer reaches the other;
   // cases/lab/README.md, "Interpretation choices"); 0 resets on opening as before issue 10.
   // (A T_c out of range is reported by from_paper_units below, not as a retention.)
-  const double retention_um = material.number_or("history_retention_um", std::max(0.0, paper.T_c_um), "micrometres");
+  const double retention_um =
+      material.number_or("history_retention_um", std::max(0.0, paper.T_c_um), "micrometres");
   material.finish();
   const auto shear_form = std::find_if(kShearForms.begin(), kShearForms.end(),
                                        [&](const auto& entry) { return entry.first == shear; });
   if (shear_form == kShearForms.end())
-    material.fail("shear", fmt::format("must be \"total\", \"incremental\" or \"incremental_scaled\"; got \"{}\"", shear));
+    material.fail(
+        "shear",
+        fmt::format("must be \"total\", \"incremental\" or \"incremental_scaled\"; got \"{}\"", shear));
   material.check_range("history_retention_um", retention_um, 0.0, kInf, false, true);
   if (!correlation_error.empty()) {
     material.fail("correlated",
@@ -658,11 +662,12 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
   const double skin_lower_bound = run.numerics.skin_fraction * 0.5 * run.sample.d_min_m;
   if (skin_lower_bound < run.history_retention && numerics &&
       root.get("numerics")->as_table()->contains("skin_fraction")) {
-    numerics->fail("skin_fraction",
-                   fmt::format("the Verlet skin skin_fraction x d_min / 2 = {} um must be at least "
-                               "material.history_retention_um = {} um; got skin_fraction = {}",
-                               format_number(skin_lower_bound * 1e6), format_number(run.history_retention * 1e6),
-                               format_number(run.numerics.skin_fraction)));
+    numerics->fail(
+        "skin_fraction",
+        fmt::format("the Verlet skin skin_fraction x d_min / 2 = {} um must be at least "
+                    "material.history_retention_um = {} um; got skin_fraction = {}",
+                    format_number(skin_lower_bound * 1e6), format_number(run.history_retention * 1e6),
+                    format_number(run.numerics.skin_fraction)));
   }
 
   if (!protocol) top.fail("protocol", "missing required table [protocol] (with type = ...)");
@@ -675,7 +680,8 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
   if (!(numerics && root.get("numerics")->as_table()->contains("affine_flow")))
     run.numerics.affine_flow = rve::default_affine_flow(run.protocol.type);
   if (!(numerics && root.get("numerics")->as_table()->contains("auto_rate_stress_floor_MPa")))
-    run.numerics.auto_rate_stress_floor = rve::default_auto_rate_stress_floor(run.protocol, run.numerics.affine_flow);
+    run.numerics.auto_rate_stress_floor =
+        rve::default_auto_rate_stress_floor(run.protocol, run.numerics.affine_flow);
   return run;
 }
 

@@ -60,9 +60,8 @@ SampleSpec parse_sample(const toml::table& root, const std::string& file) {
   sample.check_range(parameter::d_min_um, d_min_um);
   sample.check_range(parameter::d_max_um, d_max_um);
   if (d_min_um > d_max_um) {
-    sample.fail("d_min_um",
-                fmt::format("must not exceed d_max_um; got d_min_um = {} > d_max_um = {}",
-                            format_number(d_min_um), format_number(d_max_um)));
+    sample.fail("d_min_um", fmt::format("must not exceed d_max_um; got d_min_um = {} > d_max_um = {}",
+                                        format_number(d_min_um), format_number(d_max_um)));
   }
   sample.check_range(parameter::size_factor, size_factor);
   for (std::size_t i = 0; i < box_mm.size(); ++i) {
@@ -76,14 +75,13 @@ SampleSpec parse_sample(const toml::table& root, const std::string& file) {
     if (side_mm < min_side_mm) {
       const std::string box_text = fmt::format("[{}, {}, {}]", format_number(box_mm[0]),
                                                format_number(box_mm[1]), format_number(box_mm[2]));
-      const std::string scaled =
-          size_factor == 1.0 ? std::string()
-                             : fmt::format(" after size_factor {}", format_number(size_factor));
-      sample.fail("box_mm",
-                  fmt::format("each side must be at least 2*d_max_um = {} mm; got {} (the {} side "
-                              "is {} mm{})",
-                              format_number(min_side_mm), box_text, "xyz"[i],
-                              format_number(side_mm), scaled));
+      const std::string scaled = size_factor == 1.0
+                                     ? std::string()
+                                     : fmt::format(" after size_factor {}", format_number(size_factor));
+      sample.fail("box_mm", fmt::format("each side must be at least 2*d_max_um = {} mm; got {} (the {} side "
+                                        "is {} mm{})",
+                                        format_number(min_side_mm), box_text, "xyz"[i],
+                                        format_number(side_mm), scaled));
     }
   }
   sample.check_range(parameter::seed, static_cast<double>(seed));

@@ -31,8 +31,7 @@ struct Line {
 
 // y ~ intercept + slope x in the least-squares sense. Needs two distinct x (else the design
 // matrix is rank-deficient and the fit meaningless).
-Line least_squares_line(const std::vector<double>& x, const std::vector<double>& y,
-                        const char* quantity) {
+Line least_squares_line(const std::vector<double>& x, const std::vector<double>& y, const char* quantity) {
   const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
   if (x.size() < 2 || !(*hi > *lo))
     throw std::invalid_argument(std::string("fitting ") + quantity +
@@ -139,9 +138,9 @@ Fig9Correlations::Fig9Correlations(std::span<const CalibrationPoint> table) {
       T_c_below.push_back(T_c[i]);
       mu_below.push_back(mu[i]);
     }
-  const std::string mu_form = "mu = max(" + format_number("%.4g", mu_floor_) +
-                              ", a + b T_c)  [T_c in um; line through points with T_c <= " +
-                              format_number("%.4g", knee_T_c) + " um]";
+  const std::string mu_form =
+      "mu = max(" + format_number("%.4g", mu_floor_) +
+      ", a + b T_c)  [T_c in um; line through points with T_c <= " + format_number("%.4g", knee_T_c) + " um]";
   if (T_c_below.size() >= 2) {
     mu_fit_ = fit_linear(T_c_below, mu_below, "mu", mu_form);
   } else {
@@ -166,9 +165,7 @@ double Fig9Correlations::kappa(double C_el_table) const {
                             : kappa_fit_.a + kappa_fit_.b * C_el_table;
 }
 
-double Fig9Correlations::delta_c_um(double T_c_um) const {
-  return delta_c_fit_.a + delta_c_fit_.b * T_c_um;
-}
+double Fig9Correlations::delta_c_um(double T_c_um) const { return delta_c_fit_.a + delta_c_fit_.b * T_c_um; }
 
 double Fig9Correlations::mu(double T_c_um) const {
   return std::max(mu_floor_, mu_fit_.a + mu_fit_.b * T_c_um);
@@ -209,7 +206,7 @@ std::vector<FitReport> correlation_fits() { return table1_correlations().fits();
 GrainSizeGroup grain_size_group(double porosity) {
   check_porosity(porosity);
   // Sizes of the calibrated sample inside each group (Table 1 / paper_samples.csv).
-  if (porosity > 0.235) return {"high", 150.0, 390.0};         // 26.4 % sample
+  if (porosity > 0.235) return {"high", 150.0, 390.0};          // 26.4 % sample
   if (porosity >= 0.19) return {"intermediate", 110.0, 300.0};  // 21.5 % sample
   return {"low", 130.0, 330.0};                                 // 13.4 % sample
 }

@@ -80,8 +80,8 @@ class Fig9Correlations {
 
  private:
   FitReport C_el_fit_, T_c_fit_, kappa_fit_, delta_c_fit_, mu_fit_;
-  double mu_floor_ = 0.0;            // smallest friction in the table: the plateau at large T_c
-  bool kappa_exponential_ = true;    // kappa form chosen by residual (exponential on Table 1)
+  double mu_floor_ = 0.0;          // smallest friction in the table: the plateau at large T_c
+  bool kappa_exponential_ = true;  // kappa form chosen by residual (exponential on Table 1)
 };
 
 /// Table 1 correlations at `porosity` (fraction in [0.10, 0.30]; throws std::invalid_argument

@@ -29,8 +29,7 @@ struct LinearSpringDashpot {
   using History = TangentialHistory;
   static constexpr const char* name = "linear";
 
-  static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g,
-                                         const History& h) {
+  static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g, const History& h) {
     ContactResult<History> out;
     const Vec3& n = g.normal;
     const double vn = dot(g.relative_velocity, n);
@@ -40,7 +39,8 @@ struct LinearSpringDashpot {
     out.normal_stiffness = p.normal_stiffness;
     if (p.friction <= 0.0 || p.tangential_stiffness <= 0.0) return out;  // no shear spring
 
-    const ShearSpringStep shear = shear_spring_step(g, h.shear_displacement, p.tangential_stiffness, p.friction * fn);
+    const ShearSpringStep shear =
+        shear_spring_step(g, h.shear_displacement, p.tangential_stiffness, p.friction * fn);
     out.tangential_force = shear.force;
     out.history.shear_displacement = shear.shear_displacement;
     return out;

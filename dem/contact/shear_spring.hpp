@@ -74,9 +74,12 @@ enum class ShearForm : std::int64_t { total = 0, incremental = 1, incremental_sc
 /// The case-file keyword of a shear form ([material] shear).
 inline const char* to_string(ShearForm form) {
   switch (form) {
-    case ShearForm::total: return "total";
-    case ShearForm::incremental: return "incremental";
-    case ShearForm::incremental_scaled: return "incremental_scaled";
+    case ShearForm::total:
+      return "total";
+    case ShearForm::incremental:
+      return "incremental";
+    case ShearForm::incremental_scaled:
+      return "incremental_scaled";
   }
   return "?";
 }

@@ -151,7 +151,9 @@ struct SscmLaw {
   }
 
   /// The crack length (m) in the contact's indented grain: eq. 6 at the largest force carried.
-  static double crack_length(const Params& p, const History& h) { return crack_length_at_force(p, h.max_normal_force); }
+  static double crack_length(const Params& p, const History& h) {
+    return crack_length_at_force(p, h.max_normal_force);
+  }
 
   /// Whether the contact's crack is at least as long as the indented grain's radius (m), i.e.
   /// crack_length(p, h) >= radius, written as kappa F_max^2 >= K_IC^2 r^3 (no root; false when
@@ -211,8 +213,11 @@ struct SscmLaw {
     ElasticColumn column;
     double trial_force;
     switch (begin_evaluation(p, g, h, out, column, trial_force)) {
-      case Stage::done: return out;
-      case Stage::elastic: finish_elastic(p, g, h, column, trial_force, out); break;
+      case Stage::done:
+        return out;
+      case Stage::elastic:
+        finish_elastic(p, g, h, column, trial_force, out);
+        break;
       case Stage::virgin:
         finish_virgin(p, g, h, column,
                       solve_clay_thickness_change(p, column, g.overlap, h.clay_thickness_change,
@@ -237,11 +242,11 @@ struct SscmLaw {
   /// of divisions threw away the work begun on the next ones (fourth pass, same README: B1-SSCM
   /// 1.06x, the first stage about 1.01x more).
   static constexpr std::size_t block_size = 64;
-  static void evaluate_block(const Params& p, std::span<const ContactGeometry> g, std::span<const History* const> h,
-                             std::span<ContactResult<History>> out) {
+  static void evaluate_block(const Params& p, std::span<const ContactGeometry> g,
+                             std::span<const History* const> h, std::span<ContactResult<History>> out) {
     std::array<ElasticColumn, block_size> column;
     std::array<double, block_size> trial_force;
-    std::array<std::uint8_t, block_size> virgin;  // indices of the contacts on the virgin curve
+    std::array<std::uint8_t, block_size> virgin;       // indices of the contacts on the virgin curve
     std::array<std::uint8_t, block_size> touching;     // indices of the contacts that carry a force
     std::array<double, block_size> elastic_stiffness;  // N/m, k_el of those (for the shear springs)
     std::size_t n_virgin = 0, n_touching = 0;
@@ -263,11 +268,14 @@ struct SscmLaw {
     }
     for (std::size_t k = 0; k < g.size(); ++k) {
       switch (classify(p, g[k], *h[k], trial_force[k], out[k])) {
-        case Stage::done: continue;
+        case Stage::done:
+          continue;
         case Stage::elastic:
           elastic_stiffness[k] = finish_elastic_normal(p, g[k], *h[k], column[k], trial_force[k], out[k]);
           break;
-        case Stage::virgin: virgin[n_virgin++] = static_cast<std::uint8_t>(k); break;
+        case Stage::virgin:
+          virgin[n_virgin++] = static_cast<std::uint8_t>(k);
+          break;
       }
       touching[n_touching++] = static_cast<std::uint8_t>(k);
     }
@@ -282,7 +290,8 @@ struct SscmLaw {
       const std::size_t v = pair_start, a = virgin[v], b = virgin[v + 1];
       const ClayPairSolution pair = solve_clay_pair(
           p, Double2{column[a].area, column[b].area},
-          Double2{column[a].modulus_over_length, column[b].modulus_over_length}, Double2{g[a].overlap, g[b].overlap},
+          Double2{column[a].modulus_over_length, column[b].modulus_over_length},
+          Double2{g[a].overlap, g[b].overlap},
           Double2{h[a]->clay_thickness_change, h[b]->clay_thickness_change},
           Double2{h[a]->max_normal_force, h[b]->max_normal_force}, Double2{trial_force[a], trial_force[b]});
       for (int lane = 0; lane < 2; ++lane) {
@@ -327,9 +336,9 @@ struct SscmLaw {
 
   /// The result's history and, when the grains touch the film, the elastic column and the trial
   /// force F_el(delta - dT) (N). done: out is the whole result (the grains have backed off).
-  [[gnu::always_inline]] static Stage begin_evaluation(const Params& p, const ContactGeometry& g, const History& h,
-                                                       ContactResult<History>& out, ElasticColumn& column,
-                                                       double& trial_force) {
+  [[gnu::always_inline]] static Stage begin_evaluation(const Params& p, const ContactGeometry& g,
+                                                       const History& h, ContactResult<History>& out,
+                                                       ElasticColumn& column, double& trial_force) {
     if (!begin_result(g, h, out)) return Stage::done;
     column = elastic_column(p, g.radius_i, g.radius_j);
     trial_force = elastic_force(p, column, g.overlap - h.clay_thickness_change);
@@ -372,9 +381,9 @@ struct SscmLaw {
   }
 
   /// The film stays locked: the contact unloads or reloads elastically at the trial force.
-  [[gnu::always_inline]] static void finish_elastic(const Params& p, const ContactGeometry& g, const History& h,
-                                                    const ElasticColumn& column, double normal_force,
-                                                    ContactResult<History>& out) {
+  [[gnu::always_inline]] static void finish_elastic(const Params& p, const ContactGeometry& g,
+                                                    const History& h, const ElasticColumn& column,
+                                                    double normal_force, ContactResult<History>& out) {
     const double k_el = finish_elastic_normal(p, g, h, column, normal_force, out);
     finish_shear(p, g, h, k_el, normal_force, out);
   }
@@ -392,9 +401,9 @@ struct SscmLaw {
   }
 
   /// The virgin curve with the film solved: the force, the series stiffness and the new film.
-  [[gnu::always_inline]] static void finish_virgin(const Params& p, const ContactGeometry& g, const History& h,
-                                                   const ElasticColumn& column, const ClaySolution& clay,
-                                                   ContactResult<History>& out) {
+  [[gnu::always_inline]] static void finish_virgin(const Params& p, const ContactGeometry& g,
+                                                   const History& h, const ElasticColumn& column,
+                                                   const ClaySolution& clay, ContactResult<History>& out) {
     const double k_el = finish_virgin_normal(p, g, column, clay, out);  // before out.normal_force is read
     finish_shear(p, g, h, k_el, out.normal_force, out);
   }
@@ -422,7 +431,8 @@ struct SscmLaw {
 
   /// The shear spring with the Coulomb cap (shear_spring.hpp), stiffness k_el / k_r (N/m).
   [[gnu::always_inline]] static void finish_shear(const Params& p, const ContactGeometry& g, const History& h,
-                                                  double k_el, double normal_force, ContactResult<History>& out) {
+                                                  double k_el, double normal_force,
+                                                  ContactResult<History>& out) {
     if (!(p.mu > 0.0)) {
       out.tangential_force = Vec3{};
       out.history.shear_displacement = Vec3{};
@@ -472,7 +482,8 @@ struct SscmLaw {
     Real compliance;  // m/N, 1 / k_el
   };
   static ElasticInverse<double> elastic_overlap_at_force(const Params& p, double linear_stiffness,
-                                                         double linear_compliance, double stiffening, double force) {
+                                                         double linear_compliance, double stiffening,
+                                                         double force) {
     const double excess = force - linear_stiffness * p.delta_c;  // N, beyond the linear branch's force
     if (excess <= 0.0) return {force * linear_compliance, linear_compliance};
     return elastic_overlap_beyond_delta_c(p, linear_stiffness, stiffening, excess);
@@ -481,8 +492,9 @@ struct SscmLaw {
   /// and the two lanes of solve_clay_pair, so that both take the same operations.
   template <class Real>
   [[gnu::always_inline]] static ElasticInverse<Real> elastic_overlap_beyond_delta_c(const Params& p,
-                                                                                   Real linear_stiffness,
-                                                                                   Real stiffening, Real excess) {
+                                                                                    Real linear_stiffness,
+                                                                                    Real stiffening,
+                                                                                    Real excess) {
     const Real grown = sqrt2(linear_stiffness * linear_stiffness + 2.0 * stiffening * excess);  // N/m
     return {p.delta_c + 2.0 * excess / (linear_stiffness + grown), 1.0 / grown};
   }
@@ -516,7 +528,7 @@ struct SscmLaw {
                                                                  Double2 modulus_over_length, Double2 overlap,
                                                                  Double2 lower, Double2 lower_force,
                                                                  Double2 trial_force) {
-    constexpr double tolerance = 1e-15;      // as in solve_clay_thickness_change
+    constexpr double tolerance = 1e-15;  // as in solve_clay_thickness_change
     // B1-SSCM: 2 or 3 Newton steps nearly always (10,000 steps: 2 % of the lanes go to the scalar
     // solver). A fixed 3 steps with no early exit measured the same, 4 slower.
     constexpr int lockstep_iterations = 4;
@@ -546,7 +558,8 @@ struct SscmLaw {
       Double2 elastic_overlap = force * linear_compliance;
       Double2 elastic_compliance = linear_compliance;
       if (any2(running & beyond)) {
-        const ElasticInverse<Double2> stiff = elastic_overlap_beyond_delta_c(p, linear_stiffness, stiffening, excess);
+        const ElasticInverse<Double2> stiff =
+            elastic_overlap_beyond_delta_c(p, linear_stiffness, stiffening, excess);
         elastic_overlap = beyond ? stiff.overlap : elastic_overlap;
         elastic_compliance = beyond ? stiff.compliance : elastic_compliance;
       }
@@ -563,7 +576,8 @@ struct SscmLaw {
       hi = running & ~below ? force : hi;
       const Double2 film_compliance = compaction_scale * inverse_film_force;
       const Double2 compliance = elastic_compliance + film_compliance;
-      const Double2 stiffening_term = stiffening * elastic_compliance * elastic_compliance * elastic_compliance;
+      const Double2 stiffening_term =
+          stiffening * elastic_compliance * elastic_compliance * elastic_compliance;
       const Double2 curvature =
           (elastic_overlap > p.delta_c ? stiffening_term : Double2{}) + film_compliance * inverse_film_force;
       const Double2 next = force - mismatch / compliance;
@@ -603,20 +617,22 @@ struct SscmLaw {
   /// 1e-15 of F (at most 100 iterations; in practice two Newton steps, so three overlap evaluations,
   /// the first of them free), or when the overlap mismatch is below 1e-12 of the overlap (1e-18 m here).
   /// Returns dT' and the force F the film carries there.
-  [[gnu::always_inline]] static ClaySolution solve_clay_thickness_change(const Params& p, const ElasticColumn& column,
+  [[gnu::always_inline]] static ClaySolution solve_clay_thickness_change(const Params& p,
+                                                                         const ElasticColumn& column,
                                                                          double overlap, double lower,
-                                                                         double lower_force, double trial_force) {
+                                                                         double lower_force,
+                                                                         double trial_force) {
     constexpr double tolerance = 1e-15;
     constexpr int max_iterations = 100;
     const double compaction_scale = p.gamma * p.T_c;                         // m
     const double film_scale = column.area * p.clay_reference_stress;         // N, A_ini sigma_ref
     const double inverse_anchored_scale = 1.0 / (film_scale + lower_force);  // 1/N
-    const auto film_compaction = [&](double force) {  // m, dT(F) - lower
+    const auto film_compaction = [&](double force) {                         // m, dT(F) - lower
       return compaction_scale * log1p_near_zero((force - lower_force) * inverse_anchored_scale);
     };
     const double linear_stiffness = column.area * column.modulus_over_length;  // N/m, k_el up to delta_c
     const double linear_compliance = 1.0 / linear_stiffness;                   // m/N
-    const double stiffening = p.C_el * column.modulus_over_length;             // N/m^2, dk_el/dd_el beyond delta_c
+    const double stiffening = p.C_el * column.modulus_over_length;  // N/m^2, dk_el/dd_el beyond delta_c
     double lo = lower_force, hi = trial_force;
     double force = lo;
     // 1 / (A_ini sigma_ref + F) at the current F (1/N); at the start F = F_lo, whose value is at hand.
@@ -639,14 +655,15 @@ struct SscmLaw {
       const double film_compliance = compaction_scale * inverse_film_force;
       const double compliance = elastic_compliance + film_compliance;
       const double curvature =
-          (el.overlap > p.delta_c ? stiffening * elastic_compliance * elastic_compliance * elastic_compliance : 0.0) +
+          (el.overlap > p.delta_c ? stiffening * elastic_compliance * elastic_compliance * elastic_compliance
+                                  : 0.0) +
           film_compliance * inverse_film_force;
       double next = force - mismatch / compliance;
       // A Newton step s from a point this close leaves an error of about (|h''| / 2h') s^2: once
       // that is below the tolerance (with a factor 2 to spare), next is the root and needs no check.
       const double step = next - force;
-      bool converged = curvature * step * step <= tolerance * next * compliance ||
-                       std::abs(step) <= tolerance * next;
+      bool converged =
+          curvature * step * step <= tolerance * next * compliance || std::abs(step) <= tolerance * next;
       if (!(next > lo && next < hi)) {
         next = 0.5 * (lo + hi);
         converged = false;

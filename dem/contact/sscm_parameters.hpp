@@ -25,8 +25,8 @@
 #include <limits>
 #include <optional>
 
-#include "dem/contact/shear_spring.hpp"
 #include "dem/common/parameter.hpp"
+#include "dem/contact/shear_spring.hpp"
 
 namespace dem {
 namespace contact::sscm_parameter {

@@ -14,10 +14,10 @@ enum class WallControl { velocity, stress };
 /// Control of one axis (its two walls move symmetrically).
 struct AxisControl {
   WallControl mode = WallControl::velocity;
-  double inward_velocity = 0.0;     // m/s per wall (velocity mode), > 0 compresses
-  double target_stress = 0.0;       // Pa, compressive positive (stress mode)
-  double servo_relaxation = 0.5;    // alpha in (0, 1]: fraction of the stress error removed per step
-  double max_velocity = 0.0;        // m/s, |wall speed| limit in stress mode (> 0)
+  double inward_velocity = 0.0;   // m/s per wall (velocity mode), > 0 compresses
+  double target_stress = 0.0;     // Pa, compressive positive (stress mode)
+  double servo_relaxation = 0.5;  // alpha in (0, 1]: fraction of the stress error removed per step
+  double max_velocity = 0.0;      // m/s, |wall speed| limit in stress mode (> 0)
 };
 
 /// Index of a wall: 2*axis + side, side 0 = low wall (normal +axis), 1 = high wall.

@@ -14,21 +14,21 @@ namespace dem {
 
 /// Geometry and kinematics of one contact, recomputed every step by the engine.
 struct ContactGeometry {
-  Vec3 normal;             // unit vector from the partner towards particle i
-  double overlap = 0.0;    // m, effective overlap (geometric overlap minus reference gap), > 0
-  Vec3 relative_velocity;  // m/s, velocity of i's contact point minus the partner's
-  double radius_i = 0.0;   // m
-  double radius_j = 0.0;   // m; 0 for a wall (a plane has no curvature radius to offer)
+  Vec3 normal;                  // unit vector from the partner towards particle i
+  double overlap = 0.0;         // m, effective overlap (geometric overlap minus reference gap), > 0
+  Vec3 relative_velocity;       // m/s, velocity of i's contact point minus the partner's
+  double radius_i = 0.0;        // m
+  double radius_j = 0.0;        // m; 0 for a wall (a plane has no curvature radius to offer)
   double effective_mass = 0.0;  // kg, m_i m_j / (m_i + m_j), or m_i against a wall (pairs: left 0
                                 //   for a law with reads_effective_mass = false, engine.hpp)
-  double dt = 0.0;         // s, time step (for incremental springs)
+  double dt = 0.0;              // s, time step (for incremental springs)
 };
 
 /// Forces on particle i (the partner gets the opposite), and the contact's new history.
 template <class History>
 struct ContactResult {
-  double normal_force = 0.0;   // N, along ContactGeometry::normal, >= 0 (no tension)
-  Vec3 tangential_force;       // N, orthogonal to the normal
+  double normal_force = 0.0;      // N, along ContactGeometry::normal, >= 0 (no tension)
+  Vec3 tangential_force;          // N, orthogonal to the normal
   double normal_stiffness = 0.0;  // N/m, current tangent stiffness (servo gains, time step)
   History history;
 };

@@ -15,7 +15,8 @@
 namespace dem {
 
 using Double2 = double __attribute__((vector_size(16)));
-using Mask2 = std::int64_t __attribute__((vector_size(16)));  // a comparison's result: lane true = all bits set
+using Mask2 =
+    std::int64_t __attribute__((vector_size(16)));  // a comparison's result: lane true = all bits set
 
 /// Lane-wise |x|.
 [[gnu::always_inline]] inline Double2 abs2(Double2 x) { return x < 0.0 ? -x : x; }

@@ -20,6 +20,7 @@
 // A wall-driven sample then strains as a whole from the first step instead of from a layer next
 // to the walls that carries more than the interior while the walls move (cases/lab/README.md).
 #pragma once
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -30,33 +31,31 @@
 #include <string>
 #include <type_traits>
 #include <vector>
-
-#include <Eigen/Core>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
-#include "dem/core/contact_law.hpp"
+#include "dem/common/binary.hpp"
 #include "dem/core/box.hpp"
+#include "dem/core/contact_law.hpp"
 #include "dem/core/double2.hpp"
 #include "dem/core/neighbour.hpp"
 #include "dem/core/particles.hpp"
-#include "dem/common/binary.hpp"
 
 namespace dem {
 
 struct EngineSettings {
-  double time_step = 0.0;      // s, > 0
-  double skin = 0.0;           // m, > 0: Verlet skin (rebuild when a sphere moved skin/2)
-  double local_damping = 0.0;  // PFC local damping coefficient in [0, 1); 0.7 is PFC's default
-  int threads = 1;             // OpenMP threads, >= 1; results are bitwise-repeatable per count
-  bool affine_flow = false;    // spheres move with the walls' homogeneous strain (file comment);
-                               // beside threads, in the padding before the next double, so that
-                               // the struct's raw checkpoint bytes keep their size and layout
-  double density_scaling = 1.0;  // >= 1: masses and inertias multiplied by this factor
-                                 // (quasi-static runs: larger stable time step, same statics)
-  Vec3 gravity;                // m/s^2, body acceleration (acts on the scaled mass)
-  std::uint64_t seed = 1;      // seeds the per-contact draws of fresh_history
+  double time_step = 0.0;          // s, > 0
+  double skin = 0.0;               // m, > 0: Verlet skin (rebuild when a sphere moved skin/2)
+  double local_damping = 0.0;      // PFC local damping coefficient in [0, 1); 0.7 is PFC's default
+  int threads = 1;                 // OpenMP threads, >= 1; results are bitwise-repeatable per count
+  bool affine_flow = false;        // spheres move with the walls' homogeneous strain (file comment);
+                                   // beside threads, in the padding before the next double, so that
+                                   // the struct's raw checkpoint bytes keep their size and layout
+  double density_scaling = 1.0;    // >= 1: masses and inertias multiplied by this factor
+                                   // (quasi-static runs: larger stable time step, same statics)
+  Vec3 gravity;                    // m/s^2, body acceleration (acts on the scaled mass)
+  std::uint64_t seed = 1;          // seeds the per-contact draws of fresh_history
   double history_retention = 0.0;  // m, in [0, skin]: an open contact keeps Law::opened(history)
                                    // while its surfaces are closer than this (0: reset on opening)
 };
@@ -66,11 +65,11 @@ struct PairContact {
   std::int32_t i = 0, j = 0;       // particle indices, i < j
   double reference_overlap = 0.0;  // m, overlap cancelled at generation (0 if none)
   History history{};
-  Vec3 force;                      // N, last total force on i (j gets -force)
-  double stiffness = 0.0;          // N/m, last normal tangent stiffness (0 when open)
-  bool closed = false;             // touching at the last force evaluation
-  bool has_history = false;        // touched since its history was last reset (closed, or open
-                                   //   within the retention distance)
+  Vec3 force;                // N, last total force on i (j gets -force)
+  double stiffness = 0.0;    // N/m, last normal tangent stiffness (0 when open)
+  bool closed = false;       // touching at the last force evaluation
+  bool has_history = false;  // touched since its history was last reset (closed, or open
+                             //   within the retention distance)
 };
 
 template <class History>
@@ -78,10 +77,10 @@ struct WallContact {
   std::int32_t i = 0;              // particle index
   double reference_overlap = 0.0;  // m
   History history{};
-  Vec3 force;                      // N, last total force on the particle
-  double stiffness = 0.0;          // N/m, last normal tangent stiffness (0 when open)
-  bool closed = false;             // touching at the last force evaluation
-  bool has_history = false;        // touched since its history was last reset
+  Vec3 force;                // N, last total force on the particle
+  double stiffness = 0.0;    // N/m, last normal tangent stiffness (0 when open)
+  bool closed = false;       // touching at the last force evaluation
+  bool has_history = false;  // touched since its history was last reset
 };
 
 /// A law may give a contact its initial history when it forms, from a seeded random draw
@@ -150,8 +149,7 @@ class Engine {
 
   /// Takes ownership of the particles. Particles are reordered by linked cell for locality
   /// (their `id` keeps the input order). Computes the forces of the initial state.
-  Engine(Particles particles, Box box, Params particle_params, Params wall_params,
-         EngineSettings settings)
+  Engine(Particles particles, Box box, Params particle_params, Params wall_params, EngineSettings settings)
       : p_(std::move(particles)),
         box_(box),
         particle_params_(particle_params),
@@ -165,11 +163,12 @@ class Engine {
     if (p_.mass_scale.size() != p_.size())
       throw std::invalid_argument("particles: one mass_scale per sphere (Particles::add sets 1)");
     if (!(settings_.density_scaling >= 1.0)) throw std::invalid_argument("density_scaling must be >= 1");
-    if (!(settings_.history_retention >= 0.0)) throw std::invalid_argument("history_retention must be >= 0 m");
+    if (!(settings_.history_retention >= 0.0))
+      throw std::invalid_argument("history_retention must be >= 0 m");
     if (settings_.history_retention > settings_.skin) {
       std::ostringstream message;
-      message << "the Verlet skin (" << settings_.skin * 1e6 << " um) must be at least the history retention distance ("
-              << settings_.history_retention * 1e6
+      message << "the Verlet skin (" << settings_.skin * 1e6
+              << " um) must be at least the history retention distance (" << settings_.history_retention * 1e6
               << " um): a pair within it would drop out of the neighbour list and lose its film";
       throw std::invalid_argument(message.str());
     }
@@ -280,8 +279,9 @@ class Engine {
   /// buffers are not written (they are re-zeroed before use). load() of these bytes continues
   /// bitwise-identically to the engine that wrote them (same thread count).
   void save(common::ByteWriter& w) const {
-    static_assert(std::is_trivially_copyable_v<Params> && std::is_trivially_copyable_v<PairContact<History>> &&
-                  std::is_trivially_copyable_v<WallContact<History>> && std::is_trivially_copyable_v<EngineSettings>);
+    static_assert(
+        std::is_trivially_copyable_v<Params> && std::is_trivially_copyable_v<PairContact<History>> &&
+        std::is_trivially_copyable_v<WallContact<History>> && std::is_trivially_copyable_v<EngineSettings>);
     w.tag(checkpoint_tag);
     w.put_vector(p_.position);
     w.put_vector(p_.velocity);
@@ -335,9 +335,9 @@ class Engine {
     p.mass_scale = r.get_vector<double>();
     p.id = r.get_vector<std::int64_t>();
     const std::size_t n = p.radius.size();
-    for (std::size_t len : {p.position.size(), p.velocity.size(), p.angular_velocity.size(), p.force.size(),
-                            p.torque.size(), p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(), p.mass_scale.size(),
-                            p.id.size()})
+    for (std::size_t len :
+         {p.position.size(), p.velocity.size(), p.angular_velocity.size(), p.force.size(), p.torque.size(),
+          p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(), p.mass_scale.size(), p.id.size()})
       if (len != n) throw std::runtime_error("engine checkpoint: particle arrays of different lengths");
     e.box_ = r.get<Box>();
     e.particle_params_ = r.get<Params>();
@@ -361,7 +361,8 @@ class Engine {
     e.time_ = r.get<double>();
     e.steps_ = r.get<std::int64_t>();
     r.expect_tag(checkpoint_tag, "the end of an engine checkpoint");
-    if (e.position_at_build_.size() != n) throw std::runtime_error("engine checkpoint: Verlet reference of another size");
+    if (e.position_at_build_.size() != n)
+      throw std::runtime_error("engine checkpoint: Verlet reference of another size");
     for (const auto& c : e.contacts_)
       if (c.i < 0 || c.j < 0 || static_cast<std::size_t>(c.j) >= n || c.i >= c.j)
         throw std::runtime_error("engine checkpoint: contact with a particle index out of range");
@@ -509,7 +510,8 @@ class Engine {
   void set_mass_scale(std::span<const double> scale) {
     if (scale.size() != p_.size()) throw std::invalid_argument("set_mass_scale: one scale per sphere");
     for (double s : scale)
-      if (!(s >= 1.0) || !std::isfinite(s)) throw std::invalid_argument("set_mass_scale: a scale must be finite and >= 1");
+      if (!(s >= 1.0) || !std::isfinite(s))
+        throw std::invalid_argument("set_mass_scale: a scale must be finite and >= 1");
     for (std::size_t a = 0; a < p_.size(); ++a) {
       if (scale[a] == p_.mass_scale[a]) continue;
       const double m = p_.mass[a] * scale[a];
@@ -520,12 +522,13 @@ class Engine {
   }
 
  private:
-  // "SCSMENG4" (2: has_history, retention, the film-reset counter; 3: mass_scale; 4: affine_flow), mixed with the sizes of the
-  // settings and the contact records: a stream written by a build whose settings or law history
-  // have another layout is refused as foreign instead of being misread.
-  static constexpr std::uint64_t checkpoint_tag =
-      0x5343534d454e4734ull ^ (std::uint64_t{sizeof(EngineSettings)} << 32) ^ (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
-      (std::uint64_t{sizeof(WallContact<History>)} << 52);
+  // "SCSMENG4" (2: has_history, retention, the film-reset counter; 3: mass_scale; 4: affine_flow), mixed with
+  // the sizes of the settings and the contact records: a stream written by a build whose settings or law
+  // history have another layout is refused as foreign instead of being misread.
+  static constexpr std::uint64_t checkpoint_tag = 0x5343534d454e4734ull ^
+                                                  (std::uint64_t{sizeof(EngineSettings)} << 32) ^
+                                                  (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
+                                                  (std::uint64_t{sizeof(WallContact<History>)} << 52);
   struct FromCheckpoint {};
   explicit Engine(FromCheckpoint) {}
 
@@ -533,7 +536,8 @@ class Engine {
   void kick_and_drift() {
     const double dt = settings_.time_step;
     if (settings_.affine_flow) set_affine_flow_rates();
-    max_displacement_ = std::sqrt(settings_.affine_flow ? kick_and_drift_spheres<true>(dt) : kick_and_drift_spheres<false>(dt));
+    max_displacement_ = std::sqrt(settings_.affine_flow ? kick_and_drift_spheres<true>(dt)
+                                                        : kick_and_drift_spheres<false>(dt));
     for (int axis = 0; axis < 3; ++axis) {
       box_.lo[axis] += dt * wall_velocity_[wall_index(axis, 0)];
       box_.hi[axis] -= dt * wall_velocity_[wall_index(axis, 1)];
@@ -605,9 +609,7 @@ class Engine {
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       next[k].i = pairs[k].i;
       next[k].j = pairs[k].j;
-      while (old < contacts_.size() &&
-             PairIndex{contacts_[old].i, contacts_[old].j} < pairs[k])
-        ++old;
+      while (old < contacts_.size() && PairIndex{contacts_[old].i, contacts_[old].j} < pairs[k]) ++old;
       if (old < contacts_.size() && contacts_[old].i == pairs[k].i && contacts_[old].j == pairs[k].j)
         next[k] = contacts_[old];
     }
@@ -863,7 +865,8 @@ class Engine {
         const Double2 inverse_dist = 1.0 / dist;
         pair_geometry(*contact[m], centre_offset[m], dist[0], inverse_dist[0], geometry[m], arms[m]);
         if (m + 1 < n)
-          pair_geometry(*contact[m + 1], centre_offset[m + 1], dist[1], inverse_dist[1], geometry[m + 1], arms[m + 1]);
+          pair_geometry(*contact[m + 1], centre_offset[m + 1], dist[1], inverse_dist[1], geometry[m + 1],
+                        arms[m + 1]);
       }
       for (std::size_t m = 0; m < n; ++m) history[m] = &contact[m]->history;
       Law::evaluate_block(particle_params_, std::span(geometry.data(), n), std::span(history.data(), n),
@@ -880,7 +883,8 @@ class Engine {
   // distance the law keeps what survives an opening; beyond it (beyond_retention) the history
   // starts afresh at the next touch, and a film lost so is counted.
   template <class Contact>
-  [[gnu::always_inline]] static void release_open_contact(Contact& c, bool beyond_retention, std::int64_t& film_resets) {
+  [[gnu::always_inline]] static void release_open_contact(Contact& c, bool beyond_retention,
+                                                          std::int64_t& film_resets) {
     if (beyond_retention) {
       film_resets += carries_film<Law>(c.history);
       c.history = History{};
@@ -904,7 +908,8 @@ class Engine {
   // Whether a pair contact touches, with the centre-to-centre vector d (m) and its square (m^2).
   // When it is open, the history is kept, opened or reset as the retention distance says, and the
   // contact carries no force.
-  [[gnu::always_inline]] bool pair_touches(PairContact<History>& c, Vec3& d, double& dist2, PairTally& tally) {
+  [[gnu::always_inline]] bool pair_touches(PairContact<History>& c, Vec3& d, double& dist2,
+                                           PairTally& tally) {
     d = p_.position[c.i] - p_.position[c.j];
     const double reach = p_.radius[c.i] + p_.radius[c.j] - c.reference_overlap;
     dist2 = norm2(d);
@@ -919,8 +924,8 @@ class Engine {
 
   // A touching pair contact's geometry, from pair_touches' d, its length dist = sqrt(dist2) (m) and
   // 1 / dist.
-  [[gnu::always_inline]] void pair_geometry(PairContact<History>& c, const Vec3& d, double dist, double inverse_dist,
-                                            ContactGeometry& g, LeverArms& arms) {
+  [[gnu::always_inline]] void pair_geometry(PairContact<History>& c, const Vec3& d, double dist,
+                                            double inverse_dist, ContactGeometry& g, LeverArms& arms) {
     const std::int32_t i = c.i, j = c.j;
     const double ri = p_.radius[i], rj = p_.radius[j];
     if (!c.has_history) {
@@ -946,14 +951,15 @@ class Engine {
     g.radius_j = rj;
     // A division the SSCM law does not need: in the one-contact loop the inlined law lets the
     // compiler drop it, in the block loop it would be stored (B1-SSCM: 1.06x without it).
-    if constexpr (reads_effective_mass<Law>) g.effective_mass = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+    if constexpr (reads_effective_mass<Law>)
+      g.effective_mass = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
     g.dt = settings_.time_step;
   }
 
   // The law's result into the contact, the forces and torques on both particles, and the tallies.
-  [[gnu::always_inline]] static void apply_pair_result(PairContact<History>& c, const Vec3& normal, const LeverArms& arms,
-                                                       const ContactResult<History>& r, Vec3* f, Vec3* tq,
-                                                       PairTally& tally) {
+  [[gnu::always_inline]] static void apply_pair_result(PairContact<History>& c, const Vec3& normal,
+                                                       const LeverArms& arms, const ContactResult<History>& r,
+                                                       Vec3* f, Vec3* tq, PairTally& tally) {
     const std::int32_t i = c.i, j = c.j;
     c.history = r.history;
     Vec3 force = r.normal_force * normal + r.tangential_force;  // not const: see pair_geometry
@@ -989,8 +995,9 @@ class Engine {
       const Vec3 wall_v = wall_velocity_[w] * n;  // inward speed along the inward normal
       double wall_force = 0.0, wall_k = 0.0;
       auto& list = wall_contacts_[w];
-      auto first = std::lower_bound(list.begin(), list.end(), a0,
-                                    [](const WallContact<History>& c, std::size_t a) { return static_cast<std::size_t>(c.i) < a; });
+      auto first = std::lower_bound(
+          list.begin(), list.end(), a0,
+          [](const WallContact<History>& c, std::size_t a) { return static_cast<std::size_t>(c.i) < a; });
       for (auto it = first; it != list.end() && static_cast<std::size_t>(it->i) < a1; ++it) {
         WallContact<History>& c = *it;
         const std::int32_t a = c.i;

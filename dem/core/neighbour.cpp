@@ -51,9 +51,8 @@ struct Grid {
 
 }  // namespace
 
-std::vector<PairIndex> build_pair_list(const std::vector<Vec3>& position,
-                                       const std::vector<double>& radius, const Box& box,
-                                       double skin, int threads) {
+std::vector<PairIndex> build_pair_list(const std::vector<Vec3>& position, const std::vector<double>& radius,
+                                       const Box& box, double skin, int threads) {
   const std::size_t np = position.size();
   if (np < 2) return {};
   const double r_max = *std::max_element(radius.begin(), radius.end());
@@ -119,8 +118,8 @@ std::vector<PairIndex> build_pair_list(const std::vector<Vec3>& position,
   return pairs;
 }
 
-std::vector<PairIndex> brute_force_pairs(const std::vector<Vec3>& position,
-                                         const std::vector<double>& radius, double skin) {
+std::vector<PairIndex> brute_force_pairs(const std::vector<Vec3>& position, const std::vector<double>& radius,
+                                         double skin) {
   std::vector<PairIndex> pairs;
   for (std::size_t a = 0; a < position.size(); ++a)
     for (std::size_t b = a + 1; b < position.size(); ++b) {
@@ -132,8 +131,8 @@ std::vector<PairIndex> brute_force_pairs(const std::vector<Vec3>& position,
 }
 
 std::vector<std::int32_t> wall_candidates(const std::vector<Vec3>& position,
-                                          const std::vector<double>& radius, const Box& box,
-                                          int axis, int side, double skin) {
+                                          const std::vector<double>& radius, const Box& box, int axis,
+                                          int side, double skin) {
   std::vector<std::int32_t> out;
   for (std::size_t a = 0; a < position.size(); ++a) {
     const double gap = side == 0 ? position[a][axis] - box.lo[axis] : box.hi[axis] - position[a][axis];
@@ -142,8 +141,7 @@ std::vector<std::int32_t> wall_candidates(const std::vector<Vec3>& position,
   return out;
 }
 
-std::vector<std::size_t> spatial_order(const std::vector<Vec3>& position, const Box& box,
-                                       double cell) {
+std::vector<std::size_t> spatial_order(const std::vector<Vec3>& position, const Box& box, double cell) {
   Grid grid(position, box, cell);
   std::vector<std::size_t> key(position.size()), order(position.size());
   for (std::size_t a = 0; a < position.size(); ++a) {
@@ -151,8 +149,7 @@ std::vector<std::size_t> spatial_order(const std::vector<Vec3>& position, const 
     key[a] = grid.index(grid.coord(x.x, 0), grid.coord(x.y, 1), grid.coord(x.z, 2));
   }
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
   return order;
 }
 

@@ -24,7 +24,8 @@ Particles read_text_packing(const std::filesystem::path& file, double density) {
     Vec3 x;
     double r = 0.0;
     if (!(s >> x.x >> x.y >> x.z >> r))
-      throw std::runtime_error(file.string() + ":" + std::to_string(k + 2) + ": expected 'x y z r' in metres");
+      throw std::runtime_error(file.string() + ":" + std::to_string(k + 2) +
+                               ": expected 'x y z r' in metres");
     if (!(r > 0.0))
       throw std::runtime_error(file.string() + ":" + std::to_string(k + 2) + ": radius must be > 0 m; got " +
                                std::to_string(r));

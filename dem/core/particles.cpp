@@ -17,8 +17,17 @@ void keep(std::vector<T>& v, const std::vector<char>& removed) {
 }
 template <class F>
 void for_each_field(Particles& p, F&& f) {
-  f(p.position); f(p.velocity); f(p.angular_velocity); f(p.force); f(p.torque);
-  f(p.radius); f(p.mass); f(p.inv_mass); f(p.inv_inertia); f(p.mass_scale); f(p.id);
+  f(p.position);
+  f(p.velocity);
+  f(p.angular_velocity);
+  f(p.force);
+  f(p.torque);
+  f(p.radius);
+  f(p.mass);
+  f(p.inv_mass);
+  f(p.inv_inertia);
+  f(p.mass_scale);
+  f(p.id);
 }
 }  // namespace
 

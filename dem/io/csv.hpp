@@ -30,14 +30,14 @@ void write_csv(const std::filesystem::path& path, const Series& series,
 // (a quoted field may hold commas; "" is a literal quote). `line` is the 1-based line number
 // in the file, for messages.
 struct CsvTable {
-    std::vector<std::string> header;
-    struct Row {
-        int line;
-        std::vector<std::string> fields;
-    };
-    std::vector<Row> rows;
-    // Index of column `name`, or -1.
-    [[nodiscard]] int column(std::string_view name) const;
+  std::vector<std::string> header;
+  struct Row {
+    int line;
+    std::vector<std::string> fields;
+  };
+  std::vector<Row> rows;
+  // Index of column `name`, or -1.
+  [[nodiscard]] int column(std::string_view name) const;
 };
 // Reads `path`; throws std::runtime_error "<path>: line L: ..." for an unreadable file, an
 // unterminated quote or a row with the wrong number of fields.

@@ -36,37 +36,35 @@ namespace dem::io {
 // Move-only; an empty handle holds H5I_INVALID_HID.
 template <herr_t (*Close)(hid_t)>
 class H5Handle {
-public:
-    H5Handle() noexcept = default;
-    explicit H5Handle(hid_t id) noexcept : id_(id) {}
-    H5Handle(H5Handle&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)) {}
-    H5Handle& operator=(H5Handle&& other) noexcept
-    {
-        if (this != &other) {
-            reset();
-            id_ = std::exchange(other.id_, H5I_INVALID_HID);
-        }
-        return *this;
+ public:
+  H5Handle() noexcept = default;
+  explicit H5Handle(hid_t id) noexcept : id_(id) {}
+  H5Handle(H5Handle&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)) {}
+  H5Handle& operator=(H5Handle&& other) noexcept {
+    if (this != &other) {
+      reset();
+      id_ = std::exchange(other.id_, H5I_INVALID_HID);
     }
-    H5Handle(const H5Handle&) = delete;
-    H5Handle& operator=(const H5Handle&) = delete;
-    ~H5Handle() { reset(); }
+    return *this;
+  }
+  H5Handle(const H5Handle&) = delete;
+  H5Handle& operator=(const H5Handle&) = delete;
+  ~H5Handle() { reset(); }
 
-    [[nodiscard]] hid_t get() const noexcept { return id_; }
-    [[nodiscard]] bool valid() const noexcept { return id_ >= 0; }
-    // Gives up ownership without closing.
-    hid_t release() noexcept { return std::exchange(id_, H5I_INVALID_HID); }
-    // Closes the identifier now; a failure to close is ignored (destructor path).
-    void reset() noexcept
-    {
-        if (id_ >= 0) {
-            Close(id_);
-        }
-        id_ = H5I_INVALID_HID;
+  [[nodiscard]] hid_t get() const noexcept { return id_; }
+  [[nodiscard]] bool valid() const noexcept { return id_ >= 0; }
+  // Gives up ownership without closing.
+  hid_t release() noexcept { return std::exchange(id_, H5I_INVALID_HID); }
+  // Closes the identifier now; a failure to close is ignored (destructor path).
+  void reset() noexcept {
+    if (id_ >= 0) {
+      Close(id_);
     }
+    id_ = H5I_INVALID_HID;
+  }
 
-private:
-    hid_t id_ = H5I_INVALID_HID;
+ private:
+  hid_t id_ = H5I_INVALID_HID;
 };
 
 using H5FileHandle = H5Handle<H5Fclose>;
@@ -84,94 +82,91 @@ using H5ObjectHandle = H5Handle<H5Oclose>;  // a group or dataset opened with H5
 // Writing a dataset or attribute that already exists replaces it (the space of a
 // replaced dataset is not reclaimed, as usual with HDF5).
 class H5File {
-public:
-    // Creates `path`, truncating an existing file; missing parent directories are created.
-    explicit H5File(const std::filesystem::path& path);
-    // Opens an existing file read-only / read-write.
-    static H5File open_read(const std::filesystem::path& path);
-    static H5File open_read_write(const std::filesystem::path& path);
+ public:
+  // Creates `path`, truncating an existing file; missing parent directories are created.
+  explicit H5File(const std::filesystem::path& path);
+  // Opens an existing file read-only / read-write.
+  static H5File open_read(const std::filesystem::path& path);
+  static H5File open_read_write(const std::filesystem::path& path);
 
-    H5File(H5File&&) noexcept = default;
-    H5File& operator=(H5File&&) noexcept = default;
-    ~H5File() = default;  // closes without reporting errors; call close() to see them
+  H5File(H5File&&) noexcept = default;
+  H5File& operator=(H5File&&) noexcept = default;
+  ~H5File() = default;  // closes without reporting errors; call close() to see them
 
-    [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
+  [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
 
-    // Flushes and closes the file, throwing std::runtime_error if HDF5 reports a
-    // failure. Any later call on this object throws.
-    void close();
+  // Flushes and closes the file, throwing std::runtime_error if HDF5 reports a
+  // failure. Any later call on this object throws.
+  void close();
 
-    // True if every component of `object_path` exists (the root always does).
-    [[nodiscard]] bool exists(std::string_view object_path) const;
+  // True if every component of `object_path` exists (the root always does).
+  [[nodiscard]] bool exists(std::string_view object_path) const;
 
-    // Scalar attribute `name` on the object at `object_path`: an existing group or
-    // dataset, else a group created with its missing parents.
-    void write_attribute(std::string_view object_path, std::string_view name, std::string_view value);
-    void write_attribute(std::string_view object_path, std::string_view name, double value);
-    void write_attribute(std::string_view object_path, std::string_view name, std::int64_t value);
-    // Other integer types (int, std::size_t, ...) are stored as int64; throws
-    // std::out_of_range for an unsigned value above INT64_MAX.
-    template <std::integral Integer>
-        requires(!std::same_as<Integer, bool> && !std::same_as<Integer, std::int64_t>)
-    void write_attribute(std::string_view object_path, std::string_view name, Integer value)
-    {
-        if constexpr (std::is_unsigned_v<Integer>) {
-            if (value > static_cast<std::make_unsigned_t<std::int64_t>>(
-                            std::numeric_limits<std::int64_t>::max())) {
-                throw std::out_of_range("H5File: attribute '" + std::string(name) +
-                                        "' does not fit in int64");
-            }
-        }
-        write_attribute(object_path, name, static_cast<std::int64_t>(value));
+  // Scalar attribute `name` on the object at `object_path`: an existing group or
+  // dataset, else a group created with its missing parents.
+  void write_attribute(std::string_view object_path, std::string_view name, std::string_view value);
+  void write_attribute(std::string_view object_path, std::string_view name, double value);
+  void write_attribute(std::string_view object_path, std::string_view name, std::int64_t value);
+  // Other integer types (int, std::size_t, ...) are stored as int64; throws
+  // std::out_of_range for an unsigned value above INT64_MAX.
+  template <std::integral Integer>
+  requires(!std::same_as<Integer, bool> &&
+           !std::same_as<Integer, std::int64_t>) void write_attribute(std::string_view object_path,
+                                                                      std::string_view name, Integer value) {
+    if constexpr (std::is_unsigned_v<Integer>) {
+      if (value > static_cast<std::make_unsigned_t<std::int64_t>>(std::numeric_limits<std::int64_t>::max())) {
+        throw std::out_of_range("H5File: attribute '" + std::string(name) + "' does not fit in int64");
+      }
     }
+    write_attribute(object_path, name, static_cast<std::int64_t>(value));
+  }
 
-    // One 1-D double dataset per column, named after the column, each with the
-    // attribute "unit" = series.units[c]. The group is created on demand.
-    void write_series(std::string_view group_path, const Series& series);
+  // One 1-D double dataset per column, named after the column, each with the
+  // attribute "unit" = series.units[c]. The group is created on demand.
+  void write_series(std::string_view group_path, const Series& series);
 
-    // Dataset `name` in `group_path` of shape `dims` (row-major; empty dims = 1-D of
-    // data.size()), with the attribute "unit" (may be empty for plain counts).
-    // Throws std::invalid_argument if the product of dims differs from data.size().
-    void write_array(std::string_view group_path, std::string_view name, std::span<const double> data,
-                     std::vector<std::size_t> dims, std::string_view unit);
-    void write_array(std::string_view group_path, std::string_view name,
-                     std::span<const std::int64_t> data, std::vector<std::size_t> dims,
+  // Dataset `name` in `group_path` of shape `dims` (row-major; empty dims = 1-D of
+  // data.size()), with the attribute "unit" (may be empty for plain counts).
+  // Throws std::invalid_argument if the product of dims differs from data.size().
+  void write_array(std::string_view group_path, std::string_view name, std::span<const double> data,
+                   std::vector<std::size_t> dims, std::string_view unit);
+  void write_array(std::string_view group_path, std::string_view name, std::span<const std::int64_t> data,
+                   std::vector<std::size_t> dims, std::string_view unit);
+
+  // Raw bytes (checkpoints) as a 1-D uint8 dataset.
+  void write_bytes(std::string_view group_path, std::string_view name, std::span<const std::byte> data);
+
+  // Readers (tests, post-processing). Whole dataset, flattened row-major, converted
+  // to the requested type by HDF5.
+  [[nodiscard]] std::vector<double> read_doubles(std::string_view dataset_path) const;
+  [[nodiscard]] std::vector<std::int64_t> read_int64s(std::string_view dataset_path) const;
+  [[nodiscard]] std::vector<std::byte> read_bytes(std::string_view dataset_path) const;
+  [[nodiscard]] std::vector<std::size_t> read_dims(std::string_view dataset_path) const;
+  [[nodiscard]] std::string read_string_attribute(std::string_view object_path, std::string_view name) const;
+  [[nodiscard]] double read_double_attribute(std::string_view object_path, std::string_view name) const;
+  [[nodiscard]] std::int64_t read_int64_attribute(std::string_view object_path, std::string_view name) const;
+
+ private:
+  H5File(std::filesystem::path path, H5FileHandle file) : path_(std::move(path)), file_(std::move(file)) {}
+
+  // Opens the group at `group_path`, creating it and its missing parents.
+  H5GroupHandle require_group(std::string_view group_path);
+  // Opens the object at `object_path` if it exists, else creates it as a group.
+  H5ObjectHandle open_or_create_object(std::string_view object_path);
+  // Opens an existing attribute for reading.
+  H5AttributeHandle open_attribute(std::string_view object_path, std::string_view name) const;
+  // Replaces attribute `name` of `object` with a scalar of `file_type`, written from
+  // `buffer` as `memory_type`.
+  void write_scalar_attribute(hid_t object, std::string_view object_path, std::string_view name,
+                              hid_t file_type, hid_t memory_type, const void* buffer);
+  void write_dataset(std::string_view group_path, std::string_view name, hid_t file_type, hid_t memory_type,
+                     const void* data, std::size_t count, std::vector<std::size_t> dims,
                      std::string_view unit);
+  template <typename Value>
+  std::vector<Value> read_dataset(std::string_view dataset_path, hid_t memory_type) const;
 
-    // Raw bytes (checkpoints) as a 1-D uint8 dataset.
-    void write_bytes(std::string_view group_path, std::string_view name, std::span<const std::byte> data);
-
-    // Readers (tests, post-processing). Whole dataset, flattened row-major, converted
-    // to the requested type by HDF5.
-    [[nodiscard]] std::vector<double> read_doubles(std::string_view dataset_path) const;
-    [[nodiscard]] std::vector<std::int64_t> read_int64s(std::string_view dataset_path) const;
-    [[nodiscard]] std::vector<std::byte> read_bytes(std::string_view dataset_path) const;
-    [[nodiscard]] std::vector<std::size_t> read_dims(std::string_view dataset_path) const;
-    [[nodiscard]] std::string read_string_attribute(std::string_view object_path, std::string_view name) const;
-    [[nodiscard]] double read_double_attribute(std::string_view object_path, std::string_view name) const;
-    [[nodiscard]] std::int64_t read_int64_attribute(std::string_view object_path, std::string_view name) const;
-
-private:
-    H5File(std::filesystem::path path, H5FileHandle file) : path_(std::move(path)), file_(std::move(file)) {}
-
-    // Opens the group at `group_path`, creating it and its missing parents.
-    H5GroupHandle require_group(std::string_view group_path);
-    // Opens the object at `object_path` if it exists, else creates it as a group.
-    H5ObjectHandle open_or_create_object(std::string_view object_path);
-    // Opens an existing attribute for reading.
-    H5AttributeHandle open_attribute(std::string_view object_path, std::string_view name) const;
-    // Replaces attribute `name` of `object` with a scalar of `file_type`, written from
-    // `buffer` as `memory_type`.
-    void write_scalar_attribute(hid_t object, std::string_view object_path, std::string_view name,
-                                hid_t file_type, hid_t memory_type, const void* buffer);
-    void write_dataset(std::string_view group_path, std::string_view name, hid_t file_type,
-                       hid_t memory_type, const void* data, std::size_t count,
-                       std::vector<std::size_t> dims, std::string_view unit);
-    template <typename Value>
-    std::vector<Value> read_dataset(std::string_view dataset_path, hid_t memory_type) const;
-
-    std::filesystem::path path_;
-    H5FileHandle file_;
+  std::filesystem::path path_;
+  H5FileHandle file_;
 };
 
 }  // namespace dem::io

@@ -27,12 +27,12 @@ namespace dem::io {
 // The state of every particle at one instant, as structure-of-arrays. All vectors
 // have one entry per particle, in the same order.
 struct ParticleSnapshot {
-    double time_s = 0.0;                  // simulated time, s
-    std::vector<std::int64_t> id;         // stable particle id
-    std::vector<double> x, y, z;          // centre position, m
-    std::vector<double> radius;           // m
-    std::vector<double> vx, vy, vz;       // velocity, m/s
-    std::vector<double> force_magnitude;  // magnitude of the summed contact force, N
+  double time_s = 0.0;                  // simulated time, s
+  std::vector<std::int64_t> id;         // stable particle id
+  std::vector<double> x, y, z;          // centre position, m
+  std::vector<double> radius;           // m
+  std::vector<double> vx, vy, vz;       // velocity, m/s
+  std::vector<double> force_magnitude;  // magnitude of the summed contact force, N
 };
 
 // Writes ParticleSnapshots to `h5_path` and keeps the XDMF sidecar in step.
@@ -42,33 +42,33 @@ struct ParticleSnapshot {
 // be moved together. Snapshots with no particle are stored in HDF5 but left out of
 // the sidecar (an empty grid is not valid XDMF).
 class SnapshotWriter {
-public:
-    // Creates (truncates) `h5_path`, creating parent directories, and removes a stale
-    // sidecar. Throws std::runtime_error on an HDF5 or file-system failure.
-    explicit SnapshotWriter(std::filesystem::path h5_path);
+ public:
+  // Creates (truncates) `h5_path`, creating parent directories, and removes a stale
+  // sidecar. Throws std::runtime_error on an HDF5 or file-system failure.
+  explicit SnapshotWriter(std::filesystem::path h5_path);
 
-    // Stores `snapshot` as the next /snapshots/NNNNNN group and rewrites the sidecar.
-    // Throws std::invalid_argument if the vectors differ in length or time_s is not
-    // finite, std::runtime_error on an I/O failure.
-    void append(const ParticleSnapshot& snapshot);
+  // Stores `snapshot` as the next /snapshots/NNNNNN group and rewrites the sidecar.
+  // Throws std::invalid_argument if the vectors differ in length or time_s is not
+  // finite, std::runtime_error on an I/O failure.
+  void append(const ParticleSnapshot& snapshot);
 
-    [[nodiscard]] std::size_t snapshot_count() const noexcept { return snapshots_.size(); }
-    [[nodiscard]] const std::filesystem::path& h5_path() const noexcept { return h5_path_; }
-    [[nodiscard]] const std::filesystem::path& xdmf_path() const noexcept { return xdmf_path_; }
+  [[nodiscard]] std::size_t snapshot_count() const noexcept { return snapshots_.size(); }
+  [[nodiscard]] const std::filesystem::path& h5_path() const noexcept { return h5_path_; }
+  [[nodiscard]] const std::filesystem::path& xdmf_path() const noexcept { return xdmf_path_; }
 
-private:
-    struct SnapshotEntry {
-        std::string group_name;  // "NNNNNN"
-        double time_s;
-        std::size_t particle_count;
-    };
+ private:
+  struct SnapshotEntry {
+    std::string group_name;  // "NNNNNN"
+    double time_s;
+    std::size_t particle_count;
+  };
 
-    void write_xdmf() const;
+  void write_xdmf() const;
 
-    std::filesystem::path h5_path_;
-    std::filesystem::path xdmf_path_;
-    std::vector<SnapshotEntry> snapshots_;
-    std::size_t vertex_index_count_ = 0;  // length of /xdmf/vertex_index
+  std::filesystem::path h5_path_;
+  std::filesystem::path xdmf_path_;
+  std::vector<SnapshotEntry> snapshots_;
+  std::size_t vertex_index_count_ = 0;  // length of /xdmf/vertex_index
 };
 
 }  // namespace dem::io

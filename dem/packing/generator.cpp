@@ -26,7 +26,8 @@ std::vector<double> draw_radii(const PackingSpec& s, double* scale_factor) {
   std::mt19937_64 rng(s.seed);
   std::vector<double> r(n);
   for (std::size_t k = 0; k < n; ++k)
-    r[k] = 0.5 * (s.d_min + (s.d_max - s.d_min) * (static_cast<double>(k) + uniform01(rng)) / static_cast<double>(n));
+    r[k] = 0.5 * (s.d_min +
+                  (s.d_max - s.d_min) * (static_cast<double>(k) + uniform01(rng)) / static_cast<double>(n));
   for (std::size_t k = n; k > 1; --k) std::swap(r[k - 1], r[rng() % k]);  // Fisher-Yates
   double v = 0.0;
   for (double x : r) v += 4.0 / 3.0 * pi * x * x * x;

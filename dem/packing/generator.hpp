@@ -4,13 +4,13 @@
 // spread evenly, then every overlap present is cancelled by a per-pair reference gap so the
 // sample starts force-free. Deterministic for a seed.
 #pragma once
-#include "dem/packing/parameters.hpp"
 #include <array>
 #include <cstdint>
 #include <functional>
 
 #include "dem/contact/linear.hpp"
 #include "dem/core/engine.hpp"
+#include "dem/packing/parameters.hpp"
 
 namespace dem::packing {
 
@@ -19,12 +19,12 @@ namespace dem::packing {
 inline constexpr std::array<double, 3> kPaperBoxM{2.5e-3, 2.5e-3, 6.25e-3};
 
 struct PackingSpec {
-  double porosity = 0.2;                 // fraction, (0, 0.476)
-  double d_min = 110e-6, d_max = 300e-6; // m, 0 < d_min <= d_max
+  double porosity = 0.2;                   // fraction, (0, 0.476)
+  double d_min = 110e-6, d_max = 300e-6;   // m, 0 < d_min <= d_max
   std::array<double, 3> box = kPaperBoxM;  // m
   std::uint64_t seed = 1;
   double density = parameter::kQuartzDensityKgM3;  // kg/m^3
-  double relax_tolerance = 1e-2;         // unbalanced-force ratio that ends the relaxation
+  double relax_tolerance = 1e-2;                   // unbalanced-force ratio that ends the relaxation
   std::int64_t relax_max_steps = 30000;
 };
 
@@ -38,17 +38,17 @@ double expected_count(const PackingSpec& s);
 std::vector<double> draw_radii(const PackingSpec& s, double* scale_factor = nullptr);
 
 struct Packing {
-  Particles particles;              // positions after relaxation
+  Particles particles;  // positions after relaxation
   Box box;
-  std::vector<PairIndex> pairs;     // pairs that overlap at generation (i < j, engine order)
-  std::vector<double> pair_overlap; // m, their overlaps = reference gaps
+  std::vector<PairIndex> pairs;             // pairs that overlap at generation (i < j, engine order)
+  std::vector<double> pair_overlap;         // m, their overlaps = reference gaps
   std::vector<std::int32_t> wall_particle;  // sphere-wall overlaps at generation
   std::vector<int> wall_id;
   std::vector<double> wall_overlap;  // m
   std::int64_t relax_steps = 0;
   double relax_unbalanced_ratio = 0.0;
   bool relax_converged = false;
-  double scale_factor = 1.0;         // radius scaling applied to hit the porosity exactly
+  double scale_factor = 1.0;  // radius scaling applied to hit the porosity exactly
 };
 
 /// Generates the packing. Progress (stage "relax") is reported through the callback

@@ -49,7 +49,8 @@ SampleStats sample_stats(const Packing& pk) {
     e.set_reference_overlaps();
     for (const auto& c : e.contacts()) s.max_contact_force_N = std::max(s.max_contact_force_N, norm(c.force));
     for (int w = 0; w < 6; ++w)
-      for (const auto& c : e.wall_contacts(w)) s.max_contact_force_N = std::max(s.max_contact_force_N, norm(c.force));
+      for (const auto& c : e.wall_contacts(w))
+        s.max_contact_force_N = std::max(s.max_contact_force_N, norm(c.force));
   }
   return s;
 }

@@ -5,8 +5,8 @@
 #pragma once
 #include <cstdint>
 
-#include "dem/packing/sample_spec.hpp"
 #include "dem/packing/generator.hpp"
+#include "dem/packing/sample_spec.hpp"
 
 namespace dem::packing {
 
@@ -14,15 +14,15 @@ PackingSpec packing_spec(const SampleSpec& spec);
 
 struct SampleStats {
   std::int64_t particles = 0;
-  std::int64_t contacts = 0;          // particle pairs overlapping at generation
-  std::int64_t wall_contacts = 0;     // sphere-wall overlaps at generation
-  double coordination = 0.0;          // 2 contacts / particles
+  std::int64_t contacts = 0;             // particle pairs overlapping at generation
+  std::int64_t wall_contacts = 0;        // sphere-wall overlaps at generation
+  double coordination = 0.0;             // 2 contacts / particles
   double coordination_with_walls = 0.0;  // (2 contacts + wall contacts) / particles
-  double porosity = 0.0;              // 1 - sum V_sphere / V_box
-  double mean_overlap_rel = 0.0;      // mean pair overlap / (r_i + r_j)
+  double porosity = 0.0;                 // 1 - sum V_sphere / V_box
+  double mean_overlap_rel = 0.0;         // mean pair overlap / (r_i + r_j)
   double max_overlap_rel = 0.0;
   double d_min_m = 0.0, d_max_m = 0.0;
-  double max_contact_force_N = 0.0;   // after the reference gaps cancel the overlaps
+  double max_contact_force_N = 0.0;  // after the reference gaps cancel the overlaps
 };
 
 /// Statistics of a generated packing; the force check builds a linear-spring engine on it,

@@ -34,10 +34,12 @@ std::filesystem::path consolidation_file(const std::filesystem::path& directory,
 
 /// The saved RVE state of `key` in `file`; nullopt when there is none, or the file holds another
 /// key or is damaged (a cache is never trusted further than its key).
-std::optional<std::vector<std::byte>> load_consolidated(const std::filesystem::path& file, const std::string& key);
+std::optional<std::vector<std::byte>> load_consolidated(const std::filesystem::path& file,
+                                                        const std::string& key);
 
 /// Writes `state` under `key` to `file`, atomically (a temporary file renamed into place). Throws
 /// std::runtime_error when it cannot be written.
-void store_consolidated(const std::filesystem::path& file, const std::string& key, std::span<const std::byte> state);
+void store_consolidated(const std::filesystem::path& file, const std::string& key,
+                        std::span<const std::byte> state);
 
 }  // namespace dem::rve

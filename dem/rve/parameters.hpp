@@ -46,7 +46,10 @@ inline constexpr Parameter density_scaling{"density_scaling", "1", 100.0, kAtLea
 /// reason the factor used is at most 1 / time_step_safety^2, so that the step stays within the
 /// lightest grain's own bound (no scaling at time_step_safety = 1; at the default 0.35 the bound is
 /// 8.2). Ignored with a fixed time step (time_step_s).
-inline constexpr Parameter mass_scaling_max{"mass_scaling_max", "1", 1.3, {1.0, 4.0, false, false},
+inline constexpr Parameter mass_scaling_max{"mass_scaling_max",
+                                            "1",
+                                            1.3,
+                                            {1.0, 4.0, false, false},
                                             "largest per-grain mass multiplier for a longer time step"};
 /// PFC local damping; 1 would cancel every unbalanced force along the motion, and nothing could move.
 inline constexpr Parameter local_damping{
@@ -66,7 +69,10 @@ inline constexpr Parameter max_inertial_number{"max_inertial_number", "1", 3e-4,
 /// uniaxial depletion) to that whole mean stress, uncapped: the walls then run at
 /// strain_rate_per_s, and the inertial number goes unchecked, up to the first measured state
 /// (default_auto_rate_stress_floor, run_spec.hpp).
-inline constexpr Parameter auto_rate_stress_floor_MPa{"auto_rate_stress_floor_MPa", "MPa", 0.5, {0.0, 1000.0, true, true},
+inline constexpr Parameter auto_rate_stress_floor_MPa{"auto_rate_stress_floor_MPa",
+                                                      "MPa",
+                                                      0.5,
+                                                      {0.0, 1000.0, true, true},
                                                       "mean stress the wall-speed rule assumes below it"};
 /// Mean |net force| / mean |contact force|.
 inline constexpr Parameter equilibrium_unbalanced_ratio{"equilibrium_unbalanced_ratio", "1", 1e-3, kTolerance,

@@ -1,9 +1,10 @@
 #include "dem/rve/protocol.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <fmt/core.h>
 
 namespace dem::rve {
 namespace {
@@ -57,7 +58,9 @@ void hydrostatic_cycles(Runner& r, const Protocol& p) {
   for (double peak : p.peaks) {
     if (!r.drive(hydrostatic(peak), fmt::format("load to {:g} MPa", peak * 1e-6))) break;
     const double at_peak = r.rve.state().volumetric_strain - reference;
-    if (!r.drive(hydrostatic(p.unload_to), fmt::format("unload from {:g} MPa to {:g} MPa", peak * 1e-6, p.unload_to * 1e-6))) break;
+    if (!r.drive(hydrostatic(p.unload_to),
+                 fmt::format("unload from {:g} MPa to {:g} MPa", peak * 1e-6, p.unload_to * 1e-6)))
+      break;
     const double after = r.rve.state().volumetric_strain - reference;
     peak_strain.push_back(at_peak);
     permanent.push_back(after);
@@ -115,7 +118,8 @@ void triaxial(Runner& r, const Protocol& p) {
                 return end || reached;
               });
       if (!r.ok || peak.past_peak || !reached || r.rve.state().strain[2] >= strain_end) break;
-      r.drive(loading(start.strain[2]), fmt::format("cycle {} unloading to q = {:g} MPa", cycle, p.cycle_unload_to * 1e-6),
+      r.drive(loading(start.strain[2]),
+              fmt::format("cycle {} unloading to q = {:g} MPa", cycle, p.cycle_unload_to * 1e-6),
               [&](const RveState& s) { return s.differential_stress <= p.cycle_unload_to; });
       next += p.cycle_increment;
     }
@@ -133,9 +137,10 @@ void triaxial(Runner& r, const Protocol& p) {
   if (peak.past_peak) out.peak = TriaxialResult::Peak{peak.q_max * 1e-6, peak.strain_at_max};
   if (r.out.status == Status::breakdown) {
     const double initial = static_cast<double>(r.rve.initial_grains());
-    out.breakdown = TriaxialResult::Breakdown{end.differential_stress * 1e-6, end.strain[2] - start.strain[2],
-                                              static_cast<double>(r.rve.initial_grains() - end.grains) / initial,
-                                              r.rve.run_case().numerics.breakdown_removed_fraction};
+    out.breakdown =
+        TriaxialResult::Breakdown{end.differential_stress * 1e-6, end.strain[2] - start.strain[2],
+                                  static_cast<double>(r.rve.initial_grains() - end.grains) / initial,
+                                  r.rve.run_case().numerics.breakdown_removed_fraction};
   }
   r.out.results = std::move(out);
 }
@@ -202,11 +207,14 @@ std::optional<ConsolidationStage> consolidation_stage(const Protocol& p) {
     case ProtocolType::hydrostatic_cycles:
       return ConsolidationStage{hydrostatic(p.start), fmt::format("consolidate to {:g} MPa", p.start * 1e-6)};
     case ProtocolType::triaxial:
-      return ConsolidationStage{hydrostatic(p.confining), fmt::format("consolidate to {:g} MPa", p.confining * 1e-6)};
+      return ConsolidationStage{hydrostatic(p.confining),
+                                fmt::format("consolidate to {:g} MPa", p.confining * 1e-6)};
     case ProtocolType::uniaxial_depletion:
-      return ConsolidationStage{in_situ_stage(p), fmt::format("consolidate to sigma1' = {:g}, sigma3' = {:g} MPa",
-                                                              p.initial_axial * 1e-6, p.initial_lateral * 1e-6)};
-    case ProtocolType::targets: return std::nullopt;
+      return ConsolidationStage{in_situ_stage(p),
+                                fmt::format("consolidate to sigma1' = {:g}, sigma3' = {:g} MPa",
+                                            p.initial_axial * 1e-6, p.initial_lateral * 1e-6)};
+    case ProtocolType::targets:
+      return std::nullopt;
   }
   return std::nullopt;
 }
@@ -217,10 +225,18 @@ ProtocolResult run_protocol(Rve& rve, const ConsolidationHooks& hooks) {
   Runner r{rve, hooks, {}};
   const Protocol& p = rve.run_case().protocol;
   switch (p.type) {
-    case ProtocolType::hydrostatic_cycles: hydrostatic_cycles(r, p); break;
-    case ProtocolType::triaxial: triaxial(r, p); break;
-    case ProtocolType::uniaxial_depletion: uniaxial_depletion(r, p); break;
-    case ProtocolType::targets: targets(r, p); break;
+    case ProtocolType::hydrostatic_cycles:
+      hydrostatic_cycles(r, p);
+      break;
+    case ProtocolType::triaxial:
+      triaxial(r, p);
+      break;
+    case ProtocolType::uniaxial_depletion:
+      uniaxial_depletion(r, p);
+      break;
+    case ProtocolType::targets:
+      targets(r, p);
+      break;
   }
   r.out.broken_grains = static_cast<std::int64_t>(rve.failed_grains().size());
   return std::move(r.out);

@@ -10,23 +10,27 @@
 #include <string>
 #include <vector>
 
-#include "dem/packing/sample_spec.hpp"
 #include "dem/contact/sscm.hpp"
+#include "dem/packing/sample_spec.hpp"
 #include "dem/rve/parameters.hpp"
 
 namespace dem::rve {
 
 // Defaults, and the ranges the case reader checks, are those of dem/rve/parameters.hpp.
 struct Numerics {
-  double time_step_safety = parameter::time_step_safety.default_value;  // dt = safety * critical estimate, (0, 1]
-  std::optional<double> time_step;        // s, fixed time step instead (checked against the critical one)
-  double density_scaling = parameter::density_scaling.default_value;  // >= 1, masses multiplied (statics unchanged)
-  double mass_scaling_max = parameter::mass_scaling_max.default_value;  // >= 1, per-grain mass factor (1: none)
-  double local_damping = parameter::local_damping.default_value;      // PFC local damping, [0, 1)
-  double strain_rate = parameter::strain_rate_per_s.default_value;    // 1/s, largest wall strain rate while loading
-  bool auto_rate = true;                  // lower the rate so that I <= 0.8 max_inertial_number
-                                          // at the current mean stress (floor 0.5 MPa); false:
-                                          // always strain_rate, and I is only checked
+  double time_step_safety =
+      parameter::time_step_safety.default_value;  // dt = safety * critical estimate, (0, 1]
+  std::optional<double> time_step;  // s, fixed time step instead (checked against the critical one)
+  double density_scaling =
+      parameter::density_scaling.default_value;  // >= 1, masses multiplied (statics unchanged)
+  double mass_scaling_max =
+      parameter::mass_scaling_max.default_value;                  // >= 1, per-grain mass factor (1: none)
+  double local_damping = parameter::local_damping.default_value;  // PFC local damping, [0, 1)
+  double strain_rate =
+      parameter::strain_rate_per_s.default_value;  // 1/s, largest wall strain rate while loading
+  bool auto_rate = true;                           // lower the rate so that I <= 0.8 max_inertial_number
+                                                   // at the current mean stress (floor 0.5 MPa); false:
+                                                   // always strain_rate, and I is only checked
   double max_inertial_number = parameter::max_inertial_number.default_value;  // quasi-static threshold (> 0)
   // Pa: the mean stress the auto_rate rule assumes when the sample carries less
   double auto_rate_stress_floor = parameter::auto_rate_stress_floor_MPa.default_value * 1e6;
@@ -55,7 +59,8 @@ struct Numerics {
   int threads = static_cast<int>(parameter::threads.default_value);
   // steps between curve samples, and between crack checks
   std::int64_t output_every = static_cast<std::int64_t>(parameter::output_every_steps.default_value);
-  std::int64_t failure_check_every = static_cast<std::int64_t>(parameter::failure_check_every_steps.default_value);
+  std::int64_t failure_check_every =
+      static_cast<std::int64_t>(parameter::failure_check_every_steps.default_value);
 };
 
 enum class ProtocolType { hydrostatic_cycles, triaxial, uniaxial_depletion, targets };
@@ -89,14 +94,14 @@ struct Protocol {
   std::vector<double> peaks;  // Pa, increasing
   double unload_to = 5e6;
   // triaxial (axis z is the axial direction)
-  double confining = 20e6;          // Pa
+  double confining = 20e6;  // Pa
   enum class Stop { past_peak, strain, stress } stop = Stop::past_peak;
-  double max_axial_strain = 0.05;   // stop (strain) or safety limit
-  double stop_differential = 0.0;   // Pa, for Stop::stress
-  double peak_drop_fraction = 0.05; // past_peak: stop once q fell this fraction below its maximum
+  double max_axial_strain = 0.05;    // stop (strain) or safety limit
+  double stop_differential = 0.0;    // Pa, for Stop::stress
+  double peak_drop_fraction = 0.05;  // past_peak: stop once q fell this fraction below its maximum
   bool cyclic = false;
-  double cycle_increment = 10e6;    // Pa of differential stress between unloadings
-  double cycle_unload_to = 1e6;     // Pa of differential stress at each unloading
+  double cycle_increment = 10e6;  // Pa of differential stress between unloadings
+  double cycle_unload_to = 1e6;   // Pa of differential stress at each unloading
   // uniaxial_depletion (z axial): consolidate to (initial_axial, initial_lateral), then zero
   // lateral strain while sigma_z rises to final_axial in steps of `increment`
   double initial_axial = parameter::initial_axial_MPa.default_value * 1e6;      // Pa
@@ -128,26 +133,33 @@ inline constexpr double kAutoRateStressFloorCap = 10e6;  // Pa
 inline double default_auto_rate_stress_floor(const Protocol& p, bool affine_flow = false) {
   double first_measured_mean = 0.0;  // Pa
   switch (p.type) {
-    case ProtocolType::hydrostatic_cycles: first_measured_mean = p.start; break;
-    case ProtocolType::triaxial: first_measured_mean = p.confining; break;
-    case ProtocolType::uniaxial_depletion: first_measured_mean = (p.initial_axial + 2.0 * p.initial_lateral) / 3.0; break;
-    case ProtocolType::targets: return parameter::auto_rate_stress_floor_MPa.default_value * 1e6;
+    case ProtocolType::hydrostatic_cycles:
+      first_measured_mean = p.start;
+      break;
+    case ProtocolType::triaxial:
+      first_measured_mean = p.confining;
+      break;
+    case ProtocolType::uniaxial_depletion:
+      first_measured_mean = (p.initial_axial + 2.0 * p.initial_lateral) / 3.0;
+      break;
+    case ProtocolType::targets:
+      return parameter::auto_rate_stress_floor_MPa.default_value * 1e6;
   }
   if (affine_flow) return first_measured_mean;
   return std::min(kAutoRateStressFloorCap, 0.5 * first_measured_mean);
 }
 
 struct RunCase {
-  std::filesystem::path file;     // the case file
-  std::string name;               // case name (file stem)
-  std::string text;               // the case file's text, copied into outputs
+  std::filesystem::path file;  // the case file
+  std::string name;            // case name (file stem)
+  std::string text;            // the case file's text, copied into outputs
   packing::SampleSpec sample;
-  SscmParams particle_law;        // particle-particle
-  SscmParams wall_law;            // sphere-wall: elastic part of the particle law, mu = wall friction, no failure;
-                                  //   no clay unless [walls] clay_film = true (then the particle law's film)
-  double history_retention = 0.0;  // m, an open contact keeps film and F_max while its surfaces are
-                                   //   closer than this ([material] history_retention_um, default T_c;
-                                   //   0: reset on opening; <= the skin)
+  SscmParams particle_law;  // particle-particle
+  SscmParams wall_law;      // sphere-wall: elastic part of the particle law, mu = wall friction, no failure;
+                            //   no clay unless [walls] clay_film = true (then the particle law's film)
+  double history_retention = 0.0;    // m, an open contact keeps film and F_max while its surfaces are
+                                     //   closer than this ([material] history_retention_um, default T_c;
+                                     //   0: reset on opening; <= the skin)
   bool correlated_material = false;  // parameters came from the porosity correlations
   Numerics numerics;
   Protocol protocol;

@@ -16,11 +16,16 @@ namespace dem::rve {
 
 const char* to_string(Status s) {
   switch (s) {
-    case Status::ok: return "ok";
-    case Status::not_quasi_static: return "not_quasi_static";
-    case Status::breakdown: return "breakdown";
-    case Status::unstable_time_step: return "unstable_time_step";
-    case Status::no_equilibrium: return "no_equilibrium";
+    case Status::ok:
+      return "ok";
+    case Status::not_quasi_static:
+      return "not_quasi_static";
+    case Status::breakdown:
+      return "breakdown";
+    case Status::unstable_time_step:
+      return "unstable_time_step";
+    case Status::no_equilibrium:
+      return "no_equilibrium";
   }
   return "unknown";
 }
@@ -253,7 +258,8 @@ void Rve::scale_masses(const std::vector<double>& k) {
 }
 
 void Rve::unscale_masses() {
-  if (mass_scaled_grains() > 0) engine_->set_mass_scale(std::vector<double>(engine_->particles().size(), 1.0));
+  if (mass_scaled_grains() > 0)
+    engine_->set_mass_scale(std::vector<double>(engine_->particles().size(), 1.0));
 }
 
 std::int64_t Rve::mass_scaled_grains() const {
@@ -287,8 +293,8 @@ void Rve::check_failures() {
     const std::int32_t partner = c.history.i_is_indented ? c.j : c.i;
     if (!SscmLaw::crack_is_critical(law, c.history, p.radius[grain])) continue;
     auto& cracks = critical_cracks_[p.id[grain]];
-    const bool known = std::any_of(cracks.begin(), cracks.end(),
-                                   [&](const auto& x) { return x.first == p.id[partner]; });
+    const bool known =
+        std::any_of(cracks.begin(), cracks.end(), [&](const auto& x) { return x.first == p.id[partner]; });
     if (known) continue;
     const Vec3 d = p.position[partner] - p.position[grain];
     cracks.emplace_back(p.id[partner], (1.0 / norm(d)) * d);
@@ -321,7 +327,8 @@ void Rve::note_equilibrium(const TargetStage& targets, const RveState& s) {
     const double error = std::abs(s.stress[k] - targets.axis[k].value);
     largest_stress_error_ = std::max(largest_stress_error_, error);
     if (targets.axis[k].value != 0.0)
-      largest_relative_stress_error_ = std::max(largest_relative_stress_error_, error / std::abs(targets.axis[k].value));
+      largest_relative_stress_error_ =
+          std::max(largest_relative_stress_error_, error / std::abs(targets.axis[k].value));
   }
 }
 
@@ -626,7 +633,8 @@ bool Rve::balanced(const Drive& d, const RveState& s) const {
 }
 
 namespace {
-constexpr std::uint64_t rve_tag = 0x5343534d52564532ull;  // "SCSMRVE2" (2: RveState::film_resets, SSCM shear form)
+constexpr std::uint64_t rve_tag =
+    0x5343534d52564532ull;  // "SCSMRVE2" (2: RveState::film_resets, SSCM shear form)
 }
 
 std::vector<std::byte> Rve::save_state() const {
@@ -683,7 +691,8 @@ std::unique_ptr<Rve> Rve::restore(const RunCase& rc, std::span<const std::byte> 
   std::unique_ptr<Rve> v(new Rve(rc, FromCheckpoint{}));
   v->engine_ = std::make_unique<SscmEngine>(SscmEngine::load(r));
   if (v->engine_->settings().history_retention != rc.history_retention)
-    throw std::runtime_error("RVE checkpoint was written with another history retention distance than this case");
+    throw std::runtime_error(
+        "RVE checkpoint was written with another history retention distance than this case");
   v->length0_ = r.get<std::array<double, 3>>();
   v->volume0_ = r.get<double>();
   v->mean_diameter_ = r.get<double>();

@@ -49,11 +49,11 @@ const char* to_string(Status s);
 
 struct FailedGrain {
   std::int64_t id = 0;
-  double radius = 0.0;       // m
-  Vec3 position;             // m, at failure
-  Vec3 crack_a, crack_b;     // unit vectors from the grain centre to the two critical contacts
-  double time = 0.0;         // s
-  double axial_strain = 0.0; // eps_z at failure
+  double radius = 0.0;        // m
+  Vec3 position;              // m, at failure
+  Vec3 crack_a, crack_b;      // unit vectors from the grain centre to the two critical contacts
+  double time = 0.0;          // s
+  double axial_strain = 0.0;  // eps_z at failure
 };
 
 /// The measured state of the sample. Stresses in Pa, compressive positive; strains engineering,
@@ -63,18 +63,18 @@ struct RveState {
   std::int64_t steps = 0;
   std::array<double, 3> stress{};  // mean of each wall pair, Pa
   std::array<double, 3> strain{};
-  double volumetric_strain = 0.0;  // (V0 - V) / V0
-  double mean_stress = 0.0;        // Pa
+  double volumetric_strain = 0.0;    // (V0 - V) / V0
+  double mean_stress = 0.0;          // Pa
   double differential_stress = 0.0;  // sigma_z - (sigma_x + sigma_y)/2, Pa
-  double porosity = 0.0;           // 1 - sum V_grain / V_box
-  double coordination = 0.0;       // (2 pair contacts + wall contacts) / grains
+  double porosity = 0.0;             // 1 - sum V_grain / V_box
+  double coordination = 0.0;         // (2 pair contacts + wall contacts) / grains
   double unbalanced_force_ratio = 0.0;
   double inertial_number = 0.0;
   std::int64_t broken_grains = 0;
   std::int64_t grains = 0;
   std::int64_t pair_contacts = 0;
-  double time_step = 0.0;          // s
-  std::int64_t film_resets = 0;    // contacts whose compacted clay film was erased (Engine::film_resets)
+  double time_step = 0.0;        // s
+  std::int64_t film_resets = 0;  // contacts whose compacted clay film was erased (Engine::film_resets)
 };
 
 class Rve {
@@ -186,7 +186,7 @@ class Rve {
   // (a fixed time step above the critical one), so no output ever carries NaN or garbage.
   RveState last_good_{};
   bool blown_up_ = false;
-  double initial_critical_estimate_ = 0.0;  // s, linear-branch bound for 12 contacts
+  double initial_critical_estimate_ = 0.0;      // s, linear-branch bound for 12 contacts
   double largest_stress_error_ = 0.0;           // Pa, see largest_stress_error()
   double largest_relative_stress_error_ = 0.0;  // fraction of the target
   std::int64_t removal_holds_ = 0;

@@ -1,11 +1,12 @@
 // sscm-column: the compaction column of a case file, stepped through its depletion schedule
 // (reservoir/solver.hpp). Also under MPI: mpirun -np 2 build/bin/sscm-column CASE --out DIR.
 //
-//   sscm-column CASE.toml --out DIR [--restart DIR] [--stop-after-steps N] [--threads N] [--set KEY=VALUE] [--quiet]
+//   sscm-column CASE.toml --out DIR [--restart DIR] [--stop-after-steps N] [--threads N] [--set KEY=VALUE]
+//   [--quiet]
 //               [--no-plot] [PETSc options, after the case file: -snes_monitor -snes_rtol 1e-10 ...]
-#include <CLI/CLI.hpp>
 #include <petscsys.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -29,15 +30,16 @@ int main(int argc, char** argv) {
     }
     if (a.rfind("--", 0) == 0) {
       ours.push_back(a);
-      if (a.find('=') == std::string::npos && i + 1 < argc && argv[i + 1][0] != '-' && a != "--quiet" && a != "--no-plot" &&
-          a != "--help")
+      if (a.find('=') == std::string::npos && i + 1 < argc && argv[i + 1][0] != '-' && a != "--quiet" &&
+          a != "--no-plot" && a != "--help")
         ours.push_back(argv[++i]);
       continue;
     }
     case_seen = true;
     ours.push_back(a);
   }
-  CLI::App app{"sscm-column: reservoir compaction column with material points (DEM or continuum) under PETSc SNES"};
+  CLI::App app{
+      "sscm-column: reservoir compaction column with material points (DEM or continuum) under PETSc SNES"};
   std::string case_path, out, restart;
   std::vector<std::string> sets;
   int stop_after = -1, threads = 0;
@@ -47,9 +49,12 @@ int main(int argc, char** argv) {
   app.add_option("--restart", restart, "continue from the checkpoint.h5 in this folder");
   app.add_option("--stop-after-steps", stop_after, "stop cleanly after N converged steps (status stopped)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--threads", threads, "threads per rank over its material points (default: the case's, else cores / ranks)")
+  app.add_option("--threads", threads,
+                 "threads per rank over its material points (default: the case's, else cores / ranks)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--set", sets, "override a case key before it is checked: KEY=VALUE, e.g. material.kind=linear (repeatable)");
+  app.add_option(
+      "--set", sets,
+      "override a case key before it is checked: KEY=VALUE, e.g. material.kind=linear (repeatable)");
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_flag("--no-plot", no_plot, "do not run the plot script");
   std::vector<char*> cargv;
@@ -79,10 +84,12 @@ int main(int argc, char** argv) {
     sscm::reservoir::ColumnSolver solver(std::move(c), PETSC_COMM_WORLD, o);
     const auto s = solver.run();
     if (rank == 0) {
-      std::printf("%s: status %s, %d steps, %ld Newton iterations, %ld material-point steps, total compaction %.6f m, "
-                  "%.1f s -> %s\n",
-                  case_path.c_str(), s.status.c_str(), s.steps, s.newton_iterations, s.material_point_steps,
-                  s.total_compaction_m, s.wall_seconds, out.c_str());
+      std::printf(
+          "%s: status %s, %d steps, %ld Newton iterations, %ld material-point steps, total compaction %.6f "
+          "m, "
+          "%.1f s -> %s\n",
+          case_path.c_str(), s.status.c_str(), s.steps, s.newton_iterations, s.material_point_steps,
+          s.total_compaction_m, s.wall_seconds, out.c_str());
       if (!s.message.empty()) std::fprintf(stderr, "sscm-column: %s\n", s.message.c_str());
     }
     rc = s.status == "ok" || s.status == "stopped" ? 0 : 2;

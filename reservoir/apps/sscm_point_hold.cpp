@@ -2,19 +2,19 @@
 // Restores the point of porosity class K from a column checkpoint (the case file and --set list
 // of the run that wrote it), applies an axial strain increment --deps with the lateral strains
 // held, and every --every time steps prints the wall stresses, the unbalanced-force ratio, the
-// kinetic energy, how many loaded pair contacts sit at the Coulomb cap (|F_t| >= 0.999 mu F_n), and how many compacted their
-// clay film (dT grew) or raised F_max since the last line with the summed dT growth; then the
+// kinetic energy, how many loaded pair contacts sit at the Coulomb cap (|F_t| >= 0.999 mu F_n), and how many
+// compacted their clay film (dT grew) or raised F_max since the last line with the summed dT growth; then the
 // status and the time steps the increment took (at most --steps). With --fresh N it
 // consolidates the class's sample afresh and takes N increments of --deps, one line each.
 //   sscm-point-hold CASE.toml CHECKPOINT.h5 --class K --deps 2e-5 [--steps 150000] [--every 2000]
 //       [--set KEY=VALUE ...] [--fresh N]
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <exception>
-#include <stdexcept>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "coupling/points/factory.hpp"
@@ -37,12 +37,16 @@ int run(int argc, char** argv) {
   std::vector<std::string> sets;
   app.add_option("case", case_path, "the column case file of the run")->required()->check(CLI::ExistingFile);
   app.add_option("checkpoint", ckpt, "its checkpoint.h5 (required unless --fresh)");
-  app.add_option("--class", klass, "porosity class (0-based, as /points/NNNNNN of the checkpoint)")->check(CLI::NonNegativeNumber);
-  app.add_option("--deps", deps, "axial strain increment, shortening positive")->check(CLI::Range(-0.05, 0.05));
-  app.add_option("--steps", max_steps, "at most this many time steps per increment")->check(CLI::PositiveNumber);
+  app.add_option("--class", klass, "porosity class (0-based, as /points/NNNNNN of the checkpoint)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--deps", deps, "axial strain increment, shortening positive")
+      ->check(CLI::Range(-0.05, 0.05));
+  app.add_option("--steps", max_steps, "at most this many time steps per increment")
+      ->check(CLI::PositiveNumber);
   app.add_option("--every", every, "time steps between printed lines")->check(CLI::PositiveNumber);
   app.add_option("--set", sets, "the --set list of the run (KEY=VALUE)");
-  app.add_option("--fresh", fresh, "consolidate the class's sample afresh and take this many steps of --deps");
+  app.add_option("--fresh", fresh,
+                 "consolidate the class's sample afresh and take this many steps of --deps");
   app.add_option("--chain", chain,
                  "from the checkpoint, these axial strain increments one after another, each to the step's "
                  "equilibrium (as the column's trials): D1,D2,...")
@@ -75,7 +79,9 @@ int run(int argc, char** argv) {
   }
   auto* rp = dynamic_cast<coupling::RveMaterialPoint*>(mp.get());
   if (!rp) {
-    fmt::print(stderr, "sscm-point-hold: class {} is not an in-process DEM point (material.kind must be rve)\n", klass);
+    fmt::print(stderr,
+               "sscm-point-hold: class {} is not an in-process DEM point (material.kind must be rve)\n",
+               klass);
     return 2;
   }
   dem::rve::Rve& rve = rp->point_for_study().rve_for_study();
@@ -93,7 +99,8 @@ int run(int argc, char** argv) {
   };
 
   if (fresh > 0) {
-    fmt::print("{:>4} {:>8} {:>4} {:>12} {:>12} {:>9} {:>9}\n", "step", "tsteps", "eq", "szz_kPa", "dszz_kPa", "ub", "sd_kPa");
+    fmt::print("{:>4} {:>8} {:>4} {:>12} {:>12} {:>9} {:>9}\n", "step", "tsteps", "eq", "szz_kPa", "dszz_kPa",
+               "ub", "sd_kPa");
     double szz_prev = rve.state().stress[2];
     for (int n = 1; n <= fresh; ++n) {
       const dem::rve::RveState a = rve.state();
@@ -109,9 +116,9 @@ int run(int argc, char** argv) {
       double m = 0, v = 0;
       for (double x : tail) m += x / tail.size();
       for (double x : tail) v += (x - m) * (x - m) / tail.size();
-      fmt::print("{:>4} {:>8} {:>4} {:>12.3f} {:>12.3f} {:>9.2e} {:>9.4f} {}\n", n, b.steps - a.steps, cut ? "no" : "yes",
-                 b.stress[2] * 1e-3, (b.stress[2] - szz_prev) * 1e-3, b.unbalanced_force_ratio, std::sqrt(v) * 1e-3,
-                 dem::rve::to_string(st));
+      fmt::print("{:>4} {:>8} {:>4} {:>12.3f} {:>12.3f} {:>9.2e} {:>9.4f} {}\n", n, b.steps - a.steps,
+                 cut ? "no" : "yes", b.stress[2] * 1e-3, (b.stress[2] - szz_prev) * 1e-3,
+                 b.unbalanced_force_ratio, std::sqrt(v) * 1e-3, dem::rve::to_string(st));
       std::fflush(stdout);
       szz_prev = b.stress[2];
     }
@@ -120,19 +127,18 @@ int run(int argc, char** argv) {
   if (!chain.empty()) {
     // The column's view of a sequence of steps: each increment from the state the previous one
     // left, driven to the step's equilibrium; the stress change per step and per unit strain.
-    fmt::print("{:>4} {:>11} {:>8} {:>12} {:>12} {:>12} {:>9} {}\n", "step", "deps", "tsteps", "szz_kPa", "dszz_kPa",
-               "dszz/deps_GPa", "ub", "status");
+    fmt::print("{:>4} {:>11} {:>8} {:>12} {:>12} {:>12} {:>9} {}\n", "step", "deps", "tsteps", "szz_kPa",
+               "dszz_kPa", "dszz/deps_GPa", "ub", "status");
     for (std::size_t n = 0; n < chain.size(); ++n) {
       deps = chain[n];
       const dem::rve::RveState a = rve.state();
-      const auto st = rve.drive(increment_from(a), "chain step", [&](const dem::rve::RveState& s) {
-        return s.steps - a.steps >= max_steps;
-      });
+      const auto st = rve.drive(increment_from(a), "chain step",
+                                [&](const dem::rve::RveState& s) { return s.steps - a.steps >= max_steps; });
       const dem::rve::RveState b = rve.state();
       const double ds = b.stress[2] - a.stress[2], de = b.strain[2] - a.strain[2];
-      fmt::print("{:>4} {:>11.4e} {:>8} {:>12.3f} {:>12.3f} {:>12.5f} {:>9.2e} {}\n", n + 1, de, b.steps - a.steps,
-                 b.stress[2] * 1e-3, ds * 1e-3, de != 0.0 ? ds / de * 1e-9 : 0.0, b.unbalanced_force_ratio,
-                 dem::rve::to_string(st));
+      fmt::print("{:>4} {:>11.4e} {:>8} {:>12.3f} {:>12.3f} {:>12.5f} {:>9.2e} {}\n", n + 1, de,
+                 b.steps - a.steps, b.stress[2] * 1e-3, ds * 1e-3, de != 0.0 ? ds / de * 1e-9 : 0.0,
+                 b.unbalanced_force_ratio, dem::rve::to_string(st));
       std::fflush(stdout);
     }
     return 0;
@@ -142,7 +148,8 @@ int run(int argc, char** argv) {
 
   std::vector<double> dT_prev, fmax_prev;
   std::vector<std::pair<int, int>> keys_prev;
-  auto snapshot = [&](std::vector<std::pair<int, int>>& keys, std::vector<double>& dT, std::vector<double>& fm) {
+  auto snapshot = [&](std::vector<std::pair<int, int>>& keys, std::vector<double>& dT,
+                      std::vector<double>& fm) {
     keys.clear(), dT.clear(), fm.clear();
     for (const auto& cc : e.contacts()) {
       keys.emplace_back(cc.i, cc.j);
@@ -152,8 +159,8 @@ int run(int argc, char** argv) {
   };
   snapshot(keys_prev, dT_prev, fmax_prev);
   long last = s0.steps;
-  fmt::print("{:>8} {:>12} {:>12} {:>12} {:>9} {:>9} {:>7} {:>7} {:>7} {:>11} {:>7}\n", "steps", "sxx_kPa", "syy_kPa",
-             "szz_kPa", "ub", "I", "KE_nJ", "capped", "dTgrow", "sum_ddT_nm", "Fmax+");
+  fmt::print("{:>8} {:>12} {:>12} {:>12} {:>9} {:>9} {:>7} {:>7} {:>7} {:>11} {:>7}\n", "steps", "sxx_kPa",
+             "syy_kPa", "szz_kPa", "ub", "I", "KE_nJ", "capped", "dTgrow", "sum_ddT_nm", "Fmax+");
   auto stop = [&](const dem::rve::RveState& s) {
     if (s.steps - last < every && s.steps - s0.steps < max_steps) return false;
     last = s.steps;
@@ -182,16 +189,19 @@ int run(int argc, char** argv) {
       }
     }
     keys_prev = keys, dT_prev = dT, fmax_prev = fm;
-    fmt::print("{:>8} {:>12.3f} {:>12.3f} {:>12.3f} {:>9.2e} {:>9.2e} {:>7.3f} {:>7} {:>7} {:>11.4f} {:>7}  ({} loaded pair contacts)\n",
-               s.steps - s0.steps, s.stress[0] * 1e-3, s.stress[1] * 1e-3, s.stress[2] * 1e-3, s.unbalanced_force_ratio,
-               s.inertial_number, e.kinetic_energy() * 1e9, sliding, grow, sum_ddT * 1e9, fup, loaded);
+    fmt::print(
+        "{:>8} {:>12.3f} {:>12.3f} {:>12.3f} {:>9.2e} {:>9.2e} {:>7.3f} {:>7} {:>7} {:>11.4f} {:>7}  ({} "
+        "loaded pair contacts)\n",
+        s.steps - s0.steps, s.stress[0] * 1e-3, s.stress[1] * 1e-3, s.stress[2] * 1e-3,
+        s.unbalanced_force_ratio, s.inertial_number, e.kinetic_energy() * 1e9, sliding, grow, sum_ddT * 1e9,
+        fup, loaded);
     std::fflush(stdout);
     return s.steps - s0.steps >= max_steps;
   };
   const auto st = rve.drive(t, "hold", stop);
   const dem::rve::RveState s1 = rve.state();
-  fmt::print("status {} after {} steps: szz {:.3f} kPa, ub {:.2e}\n", dem::rve::to_string(st), s1.steps - s0.steps,
-             s1.stress[2] * 1e-3, s1.unbalanced_force_ratio);
+  fmt::print("status {} after {} steps: szz {:.3f} kPa, ub {:.2e}\n", dem::rve::to_string(st),
+             s1.steps - s0.steps, s1.stress[2] * 1e-3, s1.unbalanced_force_ratio);
   return 0;
 }
 

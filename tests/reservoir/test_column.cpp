@@ -23,9 +23,9 @@
 #include "dem/contact/sscm_parameters.hpp"
 #include "dem/packing/parameters.hpp"
 #include "dem/rve/parameters.hpp"
+#include "helpers.hpp"
 #include "reservoir/column_case.hpp"
 #include "reservoir/solver.hpp"
-#include "helpers.hpp"
 
 namespace sscm::reservoir {
 namespace {
@@ -77,7 +77,8 @@ const char* kLinearHistory = "date,pressure_bar\n1965-01-01,350\n2015-01-01,100\
 
 TEST(ColumnLinear, UniformDepletionGivesTheClosedFormCompaction) {
   const auto dir = scratch("linear_uniform");
-  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 30", "kind = \"linear\"\nC_m_per_MPa = 2e-4");
+  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 30",
+                           "kind = \"linear\"\nC_m_per_MPa = 2e-4");
   ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
   const RunSummary r = s.run();
   ASSERT_EQ(r.status, "ok") << r.message;
@@ -98,19 +99,21 @@ TEST(ColumnCase, RveKeysTakeTheCaseFilesRanges) {
     const char* value;
     const dem::Parameter& definition;
   };
-  const Bad bad[] = {{"threads", "257", dem::rve::parameter::threads},
-                     {"size_factor", "0", dem::packing::parameter::size_factor},
-                     {"seed", "-1", dem::packing::parameter::seed},
-                     {"step_equilibrium_unbalanced_ratio", "1", dem::rve::parameter::equilibrium_unbalanced_ratio},
-                     {"shear_form", "3", dem::contact::sscm_parameter::shear_form}};
+  const Bad bad[] = {
+      {"threads", "257", dem::rve::parameter::threads},
+      {"size_factor", "0", dem::packing::parameter::size_factor},
+      {"seed", "-1", dem::packing::parameter::seed},
+      {"step_equilibrium_unbalanced_ratio", "1", dem::rve::parameter::equilibrium_unbalanced_ratio},
+      {"shear_form", "3", dem::contact::sscm_parameter::shear_form}};
   for (const Bad& b : bad) {
     try {
       (void)make_case(dir, kLinearHistory, "", std::string("kind = \"rve\"\n") + b.key + " = " + b.value);
       ADD_FAILURE() << b.key << " = " << b.value << " accepted";
     } catch (const dem::config::CaseError& e) {
-      const std::string expected =
-          std::string("material.") + b.key + ": must be " + dem::describe(b.definition.range) + "; got " + b.value;
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what() << "\n  expected " << expected;
+      const std::string expected = std::string("material.") + b.key + ": must be " +
+                                   dem::describe(b.definition.range) + "; got " + b.value;
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos)
+          << e.what() << "\n  expected " << expected;
     }
   }
   EXPECT_NO_THROW((void)make_case(dir, kLinearHistory, "", "kind = \"rve\"\nthreads = 256\nseed = 0"));
@@ -123,7 +126,8 @@ TEST(ColumnLinear, EveryJacobianChoiceReachesTheClosedForm) {
   // The decoupled update (no global system) is the fourth route.
   for (const std::string jacobian : {"tangent", "fd", "qn", "decoupled"}) {
     const auto dir = scratch(std::string("jacobian_") + jacobian);
-    const std::string solver = jacobian == "decoupled" ? "method = \"decoupled\"\n" : "jacobian = \"" + jacobian + "\"\n";
+    const std::string solver =
+        jacobian == "decoupled" ? "method = \"decoupled\"\n" : "jacobian = \"" + jacobian + "\"\n";
     ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 50",
                              "kind = \"linear\"\nC_m_per_MPa = 1e-4", 4,
                              "[solver]\nresidual_atol_kPa = 1e-6\n" + solver);
@@ -139,12 +143,14 @@ TEST(ColumnLinear, TheFmuPathGivesTheInProcessColumnBitwise) {
   // kind = "fmu" on build/fmu/sscm_linear.fmu runs the same law through fmi2DoStep with a state
   // restore per trial; the column must not see the packaging: the same log, bit for bit.
   const auto dir = scratch("fmu_path");
-  ColumnCase in_process = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 40",
-                                    "kind = \"linear\"\nC_m_per_MPa = 2e-4\npoisson_ratio = 0.2", 4);
-  ColumnCase fmu = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 40",
-                             std::string("kind = \"fmu\"\nfmu_file = \"") + SSCM_LINEAR_FMU +
-                                 "\"\n[material.parameters]\nC_m_per_MPa = 2e-4\npoisson_ratio = 0.2",
-                             4);
+  ColumnCase in_process =
+      make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 40",
+                "kind = \"linear\"\nC_m_per_MPa = 2e-4\npoisson_ratio = 0.2", 4);
+  ColumnCase fmu =
+      make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 40",
+                std::string("kind = \"fmu\"\nfmu_file = \"") + SSCM_LINEAR_FMU +
+                    "\"\n[material.parameters]\nC_m_per_MPa = 2e-4\npoisson_ratio = 0.2",
+                4);
   ColumnSolver a(in_process, PETSC_COMM_WORLD, quiet(dir / "in_process"));
   ColumnSolver b(fmu, PETSC_COMM_WORLD, quiet(dir / "fmu"));
   ASSERT_EQ(a.run().status, "ok");
@@ -155,8 +161,9 @@ TEST(ColumnLinear, TheFmuPathGivesTheInProcessColumnBitwise) {
 
 TEST(ColumnLinear, GravityAloneGivesTheLithostaticProfile) {
   const auto dir = scratch("gravity");
-  ColumnCase c = make_case(dir, "date,pressure_bar\n1965-01-01,350\n1975-01-01,350\n",
-                           "fluid = \"gas\"\nfluid_density_kg_m3 = 250", "kind = \"linear\"\nC_m_per_MPa = 1e-4", 5);
+  ColumnCase c =
+      make_case(dir, "date,pressure_bar\n1965-01-01,350\n1975-01-01,350\n",
+                "fluid = \"gas\"\nfluid_density_kg_m3 = 250", "kind = \"linear\"\nC_m_per_MPa = 1e-4", 5);
   ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
   const ColumnGeometry& g = s.geometry();
   // Lithostatic: integrate rho g down from the top, independently of build_column.
@@ -183,8 +190,9 @@ TEST(ColumnLinear, EachCellFollowsItsOwnPressureDrop) {
   // A gas whose density scales with pressure: dp_i = dp_ref (1 + rho_f0 g (z_i - z_p) / p0), so
   // the deeper cells lose more pressure. With C_m linear, eps_i = C_m alpha dp_i exactly.
   const auto dir = scratch("gas_gradient");
-  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 250\nmax_step_bar = 50",
-                           "kind = \"linear\"\nC_m_per_MPa = 1e-4", 6, "[solver]\nresidual_atol_kPa = 1e-6\n");
+  ColumnCase c =
+      make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 250\nmax_step_bar = 50",
+                "kind = \"linear\"\nC_m_per_MPa = 1e-4", 6, "[solver]\nresidual_atol_kPa = 1e-6\n");
   c.biot = 0.9;
   ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
   const RunSummary r = s.run();
@@ -220,24 +228,26 @@ TEST(ColumnRticm, ConvergesToAStressDrivenIntegrationOfTheSameLawAtSecondOrder) 
     const double sigma = 35.0 + dsig * t / T;
     const double eps = p.c_md() * (sigma - 35.0) + e_i;
     const double cm = (eps + p.c_mref() * p.sigma_ref_MPa) / sigma;
-    return p.sigma_ref_rate_MPa_per_yr / rticm::seconds_per_year * (cm - p.c_md()) * std::pow(cm / p.c_mref(), -1.0 / p.b);
+    return p.sigma_ref_rate_MPa_per_yr / rticm::seconds_per_year * (cm - p.c_md()) *
+           std::pow(cm / p.c_mref(), -1.0 / p.b);
   };
   const int n = 200000;
   const double h = T / n;
   double ei = 0.0;
   for (int k = 0; k < n; ++k) {
     const double t = k * h;
-    const double k1 = rate(t, ei), k2 = rate(t + h / 2, ei + h / 2 * k1), k3 = rate(t + h / 2, ei + h / 2 * k2),
-                 k4 = rate(t + h, ei + h * k3);
+    const double k1 = rate(t, ei), k2 = rate(t + h / 2, ei + h / 2 * k1),
+                 k3 = rate(t + h / 2, ei + h / 2 * k2), k4 = rate(t + h, ei + h * k3);
     ei += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
   }
   const double eps_ref = p.c_md() * dsig + ei;
   std::vector<double> error;
   for (const char* step : {"4", "2"}) {
     const auto dir = scratch(std::string("rticm_") + step);
-    ColumnCase c = make_case(dir, "date,pressure_bar\n1970-01-01,350\n2010-01-01,150\n",
-                             std::string("fluid = \"liquid\"\nmax_step_bar = ") + step,
-                             "kind = \"rticm\"\nC_m_per_MPa = 1e-4", 1, "[solver]\nresidual_atol_kPa = 1e-4\n");
+    ColumnCase c =
+        make_case(dir, "date,pressure_bar\n1970-01-01,350\n2010-01-01,150\n",
+                  std::string("fluid = \"liquid\"\nmax_step_bar = ") + step,
+                  "kind = \"rticm\"\nC_m_per_MPa = 1e-4", 1, "[solver]\nresidual_atol_kPa = 1e-4\n");
     ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
     const RunSummary r = s.run();
     ASSERT_EQ(r.status, "ok") << r.message;
@@ -249,7 +259,8 @@ TEST(ColumnRticm, ConvergesToAStressDrivenIntegrationOfTheSameLawAtSecondOrder) 
 
 TEST(ColumnSolver, ResidualIsAPureFunctionOfTheDisplacements) {
   const auto dir = scratch("residual_twice");
-  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"", "kind = \"rticm\"\nC_m_per_MPa = 1e-4", 4);
+  ColumnCase c =
+      make_case(dir, kLinearHistory, "fluid = \"liquid\"", "kind = \"rticm\"\nC_m_per_MPa = 1e-4", 4);
   ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
   std::vector<double> u = {3e-3, 2.5e-3, 1.2e-3, 4e-4, 0.0};
   const double day = static_cast<double>(c.start_day) + 400.0;
@@ -257,20 +268,23 @@ TEST(ColumnSolver, ResidualIsAPureFunctionOfTheDisplacements) {
   const auto other = s.residual(std::vector<double>{1e-3, 1e-3, 1e-3, 1e-3, 0.0}, day);
   const auto b = s.residual(u, day);
   ASSERT_EQ(a.size(), b.size());
-  for (std::size_t j = 0; j < a.size(); ++j) EXPECT_EQ(std::bit_cast<std::uint64_t>(a[j]), std::bit_cast<std::uint64_t>(b[j]));
+  for (std::size_t j = 0; j < a.size(); ++j)
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a[j]), std::bit_cast<std::uint64_t>(b[j]));
   EXPECT_NE(a[1], other[1]);
 }
 
 // A mock linear law (eps = C (sigma - sigma0)) that refuses any increment above max_increment
 // (cut_increment), and fails (material_failure) beyond fail_strain.
-PointMaker mock_maker(double compliance_per_Pa, double max_increment, double fail_strain, int failing_class_cells = -1) {
+PointMaker mock_maker(double compliance_per_Pa, double max_increment, double fail_strain,
+                      int failing_class_cells = -1) {
   return [=](const coupling::PointSpec& spec) -> std::unique_ptr<coupling::MaterialPoint> {
     coupling::Response in_situ;
     in_situ.sigma_v_Pa = spec.in_situ.sigma_v0_MPa * 1e6;
     in_situ.sigma_h_Pa = spec.in_situ.sigma_h0_MPa * 1e6;
     in_situ.tangent_Pa = 1.0 / compliance_per_Pa;
     in_situ.tangent_exact = true;
-    const bool can_fail = failing_class_cells < 0 || spec.name.find("block " + std::to_string(failing_class_cells) + " ") == 0;
+    const bool can_fail =
+        failing_class_cells < 0 || spec.name.find("block " + std::to_string(failing_class_cells) + " ") == 0;
     auto law = [=](double eps, double, double committed_eps, const coupling::Trial& committed) {
       coupling::Trial t;
       t.response = committed.response;
@@ -297,7 +311,8 @@ TEST(ColumnSolver, RefusedTrialsCutTheStepAndTheRunCompletes) {
   // most 1e-3 per trial from the committed state. The whole step (2.5e-3) and its half (1.25e-3)
   // are refused, the quarter (6.25e-4) converges; the remaining three quarters (1.875e-3) are
   // tried whole again, refused, and taken in two halves (9.375e-4): three cuts, three steps.
-  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 1000", "kind = \"linear\"", 3);
+  ColumnCase c =
+      make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 1000", "kind = \"linear\"", 3);
   ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"), mock_maker(1e-10, 1e-3, 1.0));
   const RunSummary r = s.run();
   ASSERT_EQ(r.status, "ok") << r.message;
@@ -331,9 +346,10 @@ TEST(ColumnSolver, SharedClassOffsetsDoNotFollowANoisyTangent) {
   };
   // Newton and the decoupled update (whose scalar iteration uses the same noisy tangent).
   for (const std::string method : {"newton", "decoupled"}) {
-    ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 250\nmax_step_bar = 50",
-                             "kind = \"linear\"\nclass_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10", 6,
-                             "[solver]\nresidual_atol_kPa = 1e-6\nmethod = \"" + method + "\"\n");
+    ColumnCase c =
+        make_case(dir, kLinearHistory, "fluid = \"gas\"\nfluid_density_kg_m3 = 250\nmax_step_bar = 50",
+                  "kind = \"linear\"\nclass_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10", 6,
+                  "[solver]\nresidual_atol_kPa = 1e-6\nmethod = \"" + method + "\"\n");
     ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / method), noisy);
     ASSERT_EQ(s.classes().size(), 1u) << "the six blocks share one point";
     const RunSummary r = s.run();
@@ -360,18 +376,24 @@ TEST(ColumnSolver, SharedClassOffsetsDoNotFollowANoisyTangent) {
 // record each step's accepted residual (time_series.csv, final_residual_kPa) within atol.
 TEST(ColumnSolver, DecoupledUpdateGivesNewtonsColumn) {
   const auto dir = scratch("decoupled");
-  write(dir / "porosity.csv",
-        "depth_top_m,depth_bottom_m,porosity\n2940,2947,0.11\n2947,2954,0.115\n2954,2961,0.21\n2961,2968,0.22\n"
-        "2968,2975,0.12\n2975,2982,0.215\n");
+  write(
+      dir / "porosity.csv",
+      "depth_top_m,depth_bottom_m,porosity\n2940,2947,0.11\n2947,2954,0.115\n2954,2961,0.21\n2961,2968,0.22\n"
+      "2968,2975,0.12\n2975,2982,0.215\n");
   std::vector<std::vector<double>> strains;
   std::vector<long> point_steps;
   for (const std::string method : {"newton", "decoupled"}) {
-    write(dir / "history.csv", "date,pressure_bar\n1965-01-01,350\n1980-06-01,300\n2000-01-01,180\n2015-01-01,100\n");
+    write(dir / "history.csv",
+          "date,pressure_bar\n1965-01-01,350\n1980-06-01,300\n2000-01-01,180\n2015-01-01,100\n");
     const std::string text =
-        "[column]\nporosity_log = \"porosity.csv\"\n\n[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = 22.0\n\n"
-        "[pressure]\nhistory = \"history.csv\"\nfluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 7\n\n"
-        "[material]\nkind = \"rticm\"\nC_m_per_MPa = 1e-4\nclass_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10\n\n"
-        "[solver]\nresidual_atol_kPa = 1e-3\nmethod = \"" + method + "\"\n";
+        "[column]\nporosity_log = \"porosity.csv\"\n\n[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = "
+        "22.0\n\n"
+        "[pressure]\nhistory = \"history.csv\"\nfluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = "
+        "7\n\n"
+        "[material]\nkind = \"rticm\"\nC_m_per_MPa = 1e-4\nclass_porosity_width = "
+        "0.05\nclass_stress_tolerance_MPa = 10\n\n"
+        "[solver]\nresidual_atol_kPa = 1e-3\nmethod = \"" +
+        method + "\"\n";
     const ColumnCase c = parse_column_case(text, (dir / "column.toml").string(), dir);
     ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / method));
     ASSERT_EQ(s.classes().size(), 2u);
@@ -393,7 +415,8 @@ TEST(ColumnSolver, DecoupledUpdateGivesNewtonsColumn) {
     }
   }
   ASSERT_EQ(strains[0].size(), 6u);
-  for (std::size_t i = 0; i < strains[0].size(); ++i) EXPECT_NEAR(strains[1][i], strains[0][i], 2e-9) << "cell " << i;
+  for (std::size_t i = 0; i < strains[0].size(); ++i)
+    EXPECT_NEAR(strains[1][i], strains[0][i], 2e-9) << "cell " << i;
   EXPECT_LE(point_steps[1], point_steps[0]);
 }
 
@@ -408,17 +431,21 @@ TEST(ColumnLinear, AParameterTableGivesEachBlockItsInterpolatedCm) {
         "2968,2975,0.35\n");
   write(dir / "history.csv", kLinearHistory);
   const std::string text =
-      "[column]\nporosity_log = \"porosity.csv\"\n\n[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = 22.0\n\n"
+      "[column]\nporosity_log = \"porosity.csv\"\n\n[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = "
+      "22.0\n\n"
       "[pressure]\nhistory = \"history.csv\"\nfluid = \"liquid\"\nmax_step_bar = 50\n\n"
-      "[material]\nkind = \"linear\"\nparameter_table = \"table.csv\"\n\n[solver]\nresidual_atol_kPa = 1e-6\n";
+      "[material]\nkind = \"linear\"\nparameter_table = \"table.csv\"\n\n[solver]\nresidual_atol_kPa = "
+      "1e-6\n";
   const ColumnCase c = parse_column_case(text, (dir / "column.toml").string(), dir);
   ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"));
   const RunSummary r = s.run();
   ASSERT_EQ(r.status, "ok") << r.message;
   const std::vector<double> eps = logged_strains(dir / "out");
-  const double expected_cm[] = {5e-5, 7.5e-5, 1e-4, 1.7e-4, 2e-4};  // /MPa: held, interpolated, row, interpolated, held
+  const double expected_cm[] = {5e-5, 7.5e-5, 1e-4, 1.7e-4,
+                                2e-4};  // /MPa: held, interpolated, row, interpolated, held
   ASSERT_EQ(eps.size(), 5u);
-  for (std::size_t i = 0; i < 5; ++i) EXPECT_NEAR(eps[i], expected_cm[i] * 25.0, 1e-9 * expected_cm[i] * 25.0) << i;
+  for (std::size_t i = 0; i < 5; ++i)
+    EXPECT_NEAR(eps[i], expected_cm[i] * 25.0, 1e-9 * expected_cm[i] * 25.0) << i;
   EXPECT_NE(s.classes()[0].spec.name.find("the table's end"), std::string::npos) << s.classes()[0].spec.name;
   // Bad tables: one line naming the file, the line and the key.
   struct Bad {
@@ -427,11 +454,13 @@ TEST(ColumnLinear, AParameterTableGivesEachBlockItsInterpolatedCm) {
     const char* message;
   };
   const Bad bad[] = {
-      {"linear", "porosity,C_m_per_MPa\n0.2,1e-4\n0.1,2e-4\n", "line 3: porosity: must increase down the table"},
+      {"linear", "porosity,C_m_per_MPa\n0.2,1e-4\n0.1,2e-4\n",
+       "line 3: porosity: must increase down the table"},
       {"linear", "porosity,C_m_per_MPa\n0.2,0.02\n", "line 2: C_m_per_MPa: must be in (0, 0.01]"},
       {"linear", "porosity,b\n0.2,0.02\n", "column b is an RTiCM parameter"},
       {"linear", "porosity,other\n0.2,0.02\n", "has no parameter column"},
-      {"rticm", "porosity,cmd_factor,cmref_factor\n0.2,0.5,0.4\n", "line 2: cmref_factor: must be > cmd_factor (0.5)"},
+      {"rticm", "porosity,cmd_factor,cmref_factor\n0.2,0.5,0.4\n",
+       "line 2: cmref_factor: must be > cmd_factor (0.5)"},
   };
   for (const Bad& b : bad) {
     write(dir / "bad.csv", b.table);
@@ -442,7 +471,8 @@ TEST(ColumnLinear, AParameterTableGivesEachBlockItsInterpolatedCm) {
       (void)parse_column_case(t, (dir / "column.toml").string(), dir);
       ADD_FAILURE() << b.table << " accepted";
     } catch (const dem::config::CaseError& e) {
-      EXPECT_NE(std::string(e.what()).find(b.message), std::string::npos) << e.what() << "\n  expected " << b.message;
+      EXPECT_NE(std::string(e.what()).find(b.message), std::string::npos)
+          << e.what() << "\n  expected " << b.message;
     }
   }
 }
@@ -455,15 +485,18 @@ TEST(ColumnLinear, AParameterTableGivesEachBlockItsInterpolatedCm) {
 TEST(ColumnSolver, ClassScalingGivesEachCellItsPorositysCompliance) {
   const auto dir = scratch("class_scaling");
   write(dir / "table.csv", "porosity,C_m_per_MPa\n0.10,1e-4\n0.20,2e-4\n");
-  write(dir / "porosity.csv", "depth_top_m,depth_bottom_m,porosity\n2940,2947,0.12\n2947,2954,0.14\n2954,2961,0.16\n");
+  write(dir / "porosity.csv",
+        "depth_top_m,depth_bottom_m,porosity\n2940,2947,0.12\n2947,2954,0.14\n2954,2961,0.16\n");
   write(dir / "history.csv", kLinearHistory);
   for (const std::string method : {"newton", "decoupled"})
     for (const bool scaled : {true, false}) {
       const std::string text =
-          "[column]\nporosity_log = \"porosity.csv\"\n\n[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = 22.0\n\n"
+          "[column]\nporosity_log = \"porosity.csv\"\n\n[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = "
+          "22.0\n\n"
           "[pressure]\nhistory = \"history.csv\"\nfluid = \"liquid\"\nmax_step_bar = 50\n\n"
           "[material]\nkind = \"linear\"\nC_m_per_MPa = 1e-4\nclass_porosity_width = 0.2\n"
-          "class_stress_tolerance_MPa = 10\n" + std::string(scaled ? "class_scaling_table = \"table.csv\"\n" : "") +
+          "class_stress_tolerance_MPa = 10\n" +
+          std::string(scaled ? "class_scaling_table = \"table.csv\"\n" : "") +
           "\n[solver]\nresidual_atol_kPa = 1e-6\nmethod = \"" + method + "\"\n";
       const ColumnCase c = parse_column_case(text, (dir / "column.toml").string(), dir);
       const auto out = dir / (method + (scaled ? "_scaled" : "_plain"));
@@ -475,14 +508,16 @@ TEST(ColumnSolver, ClassScalingGivesEachCellItsPorositysCompliance) {
       const double phi[] = {0.12, 0.14, 0.16};
       for (std::size_t i = 0; i < 3; ++i) {
         const double expected = (scaled ? phi[i] / 0.14 : 1.0) * 1e-4 * 25.0;
-        EXPECT_NEAR(eps[i], expected, 1e-9 * expected) << method << (scaled ? " scaled" : " plain") << " cell " << i;
+        EXPECT_NEAR(eps[i], expected, 1e-9 * expected)
+            << method << (scaled ? " scaled" : " plain") << " cell " << i;
       }
     }
 }
 
 TEST(ColumnSolver, MaterialFailureStopsTheRunNamingTheCell) {
   const auto dir = scratch("failure");
-  ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 20", "kind = \"linear\"", 3);
+  ColumnCase c =
+      make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 20", "kind = \"linear\"", 3);
   // Block 2 fails past a strain of 1e-3 (10 MPa of its 25 MPa depletion).
   ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"), mock_maker(1e-10, 1.0, 1e-3, 2));
   const RunSummary r = s.run();
@@ -505,9 +540,10 @@ class ColumnRestart : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ColumnRestart, EqualsTheUninterruptedRun) {
   const auto dir = scratch(std::string("restart_") + (std::string(GetParam()).empty() ? "own" : "shared"));
-  ColumnCase c = make_case(dir, "date,pressure_bar\n1965-01-01,350\n1980-06-01,300\n2000-01-01,180\n2015-01-01,100\n",
-                           "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 10",
-                           std::string("kind = \"rticm\"\nC_m_per_MPa = 1e-4\n") + GetParam(), 4);
+  ColumnCase c =
+      make_case(dir, "date,pressure_bar\n1965-01-01,350\n1980-06-01,300\n2000-01-01,180\n2015-01-01,100\n",
+                "fluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 10",
+                std::string("kind = \"rticm\"\nC_m_per_MPa = 1e-4\n") + GetParam(), 4);
   {
     ColumnSolver full(c, PETSC_COMM_WORLD, quiet(dir / "full"));
     ASSERT_EQ(full.run().status, "ok");
@@ -531,7 +567,8 @@ TEST_P(ColumnRestart, EqualsTheUninterruptedRun) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ColumnSolver, ColumnRestart,
-                         ::testing::Values("", "class_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10"),
+                         ::testing::Values("",
+                                           "class_porosity_width = 0.05\nclass_stress_tolerance_MPa = 10"),
                          [](const ::testing::TestParamInfo<const char*>& info) {
                            return std::string(info.param).empty() ? "OwnPoints" : "SharedPoint";
                          });

@@ -14,9 +14,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "helpers.hpp"
 #include "reservoir/column_case.hpp"
 #include "reservoir/solver.hpp"
-#include "helpers.hpp"
 
 namespace sscm::reservoir {
 namespace {

@@ -9,21 +9,21 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <petscsys.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <toml++/toml.h>
 #include <utility>
 
 #include "coupling/points/in_process.hpp"
-#include "dem/io/csv.hpp"
 #include "coupling/rve_fmu/rve_point.hpp"
+#include "dem/io/csv.hpp"
 #include "dem/packing/generator.hpp"
+#include "helpers.hpp"
 #include "reservoir/column.hpp"
 #include "reservoir/column_case.hpp"
 #include "reservoir/solver.hpp"
-#include "helpers.hpp"
 
 namespace sscm::reservoir {
 namespace {
@@ -37,13 +37,16 @@ TEST(ZeerijpCase, BlocksMatchThePorosityLogAndTheWindowIsOnStepBoundaries) {
   for (const char* name : {"column.toml", "column_core_porosity.toml"}) {
     const fs::path file = kCase.parent_path() / name;
     const ColumnCase c = read_column_case(file);
-    const char* log = std::string(name) == "column.toml" ? "porosity_log_reconstructed.csv" : "core_plug_blocks.csv";
+    const char* log =
+        std::string(name) == "column.toml" ? "porosity_log_reconstructed.csv" : "core_plug_blocks.csv";
     const dem::io::CsvTable t = dem::io::read_csv(kCase.parent_path() / log);
     ASSERT_EQ(c.blocks.size(), 31u) << name;
     ASSERT_EQ(t.rows.size(), 31u) << name;
     for (std::size_t i = 0; i < 31; ++i) {
-      EXPECT_EQ(c.blocks[i].top_m, std::stod(t.rows[i].fields[static_cast<std::size_t>(t.column("depth_top_m"))]));
-      EXPECT_EQ(c.blocks[i].porosity, std::stod(t.rows[i].fields[static_cast<std::size_t>(t.column("porosity"))]));
+      EXPECT_EQ(c.blocks[i].top_m,
+                std::stod(t.rows[i].fields[static_cast<std::size_t>(t.column("depth_top_m"))]));
+      EXPECT_EQ(c.blocks[i].porosity,
+                std::stod(t.rows[i].fields[static_cast<std::size_t>(t.column("porosity"))]));
     }
     EXPECT_EQ(c.blocks.front().top_m, 2940.0);
     EXPECT_EQ(c.blocks.back().bottom_m, 3157.0);
@@ -51,7 +54,8 @@ TEST(ZeerijpCase, BlocksMatchThePorosityLogAndTheWindowIsOnStepBoundaries) {
     const auto plan = plan_steps(h, c.start_day, c.end_day, c.max_step_Pa, c.output_days);
     int hits = 0;
     for (const auto& s : plan)
-      if (s.day == static_cast<double>(parse_date("2016-04-01")) || s.day == static_cast<double>(parse_date("2016-11-01")))
+      if (s.day == static_cast<double>(parse_date("2016-04-01")) ||
+          s.day == static_cast<double>(parse_date("2016-11-01")))
         ++hits;
     EXPECT_EQ(hits, 2) << "both DSS window dates are step ends";
     EXPECT_EQ(c.rate_start_day, parse_date("2016-04-01"));
@@ -66,12 +70,14 @@ TEST(ZeerijpCase, TheStudysFittedTablesRunTheCase) {
   const fs::path study = fs::path(SSCM_SOURCE_DIR) / "cases/study/column";
   for (const char* table : {"fit_linear_secant.csv", "fit_linear_window.csv"})
     EXPECT_FALSE(read_column_case(kCase, {"material.kind=\"linear\"",
-                                          std::string("material.linear.parameter_table=\"../study/column/") + table + "\""})
+                                          std::string("material.linear.parameter_table=\"../study/column/") +
+                                              table + "\""})
                      .parameter_table.empty())
         << table;
   for (const char* table : {"fit_rticm.csv", "fit_rticm_nam_shape.csv"})
-    EXPECT_FALSE(read_column_case(kCase, {"material.kind=\"rticm\"",
-                                          std::string("material.rticm.parameter_table=\"../study/column/") + table + "\""})
+    EXPECT_FALSE(read_column_case(
+                     kCase, {"material.kind=\"rticm\"",
+                             std::string("material.rticm.parameter_table=\"../study/column/") + table + "\""})
                      .parameter_table.empty())
         << table;
   const fs::path out = fs::path(SSCM_TEST_OUT) / "zeerijp_secant";
@@ -90,7 +96,8 @@ TEST(ZeerijpCase, TheStudysFittedTablesRunTheCase) {
     const double p = std::clamp(r[3], phi.front(), phi.back());
     std::size_t j = 0;
     while (j + 2 < phi.size() && phi[j + 1] < p) ++j;
-    const double expected = 0.1 * (cm[j] + (p - phi[j]) / (phi[j + 1] - phi[j]) * (cm[j + 1] - cm[j]));  // 1/bar
+    const double expected =
+        0.1 * (cm[j] + (p - phi[j]) / (phi[j + 1] - phi[j]) * (cm[j + 1] - cm[j]));  // 1/bar
     EXPECT_NEAR(r[5], expected, 1e-7 * expected) << "block " << r[0];
   }
 }
@@ -102,8 +109,7 @@ TEST(ZeerijpCase, LinearWindowRateIsTheCompactionCoefficient) {
   // its class's point, scaled by class_scaling_table).
   ColumnSolver s(read_column_case(kCase, {"material.kind=\"linear\"", "material.class_porosity_width=0",
                                           "solver.residual_atol_kPa=1e-6"}),
-                 PETSC_COMM_WORLD,
-                 quiet(out));
+                 PETSC_COMM_WORLD, quiet(out));
   ASSERT_EQ(s.run().status, "ok");
   const auto rows = csv_rows(out / "compaction_log.csv");
   ASSERT_EQ(rows.size(), 31u);
@@ -155,7 +161,8 @@ TEST(ZeerijpCase, RticmWindowRateEqualsASinglePointAlongTheBlockStressPath) {
       if (day == static_cast<double>(c.rate_end_day)) eps_w1 = eps;
     }
     const double dp_bar = (g.pore_pressure_Pa(i, h.pressure_Pa(static_cast<double>(c.rate_start_day))) -
-                           g.pore_pressure_Pa(i, h.pressure_Pa(static_cast<double>(c.rate_end_day)))) * 1e-5;
+                           g.pore_pressure_Pa(i, h.pressure_Pa(static_cast<double>(c.rate_end_day)))) *
+                          1e-5;
     const double single = (eps_w1 - eps_w0) / dp_bar;
     // Both solve the same equilibria to residuals below 1e-3 Pa (1e-13 in strain over a window
     // change of 1.2e-5): 1e-6 relative.
@@ -174,7 +181,8 @@ TEST(ZeerijpCase, StepAffineFlowKeyReachesEveryClass) {
     return f;
   };
   for (const bool on : {false, true}) {
-    const std::vector<bool> f = flows({"material.kind=\"rve\"", fmt::format("material.rve.step_affine_flow={}", on)});
+    const std::vector<bool> f =
+        flows({"material.kind=\"rve\"", fmt::format("material.rve.step_affine_flow={}", on)});
     ASSERT_FALSE(f.empty());
     for (const bool x : f) EXPECT_EQ(x, on);
   }
@@ -220,7 +228,8 @@ TEST(ZeerijpCase, MinGrainsRaisesOnlyTheClassesBelowIt) {
   // The paper's box is the RVE FMU's default case's.
   const toml::table def = toml::parse(sscm::rve_fmu::default_case_text());
   const toml::array& box = *def["sample"]["box_mm"].as_array();
-  for (int a = 0; a < 3; ++a) EXPECT_EQ(box[static_cast<std::size_t>(a)].value<double>().value() * 1e-3, dem::packing::kPaperBoxM[a]);
+  for (int a = 0; a < 3; ++a)
+    EXPECT_EQ(box[static_cast<std::size_t>(a)].value<double>().value() * 1e-3, dem::packing::kPaperBoxM[a]);
 }
 
 }  // namespace

@@ -71,11 +71,11 @@ const Variable variables[] = {
     output(Vr::status, schema::status, Type::integer),
 };
 
-
 const ModelInfo model_info{
     .model_name = "sscm_linear",
     .model_identifier = "sscm_linear",
-    .description = "Linear uniaxial-strain compaction law (compaction coefficient C_m), same interface as the RVE",
+    .description =
+        "Linear uniaxial-strain compaction law (compaction coefficient C_m), same interface as the RVE",
     .version = SSCM_VERSION,
     .variables = variables,
 };
@@ -88,9 +88,12 @@ class LinearModel final : public Model {
     const double nu = v.get(Vr::poisson_ratio);
     if (!(phi0 > 0.0 && phi0 < 1.0))
       throw InvalidValue("porosity must be in (0, 1); got " + std::to_string(phi0));
-    for (const auto& [p, value] : {std::pair{surrogate::C_m_per_MPa, c_m}, std::pair{surrogate::poisson_ratio, nu}})
-      if (std::string problem = surrogate::out_of_range(p, value); !problem.empty()) throw InvalidValue(problem);
-    if (!(v.get(Vr::eps_zz) < 1.0)) throw InvalidValue("eps_zz must be < 1; got " + std::to_string(v.get(Vr::eps_zz)));
+    for (const auto& [p, value] :
+         {std::pair{surrogate::C_m_per_MPa, c_m}, std::pair{surrogate::poisson_ratio, nu}})
+      if (std::string problem = surrogate::out_of_range(p, value); !problem.empty())
+        throw InvalidValue(problem);
+    if (!(v.get(Vr::eps_zz) < 1.0))
+      throw InvalidValue("eps_zz must be < 1; got " + std::to_string(v.get(Vr::eps_zz)));
     evaluate(v);
   }
   void do_step(double, double, Values& v) override {
@@ -99,7 +102,8 @@ class LinearModel final : public Model {
     // master read them in stepFailed to learn why.
     if (!(v.get(Vr::eps_zz) < 1.0)) {
       set_status(v, schema::PointStatus::outside_domain);
-      throw StepDiscarded("eps_zz = " + std::to_string(v.get(Vr::eps_zz)) + " leaves no volume (must be < 1)");
+      throw StepDiscarded("eps_zz = " + std::to_string(v.get(Vr::eps_zz)) +
+                          " leaves no volume (must be < 1)");
     }
     evaluate(v);
   }
@@ -114,7 +118,8 @@ class LinearModel final : public Model {
     const double nu = v.get(Vr::poisson_ratio);
     const double sigma_v0 = v.get(Vr::sigma_v0_MPa);
     const double sigma_zz = sigma_v0 + eps / c_m;
-    const double sigma_h = sscm::surrogates::uniaxial_lateral_stress(v.get(Vr::sigma_h0_MPa), nu, sigma_zz, sigma_v0);
+    const double sigma_h =
+        sscm::surrogates::uniaxial_lateral_stress(v.get(Vr::sigma_h0_MPa), nu, sigma_zz, sigma_v0);
     v.set(Vr::sigma_zz_MPa, sigma_zz);
     v.set(Vr::sigma_xx_MPa, sigma_h);
     v.set(Vr::sigma_yy_MPa, sigma_h);

@@ -17,8 +17,6 @@
 // is positive at the reference state and eps_i never decreases (f >= 0 there).
 #include "coupling/surrogates/rticm/rticm.hpp"
 
-#include "coupling/surrogates/parameters.hpp"
-
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -31,6 +29,8 @@
 #include <sstream>
 #include <type_traits>
 #include <utility>
+
+#include "coupling/surrogates/parameters.hpp"
 
 namespace sscm::rticm {
 
@@ -64,11 +64,11 @@ struct StepData {
 /// The rate and its derivative at one point; ok = false outside the domain.
 struct Rate {
   bool ok = false;
-  double sigma = 0;    // MPa
-  double c_m = 0;      // 1/MPa
-  double excess = 0;   // c_m - c_md (1/MPa)
-  double f = 0;        // d eps_i/dtau (1/yr)
-  double f_y = 0;      // d f / d eps_i (1/yr)
+  double sigma = 0;   // MPa
+  double c_m = 0;     // 1/MPa
+  double excess = 0;  // c_m - c_md (1/MPa)
+  double f = 0;       // d eps_i/dtau (1/yr)
+  double f_y = 0;     // d f / d eps_i (1/yr)
 };
 
 Rate evaluate(const StepData& d, double eps, double eps_i) {
@@ -106,12 +106,11 @@ int rticm_rhs(sunrealtype tau, N_Vector y, N_Vector ydot, void* user_data) {
   return 0;
 }
 
-void rticm_error_handler(int /*error_code*/, const char* module, const char* function,
-                                    char* msg, void* user_data) {
+void rticm_error_handler(int /*error_code*/, const char* module, const char* function, char* msg,
+                         void* user_data) {
   try {
     auto& text = *static_cast<std::string*>(user_data);
-    text = std::string(module ? module : "") + "::" + (function ? function : "") + ": " +
-           (msg ? msg : "");
+    text = std::string(module ? module : "") + "::" + (function ? function : "") + ": " + (msg ? msg : "");
   } catch (...) {
   }
 }
@@ -143,13 +142,14 @@ void validate(const Parameters& p) {
   check(def::b, p.b);
   check(def::sigma_ref_rate_MPa_per_yr, p.sigma_ref_rate_MPa_per_yr);
   check_range("sigma_v0_MPa (the reference stress sigma_ref)", p.sigma_ref_MPa, def::kReferenceStressMPa.lo,
-              def::kReferenceStressMPa.lo_open, def::kReferenceStressMPa.hi, def::kReferenceStressMPa.hi_open);
+              def::kReferenceStressMPa.lo_open, def::kReferenceStressMPa.hi,
+              def::kReferenceStressMPa.hi_open);
   check(def::rtol, p.rtol);
   check(def::atol_strain, p.atol_strain);
   // The largest isotach factor, at c_m -> c_md, must be a finite double.
   if (!std::isfinite(std::pow(p.cmd_factor / p.cmref_factor, -1.0 / p.b)))
-    throw InvalidParameter(range_message(
-        "b", "a range where (cmd_factor/cmref_factor)^(-1/b) is finite", p.b));
+    throw InvalidParameter(
+        range_message("b", "a range where (cmd_factor/cmref_factor)^(-1/b) is finite", p.b));
 }
 
 // ---- CVODE objects, RAII -------------------------------------------------------------------
@@ -182,8 +182,9 @@ struct Rticm::Solver {
   std::string last_error;
 
   static void check(int flag, const char* what) {
-    if (flag < 0) throw std::runtime_error(std::string("RTiCM: CVODE setup failed in ") + what +
-                                           " (" + flag_name(flag) + ")");
+    if (flag < 0)
+      throw std::runtime_error(std::string("RTiCM: CVODE setup failed in ") + what + " (" + flag_name(flag) +
+                               ")");
   }
   template <class T>
   static T* non_null(T* p, const char* what) {
@@ -254,8 +255,9 @@ void Rticm::set_state(const State& s) {
     if (!std::isfinite(v)) throw std::invalid_argument("RTiCM: restored state has a non-finite value");
   const Rate r = evaluate(solver_->data, s.eps, s.eps_inelastic);
   if (!r.ok)
-    throw std::invalid_argument("RTiCM: restored state lies outside the model's domain "
-                                "(effective stress must be > 0 and c_m > c_md)");
+    throw std::invalid_argument(
+        "RTiCM: restored state lies outside the model's domain "
+        "(effective stress must be > 0 and c_m > c_md)");
   state_ = s;
 }
 
@@ -285,8 +287,9 @@ void Rticm::step(double eps_end, double h_seconds) {
   if (!(sigma_end_bound > 0.0)) {
     std::ostringstream os;
     os.precision(10);
-    os << "RTiCM: the step to eps_zz = " << eps_end << " makes the effective stress tensile (<= "
-       << sigma_end_bound << " MPa at the step end): the model is defined for sigma > 0 only";
+    os << "RTiCM: the step to eps_zz = " << eps_end
+       << " makes the effective stress tensile (<= " << sigma_end_bound
+       << " MPa at the step end): the model is defined for sigma > 0 only";
     throw StepFailure(StepFailure::Cause::outside_domain, os.str());
   }
 
@@ -321,8 +324,8 @@ void Rticm::step(double eps_end, double h_seconds) {
     os << "RTiCM: CVODE failed with " << flag_name(flag) << " (" << flag << ") at "
        << t_reached * seconds_per_year << " s of a " << h_seconds << " s step to eps_zz = " << eps_end;
     if (d.left_domain)
-      os << "; the right-hand side was evaluated outside the domain (effective stress "
-         << d.last_bad_sigma << " MPa)";
+      os << "; the right-hand side was evaluated outside the domain (effective stress " << d.last_bad_sigma
+         << " MPa)";
     if (!s.last_error.empty()) os << "; " << s.last_error;
     throw StepFailure(StepFailure::Cause::solver, os.str());
   }

@@ -61,7 +61,8 @@ struct Parameters {
   double cmd_factor = surrogates::parameter::cmd_factor.default_value;                // c_md / C_m
   double cmref_factor = surrogates::parameter::cmref_factor.default_value;            // c_mref / C_m
   double b = surrogates::parameter::b.default_value;                                  // rate exponent (-)
-  double sigma_ref_rate_MPa_per_yr = surrogates::parameter::sigma_ref_rate_MPa_per_yr.default_value;  // MPa/yr
+  double sigma_ref_rate_MPa_per_yr =
+      surrogates::parameter::sigma_ref_rate_MPa_per_yr.default_value;  // MPa/yr
   double sigma_ref_MPa = 35.0;  // reference (in-situ) effective stress (MPa), in (0, 1e3]
   double rtol = surrogates::parameter::rtol.default_value;                // CVODE relative tolerance
   double atol_strain = surrogates::parameter::atol_strain.default_value;  // CVODE absolute tolerance on eps_i
@@ -75,11 +76,11 @@ void validate(const Parameters& p);
 
 /// The whole dynamic state: plain doubles, bitwise copyable.
 struct State {
-  double time_s = 0.0;          // model time (s)
-  double eps = 0.0;             // total vertical strain (-), shortening positive
-  double eps_inelastic = 0.0;   // eps_i (-)
-  double sigma_MPa = 0.0;       // effective vertical stress (MPa), = sigma_ref + (eps - eps_i)/c_md
-  double tangent_MPa = 0.0;     // d sigma / d eps of the last step (MPa); 1/c_md before any step
+  double time_s = 0.0;         // model time (s)
+  double eps = 0.0;            // total vertical strain (-), shortening positive
+  double eps_inelastic = 0.0;  // eps_i (-)
+  double sigma_MPa = 0.0;      // effective vertical stress (MPa), = sigma_ref + (eps - eps_i)/c_md
+  double tangent_MPa = 0.0;    // d sigma / d eps of the last step (MPa); 1/c_md before any step
 };
 
 /// Counters of the last step (diagnostics, not state).

@@ -31,7 +31,6 @@
 #include "dem/common/binary.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
-
 namespace {
 
 using namespace sscm::fmi;
@@ -107,8 +106,9 @@ const Variable variables[] = {
 const ModelInfo info{
     .model_name = "sscm RTiCM rate-type isotach compaction model",
     .model_identifier = "sscm_rticm",
-    .description = "Rate-type isotach compaction model (Pruiksma et al. 2015, NAM 2021 parameters), "
-                   "strain driven, integrated with SUNDIALS CVODE",
+    .description =
+        "Rate-type isotach compaction model (Pruiksma et al. 2015, NAM 2021 parameters), "
+        "strain driven, integrated with SUNDIALS CVODE",
     .version = SSCM_VERSION,
     .variables = variables,
     .default_start_time = 0.0,
@@ -146,7 +146,8 @@ void check_fmu_only_parameters(const Values& v) {
   const double sh = v.get(Vr::sigma_h0_MPa);
   if (!surrogate::kReferenceStressMPa.contains(sh))
     throw InvalidValue("RTiCM parameter sigma_h0_MPa must be in (0, 1000]; got " + number(sh));
-  if (std::string problem = surrogate::out_of_range(surrogate::poisson_ratio, v.get(Vr::poisson_ratio)); !problem.empty())
+  if (std::string problem = surrogate::out_of_range(surrogate::poisson_ratio, v.get(Vr::poisson_ratio));
+      !problem.empty())
     throw InvalidValue("RTiCM parameter " + problem);
 }
 
@@ -205,16 +206,16 @@ class RticmModel final : public Model {
   static bool same(const rt::Parameters& a, const rt::Parameters& b) {
     return a.compressibility_per_MPa == b.compressibility_per_MPa && a.cmd_factor == b.cmd_factor &&
            a.cmref_factor == b.cmref_factor && a.b == b.b &&
-           a.sigma_ref_rate_MPa_per_yr == b.sigma_ref_rate_MPa_per_yr &&
-           a.sigma_ref_MPa == b.sigma_ref_MPa && a.rtol == b.rtol && a.atol_strain == b.atol_strain;
+           a.sigma_ref_rate_MPa_per_yr == b.sigma_ref_rate_MPa_per_yr && a.sigma_ref_MPa == b.sigma_ref_MPa &&
+           a.rtol == b.rtol && a.atol_strain == b.atol_strain;
   }
 
   void write_outputs(Values& v) const {
     const rt::Rticm& m = *model_;
     const double sigma = m.sigma_MPa();
     const double nu = v.get(Vr::poisson_ratio);
-    const double sigma_h =
-        sscm::surrogates::uniaxial_lateral_stress(v.get(Vr::sigma_h0_MPa), nu, sigma, v.get(Vr::sigma_v0_MPa));
+    const double sigma_h = sscm::surrogates::uniaxial_lateral_stress(v.get(Vr::sigma_h0_MPa), nu, sigma,
+                                                                     v.get(Vr::sigma_v0_MPa));
     const double eps_vol = m.eps();
     v.set(Vr::sigma_zz_MPa, sigma);
     v.set(Vr::sigma_xx_MPa, sigma_h);

@@ -31,8 +31,8 @@ struct LogRecord {
 };
 
 /// Logger with the FMI signature; the component environment is the std::vector<LogRecord>.
-inline void record_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category,
-                          fmi2String format, ...) {
+inline void record_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
+                          fmi2String category, fmi2String format, ...) {
   char buf[4096];
   va_list args;
   va_start(args, format);
@@ -53,9 +53,9 @@ struct FmuApi {
   explicit FmuApi(const std::string& so) {
     handle = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle == nullptr) throw std::runtime_error(std::string("dlopen: ") + dlerror());
-#define SSCM_RESOLVE(f)                                                       \
-  f = reinterpret_cast<fmi2##f##TYPE*>(dlsym(handle, "fmi2" #f));              \
-  if (f == nullptr) throw std::runtime_error("missing symbol fmi2" #f);       \
+#define SSCM_RESOLVE(f)                                                 \
+  f = reinterpret_cast<fmi2##f##TYPE*>(dlsym(handle, "fmi2" #f));       \
+  if (f == nullptr) throw std::runtime_error("missing symbol fmi2" #f); \
   ++resolved;
     SSCM_FMI2_FUNCTIONS(SSCM_RESOLVE)
 #undef SSCM_RESOLVE
@@ -79,7 +79,8 @@ struct ModelDescription {
     ss << in.rdbuf();
     const std::string xml = ss.str();
     std::smatch m;
-    if (!std::regex_search(xml, m, std::regex("guid=\"([^\"]+)\""))) throw std::runtime_error("no guid in " + path);
+    if (!std::regex_search(xml, m, std::regex("guid=\"([^\"]+)\"")))
+      throw std::runtime_error("no guid in " + path);
     guid = m[1];
     const std::regex var("<ScalarVariable name=\"([^\"]+)\" valueReference=\"([0-9]+)\"");
     for (auto it = std::sregex_iterator(xml.begin(), xml.end(), var); it != std::sregex_iterator(); ++it)
@@ -111,8 +112,8 @@ class FmuTest : public ::testing::Test {
     for (auto c : instances) api.FreeInstance(c);
   }
   fmi2Component instantiate(const char* name = "mp", fmi2Boolean logging = fmi2False) {
-    fmi2Component c =
-        api.Instantiate(name, fmi2CoSimulation, md.guid.c_str(), resource_uri.c_str(), &callbacks, fmi2False, logging);
+    fmi2Component c = api.Instantiate(name, fmi2CoSimulation, md.guid.c_str(), resource_uri.c_str(),
+                                      &callbacks, fmi2False, logging);
     if (c != nullptr) instances.push_back(c);
     return c;
   }

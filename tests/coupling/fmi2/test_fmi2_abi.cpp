@@ -26,7 +26,8 @@ static_assert(sizeof(standard::fmi2CallbackFunctions) == sizeof(::fmi2CallbackFu
 static_assert(offsetof(standard::fmi2CallbackFunctions, logger) == offsetof(::fmi2CallbackFunctions, logger));
 static_assert(offsetof(standard::fmi2CallbackFunctions, allocateMemory) ==
               offsetof(::fmi2CallbackFunctions, allocateMemory));
-static_assert(offsetof(standard::fmi2CallbackFunctions, freeMemory) == offsetof(::fmi2CallbackFunctions, freeMemory));
+static_assert(offsetof(standard::fmi2CallbackFunctions, freeMemory) ==
+              offsetof(::fmi2CallbackFunctions, freeMemory));
 static_assert(offsetof(standard::fmi2CallbackFunctions, stepFinished) ==
               offsetof(::fmi2CallbackFunctions, stepFinished));
 static_assert(offsetof(standard::fmi2CallbackFunctions, componentEnvironment) ==
@@ -65,7 +66,8 @@ using abi_t = typename Abi<T>::type;
 
 // The struct's fields, through the mapping.
 static_assert(std::is_same_v<abi_t<standard::fmi2CallbackLogger>, abi_t<::fmi2CallbackLogger>>);
-static_assert(std::is_same_v<abi_t<standard::fmi2CallbackAllocateMemory>, abi_t<::fmi2CallbackAllocateMemory>>);
+static_assert(
+    std::is_same_v<abi_t<standard::fmi2CallbackAllocateMemory>, abi_t<::fmi2CallbackAllocateMemory>>);
 static_assert(std::is_same_v<abi_t<standard::fmi2CallbackFreeMemory>, abi_t<::fmi2CallbackFreeMemory>>);
 static_assert(std::is_same_v<abi_t<standard::fmi2StepFinished>, abi_t<::fmi2StepFinished>>);
 
@@ -85,8 +87,8 @@ static_assert(std::is_same_v<standard::fmi2Byte, ::fmi2Byte>);
 static_assert(sizeof(standard::fmi2Status) == sizeof(::fmi2Status));
 static_assert(standard::fmi2OK == 0 && standard::fmi2Warning == 1 && standard::fmi2Discard == 2 &&
               standard::fmi2Error == 3 && standard::fmi2Fatal == 4 && standard::fmi2Pending == 5);
-static_assert(::fmi2OK == 0 && ::fmi2Warning == 1 && ::fmi2Discard == 2 && ::fmi2Error == 3 && ::fmi2Fatal == 4 &&
-              ::fmi2Pending == 5);
+static_assert(::fmi2OK == 0 && ::fmi2Warning == 1 && ::fmi2Discard == 2 && ::fmi2Error == 3 &&
+              ::fmi2Fatal == 4 && ::fmi2Pending == 5);
 static_assert(sizeof(standard::fmi2Type) == sizeof(::fmi2Type));
 constexpr int as_int(auto e) { return static_cast<int>(e); }
 static_assert(as_int(standard::fmi2ModelExchange) == as_int(::fmi2ModelExchange) &&
@@ -98,7 +100,7 @@ static_assert(as_int(standard::fmi2DoStepStatus) == as_int(::fmi2DoStepStatus) &
               as_int(standard::fmi2Terminated) == as_int(::fmi2Terminated));
 
 // The 34 function types.
-#define SSCM_SAME_TYPE(name)                                                                 \
+#define SSCM_SAME_TYPE(name)                                                                  \
   static_assert(std::is_same_v<abi_t<standard::fmi2##name##TYPE>, abi_t<::fmi2##name##TYPE>>, \
                 "fmi2" #name "TYPE differs from the FMI 2.0 standard's");
 SSCM_FMI2_FUNCTIONS(SSCM_SAME_TYPE)

@@ -14,8 +14,8 @@
 
 namespace {
 
-using sscm_test::FmuApi;
 using sscm::schema::PointStatus;
+using sscm_test::FmuApi;
 
 const std::string so_path = SSCM_LINEAR_SO;
 const std::string fmu_dir = SSCM_LINEAR_FMU_DIR;
@@ -26,8 +26,8 @@ class Fmi2Linear : public sscm_test::FmuTest {
 
   /// Every Real output, in table order.
   std::vector<double> outputs(fmi2Component c) {
-    return get_reals(c, {"sigma_zz_MPa", "sigma_xx_MPa", "sigma_yy_MPa", "eps_vol", "porosity_current",
-                         "tangent_zz_MPa"});
+    return get_reals(
+        c, {"sigma_zz_MPa", "sigma_xx_MPa", "sigma_yy_MPa", "eps_vol", "porosity_current", "tangent_zz_MPa"});
   }
 };
 
@@ -91,17 +91,19 @@ TEST_F(Fmi2Linear, TypicalMasterSequenceGivesTheClosedForm) {
 }
 
 TEST_F(Fmi2Linear, WrongGuidOrModelExchangeGiveNull) {
-  EXPECT_EQ(api.Instantiate("x", fmi2CoSimulation, "{00000000-0000-0000-0000-000000000000}", resource_uri.c_str(),
-                            &callbacks, fmi2False, fmi2False),
+  EXPECT_EQ(api.Instantiate("x", fmi2CoSimulation, "{00000000-0000-0000-0000-000000000000}",
+                            resource_uri.c_str(), &callbacks, fmi2False, fmi2False),
             nullptr);
   EXPECT_TRUE(logged("guid"));
   log.clear();
-  EXPECT_EQ(api.Instantiate("x", fmi2ModelExchange, md.guid.c_str(), resource_uri.c_str(), &callbacks, fmi2False,
-                            fmi2False),
+  EXPECT_EQ(api.Instantiate("x", fmi2ModelExchange, md.guid.c_str(), resource_uri.c_str(), &callbacks,
+                            fmi2False, fmi2False),
             nullptr);
   EXPECT_TRUE(logged("Co-Simulation"));
-  EXPECT_EQ(api.Instantiate("x", fmi2CoSimulation, nullptr, nullptr, &callbacks, fmi2False, fmi2False), nullptr);
-  EXPECT_EQ(api.Instantiate("x", fmi2CoSimulation, md.guid.c_str(), nullptr, nullptr, fmi2False, fmi2False), nullptr);
+  EXPECT_EQ(api.Instantiate("x", fmi2CoSimulation, nullptr, nullptr, &callbacks, fmi2False, fmi2False),
+            nullptr);
+  EXPECT_EQ(api.Instantiate("x", fmi2CoSimulation, md.guid.c_str(), nullptr, nullptr, fmi2False, fmi2False),
+            nullptr);
 }
 
 TEST_F(Fmi2Linear, NullComponentIsAnErrorNotACrash) {
@@ -268,21 +270,25 @@ TEST_F(Fmi2Linear, DebugLoggingControlsInfoMessagesOnly) {
 }
 
 TEST_F(Fmi2Linear, ResourceLocationForms) {
-  for (const std::string& uri : {"file://" + fmu_dir + "/resources", "file:" + fmu_dir + "/resources/",
-                                "file://localhost" + fmu_dir + "/resources/", std::string("file:///tmp/with%20space/")}) {
+  for (const std::string& uri :
+       {"file://" + fmu_dir + "/resources", "file:" + fmu_dir + "/resources/",
+        "file://localhost" + fmu_dir + "/resources/", std::string("file:///tmp/with%20space/")}) {
     log.clear();
     fmi2Component c =
         api.Instantiate("r", fmi2CoSimulation, md.guid.c_str(), uri.c_str(), &callbacks, fmi2False, fmi2True);
     ASSERT_NE(c, nullptr) << uri;
     EXPECT_FALSE(logged("not a local file URI")) << uri;
     // The decoded folder, without trailing slash, is reported by the info message.
-    const std::string dir = uri.find("with%20space") != std::string::npos ? "/tmp/with space" : fmu_dir + "/resources";
+    const std::string dir =
+        uri.find("with%20space") != std::string::npos ? "/tmp/with space" : fmu_dir + "/resources";
     EXPECT_TRUE(logged("resources: \"" + dir + "\"")) << uri;
     api.FreeInstance(c);
   }
-  for (const char* uri : {static_cast<const char*>(nullptr), "http://example.org/r/", "file://otherhost/r/"}) {
+  for (const char* uri :
+       {static_cast<const char*>(nullptr), "http://example.org/r/", "file://otherhost/r/"}) {
     log.clear();
-    fmi2Component c = api.Instantiate("r", fmi2CoSimulation, md.guid.c_str(), uri, &callbacks, fmi2False, fmi2False);
+    fmi2Component c =
+        api.Instantiate("r", fmi2CoSimulation, md.guid.c_str(), uri, &callbacks, fmi2False, fmi2False);
     ASSERT_NE(c, nullptr);
     EXPECT_TRUE(logged("not a local file URI"));
     ASSERT_FALSE(log.empty());

@@ -16,10 +16,10 @@
 // The surrogate FMUs are being changed (DEM outputs removed, Integer `status` and
 // `tangent_is_exact` added): these tests hold with or without those variables.
 #include <gtest/gtest.h>
+#include <sched.h>
 
 #include <cmath>
 #include <memory>
-#include <sched.h>
 #include <string>
 #include <vector>
 
@@ -254,10 +254,12 @@ TEST(RticmPoint, TensileTrialIsRefusedAndLeavesTheCommittedState) {
 TEST(SurrogateParameters, FmuTablesAndPointsUseOneDefinition) {
   namespace def = sscm::surrogates::parameter;
   const std::vector<const dem::Parameter*> linear{&def::C_m_per_MPa, &def::poisson_ratio};
-  const std::vector<const dem::Parameter*> rticm_defs{&def::C_m_per_MPa, &def::poisson_ratio, &def::cmd_factor,
-                                                      &def::cmref_factor, &def::b, &def::sigma_ref_rate_MPa_per_yr,
-                                                      &def::rtol, &def::atol_strain};
-  for (const auto& [path, defs] : {std::pair{SSCM_LINEAR_FMU, linear}, std::pair{SSCM_RTICM_FMU, rticm_defs}}) {
+  const std::vector<const dem::Parameter*> rticm_defs{&def::C_m_per_MPa, &def::poisson_ratio,
+                                                      &def::cmd_factor,  &def::cmref_factor,
+                                                      &def::b,           &def::sigma_ref_rate_MPa_per_yr,
+                                                      &def::rtol,        &def::atol_strain};
+  for (const auto& [path, defs] :
+       {std::pair{SSCM_LINEAR_FMU, linear}, std::pair{SSCM_RTICM_FMU, rticm_defs}}) {
     const auto& md = factory().fmu(path)->model_description();
     for (const dem::Parameter* p : defs) {
       SCOPED_TRACE(std::string(path) + ": " + p->name);
@@ -277,14 +279,16 @@ TEST(SurrogateParameters, FmuTablesAndPointsUseOneDefinition) {
     return std::string("accepted");
   };
   // A C_m above 1 % strain per MPa (far above any sandstone) is refused by every reader.
-  EXPECT_EQ(message([] { LinearPoint p(0.02, in_situ()); }), "linear point: C_m_per_MPa must be in (0, 0.01]; got 0.02");
+  EXPECT_EQ(message([] { LinearPoint p(0.02, in_situ()); }),
+            "linear point: C_m_per_MPa must be in (0, 0.01]; got 0.02");
   SurrogateInSitu incompressible = in_situ();
   incompressible.poisson_ratio = 0.5;
   EXPECT_EQ(message([&] { LinearPoint p(linear_c_m, incompressible); }),
             "linear point: poisson_ratio must be in [0, 0.5); got 0.5");
   rticm::Parameters bad;
   bad.compressibility_per_MPa = 0.02;
-  EXPECT_EQ(message([&] { rticm::Rticm model(bad); }), "RTiCM parameter C_m_per_MPa must be in (0, 0.01]; got 0.02");
+  EXPECT_EQ(message([&] { rticm::Rticm model(bad); }),
+            "RTiCM parameter C_m_per_MPa must be in (0, 0.01]; got 0.02");
   rticm::Parameters slow;
   slow.b = 0.6;
   EXPECT_EQ(message([&] { rticm::Rticm model(slow); }), "RTiCM parameter b must be in [0.001, 0.5]; got 0.6");
@@ -378,9 +382,9 @@ TEST(PointSet, DefaultThreadsFollowTheAffinityMask) {
   ASSERT_EQ(sched_setaffinity(0, sizeof(saved), &saved), 0);  // restore before any expectation
   EXPECT_EQ(bound, 1);
   EXPECT_EQ(default_threads(bound, 1), 1);
-  EXPECT_EQ(default_threads(8, 2), 4);   // two unbound ranks share a node's 8 cores
-  EXPECT_EQ(default_threads(1, 2), 1);   // bound to one core each: one thread each, never 0
-  EXPECT_EQ(default_threads(7, 0), 7);   // a bad rank count counts as one
+  EXPECT_EQ(default_threads(8, 2), 4);  // two unbound ranks share a node's 8 cores
+  EXPECT_EQ(default_threads(1, 2), 1);  // bound to one core each: one thread each, never 0
+  EXPECT_EQ(default_threads(7, 0), 7);  // a bad rank count counts as one
 }
 
 }  // namespace

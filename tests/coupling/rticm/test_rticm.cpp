@@ -34,8 +34,13 @@ struct Reference {
   long double sigma, eps;
 
   explicit Reference(const Parameters& p)
-      : c_md(p.c_md()), c_mref(p.c_mref()), sigma_ref(p.sigma_ref_MPa),
-        rate(p.sigma_ref_rate_MPa_per_yr), b(p.b), sigma(p.sigma_ref_MPa), eps(0) {}
+      : c_md(p.c_md()),
+        c_mref(p.c_mref()),
+        sigma_ref(p.sigma_ref_MPa),
+        rate(p.sigma_ref_rate_MPa_per_yr),
+        b(p.b),
+        sigma(p.sigma_ref_MPa),
+        eps(0) {}
 
   long double sigma_rate(long double s, long double e, long double edot) const {
     const long double c_m = (e + c_mref * sigma_ref) / s;
@@ -103,10 +108,10 @@ TEST(Rticm, MatchesIndependentRk4OverSevenDecades) {
                    (p.rtol * std::abs(model.eps_inelastic()) + p.atol_strain);
     last_sigma = model.sigma_MPa();
   }
-  std::cout << "[ RTiCM vs RK4 ] max |d sigma| = " << max_sigma_err << " MPa, max |d eps_i| = "
-            << max_eps_i_err << ", error bound on eps_i " << bound_eps_i << " (" << cvode_steps
-            << " CVODE steps), final sigma " << last_sigma << " MPa, eps_i " << model.eps_inelastic()
-            << "\n";
+  std::cout << "[ RTiCM vs RK4 ] max |d sigma| = " << max_sigma_err
+            << " MPa, max |d eps_i| = " << max_eps_i_err << ", error bound on eps_i " << bound_eps_i << " ("
+            << cvode_steps << " CVODE steps), final sigma " << last_sigma << " MPa, eps_i "
+            << model.eps_inelastic() << "\n";
   EXPECT_LE(max_eps_i_err, bound_eps_i);
   // sigma = sigma_ref + (eps - eps_i)/c_md: its error is the eps_i error over c_md.
   EXPECT_LE(max_sigma_err, bound_eps_i / p.c_md());
@@ -160,8 +165,8 @@ TEST(Rticm, TangentIsTheStepDerivative) {
   model.step(eps_end - de, h);
   const double down = model.sigma_MPa();
   const double fd = (up - down) / (2 * de);
-  std::cout << "[ tangent ] consistent " << tangent << " MPa, central difference " << fd
-            << " MPa (rel " << std::abs(tangent / fd - 1) << "), elastic " << 1 / p.c_md() << " MPa\n";
+  std::cout << "[ tangent ] consistent " << tangent << " MPa, central difference " << fd << " MPa (rel "
+            << std::abs(tangent / fd - 1) << "), elastic " << 1 / p.c_md() << " MPa\n";
   // The central difference has truncation error O(de^2 sigma''') (negligible: sigma is smooth on
   // the scale of 1e-7 strain) and round-off/integration noise ~ rtol-level stress errors
   // (~1e-9 MPa) over 2e-7: ~5e-3 MPa against ~2e4 MPa: 1e-6 relative. Tested to 1e-5.
@@ -210,14 +215,15 @@ TEST(Rticm, ConstantStrainRateApproachesTheIsotachAsymptote) {
   const double lambda_measured = std::log(dev_250 / dev_350) / std::log(sigma_350 / sigma_250);
   std::cout << "[ asymptote ] c* = " << c_star << " /MPa, c_m = " << model.c_m() << " (rel "
             << std::abs(model.c_m() / c_star - 1) << "); sigmadot* = " << sigma_rate_star
-            << " MPa/yr, last-year rate " << sigma_rate << " (rel " << std::abs(sigma_rate / sigma_rate_star - 1)
-            << "), sigma " << model.sigma_MPa() << " MPa; decay exponent " << lambda_measured
-            << " (derived " << lambda << ")\n";
+            << " MPa/yr, last-year rate " << sigma_rate << " (rel "
+            << std::abs(sigma_rate / sigma_rate_star - 1) << "), sigma " << model.sigma_MPa()
+            << " MPa; decay exponent " << lambda_measured << " (derived " << lambda << ")\n";
   EXPECT_NEAR(model.c_m() / c_star, 1.0, 1e-7);
   EXPECT_NEAR(sigma_rate / sigma_rate_star, 1.0, 4e-6);
   // The stress-rate form of the same law holds at the late state: c_m = c_mref (sigmadot/sigmadot_ref)^(-b)
   // (b x 4e-6 from the rate's error on top of c_m's).
-  EXPECT_NEAR(model.c_m() / (p.c_mref() * std::pow(sigma_rate / p.sigma_ref_rate_MPa_per_yr, -p.b)), 1.0, 1e-7);
+  EXPECT_NEAR(model.c_m() / (p.c_mref() * std::pow(sigma_rate / p.sigma_ref_rate_MPa_per_yr, -p.b)), 1.0,
+              1e-7);
   EXPECT_NEAR(lambda_measured / lambda, 1.0, 1e-2);
 }
 

@@ -39,9 +39,9 @@ using sscm::importer::Fmu;
 using sscm::importer::Instance;
 using sscm::importer::StepStatus;
 
-const char* kOutputs[] = {"sigma_xx_MPa", "sigma_yy_MPa", "sigma_zz_MPa", "eps_xx_actual", "eps_yy_actual",
-                          "eps_zz_actual", "eps_vol", "porosity_current", "unbalanced_ratio", "inertial_number",
-                          "tangent_zz_MPa", "particle_steps"};
+const char* kOutputs[] = {"sigma_xx_MPa",     "sigma_yy_MPa",    "sigma_zz_MPa",   "eps_xx_actual",
+                          "eps_yy_actual",    "eps_zz_actual",   "eps_vol",        "porosity_current",
+                          "unbalanced_ratio", "inertial_number", "tangent_zz_MPa", "particle_steps"};
 
 std::shared_ptr<Fmu> fmu() {
   static std::shared_ptr<Fmu> f = Fmu::open(SSCM_RVE_FMU);
@@ -94,8 +94,8 @@ TEST(RveFmu, DefaultsDescribeThePapersSampleInSitu) {
 // FMI's min and max are closed, so an open end shows as the bound itself in the XML and as the
 // first refused value in the case.
 struct SharedParameter {
-  const char* fmu_name;        // the FMU variable
-  const char* table;           // where a case file gives it
+  const char* fmu_name;  // the FMU variable
+  const char* table;     // where a case file gives it
   const dem::Parameter& definition;
   bool integer;
 };
@@ -163,13 +163,15 @@ TEST(RveFmu, ParameterDefaultsAndRangesAreTheCaseFilesOnes) {
       const bool open = away < 0 ? p.range.lo_open : p.range.hi_open;
       if (std::isinf(bound) && !open) continue;  // +inf allowed: nothing beyond it
       const double value = outside(bound, open, away);
-      const std::string text = s.integer ? fmt::format("{}", static_cast<long long>(value)) : fmt::format("{}", value);
+      const std::string text =
+          s.integer ? fmt::format("{}", static_cast<long long>(value)) : fmt::format("{}", value);
       const auto error = case_error(case_with(s.table, p.name, text));
       ASSERT_TRUE(error.has_value()) << p.name << " = " << text << " accepted";
       EXPECT_NE(error->find(std::string(s.table) + "." + p.name + ": must be " + range), std::string::npos)
           << *error << "\n  should state " << range;
       if (!open && std::isfinite(bound)) {
-        const std::string at = s.integer ? fmt::format("{}", static_cast<long long>(bound)) : fmt::format("{}", bound);
+        const std::string at =
+            s.integer ? fmt::format("{}", static_cast<long long>(bound)) : fmt::format("{}", bound);
         EXPECT_FALSE(case_error(case_with(s.table, p.name, at)).has_value()) << p.name << " = " << at;
       }
     }
@@ -263,13 +265,15 @@ TEST(RveFmu, SerializedStateContinuesInAnotherProcess) {
   const auto bytes = c.serialize(c.get_state());
   const std::string dir = ::testing::TempDir();
   const std::string state_file = dir + "/sscm_rve_state.bin", out_file = dir + "/sscm_rve_outputs.bin";
-  std::ofstream(state_file, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  std::ofstream(state_file, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   c.set_real("eps_zz", 6e-4);
   ASSERT_EQ(c.do_step(1.0, 1.0), StepStatus::ok);
   const auto here = outputs(c);
   std::remove(out_file.c_str());
-  const std::string cmd = "SSCM_RVE_FMU_CONTINUE=" + state_file + " SSCM_RVE_FMU_OUT=" + out_file + " " +
-                          SSCM_TEST_BINARY + " --gtest_also_run_disabled_tests --gtest_filter=RveFmu.DISABLED_ContinueFromFile > /dev/null";
+  const std::string cmd =
+      "SSCM_RVE_FMU_CONTINUE=" + state_file + " SSCM_RVE_FMU_OUT=" + out_file + " " + SSCM_TEST_BINARY +
+      " --gtest_also_run_disabled_tests --gtest_filter=RveFmu.DISABLED_ContinueFromFile > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream in(out_file, std::ios::binary);
   std::vector<double> there(here.size());
@@ -280,7 +284,8 @@ TEST(RveFmu, SerializedStateContinuesInAnotherProcess) {
 
 TEST(RveFmu, DISABLED_ContinueFromFile) {
   const char* state_file = std::getenv("SSCM_RVE_FMU_CONTINUE");
-  ASSERT_NE(state_file, nullptr) << "run only as the second process of SerializedStateContinuesInAnotherProcess";
+  ASSERT_NE(state_file, nullptr)
+      << "run only as the second process of SerializedStateContinuesInAnotherProcess";
   std::ifstream in(state_file, std::ios::binary);
   std::vector<char> raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::vector<std::byte> bytes(raw.size());
@@ -322,7 +327,7 @@ TEST(RveFmu, InterleavedInstancesEqualEachAlone) {
 TEST(RveFmu, BreakdownIsADiscardAndRollbackRecovers) {
   Instance c(fmu(), "breakdown");
   small(c);
-  c.set_real("K_IC_MPa_sqrt_m", 0.3);  // weak grains
+  c.set_real("K_IC_MPa_sqrt_m", 0.3);              // weak grains
   c.set_real("breakdown_removed_fraction", 1e-6);  // the first removed grain is a breakdown
   c.setup_experiment(0.0);
   c.enter_initialization_mode();

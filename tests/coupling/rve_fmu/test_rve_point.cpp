@@ -59,7 +59,8 @@ TEST(RvePoint, UniaxialStrainKeepsLateralWallsAndStiffens) {
   EXPECT_GT(o1.sigma_MPa[2], o0.sigma_MPa[2]);
   EXPECT_GT(o1.sigma_MPa[0], o0.sigma_MPa[0]);  // lateral stress rises under uniaxial strain
   EXPECT_GT(o1.tangent_zz_MPa, 0.0);
-  EXPECT_NEAR(o1.tangent_zz_MPa, (o1.sigma_MPa[2] - o0.sigma_MPa[2]) / (o1.eps[2] - o0.eps[2]), 1e-9 * o1.tangent_zz_MPa);
+  EXPECT_NEAR(o1.tangent_zz_MPa, (o1.sigma_MPa[2] - o0.sigma_MPa[2]) / (o1.eps[2] - o0.eps[2]),
+              1e-9 * o1.tangent_zz_MPa);
   // Uniaxial strain, both measured from the in-situ box: (V_is - V) / V_is = (L_is - L) / L_is.
   EXPECT_NEAR(o1.eps_vol, o1.eps[2], 1e-12);
 }
@@ -85,7 +86,8 @@ TEST(RvePoint, RestoredStateRepeatsAStepBitwise) {
 }
 
 TEST(RvePoint, ConsolidatedStateIsCachedAndReused) {
-  const auto dir = std::filesystem::temp_directory_path() / ("sscm_rve_cache_test_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("sscm_rve_cache_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   ::setenv("SSCM_RVE_CACHE_DIR", dir.c_str(), 1);
   PointSettings s = small();
@@ -189,7 +191,7 @@ TEST(RvePoint, StrainStepsAreQuasiStaticWhateverTheirNumber) {
   ASSERT_GT(fine, 0.0);
   EXPECT_NEAR(stress_change(s, 1) / fine, 1.0, 0.01);
   PointSettings fast = small();
-  fast.step_affine_flow = false;  // the walls alone strain the sample
+  fast.step_affine_flow = false;                             // the walls alone strain the sample
   fast.step_max_inertial_number = fast.max_inertial_number;  // 3e-4, the consolidation's
   fast.wall_ramp_steps = 0;  // walls at full speed from the start (with the default ramp: within 0.1 % here)
   EXPECT_LT(stress_change(fast, 1) / fine, 0.98);

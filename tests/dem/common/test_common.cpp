@@ -99,10 +99,26 @@ TEST(FormatNumber, ShortestRoundTripInFmtsFormWithAnUnpaddedExponent) {
     return text;
   };
   std::mt19937_64 rng(7);
-  std::vector<double> values{0.0, -0.0, 1.0, 0.62, -5.0, 1e-7, 1.5e20, 1e-4, 9.999e-5, 1e15, 1e16,
-                             9999999999999998.0, 123456.0, 2147483647.0, 2.65, 25000.0,
-                             std::numeric_limits<double>::max(), std::numeric_limits<double>::denorm_min(),
-                             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  std::vector<double> values{0.0,
+                             -0.0,
+                             1.0,
+                             0.62,
+                             -5.0,
+                             1e-7,
+                             1.5e20,
+                             1e-4,
+                             9.999e-5,
+                             1e15,
+                             1e16,
+                             9999999999999998.0,
+                             123456.0,
+                             2147483647.0,
+                             2.65,
+                             25000.0,
+                             std::numeric_limits<double>::max(),
+                             std::numeric_limits<double>::denorm_min(),
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity()};
   for (int i = 0; i < 200000; ++i) {
     const double v = std::bit_cast<double>(rng());
     if (std::isfinite(v)) values.push_back(v);

@@ -25,10 +25,10 @@
 namespace {
 
 using dem::config::CaseError;
+using dem::rve::default_auto_rate_stress_floor;
+using dem::rve::Protocol;
 using dem::rve::ProtocolType;
 using dem::rve::RunCase;
-using dem::rve::Protocol;
-using dem::rve::default_auto_rate_stress_floor;
 
 const std::filesystem::path kLab = std::filesystem::path(SSCM_SOURCE_DIR) / "cases" / "lab";
 constexpr std::string_view kFile = "cases/lab/test/run.toml";
@@ -280,8 +280,9 @@ TEST(RunCaseParse, MaxInertialNumberDefaultFollowsTheProtocol) {
     EXPECT_DOUBLE_EQ(run.numerics.max_inertial_number, 3e-4) << c;
     EXPECT_DOUBLE_EQ(run.numerics.max_inertial_number, dem::rve::Numerics{}.max_inertial_number) << c;
   }
-  EXPECT_DOUBLE_EQ(dem::config::load_run_case(kLab / "phi215" / "triaxial_pc40_cyclic.toml").numerics.max_inertial_number,
-                   1e-4);
+  EXPECT_DOUBLE_EQ(
+      dem::config::load_run_case(kLab / "phi215" / "triaxial_pc40_cyclic.toml").numerics.max_inertial_number,
+      1e-4);
 }
 
 // Issue 10: the removed-grain limit and the quasi-static removal variant are case keys; the
@@ -290,8 +291,8 @@ TEST(RunCaseParse, BreakdownLimitAndRemovalHold) {
   const RunCase defaults = parse(std::string(kValid));
   EXPECT_FALSE(defaults.numerics.hold_after_removal);
   EXPECT_DOUBLE_EQ(defaults.numerics.breakdown_removed_fraction, 0.05);
-  const RunCase held = parse(
-      replaced("[protocol]", "[numerics]\nhold_after_removal = true\nbreakdown_removed_fraction = 0.2\n[protocol]"));
+  const RunCase held = parse(replaced(
+      "[protocol]", "[numerics]\nhold_after_removal = true\nbreakdown_removed_fraction = 0.2\n[protocol]"));
   EXPECT_TRUE(held.numerics.hold_after_removal);
   EXPECT_DOUBLE_EQ(held.numerics.breakdown_removed_fraction, 0.2);
   for (const char* sample : {"phi134", "phi215", "phi264"}) {
@@ -309,8 +310,9 @@ TEST(RunCaseParse, BreakdownLimitAndRemovalHold) {
 // negative count is refused naming the key.
 TEST(RunCaseParse, WallRampSteps) {
   EXPECT_EQ(parse(std::string(kValid)).numerics.wall_ramp_steps, 0);
-  EXPECT_EQ(parse(replaced("[protocol]", "[numerics]\nwall_ramp_steps = 200\n[protocol]")).numerics.wall_ramp_steps,
-            200);
+  EXPECT_EQ(
+      parse(replaced("[protocol]", "[numerics]\nwall_ramp_steps = 200\n[protocol]")).numerics.wall_ramp_steps,
+      200);
   expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nwall_ramp_steps = -5\n[protocol]")),
                          "numerics.wall_ramp_steps", "-5");
 }
@@ -318,7 +320,9 @@ TEST(RunCaseParse, WallRampSteps) {
 // Per-grain mass scaling (issue 12): 1.3 by default, within [1, 4].
 TEST(RunCaseParse, MassScalingMax) {
   EXPECT_EQ(parse(std::string(kValid)).numerics.mass_scaling_max, 1.3);
-  EXPECT_EQ(parse(replaced("[protocol]", "[numerics]\nmass_scaling_max = 1\n[protocol]")).numerics.mass_scaling_max, 1.0);
+  EXPECT_EQ(
+      parse(replaced("[protocol]", "[numerics]\nmass_scaling_max = 1\n[protocol]")).numerics.mass_scaling_max,
+      1.0);
   expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nmass_scaling_max = 5\n[protocol]")),
                          "numerics.mass_scaling_max", "5");
   expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nmass_scaling_max = 0.9\n[protocol]")),
@@ -348,11 +352,12 @@ TEST(RunCaseParse, AutoRateStressFloor) {
   const RunCase parsed = parse(std::string(kValid));
   EXPECT_DOUBLE_EQ(parsed.numerics.auto_rate_stress_floor,
                    default_auto_rate_stress_floor(parsed.protocol, parsed.numerics.affine_flow));
-  EXPECT_DOUBLE_EQ(
-      parse(replaced("[protocol]", "[numerics]\nauto_rate_stress_floor_MPa = 10\n[protocol]")).numerics.auto_rate_stress_floor,
-      10e6);
-  expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nauto_rate_stress_floor_MPa = 0\n[protocol]")),
-                         "numerics.auto_rate_stress_floor_MPa", "must be in (0, 1000)");
+  EXPECT_DOUBLE_EQ(parse(replaced("[protocol]", "[numerics]\nauto_rate_stress_floor_MPa = 10\n[protocol]"))
+                       .numerics.auto_rate_stress_floor,
+                   10e6);
+  expect_one_line_naming(
+      rejection(replaced("[protocol]", "[numerics]\nauto_rate_stress_floor_MPa = 0\n[protocol]")),
+      "numerics.auto_rate_stress_floor_MPa", "must be in (0, 1000)");
 }
 
 // The affine flow (issue 12): on by default for uniaxial depletion only, a case key either way;
@@ -364,9 +369,11 @@ TEST(RunCaseParse, AffineFlowFollowsTheProtocol) {
   EXPECT_FALSE(dem::rve::Numerics{}.affine_flow);
   const RunCase triaxial = parse(std::string(kValid));
   EXPECT_FALSE(triaxial.numerics.affine_flow);
-  EXPECT_TRUE(parse(replaced("[protocol]", "[numerics]\naffine_flow = true\n[protocol]")).numerics.affine_flow);
-  const std::string depletion = "[protocol]\ntype = \"uniaxial_depletion\"\ninitial_axial_MPa = 35.0\n"
-                                "initial_lateral_MPa = 22.0\nfinal_axial_MPa = 67.0\nincrement_MPa = 1.0\n";
+  EXPECT_TRUE(
+      parse(replaced("[protocol]", "[numerics]\naffine_flow = true\n[protocol]")).numerics.affine_flow);
+  const std::string depletion =
+      "[protocol]\ntype = \"uniaxial_depletion\"\ninitial_axial_MPa = 35.0\n"
+      "initial_lateral_MPa = 22.0\nfinal_axial_MPa = 67.0\nincrement_MPa = 1.0\n";
   const auto with_protocol = [&](const std::string& numerics) {
     std::string text(kValid);
     text = text.substr(0, text.find("[protocol]")) + numerics + depletion;
@@ -590,8 +597,9 @@ TEST(RunCaseFidelity, ShearRetentionAndWallClayKeys) {
   EXPECT_EQ(plain.history_retention, plain.particle_law.T_c);
   EXPECT_EQ(plain.wall_law.T_c, 0.0);
   EXPECT_EQ(parse(replaced("mu = 0.30", "mu = 0.30\nhistory_retention_um = 0")).history_retention, 0.0);
-  const RunCase set = parse(replaced("mu = 0.30", "mu = 0.30\nshear = \"total\"\nhistory_retention_um = 5.2") +
-                            "\n[walls]\nclay_film = true\n");
+  const RunCase set =
+      parse(replaced("mu = 0.30", "mu = 0.30\nshear = \"total\"\nhistory_retention_um = 5.2") +
+            "\n[walls]\nclay_film = true\n");
   EXPECT_EQ(set.particle_law.shear_form, dem::ShearForm::total);
   EXPECT_NEAR(set.history_retention, 5.2e-6, 1e-21);
   EXPECT_NEAR(set.wall_law.T_c, 5.2e-6, 1e-21);
@@ -601,7 +609,8 @@ TEST(RunCaseFidelity, ShearRetentionAndWallClayKeys) {
 }
 
 TEST(RunCaseReject, UnknownShearForm) {
-  expect_one_line_naming(rejection(replaced("mu = 0.30", "mu = 0.30\nshear = \"pfc\"")), "material.shear", "pfc");
+  expect_one_line_naming(rejection(replaced("mu = 0.30", "mu = 0.30\nshear = \"pfc\"")), "material.shear",
+                         "pfc");
 }
 
 TEST(RunCaseReject, NegativeRetention) {
@@ -612,8 +621,9 @@ TEST(RunCaseReject, NegativeRetention) {
 // skin_fraction x d_min / 2 = 0.05 x 55 um = 2.75 um < 5.2 um: refused; the default 0.2 (11 um) holds.
 TEST(RunCaseReject, SkinBelowTheRetentionDistance) {
   const std::string text = replaced("mu = 0.30", "mu = 0.30\nhistory_retention_um = 5.2");
-  expect_one_line_naming(rejection(replaced("[protocol]", "[numerics]\nskin_fraction = 0.05\n[protocol]", text)),
-                         "numerics.skin_fraction", "0.05");
+  expect_one_line_naming(
+      rejection(replaced("[protocol]", "[numerics]\nskin_fraction = 0.05\n[protocol]", text)),
+      "numerics.skin_fraction", "0.05");
   EXPECT_NO_THROW((void)parse(text));
 }
 

@@ -64,15 +64,13 @@ CaseError rejection(std::string_view text) {
 }
 
 // The checks every rejection must pass: one line, "<file>: <key>: ...", naming key and value.
-void expect_one_line_naming(const CaseError& error, std::string_view key,
-                            std::string_view value_text) {
+void expect_one_line_naming(const CaseError& error, std::string_view key, std::string_view value_text) {
   const std::string what = error.what();
   EXPECT_EQ(what.find('\n'), std::string::npos) << what;
   EXPECT_EQ(error.file(), kFile);
   EXPECT_EQ(error.key(), key);
   EXPECT_EQ(what.rfind(std::string(kFile) + ": " + std::string(key) + ": ", 0), 0U) << what;
-  EXPECT_NE(what.find(value_text), std::string::npos)
-      << what << "\n  should contain: " << value_text;
+  EXPECT_NE(what.find(value_text), std::string::npos) << what << "\n  should contain: " << value_text;
 }
 
 std::filesystem::path case_file(std::string_view name) {
@@ -81,8 +79,8 @@ std::filesystem::path case_file(std::string_view name) {
 
 // Unit conversion (um -> m, mm -> m) is one multiplication, so results agree with the SI
 // literals to within rounding: EXPECT_DOUBLE_EQ's 4 ulp is the right tolerance.
-void expect_paper_sample(const SampleSpec& spec, std::string_view name, double porosity,
-                         double d_min_m, double d_max_m) {
+void expect_paper_sample(const SampleSpec& spec, std::string_view name, double porosity, double d_min_m,
+                         double d_max_m) {
   EXPECT_EQ(spec.name, name);
   EXPECT_DOUBLE_EQ(spec.porosity, porosity);
   EXPECT_DOUBLE_EQ(spec.d_min_m, d_min_m);
@@ -99,18 +97,15 @@ void expect_paper_sample(const SampleSpec& spec, std::string_view name, double p
 // --- The paper's samples (values of shared/data/lab/paper_samples.csv) ---
 
 TEST(SampleCaseFiles, Phi134) {
-  expect_paper_sample(dem::config::load_sample(case_file("phi134")), "phi134", 0.134, 130e-6,
-                      330e-6);
+  expect_paper_sample(dem::config::load_sample(case_file("phi134")), "phi134", 0.134, 130e-6, 330e-6);
 }
 
 TEST(SampleCaseFiles, Phi215) {
-  expect_paper_sample(dem::config::load_sample(case_file("phi215")), "phi215", 0.215, 110e-6,
-                      300e-6);
+  expect_paper_sample(dem::config::load_sample(case_file("phi215")), "phi215", 0.215, 110e-6, 300e-6);
 }
 
 TEST(SampleCaseFiles, Phi264) {
-  expect_paper_sample(dem::config::load_sample(case_file("phi264")), "phi264", 0.264, 150e-6,
-                      390e-6);
+  expect_paper_sample(dem::config::load_sample(case_file("phi264")), "phi264", 0.264, 150e-6, 390e-6);
 }
 
 // --- Valid inputs ---
@@ -179,10 +174,8 @@ TEST(SampleSpecReject, NegativeDMin) {
 
 TEST(SampleSpecReject, BoxSmallerThanTwoLargestGrains) {
   // 2 d_max = 2 x 300 um = 0.6 mm; the z side of 0.5 mm is too short.
-  const CaseError error =
-      rejection(replaced("box_mm = [2.5, 2.5, 6.25]", "box_mm = [2.5, 2.5, 0.5]"));
-  expect_one_line_naming(error, "sample.box_mm",
-                         "at least 2*d_max_um = 0.6 mm; got [2.5, 2.5, 0.5]");
+  const CaseError error = rejection(replaced("box_mm = [2.5, 2.5, 6.25]", "box_mm = [2.5, 2.5, 0.5]"));
+  expect_one_line_naming(error, "sample.box_mm", "at least 2*d_max_um = 0.6 mm; got [2.5, 2.5, 0.5]");
 }
 
 TEST(SampleSpecReject, BoxTooSmallAfterSizeFactor) {
@@ -203,15 +196,12 @@ TEST(SampleSpecReject, WrongUnitSuffixOnRequiredKey) {
 }
 
 TEST(SampleSpecReject, WrongUnitSuffixNextToCorrectKey) {
-  const CaseError error =
-      rejection(replaced("d_min_um = 110.0", "d_min_um = 110.0\nd_min_mm = 0.11"));
-  expect_one_line_naming(error, "sample.d_min_mm",
-                         "did you mean d_min_um? sizes are in micrometres");
+  const CaseError error = rejection(replaced("d_min_um = 110.0", "d_min_um = 110.0\nd_min_mm = 0.11"));
+  expect_one_line_naming(error, "sample.d_min_mm", "did you mean d_min_um? sizes are in micrometres");
 }
 
 TEST(SampleSpecReject, WrongUnitSuffixOnBox) {
-  const CaseError error =
-      rejection(replaced("box_mm = [2.5, 2.5, 6.25]", "box_um = [2500, 2500, 6250]"));
+  const CaseError error = rejection(replaced("box_mm = [2.5, 2.5, 6.25]", "box_um = [2500, 2500, 6250]"));
   expect_one_line_naming(error, "sample.box_um", "did you mean box_mm? sizes are in millimetres");
 }
 
@@ -252,8 +242,7 @@ TEST(SampleSpecReject, MissingSampleTable) {
 
 TEST(SampleSpecReject, NonIntegerSeed) {
   const CaseError error = rejection(replaced("seed = 1", "seed = 2.5"));
-  expect_one_line_naming(error, "sample.seed",
-                         "must be an integer; got a floating-point number (2.5)");
+  expect_one_line_naming(error, "sample.seed", "must be an integer; got a floating-point number (2.5)");
 }
 
 TEST(SampleSpecReject, RelaxToleranceOutOfRange) {

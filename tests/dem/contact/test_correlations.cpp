@@ -6,8 +6,6 @@
 //   calibrated porosities within bounds derived from the fits' rms residuals;
 // - the stated monotonic trends hold over 10-30 % porosity;
 // - out-of-range porosity throws, naming the value; the grain-size groups of section 5.
-#include "dem/contact/correlations.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +14,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "dem/contact/correlations.hpp"
 
 namespace dem::contact {
 namespace {

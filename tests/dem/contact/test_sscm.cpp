@@ -452,8 +452,9 @@ TEST(SscmShear, IncrementalForceIsCappedByMuFn) {
     EXPECT_NEAR(r.normal_force, 0.18096, 0.00001);
     const double softening = SscmLaw::elastic_stiffness(p, kArea, kLength, 0.5e-6) /
                              SscmLaw::elastic_stiffness(p, kArea, kLength, 1e-6);
-    const double expected =
-        form == ShearForm::incremental ? 0.3 * r.normal_force : std::min(0.3 * r.normal_force, 0.3 * f_n * softening);
+    const double expected = form == ShearForm::incremental
+                                ? 0.3 * r.normal_force
+                                : std::min(0.3 * r.normal_force, 0.3 * f_n * softening);
     EXPECT_NEAR(norm(r.tangential_force), expected, 1e-14 * r.normal_force);
     if (form == ShearForm::incremental_scaled) {
       EXPECT_NEAR(expected, 0.041543, 0.000001);
@@ -475,7 +476,8 @@ TEST(SscmShear, IncrementalForceIsCappedByMuFn) {
 // normal force is a function of the overlap and does no net work over the loop. Energy created =
 // work the tangential force does on the grains (trapezoid rule, exact for a linear spring at fixed
 // k_s) + the spring energy F_t^2 / (2 k_s) left at the end (none at the start). With
-// k_lo = k_s(1 um) = 7.1177e5 and k_hi = k_s(3 um) = (3.6191e5 + 3.15e12 * 2.45e-6) / 2.5 = 3.2318e6 N/m, dk = k_hi - k_lo:
+// k_lo = k_s(1 um) = 7.1177e5 and k_hi = k_s(3 um) = (3.6191e5 + 3.15e12 * 2.45e-6) / 2.5 = 3.2318e6 N/m, dk
+// = k_hi - k_lo:
 //   total:       out at k_lo, back at k_hi returns to s = 0 and hands out +dk a^2 / 2 (the reverse
 //                loop takes the same in): energy created with no slip at all;
 //   incremental: a change of k_s keeps F_t, so the spring left at the end carries
@@ -523,8 +525,10 @@ TEST(SscmShear, ClosedLoopUnderChangingNormalForceCreatesNoEnergyWithTheScaledIn
   EXPECT_NEAR(loop_energy_created(ShearForm::total, lo, hi, 1), 0.5 * unit, tol);
   EXPECT_NEAR(loop_energy_created(ShearForm::total, hi, lo, 1), -0.5 * unit, tol);
   // PFC's incremental form: creates energy in both directions
-  EXPECT_NEAR(loop_energy_created(ShearForm::incremental, lo, hi, 1), -0.5 * unit + unit * dk / (2 * k_lo), tol);
-  EXPECT_NEAR(loop_energy_created(ShearForm::incremental, hi, lo, 1), 0.5 * unit + unit * dk / (2 * k_hi), tol);
+  EXPECT_NEAR(loop_energy_created(ShearForm::incremental, lo, hi, 1), -0.5 * unit + unit * dk / (2 * k_lo),
+              tol);
+  EXPECT_NEAR(loop_energy_created(ShearForm::incremental, hi, lo, 1), 0.5 * unit + unit * dk / (2 * k_hi),
+              tol);
   // scaled: never
   EXPECT_NEAR(loop_energy_created(ShearForm::incremental_scaled, lo, hi, 1),
               -0.5 * unit + unit * dk * k_lo / (2 * k_hi * k_hi), tol);
@@ -541,7 +545,8 @@ TEST(SscmContact, OpenedKeepsTheFilmAndResetsTheShearSpring) {
   const SscmParams p = table1_215();
   SscmHistory h = SscmLaw::fresh_history(std::uint64_t{1} << 63);
   EXPECT_FALSE(SscmLaw::carries_film(h));
-  for (int k = 1; k <= 30; ++k) h = SscmLaw::evaluate(p, pair_geometry(0.1e-6 * k, {0.0, 1e-3, 0.0}, 1e-8), h).history;
+  for (int k = 1; k <= 30; ++k)
+    h = SscmLaw::evaluate(p, pair_geometry(0.1e-6 * k, {0.0, 1e-3, 0.0}, 1e-8), h).history;
   ASSERT_GT(norm(h.shear_displacement), 0.0);
   ASSERT_GT(h.clay_thickness_change, 0.0);
   const SscmHistory kept = SscmLaw::opened(h);
@@ -744,12 +749,15 @@ TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
         for (std::size_t k = 0; k < n; ++k) {
           const double draw = unit(rng);
           double increment = 1e-12 * std::pow(1e3, unit(rng));  // m, loading, 1e-12 to 1e-9
-          if (draw < 0.02) increment = 2e-7 * unit(rng);          // a jump
-          else if (draw < 0.12) increment = -3e-9 * unit(rng);    // unloading
+          if (draw < 0.02)
+            increment = 2e-7 * unit(rng);  // a jump
+          else if (draw < 0.12)
+            increment = -3e-9 * unit(rng);  // unloading
           g[k].overlap = std::clamp(g[k].overlap + increment, -1e-7, 4e-6);
           angle[k] += 1e-3 * (unit(rng) - 0.5);
           g[k].normal = {std::cos(angle[k]), std::sin(angle[k]), 0.0};
-          g[k].relative_velocity = {1e-3 * (unit(rng) - 0.5), 1e-2 * (unit(rng) - 0.5), 1e-2 * (unit(rng) - 0.5)};
+          g[k].relative_velocity = {1e-3 * (unit(rng) - 0.5), 1e-2 * (unit(rng) - 0.5),
+                                    1e-2 * (unit(rng) - 0.5)};
           h_pointer[k] = &h_block[k];
         }
         // A contact whose overlap is not positive is open: the engine does not call the law.
@@ -796,7 +804,8 @@ TEST(SscmBlock, EvaluateBlockIsEvaluateBitwise) {
       }
       // The paths did load the film: the solves were exercised, not only the elastic branch, and
       // on both branches of eq. 1.
-      for (std::size_t k = 0; k < n; ++k) EXPECT_GT(h_scalar[k].clay_thickness_change, 0.0) << "contact " << k;
+      for (std::size_t k = 0; k < n; ++k)
+        EXPECT_GT(h_scalar[k].clay_thickness_change, 0.0) << "contact " << k;
       EXPECT_GT(virgin_beyond_delta_c, 100);
       // Both sides of the Coulomb cap (a select in the two lanes of the incremental forms); sliding
       // counts only contacts with a normal force (measured 543-996 per form).

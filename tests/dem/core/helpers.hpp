@@ -29,8 +29,8 @@ inline EngineSettings settings(double dt, double skin, int threads = 1, double d
 
 /// Spheres on a jittered cubic lattice inside [0, L]^3, radii uniform in [r_min, r_max],
 /// lattice pitch 2 r_max * spacing (spacing < 1 gives overlaps), random velocities up to v.
-inline Particles lattice_particles(int per_side, double r_min, double r_max, double spacing,
-                                   double v, std::uint64_t seed, double density = 2650.0) {
+inline Particles lattice_particles(int per_side, double r_min, double r_max, double spacing, double v,
+                                   std::uint64_t seed, double density = 2650.0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Particles p;

@@ -57,10 +57,12 @@ TEST(AffineFlow, FreeSpheresFollowTheWallsMapExactly) {
       for (int k = 0; k < 3; ++k) {
         bool found = false;
         for (const Vec3& s : x0) {
-          const double expected = affine ? b.lo[k] + (s[k] - box.lo[k]) * (b.hi[k] - b.lo[k]) / (box.hi[k] - box.lo[k]) : s[k];
+          const double expected =
+              affine ? b.lo[k] + (s[k] - box.lo[k]) * (b.hi[k] - b.lo[k]) / (box.hi[k] - box.lo[k]) : s[k];
           if (std::abs(x[k] - expected) < 1e-15) found = true;
         }
-        EXPECT_TRUE(found) << (affine ? "affine" : "plain") << " sphere " << a << " axis " << k << " at " << x[k];
+        EXPECT_TRUE(found) << (affine ? "affine" : "plain") << " sphere " << a << " axis " << k << " at "
+                           << x[k];
       }
       EXPECT_EQ(norm2(e.particles().velocity[a]), 0.0);
     }
@@ -78,7 +80,8 @@ TEST(AffineFlow, ALatticeStrainsAsAWholeFromTheFirstStep) {
     Particles p;
     for (int i = 0; i < per_side; ++i)
       for (int j = 0; j < per_side; ++j)
-        for (int k = 0; k < per_side; ++k) p.add({(2 * i + 1) * r, (2 * j + 1) * r, (2 * k + 1) * r}, r, 2650.0);
+        for (int k = 0; k < per_side; ++k)
+          p.add({(2 * i + 1) * r, (2 * j + 1) * r, (2 * k + 1) * r}, r, 2650.0);
     LinearEngine e = engine(std::move(p), cube_box(0.0, side), affine, dt);
     drive_walls(e, {0.0, 0.0, v});
     e.run(n);
@@ -90,8 +93,8 @@ TEST(AffineFlow, ALatticeStrainsAsAWholeFromTheFirstStep) {
     for (const auto& c : e.contacts()) {
       const Vec3 mid = 0.5 * (q.position[c.i] + q.position[c.j]);
       const Vec3 d = q.position[c.i] - q.position[c.j];
-      if (std::abs(mid.x - 9 * r) > 0.5 * r || std::abs(mid.y - 9 * r) > 0.5 * r || std::abs(mid.z - 10 * r) > 0.5 * r ||
-          std::abs(d.z) < r)
+      if (std::abs(mid.x - 9 * r) > 0.5 * r || std::abs(mid.y - 9 * r) > 0.5 * r ||
+          std::abs(mid.z - 10 * r) > 0.5 * r || std::abs(d.z) < r)
         continue;
       seen = true;
       if (affine) {
@@ -108,7 +111,8 @@ TEST(AffineFlow, TheShearSpringTakesTheFlowsTangentialMotion) {
   const double r = 1e-4, v = 0.05, dt = 1e-8, side = 1e-2;
   const int n = 200;
   const Vec3 x1{5e-3, 5e-3, 5e-3};
-  const Vec3 x2 = x1 + Vec3{2.0 * r / std::sqrt(2.0), 0.0, 2.0 * r / std::sqrt(2.0)};  // touching at 45 degrees
+  const Vec3 x2 =
+      x1 + Vec3{2.0 * r / std::sqrt(2.0), 0.0, 2.0 * r / std::sqrt(2.0)};  // touching at 45 degrees
   for (const bool affine : {true, false}) {
     Particles p;
     p.add(x1, r, 2.65e12);  // so heavy that the contact force moves neither sphere in n steps
@@ -133,7 +137,8 @@ TEST(AffineFlow, TheShearSpringTakesTheFlowsTangentialMotion) {
     const Vec3 normal = (1.0 / norm(d0)) * d0;
     const Vec3 tangential = change - dot(change, normal) * normal;
     const Vec3 expected_shear = -kLaw.tangential_stiffness * tangential;
-    const Vec3 expected_normal = (-kLaw.normal_stiffness * dot(change, normal)) * normal;  // change . n < 0: approach
+    const Vec3 expected_normal =
+        (-kLaw.normal_stiffness * dot(change, normal)) * normal;  // change . n < 0: approach
     ASSERT_LT(dot(change, normal), 0.0);
     const Vec3 normal_force = dot(c.force, normal) * normal;
     EXPECT_LT(norm(c.force - normal_force - expected_shear), 2e-3 * norm(expected_shear));

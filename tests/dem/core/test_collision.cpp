@@ -32,8 +32,7 @@ Collision simulate(double k, double gamma, double v0, double dt_fraction) {
   const double m_eff = 0.5 * p.mass[0];
   const double period = M_PI * std::sqrt(m_eff / k);
   LinearParams law{k, 0.0, gamma, 0.0};
-  LinearEngine e(std::move(p), cube_box(-1e-2, 1e-2), law, law,
-                 settings(period * dt_fraction, 0.5 * r));
+  LinearEngine e(std::move(p), cube_box(-1e-2, 1e-2), law, law, settings(period * dt_fraction, 0.5 * r));
   // Approach: 1e-7 m gap each side at v0/2.
   std::int64_t first = -1, last = -1;
   for (int s = 0; s < 400000; ++s) {

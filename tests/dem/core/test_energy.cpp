@@ -44,10 +44,10 @@ double total_energy(const E& e) {
 }
 
 struct Drift {
-  double max_rel_excess;   // max (E - E0) / E0
-  double max_rel_error;    // max |E - E0| / E0
-  double mean_rel_error;   // mean |E - E0| / E0 over the samples
-  double final_rel;        // (E_end - E0) / E0
+  double max_rel_excess;  // max (E - E0) / E0
+  double max_rel_error;   // max |E - E0| / E0
+  double mean_rel_error;  // mean |E - E0| / E0 over the samples
+  double final_rel;       // (E_end - E0) / E0
 };
 
 // scale: every other sphere moves with this factor on its mass and inertia (Engine::set_mass_scale).
@@ -129,8 +129,8 @@ TEST(EnergyBalance, VerletErrorIsSecondOrder) {
     coarse += collision_energy_error(1.0 / 40.0, k / 8.0) / 8.0;
     fine += collision_energy_error(1.0 / 80.0, k / 8.0) / 8.0;
   }
-  EXPECT_GT(coarse, 1e-6);                     // measurable, not round-off
-  EXPECT_NEAR(coarse / fine, 4.0, 1.0);        // order 2 within +-0.4 in the exponent
+  EXPECT_GT(coarse, 1e-6);               // measurable, not round-off
+  EXPECT_NEAR(coarse / fine, 4.0, 1.0);  // order 2 within +-0.4 in the exponent
 }
 
 TEST(EnergyBalance, FrictionNeverCreatesEnergy) {

@@ -16,16 +16,16 @@
 #include <stdexcept>
 #include <string>
 
+#include "dem/common/binary.hpp"
 #include "dem/contact/sscm.hpp"
 #include "dem/core/engine.hpp"
-#include "dem/common/binary.hpp"
 
 namespace dem::test {
 namespace {
 
 using SscmEngine = Engine<SscmLaw>;
 
-constexpr double kRadius = 1e-4;      // m
+constexpr double kRadius = 1e-4;       // m
 constexpr double kRetention = 5.2e-6;  // m, T_c of Table 1 (21.5 %)
 
 struct Scenario {
@@ -35,12 +35,12 @@ struct Scenario {
 };
 
 struct Observed {
-  double film_at_opening = 0.0;      // m, dT when the pair first opened
-  double force_at_opening = 0.0;     // N, F_max then
+  double film_at_opening = 0.0;         // m, dT when the pair first opened
+  double force_at_opening = 0.0;        // N, F_max then
   double film_after_largest_gap = 0.0;  // m, dT in the history at the largest gap while open
-  double film_at_reclosing = -1.0;   // m, dT the history holds on the first closed step again
-  double force_at_reclosing = -1.0;  // N, F_max then
-  double largest_gap = 0.0;          // m, largest effective surface gap while open
+  double film_at_reclosing = -1.0;      // m, dT the history holds on the first closed step again
+  double force_at_reclosing = -1.0;     // N, F_max then
+  double largest_gap = 0.0;             // m, largest effective surface gap while open
   std::int64_t film_resets = 0;
   bool reclosed = false;
 };
@@ -108,8 +108,8 @@ Observed run(const Scenario& s, std::int64_t max_steps = 400000) {
 
 TEST(HistoryRetention, FilmSurvivesAnOpeningWithinTheRetentionDistance) {
   const Observed o = run(Scenario{});
-  ASSERT_GT(o.film_at_opening, 0.0);    // the film was compacted
-  ASSERT_GT(o.largest_gap, 0.5e-6);     // the grains really parted ...
+  ASSERT_GT(o.film_at_opening, 0.0);     // the film was compacted
+  ASSERT_GT(o.largest_gap, 0.5e-6);      // the grains really parted ...
   ASSERT_LT(o.largest_gap, kRetention);  // ... but stayed within R
   ASSERT_TRUE(o.reclosed);
   EXPECT_EQ(o.film_after_largest_gap, o.film_at_opening);
@@ -194,7 +194,8 @@ TEST(HistoryRetention, CheckpointWhileOpenContinuesBitwise) {
   a.run(5000);
   b.run(5000);
   EXPECT_EQ(a.particles().position[0].x, b.particles().position[0].x);
-  EXPECT_EQ(a.contacts().front().history.clay_thickness_change, b.contacts().front().history.clay_thickness_change);
+  EXPECT_EQ(a.contacts().front().history.clay_thickness_change,
+            b.contacts().front().history.clay_thickness_change);
   EXPECT_EQ(a.contacts().front().has_history, b.contacts().front().has_history);
   EXPECT_EQ(a.film_resets(), b.film_resets());
 }
@@ -249,7 +250,8 @@ TEST(HistoryRetention, SkinBelowTheRetentionDistanceIsRefused) {
     (void)make_engine(s);
     FAIL() << "a skin below the retention distance was accepted";
   } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("history retention distance"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("history retention distance"), std::string::npos)
+        << error.what();
   }
 }
 

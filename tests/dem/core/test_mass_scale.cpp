@@ -32,7 +32,8 @@ TEST(MassScale, SphereAcceleratesWithTheScaledMass) {
   const double g = 9.81, scale = 3.0;
   LinearEngine e = free_spheres({2e-3, 6e-3}, g);  // far apart, far from the walls: gravity only
   std::vector<double> s(2, 1.0);
-  const std::size_t scaled = e.particles().position[0].x < e.particles().position[1].x ? 1 : 0;  // sorted order
+  const std::size_t scaled =
+      e.particles().position[0].x < e.particles().position[1].x ? 1 : 0;  // sorted order
   s[scaled] = scale;
   e.set_mass_scale(s);
   const int n = 1000;
@@ -54,7 +55,8 @@ TEST(MassScale, CriticalStepGrowsAsTheSquareRootOfTheScale) {
   const double side = 4 * 2.0 * 1.2e-4 * 0.97;
   const LinearParams law{1e5, 4e4, 0.0, 0.0};
   LinearEngine e(std::move(p), cube_box(0.0, side), law, law, settings(1e-9, 2e-5));
-  const auto k_sum = e.contact_stiffness_sums([](const auto&) { return 1e5; }, [](int, const auto&) { return 1e5; });
+  const auto k_sum =
+      e.contact_stiffness_sums([](const auto&) { return 1e5; }, [](int, const auto&) { return 1e5; });
   const double before = e.critical_time_step(k_sum);
   ASSERT_TRUE(std::isfinite(before));
   e.set_mass_scale(std::vector<double>(e.particles().size(), 4.0));

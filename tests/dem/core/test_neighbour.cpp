@@ -42,7 +42,8 @@ TEST(NeighbourList, HoldsEveryTouchingPairDuringARun) {
   const double side = 7 * 2.0 * r_max * 1.05;
   const double m_min = p.mass[0] * std::pow(r_min / p.radius[0], 3);
   LinearParams law{k, k / 2.5, 1e-3, 0.3};
-  LinearEngine e(std::move(p), cube_box(0.0, side), law, law, settings(0.05 * std::sqrt(m_min / k), 0.2 * r_min, 2));
+  LinearEngine e(std::move(p), cube_box(0.0, side), law, law,
+                 settings(0.05 * std::sqrt(m_min / k), 0.2 * r_min, 2));
   for (int check = 0; check < 40; ++check) {
     e.run(100);
     const auto& q = e.particles();

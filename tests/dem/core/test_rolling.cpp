@@ -32,7 +32,8 @@ TEST(SlidingToRolling, SettlesAtFiveSeventhsOfInitialSpeed) {
   // Average over a further 20 % of t_roll: the stick spring rings at omega ~ sqrt(k_t / m).
   double v_sum = 0.0, slip_sum = 0.0;
   const int samples = 2000;
-  const auto stride = std::max<std::int64_t>(1, static_cast<std::int64_t>(0.2 * t_roll / e.time_step()) / samples);
+  const auto stride =
+      std::max<std::int64_t>(1, static_cast<std::int64_t>(0.2 * t_roll / e.time_step()) / samples);
   for (int k2 = 0; k2 < samples; ++k2) {
     e.run(stride);
     const auto& q = e.particles();

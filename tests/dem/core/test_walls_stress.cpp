@@ -32,7 +32,8 @@ TEST(WallStress, EqualsSummedContactForcesOverArea) {
     double force = 0.0;
     int touching = 0;
     for (std::size_t a = 0; a < q.size(); ++a) {
-      const double gap = w % 2 == 0 ? q.position[a][axis] - e.box().lo[axis] : e.box().hi[axis] - q.position[a][axis];
+      const double gap =
+          w % 2 == 0 ? q.position[a][axis] - e.box().lo[axis] : e.box().hi[axis] - q.position[a][axis];
       const double overlap = q.radius[a] - gap;
       if (overlap > 0.0) {
         force += k * overlap;

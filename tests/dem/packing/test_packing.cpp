@@ -29,7 +29,8 @@ class PaperSample : public ::testing::TestWithParam<Paper> {};
 
 TEST_P(PaperSample, CountsPorosityAndForceFreeStart) {
   const Paper paper = GetParam();
-  const auto spec = config::load_sample(std::string(SSCM_SOURCE_DIR) + "/cases/lab/" + paper.name + "/sample.toml");
+  const auto spec =
+      config::load_sample(std::string(SSCM_SOURCE_DIR) + "/cases/lab/" + paper.name + "/sample.toml");
   PackingSpec ps = packing_spec(spec);
   const Packing pk = generate(ps);
   const SampleStats st = sample_stats(pk);

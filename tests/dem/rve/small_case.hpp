@@ -26,8 +26,11 @@ inline RunCase small_case(std::uint64_t seed, double K_IC_MPa_sqrt_m) {
   rc.sample.relax_max_steps = 20000;
   // Table 1, 26.4 % row: the porosity-dependent columns; E_g, R_r, k_r, gamma and mu as the
   // defaults (the 21.5 % row) have them.
-  rc.particle_law = SscmParams::from_paper_units(
-      {.C_el_table = 6, .delta_c_um = 0.70, .T_c_um = 9.5, .K_IC_MPa_sqrt_m = K_IC_MPa_sqrt_m, .kappa = 0.12});
+  rc.particle_law = SscmParams::from_paper_units({.C_el_table = 6,
+                                                  .delta_c_um = 0.70,
+                                                  .T_c_um = 9.5,
+                                                  .K_IC_MPa_sqrt_m = K_IC_MPa_sqrt_m,
+                                                  .kappa = 0.12});
   rc.wall_law = rc.particle_law;
   rc.wall_law.mu = 0.0;
   rc.wall_law.T_c = 0.0;

@@ -75,11 +75,14 @@ TEST_P(RveCheckpointFlow, RestoredStateContinuesBitwise) {
   EXPECT_GT(ra.stress[2], 15e6) << to_string(sa) << ", " << a.failed_grains().size() << " failed";
   EXPECT_GT(a.failed_grains().size(), 0u);
   double max_crack = 0.0;
-  for (const auto& c : a.engine().contacts()) max_crack = std::max(max_crack, SscmLaw::crack_length(a.run_case().particle_law, c.history));
+  for (const auto& c : a.engine().contacts())
+    max_crack = std::max(max_crack, SscmLaw::crack_length(a.run_case().particle_law, c.history));
   EXPECT_GT(max_crack, 0.0);
 }
 INSTANTIATE_TEST_SUITE_P(AffineFlow, RveCheckpointFlow, ::testing::Bool(),
-                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "WithFlow" : "WithoutFlow"; });
+                         [](const ::testing::TestParamInfo<bool>& i) {
+                           return i.param ? "WithFlow" : "WithoutFlow";
+                         });
 
 // A state saved while grains moved with scaled masses, restored into a case without mass scaling
 // or with a fixed time step: every grain moves with its own mass again.
@@ -99,7 +102,8 @@ TEST(RveCheckpoint, RestoredIntoACaseWithoutMassScalingMovesUnscaled) {
   const auto f = Rve::restore(fixed, saved);
   EXPECT_EQ(f->mass_scaled_grains(), 0);
   for (std::size_t k = 0; k < f->engine().particles().size(); ++k)
-    ASSERT_NEAR(f->engine().particles().inv_mass[k] * f->engine().particles().mass[k], 1.0, 1e-15) << "grain " << k;
+    ASSERT_NEAR(f->engine().particles().inv_mass[k] * f->engine().particles().mass[k], 1.0, 1e-15)
+        << "grain " << k;
 }
 
 TEST(RveCheckpoint, SaveOfARestoredStateGivesTheSameBytes) {

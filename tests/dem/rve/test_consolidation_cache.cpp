@@ -11,8 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <utility>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -56,7 +56,8 @@ TEST(ConsolidationCache, KeyFollowsWhatTheStateDependsOn) {
       {"friction", [](RunCase& c) { c.particle_law.mu = 0.31; }},
       {"seed", [](RunCase& c) { c.sample.seed = 3; }},
       {"history retention", [](RunCase& c) { c.history_retention = 1e-6; }},
-      {"protocol (cycles start at 5 MPa)", [](RunCase& c) { c.protocol.type = ProtocolType::hydrostatic_cycles; }},
+      {"protocol (cycles start at 5 MPa)",
+       [](RunCase& c) { c.protocol.type = ProtocolType::hydrostatic_cycles; }},
   };
   for (const auto& [what, change] : changes) {
     RunCase c = base;
@@ -110,7 +111,8 @@ TEST(ConsolidationCache, RunFromTheSavedStateIsBitwiseTheUninterruptedRun) {
   const auto& tb = std::get<TriaxialResult>(b.results);
   EXPECT_EQ(std::bit_cast<std::uint64_t>(ta.max_differential_stress_MPa),
             std::bit_cast<std::uint64_t>(tb.max_differential_stress_MPa));
-  EXPECT_EQ(std::bit_cast<std::uint64_t>(ta.final_axial_strain), std::bit_cast<std::uint64_t>(tb.final_axial_strain));
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(ta.final_axial_strain),
+            std::bit_cast<std::uint64_t>(tb.final_axial_strain));
   EXPECT_EQ(whole.state().steps, restored->state().steps);
   EXPECT_EQ(whole.particle_steps(), restored->particle_steps());
   EXPECT_EQ(whole.stage_names(), restored->stage_names());
@@ -119,7 +121,8 @@ TEST(ConsolidationCache, RunFromTheSavedStateIsBitwiseTheUninterruptedRun) {
   ASSERT_EQ(ca.rows(), cb.rows());
   for (std::size_t c = 0; c < ca.columns.size(); ++c)
     for (std::size_t k = 0; k < ca.rows(); ++k)
-      ASSERT_EQ(std::bit_cast<std::uint64_t>(ca.columns[c][k]), std::bit_cast<std::uint64_t>(cb.columns[c][k]))
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(ca.columns[c][k]),
+                std::bit_cast<std::uint64_t>(cb.columns[c][k]))
           << ca.names[c] << " row " << k;
   // A restored RVE that did not run the stage is refused, not silently taken as consolidated.
   Rve fresh(rc);

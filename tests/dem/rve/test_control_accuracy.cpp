@@ -1,8 +1,8 @@
 // The accuracy guard of the RVE's cheaper control (issue 12): a faster wall-speed rule, the
-// per-grain mass scaling and the affine background flow are accepted only if what they change is small against what changing the
-// sample changes. On the small sample (three packing seeds), each seed is consolidated to the
-// uniaxial-depletion in-situ state (sigma_z' = 35, sigma_x' = sigma_y' = 22 MPa) by the reference
-// control and by the faster one, then taken through the same strain path (1e-3 of axial strain,
+// per-grain mass scaling and the affine background flow are accepted only if what they change is small
+// against what changing the sample changes. On the small sample (three packing seeds), each seed is
+// consolidated to the uniaxial-depletion in-situ state (sigma_z' = 35, sigma_x' = sigma_y' = 22 MPa) by the
+// reference control and by the faster one, then taken through the same strain path (1e-3 of axial strain,
 // lateral walls fixed). For the in-situ porosity, the in-situ axial strain and the axial stress at
 // the end of the path, the difference between the two controls on a seed must be below a quarter
 // of the range over the three seeds of the reference control: the control is then a small part of
@@ -25,7 +25,8 @@ struct Outcome {
   std::int64_t steps = 0;
 };
 
-Outcome consolidate_and_strain(std::uint64_t seed, double stress_floor_Pa, double mass_scaling_max, bool affine_flow) {
+Outcome consolidate_and_strain(std::uint64_t seed, double stress_floor_Pa, double mass_scaling_max,
+                               bool affine_flow) {
   RunCase rc = small_case(seed, 1.0);
   rc.numerics.auto_rate_stress_floor = stress_floor_Pa;
   rc.numerics.mass_scaling_max = mass_scaling_max;
@@ -60,7 +61,8 @@ TEST(ControlAccuracy, FasterConsolidationStaysWithinTheSeedScatter) {
   depletion.initial_lateral = 22e6;
   const bool faster_affine = default_affine_flow(depletion.type);
   ASSERT_TRUE(faster_affine);
-  const double reference_floor = 0.5e6, faster_floor = default_auto_rate_stress_floor(depletion, faster_affine);  // Pa
+  const double reference_floor = 0.5e6,
+               faster_floor = default_auto_rate_stress_floor(depletion, faster_affine);  // Pa
   const double faster_mass_scaling = Numerics{}.mass_scaling_max;
   ASSERT_GT(faster_floor, reference_floor);
   ASSERT_GT(faster_mass_scaling, 1.0);
@@ -68,18 +70,20 @@ TEST(ControlAccuracy, FasterConsolidationStaysWithinTheSeedScatter) {
   for (int k = 0; k < 3; ++k) {
     ref[k] = consolidate_and_strain(k + 1, reference_floor, 1.0, false);
     fast[k] = consolidate_and_strain(k + 1, faster_floor, faster_mass_scaling, faster_affine);
-    std::printf("seed %d: porosity %.6f / %.6f, eps_z %.6e / %.6e, sigma_z %.4f / %.4f MPa, consolidation "
-                "steps %lld / %lld\n",
-                k + 1, ref[k].porosity, fast[k].porosity, ref[k].eps_z, fast[k].eps_z, ref[k].sigma_z_MPa,
-                fast[k].sigma_z_MPa, static_cast<long long>(ref[k].steps), static_cast<long long>(fast[k].steps));
+    std::printf(
+        "seed %d: porosity %.6f / %.6f, eps_z %.6e / %.6e, sigma_z %.4f / %.4f MPa, consolidation "
+        "steps %lld / %lld\n",
+        k + 1, ref[k].porosity, fast[k].porosity, ref[k].eps_z, fast[k].eps_z, ref[k].sigma_z_MPa,
+        fast[k].sigma_z_MPa, static_cast<long long>(ref[k].steps), static_cast<long long>(fast[k].steps));
   }
   const auto range = [&](double Outcome::*field) {
     double lo = ref[0].*field, hi = lo;
     for (const Outcome& o : ref) lo = std::min(lo, o.*field), hi = std::max(hi, o.*field);
     return hi - lo;
   };
-  for (auto [field, name] : {std::pair{&Outcome::porosity, "in-situ porosity"}, std::pair{&Outcome::eps_z, "in-situ eps_z"},
-                             std::pair{&Outcome::sigma_z_MPa, "sigma_z after the path"}}) {
+  for (auto [field, name] :
+       {std::pair{&Outcome::porosity, "in-situ porosity"}, std::pair{&Outcome::eps_z, "in-situ eps_z"},
+        std::pair{&Outcome::sigma_z_MPa, "sigma_z after the path"}}) {
     const double allowed = 0.25 * range(field);
     EXPECT_GT(allowed, 0.0) << name;
     for (int k = 0; k < 3; ++k)

@@ -78,7 +78,8 @@ TEST(RveOutput, RunFolderHoldsTheCurvesWithUnitsAndTheSummary) {
   // Not restored from a cache: everything on the path was computed here, and the speed is over it.
   EXPECT_FALSE(summary.at("consolidation_from_cache").get<bool>());
   EXPECT_EQ(summary.at("particle_steps_computed").get<std::int64_t>(), rve.particle_steps());
-  EXPECT_DOUBLE_EQ(summary.at("particle_steps_per_second").get<double>(), static_cast<double>(rve.particle_steps()) / 1.5);
+  EXPECT_DOUBLE_EQ(summary.at("particle_steps_per_second").get<double>(),
+                   static_cast<double>(rve.particle_steps()) / 1.5);
   EXPECT_EQ(summary.at("results").at("stages_completed").get<std::int64_t>(), 1);
   EXPECT_EQ(summary.at("results").at("broken_grains").get<std::int64_t>(), 0);
   EXPECT_EQ(summary.at("stages").at("0"), "to 5 MPa");

@@ -3,7 +3,8 @@
 // between the in-situ equilibrium and the last one. Each equilibrium is within the stress
 // tolerance tol of its target, so with end errors e_0, e_n (|e| <= tol sigma_target)
 //   rate_target / rate_measured = (Delta sigma_target + e_n - e_0) / Delta sigma_target,
-//   |rate_measured / rate_target - 1| <= tol (sigma_0 + sigma_n) / (Delta sigma_target - tol (sigma_0 + sigma_n)),
+//   |rate_measured / rate_target - 1| <= tol (sigma_0 + sigma_n) / (Delta sigma_target - tol (sigma_0 +
+//   sigma_n)),
 // which goes to zero with tol: the measured-stress rate equals the target-stress rate in the
 // limit of zero tolerance (tolerance 0 itself is no equilibrium a servo can reach).
 #include <gtest/gtest.h>
@@ -22,7 +23,7 @@ namespace {
 
 struct Rates {
   double measured = 0.0, target = 0.0, largest_error = 0.0;  // per bar, per bar, MPa
-  std::vector<double> sigma, sigma_target, strain;            // MPa, MPa, 1
+  std::vector<double> sigma, sigma_target, strain;           // MPa, MPa, 1
 };
 
 Rates depletion(double tolerance) {
@@ -51,8 +52,8 @@ Rates depletion(double tolerance) {
   r.strain = d->axial_strain_from_in_situ;
   EXPECT_EQ(r.sigma.size(), 3u);
   EXPECT_EQ(r.sigma_target.size(), r.sigma.size());
-  std::printf("tolerance %g: rate %.9e (measured) %.9e (target), largest error %.3e MPa, %lld steps\n", tolerance,
-              r.measured, r.target, r.largest_error, static_cast<long long>(rve.state().steps));
+  std::printf("tolerance %g: rate %.9e (measured) %.9e (target), largest error %.3e MPa, %lld steps\n",
+              tolerance, r.measured, r.target, r.largest_error, static_cast<long long>(rve.state().steps));
   return r;
 }
 
@@ -62,7 +63,8 @@ void expect_consistent(const Rates& r, double tolerance) {
   EXPECT_EQ(r.measured, by_measured);
   // The reported largest error is that of the equilibria, each within the tolerance.
   double largest = 0.0;
-  for (std::size_t k = 0; k < r.sigma.size(); ++k) largest = std::max(largest, std::abs(r.sigma[k] - r.sigma_target[k]));
+  for (std::size_t k = 0; k < r.sigma.size(); ++k)
+    largest = std::max(largest, std::abs(r.sigma[k] - r.sigma_target[k]));
   EXPECT_NEAR(r.largest_error, largest, 1e-9);
   EXPECT_LE(largest, tolerance * r.sigma_target.back() * (1 + 1e-9));
   // The bound of the header.

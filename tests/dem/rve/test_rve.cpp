@@ -176,9 +176,7 @@ TEST(RveSscm, ElasticHydrostaticCycleIsReversible) {
   EXPECT_NEAR(permanent_strain(false), 0.0, 0.05);
 }
 
-TEST(RveSscm, ClayFilmLeavesPermanentStrain) {
-  EXPECT_GT(permanent_strain(true), 0.2);
-}
+TEST(RveSscm, ClayFilmLeavesPermanentStrain) { EXPECT_GT(permanent_strain(true), 0.2); }
 
 }  // namespace
 }  // namespace dem::rve
@@ -194,8 +192,8 @@ namespace {
 // was still unbalanced. With the hold there must be none; without it (the control run, same
 // sample and load) there are some, so the observation can tell the two apart.
 struct RemovalWatch {
-  int removals = 0;             // control checks at which grains were removed
-  int moves_before_balance = 0; // axial moves while a removal had not yet been balanced
+  int removals = 0;              // control checks at which grains were removed
+  int moves_before_balance = 0;  // axial moves while a removal had not yet been balanced
 };
 
 RemovalWatch watch_removals(bool hold) {
@@ -217,7 +215,8 @@ RemovalWatch watch_removals(bool hold) {
   auto balanced = [&](const RveState& s) {
     if (!(s.unbalanced_force_ratio < rc.numerics.equilibrium_unbalanced_ratio)) return false;
     for (int k = 0; k < 2; ++k)
-      if (std::abs(s.stress[k] - confining) > rc.numerics.equilibrium_stress_tolerance * confining) return false;
+      if (std::abs(s.stress[k] - confining) > rc.numerics.equilibrium_stress_tolerance * confining)
+        return false;
     return true;
   };
   const Status status = rve.drive(load, "axial loading", [&](const RveState& s) {
@@ -281,7 +280,8 @@ TEST(RveFailure, GrainsWithOneCriticalCrackAreCounted) {
   for (const auto& c : e.contacts()) {
     if (!c.closed) continue;
     const std::int32_t grain = c.history.i_is_indented ? c.i : c.j;
-    if (SscmLaw::crack_is_critical(rc.particle_law, c.history, e.particles().radius[grain])) ++critical[grain];
+    if (SscmLaw::crack_is_critical(rc.particle_law, c.history, e.particles().radius[grain]))
+      ++critical[grain];
   }
   const auto recount = std::count(critical.begin(), critical.end(), 1);
   EXPECT_EQ(std::count_if(critical.begin(), critical.end(), [](int n) { return n > 1; }), 0);
