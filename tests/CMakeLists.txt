@@ -40,6 +40,12 @@ if(SSCM_CLANG_FORMAT)
 else()
   message(STATUS "clang-format not found: the format test is left out (bash .ci/install-deps installs it)")
 endif()
+# Every results table in the markdown files is the one its results file gives (cases/tables.py).
+find_program(SSCM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SSCM_PYTHON3)
+  add_test(NAME docs_tables_match_their_results_files
+    COMMAND ${SSCM_PYTHON3} ${PROJECT_SOURCE_DIR}/cases/tables.py --check)
+endif()
 # The surrogate FMUs' binaries need only the C and C++ runtime: nothing of the DEM comes with them.
 foreach(fmu sscm_linear sscm_rticm)
   add_test(NAME fmu_${fmu}_needs_only_the_runtime
