@@ -7,15 +7,14 @@ import os
 import sys
 
 here = os.path.dirname(os.path.abspath(__file__))
-shared = os.environ.get("SSCM_SHARED", os.path.join(here, "..", "..", "..", "shared"))
 paper = {}
-csv_path = os.path.join(shared, "data", "lab", "paper_samples.csv")
+csv_path = os.path.join(here, "paper_samples.csv")  # the paper's section 3.1 counts, transcribed
 if os.path.exists(csv_path):
     with open(csv_path) as f:
         for row in csv.DictReader(line for line in f if not line.startswith("#")):
             paper[f"phi{round(float(row['porosity']) * 1000):03d}"] = row
 else:
-    print(f"(paper values not found at {csv_path}; set SSCM_SHARED to the shared folder)", file=sys.stderr)
+    print(f"(paper values not found at {csv_path})", file=sys.stderr)
 print("| sample | particles (paper) | contacts (paper) | coordination, walls counted (paper) | pp only | max force after gaps (N) |")
 print("|---|---|---|---|---|---|")
 for name in ("phi134", "phi215", "phi264"):

@@ -14,8 +14,8 @@ sscm-bench interface: `sscm-bench b1 --packing PACKING --steps N --out DIR [--th
 DIR/summary.json (particles, steps, loop_seconds, particle_steps_per_second, mean_wall_stress_MPa, contacts,
 threads) and DIR/b1_series.csv (step,time_s,mean_wall_stress_MPa,pp_contacts every 1000 steps).
 
-Python 3 + numpy only. Paths: repository root = ../../.. from this file; shared folder = ../shared relative to
-the repository root, or $SSCM_SHARED.
+Python 3 + numpy only. Paths: repository root = ../../.. from this file; the packing is packing_5k.txt
+beside this file unless --packing names another.
 """
 import argparse
 import csv
@@ -41,7 +41,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.normpath(os.path.join(HERE, '..', '..', '..'))
 sys.dont_write_bytecode = True  # keep the case folder free of __pycache__
 sys.path.insert(0, HERE)
-from make_inputs import make_inputs, shared_dir  # noqa: E402
+from make_inputs import PACKING, make_inputs  # noqa: E402
 
 STRESS_KEYS = ('sxlo', 'sxhi', 'sylo', 'syhi', 'szlo', 'szhi')
 
@@ -244,7 +244,7 @@ def main():
     ap.add_argument('--threads', type=int, default=2, help='thread count of the parallel sscm run (default 2)')
     ap.add_argument('--sscm', default='build/bin/sscm-bench', help='sscm-bench (relative to the repo root)')
     ap.add_argument('--liggghts', default='liggghts')
-    ap.add_argument('--packing', default=None, help='default: SHARED/peers/packing_5k.txt')
+    ap.add_argument('--packing', default=None, help='default: packing_5k.txt beside this script')
     ap.add_argument('--out', default=None, help='output folder (default /tmp/sscm-b1-compare)')
     ap.add_argument('--skip-liggghts-timing', action='store_true',
                     help='do not time LIGGGHTS: use the stored liggghts_reference.csv for its physics when --steps '
@@ -256,10 +256,9 @@ def main():
 
     out = os.path.abspath(a.out or '/tmp/sscm-b1-compare')
     os.makedirs(out, exist_ok=True)
-    shared = shared_dir()
-    packing = os.path.abspath(a.packing or os.path.join(shared, 'peers', 'packing_5k.txt'))
+    packing = os.path.abspath(a.packing or PACKING)
     if not os.path.exists(packing):
-        sys.exit('packing %s not found (set SSCM_SHARED or --packing)' % packing)
+        sys.exit('packing %s not found (--packing names another)' % packing)
 
     try:
         sscm = None if a.liggghts_only else check_sscm(a.sscm)
@@ -272,7 +271,7 @@ def main():
             raise RunError('LIGGGHTS executable %r not found (apt-get install liggghts)' % a.liggghts)
 
         inputs = os.path.join(out, 'inputs')
-        data, mdir = make_inputs(inputs)
+        data, mdir = make_inputs(inputs, packing)
         inp = os.path.join(HERE, 'in.b1.lig')
 
         runs = {'liggghts_serial': [], 'sscm_serial': [], 'sscm_threads': []}

@@ -6,11 +6,10 @@ Usage: plot.py CORRELATIONS.csv [OUT.png]
 CORRELATIONS.csv has the columns porosity,C_el_table,T_c_um,kappa,delta_c_um,mu (one row per
 porosity, as written by the sscm correlations command from dem/contact/correlations.cpp). Nothing
 is refitted here: the curves are the C++ fits, the markers Table 1 read from
-<repo>/../shared/data/lab/sscm_table1.csv (override the shared folder with SSCM_SHARED).
+cases/lab/sscm_table1.csv (the paper's Table 1, transcribed).
 OUT.png defaults to correlations.png beside the input CSV.
 """
 import csv
-import os
 import sys
 from pathlib import Path
 
@@ -37,15 +36,14 @@ def main():
         sys.exit(__doc__)
     fit_path = Path(sys.argv[1])
     out = Path(sys.argv[2]) if len(sys.argv) == 3 else fit_path.with_name("correlations.png")
-    shared = Path(os.environ.get("SSCM_SHARED", REPO.parent / "shared"))
-    table_path = shared / "data" / "lab" / "sscm_table1.csv"
+    table_path = REPO / "cases" / "lab" / "sscm_table1.csv"
 
     fit = read_csv(fit_path)
     missing = {"porosity", "C_el_table", "T_c_um", "kappa", "delta_c_um", "mu"} - fit.keys()
     if missing:
         sys.exit(f"{fit_path}: missing columns {sorted(missing)}")
     if not table_path.is_file():
-        sys.exit(f"{table_path}: Table 1 not found (set SSCM_SHARED to the shared folder)")
+        sys.exit(f"{table_path}: Table 1 not found")
     table = read_csv(table_path)
     order = np.argsort(fit["porosity"])
     fit = {k: v[order] for k, v in fit.items()}
