@@ -1,10 +1,10 @@
 #!/usr/bin/python3
 """Writes cases/lab/<sample>/README.md from the runs in out/lab_runs/<sample>/ (summary.json of
-each case): the paper's stated result (shared/data/lab/TARGETS.md), ours with numbers, and the
-commands that remake them. Usage: make_readmes.py [RUNS_DIR [FALLBACK_DIR]]
-A case with no run in RUNS_DIR is taken from FALLBACK_DIR (default out/lab_runs_total, the runs
-made before the shear spring's default became `incremental`, issue 10 item 2) and marked so in
-the README, with the shear form it was run with."""
+each case): the paper's stated result, ours with numbers, and the commands that remake them.
+Usage: [SSCM_MACHINE="2-core AMD EPYC, 2026-12-16"] make_readmes.py [RUNS_DIR [FALLBACK_DIR]]
+SSCM_MACHINE names the machine and date of the runs (summary.json does not record the CPU).
+A case with no run in RUNS_DIR is taken from FALLBACK_DIR (default out/lab_runs_total) and
+marked in the README with the shear form it was run with."""
 import glob
 import json
 import os
@@ -17,6 +17,7 @@ fallback = sys.argv[2] if len(sys.argv) > 2 else os.path.join(here, "..", "..", 
 paper_fit = {"phi134": ("−0.38 %", "−1.24 %", "0.45 %"), "phi215": ("1.47 %", "−1.07 %", "1.21 %"),
              "phi264": ("0.32 %", "3.58 %", "1.01 %")}
 names = {"phi134": "13.4 %", "phi215": "21.5 %", "phi264": "26.4 %"}
+machine = os.environ.get("SSCM_MACHINE", "the machine of the runs")
 
 
 def affine(sample):
@@ -57,13 +58,15 @@ def numerics_text(sample):
         by_i.setdefault(s["max_inertial_number"], []).append(c)
     limits = "; ".join(f"inertial number < {i:g} in {', '.join(cs)}" for i, cs in sorted(by_i.items()))
     floors = sorted({s.get("auto_rate_stress_floor_MPa", 0.5) for s in runs.values()})
+    flow = sorted(c for c, s in runs.items() if s.get("affine_flow"))
     return (f"equilibrium: unbalanced-force ratio < {'/'.join(f'{x:g}' for x in ur)}, stresses within "
             f"{'/'.join(f'{100 * x:g}' for x in tol)} %; {limits}; wall-speed stress floor "
-            f"{'/'.join(f'{x:g}' for x in floors)} MPa (0.5 MPa: the control before issue 12)")
+            f"{'/'.join(f'{x:g}' for x in floors)} MPa; affine flow "
+            + (f"in {', '.join(flow)}" if flow else "off in every case"))
 
 
 def disagreement(sample, ev, k1, k2):
-    """The stiffening disagreement, stated as what Table 1 implies (SSCM_UNITS.md), with the affine
+    """The stiffening disagreement, stated as what Table 1 implies (dem/contact/README.md), with the affine
     estimate of this sample beside the DEM when out/affine/affine_estimate.csv exists."""
     a = affine(sample)
     est = ("" if a is None else
@@ -74,13 +77,13 @@ def disagreement(sample, ev, k1, k2):
            f"(it relaxes non-affinely) with the same stiffening.")
     return (f"**Disagreement**: our stiffening ({k2 / k1:.1f}x) exceeds the paper's 1.5–3x. It is what Table 1 "
             "implies under the paper's stated definitions (L = R1 + R2, r = min(R1, R2), R_r² = 2.5 % contact "
-            "area; `shared/data/lab/SSCM_UNITS.md`: no single unit or factor change reproduces 1.5–3x while "
+            "area; `dem/contact/README.md`: no single unit or factor change reproduces 1.5–3x while "
             "keeping them)." + est + " The paper prints no lab strain at 40 MPa to compare ours with. We have "
             "not changed any constant.")
 
 
 def largest_q(r):
-    """The largest q of a triaxial run (runs from before issue 10 called it the peak)."""
+    """The largest q of a triaxial run (an older summary.json calls it the peak)."""
     return r.get("max_differential_stress_MPa", r.get("peak_differential_stress_MPa"))
 
 
@@ -92,8 +95,7 @@ def peak_q(r):
 def status(s):
     text = "ok" if s["status"] == "ok" else f"**{s['status']}** (in: {s['failed_stage']})"
     if s.get("_fallback"):
-        text += (f"; **run with the `{s.get('shear', 'total')}` shear form**, before the default became "
-                 "`incremental`, not yet rerun")
+        text += f"; **run with the `{s.get('shear', 'total')}` shear form**, not the default `incremental`"
     return text
 
 
@@ -112,13 +114,14 @@ def write(sample):
     out = [f"# Digital sample {sample}: Slochteren sandstone at {phi} porosity",
            "",
            f"Mehranpour et al. (2021), JGR Solid Earth: the {phi} sample of section 3.1 with its Table 1 SSCM",
-           "parameters (`shared/data/lab/sscm_table1.csv`), through the paper's lab protocols. Every case file",
+           "parameters (`../sscm_table1.csv`), through the paper's lab protocols. Every case file",
            "here cites what it reproduces; the samples' recipe and counts are in `../README.md`.",
            "",
-           "Numbers below: seed 1, one thread, this 2-core machine (2026-12-16), the `incremental` shear spring unless a",
-           "result says otherwise, defaults of",
-           "`dem/rve/run_spec.hpp` (time-step safety 0.35, density scaling 100; " + numerics_text(sample) + ";",
-           "breakdown when > 5 % of the grains have failed).",
+           f"Numbers below: seed 1, one thread, {machine}, the `incremental` shear spring unless a result says",
+           "otherwise; the runs recorded (time-step safety 0.35, density scaling 100; " + numerics_text(sample) + ";",
+           "breakdown when > 5 % of the grains have failed). Wall times are of a shared machine: compare",
+           "particle-steps. The uniaxial depletion's default control (the affine flow, `../README.md`) gives",
+           "rates within 0.33 % of the slow reference control; its rates are in `../README.md`.",
            ""]
     s = load(sample, "elastic")
     if s:
@@ -139,7 +142,7 @@ def write(sample):
                 f"{100 * abs(max(r['permanent_volumetric_strain'], key=abs)) / ev[-1]:.2f} % of the strain at 40 MPa "
                 "(clay and grain failure are off: only frictional slip at contacts leaves any. The `incremental` "
                 "shear spring keeps its force when the normal force falls, so it reaches the Coulomb cap more often "
-                "on unloading; it leaves 3-6x the permanent strain of the `total` form on the three samples).",
+                "on unloading: 3-6x the permanent strain of the `total` form on the three samples).",
                 "",
                 disagreement(sample, ev[-1], k1, k2),
                 ""]
@@ -197,7 +200,7 @@ def write(sample):
             q40 = max(largest_q(s["results"]) for s in at40)
             falling = [s for s in at40 if "breakdown_differential_stress_MPa" in s["results"]
                        and s["results"]["breakdown_differential_stress_MPa"] < 0.95 * largest_q(s["results"])]
-            how = ("while q is still rising" if not falling else
+            how = ("with q still at its largest value" if not falling else
                    "after q had already fallen from its largest value (in "
                    + ", ".join(f"{s['case']}: {largest_q(s['results']):.1f} to "
                                f"{s['results']['breakdown_differential_stress_MPa']:.1f} MPa" for s in falling)
@@ -269,7 +272,7 @@ def write(sample):
             f"build/bin/sscm-rve run cases/lab/{sample}/uniaxial_depletion.toml --out out/lab_runs/{sample}/uniaxial_depletion",
             f"/usr/bin/python3 cases/lab/plot_cracks.py cases/lab/{sample}/cracks_pc20_pc40.png "
             f"out/lab_runs/{sample}/triaxial_pc20_cyclic out/lab_runs/{sample}/triaxial_pc40_cyclic",
-            f"/usr/bin/python3 cases/lab/make_readmes.py          # rewrites this README from out/lab_runs",
+            f"SSCM_MACHINE='CPU, date' /usr/bin/python3 cases/lab/make_readmes.py   # rewrites this README from out/lab_runs",
             "```",
             "",
             "Each run folder holds `curves.png` (the protocol's stress-strain path, failed grains, quasi-static",

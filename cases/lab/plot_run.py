@@ -46,7 +46,7 @@ def main(out):
         a.plot(c["eps_z"], c["differential_stress_MPa"], "k-", lw=1)
         a.set_xlabel("axial strain ε_z")
         a.set_ylabel("differential stress q (MPa)")
-        # A peak only past a maximum (issue 10); a breakdown run ends with q at breakdown.
+        # A peak only past a maximum; a breakdown run ends with q at breakdown.
         if res.get("past_peak") and "peak_differential_stress_MPa" in res:
             what = f"peak q = {res['peak_differential_stress_MPa']:.1f} MPa"
         elif "breakdown_differential_stress_MPa" in res:

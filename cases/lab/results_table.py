@@ -14,7 +14,7 @@ into_readme = "--readme" in sys.argv  # rewrite the table inside cases/lab/READM
 
 def triaxial_headline(r):
     """A peak only past a maximum; a run stopped by the removed-grain limit: q at breakdown."""
-    if "max_differential_stress_MPa" not in r:  # a run from before issue 10: its "peak" is the largest q
+    if "max_differential_stress_MPa" not in r:  # an older summary.json: its "peak" is the largest q
         if r.get("past_peak"):
             return f"peak q = {r['peak_differential_stress_MPa']:.1f} MPa at ε_z = {r['axial_strain_at_peak']:.4f}"
         return f"no peak; largest q = {r['peak_differential_stress_MPa']:.1f} MPa at ε_z = {r['axial_strain_at_peak']:.4f}"
@@ -30,7 +30,7 @@ def triaxial_headline(r):
 
 def headline(r):
     if "compaction_rate_per_bar" in r:
-        # Rates from the measured stresses (issue 10); older runs divided by the target change.
+        # Rates per bar of the measured stress change (older summary.json files: of the target change).
         return (f"compaction {r['compaction_rate_per_bar']:.3g} /bar (mean 35→67 MPa), "
                 f"{r['compaction_rate_per_bar_tangent']:.3g} /bar (tangent at 67)"
                 + (f"; largest σ1' error {r['largest_axial_stress_error_MPa']:.2f} MPa"
@@ -54,7 +54,7 @@ def headline(r):
     return ""
 
 
-# The shear form (a run from before issue 10 has no key: it used "total") and the cost in
+# The shear form (an older summary.json has no key: it used "total") and the cost in
 # particle-steps (wall seconds depend on what else the machine ran).
 lines = ["| sample | case | shear | status | result | broken grains | particle-steps | wall s |",
          "|---|---|---|---|---|---|---|---|"]

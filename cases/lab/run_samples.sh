@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The digital lab's showcase (the main job before the column existed): the three digital samples
+# The digital lab's showcase: the three digital samples
 # of Mehranpour et al. (2021) generated and plotted, and the uniaxial-strain depletion of the
 # 21.5 % sample (35 -> 67 MPa, the paper's Fig. 13/14 path) with its figure (~4 min on 2 cores).
 # Outputs under OUT/lab (OUT: $SSCM_OUT, default out). The other lab cases: cases/lab/README.md.

@@ -4,7 +4,7 @@
 # particle-steps and the compaction rate of each. Both consolidate (--no-cache, for builds that
 # have the cache): a cached state would make a rerun look faster. Usage (from the repository root):
 #   cases/lab/speed_race.sh OLD_BIN NEW_BIN [CASE.toml] [OUT]
-# e.g. git worktree add /tmp/old a857f99 && cmake -S /tmp/old -B /tmp/old/build -DCMAKE_BUILD_TYPE=Release \
+# e.g. git worktree add /tmp/old OLD_COMMIT && cmake -S /tmp/old -B /tmp/old/build -DCMAKE_BUILD_TYPE=Release \
 #      && cmake --build /tmp/old/build --target sscm-rve && cases/lab/speed_race.sh /tmp/old/build/bin/sscm-rve build/bin/sscm-rve
 set -euo pipefail
 cd "$(dirname "$0")/../.."

@@ -14,8 +14,8 @@ eq. 1's force
     F(x) = E_g / L (A_ini x + C_el / 2 max(0, x - delta_c)^2),  A_ini = pi (R_r min(R1, R2))^2, L = R1 + R2,
 
 and the mean stress is the Love-Weber sum p = sum_c F_c d_c / (3 V) over the box volume V. No
-relaxation, no new contacts: an upper bound on stiffness in the affine sense, the reading of
-shared/data/lab/SSCM_UNITS.md ("Elastic strain size and stiffening"). It prints, per sample, the
+relaxation, no new contacts: an upper bound on stiffness in the affine sense, with the SI reading
+of eq. 1 in dem/contact/README.md. It prints, per sample, the
 volumetric strain between 5 and 40 MPa and the secant bulk moduli K(5-10), K(30-40) with their
 ratio, next to the DEM elastic case's (out/lab_runs/<sample>/elastic/summary.json) when present,
 and writes OUT/affine_estimate.csv.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Numbers behind cases/lab/README.md, "Interpretation choices (issue 10, items 1-3)".
+"""Numbers behind cases/lab/README.md, "Interpretation choices".
 
 Usage: compare.py RUNDIR...   (run folders of `sscm-rve run`, made by run.sh)
 Prints, per run, what its protocol measures:

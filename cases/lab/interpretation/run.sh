@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The comparisons of cases/lab/README.md, "Interpretation choices (issue 10, items 1-3)": phi215
+# The comparisons of cases/lab/README.md, "Interpretation choices": phi215
 # cases on a reduced sample (size_factor 0.6: a 1.5 x 1.5 x 3.75 mm box, 1209 grains, the full
 # sample's porosity and grain sizes), each with one option changed, run one at a time with one
 # thread into OUT (default out/interpretation), then compare.py prints the table.

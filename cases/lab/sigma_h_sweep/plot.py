@@ -40,7 +40,7 @@ def load(path):
         "reached_MPa": r.get("depletion_reached_MPa"),
         "sigma1_MPa": r.get("sigma1_MPa", []),
         # The stages' targets: equal across runs (the measured sigma1_MPa differ within the stress
-        # tolerance; runs from before issue 10 stored the targets in sigma1_MPa).
+        # tolerance; older summary.json files stored the targets in sigma1_MPa).
         "sigma1_target_MPa": r.get("sigma1_target_MPa", r.get("sigma1_MPa", [])),
         "strain": r.get("axial_strain_from_in_situ", []),
         "wall_s": s["wall_seconds"],
@@ -62,7 +62,7 @@ def main(sweep, ref):
         for x in mine:
             k = x["sigma1_target_MPa"].index(common)
             x["common_MPa"] = common
-            # Per bar of the measured stress change (issue 10, item 5).
+            # Per bar of the measured stress change.
             x["rate_common"] = x["strain"][k] / ((x["sigma1_MPa"][k] - x["sigma1_MPa"][0]) * 10.0)
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5))
     for sample, (label, color) in SAMPLES.items():

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Strength of the 21.5 % sample against the removed-grain fraction (issue 10, item 4).
+"""Strength of the 21.5 % sample against the removed-grain fraction.
 
 Reads the runs of this folder's cases (RUNS/<case>/curves.csv and summary.json; default
 out/lab_runs/strength) and draws q = sigma_z' - (sigma_x' + sigma_y')/2 against the fraction of
