@@ -1,15 +1,27 @@
 #!/usr/bin/python3
 """Markdown table of `sscm-rve run` results under a folder (default out/lab_runs): one row per
 case with its status, the protocol's headline figures, broken grains and wall time.
-Usage: results_table.py [DIR] [--readme]  (--readme: also write it into cases/lab/README.md)"""
+Usage: [SSCM_MACHINE="CPU"] results_table.py [DIR] [--csv FILE]
+--csv FILE also writes the rows as a results file (cases/lab/results/lab_runs.csv is the one the
+lab README shows: python3 cases/tables.py then renders it), with the machine (SSCM_MACHINE;
+summary.json does not record the CPU), the date and the code versions in its '#' lines."""
+import csv
+import datetime
 import glob
 import json
 import os
 import sys
 
-args = [a for a in sys.argv[1:] if not a.startswith("--")]
+argv = sys.argv[1:]
+csv_out = None
+if "--csv" in argv:
+    k = argv.index("--csv")
+    if k + 1 >= len(argv):
+        sys.exit("results_table.py: --csv needs a file name")
+    csv_out = argv[k + 1]
+    del argv[k:k + 2]
+args = [a for a in argv if not a.startswith("--")]
 root = args[0] if args else "out/lab_runs"
-into_readme = "--readme" in sys.argv  # rewrite the table inside cases/lab/README.md
 
 
 def triaxial_headline(r):
@@ -56,19 +68,25 @@ def headline(r):
 
 # The shear form (an older summary.json has no key: it used "total") and the cost in
 # particle-steps (wall seconds depend on what else the machine ran).
-lines = ["| sample | case | shear | status | result | broken grains | particle-steps | wall s |",
-         "|---|---|---|---|---|---|---|---|"]
+header = ["sample", "case", "shear", "status", "result", "broken_grains", "particle_steps", "wall_s"]
+rows, versions = [], set()
 for f in sorted(glob.glob(os.path.join(root, "*", "*", "summary.json"))):
     s = json.load(open(f))
     sample = os.path.basename(os.path.dirname(os.path.dirname(f)))
     status = s["status"] + (f" (in {s['failed_stage']})" if s["status"] != "ok" else "")
-    lines.append(f"| {sample} | {s['case']} | {s.get('shear', 'total')} | {status} | {headline(s['results'])} | "
-                 f"{s['broken_grains']} | {s['particle_steps']:.3g} | {s['wall_seconds']:.0f} |")
-print("\n".join(lines))
-if into_readme:
-    readme = os.path.join(os.path.dirname(os.path.abspath(__file__)), "README.md")
-    text = open(readme).read()
-    a = text.index("-->", text.index("<!-- results table")) + 3
-    b = text.index("<!-- end results table -->")
-    open(readme, "w").write(text[:a] + "\n" + "\n".join(lines) + "\n" + text[b:])
-    print("updated", readme)
+    rows.append([sample, s["case"], s.get("shear", "total"), status, headline(s["results"]),
+                 str(s["broken_grains"]), f"{s['particle_steps']:.3g}", f"{s['wall_seconds']:.0f}"])
+    versions.add(str(s.get("version", "unrecorded")))
+print("| sample | case | shear | status | result | broken grains | particle-steps | wall s |")
+print("|---|---|---|---|---|---|---|---|")
+for r in rows:
+    print("| " + " | ".join(r) + " |")
+if csv_out:
+    with open(csv_out, "w", newline="", encoding="utf-8") as f:
+        f.write(f"# sscm-rve run results under {root}, one row per case (results_table.py)\n")
+        f.write(f"# machine: {os.environ.get('SSCM_MACHINE', 'unrecorded (set SSCM_MACHINE)')}; "
+                f"written {datetime.date.today().isoformat()}; code: {', '.join(sorted(versions))}\n")
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(header)
+        w.writerows(rows)
+    print("wrote", csv_out)
