@@ -4,7 +4,8 @@
 # sample's porosity and grain sizes), each with one option changed, run one at a time with one
 # thread into OUT (default out/interpretation), then compare.py prints the table.
 #   cases/lab/interpretation/run.sh [VARIANT ...]   (default: all eleven, ~30 min on one core)
-# Env: SSCM_BIN (build/bin/sscm-rve), SSCM_OUT, SSCM_SIZE (0.6; 1.0 runs the full samples).
+# Env: SSCM_BIN (build/bin/sscm-rve), SSCM_OUT, SSCM_SIZE (0.6; 1.0 runs the full samples),
+#      SSCM_SHEAR (a shear form, e.g. total, for the variants that do not set one; default: the case's).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 bin=${SSCM_BIN:-build/bin/sscm-rve}
@@ -16,8 +17,12 @@ sed "s/^size_factor = 1.0 .*/size_factor = $size/" cases/lab/phi215/sample.toml 
 grep -q "^size_factor = $size" "$out/cases/sample.toml" || { echo "run.sh: no size_factor line to change in phi215/sample.toml"; exit 2; }
 sed 's/^seed = 1/seed = 2/' "$out/cases/sample.toml" > "$out/cases/sample_s2.toml"
 # variant NAME CASE "[material] lines;separated;by;semicolons" "[walls] lines"
+shear=${SSCM_SHEAR:-}
+[[ -z $shear || $shear =~ ^(total|incremental|incremental_scaled)$ ]] || { echo "run.sh: SSCM_SHEAR must be total, incremental or incremental_scaled; got '$shear'"; exit 2; }
 variant() {
-  awk -v mat="$3" '{print} /^\[material\]/ && mat != "" {n = split(mat, a, ";"); for (i = 1; i <= n; i++) print a[i]}' \
+  local mat=$3
+  if [ -n "$shear" ] && [[ $mat != *shear* ]]; then mat="shear = \"$shear\";$mat"; fi
+  awk -v mat="$mat" '{print} /^\[material\]/ && mat != "" {n = split(mat, a, ";"); for (i = 1; i <= n; i++) print a[i]}' \
     "cases/lab/phi215/$2.toml" > "$out/cases/$1.toml"
   if [ -n "${4:-}" ]; then printf '\n[walls]\n%s\n' "$4" >> "$out/cases/$1.toml"; fi
 }
