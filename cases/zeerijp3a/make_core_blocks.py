@@ -3,7 +3,7 @@
 
   /usr/bin/python3 cases/zeerijp3a/make_core_blocks.py [PLUGS.csv] [OUT.csv]
 
-The plugs (core_plug_porosity_zrp3a.csv, NAM core analysis: measured depth along hole, MD) have no
+The plugs (core_plug_porosity_zrp3a.csv beside this script, NAM core analysis: measured depth along hole, MD) have no
 deviation survey beside them, so they cannot be placed at their true vertical depth. The blocks
 are placed by position in the cored interval instead: the column's 31 blocks of 7 m (2940-3157 m
 TVD, the DSS zones of porosity_log_reconstructed.csv) are mapped linearly, top to bottom, onto
@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 here = Path(__file__).resolve().parent
-plugs_csv = Path(sys.argv[1]) if len(sys.argv) > 1 else here.parents[1] / ".." / "shared/data/zeerijp3a/core_plug_porosity_zrp3a.csv"
+plugs_csv = Path(sys.argv[1]) if len(sys.argv) > 1 else here / "core_plug_porosity_zrp3a.csv"
 out_csv = Path(sys.argv[2]) if len(sys.argv) > 2 else here / "core_plug_blocks.csv"
 
 md, phi = [], []
@@ -41,7 +41,7 @@ for k, r in enumerate(rows):  # empty shares: mean of the neighbours' porosity
         r[3] = sum(nb) / len(nb)
 with open(out_csv, "w") as f:
     f.write("# MEASURED core-plug porosity of ZRP-3A (NAM core analysis, NLOG document 3484333644; see\n"
-            "# shared/data/zeerijp3a/core_plug_porosity_zrp3a.csv), averaged per block by POSITION IN THE CORED\n"
+            "# core_plug_porosity_zrp3a.csv), averaged per block by POSITION IN THE CORED\n"
             f"# INTERVAL: the 31 blocks of 7 m from {top_tvd:.0f} m TVD are mapped linearly onto the plugs' MD span\n"
             f"# {md0:.2f}-{md1:.2f} m (no deviation survey here to place them at their true vertical depth).\n"
             "# Plug porosity (measured at laboratory conditions), not well-log porosity. Made by make_core_blocks.py.\n")

@@ -23,9 +23,10 @@ source u_sample came from and whether every block is below 10 %.
 dem_strain_per_bar_centred is the same rate measured over a wider window centred on the DSS
 window's state (the converged steps nearest to its centre pressure -/+ 5 bar, about 8 bar), with
 its uncertainty u_total_centred from the same two parts: the DSS window is a single column step
-of about 1.3 bar, and until the strain steps' walls were ramped (session 9) the strain of one
-such step read the size of the step before it; window_step_effect, the relative difference, is
-the check that it no longer does (within 0.6 % on the main job; cases/zeerijp3a/README.md).
+of about 1.3 bar, and a strain step whose walls start and stop at full speed reads the size of
+the step before it (the wall ramp removes that: cases/study/point/README.md);
+window_step_effect, the relative difference, is the check that the window's step reads its
+state (within 0.6 % on the main job).
 """
 import csv
 import math

@@ -20,7 +20,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-# NAM reservoir model at the Zeerijp cell (FACTS.md): compaction over a gross thickness of 265.95 m.
+# NAM reservoir model at the Zeerijp cell (Bourne & Oates data package; README.md): compaction over a
+# gross thickness of 265.95 m.
 NAM_MODEL = [(2015.0, 0.2843), (2016.0, 0.2874), (2017.0, 0.2903)]
 NAM_THICKNESS = 265.95
 STYLE = {"dem": ("C0", "DEM (SSCM digital sandstone)"), "linear": ("C1", "linear C_m"), "rticm": ("C2", "RTiCM (NAM 2021)")}
@@ -117,7 +118,7 @@ def main():
         err = [1e5 * float(r.get("strain_per_bar_uncertainty") or 0) for r in fr]
         ax[2].errorbar([1e5 * v for v in col(fr, "strain_per_bar")], mid, xerr=err, fmt="s", color="C3", ms=3,
                        label="field (DSS)")
-    ax[2].axvline(0.42, color="C3", ls=":", label="NAM model secant, ~4.2e-6 /bar (FACTS.md)")
+    ax[2].axvline(0.42, color="C3", ls=":", label="NAM model secant since 1960, ~4.2e-6 /bar (README)")
     ax[2].set_xlabel("strain per bar, Apr-Nov 2016 (1e-5 /bar)")
     for a in ax:
         a.grid(alpha=0.3)
