@@ -16,6 +16,7 @@ For every run folder with a compaction_log.csv:
 Writes study_column.csv and study_column.png beside this script and prints the table (README).
 """
 import csv
+import datetime
 import json
 import math
 import pathlib
@@ -29,12 +30,12 @@ HERE = pathlib.Path(__file__).resolve().parent
 LABELS = {
     'dem_w0': 'DEM, one sample per block (reference)',
     'dem_w002': 'DEM, 2 % classes',
-    'dem_w004': 'DEM, 4 % classes (main job)',
+    'dem_w004': 'DEM, 4 % classes, unscaled',
     'dem_w008': 'DEM, 8 % classes',
     'dem_w004_fd': 'DEM 4 %, Newton with FD tangents',
-    'dem_w004_qn': 'DEM 4 %, quasi-Newton (L-BFGS)',
+    'dem_w004_qn': 'DEM 4 %, quasi-Newton (L-BFGS), first 30 steps',
     'dem_w004_decoupled': 'DEM 4 %, decoupled per-cell update',
-    'dem_w004_scaled': 'DEM 4 %, cells scaled by the window-tangent fit',
+    'dem_w004_scaled': 'DEM 4 %, cells scaled by the window-tangent fit (the main job)',
     'dem_w008_scaled': 'DEM 8 %, cells scaled by the window-tangent fit',
     'dem_w004_atol02': 'DEM 4 %, residual 0.2 kPa',
     'dem_w004_unb3e6': 'DEM 4 %, steps end at unbalanced 3e-6',
@@ -100,9 +101,13 @@ def solvers_first_steps(out):
     with open(HERE / 'study_solvers.csv', 'w') as f:
         f.write('# analyse.py: the solvers on the DEM column (4 % classes) over its first 30 steps; strain_difference: '
                 'the largest |cumulative strain - the Newton-tangent run\'s| over the blocks\n')
-        f.write('run,solver,status,steps,iterations,material_point_steps,trials_all_points_s,wall_s,strain_difference\n')
+        f.write(f'# caption: the first 30 steps (1960-1978) of the 4 % classes, unscaled; code {s["version"]}, '
+                f'{s["cpu"]}, {s["ranks"]} rank(s), analysed {datetime.date.today()}.\n')
+        w = csv.writer(f, lineterminator='\n')
+        w.writerow(['run', 'solver', 'status', 'steps', 'iterations', 'material_point_steps', 'trials_all_points_s',
+                    'wall_s', 'strain_difference'])
         for r in rows:
-            f.write(','.join(str(x) for x in r) + '\n')
+            w.writerow([f'{x:.3g}' if isinstance(x, float) else x for x in r])
 
 
 def seed_scatter(out):
@@ -212,16 +217,21 @@ def main():
         results.append(r)
     if not results:
         sys.exit(f'analyse.py: no runs under {out}')
+    errors = ['window_rms', 'window_max', 'centred_rms', 'centred_max', 'strain_2016_rms', 'total_error']
     cols = ['name', 'label', 'status', 'wall_s', 'consolidation_s', 'trials_cpu_s', 'points', 'steps', 'iterations',
-            'point_steps', 'total_m', 'window_rms', 'window_max', 'centred_rms', 'centred_max', 'strain_2016_rms',
-            'total_error', 'ranks', 'cpu']
+            'point_steps', 'total_m'] + [e + '_pct' for e in errors] + ['ranks', 'cpu']
+    ref_summary = json.loads((ref_dir / 'summary.json').read_text()) if ref else {}
     with open(HERE / 'study_column.csv', 'w', newline='') as f:
-        f.write(f'# cases/study/column/analyse.py over {out}; errors relative to dem_w0 (one DEM sample per block); '
-                'wall_s etc. in seconds on the CPU named\n')
+        f.write(f'# cases/study/column/analyse.py over {out}; *_pct: errors relative to dem_w0 (one DEM sample per '
+                'block), per cent; wall_s etc. in seconds on the CPU named\n')
+        f.write(f'# caption: errors against one DEM sample per block over the 31 blocks; code '
+                f'{ref_summary.get("version", "?")}, {ref_summary.get("cpu", "?")}, analysed {datetime.date.today()}.\n')
         w = csv.DictWriter(f, fieldnames=cols, extrasaction='ignore')
         w.writeheader()
         for r in results:
-            w.writerow({k: (f'{v:.6g}' if isinstance(v, float) else v) for k, v in r.items()})
+            row = {k: (f'{v:.6g}' if isinstance(v, float) else v) for k, v in r.items()}
+            row.update({e + '_pct': f'{100 * r[e]:.2f}' for e in errors if e in r})
+            w.writerow(row)
 
     def pct(r, k):
         return f'{100 * r[k]:+.2f} %' if k in r else '-'

@@ -5,7 +5,8 @@
 #   cases/study/column/run.sh [OUT]        (default out/study_column)
 # Env: SSCM_COLUMN (build/bin/sscm-column), SSCM_MPI_RANKS (2), SSCM_STUDY_ONLY (names to run, e.g.
 #      "dem_w004 linear_secant"; default all), FORCE.
-# The DEM runs take about 2 h on 2 cores (the reference, one sample per block, about half of it);
+# The DEM runs take about 35 min on 2 cores (a 2-core Intel Xeon; the reference, one sample per
+# block, about half of it);
 # the quasi-Newton and finite-difference DEM runs stop after 30 steps (1960-1978): their cost per
 # step against the tangent run's first 30 (analyse.py compares them there);
 # column.toml's class_scaling_table (the main job's) is switched off for every DEM run but the
