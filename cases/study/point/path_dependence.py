@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Path dependence of the DEM material point (issue 13): from one consolidated in-situ state,
+"""Path dependence of the DEM material point: from one consolidated in-situ state,
 the same axial strain (uniaxial strain, lateral walls fixed) applied in N equal steps, for each
 N and each control setting, through `sscm-fmu-run` and the sscm_rve FMU. Prints one row per
 (setting, N): the stress change, its deviation from the reference row, the time steps and the
@@ -12,7 +12,7 @@ Each --setting is a label and FMU parameters (`--set` of sscm-fmu-run); the cons
 shared by settings that differ only in step_* and wall_ramp_steps (it is cached under
 SSCM_RVE_CACHE_DIR, default OUT/cache). The reference is the first setting's largest N unless
 --reference names a setting (then its largest N). The FMU's strain steps run with the affine
-flow by default (step_affine_flow, session 14): a walls-only setting needs step_affine_flow=0."""
+flow by default (step_affine_flow): a walls-only setting needs step_affine_flow=0."""
 import argparse
 import csv
 import os

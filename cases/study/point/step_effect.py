@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
-"""The DSS window's step effect (issue 13) on the DEM material point, through `sscm-fmu-run` and
-the sscm_rve FMU: from one consolidated in-situ state, the modulus d sigma_zz / d eps_zz of a
-seventh axial step of D after six equal ones, against the same step after five equal ones and
-one of 2.2 D (uniaxial strain, as RvePoint.AStepDoesNotFeelTheSizeOfTheOneBefore). Prints one
-line per call: both moduli, their ratio (1: no effect), the stress change of the equal path and
+"""The step effect on the DEM material point (does a step read the size of the one before it?),
+through `sscm-fmu-run` and the sscm_rve FMU: from one consolidated in-situ state, the modulus
+d sigma_zz / d eps_zz of a seventh axial step of D after six equal ones, against the same step
+after five equal ones and one of 2.2 D (uniaxial strain, as
+RvePoint.AStepDoesNotFeelTheSizeOfTheOneBefore). Prints one line per call: both moduli, their
+ratio (1: no effect), the stress change of the equal path and
 the time steps of both paths.
 
   cases/study/point/step_effect.py LABEL [--porosity 0.215] [--seed 1] [--size 0.6] [--step 5e-6]
