@@ -134,6 +134,8 @@ def seed_scatter(out):
     with open(path, 'w') as f:
         f.write('# the window strain per bar of the main job\'s classes (cases/zeerijp3a/column.toml) under sample seeds '
                 '1, 2, 3: written by cases/study/column/analyse.py from run.sh\'s dem_w004, dem_w004_s2, dem_w004_s3\n')
+        s = json.loads((out / names[0] / 'summary.json').read_text())
+        f.write(f'# code {s["version"]}, {s["cpu"]}, {s["ranks"]} ranks, analysed {datetime.date.today()}\n')
         f.write('sample_porosity,rate_seed1,rate_seed2,rate_seed3,relative_std\n')
         for phi, rates, rel in rows:
             f.write(f'{phi:.6f},' + ','.join(f'{x:.6e}' for x in rates) + f',{rel:.6f}\n')
