@@ -9,12 +9,13 @@
    consolidates the same sample (same generator, same seed: the in-situ states agree bitwise), and
    is then stepped through the strains that sscm-rve reached, as eps_zz targets (strain-controlled).
 3. The stresses of the two equilibria at each strain are compared: they are reached along
-   different control paths (stress servo vs strain control), so they agree to the equilibrium
-   criteria (stress tolerance 1 %, unbalanced-force ratio 1e-3), not bitwise.
+   different control paths (stress servo vs strain control) from consolidations under different
+   controls, so they are not bitwise equal; summary.json says whether they agree within the
+   case's stress tolerance (within_tolerance; exit status 2 when not).
 
 Writes OUT/comparison.csv, OUT/comparison.png and OUT/summary.json. Run from the repository root:
 
-  /usr/bin/python3 cases/fmu/compare_uniaxial.py                  # ~5 min on one core
+  /usr/bin/python3 cases/fmu/compare_uniaxial.py                  # about 6 min on one core
   /usr/bin/python3 cases/fmu/compare_uniaxial.py --reuse          # keep an existing sscm-rve run
 """
 import argparse

@@ -180,11 +180,14 @@ def main():
             f.write('# window_step_effect: dem_strain_per_bar / dem_strain_per_bar_centred - 1, from '
                     f'{100 * min(effect):+.1f} to {100 * max(effect):+.1f} %: the DSS window is one column step of '
                     'about 1.3 bar; the two agree when a step does not read the size of the step before it '
-                    '(the strain steps\' wall ramp; cases/zeerijp3a/README.md)\n')
+                    '(the strain steps\' wall ramp; cases/study/point/README.md)\n')
         f.write('# not in u_total: (1) the sharing of one sample by the blocks of a porosity class (each block takes '
                 'its class\'s rate; the column study, cases/study/column/README.md, measures it against one sample per '
                 'block); (2) what is left of the sequence effect of unequal steps with the wall ramp (about 2 % on one step '
-                'when the steps end at unbalanced ratios of 1e-6 or 1e-7; within 0.4 % at the case\'s 1e-5)\n')
+                'when the steps end at unbalanced ratios of 1e-6 or 1e-7; within 0.4 % at the case\'s 1e-5); not quantified '
+                'and not in u_total either: (3) the sample size, (4) which porosity labels a sample (generation or in '
+                'situ), (5) sigma_h\', (6) the Biot coefficient and the grains\' compressibility, (7) the pressure '
+                'history (cases/zeerijp3a/README.md)\n')
         f.write('# dem_strain_nov2016: cumulative vertical strain at the window\'s end (shortening +); linear_*, '
                 'rticm_*: the continuum columns of the same run\n')
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
