@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The results tables of cases/zeerijp3a/README.md from a run of run.sh:
 
-    python3 cases/zeerijp3a/summarise.py OUT [--date YYYY-MM-DD]
+    python3 cases/zeerijp3a/summarise.py OUT [--date YYYY-MM-DD] [--tag TAG]
     python3 cases/tables.py                      # then fills the README's tables from them
 
 Reads OUT/dem, OUT/linear and OUT/rticm (compaction_log.csv, time_series.csv, summary.json) and
@@ -13,7 +13,8 @@ writes beside this script:
   - results_columns.csv: one row per point kind: total compaction by 2015-01-01 and by the end of
     the history, the blocks' window rates, the run's cost.
 Each file starts with '#' lines naming the run's code version, CPU, ranks and date (--date: the
-day the run was made; default today).
+day the run was made; default today). --tag TAG writes results_TAG_classes.csv and
+results_TAG_columns.csv instead (the core-plug case: --tag core).
 """
 import csv
 import datetime
@@ -51,6 +52,11 @@ def main():
         i = args.index('--date')
         date = args[i + 1]
         del args[i:i + 2]
+    tag = ''
+    if '--tag' in args:
+        i = args.index('--tag')
+        tag = args[i + 1] + '_'
+        del args[i:i + 2]
     if len(args) != 1:
         sys.exit(__doc__)
     out = Path(args[0])
@@ -61,7 +67,7 @@ def main():
     classes = {}
     for r in log:
         classes.setdefault(int(r['point']), []).append(r)
-    with open(HERE / 'results_classes.csv', 'w') as f:
+    with open(HERE / f'results_{tag}classes.csv', 'w') as f:
         header(f, summary, date, f"the DEM column's porosity classes (one sample each, size factor of the case), "
                f"{len(log)} blocks; rates and strains are the range over the class's blocks")
         f.write('point,sample_porosity,sample_porosity_in_situ,blocks,block_porosity,strain_per_bar,'
@@ -75,7 +81,7 @@ def main():
                     f"{min(phi):.3f} to {max(phi):.3f},{min(rate):.3e} to {max(rate):.3e},{min(eps):.3f} to {max(eps):.3f},"
                     f"{rs[0]['broken_grains']}\n")
 
-    with open(HERE / 'results_columns.csv', 'w') as f:
+    with open(HERE / f'results_{tag}columns.csv', 'w') as f:
         header(f, summary, date, 'the three columns of run.sh on the same blocks and pressure history; '
                'the continuum columns on one rank')
         f.write('point,points,compaction_2015_m,compaction_end_m,strain_per_bar,newton_iterations,wall_s\n')
@@ -86,7 +92,7 @@ def main():
             f.write(f"\"{names[k]}\",{s['material_points']},{compaction_at(ts, 2015.0):.4f},"
                     f"{s['total_compaction_m']:.4f},{min(rate):.3e} to {max(rate):.3e},{s['newton_iterations']},"
                     f"{s['wall_seconds']:.3g}\n")
-    print(f'summarise.py: {HERE / "results_classes.csv"}, {HERE / "results_columns.csv"}')
+    print(f'summarise.py: {HERE / f"results_{tag}classes.csv"}, {HERE / f"results_{tag}columns.csv"}')
 
 
 if __name__ == '__main__':
