@@ -24,11 +24,15 @@
 // strain. With one cell per point both are zero beyond the consolidation mismatch. Jacobian:
 // dF/du from d sigma'_i / d eps_i = T_c / s_i (the trial's tangent), a tridiagonal matrix.
 //
-// Each depletion step is one SNESSolve, started from the last converged increment scaled by the
-// step's pressure change; every residual is one batch of trials (coupling's
-// PointSet, threads over the points of a rank), so the committed states are never touched and
-// the solver needs no rollback. A refused trial raises SNESSetFunctionDomainError and the step is
-// cut in half (up to max_cuts times); a material failure stops the run naming the cell.
+// In four parts: ColumnProblem (column_problem.hpp: displacements -> trials -> residual and
+// Jacobian), the step solvers behind one interface (step_solver.hpp: SNES Newton and the
+// decoupled update), the step driver here, and ColumnOutput (column_output.hpp), with the MPI
+// packing (exchange.hpp) and the checkpoint (checkpoint.hpp) in files of their own. The driver's
+// loop: for each step, solve_with_cuts (from the last converged increment scaled by the step's
+// pressure change; a refused trial or a failed solve halves the step, up to max_cuts times);
+// commit; record; checkpoint. Every residual is one batch of trials from the committed states
+// (coupling's PointSet, threads over the points of a rank), so a failed try needs no rollback;
+// a material failure stops the run naming the cell. reservoir/README.md has the whole story.
 #pragma once
 #include <mpi.h>
 
@@ -66,7 +70,8 @@ struct RunSummary {
   double total_compaction_m = 0.0;
   int steps = 0, cuts = 0;
   long newton_iterations = 0;
-  long material_point_steps = 0;  // trials actually computed (memo misses), all points
+  long material_point_steps = 0;                  // trials actually computed (memo misses), all points
+  std::vector<std::string> unused_petsc_options;  // "-name value" of options nothing read
 };
 
 /// Builds a material point from a spec; the default is coupling::PointFactory::make. Tests pass

@@ -1,0 +1,132 @@
+// The decoupled update of a depletion step (method = decoupled). The column is statically
+// determinate: whatever the strains, equilibrium fixes every cell's total stress (lithostatic at
+// mid-cell), so its effective stress at the step's end is known, S_i = sigma_i - alpha p_i(t).
+// With the offsets of solver.hpp, the thickness-weighted mean over a class gives one scalar
+// equation per point,
+//   sigma'_c(eps_c) = sum_i w_i (S_i - sigma_v0'_i) + sigma'_c(0),
+// solved by a Newton iteration on eps_c with the trial's tangent, each class on its own (a class
+// that has converged keeps its strain, so its trial is a memo hit); the cells then take
+//   eps_i = s_i (eps_c + (S_i - sigma_v0'_i + sigma'_c(0) - sigma'_c*) / T_c0),
+// whose weighted mean of eps_i / s_i is eps_c exactly, and u follows from the base up. It stops
+// when the residual of the coupled equations, ||F(u)||_2, is below residual_atol (the Newton
+// test), for which every class within atol / (2 sqrt(N + 1)) suffices.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "reservoir/step_solver.hpp"
+
+namespace sscm::reservoir {
+namespace {
+
+class DecoupledSolver final : public StepSolver {
+ public:
+  DecoupledSolver(const ColumnCase& c, ColumnProblem& problem)
+      : problem_(problem), atol_Pa_(c.residual_atol_Pa), max_iterations_(c.max_newton_iterations) {}
+
+  StepOutcome solve(std::span<const double> u_start) override {
+    set_targets();
+    const std::size_t nk = problem_.classes().size();
+    std::vector<double> eps_c = problem_.strains(u_start).point_class;  // the predictor's
+    // Brackets of each class's root from the residual signs seen (the stress rises with the
+    // strain): a Newton update that leaves them is replaced by their midpoint, and the tangent is
+    // held at no less than half the committed one, so that one soft trial (a secant across a
+    // rearrangement) cannot send the next trial far past the root, where a fragile sample may
+    // break down on a path the converged step never takes.
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> lo(nk, -inf), hi(nk, inf);
+    StepOutcome out;
+    for (int it = 0; it <= max_iterations_; ++it) {
+      const Evaluation e = problem_.evaluate(displacements(eps_c), eps_c);
+      if (e.responses.refusal != coupling::Refusal::none) {
+        out.iterations = max_iterations_;
+        out.refusal = e.responses.refusal;
+        out.refused = e.responses;
+        return out;
+      }
+      if (problem_.residual_norm(e) <= atol_Pa_) {
+        out.converged = true;
+        out.iterations = it;
+        out.u_m = e.u_m;
+        out.class_strains = eps_c;
+        return out;
+      }
+      update(e.responses, eps_c, lo, hi);
+    }
+    out.iterations = max_iterations_;
+    out.failure = fmt::format("the decoupled update did not converge in {} iterations", max_iterations_);
+    return out;
+  }
+
+ private:
+  // Effective stress targets of the cells at the step's end: the lithostatic total stress at
+  // mid-cell (the residual F = 0 row by row, Cell::sigma_v_total_Pa) less alpha p_i(t), and
+  // their classes' targets.
+  void set_targets() {
+    const ColumnGeometry& g = problem_.geometry();
+    const auto& classes = problem_.classes();
+    const ClassStates& st = problem_.class_states();
+    target_.resize(g.cells.size());
+    for (std::size_t i = 0; i < g.cells.size(); ++i)
+      target_[i] =
+          g.cells[i].sigma_v_total_Pa - g.biot * g.pore_pressure_Pa(i, problem_.pressure_ref_end_Pa());
+    class_target_.assign(classes.size(), 0.0);
+    for (std::size_t k = 0; k < classes.size(); ++k) {
+      for (std::size_t m = 0; m < classes[k].cells.size(); ++m) {
+        const auto i = static_cast<std::size_t>(classes[k].cells[m]);
+        class_target_[k] += classes[k].weights[m] * (target_[i] - g.cells[i].sigma_v0_eff_Pa);
+      }
+      class_target_[k] += st.sigma0_Pa[k];
+    }
+  }
+
+  // The cells' strains for these class strains (the offsets put each cell on its target when
+  // its point is on the class target), integrated from the fixed base.
+  std::vector<double> displacements(const std::vector<double>& eps_c) const {
+    const ColumnGeometry& g = problem_.geometry();
+    const ClassStates& st = problem_.class_states();
+    const std::size_t n = g.cells.size();
+    std::vector<double> eps_cell(n), u(n + 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(g.cells[i].point_class);
+      eps_cell[i] =
+          g.cells[i].compliance_scale *
+          (eps_c[k] + (target_[i] - g.cells[i].sigma_v0_eff_Pa + st.sigma0_Pa[k] - class_target_[k]) /
+                          st.offset_tangent_Pa[k]);
+    }
+    u[n] = 0.0;
+    for (std::size_t i = n; i-- > 0;) u[i] = u[i + 1] + eps_cell[i] * g.cells[i].thickness_m;
+    return u;
+  }
+
+  // One safeguarded Newton update of every class that is not yet within its tolerance.
+  void update(const ClassResponses& r, std::vector<double>& eps_c, std::vector<double>& lo,
+              std::vector<double>& hi) const {
+    const double class_tol = atol_Pa_ / (2.0 * std::sqrt(static_cast<double>(problem_.nodes())));
+    const ClassStates& st = problem_.class_states();
+    for (std::size_t k = 0; k < eps_c.size(); ++k) {
+      const double res = r.at(k, ClassResponses::sigma_v) - class_target_[k];
+      if (!(std::abs(res) > class_tol)) continue;
+      (res > 0.0 ? hi[k] : lo[k]) = eps_c[k];
+      double next = eps_c[k] - res / std::max(problem_.class_tangent(r, k), 0.5 * st.tangent_Pa[k]);
+      if (std::isfinite(lo[k]) && std::isfinite(hi[k]) && !(next > lo[k] && next < hi[k]))
+        next = 0.5 * (lo[k] + hi[k]);
+      eps_c[k] = next;
+    }
+  }
+
+  ColumnProblem& problem_;
+  double atol_Pa_;
+  int max_iterations_;
+  std::vector<double> target_, class_target_;
+};
+
+}  // namespace
+
+std::unique_ptr<StepSolver> make_decoupled_solver(const ColumnCase& c, ColumnProblem& problem) {
+  return std::make_unique<DecoupledSolver>(c, problem);
+}
+
+}  // namespace sscm::reservoir
