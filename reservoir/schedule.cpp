@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -12,30 +13,10 @@
 namespace sscm::reservoir {
 namespace {
 
-// Days from 1970-01-01 of a civil date (H. Hinnant's days_from_civil).
-std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
-  y -= m <= 2;
-  const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
-  const unsigned yoe = static_cast<unsigned>(y - era * 400);
-  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
-  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
-}
+namespace chr = std::chrono;
 
-void civil_from_days(std::int64_t z, std::int64_t& y, unsigned& m, unsigned& d) {
-  z += 719468;
-  const std::int64_t era = (z >= 0 ? z : z - 146096) / 146097;
-  const unsigned doe = static_cast<unsigned>(z - era * 146097);
-  const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-  y = static_cast<std::int64_t>(yoe) + era * 400;
-  const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-  const unsigned mp = (5 * doy + 2) / 153;
-  d = doy - (153 * mp + 2) / 5 + 1;
-  m = mp < 10 ? mp + 3 : mp - 9;
-  y += m <= 2;
-}
-
-bool leap(std::int64_t y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
+// The civil date of a day count (proleptic Gregorian, as std::chrono's calendar).
+chr::year_month_day civil(std::int64_t days) { return chr::year_month_day{chr::sys_days{chr::days{days}}}; }
 
 }  // namespace
 
@@ -50,25 +31,22 @@ std::int64_t parse_date(std::string_view text) {
   num(0, 4, y);
   num(5, 2, m);
   num(8, 2, d);
-  static constexpr int month_days[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
-  if (m < 1 || m > 12 || d < 1 || d > month_days[m - 1] + (m == 2 && leap(y) ? 1 : 0)) throw bad();
-  return days_from_civil(y, static_cast<unsigned>(m), static_cast<unsigned>(d));
+  const chr::year_month_day date{chr::year{y}, chr::month{static_cast<unsigned>(m)},
+                                 chr::day{static_cast<unsigned>(d)}};
+  if (!date.ok()) throw bad();  // month 13, April 31st, February 29th of a common year, ...
+  return chr::sys_days{date}.time_since_epoch().count();
 }
 
 std::string format_date(std::int64_t days) {
-  std::int64_t y;
-  unsigned m, d;
-  civil_from_days(days, y, m, d);
-  return fmt::format("{:04d}-{:02d}-{:02d}", y, m, d);
+  const chr::year_month_day date = civil(days);
+  return fmt::format("{:04d}-{:02d}-{:02d}", static_cast<int>(date.year()),
+                     static_cast<unsigned>(date.month()), static_cast<unsigned>(date.day()));
 }
 
 double decimal_year(double days) {
-  const auto whole = static_cast<std::int64_t>(std::floor(days));
-  std::int64_t y;
-  unsigned m, d;
-  civil_from_days(whole, y, m, d);
-  const double jan1 = static_cast<double>(days_from_civil(y, 1, 1));
-  return static_cast<double>(y) + (days - jan1) / (leap(y) ? 366.0 : 365.0);
+  const chr::year y = civil(static_cast<std::int64_t>(std::floor(days))).year();
+  const double jan1 = static_cast<double>(chr::sys_days{y / chr::January / 1}.time_since_epoch().count());
+  return static_cast<double>(static_cast<int>(y)) + (days - jan1) / (y.is_leap() ? 366.0 : 365.0);
 }
 
 PressureHistory::PressureHistory(std::vector<std::int64_t> days, std::vector<double> pressures_Pa,

@@ -2,9 +2,9 @@
 // pressures at a reference depth, linear in time between measurements) and the plan of steps
 // the column solver takes through it.
 //
-// Dates are civil dates (yyyy-mm-dd, proleptic Gregorian) counted in days from 1970-01-01; time
-// in the solver is seconds from the run's start date (one day = 86400 s). Pressures are in bar
-// in files and Pa inside.
+// Dates are civil dates (yyyy-mm-dd, proleptic Gregorian: std::chrono's calendar) counted in days
+// from 1970-01-01 (std::chrono::sys_days); time in the solver is seconds from the run's start
+// date (one day = 86400 s). Pressures are in bar in files and Pa inside.
 //
 // The plan: every measurement date and every requested output date inside (start, end] is a
 // breakpoint; between two breakpoints the pressure is linear in time, and the interval is cut

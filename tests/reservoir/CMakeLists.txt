@@ -1,7 +1,7 @@
 # Tests of the column solver (reservoir/): closed forms, invariants, refusals, restart, MPI,
 # a DEM column end to end, and one-line errors for bad case files.
 add_executable(test_reservoir petsc_main.cpp test_column.cpp test_dem_column.cpp test_zeerijp_case.cpp
-                              test_petsc_options.cpp)
+                              test_schedule.cpp test_petsc_options.cpp)
 target_link_libraries(test_reservoir PRIVATE sscm_reservoir GTest::gtest)
 target_compile_definitions(test_reservoir PRIVATE SSCM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out"
                                                  SSCM_LINEAR_FMU="${CMAKE_BINARY_DIR}/fmu/sscm_linear.fmu"
