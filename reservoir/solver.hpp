@@ -1,6 +1,6 @@
-// The column solver: PETSc SNES over the nodal vertical displacements of the column (a DMDA),
-// with the material points as the constitutive law, in the idiom of PETSc's SNES tutorials
-// (src/snes/tutorials/ex2.c) in RAII form. See cases/column/README.md for the equations.
+// The column solver: the nodal vertical displacements of the column solved step by step through
+// a depletion schedule, with the material points as the constitutive law (PETSc SNES over a
+// DMDA, or the decoupled update). reservoir/README.md has the equations and the design.
 //
 // Unknowns: u_j, the downward displacement of node j (node 0 the top, node N the base, u_N = 0).
 // Cell i spans nodes i and i+1; its strain (shortening positive) is eps_i = (u_i - u_{i+1}) / h_i.
@@ -32,7 +32,7 @@
 // pressure change; a refused trial or a failed solve halves the step, up to max_cuts times);
 // commit; record; checkpoint. Every residual is one batch of trials from the committed states
 // (coupling's PointSet, threads over the points of a rank), so a failed try needs no rollback;
-// a material failure stops the run naming the cell. reservoir/README.md has the whole story.
+// a material failure stops the run naming the cell.
 #pragma once
 #include <mpi.h>
 
