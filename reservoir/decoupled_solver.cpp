@@ -42,7 +42,6 @@ class DecoupledSolver final : public StepSolver {
       const Evaluation e = problem_.evaluate(displacements(eps_c), eps_c);
       if (e.responses.refusal != coupling::Refusal::none) {
         out.iterations = max_iterations_;
-        out.refusal = e.responses.refusal;
         out.refused = e.responses;
         return out;
       }

@@ -57,7 +57,6 @@ class NewtonSolver final : public StepSolver {
       out.u_m = gather(x_);
       return out;
     }
-    out.refusal = last_.refusal;
     out.refused = last_;
     out.failure = fmt::format("SNES did not converge ({})", SNESConvergedReasons[reason]);
     return out;

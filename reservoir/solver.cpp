@@ -191,12 +191,12 @@ struct ColumnSolver::Impl {
         return ConvergedStep{day, std::move(out), cuts, landed, landed && target.output, 0.0};
       }
       stopped_class = out.refused.refused_class;
-      if (out.refusal == coupling::Refusal::material_failure) {
+      if (out.refused.refusal == coupling::Refusal::material_failure) {
         summary.status = "material_failure";
         summary.message = stop_line("material failure", day, broadcast_reason(out.refused, classes, comm));
         return std::nullopt;
       }
-      const std::string why = out.refusal == coupling::Refusal::cut_increment
+      const std::string why = out.refused.refusal == coupling::Refusal::cut_increment
                                   ? broadcast_reason(out.refused, classes, comm)
                                   : out.failure;
       if (++cuts > cs.max_cuts) {

@@ -27,10 +27,10 @@ struct StepOutcome {
   std::vector<double> u_m;  // converged: the nodal displacements (every rank)
   std::optional<std::vector<double>>
       class_strains;  // converged: exact class strains, when the solver has them
-  // Not converged: the refusal of the last evaluation (none: the iteration itself failed) ...
-  coupling::Refusal refusal = coupling::Refusal::none;
-  ClassResponses refused;  // its refused_class and (on the owner) reason
-  std::string failure;     // ... and, without a refusal, why the iteration failed
+  // Not converged: the last evaluation's responses, whose refusal (none: the iteration itself
+  // failed), refused_class and (on the owner rank) reason say why ...
+  ClassResponses refused;
+  std::string failure;  // ... and, without a refusal, why the iteration failed
 };
 
 class StepSolver {
