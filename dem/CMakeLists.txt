@@ -16,7 +16,7 @@ add_library(sscm_common STATIC common/parameter.cpp)
 target_include_directories(sscm_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(sscm_common PUBLIC cxx_std_20)
 
-add_library(sscm_io STATIC io/cpu.cpp io/csv.cpp io/h5.cpp io/plot_script.cpp io/progress.cpp io/snapshot.cpp)
+add_library(sscm_io STATIC io/atomic_file.cpp io/cpu.cpp io/csv.cpp io/h5.cpp io/plot_script.cpp io/progress.cpp io/snapshot.cpp)
 target_include_directories(sscm_io PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED_DIR})
 target_link_libraries(sscm_io PUBLIC sscm_common fmt::fmt nlohmann_json::nlohmann_json PkgConfig::HDF5S)
 add_dependencies(sscm_io sscm_version)

@@ -102,6 +102,7 @@ set_tests_properties(cli_run_reuses_the_consolidated_state PROPERTIES TIMEOUT 30
 
 add_subdirectory(coupling)
 add_subdirectory(reservoir)
+add_subdirectory(faults)
 
 add_test(NAME summary_json_files_parse COMMAND check_json_files ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(summary_json_files_parse PROPERTIES FIXTURES_REQUIRED summary_json_writers)

@@ -4,8 +4,9 @@
 // behind sscm::fmi::Model (model.hpp); this file never knows which model it wraps.
 //
 // Decisions the standard leaves open (see also the notes at each function):
-// - A call out of order, an unknown value reference, a wrong type or a value outside [min, max]
-//   returns fmi2Error and changes nothing: the instance stays usable.
+// - A call out of order, an unknown value reference, a wrong type, a value outside [min, max] or
+//   an fmi2Boolean other than fmi2True (1) / fmi2False (0) returns fmi2Error with the reason
+//   logged and changes nothing: the instance stays usable.
 // - fmi2ExitInitializationMode when the model's initialize() throws: the model object is
 //   discarded, a fresh one is made, the instance stays in Initialization Mode and returns
 //   fmi2Error with the message, so the master can correct parameters and call Exit again.
@@ -277,7 +278,13 @@ class Instance {
     for (std::size_t k = 0; k < n; ++k) {
       const Variable& v = variable(vr[k], type, fn);
       check_settable(v, fn);
-      x[k] = type == Type::boolean ? (in[k] != 0 ? 1.0 : 0.0) : static_cast<double>(in[k]);
+      // FMI 2.0 section 2.1.2: an fmi2Boolean is fmi2True (1) or fmi2False (0); another value
+      // is a master's mistake (a Real or an Integer passed as Boolean), not a truth value.
+      if (type == Type::boolean && in[k] != fmi2True && in[k] != fmi2False)
+        throw InvalidValue(std::string(fn) + ": variable " + v.name + " = " +
+                           number(static_cast<double>(in[k])) +
+                           " is not a Boolean (fmi2True = 1 or fmi2False = 0)");
+      x[k] = static_cast<double>(in[k]);
       if (std::isnan(x[k]))
         throw InvalidValue(std::string(fn) + ": variable " + v.name + " = nan is not a number");
       const bool below = !std::isnan(v.min) && x[k] < v.min;

@@ -25,6 +25,7 @@
 #include "dem/config/run_case.hpp"
 #include "dem/config/sample.hpp"
 #include "dem/core/packing_io.hpp"
+#include "dem/io/atomic_file.hpp"
 #include "dem/io/h5.hpp"
 #include "dem/io/json.hpp"
 #include "dem/io/plot_script.hpp"
@@ -50,6 +51,19 @@ std::string read_text(const std::filesystem::path& f) {
   return s;
 }
 
+// The packing as text, "N" then "x y z r" (m) per particle, as dem/core/packing_io.hpp reads it,
+// written atomically so that a full disk is an error, not a cut file.
+void write_packing_text(const std::filesystem::path& file, const dem::Particles& p) {
+  std::string text = std::to_string(p.size()) + "\n";
+  char line[128];
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    const int n = std::snprintf(line, sizeof line, "%.17g %.17g %.17g %.17g\n", p.position[a].x,
+                                p.position[a].y, p.position[a].z, p.radius[a]);
+    text.append(line, static_cast<std::size_t>(n));
+  }
+  dem::io::write_file_atomically(file, text);
+}
+
 int pack(const std::filesystem::path& case_file, const std::filesystem::path& out, bool quiet) {
   using namespace dem;
   const packing::SampleSpec spec = config::load_sample(case_file);
@@ -63,6 +77,7 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::filesystem::create_directories(out);
+  std::filesystem::remove(out / "summary.json");  // written last: its presence says "complete"
   const Particles& p = pk.particles;
   {
     io::SnapshotWriter w(out / "packing.h5");
@@ -73,7 +88,7 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
   }
   {
     // Reference gaps and the case, next to the snapshot (the file stays one self-contained record).
-    io::H5File h5 = io::H5File::open_read_write(out / "packing.h5");
+    io::H5File h5 = io::H5File::open_atomic(out / "packing.h5");
     std::vector<std::int64_t> pair_index;
     for (const auto& pr : pk.pairs) {
       pair_index.push_back(pr.i);
@@ -88,8 +103,9 @@ int pack(const std::filesystem::path& case_file, const std::filesystem::path& ou
     h5.write_attribute("/packing", "porosity", st.porosity);
     for (int k = 0; k < 3; ++k)
       h5.write_attribute("/packing", std::string("box_") + "xyz"[k] + "_m", pk.box.length(k));
+    h5.close();
   }
-  write_text_packing(out / "packing.txt", p);
+  write_packing_text(out / "packing.txt", p);
 
   io::JsonObject j;
   j.add("case", spec.name)
@@ -133,6 +149,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
   if (threads > 0) rc.numerics.threads = threads;
   const auto t0 = std::chrono::steady_clock::now();
   std::filesystem::create_directories(out);
+  rve::remove_run_outputs(out);  // a run that fails leaves no earlier run's summary.json behind
   // The consolidated state: from the cache when a run of the same sample, law, numerics and first
   // stage saved it (dem/rve/consolidation_cache.hpp), else made here and saved.
   const std::optional<rve::ConsolidationStage> first = rve::consolidation_stage(rc.protocol);

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "dem/io/atomic_file.hpp"
+
 namespace dem::io {
 
 namespace {
@@ -53,9 +55,6 @@ void validate(const Series& series) {
 void write_csv(const std::filesystem::path& path, const Series& series,
                const std::vector<std::string>& comment_lines, int significant_digits) {
   validate(series);
-  if (path.has_parent_path()) {
-    std::filesystem::create_directories(path.parent_path());
-  }
 
   fmt::memory_buffer out;
   for (const auto& comment : comment_lines) {
@@ -84,20 +83,16 @@ void write_csv(const std::filesystem::path& path, const Series& series,
     out.push_back('\n');
   }
 
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) {
-    throw std::runtime_error(fmt::format("write_csv: cannot open '{}' for writing", path.string()));
-  }
-  file.write(out.data(), static_cast<std::streamsize>(out.size()));
-  file.close();
-  if (!file) {
-    throw std::runtime_error(fmt::format("write_csv: writing '{}' failed", path.string()));
-  }
+  write_file_atomically(path, std::string_view(out.data(), out.size()));
 }
 
 }  // namespace dem::io
 
 namespace dem::io {
+
+namespace {
+constexpr std::string_view utf8_byte_order_mark = "\xEF\xBB\xBF";
+}  // namespace
 
 int CsvTable::column(std::string_view name) const {
   for (std::size_t c = 0; c < header.size(); ++c) {
@@ -118,6 +113,15 @@ CsvTable read_csv(const std::filesystem::path& path) {
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
+    // A UTF-8 byte order mark (spreadsheets write one) is not part of the first field.
+    if (number == 1 && line.rfind(utf8_byte_order_mark, 0) == 0) {
+      line.erase(0, utf8_byte_order_mark.size());
+    }
+    if (number == 1 && (line.rfind("\xFF\xFE", 0) == 0 || line.rfind("\xFE\xFF", 0) == 0)) {
+      throw std::runtime_error(
+          fmt::format("{}: the file is UTF-16 (it starts with a UTF-16 byte order mark); save it as UTF-8",
+                      path.string()));
+    }
     if (!line.empty() && line.back() == '\r') {
       line.pop_back();
     }

@@ -19,13 +19,15 @@ namespace dem::io {
 // Writes `series` to `path`, replacing any existing file and creating missing parent
 // directories. Each entry of `comment_lines` becomes one "# " line (an entry holding
 // '\n' becomes several). Throws std::invalid_argument if a column name holds ',' or a
-// line break or the columns differ in length, std::runtime_error if the file cannot
-// be written.
+// line break or the columns differ in length, std::runtime_error naming the file and the
+// reason if it cannot be written. The file is replaced atomically (atomic_file.hpp): a reader
+// sees the old file or the whole new one.
 // `significant_digits` (1..17) replaces the default 10; 17 makes every double round-trip.
 void write_csv(const std::filesystem::path& path, const Series& series,
                const std::vector<std::string>& comment_lines = {}, int significant_digits = 10);
 
-// A CSV table as text: comment lines ('#' first) and blank lines skipped, the first other line
+// A CSV table as text: a UTF-8 byte order mark at the start of the file is skipped (as
+// spreadsheets write it), comment lines ('#' first) and blank lines skipped, the first other line
 // is the header, every row has the header's number of fields. Fields may be quoted with '"'
 // (a quoted field may hold commas; "" is a literal quote). `line` is the 1-based line number
 // in the file, for messages.
@@ -40,7 +42,8 @@ struct CsvTable {
   [[nodiscard]] int column(std::string_view name) const;
 };
 // Reads `path`; throws std::runtime_error "<path>: line L: ..." for an unreadable file, an
-// unterminated quote or a row with the wrong number of fields.
+// unterminated quote or a row with the wrong number of fields, "<path>: the file is UTF-16 ..."
+// for a file that starts with a UTF-16 byte order mark.
 [[nodiscard]] CsvTable read_csv(const std::filesystem::path& path);
 
 }  // namespace dem::io

@@ -9,6 +9,8 @@
 #include <functional>
 #include <numeric>
 
+#include "dem/io/atomic_file.hpp"
+
 namespace dem::io {
 
 namespace {
@@ -49,7 +51,10 @@ std::string take_error_stack_summary() {
   if (summary.innermost_message.empty()) {
     return "no message on the HDF5 error stack";
   }
-  return summary.api_function + ": " + summary.innermost_message;
+  // HDF5's file-driver messages span lines ("time = ...\n, filename = ..."): one line for the user.
+  std::string message = summary.api_function + ": " + summary.innermost_message;
+  std::replace(message.begin(), message.end(), '\n', ' ');
+  return message;
 }
 
 [[noreturn]] void throw_h5_error(std::string_view what_failed, const std::filesystem::path& file) {
@@ -142,7 +147,57 @@ H5File H5File::open_read_write(const std::filesystem::path& path) {
   return H5File(path, std::move(file));
 }
 
+namespace {
+
+// File access through memory only: the image grows in steps of 1 MiB and is never written by HDF5.
+H5PropertyListHandle in_memory_access(const std::filesystem::path& path) {
+  H5PropertyListHandle access(checked(H5Pcreate(H5P_FILE_ACCESS), "set up in-memory access", path));
+  checked_status(H5Pset_fapl_core(access.get(), std::size_t{1} << 20, /*backing_store=*/0),
+                 "set up in-memory access", path);
+  return access;
+}
+
+}  // namespace
+
+H5File H5File::create_atomic(const std::filesystem::path& path) {
+  silence_hdf5_error_printing();
+  const H5PropertyListHandle access = in_memory_access(path);
+  H5FileHandle file(checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()),
+                            "create file in memory", path));
+  return H5File(path, std::move(file), true);
+}
+
+H5File H5File::open_atomic(const std::filesystem::path& path) {
+  silence_hdf5_error_printing();
+  const H5PropertyListHandle access = in_memory_access(path);
+  H5FileHandle file(
+      checked(H5Fopen(path.c_str(), H5F_ACC_RDWR, access.get()), "open file for changes in memory", path));
+  return H5File(path, std::move(file), true);
+}
+
+void H5File::commit() {
+  if (!atomic_) {
+    throw std::logic_error(fmt::format("H5File::commit: '{}' is not an atomic file", path_.string()));
+  }
+  if (!file_.valid()) {
+    throw std::runtime_error(fmt::format("HDF5 error in '{}': cannot commit a closed file", path_.string()));
+  }
+  checked_status(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL), "flush the in-memory file", path_);
+  const ssize_t size = H5Fget_file_image(file_.get(), nullptr, 0);
+  if (size < 0) {
+    throw_h5_error("take the file image", path_);
+  }
+  std::vector<std::byte> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(file_.get(), image.data(), image.size()) != size) {
+    throw_h5_error("take the file image", path_);
+  }
+  write_file_atomically(path_, image);
+}
+
 void H5File::close() {
+  if (atomic_ && file_.valid()) {
+    commit();  // on a write error the in-memory file is still closed, by the handle
+  }
   if (file_.valid()) {
     checked_status(H5Fclose(file_.release()), "close file", path_);
   }

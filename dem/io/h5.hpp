@@ -7,6 +7,13 @@
 // switched off (H5Eset_auto2) by every H5File constructor. Plain serial HDF5 is not
 // thread-safe: use H5File from one thread at a time.
 //
+// Atomic files (create_atomic, open_atomic): the whole file lives in memory (HDF5's core
+// driver without a backing store) and close() or commit() writes its image to disk in one
+// atomic, durable write (atomic_file.hpp). HDF5 never touches the disk for such a file, so a
+// full disk or any write error is one exception from close()/commit() naming the file, never a
+// half-written file, a temporary left behind or a failing close in HDF5's exit handler; a file
+// dropped without close() (an exception on the way) leaves the disk as it was.
+//
 // On-disk conventions: doubles are IEEE 64-bit little endian, integers signed 64-bit
 // little endian, strings variable-length UTF-8 (h5py reads them as str). Every
 // dataset carries a string attribute "unit". A dataset is contiguous up to
@@ -88,6 +95,10 @@ class H5File {
   // Opens an existing file read-only / read-write.
   static H5File open_read(const std::filesystem::path& path);
   static H5File open_read_write(const std::filesystem::path& path);
+  // An atomic file (see the top of this header): a new one, or an existing one read into memory
+  // to be changed. Nothing reaches `path` before commit() or close().
+  static H5File create_atomic(const std::filesystem::path& path);
+  static H5File open_atomic(const std::filesystem::path& path);
 
   H5File(H5File&&) noexcept = default;
   H5File& operator=(H5File&&) noexcept = default;
@@ -98,6 +109,10 @@ class H5File {
   // Flushes and closes the file, throwing std::runtime_error if HDF5 reports a
   // failure. Any later call on this object throws.
   void close();
+  // Atomic files only: writes the file as it is now to `path` (atomically, durably) and keeps it
+  // open for more changes; throws std::runtime_error naming the file on a write error (the file
+  // on disk is then the previous commit). std::logic_error for a file that is not atomic.
+  void commit();
 
   // True if every component of `object_path` exists (the root always does).
   [[nodiscard]] bool exists(std::string_view object_path) const;
@@ -147,7 +162,8 @@ class H5File {
   [[nodiscard]] std::int64_t read_int64_attribute(std::string_view object_path, std::string_view name) const;
 
  private:
-  H5File(std::filesystem::path path, H5FileHandle file) : path_(std::move(path)), file_(std::move(file)) {}
+  H5File(std::filesystem::path path, H5FileHandle file, bool atomic = false)
+      : path_(std::move(path)), file_(std::move(file)), atomic_(atomic) {}
 
   // Opens the group at `group_path`, creating it and its missing parents.
   H5GroupHandle require_group(std::string_view group_path);
@@ -167,6 +183,7 @@ class H5File {
 
   std::filesystem::path path_;
   H5FileHandle file_;
+  bool atomic_ = false;  // in memory, written by commit() / close()
 };
 
 }  // namespace dem::io

@@ -20,6 +20,8 @@
 #include <string_view>
 #include <vector>
 
+#include "dem/io/atomic_file.hpp"
+
 namespace dem::io {
 
 class JsonObject {
@@ -42,14 +44,10 @@ class JsonObject {
   std::string str() const {
     return value_.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
   }
-  /// Writes str() and a newline to `path`, creating its folder; throws std::runtime_error when
-  /// the file cannot be written.
-  void write(const std::filesystem::path& path) const {
-    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-    std::ofstream f(path);
-    f << str() << "\n";
-    if (!f) throw std::runtime_error("cannot write " + path.string());
-  }
+  /// Writes str() and a newline to `path`, creating its folder, atomically and durably
+  /// (atomic_file.hpp); throws std::runtime_error naming the file and the reason when it cannot
+  /// be written.
+  void write(const std::filesystem::path& path) const { write_file_atomically(path, str() + "\n"); }
   /// The object as nlohmann-json holds it (for readers and tests).
   const nlohmann::ordered_json& json() const { return value_; }
 

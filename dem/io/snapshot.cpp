@@ -5,11 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numeric>
 #include <stdexcept>
 #include <string_view>
 
+#include "dem/io/atomic_file.hpp"
 #include "dem/io/h5.hpp"
 
 namespace dem::io {
@@ -84,17 +84,21 @@ constexpr std::string_view vertex_index_group = "/xdmf";
 }  // namespace
 
 SnapshotWriter::SnapshotWriter(std::filesystem::path h5_path)
-    : h5_path_(std::move(h5_path)), xdmf_path_(std::filesystem::path(h5_path_).replace_extension(".xdmf")) {
-  H5File file(h5_path_);
-  file.write_attribute("/", "format", "sscm particle snapshots");
-  file.write_attribute("/", "xdmf_sidecar", xdmf_path_.filename().string());
-  file.write_attribute(snapshots_group, "layout",
-                       "one group per snapshot: position (N x 3, m), radius (N, m), velocity "
-                       "(N x 3, m/s), force_magnitude (N, N), id (N); attribute time_s (s)");
-  file.close();
+    : h5_path_(std::move(h5_path)),
+      xdmf_path_(std::filesystem::path(h5_path_).replace_extension(".xdmf")),
+      file_(std::make_unique<H5File>(H5File::create_atomic(h5_path_))) {
+  file_->write_attribute("/", "format", "sscm particle snapshots");
+  file_->write_attribute("/", "xdmf_sidecar", xdmf_path_.filename().string());
+  file_->write_attribute(snapshots_group, "layout",
+                         "one group per snapshot: position (N x 3, m), radius (N, m), velocity "
+                         "(N x 3, m/s), force_magnitude (N, N), id (N); attribute time_s (s)");
   // A sidecar left by an earlier run would point at snapshots that no longer exist.
   std::filesystem::remove(xdmf_path_);
+  file_->commit();
 }
+
+SnapshotWriter::~SnapshotWriter() = default;
+SnapshotWriter::SnapshotWriter(SnapshotWriter&&) noexcept = default;
 
 void SnapshotWriter::append(const ParticleSnapshot& snapshot) {
   validate(snapshot);
@@ -102,7 +106,7 @@ void SnapshotWriter::append(const ParticleSnapshot& snapshot) {
   const std::string group_name = fmt::format("{:06d}", snapshots_.size());
   const std::string group_path = fmt::format("{}/{}", snapshots_group, group_name);
 
-  H5File file = H5File::open_read_write(h5_path_);
+  H5File& file = *file_;
   file.write_array(group_path, "position", interleave(snapshot.x, snapshot.y, snapshot.z), {count, 3}, "m");
   file.write_array(group_path, "radius", snapshot.radius, {count}, "m");
   file.write_array(group_path, "velocity", interleave(snapshot.vx, snapshot.vy, snapshot.vz), {count, 3},
@@ -118,7 +122,7 @@ void SnapshotWriter::append(const ParticleSnapshot& snapshot) {
     file.write_attribute(fmt::format("{}/vertex_index", vertex_index_group), "purpose",
                          "0..M-1: Polyvertex connectivity for the XDMF sidecar, M = largest particle count");
   }
-  file.close();
+  file.commit();
 
   vertex_index_count_ = std::max(vertex_index_count_, count);
   snapshots_.push_back({group_name, snapshot.time_s, count});
@@ -181,18 +185,8 @@ void SnapshotWriter::write_xdmf() const {
   }
   fmt::format_to(out, "    </Grid>\n  </Domain>\n</Xdmf>\n");
 
-  // Write aside and rename, so a reader (or a crash) never sees half a file.
-  std::filesystem::path temporary = xdmf_path_;
-  temporary += ".tmp";
-  {
-    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
-    file.write(xml.data(), static_cast<std::streamsize>(xml.size()));
-    file.close();
-    if (!file) {
-      throw std::runtime_error(fmt::format("SnapshotWriter: cannot write '{}'", temporary.string()));
-    }
-  }
-  std::filesystem::rename(temporary, xdmf_path_);
+  // Atomic, so a reader (or a crash) never sees half a file.
+  write_file_atomically(xdmf_path_, std::string_view(xml.data(), xml.size()));
 }
 
 }  // namespace dem::io

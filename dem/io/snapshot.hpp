@@ -19,10 +19,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace dem::io {
+
+class H5File;
 
 // The state of every particle at one instant, as structure-of-arrays. All vectors
 // have one entry per particle, in the same order.
@@ -36,16 +39,18 @@ struct ParticleSnapshot {
 };
 
 // Writes ParticleSnapshots to `h5_path` and keeps the XDMF sidecar in step.
-// The HDF5 file is opened and closed by every append, so it is complete and readable
-// whenever the run dies between appends; the sidecar is replaced atomically (written
-// aside, then renamed) and names the HDF5 file by its bare file name, so the two can
-// be moved together. Snapshots with no particle are stored in HDF5 but left out of
-// the sidecar (an empty grid is not valid XDMF).
+// The HDF5 file is held in memory and written to disk atomically by every append
+// (H5File::create_atomic), so the file on disk is complete and readable whenever the run
+// dies between appends or a write fails; the sidecar is replaced atomically too and names
+// the HDF5 file by its bare file name, so the two can be moved together. Snapshots with no particle are
+// stored in HDF5 but left out of the sidecar (an empty grid is not valid XDMF).
 class SnapshotWriter {
  public:
   // Creates (truncates) `h5_path`, creating parent directories, and removes a stale
   // sidecar. Throws std::runtime_error on an HDF5 or file-system failure.
   explicit SnapshotWriter(std::filesystem::path h5_path);
+  ~SnapshotWriter();
+  SnapshotWriter(SnapshotWriter&&) noexcept;
 
   // Stores `snapshot` as the next /snapshots/NNNNNN group and rewrites the sidecar.
   // Throws std::invalid_argument if the vectors differ in length or time_s is not
@@ -67,6 +72,7 @@ class SnapshotWriter {
 
   std::filesystem::path h5_path_;
   std::filesystem::path xdmf_path_;
+  std::unique_ptr<H5File> file_;  // the whole file, in memory
   std::vector<SnapshotEntry> snapshots_;
   std::size_t vertex_index_count_ = 0;  // length of /xdmf/vertex_index
 };

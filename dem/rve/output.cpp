@@ -39,7 +39,7 @@ void write_curves_csv(const std::filesystem::path& file, const Rve& rve, const s
 
 void write_results_h5(const std::filesystem::path& file, const Rve& rve, Status status) {
   const RunCase& rc = rve.run_case();
-  io::H5File h5(file);
+  io::H5File h5 = io::H5File::create_atomic(file);
   h5.write_series("/curves", rve.curves());
   std::string names;
   for (std::size_t k = 0; k < rve.stage_names().size(); ++k) names += (k ? "\n" : "") + rve.stage_names()[k];
@@ -69,6 +69,7 @@ void write_results_h5(const std::filesystem::path& file, const Rve& rve, Status 
   h5.write_array("/failed_grains", "radius", radius, {failed.size()}, "m");
   h5.write_array("/failed_grains", "time", time, {failed.size()}, "s");
   h5.write_array("/failed_grains", "axial_strain", strain, {failed.size()}, "1");
+  h5.close();
 }
 
 // The largest contact force on each grain is the force-magnitude field: the quantity grain
@@ -207,9 +208,18 @@ io::JsonObject run_summary(const Rve& rve, const ProtocolResult& result, const R
   return j;
 }
 
+void remove_run_outputs(const std::filesystem::path& out) {
+  // summary.json first: from here on the folder does not look finished.
+  for (const char* name :
+       {run_files::summary_json, run_files::curves_csv, run_files::results_h5, run_files::final_particles_h5,
+        run_files::final_particles_xdmf, run_files::curves_png})
+    std::filesystem::remove(out / name);
+}
+
 void write_run_outputs(const std::filesystem::path& out, const Rve& rve, const ProtocolResult& result,
                        const RunInfo& info) {
   std::filesystem::create_directories(out);
+  // Each file is written atomically, summary.json last: a folder with a summary.json is complete.
   write_curves_csv(out / run_files::curves_csv, rve, info.command);
   write_results_h5(out / run_files::results_h5, rve, result.status);
   write_final_particles(out / run_files::final_particles_h5, rve);

@@ -14,6 +14,8 @@
 //   summary.json        the case, status, cost, final state and the protocol's results
 //                       (dem/rve/protocol.hpp), units in the key names (DESIGN.md "Conventions")
 // Every file carries the case file and the code version (DESIGN.md "Conventions").
+// Every file is written atomically and durably (dem/io/atomic_file.hpp), and summary.json last:
+// a folder that holds a summary.json holds the whole set, and a reader never sees part of a file.
 #pragma once
 #include <cstdint>
 #include <filesystem>
@@ -34,6 +36,8 @@ inline constexpr const char* curves_csv = "curves.csv";
 inline constexpr const char* results_h5 = "results.h5";
 inline constexpr const char* final_particles_h5 = "final_particles.h5";
 inline constexpr const char* summary_json = "summary.json";
+inline constexpr const char* final_particles_xdmf = "final_particles.xdmf";  // the snapshot's sidecar
+inline constexpr const char* curves_png = "curves.png";                      // the plot script's figure
 }  // namespace run_files
 
 /// How a run was made, for its outputs: `command` heads curves.csv ("sscm-rve run CASE"; the code
@@ -49,8 +53,13 @@ struct RunInfo {
   std::int64_t restored_particle_steps = 0;
 };
 
+/// Removes the files of an earlier run from `out` (summary.json first), so that a run that fails
+/// leaves no finished-looking set of another run behind. Other files in `out` stay.
+void remove_run_outputs(const std::filesystem::path& out);
+
 /// Writes the four files above into `out` (created if missing), from the RVE after its protocol
-/// and the protocol's result. Throws std::runtime_error when a file cannot be written.
+/// and the protocol's result, summary.json last. Throws std::runtime_error naming the file and
+/// the reason when a file cannot be written.
 void write_run_outputs(const std::filesystem::path& out, const Rve& rve, const ProtocolResult& result,
                        const RunInfo& info);
 

@@ -53,12 +53,12 @@ if(TARGET sscm_linear_fmu)
     COMMAND sscm-fmu-run ${linear_fmu_file} --eps 1e-3 --set C_m=2e-4 --out ${CMAKE_CURRENT_BINARY_DIR}/fmu_run_bad.csv)
   set_tests_properties(fmu_run.unknown_parameter_exit_status PROPERTIES WILL_FAIL TRUE)
   # Targets from a CSV (dem::io::read_csv, column eps_zz): the second is 35 + 2e-3 / 2e-4 = 45 MPa;
-  # a target that is not a number is refused by CLI11 with a line naming the option.
+  # a target that is not a number is refused with a line naming the option and the item.
   add_test(NAME fmu_run.eps_file_closed_form
     COMMAND sscm-fmu-run ${linear_fmu_file} --eps-file ${CMAKE_CURRENT_SOURCE_DIR}/fmu_run_targets.csv
             --set C_m_per_MPa=2e-4 --out ${CMAKE_CURRENT_BINARY_DIR}/fmu_run_file.csv)
   set_tests_properties(fmu_run.eps_file_closed_form PROPERTIES PASS_REGULAR_EXPRESSION "\\[2/2\\].*sigma_zz = 45.0000 MPa")
   add_test(NAME fmu_run.bad_eps_named
     COMMAND sscm-fmu-run ${linear_fmu_file} --eps 1e-3,abc --out ${CMAKE_CURRENT_BINARY_DIR}/fmu_run_bad_eps.csv)
-  set_tests_properties(fmu_run.bad_eps_named PROPERTIES PASS_REGULAR_EXPRESSION "Could not convert: --eps")
+  set_tests_properties(fmu_run.bad_eps_named PROPERTIES PASS_REGULAR_EXPRESSION "--eps: 'abc' is not a finite number")
 endif()

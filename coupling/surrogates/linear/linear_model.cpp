@@ -11,7 +11,8 @@
 // coupling/schema/point_variables.hpp, as in the RVE FMU, so a column can swap one for the other;
 // there are no DEM outputs (grains, contacts, quasi-static checks): a continuum law has none,
 // and zeros would read as a measurement. tangent_is_exact = 1 (1/C_m is the exact derivative);
-// status is 0, or 6 (outside_domain) for a step to eps_zz >= 1, which is discarded.
+// status is 0, or 6 (outside_domain) for a step outside the law's domain (uniaxial.hpp: no volume
+// or pore space left, tensile effective stress), which is discarded with the reason.
 #include <cmath>
 #include <limits>
 #include <string>
@@ -92,34 +93,38 @@ class LinearModel final : public Model {
          {std::pair{surrogate::C_m_per_MPa, c_m}, std::pair{surrogate::poisson_ratio, nu}})
       if (std::string problem = surrogate::out_of_range(p, value); !problem.empty())
         throw InvalidValue(problem);
-    if (!(v.get(Vr::eps_zz) < 1.0))
-      throw InvalidValue("eps_zz must be < 1; got " + std::to_string(v.get(Vr::eps_zz)));
-    evaluate(v);
+    // An initial strain outside the domain is bad input, not a step to cut.
+    if (std::string why = evaluate(v); !why.empty()) throw InvalidValue("initial " + why);
   }
   void do_step(double, double, Values& v) override {
-    // A strain of 1 or more would leave no volume: the law has no answer, the master must cut.
-    // status is written before the discard: the glue keeps the values, and FMI 2.0 lets the
-    // master read them in stepFailed to learn why.
-    if (!(v.get(Vr::eps_zz) < 1.0)) {
+    // Outside the law's domain (no volume or no pore space left, tensile stress) there is no
+    // answer: the master must cut. status is written before the discard: the glue keeps the
+    // values, and FMI 2.0 lets the master read them in stepFailed to learn why; the other
+    // outputs still describe the last accepted step.
+    if (std::string why = evaluate(v); !why.empty()) {
       set_status(v, schema::PointStatus::outside_domain);
-      throw StepDiscarded("eps_zz = " + std::to_string(v.get(Vr::eps_zz)) +
-                          " leaves no volume (must be < 1)");
+      throw StepDiscarded(why);
     }
-    evaluate(v);
   }
   // The outputs are a function of parameters and the input, all saved by the glue.
   std::vector<std::byte> save_state() const override { return {}; }
   void restore_state(std::span<const std::byte>, const Values&) override {}
 
  private:
-  static void evaluate(Values& v) {
+  // Writes the outputs for the current input and returns "", or returns why the input lies
+  // outside the domain (coupling/surrogates/uniaxial.hpp) and writes nothing.
+  static std::string evaluate(Values& v) {
     const double eps = v.get(Vr::eps_zz);
+    if (std::string why = sscm::surrogates::strain_outside_domain(v.get(Vr::porosity), eps); !why.empty())
+      return why;
     const double c_m = v.get(Vr::C_m_per_MPa);
     const double nu = v.get(Vr::poisson_ratio);
     const double sigma_v0 = v.get(Vr::sigma_v0_MPa);
     const double sigma_zz = sigma_v0 + eps / c_m;
     const double sigma_h =
         sscm::surrogates::uniaxial_lateral_stress(v.get(Vr::sigma_h0_MPa), nu, sigma_zz, sigma_v0);
+    if (std::string why = sscm::surrogates::stress_outside_domain(eps, sigma_zz, sigma_h); !why.empty())
+      return why;
     v.set(Vr::sigma_zz_MPa, sigma_zz);
     v.set(Vr::sigma_xx_MPa, sigma_h);
     v.set(Vr::sigma_yy_MPa, sigma_h);
@@ -128,6 +133,7 @@ class LinearModel final : public Model {
     v.set(Vr::tangent_zz_MPa, 1.0 / c_m);
     v.set(Vr::tangent_is_exact, 1.0);  // 1/C_m is the derivative itself, not an estimate
     set_status(v, schema::PointStatus::ok);
+    return {};
   }
   static void set_status(Values& v, schema::PointStatus s) {
     v.set(Vr::status, static_cast<double>(static_cast<std::int32_t>(s)));

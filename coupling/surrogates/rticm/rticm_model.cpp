@@ -11,7 +11,9 @@
 //                  CVODE's sensitivity (1/c_md for a short step; before any step, 1/c_md);
 //                  tangent_is_exact = 1 (exact for the integrated step, to CVODE's tolerance)
 //   status = 0 ok; a discarded step leaves 5 (solver_failure: CVODE gave up) or 6
-//                  (outside_domain: the target makes the effective stress tensile)
+//                  (outside_domain: the target leaves the domain both surrogates share,
+//                  coupling/surrogates/uniaxial.hpp: no volume or pore space left, or a tensile
+//                  effective stress), with the reason in the log
 // The shared names, units and descriptions come from coupling/schema/point_variables.hpp. There
 // are no DEM outputs (grains, contacts, quasi-static checks): a continuum law has none.
 //
@@ -155,6 +157,10 @@ class RticmModel final : public Model {
  public:
   void initialize(Values& v) override {
     check_fmu_only_parameters(v);
+    // An initial strain outside the domain is bad input, not a step to cut.
+    if (std::string why = sscm::surrogates::strain_outside_domain(v.get(Vr::porosity), v.get(Vr::eps_zz));
+        !why.empty())
+      throw InvalidValue("initial " + why);
     try {
       model_.emplace(parameters_from(v));
       if (v.get(Vr::eps_zz) != 0.0) model_->impose_instantaneous_strain(v.get(Vr::eps_zz));
@@ -165,12 +171,22 @@ class RticmModel final : public Model {
     } catch (const rt::StepFailure& e) {
       throw InvalidValue(e.what());  // an initial strain outside the domain is bad input
     }
+    if (std::string why = stress_outside_domain(v); !why.empty()) throw InvalidValue("initial " + why);
     write_outputs(v);
   }
 
   void do_step(double /*t*/, double h, Values& v) override {
+    // The domain the linear surrogate shares (uniaxial.hpp): a strain that leaves no volume or
+    // pore space is refused before CVODE sees it; a step whose end state has a tensile lateral
+    // stress is undone (the RTiCM class itself refuses a tensile vertical one).
+    const double eps = v.get(Vr::eps_zz);
+    if (std::string why = sscm::surrogates::strain_outside_domain(v.get(Vr::porosity), eps); !why.empty()) {
+      set_status(v, schema::PointStatus::outside_domain);
+      throw StepDiscarded("RTiCM: " + why);
+    }
+    const rt::State before = model_->state();
     try {
-      model_->step(v.get(Vr::eps_zz), h);
+      model_->step(eps, h);
     } catch (const rt::StepFailure& e) {
       // Written before the discard: the glue keeps the values, and FMI 2.0 lets the master read
       // them in stepFailed. The other outputs still describe the unchanged state (the step
@@ -180,6 +196,11 @@ class RticmModel final : public Model {
       throw StepDiscarded(e.what());
     } catch (const std::invalid_argument& e) {
       throw InvalidValue(e.what());
+    }
+    if (std::string why = stress_outside_domain(v); !why.empty()) {
+      model_->set_state(before);
+      set_status(v, schema::PointStatus::outside_domain);
+      throw StepDiscarded("RTiCM: " + why);
     }
     write_outputs(v);
   }
@@ -208,6 +229,14 @@ class RticmModel final : public Model {
            a.cmref_factor == b.cmref_factor && a.b == b.b &&
            a.sigma_ref_rate_MPa_per_yr == b.sigma_ref_rate_MPa_per_yr && a.sigma_ref_MPa == b.sigma_ref_MPa &&
            a.rtol == b.rtol && a.atol_strain == b.atol_strain;
+  }
+
+  // Why the model's state lies outside the shared domain (uniaxial.hpp), or "".
+  std::string stress_outside_domain(const Values& v) const {
+    const double sigma = model_->sigma_MPa();
+    const double sigma_h = sscm::surrogates::uniaxial_lateral_stress(
+        v.get(Vr::sigma_h0_MPa), v.get(Vr::poisson_ratio), sigma, v.get(Vr::sigma_v0_MPa));
+    return sscm::surrogates::stress_outside_domain(model_->eps(), sigma, sigma_h);
   }
 
   void write_outputs(Values& v) const {
