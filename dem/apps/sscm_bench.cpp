@@ -10,6 +10,7 @@
 
 #include "dem/bench/b1.hpp"
 #include "dem/core/packing_io.hpp"
+#include "dem/io/atomic_file.hpp"
 #include "dem/io/cpu.hpp"
 #include "dem/io/json.hpp"
 #include "dem/rve/parameters.hpp"
@@ -22,14 +23,18 @@ int run_b1(Engine engine, std::size_t n, const std::string& law, const std::file
            const std::filesystem::path& out, const dem::bench::B1Settings& s) {
   using namespace dem;
   std::filesystem::create_directories(out);
-  std::FILE* csv = std::fopen((out / "b1_series.csv").string().c_str(), "w");
-  if (!csv) throw std::runtime_error("cannot write " + (out / "b1_series.csv").string());
-  std::fprintf(csv, "# B1 (shared/peers/B1.md), law %s, sscm %s, %zu spheres, %d thread(s)\n", law.c_str(),
-               SSCM_VERSION, n, s.threads);
-  std::fprintf(csv, "step,time_s,mean_wall_stress_MPa,pp_contacts\n");
+  std::filesystem::remove(out / "summary.json");  // written last: its presence says "complete"
+  // Checked and atomic (dem/io/atomic_file.hpp): a full disk is an error, not a cut series.
+  io::AtomicFile csv(out / "b1_series.csv");
+  csv.write(fmt::format("# B1 (shared/peers/B1.md), law {}, sscm {}, {} spheres, {} thread(s)\n", law,
+                        SSCM_VERSION, n, s.threads));
+  csv.write(std::string_view("step,time_s,mean_wall_stress_MPa,pp_contacts\n"));
   auto record = [&] {
-    std::fprintf(csv, "%lld,%.10e,%.10e,%lld\n", static_cast<long long>(engine.steps()), engine.time(),
-                 engine.mean_wall_stress() * 1e-6, static_cast<long long>(engine.touching_pairs()));
+    char line[160];
+    const int length = std::snprintf(
+        line, sizeof line, "%lld,%.10e,%.10e,%lld\n", static_cast<long long>(engine.steps()), engine.time(),
+        engine.mean_wall_stress() * 1e-6, static_cast<long long>(engine.touching_pairs()));
+    csv.write(std::string_view(line, static_cast<std::size_t>(length)));
   };
   record();
   double loop_seconds = 0.0;
@@ -41,7 +46,7 @@ int run_b1(Engine engine, std::size_t n, const std::string& law, const std::file
     done += chunk;
     record();
   }
-  std::fclose(csv);
+  csv.commit();
   const double pss = static_cast<double>(n) * static_cast<double>(s.steps) / loop_seconds;
   io::JsonObject j;
   j.add("benchmark", law == "linear" ? "B1" : "B1-SSCM")

@@ -3,11 +3,13 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <utility>
@@ -27,6 +29,36 @@ bool is_special_target(const std::filesystem::path& path) {
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0) return false;
   return !S_ISREG(info.st_mode) && !S_ISDIR(info.st_mode);
+}
+
+// This host's name, for temporary file names: a process id means something only on its host
+// (a folder may be shared between the nodes of a cluster).
+std::string host_name() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) != 0 || name[0] == '\0') return "host";
+  std::string host(name);
+  for (char& c : host)
+    if (c == '/' || c == '.') c = '_';
+  return host;
+}
+
+// Removes temporaries of `path` that a killed writer on this host left (".NAME.tmp.HOST.PID.N"
+// whose PID no longer runs): they would fill the disk run after run. Errors are ignored: this is
+// housekeeping, never a reason to fail a write.
+void remove_orphaned_temporaries(const std::filesystem::path& path, const std::string& host) {
+  const std::string prefix = fmt::format(".{}.tmp.{}.", path.filename().string(), host);
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder_of(path), ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());  // "PID.N"
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos || dot == 0) continue;
+    char* end = nullptr;
+    const long pid = std::strtol(rest.c_str(), &end, 10);
+    if (end != rest.c_str() + dot || pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) std::filesystem::remove(entry.path(), ec);
+  }
 }
 
 // fsync(2) of a device or pipe may fail with EINVAL/ENOTSUP: nothing to make durable there.
@@ -51,7 +83,9 @@ AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
           fmt::format("cannot write '{}': cannot create its folder ({})", path_.string(), ec.message()));
     }
   }
-  temporary_ = folder_of(path_) / fmt::format(".{}.tmp.{}.{}", path_.filename().string(), ::getpid(),
+  const std::string host = host_name();
+  remove_orphaned_temporaries(path_, host);
+  temporary_ = folder_of(path_) / fmt::format(".{}.tmp.{}.{}.{}", path_.filename().string(), host, ::getpid(),
                                               temporary_counter.fetch_add(1));
   descriptor_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (descriptor_ < 0) {

@@ -2,10 +2,12 @@
 // one, never a part, and a full disk or any other write error is an exception naming the file and
 // the system's reason, with nothing left behind.
 //
-// How (POSIX): the content goes to a temporary file in the same folder (".NAME.tmp.PID.N", so
-// the rename cannot cross file systems), every write(2) and the close(2) are checked, the file
-// is fsync'ed, renamed over `path`, and the folder is fsync'ed so that the rename itself
-// survives a power cut. On any error the temporary is removed and `path` is untouched.
+// How (POSIX): the content goes to a temporary file in the same folder (".NAME.tmp.HOST.PID.N",
+// so the rename cannot cross file systems), every write(2) and the close(2) are checked, the
+// file is fsync'ed, renamed over `path`, and the folder is fsync'ed so that the rename itself
+// survives a power cut. On any error the temporary is removed and `path` is untouched. A process
+// killed while writing leaves its temporary; the next AtomicFile for the same `path` removes the
+// temporaries of processes of this host that no longer run.
 //
 // A target that exists and is not a regular file (a device such as /dev/full or /dev/stdout, a
 // FIFO) is written in place, with every write checked: renaming over it would replace the device

@@ -11,6 +11,7 @@
 
 #include "dem/common/binary.hpp"
 #include "dem/common/hash.hpp"
+#include "dem/io/atomic_file.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION
 
 namespace dem::rve {
@@ -103,16 +104,8 @@ void store_consolidated(const std::filesystem::path& file, const std::string& ke
   w.put_string(key);
   w.put_bytes(state);
   w.tag(kCacheTag);
-  const std::vector<std::byte>& bytes = w.bytes();
-  std::filesystem::create_directories(file.parent_path());
-  const std::filesystem::path tmp =
-      file.parent_path() / (file.filename().string() + fmt::format(".tmp{}", ::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::filesystem::rename(tmp, file);
+  // Atomic and checked (dem/io/atomic_file.hpp): a full disk leaves no half file or temporary.
+  io::write_file_atomically(file, std::span<const std::byte>(w.bytes()));
 }
 
 }  // namespace dem::rve

@@ -10,6 +10,7 @@
 #include <hdf5.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -127,6 +128,36 @@ TEST_F(WriteFaults, WriterExceptionLeavesThePreviousFileAndNoTemporary) {
                std::logic_error);
   EXPECT_EQ(read_text(file), "previous");
   EXPECT_EQ(listing(), (std::vector<std::string>{"a.txt"}));
+}
+
+// A writer killed mid-file leaves its temporary; the next writer of the same file removes the
+// temporaries of dead processes of this host, and leaves a live process's alone.
+TEST_F(WriteFaults, OrphanedTemporariesOfDeadWritersAreRemoved) {
+  const fs::path file = directory_ / "checkpoint.h5";
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  ASSERT_GT(dead, 0);
+  ASSERT_EQ(waitpid(dead, nullptr, 0), dead);
+  const std::string own = "." + std::to_string(getpid()) + ".";
+  std::string name;
+  {
+    AtomicFile probe(file);  // its temporary's name: ".checkpoint.h5.tmp.HOST.PID.N"
+    name = probe.temporary_path().filename().string();
+  }
+  const auto at = name.find(own);
+  ASSERT_NE(at, std::string::npos) << name;
+  auto with_pid = [&](pid_t pid) {
+    std::string n = name;
+    n.replace(at, own.size(), "." + std::to_string(pid) + ".");
+    return n;
+  };
+  const std::string orphan = with_pid(dead), live = with_pid(getppid());
+  write_file_atomically(directory_ / orphan, std::string_view("half a checkpoint"));
+  write_file_atomically(directory_ / live, std::string_view("being written"));
+  write_file_atomically(file, std::string_view("complete"));
+  std::vector<std::string> expected{live, "checkpoint.h5"};
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(listing(), expected);
 }
 
 // /dev/full accepts the open and fails every write with ENOSPC: the error surfaces, and the
