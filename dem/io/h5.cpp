@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <exception>
 #include <functional>
 #include <numeric>
 
@@ -125,13 +126,21 @@ H5DatatypeHandle utf8_string_type(const std::filesystem::path& file) {
 
 }  // namespace
 
-H5File::H5File(const std::filesystem::path& path) : path_(path) {
-  silence_hdf5_error_printing();
-  if (path.has_parent_path()) {
-    std::filesystem::create_directories(path.parent_path());
+H5File::H5File(const std::filesystem::path& path) : H5File(create_atomic(path)) {}
+
+H5File::H5File(std::filesystem::path path, H5FileHandle file, bool atomic)
+    : path_(std::move(path)),
+      file_(std::move(file)),
+      atomic_(atomic),
+      exceptions_at_open_(std::uncaught_exceptions()) {}
+
+H5File::~H5File() {
+  if (atomic_ && file_.valid() && std::uncaught_exceptions() <= exceptions_at_open_) {
+    try {
+      commit();
+    } catch (...) {  // a destructor reports nothing: close() is the call that does
+    }
   }
-  file_ = H5FileHandle(
-      checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create file", path_));
 }
 
 H5File H5File::open_read(const std::filesystem::path& path) {

@@ -7,12 +7,15 @@
 // switched off (H5Eset_auto2) by every H5File constructor. Plain serial HDF5 is not
 // thread-safe: use H5File from one thread at a time.
 //
-// Atomic files (create_atomic, open_atomic): the whole file lives in memory (HDF5's core
-// driver without a backing store) and close() or commit() writes its image to disk in one
-// atomic, durable write (atomic_file.hpp). HDF5 never touches the disk for such a file, so a
-// full disk or any write error is one exception from close()/commit() naming the file, never a
-// half-written file, a temporary left behind or a failing close in HDF5's exit handler; a file
-// dropped without close() (an exception on the way) leaves the disk as it was.
+// Written files are atomic: a file made by the constructor (or create_atomic) or opened by
+// open_atomic lives in memory (HDF5's core driver without a backing store), and close() or
+// commit() writes its image to disk in one atomic, durable write (atomic_file.hpp). HDF5 never
+// touches the disk for such a file, so a full disk or any write error is one exception from
+// close()/commit() naming the file, never a half-written file, a temporary left behind or a
+// failing close in HDF5's exit handler (which crashes the process). The destructor of a file
+// that was not closed commits it, ignoring errors, unless an exception is on its way: a writer
+// interrupted by an exception leaves the disk as it was. Only open_read_write changes a file on
+// disk in place.
 //
 // On-disk conventions: doubles are IEEE 64-bit little endian, integers signed 64-bit
 // little endian, strings variable-length UTF-8 (h5py reads them as str). Every
@@ -90,19 +93,22 @@ using H5ObjectHandle = H5Handle<H5Oclose>;  // a group or dataset opened with H5
 // replaced dataset is not reclaimed, as usual with HDF5).
 class H5File {
  public:
-  // Creates `path`, truncating an existing file; missing parent directories are created.
+  // Creates `path` (in memory: see above); close() replaces an existing file and creates missing
+  // parent directories.
   explicit H5File(const std::filesystem::path& path);
-  // Opens an existing file read-only / read-write.
+  // Opens an existing file read-only / read-write (in place, on disk).
   static H5File open_read(const std::filesystem::path& path);
   static H5File open_read_write(const std::filesystem::path& path);
-  // An atomic file (see the top of this header): a new one, or an existing one read into memory
-  // to be changed. Nothing reaches `path` before commit() or close().
+  // The constructor's atomic file, by name; and an existing file read into memory to be changed,
+  // atomically replaced by close(). Nothing reaches `path` before commit() or close().
   static H5File create_atomic(const std::filesystem::path& path);
   static H5File open_atomic(const std::filesystem::path& path);
 
   H5File(H5File&&) noexcept = default;
   H5File& operator=(H5File&&) noexcept = default;
-  ~H5File() = default;  // closes without reporting errors; call close() to see them
+  // Commits an atomic file without reporting errors (call close() to see them), unless an
+  // exception is propagating; closes every file.
+  ~H5File();
 
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
 
@@ -162,8 +168,7 @@ class H5File {
   [[nodiscard]] std::int64_t read_int64_attribute(std::string_view object_path, std::string_view name) const;
 
  private:
-  H5File(std::filesystem::path path, H5FileHandle file, bool atomic = false)
-      : path_(std::move(path)), file_(std::move(file)), atomic_(atomic) {}
+  H5File(std::filesystem::path path, H5FileHandle file, bool atomic = false);
 
   // Opens the group at `group_path`, creating it and its missing parents.
   H5GroupHandle require_group(std::string_view group_path);
@@ -183,7 +188,8 @@ class H5File {
 
   std::filesystem::path path_;
   H5FileHandle file_;
-  bool atomic_ = false;  // in memory, written by commit() / close()
+  bool atomic_ = false;         // in memory, written by commit() / close()
+  int exceptions_at_open_ = 0;  // std::uncaught_exceptions() when made
 };
 
 }  // namespace dem::io

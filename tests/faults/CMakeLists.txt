@@ -42,6 +42,17 @@ set_tests_properties(faults.rve_run_full_disk PROPERTIES
   ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;SSCM_RVE_CACHE_DIR=${work}/rve_cache")
 list(APPEND fault_cli_tests faults.rve_run_full_disk)
 
+# sscm-column (the linear column, 10 steps) on a disk that fills at its second checkpoint (32 KiB)
+# or at column.h5 (48 KiB): one line and exit 1, not HDF5's SIGSEGV at exit (dem/io/h5.hpp: the
+# files are written through memory).
+foreach(size 32k 48k)
+  add_test(NAME faults.column_full_disk_${size}
+    COMMAND ${full_disk} ${size} ${work}/column_disk_${size} - $<TARGET_FILE:sscm-column>
+            ${PROJECT_SOURCE_DIR}/cases/column/linear_uniform/column.toml --out ${work}/column_disk_${size}/run
+            --no-plot --quiet)
+  list(APPEND fault_cli_tests faults.column_full_disk_${size})
+endforeach()
+
 if(TARGET sscm_linear_fmu)
   get_target_property(linear_fmu sscm_linear_fmu SSCM_FMU_FILE)
   # 400 steps of about 200 bytes each on an 8 KiB disk: the CSV does not fit.

@@ -184,7 +184,7 @@ TEST_F(WriteFaults, DevFullIsAOneLineErrorForEveryWriter) {
 
 // ---- atomic HDF5 files -----------------------------------------------------------------
 
-TEST_F(WriteFaults, AtomicH5FileReachesTheDiskOnlyWhenClosed) {
+TEST_F(WriteFaults, H5FileReachesTheDiskWhenCompleteOnly) {
   const fs::path file = directory_ / "r.h5";
   const std::vector<double> values = {1.0, -0.0, 5e-324, 1.7976931348623157e308};
   {
@@ -194,10 +194,11 @@ TEST_F(WriteFaults, AtomicH5FileReachesTheDiskOnlyWhenClosed) {
     h5.close();
   }
   EXPECT_EQ(H5File::open_read(file).read_doubles("/g/v"), values);  // EXPECT_EQ: bitwise for these
-  {
+  try {
     H5File h5 = H5File::open_atomic(file);
     h5.write_attribute("/g", "note", "second");
-    // Dropped without close(): the change never reaches the disk.
+    throw std::logic_error("the writer gave up");  // dropped by an exception: nothing reaches the disk
+  } catch (const std::logic_error&) {
   }
   EXPECT_THROW((void)H5File::open_read(file).read_string_attribute("/g", "note"), std::runtime_error);
   {
@@ -205,8 +206,16 @@ TEST_F(WriteFaults, AtomicH5FileReachesTheDiskOnlyWhenClosed) {
     h5.write_attribute("/g", "note", "third");
     h5.close();
   }
+  EXPECT_EQ(H5File::open_read(file).read_string_attribute("/g", "note"), "third");
+  {
+    H5File h5(file);  // the constructor's file is atomic too
+    h5.write_array("/g", "v", values, {}, "Pa");
+    h5.write_attribute("/g", "note", "fourth");
+    EXPECT_EQ(H5File::open_read(file).read_string_attribute("/g", "note"), "third") << "not yet on disk";
+    // Dropped without close() and without an exception: committed by the destructor.
+  }
   const H5File reread = H5File::open_read(file);
-  EXPECT_EQ(reread.read_string_attribute("/g", "note"), "third");
+  EXPECT_EQ(reread.read_string_attribute("/g", "note"), "fourth");
   EXPECT_EQ(reread.read_doubles("/g/v"), values);
   EXPECT_EQ(listing(), (std::vector<std::string>{"r.h5"}));
 }
