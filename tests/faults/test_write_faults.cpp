@@ -2,7 +2,7 @@
 // file or the whole new one and never a temporary; a write error (a writer to /dev/full, a full
 // disk on a small tmpfs) is one std::runtime_error line naming the file and the system's reason,
 // for plain files, CSV, JSON and atomic HDF5 files alike, with no HDF5 identifier left open
-// (an open one is what crashed HDF5's exit handler); and CSV reading takes a UTF-8 byte order
+// (HDF5's exit handler crashes on a file whose close failed); and CSV reading takes a UTF-8 byte order
 // mark and names a UTF-16 one. Every test writes into its own fresh temporary folder; the
 // full-disk tests mount a 64 KiB tmpfs there and are skipped, with the reason, where mounting
 // is not allowed (not root, or no CAP_SYS_ADMIN).
