@@ -1,4 +1,4 @@
-// The continuum surrogates' parameters, defined once (issue 11, "one source for every parameter")
+// The continuum surrogates' parameters, each defined once (a dem/common/parameter.hpp Parameter)
 // for the linear and RTiCM FMU variable tables (coupling/surrogates/*/), the RTiCM class's own
 // validation (rticm.cpp), the in-process points (coupling/points/in_process.cpp) and the column's
 // [material] reader (reservoir/column_case.cpp). Values in the units their names carry.

@@ -1,9 +1,9 @@
-// Benchmark B1 (shared/peers/B1.md): isotropic compression of a shared packing by six walls
-// moving inward at constant speed, linear spring-dashpot contacts, no local damping.
+// Benchmark B1 (cases/bench/b1/README.md, "The problem"): isotropic compression of a given packing
+// by six walls moving inward at constant speed, linear spring-dashpot contacts, no local damping.
 //
-// B1-SSCM (issue 12's throughput ratio): the same packing, walls, schedule, time step and skin with
-// the SSCM law in place of the linear one, so that the two laws' particle-steps per second can be
-// set side by side on one machine. Its parameters are Table 1's 21.5 % row (the defaults of
+// B1-SSCM (the two laws' throughput ratio): the same packing, walls, schedule, time step and skin
+// with the SSCM law in place of the linear one, so that the two laws' particle-steps per second can
+// be set side by side on one machine. Its parameters are Table 1's 21.5 % row (the defaults of
 // sscm_parameters.hpp) between particles; the walls take that law's elastic part, frictionless as
 // B1's (mu = 0, no clay film, no failure). Its stiffness on the linear branch, E_g A_ini / L, is
 // about 2e5 N/m for the smallest pair, below B1's 3.6e5 N/m, so B1's 5e-8 s step is stable for it.

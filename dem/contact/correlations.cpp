@@ -17,7 +17,7 @@ namespace dem::contact {
 namespace {
 
 // Table 1 of Mehranpour et al. (2021), JGR Solid Earth, porosity-dependent columns, as printed
-// (same numbers as shared/data/lab/sscm_table1.csv): porosity, C_el (x 1e-3 m), T_c (um), kappa,
+// (same numbers as cases/lab/sscm_table1.csv): porosity, C_el (x 1e-3 m), T_c (um), kappa,
 // delta_c (um), mu. Embedded so that the correlations do not depend on a file at run time.
 constexpr std::array<CalibrationPoint, 3> kTable1{{
     {0.134, 18.0, 3.9, 0.06, 0.45, 0.35},
@@ -205,7 +205,7 @@ std::vector<FitReport> correlation_fits() { return table1_correlations().fits();
 
 GrainSizeGroup grain_size_group(double porosity) {
   check_porosity(porosity);
-  // Sizes of the calibrated sample inside each group (Table 1 / paper_samples.csv).
+  // Sizes of the calibrated sample inside each group (Table 1 / cases/lab/paper_samples.csv).
   if (porosity > 0.235) return {"high", 150.0, 390.0};          // 26.4 % sample
   if (porosity >= 0.19) return {"intermediate", 110.0, 300.0};  // 21.5 % sample
   return {"low", 130.0, 330.0};                                 // 13.4 % sample

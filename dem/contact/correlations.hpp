@@ -8,8 +8,8 @@
 //   delta_c = a + b T_c              rises with T_c
 //   mu    = max(mu_floor, a + b T_c) 0.30 above T_c ~ 5 um (porosity ~ 19 %), larger below
 // gamma, R_r, E_g, k_r and K_IC do not depend on porosity (section 4.2) and are constants.
-// The parameters leave here in the units Table 1 prints (see SSCM_UNITS.md for SI); converting
-// them is the configuration layer's job.
+// The parameters leave here in the units Table 1 prints (dem/contact/README.md gives the SI forms);
+// converting them is the configuration layer's job.
 #pragma once
 #include <span>
 #include <string>

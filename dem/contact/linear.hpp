@@ -5,7 +5,7 @@
 //   |F_t| <= mu F_n, the spring being reset to the slider's force when it slips.
 // This is the "hooke/stiffness, tangential history, absolute damping, limitForce" model of
 // LIGGGHTS 3.8 (and LAMMPS gran/hooke/history with an absolute damping coefficient); the B1
-// benchmark (shared/peers/B1.md) compares the two implementations on one packing.
+// benchmark (cases/bench/b1/README.md) compares the two implementations on one packing.
 #pragma once
 #include <cmath>
 

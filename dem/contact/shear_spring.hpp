@@ -1,5 +1,5 @@
 // The tangential spring with a Coulomb slider that the contact laws share: the total form and
-// the incremental forms (issue 10, item 2), on the interface types of dem/core/contact_law.hpp.
+// the incremental forms, on the interface types of dem/core/contact_law.hpp.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -55,7 +55,8 @@ inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& s
   return coulomb_capped(s, stiffness, max_force);
 }
 
-/// How the shear spring carries its force from step to step (issue 10, item 2).
+/// How the shear spring carries its force from step to step (the case key [material] shear; the
+/// choice of default: dem/contact/README.md, "Choices the paper leaves open").
 ///   total:       F_t = -k_s(now) s, s the tangential elongation accumulated since the contact
 ///                formed (shear_spring_step); a change of k_s changes F_t at once, with no slip.
 ///   incremental: PFC's form. The stored force is rotated into the new contact plane (its

@@ -1,5 +1,5 @@
 // Slochteren Sandstone Contact Model (SSCM), eqs. 1-6 of Mehranpour et al. (2021), JGR Solid Earth,
-// in SI units (the reading of shared/data/lab/SSCM_UNITS.md).
+// in SI units (the reading dem/contact/README.md sets out).
 //   eq. 1   elastic grain contact: k_el = A_ini E_g / L for d_el <= delta_c,
 //           (C_el (d_el - delta_c) + A_ini) E_g / L beyond, A_ini = pi (R_r min(R1, R2))^2, L = R1 + R2;
 //           force = its exact integral F_el(d_el) = E_g/L (A_ini d_el + C_el/2 max(0, d_el - delta_c)^2).
@@ -12,27 +12,27 @@
 //           is eq. 6 at the largest force carried, which the history keeps (no crack state of its own).
 // Cost: a quasi-static step puts nearly every contact on the virgin curve, so the film solve is the
 // hot path. It carries (dT, F_clay(dT)) from step to step and takes the increment from there, which
-// needs no exp, log or cbrt in the common case (the 21.5 % depletion case: 1.76x faster, see
-// cases/lab/README.md). E_g / L is taken once per contact (SscmLaw::ElasticColumn) and eq. 1 is
-// products with it, so a solve that stops after one Newton step (linear branch) costs five divisions
-// in the normal law: E_g / L, 1 / k_0, the film's 1 / (A_ini sigma_ref + F_lo), the Newton step and
+// needs no exp, log or cbrt in the common case. E_g / L is taken once per contact (SscmLaw::ElasticColumn)
+// and eq. 1 is products with it, so a solve that stops after one Newton step (linear branch) costs five
+// divisions in the normal law: E_g / L, 1 / k_0, the film's 1 / (A_ini sigma_ref + F_lo), the Newton step and
 // the series stiffness (B1-SSCM, cases/bench/b1/README.md). The incremental shear spring adds two
 // (k_el / k_r, and the rotation with the stiffness ratio) and one square root. Nearly every solve
 // takes a second Newton step, which adds two divisions and a log1p series (seven divisions in the
-// normal law): at least 88 % in B1-SSCM, and 99.99 % of those that converge in the depletion stages
-// of the 21.5 % case, whose force increments per time step (2e-5 to 2e-4 of F) leave the first step
-// 1e-10 to 1e-8 of F short of the 1e-15 tolerance (counted in session 10; Halley's method stops
-// after one step in only 5 % of that run's solves, cases/bench/b1/README.md). The engine's pair
-// loop calls evaluate_block, which solves the films of two contacts at once in the lanes of a
-// 2-wide vector (solve_clay_pair), bitwise as evaluate does (session 11, same README), and takes
-// the first stage and the incremental shear springs two at a time too (fourth pass, same README).
+// normal law): at least 88 % of B1-SSCM's virgin-curve solves, and nearly all in the depletion
+// stages of the 21.5 % lab case, whose force increments per time step (2e-5 to 2e-4 of F) leave the
+// first step 1e-10 to 1e-8 of F short of the 1e-15 tolerance (cases/bench/b1/README.md, "Where the
+// time goes"; Halley's method, which would stop after one step in only 5 % of the solves, is in its
+// table of alternatives). The engine's pair loop calls evaluate_block, which solves the films of two
+// contacts at once in the lanes of a 2-wide vector (solve_clay_pair), bitwise as evaluate does, and
+// takes the first stage and the incremental shear springs two at a time too (same README, "How the
+// SSCM step is made cheap").
 //   Shear:  spring k_s = k_el(d_el) / k_r with a Coulomb slider |F_t| <= mu F_n, in the form the
 //           parameters choose (shear_spring.hpp, ShearForm): the total elongation (F_t = -k_s s) or
 //           PFC's incremental force (F_t += -k_s v_t dt, the default), optionally scaled down when
 //           k_s falls so that no loop creates energy.
-// Opening (issue 10, item 1): while the grains are apart but within the engine's retention
-// distance, the contact keeps the film (dT, F_clay(dT)), F_max (so the crack) and the indented
-// grain, and loses only its shear spring (SscmLaw::opened); beyond it the engine starts afresh.
+// Opening: while the grains are apart but within the engine's retention distance, the contact keeps
+// the film (dT, F_clay(dT)), F_max (so the crack) and the indented grain, and loses only its shear
+// spring (SscmLaw::opened); beyond it the engine starts afresh.
 // No tension: once d_el <= 0 the contact carries no force, normal or shear. There is no dashpot;
 // energy is dissipated by the clay film, friction and whatever damping the engine applies.
 #pragma once
@@ -232,15 +232,14 @@ struct SscmLaw {
   /// bitwise (the engine's pair loop calls it). The film solves, the long dependent chain of
   /// divisions and log1p series in a contact's evaluation, run after the first stage of the whole
   /// block, two at a time (solve_clay_pair), so that the chains of two contacts go in step and
-  /// those of the next pairs overlap them in the processor. Measured on B1-SSCM
-  /// (cases/bench/b1/README.md, session 11): the stages alone, 1.00-1.06x; with solve_clay_pair,
-  /// a further 1.05-1.08x. The first stage's elastic columns and trial forces (E_g / L) and the
-  /// shear springs of the incremental forms (finish_shear_pair: k_el / k_r, the rotation's root and
-  /// the Coulomb cap) go two at a time as well, the springs last, after every normal force is
-  /// known. In the two lanes the cap is a select, not a branch: a quarter of B1-SSCM's springs
-  /// slide, in no pattern a predictor learns, and a mispredicted cap at the end of a contact's chain
-  /// of divisions threw away the work begun on the next ones (fourth pass, same README: B1-SSCM
-  /// 1.06x, the first stage about 1.01x more).
+  /// those of the next pairs overlap them in the processor. The first stage's elastic columns and trial
+  /// forces (E_g / L) and the shear springs of the incremental forms (finish_shear_pair: k_el / k_r, the
+  /// rotation's root and the Coulomb cap) go two at a time as well, the springs last, after every normal
+  /// force is known. In the two lanes the cap is a select, not a branch: 23 % of B1-SSCM's springs slide, in
+  /// no pattern a predictor learns, and a mispredicted cap at the end of a contact's chain of divisions
+  /// throws away the work begun on the next ones. Measured on B1-SSCM against the one-contact loop
+  /// (cases/bench/b1/README.md, "How the SSCM step is made cheap"): the block path 1.21x, the two-lane
+  /// springs and first stage a further 1.05-1.07x.
   static constexpr std::size_t block_size = 64;
   static void evaluate_block(const Params& p, std::span<const ContactGeometry> g,
                              std::span<const History* const> h, std::span<ContactResult<History>> out) {
@@ -530,7 +529,8 @@ struct SscmLaw {
                                                                  Double2 trial_force) {
     constexpr double tolerance = 1e-15;  // as in solve_clay_thickness_change
     // B1-SSCM: 2 or 3 Newton steps nearly always (10,000 steps: 2 % of the lanes go to the scalar
-    // solver). A fixed 3 steps with no early exit measured the same, 4 slower.
+    // solver). A fixed 3 steps with no exit test measure the same, a fixed 4 slower (rate ratios 1.00
+    // and 0.96, cases/bench/b1/README.md, the table of alternatives).
     constexpr int lockstep_iterations = 4;
     const double compaction_scale = p.gamma * p.T_c;
     const Double2 film_scale = area * p.clay_reference_stress;

@@ -1,7 +1,7 @@
 // The contact-law interface of the engine: what it hands a law each step, and what the law hands
 // back. It lives in core because the engine is written against it; every law (dem/contact/)
 // includes it, core includes no law.
-// A contact law (STYLE.md item 1) is a struct of pure static functions on explicit value types:
+// A contact law is a struct of pure static functions on explicit value types:
 //   using Params  = ...;   constant for a run (one set for particle-particle, one for walls)
 //   using History = ...;   persistent per-contact state, value type, default = fresh contact
 //   static ContactResult<History> evaluate(const Params&, const ContactGeometry&, const History&);

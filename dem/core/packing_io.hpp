@@ -1,5 +1,5 @@
 // Plain-text packings: first line the sphere count N, then N lines "x y z r" in metres
-// (the format of shared/peers/packing_5k.txt).
+// (the format of cases/bench/b1/packing_5k.txt).
 #pragma once
 #include <filesystem>
 

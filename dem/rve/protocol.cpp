@@ -175,7 +175,7 @@ void uniaxial_depletion(Runner& r, const Protocol& p) {
   out.largest_axial_stress_error_MPa = largest_error;
   if (n >= 2 && r.ok) {
     // Rates per bar (0.1 MPa) of the measured effective-stress change; the target-stress form
-    // (what was reported before issue 10) beside it, for comparison. The two differ by the
+    // (the strain over the change of the targets) beside it, for comparison. The two differ by the
     // stress errors at the ends, each within equilibrium_stress_tolerance of its target.
     // Tangent at the final stress: slope over the last two increments (or one if only one).
     const std::size_t back = std::min<std::size_t>(2, n - 1);

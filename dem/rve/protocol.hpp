@@ -72,8 +72,8 @@ struct DepletionResult {
   ConsolidationDamage consolidation;
   std::vector<double> sigma1_MPa, sigma1_target_MPa, axial_strain_from_in_situ, sigma3_MPa;
   double largest_axial_stress_error_MPa = 0.0;
-  /// Per bar (0.1 MPa) of the measured stress change; beside it, the target-stress form (what was
-  /// reported before issue 10) and the tangent over the last two increments. When at least one
+  /// Per bar (0.1 MPa) of the measured stress change; beside it, the target-stress form (the strain
+  /// over the change of the targets) and the tangent over the last two increments. When at least one
   /// increment completed and the run ended ok.
   struct Rates {
     double per_bar, per_bar_target_stress, per_bar_tangent;

@@ -1,5 +1,5 @@
-# A surrogate FMU's binary needs nothing but the C and C++ runtime (issue 11: the FMI glue and
-# the surrogates do not depend on the DEM): every NEEDED entry of SO is one of them.
+# A surrogate FMU's binary needs nothing but the C and C++ runtime (the FMI glue and the
+# surrogates do not depend on the DEM): every NEEDED entry of SO is one of them.
 #   cmake -DREADELF=<readelf> -DSO=<shared object> -P runtime_only.cmake
 execute_process(COMMAND ${READELF} -d ${SO} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

@@ -1,6 +1,7 @@
 # Tests of coupling/: FMU conformance, surrogates, importer, RVE FMU.
 
-# The standard's XSD for modelDescription.xml (kept outside the project).
+# The schema checks need a folder with the standard's XSD for modelDescription.xml, given by
+# SSCM_FMI2_SCHEMA_DIR; the project does not ship it, and without it they are reported as skipped.
 set(SSCM_FMI2_SCHEMA_DIR ${PROJECT_SOURCE_DIR}/../shared/fmi2-schema CACHE PATH
     "Folder with the FMI 2.0 XML schema (fmi2ModelDescription.xsd)")
 find_program(SSCM_XMLLINT xmllint)

@@ -14,7 +14,8 @@ gtest_discover_tests(test_fmi2_conformance TEST_PREFIX "fmi2." DISCOVERY_TIMEOUT
 # tests/coupling/CMakeLists.txt.
 
 # The project's FMI 2.0 declarations against the standard's headers (static_asserts), built only
-# where shared/fmi2-headers/ is (as the schema checks, reported as skipped otherwise).
+# with a folder with the standard's C headers, given by SSCM_FMI2_HEADERS_DIR; the project does not
+# ship them, and without them the test is reported as skipped (as the schema checks are).
 set(SSCM_FMI2_HEADERS_DIR ${PROJECT_SOURCE_DIR}/../shared/fmi2-headers CACHE PATH
     "Folder with the FMI 2.0 standard's C headers (fmi2Functions.h)")
 if(EXISTS ${SSCM_FMI2_HEADERS_DIR}/fmi2Functions.h)

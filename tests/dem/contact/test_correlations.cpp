@@ -1,5 +1,5 @@
 // The Fig. 9 porosity correlations (Mehranpour et al. 2021, section 4.2) against Table 1
-// (shared/data/lab/sscm_table1.csv) and the trends of shared/data/lab/TARGETS.md:
+// (cases/lab/sscm_table1.csv) and the trends the paper states for Fig. 9:
 // - the embedded table is Table 1 as printed;
 // - the Eigen least-squares coefficients equal the closed-form line fit;
 // - each relation, and the full chain porosity -> parameters, returns Table 1 at the three
@@ -152,7 +152,7 @@ TEST(Correlations, FullChainReturnsTable1WithinPropagatedResidual) {
 }
 
 TEST(Correlations, TrendsOfFig9HoldFrom10To30Percent) {
-  // TARGETS.md: C_el falls, kappa rises, T_c rises, delta_c rises with porosity; mu falls with
+  // The paper's section 4.2: C_el falls, kappa rises, T_c rises, delta_c rises with porosity; mu falls with
   // T_c and stays at 0.30 above porosity ~20 %.
   PaperParams prev = correlated_params(0.10);
   EXPECT_GT(prev.mu, 0.30);  // thin clay films at 10 %: friction above the plateau
@@ -193,7 +193,7 @@ TEST(Correlations, OutOfRangePorosityThrowsNamingTheValue) {
 }
 
 TEST(Correlations, GrainSizeGroupsOfSection5) {
-  // Each group takes the sizes of the calibrated sample inside it (paper_samples.csv).
+  // Each group takes the sizes of the calibrated sample inside it (cases/lab/paper_samples.csv).
   const auto expect_group = [](double phi, const char* name, double d_min, double d_max) {
     const GrainSizeGroup g = grain_size_group(phi);
     EXPECT_EQ(g.name, name) << "phi " << phi;

@@ -1,12 +1,13 @@
 // SSCM contact law (dem/contact/sscm.hpp, eqs. 1-6 of Mehranpour et al. 2021) driven directly with
-// ContactGeometry values, no engine. Reference numbers are the worked examples of
-// shared/data/lab/SSCM_UNITS.md: a pair of 100 um radius grains with the 21.5 % porosity row of
-// Table 1 (E_g 90 GPa, R_r 0.16, C_el 7 -> 0.007 m, delta_c 0.55 um, k_r 2.5, gamma 0.06,
-// T_c 5.2 um, K_IC 1 MPa sqrt(m), kappa 0.11, mu 0.30).
+// ContactGeometry values, no engine. Reference numbers are the worked numbers of
+// dem/contact/README.md ("The SSCM law") and the hand calculations above each test: a pair of
+// 100 um radius grains with the 21.5 % porosity row of Table 1 (E_g 90 GPa, R_r 0.16,
+// C_el 7 -> 0.007 m, delta_c 0.55 um, k_r 2.5, gamma 0.06, T_c 5.2 um, K_IC 1 MPa sqrt(m),
+// kappa 0.11, mu 0.30).
 // Tolerances: closed forms evaluated by the law and by the test in a different order agree to a
 // few ulps (1e-14 relative); the clay root is solved to a force balance of 1e-15 relative, so
-// quantities that depend on it get 1e-12 relative; rounded figures from SSCM_UNITS.md get half a
-// unit of their last printed digit.
+// quantities that depend on it get 1e-12 relative; rounded figures (the README's, the hand
+// calculations') get half a unit of their last printed digit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -81,12 +82,12 @@ constexpr double kLength = 2.0 * kRadius;
 TEST(SscmElastic, WorkedNumbersOnTheLinearBranch) {
   const SscmParams p = elastic_only();
   const double area = SscmLaw::contact_area(p, kRadius, kRadius);
-  EXPECT_NEAR(area, 8.04e-10, 0.005e-10);  // SSCM_UNITS.md, 3 figures
+  EXPECT_NEAR(area, 8.04e-10, 0.005e-10);  // dem/contact/README.md, 3 figures
   EXPECT_NEAR(area, 8.04247719318987e-10, 1e-14 * 8.04e-10);
   EXPECT_NEAR(SscmLaw::contact_length(kRadius, kRadius), 2e-4, 1e-14 * 2e-4);
 
   const Result at_half = SscmLaw::evaluate(p, pair_geometry(0.3e-6), SscmHistory{});
-  EXPECT_NEAR(at_half.normal_stiffness, 3.6e5, 0.05e5);  // SSCM_UNITS.md, 2 figures
+  EXPECT_NEAR(at_half.normal_stiffness, 3.6e5, 0.05e5);  // dem/contact/README.md, 2 figures
   EXPECT_NEAR(at_half.normal_stiffness, 361911.47369354416, 1e-14 * 3.6e5);
   EXPECT_NEAR(at_half.normal_force, 361911.47369354416 * 0.3e-6, 1e-14 * 0.11);
 
@@ -102,7 +103,7 @@ TEST(SscmElastic, SecondBranchAndTheSwitchAtDeltaC) {
   const SscmParams p = elastic_only();
   const double dc = p.delta_c;
   const Result beyond = SscmLaw::evaluate(p, pair_geometry(dc + 0.5e-6), SscmHistory{});
-  EXPECT_NEAR(beyond.normal_stiffness, 1.9e6, 0.05e6);  // SSCM_UNITS.md, 2 figures
+  EXPECT_NEAR(beyond.normal_stiffness, 1.9e6, 0.05e6);  // the hand calculation above, 2 figures
   EXPECT_NEAR(beyond.normal_stiffness, 1936911.473693544, 1e-14 * 1.9e6);
   EXPECT_NEAR(beyond.normal_force, 0.7737570473782214, 1e-14 * 0.77);
 
@@ -176,7 +177,7 @@ TEST(SscmClay, VirginCurveForceIsTheClayLawAndTheElasticForce) {
 // 1 / (1/2577.7 + 1/361911) = 2559.5 N/m.
 TEST(SscmClay, ClaySpringAtFirstTouch) {
   const SscmParams p = table1_215();
-  EXPECT_NEAR(SscmLaw::clay_stiffness(p, kArea, 0.0), 2.6e3, 0.05e3);  // SSCM_UNITS.md
+  EXPECT_NEAR(SscmLaw::clay_stiffness(p, kArea, 0.0), 2.6e3, 0.05e3);  // dem/contact/README.md
   EXPECT_NEAR(SscmLaw::clay_stiffness(p, kArea, 0.0), 2577.717049099317, 1e-14 * 2.6e3);
   const Result r = SscmLaw::evaluate(p, pair_geometry(1e-15), SscmHistory{});
   const double series = 1.0 / (1.0 / 2577.717049099317 + 1.0 / 361911.47369354416);
@@ -386,7 +387,7 @@ TEST(SscmContact, ShearSpringAndCoulombCap) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Shear forms (shear_spring.hpp, ShearForm; issue 10, item 2). Clay off, overlap 1 um as above:
+// Shear forms (shear_spring.hpp, ShearForm). Clay off, overlap 1 um as above:
 // k_s = 7.1177e5 N/m, mu F_n = 0.20425 N.
 
 SscmParams with_shear(ShearForm form) {
@@ -592,7 +593,7 @@ TEST(SscmFailure, WorkedFailureForceAndTheUnitBug) {
   SscmParams p = elastic_only();
   EXPECT_NEAR(p.K_IC, 1e6, 0.0);  // from_paper_units converted MPa sqrt(m)
   const double f_c = SscmLaw::failure_force(p, r);
-  EXPECT_NEAR(f_c, 3.5, 0.05);  // SSCM_UNITS.md "about 3.5 N"
+  EXPECT_NEAR(f_c, 3.5, 0.05);  // dem/contact/README.md "about 3.5 N"
   EXPECT_NEAR(f_c, 3.4785054261852175, 1e-14 * 3.5);
 
   const double area = kPi * (0.16 * r) * (0.16 * r), length = 2 * r;
@@ -719,7 +720,7 @@ TEST(SscmParameters, PaperUnitsViolationIsDataInTable1Terms) {
 
 // The engine's pair loop calls SscmLaw::evaluate_block, which must give every contact exactly
 // evaluate's result: the same IEEE operations in the same order, whether its film solve ran in a
-// lane of solve_clay_pair or in the scalar solver (cases/bench/b1/README.md, session 11). An
+// lane of solve_clay_pair or in the scalar solver (dem/contact/README.md, "Cost"). An
 // invariant, so the comparison is exact. Random load paths cover both and the fallbacks: quasi-
 // static loading (relative force increments of 1e-9 to 1e-4: the two-lane path), jumps (std::log1p
 // beyond the series), virgin solves beyond delta_c (counted), unloading, parting (no force), walls, a sliding

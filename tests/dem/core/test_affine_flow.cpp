@@ -1,4 +1,4 @@
-// The affine background flow (EngineSettings::affine_flow, issue 12): every sphere also moves
+// The affine background flow (EngineSettings::affine_flow): every sphere also moves
 // with the homogeneous strain of the walls, x -> lo' + (x - lo) (hi' - lo') / (hi - lo) per axis.
 // - spheres without contacts follow that map exactly, for any number of steps, and keep zero
 //   (fluctuation) velocity; without the flow they stay where they are;

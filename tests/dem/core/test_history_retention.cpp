@@ -1,7 +1,7 @@
-// Contact history when a pair opens (dem/core/engine.hpp, EngineSettings::history_retention;
-// issue 10, item 1). Two SSCM grains (r = 100 um, Table 1 21.5 % row, clay on, no cracking) meet
-// head-on at 1 m/s each, compact the clay film and rebound; elastic walls (no clay) a distance w
-// beyond each grain's touching position send them back, so the surfaces open to a largest gap of
+// Contact history when a pair opens (dem/core/engine.hpp, EngineSettings::history_retention).
+// Two SSCM grains (r = 100 um, Table 1 21.5 % row, clay on, no cracking) meet head-on at 1 m/s
+// each, compact the clay film and rebound; elastic walls (no clay) a distance w beyond each
+// grain's touching position send them back, so the surfaces open to a largest gap of
 // about 2 w (plus the tiny wall overlap) and close again. No damping.
 // Invariants checked, each exactly (no tolerance: the history is copied, never recomputed):
 // - within the retention distance (largest gap < R) the film (dT, F_clay(dT)) and F_max that the
@@ -200,7 +200,7 @@ TEST(HistoryRetention, CheckpointWhileOpenContinuesBitwise) {
   EXPECT_EQ(a.film_resets(), b.film_resets());
 }
 
-// Walls with a clay film (issue 10, item 3) keep it the same way. One grain hits the x-low wall at
+// Walls with a clay film ([walls] clay_film) keep it the same way. One grain hits the x-low wall at
 // 1 m/s and bounces between it and the x-high wall, which stands w beyond the grain's touching
 // position (both walls carry the film: one parameter set for walls); the low-wall contact opens by
 // about w and closes again.

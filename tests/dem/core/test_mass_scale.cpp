@@ -1,4 +1,4 @@
-// Per-sphere mass scaling (Engine::set_mass_scale, issue 12): a sphere with scale s moves with
+// Per-sphere mass scaling (Engine::set_mass_scale): a sphere with scale s moves with
 // mass s m and moment of inertia s I, while the forces on it (contacts, and gravity on its own
 // mass) are unchanged:
 // - under gravity alone it accelerates at g / s (velocity Verlet is exact for a constant force);

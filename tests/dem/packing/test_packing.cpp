@@ -1,5 +1,5 @@
 // The packing generator against the paper's three digital samples (Mehranpour et al. 2021,
-// section 3.1; shared/data/lab/paper_samples.csv):
+// section 3.1; cases/lab/paper_samples.csv):
 // - particle count within 2 % of the paper's (it follows from N = (1-phi) V / E[pi d^3/6]);
 // - porosity 1 - sum V_sphere / V_box equal to the target to round-off;
 // - contact count (pairs overlapping at generation) and coordination number (walls counted)

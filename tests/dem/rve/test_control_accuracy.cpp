@@ -1,12 +1,13 @@
-// The accuracy guard of the RVE's cheaper control (issue 12): a faster wall-speed rule, the
-// per-grain mass scaling and the affine background flow are accepted only if what they change is small
-// against what changing the sample changes. On the small sample (three packing seeds), each seed is
-// consolidated to the uniaxial-depletion in-situ state (sigma_z' = 35, sigma_x' = sigma_y' = 22 MPa) by the
-// reference control and by the faster one, then taken through the same strain path (1e-3 of axial strain,
-// lateral walls fixed). For the in-situ porosity, the in-situ axial strain and the axial stress at
-// the end of the path, the difference between the two controls on a seed must be below a quarter
-// of the range over the three seeds of the reference control: the control is then a small part of
-// the sample-to-sample scatter that the lab's seed studies measure (cases/lab/README.md, issue 12).
+// The accuracy guard of the RVE's cheaper control: a faster wall-speed rule, the per-grain mass
+// scaling and the affine background flow are accepted only if what they change is small against
+// what changing the sample changes. On the small sample (three packing seeds), each seed is
+// consolidated to the uniaxial-depletion in-situ state (sigma_z' = 35, sigma_x' = sigma_y' = 22 MPa)
+// by the reference control and by the faster one, then taken through the same strain path (1e-3 of
+// axial strain, lateral walls fixed). For the in-situ porosity, the in-situ axial strain and the
+// axial stress at the end of the path, the difference between the two controls on a seed must be
+// below a quarter of the range over the three seeds of the reference control: the control is then
+// a small part of the sample-to-sample scatter that the lab's seed studies measure
+// (cases/lab/README.md, "The control of a run, and why").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -51,8 +52,8 @@ Outcome consolidate_and_strain(std::uint64_t seed, double stress_floor_Pa, doubl
 }
 
 TEST(ControlAccuracy, FasterConsolidationStaysWithinTheSeedScatter) {
-  // The reference: the floor of 0.5 MPa the RVE used before issue 12, without mass scaling or the
-  // affine flow; the faster control: what a uniaxial-depletion case gets by default now (the
+  // The reference: a stress floor of 0.5 MPa (the targets cases' default), without mass scaling or
+  // the affine flow; the faster control: what a uniaxial-depletion case gets by default (the
   // affine flow, and with it the floor at the in-situ mean stress, 26.3 MPa; grain masses scaled
   // by up to mass_scaling_max).
   Protocol depletion;
