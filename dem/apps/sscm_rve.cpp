@@ -142,16 +142,17 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& out
   if (use_cache && first) {
     key = rve::consolidation_key(rc, first->target, first->name);
     cache_file = rve::consolidation_file(rve::cache_directory("rve_run"), key);
-    if (const auto state = rve::load_consolidated(cache_file, key)) {
-      // A file of this key that this build cannot read (written by a build of the same version
-      // with another layout) is a cache miss, not an error: consolidate again and replace it.
-      try {
+    // A damaged file, or one of this key that this build cannot read (written by a build of the
+    // same version with another layout), is a cache miss, not an error: said, consolidated
+    // again and replaced.
+    try {
+      if (const auto state = rve::load_consolidated(cache_file, key)) {
         owned = rve::Rve::restore(rc, *state);
         if (!quiet) fmt::print(stderr, "{}: consolidated state from {}\n", rc.name, cache_file.string());
-      } catch (const std::runtime_error& e) {
-        fmt::print(stderr, "{}: cached state {} unreadable ({}); consolidating again\n", rc.name,
-                   cache_file.string(), e.what());
       }
+    } catch (const std::runtime_error& e) {
+      fmt::print(stderr, "{}: cached state {} unreadable ({}); consolidating again\n", rc.name,
+                 cache_file.string(), e.what());
     }
   }
   const bool restored = owned != nullptr;

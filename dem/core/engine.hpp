@@ -49,9 +49,7 @@ struct EngineSettings {
   double skin = 0.0;               // m, > 0: Verlet skin (rebuild when a sphere moved skin/2)
   double local_damping = 0.0;      // PFC local damping coefficient in [0, 1); 0.7 is PFC's default
   int threads = 1;                 // OpenMP threads, >= 1; results are bitwise-repeatable per count
-  bool affine_flow = false;        // spheres move with the walls' homogeneous strain (file comment);
-                                   // beside threads, in the padding before the next double, so that
-                                   // the struct's raw checkpoint bytes keep their size and layout
+  bool affine_flow = false;        // spheres move with the walls' homogeneous strain (file comment)
   double density_scaling = 1.0;    // >= 1: masses and inertias multiplied by this factor
                                    // (quasi-static runs: larger stable time step, same statics)
   Vec3 gravity;                    // m/s^2, body acceleration (acts on the scaled mass)
@@ -279,9 +277,9 @@ class Engine {
   /// buffers are not written (they are re-zeroed before use). load() of these bytes continues
   /// bitwise-identically to the engine that wrote them (same thread count).
   void save(common::ByteWriter& w) const {
-    static_assert(
-        std::is_trivially_copyable_v<Params> && std::is_trivially_copyable_v<PairContact<History>> &&
-        std::is_trivially_copyable_v<WallContact<History>> && std::is_trivially_copyable_v<EngineSettings>);
+    static_assert(std::is_trivially_copyable_v<Params> &&
+                  std::is_trivially_copyable_v<PairContact<History>> &&
+                  std::is_trivially_copyable_v<WallContact<History>>);
     w.tag(checkpoint_tag);
     w.put_vector(p_.position);
     w.put_vector(p_.velocity);
@@ -297,7 +295,7 @@ class Engine {
     w.put(box_);
     w.put(particle_params_);
     w.put(wall_params_);
-    w.put(settings_);
+    put_settings(w, settings_);
     w.put(control_);
     w.put(wall_velocity_);
     w.put(wall_force_);
@@ -342,7 +340,7 @@ class Engine {
     e.box_ = r.get<Box>();
     e.particle_params_ = r.get<Params>();
     e.wall_params_ = r.get<Params>();
-    e.settings_ = r.get<EngineSettings>();
+    e.settings_ = get_settings(r);
     e.control_ = r.get<std::array<AxisControl, 3>>();
     e.wall_velocity_ = r.get<std::array<double, 6>>();
     e.wall_force_ = r.get<std::array<double, 6>>();
@@ -522,13 +520,39 @@ class Engine {
   }
 
  private:
-  // "SCSMENG4" (2: has_history, retention, the film-reset counter; 3: mass_scale; 4: affine_flow), mixed with
-  // the sizes of the settings and the contact records: a stream written by a build whose settings or law
-  // history have another layout is refused as foreign instead of being misread.
-  static constexpr std::uint64_t checkpoint_tag = 0x5343534d454e4734ull ^
-                                                  (std::uint64_t{sizeof(EngineSettings)} << 32) ^
+  // "SCSMENG5" mixed with the sizes of the law's records (its parameters and the contact records,
+  // written whole): a stream written by a build whose law history has another layout is refused as
+  // foreign instead of being misread. The settings are written field by field.
+  static constexpr std::uint64_t checkpoint_tag = 0x5343534d454e4735ull ^
+                                                  (std::uint64_t{sizeof(Params)} << 24) ^
                                                   (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
                                                   (std::uint64_t{sizeof(WallContact<History>)} << 52);
+  static void put_settings(common::ByteWriter& w, const EngineSettings& s) {
+    w.put(s.time_step);
+    w.put(s.skin);
+    w.put(s.local_damping);
+    w.put<std::int32_t>(s.threads);
+    w.put<std::uint8_t>(s.affine_flow ? 1 : 0);
+    w.put(s.density_scaling);
+    w.put(s.gravity);
+    w.put(s.seed);
+    w.put(s.history_retention);
+  }
+  static EngineSettings get_settings(common::ByteReader& r) {
+    EngineSettings s;
+    s.time_step = r.get<double>();
+    s.skin = r.get<double>();
+    s.local_damping = r.get<double>();
+    s.threads = r.get<std::int32_t>();
+    const auto affine = r.get<std::uint8_t>();
+    if (affine > 1) throw std::runtime_error("engine checkpoint: affine_flow flag neither 0 nor 1");
+    s.affine_flow = affine == 1;
+    s.density_scaling = r.get<double>();
+    s.gravity = r.get<Vec3>();
+    s.seed = r.get<std::uint64_t>();
+    s.history_retention = r.get<double>();
+    return s;
+  }
   struct FromCheckpoint {};
   explicit Engine(FromCheckpoint) {}
 

@@ -16,7 +16,9 @@
 namespace dem::rve {
 namespace {
 
-constexpr std::uint64_t kCacheTag = 0x314e4f43534d4353ull;  // "SCMSCON1"
+// Version 2: sealed (checksum). Version 1's tag was written in the other byte order.
+constexpr std::uint64_t kCacheTag = common::blob_tag("SCMSCON2");
+constexpr std::uint64_t kCacheTag1 = 0x314e4f43534d4353ull;
 
 std::string hex_bytes(const void* data, std::size_t n) {
   std::string text;
@@ -83,17 +85,14 @@ std::optional<std::vector<std::byte>> load_consolidated(const std::filesystem::p
   in.seekg(0);
   if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size())))
     return std::nullopt;
-  try {
-    common::ByteReader r(bytes);
-    r.expect_tag(kCacheTag, "an sscm consolidated-state file");
-    if (r.get_string() != key) return std::nullopt;
-    const auto state = r.get_bytes();
-    r.expect_tag(kCacheTag, "the end of an sscm consolidated-state file");
-    if (!r.at_end()) return std::nullopt;
-    return std::vector<std::byte>(state.begin(), state.end());
-  } catch (const std::runtime_error&) {
-    return std::nullopt;  // truncated or foreign: consolidate again
-  }
+  // Damage (checksum), an older format or a foreign file: refused with the reason, not handed to
+  // the RVE (where a flipped byte would show as a physics failure).
+  common::ByteReader r =
+      common::open_sealed(bytes, kCacheTag, "consolidation cache " + file.string(), {kCacheTag1});
+  if (r.get_string() != key) return std::nullopt;
+  const auto state = r.get_bytes();
+  if (!r.at_end()) throw std::runtime_error("consolidation cache " + file.string() + ": trailing bytes");
+  return std::vector<std::byte>(state.begin(), state.end());
 }
 
 void store_consolidated(const std::filesystem::path& file, const std::string& key,
@@ -102,8 +101,7 @@ void store_consolidated(const std::filesystem::path& file, const std::string& ke
   w.tag(kCacheTag);
   w.put_string(key);
   w.put_bytes(state);
-  w.tag(kCacheTag);
-  const std::vector<std::byte>& bytes = w.bytes();
+  const std::vector<std::byte> bytes = w.take_sealed();
   std::filesystem::create_directories(file.parent_path());
   const std::filesystem::path tmp =
       file.parent_path() / (file.filename().string() + fmt::format(".tmp{}", ::getpid()));

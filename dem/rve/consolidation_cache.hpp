@@ -7,7 +7,8 @@
 // its name), both contact laws (bytewise), the film retention, every numerics field, the stage
 // and its name, and the code version (a rebuild from other sources is another version, so any
 // change of the code invalidates every entry). A file holds its key and is used only when the key
-// matches exactly; the file name is the key's FNV-1a hash. Location: cache_directory().
+// matches exactly; the file name is the key's FNV-1a hash. The file is a sealed blob
+// (dem/common/binary.hpp, tag "SCMSCON2": key, state, checksum). Location: cache_directory().
 #pragma once
 #include <cstddef>
 #include <filesystem>
@@ -32,8 +33,10 @@ std::string consolidation_key(const RunCase& rc, const TargetStage& stage, const
 /// The file of `key` in `directory`.
 std::filesystem::path consolidation_file(const std::filesystem::path& directory, const std::string& key);
 
-/// The saved RVE state of `key` in `file`; nullopt when there is none, or the file holds another
-/// key or is damaged (a cache is never trusted further than its key).
+/// The saved RVE state of `key` in `file`; nullopt when there is none or the file holds another
+/// key (a cache is never trusted further than its key). Throws std::runtime_error with a
+/// one-line message naming the file when it is damaged (checksum mismatch), truncated, in an
+/// older format or not a cache file: the caller says so and consolidates again.
 std::optional<std::vector<std::byte>> load_consolidated(const std::filesystem::path& file,
                                                         const std::string& key);
 

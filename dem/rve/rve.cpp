@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <iterator>
@@ -633,17 +634,126 @@ bool Rve::balanced(const Drive& d, const RveState& s) const {
 }
 
 namespace {
-constexpr std::uint64_t rve_tag =
-    0x5343534d52564532ull;  // "SCSMRVE2" (2: RveState::film_resets, SSCM shear form)
+// Version 3: sealed (checksum), fields written one by one, curve records optional.
+constexpr std::uint64_t rve_tag = common::blob_tag("SCSMRVE3");
+
+void put_law(common::ByteWriter& w, const SscmParams& p) {
+  for (double v : {p.E_g, p.R_r, p.C_el, p.delta_c, p.k_r, p.gamma, p.T_c, p.K_IC, p.kappa, p.mu,
+                   p.clay_reference_stress})
+    w.put(v);
+  w.put(static_cast<std::int64_t>(p.shear_form));
 }
 
-std::vector<std::byte> Rve::save_state() const {
-  static_assert(std::is_trivially_copyable_v<FailedGrain> && std::is_trivially_copyable_v<RveState> &&
-                std::is_trivially_copyable_v<SscmParams>);
+// Field by field, as put_law wrote them; bitwise (a NaN-free law compares equal to itself).
+bool same_law(common::ByteReader& r, const SscmParams& p) {
+  bool same = true;
+  for (double v : {p.E_g, p.R_r, p.C_el, p.delta_c, p.k_r, p.gamma, p.T_c, p.K_IC, p.kappa, p.mu,
+                   p.clay_reference_stress})
+    same = (std::bit_cast<std::uint64_t>(r.get<double>()) == std::bit_cast<std::uint64_t>(v)) && same;
+  return (r.get<std::int64_t>() == static_cast<std::int64_t>(p.shear_form)) && same;
+}
+
+void put_state(common::ByteWriter& w, const RveState& s) {
+  w.put(s.time);
+  w.put(s.steps);
+  w.put(s.stress);
+  w.put(s.strain);
+  for (double v : {s.volumetric_strain, s.mean_stress, s.differential_stress, s.porosity, s.coordination,
+                   s.unbalanced_force_ratio, s.inertial_number})
+    w.put(v);
+  w.put(s.broken_grains);
+  w.put(s.grains);
+  w.put(s.pair_contacts);
+  w.put(s.time_step);
+  w.put(s.film_resets);
+}
+
+RveState get_state(common::ByteReader& r) {
+  RveState s;
+  s.time = r.get<double>();
+  s.steps = r.get<std::int64_t>();
+  s.stress = r.get<std::array<double, 3>>();
+  s.strain = r.get<std::array<double, 3>>();
+  for (double* v : {&s.volumetric_strain, &s.mean_stress, &s.differential_stress, &s.porosity,
+                    &s.coordination, &s.unbalanced_force_ratio, &s.inertial_number})
+    *v = r.get<double>();
+  s.broken_grains = r.get<std::int64_t>();
+  s.grains = r.get<std::int64_t>();
+  s.pair_contacts = r.get<std::int64_t>();
+  s.time_step = r.get<double>();
+  s.film_resets = r.get<std::int64_t>();
+  return s;
+}
+}  // namespace
+
+Rve::Rve(const Rve& other)
+    : rc_(other.rc_),
+      engine_(other.engine_ ? std::make_unique<SscmEngine>(*other.engine_) : nullptr),
+      length0_(other.length0_),
+      volume0_(other.volume0_),
+      mean_diameter_(other.mean_diameter_),
+      density_(other.density_),
+      initial_grains_(other.initial_grains_),
+      particle_steps_(other.particle_steps_),
+      curves_(other.curves_),
+      stage_names_(other.stage_names_),
+      stage_index_(other.stage_index_),
+      failed_(other.failed_),
+      critical_cracks_(other.critical_cracks_),
+      progress_(other.progress_),
+      steps_since_progress_(other.steps_since_progress_),
+      last_good_(other.last_good_),
+      blown_up_(other.blown_up_),
+      initial_critical_estimate_(other.initial_critical_estimate_),
+      largest_stress_error_(other.largest_stress_error_),
+      largest_relative_stress_error_(other.largest_relative_stress_error_),
+      removal_holds_(other.removal_holds_),
+      removal_hold_steps_(other.removal_hold_steps_) {}
+
+Rve& Rve::operator=(const Rve& other) {
+  if (this == &other) return *this;
+  rc_ = other.rc_;
+  // Assigning into the engine that is there reuses its buffers (the point's rollback).
+  if (!other.engine_)
+    engine_.reset();
+  else if (engine_)
+    *engine_ = *other.engine_;
+  else
+    engine_ = std::make_unique<SscmEngine>(*other.engine_);
+  length0_ = other.length0_;
+  volume0_ = other.volume0_;
+  mean_diameter_ = other.mean_diameter_;
+  density_ = other.density_;
+  initial_grains_ = other.initial_grains_;
+  particle_steps_ = other.particle_steps_;
+  curves_ = other.curves_;
+  stage_names_ = other.stage_names_;
+  stage_index_ = other.stage_index_;
+  failed_ = other.failed_;
+  critical_cracks_ = other.critical_cracks_;
+  progress_ = other.progress_;
+  steps_since_progress_ = other.steps_since_progress_;
+  last_good_ = other.last_good_;
+  blown_up_ = other.blown_up_;
+  initial_critical_estimate_ = other.initial_critical_estimate_;
+  largest_stress_error_ = other.largest_stress_error_;
+  largest_relative_stress_error_ = other.largest_relative_stress_error_;
+  removal_holds_ = other.removal_holds_;
+  removal_hold_steps_ = other.removal_hold_steps_;
+  return *this;
+}
+
+void Rve::clear_records() {
+  for (auto& column : curves_.columns) column.clear();
+  stage_names_.clear();
+}
+
+std::vector<std::byte> Rve::save_state(Records records) const {
+  static_assert(std::is_trivially_copyable_v<FailedGrain>);
   common::ByteWriter w;
   w.tag(rve_tag);
-  w.put(rc_.particle_law);
-  w.put(rc_.wall_law);
+  put_law(w, rc_.particle_law);
+  put_law(w, rc_.wall_law);
   engine_->save(w);
   w.put(length0_);
   w.put(volume0_);
@@ -651,15 +761,7 @@ std::vector<std::byte> Rve::save_state() const {
   w.put(density_);
   w.put(initial_grains_);
   w.put(particle_steps_);
-  w.put<std::uint64_t>(curves_.names.size());
-  for (std::size_t c = 0; c < curves_.names.size(); ++c) {
-    w.put_string(curves_.names[c]);
-    w.put_string(curves_.units[c]);
-    w.put_vector(curves_.columns[c]);
-  }
-  w.put<std::uint64_t>(stage_names_.size());
-  for (const auto& n : stage_names_) w.put_string(n);
-  w.put(stage_index_);
+  w.put<std::int32_t>(stage_index_);
   w.put_vector(failed_);
   w.put<std::uint64_t>(critical_cracks_.size());
   for (const auto& [grain, cracks] : critical_cracks_) {
@@ -670,64 +772,76 @@ std::vector<std::byte> Rve::save_state() const {
     w.put_vector(partner);
     w.put_vector(direction);
   }
-  w.put(last_good_);
-  w.put(blown_up_);
+  put_state(w, last_good_);
+  w.put<std::uint8_t>(blown_up_ ? 1 : 0);
   w.put(initial_critical_estimate_);
   w.put(largest_stress_error_);
   w.put(largest_relative_stress_error_);
   w.put(removal_holds_);
   w.put(removal_hold_steps_);
-  w.tag(rve_tag);
-  return w.take();
+  // The records last: what a lab run's outputs are made of, not what the next step depends on.
+  w.put<std::uint8_t>(records == Records::kept ? 1 : 0);
+  if (records == Records::kept) {
+    w.put<std::uint64_t>(curves_.names.size());
+    for (std::size_t c = 0; c < curves_.names.size(); ++c) {
+      w.put_string(curves_.names[c]);
+      w.put_string(curves_.units[c]);
+      w.put_vector(curves_.columns[c]);
+    }
+    w.put<std::uint64_t>(stage_names_.size());
+    for (const auto& n : stage_names_) w.put_string(n);
+  }
+  return w.take_sealed();
 }
 
 std::unique_ptr<Rve> Rve::restore(const RunCase& rc, std::span<const std::byte> bytes) {
-  common::ByteReader r(bytes);
-  r.expect_tag(rve_tag, "an RVE checkpoint");
-  const auto pl = r.get<SscmParams>();
-  const auto wl = r.get<SscmParams>();
-  if (std::memcmp(&pl, &rc.particle_law, sizeof pl) != 0 || std::memcmp(&wl, &rc.wall_law, sizeof wl) != 0)
-    throw std::runtime_error("RVE checkpoint was written with other SSCM parameters than this case");
+  common::ByteReader r = common::open_sealed(bytes, rve_tag, "RVE state");
+  const bool same_particle_law = same_law(r, rc.particle_law);
+  const bool same_wall_law = same_law(r, rc.wall_law);
+  if (!same_particle_law || !same_wall_law)
+    throw std::runtime_error("RVE state was written with other SSCM parameters than this case");
   std::unique_ptr<Rve> v(new Rve(rc, FromCheckpoint{}));
   v->engine_ = std::make_unique<SscmEngine>(SscmEngine::load(r));
   if (v->engine_->settings().history_retention != rc.history_retention)
-    throw std::runtime_error(
-        "RVE checkpoint was written with another history retention distance than this case");
+    throw std::runtime_error("RVE state was written with another history retention distance than this case");
   v->length0_ = r.get<std::array<double, 3>>();
   v->volume0_ = r.get<double>();
   v->mean_diameter_ = r.get<double>();
   v->density_ = r.get<double>();
   v->initial_grains_ = r.get<std::int64_t>();
   v->particle_steps_ = r.get<std::int64_t>();
-  const auto ncol = r.get<std::uint64_t>();
-  if (ncol > 1000) throw std::runtime_error("RVE checkpoint: implausible curve column count");
-  for (std::uint64_t c = 0; c < ncol; ++c) {
-    v->curves_.names.push_back(r.get_string());
-    v->curves_.units.push_back(r.get_string());
-    v->curves_.columns.push_back(r.get_vector<double>());
-  }
-  const auto nstage = r.get<std::uint64_t>();
-  for (std::uint64_t k = 0; k < nstage; ++k) v->stage_names_.push_back(r.get_string());
-  v->stage_index_ = r.get<int>();
+  v->stage_index_ = r.get<std::int32_t>();
   v->failed_ = r.get_vector<FailedGrain>();
   const auto ncrack = r.get<std::uint64_t>();
   for (std::uint64_t k = 0; k < ncrack; ++k) {
     const auto grain = r.get<std::int64_t>();
     const auto partner = r.get_vector<std::int64_t>();
     const auto direction = r.get_vector<Vec3>();
-    if (partner.size() != direction.size()) throw std::runtime_error("RVE checkpoint: crack record mismatch");
+    if (partner.size() != direction.size()) throw std::runtime_error("RVE state: crack record mismatch");
     auto& cracks = v->critical_cracks_[grain];
     for (std::size_t c = 0; c < partner.size(); ++c) cracks.emplace_back(partner[c], direction[c]);
   }
-  v->last_good_ = r.get<RveState>();
-  v->blown_up_ = r.get<bool>();
+  v->last_good_ = get_state(r);
+  v->blown_up_ = r.get<std::uint8_t>() != 0;
   v->initial_critical_estimate_ = r.get<double>();
   v->largest_stress_error_ = r.get<double>();
   v->largest_relative_stress_error_ = r.get<double>();
   v->removal_holds_ = r.get<std::int64_t>();
   v->removal_hold_steps_ = r.get<std::int64_t>();
-  r.expect_tag(rve_tag, "the end of an RVE checkpoint");
-  if (!r.at_end()) throw std::runtime_error("RVE checkpoint: trailing bytes");
+  if (r.get<std::uint8_t>() != 0) {
+    const auto ncol = r.get<std::uint64_t>();
+    if (ncol > 1000) throw std::runtime_error("RVE state: implausible curve column count");
+    for (std::uint64_t c = 0; c < ncol; ++c) {
+      v->curves_.names.push_back(r.get_string());
+      v->curves_.units.push_back(r.get_string());
+      v->curves_.columns.push_back(r.get_vector<double>());
+    }
+    const auto nstage = r.get<std::uint64_t>();
+    for (std::uint64_t k = 0; k < nstage; ++k) v->stage_names_.push_back(r.get_string());
+  } else {
+    for (const CurveColumn& column : kCurveColumns) v->curves_.add_column(column.name, column.unit);
+  }
+  if (!r.at_end()) throw std::runtime_error("RVE state: trailing bytes");
   // A state saved with mass scaling, restored into a case without it (or with a fixed time step):
   // its grains move with their own masses from the first step, before any check of the step.
   if (!(mass_scaling_used(rc.numerics) > 1.0)) v->unscale_masses();

@@ -128,13 +128,27 @@ class Rve {
   /// time_step_s, equilibrium), each with its unit in the series.
   void record(bool equilibrium);
 
+  /// A copy continues bitwise-identically to the RVE it copies (the material point's rollback to
+  /// its committed state); assignment reuses the engine's buffers.
+  Rve(const Rve& other);
+  Rve& operator=(const Rve& other);
+
+  /// Empties the curves and the stage names (the records of what was driven so far): a material
+  /// point's sample keeps no history of its trials. Nothing drive() or state() reads.
+  void clear_records();
+
+  /// Whether a checkpoint carries the records (curves, stage names): a lab run's outputs do, a
+  /// material point's state does not (it then has the same size at every step).
+  enum class Records { kept, dropped };
   /// Checkpoint: everything drive() and state() depend on (the engine with its contact
-  /// histories, removed grains and crack records, strain references, counters, curves).
-  /// Plain bytes, no pointers: restorable in another process.
-  std::vector<std::byte> save_state() const;
+  /// histories, removed grains and crack records, strain references, counters), and with
+  /// Records::kept the curves and stage names. Fields in order, no pointers, sealed with a
+  /// checksum (dem/common/binary.hpp, tag "SCSMRVE3"): restorable in another process.
+  std::vector<std::byte> save_state(Records records = Records::kept) const;
   /// The RVE of save_state() bytes for the case `rc` (no sample is generated). Throws
-  /// std::runtime_error for a truncated stream or one written with other SSCM parameters.
-  /// Continues bitwise-identically to the RVE that wrote it.
+  /// std::runtime_error with a one-line reason for damaged bytes (checksum), an older format, a
+  /// truncated or foreign stream, or one written with other SSCM parameters. Continues
+  /// bitwise-identically to the RVE that wrote it.
   static std::unique_ptr<Rve> restore(const RunCase& rc, std::span<const std::byte> bytes);
 
  private:

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -82,6 +83,57 @@ TEST(ByteStream, TruncatedOrForeignStreamsThrow) {
   const std::vector<std::byte> h = huge.take();
   ByteReader hr(h);
   EXPECT_THROW((void)hr.get_vector<double>(), std::runtime_error);
+}
+
+// The sealed blob: it opens to its fields; every single flipped bit of a 61-byte blob (a partial
+// last word included) is refused, as damage past the tag; every truncation is refused; the tag
+// of the same kind in an earlier version is an older format, a listed legacy tag too, and any
+// other tag another kind. Each message is one line and starts with the blob's name.
+TEST(SealedBlob, OpensToItsFieldsAndRefusesDamageAndOtherFormats) {
+  constexpr std::uint64_t tag = blob_tag("TESTBLB3");
+  static_assert(tag == 0x54455354424c4233ull);
+  ByteWriter w;
+  w.tag(tag);
+  w.put<std::int32_t>(-7);
+  w.put_string(std::string(41, 's'));  // 8 + 4 + 8 + 41 = 61 bytes before the checksum
+  const std::vector<std::byte> bytes = w.take_sealed();
+  ASSERT_EQ(bytes.size(), 69u);  // a partial last word before the checksum
+  {
+    ByteReader r = open_sealed(bytes, tag, "test blob");
+    EXPECT_EQ(r.get<std::int32_t>(), -7);
+    (void)r.get_string();
+    EXPECT_TRUE(r.at_end());
+  }
+  const auto refusal = [&](const std::vector<std::byte>& b, std::initializer_list<std::uint64_t> older = {}) {
+    try {
+      (void)open_sealed(b, tag, "test blob", older);
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("test blob: ", 0), 0u) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+      return what;
+    }
+    return std::string("accepted");
+  };
+  for (std::size_t k = 8; k < bytes.size(); ++k)
+    for (int bit = 0; bit < 8; ++bit) {
+      auto bad = bytes;
+      bad[k] ^= std::byte(1u << bit);
+      EXPECT_EQ(refusal(bad), "test blob: damaged (checksum mismatch)") << "byte " << k << " bit " << bit;
+    }
+  for (std::size_t n = 0; n < bytes.size(); ++n)
+    EXPECT_NE(refusal(std::vector<std::byte>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(n))),
+              "accepted")
+        << n << " bytes";
+  auto older = bytes;
+  const std::uint64_t v2 = blob_tag("TESTBLB2");
+  std::memcpy(older.data(), &v2, 8);
+  EXPECT_EQ(refusal(older), "test blob: an older format (version 2; this build reads version 3)");
+  auto legacy = bytes;
+  const std::uint64_t old = 0x1234;
+  std::memcpy(legacy.data(), &old, 8);
+  EXPECT_NE(refusal(legacy, {old}).find("an older format"), std::string::npos);
+  EXPECT_NE(refusal(legacy).find("not one"), std::string::npos);
 }
 
 // format_number is the shortest text that reads back as the same double, written as fmt's "{}"

@@ -127,5 +127,95 @@ TEST(RveCheckpoint, TruncatedOrForeignStreamIsRefused) {
   EXPECT_THROW(Rve::restore(other, bytes), std::runtime_error);
 }
 
+// The material point's rollback: a copy in memory continues bitwise as the state restored from
+// bytes does (the same loading, the same stresses, positions and contact histories), with and
+// without the curve records in the bytes.
+TEST(RveCheckpoint, CopyContinuesBitwiseAsTheRestoredState) {
+  const RunCase rc = small_case(5, 0.3);
+  Rve a(rc);
+  ASSERT_EQ(a.drive(stage(8e6, 12e6, false), "in situ"), Status::ok);
+  const auto saved = a.save_state(Rve::Records::dropped);
+  Rve copy(a);
+  Rve assigned(rc);  // another sample, overwritten
+  assigned = a;
+  std::unique_ptr<Rve> restored = Rve::restore(rc, saved);
+  for (Rve* r : {&copy, &assigned, restored.get()}) r->drive(stage(0, 20e6, true), "deplete");
+  const RveState want = restored->state();
+  for (const Rve* r : {&copy, &assigned}) {
+    const RveState got = r->state();
+    EXPECT_EQ(std::memcmp(&want, &got, sizeof want), 0)
+        << "sigma_z " << want.stress[2] << " vs " << got.stress[2];
+    EXPECT_TRUE(same_bytes(restored->engine().particles().position, r->engine().particles().position));
+    ASSERT_EQ(restored->engine().contacts().size(), r->engine().contacts().size());
+    for (std::size_t k = 0; k < r->engine().contacts().size(); ++k)
+      ASSERT_TRUE(same_history(restored->engine().contacts()[k].history, r->engine().contacts()[k].history));
+  }
+  EXPECT_GT(want.stress[2], 15e6);  // it did load
+}
+
+// Without the records a state's size does not grow with the drives: after one and after ten
+// short strain-held drives (no grain fails, the contact lists keep their lengths) the bytes
+// have the same size; with the records (the lab's) they grow by the curve rows and stage names.
+TEST(RveCheckpoint, StateWithoutRecordsKeepsItsSize) {
+  const RunCase rc = small_case(5, 0.3);
+  Rve a(rc);
+  ASSERT_EQ(a.drive(stage(8e6, 12e6, false), "in situ"), Status::ok);
+  TargetStage hold;
+  for (int k = 0; k < 3; ++k) hold.axis[k] = {AxisTarget::Kind::strain, a.state().strain[k]};
+  a.drive(hold, "hold");
+  const auto one = a.save_state(Rve::Records::dropped);
+  const auto one_kept = a.save_state();
+  const std::size_t contacts = a.engine().contacts().size();
+  for (int n = 0; n < 9; ++n) a.drive(hold, "hold");
+  ASSERT_EQ(a.engine().contacts().size(), contacts) << "the contact list changed: pick shorter drives";
+  EXPECT_EQ(a.save_state(Rve::Records::dropped).size(), one.size());
+  EXPECT_GT(a.save_state().size(), one_kept.size());
+  a.clear_records();
+  EXPECT_EQ(a.curves().rows(), 0u);
+  EXPECT_TRUE(a.stage_names().empty());
+}
+
+// A flipped byte anywhere is refused with a one-line message that names the RVE state: past the
+// tag by the checksum ("damaged"), in the tag as another kind or format. Sampled every
+// 1/200 of the blob (each check hashes the whole blob).
+TEST(RveCheckpoint, FlippedByteIsRefusedAsDamage) {
+  const RunCase rc = small_case(5, 0.3);
+  Rve a(rc);
+  const auto bytes = a.save_state();
+  const std::size_t stride = std::max<std::size_t>(1, bytes.size() / 200);
+  for (std::size_t k = 0; k < bytes.size(); k += (k < 16 ? 1 : stride)) {
+    auto bad = bytes;
+    bad[k] ^= std::byte{0x01};
+    try {
+      (void)Rve::restore(rc, bad);
+      ADD_FAILURE() << "byte " << k << " flipped and accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("RVE state: ", 0), 0u) << what;
+      if (k >= 8) {
+        EXPECT_NE(what.find("damaged (checksum mismatch)"), std::string::npos) << what;
+      }
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+}
+
+// A state of the format before the checksum (tag "SCSMRVE2") is refused as an older format.
+TEST(RveCheckpoint, OlderFormatIsRefusedAsSuch) {
+  const RunCase rc = small_case(5, 0.3);
+  Rve a(rc);
+  auto bytes = a.save_state();
+  const std::uint64_t old_tag = 0x5343534d52564532ull;  // "SCSMRVE2"
+  std::memcpy(bytes.data(), &old_tag, sizeof old_tag);
+  try {
+    (void)Rve::restore(rc, bytes);
+    ADD_FAILURE() << "an old-format state was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("an older format (version 2; this build reads version 3)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace dem::rve

@@ -16,6 +16,7 @@
 #include <variant>
 #include <vector>
 
+#include "dem/common/binary.hpp"
 #include "dem/rve/consolidation_cache.hpp"
 #include "dem/rve/protocol.hpp"
 #include "dem/rve/rve.hpp"
@@ -81,12 +82,55 @@ TEST(ConsolidationCache, FileIsUsedOnlyUnderItsKeyAndNeverWhenDamaged) {
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(*back, state);
   EXPECT_FALSE(load_consolidated(file, key + " ").has_value()) << "another key";
-  // Every truncation is refused.
+  // Every truncation is refused with the file named (never handed to the RVE).
   const auto size = fs::file_size(file);
   for (std::uintmax_t n = 0; n < size; ++n) {
     fs::copy_file(file, dir / "cut", fs::copy_options::overwrite_existing);
     fs::resize_file(dir / "cut", n);
-    EXPECT_FALSE(load_consolidated(dir / "cut", key).has_value()) << n << " bytes";
+    EXPECT_THROW(load_consolidated(dir / "cut", key), std::runtime_error) << n << " bytes";
+  }
+  // Every flipped byte is refused as damage, with a message naming the file.
+  std::vector<char> bytes(size);
+  std::ifstream(file, std::ios::binary).read(bytes.data(), static_cast<std::streamsize>(size));
+  for (std::size_t k = 0; k < bytes.size(); ++k) {
+    std::vector<char> bad = bytes;
+    bad[k] = static_cast<char>(bad[k] ^ 0x10);
+    std::ofstream(dir / "flipped", std::ios::binary)
+        .write(bad.data(), static_cast<std::streamsize>(bad.size()));
+    try {
+      (void)load_consolidated(dir / "flipped", key);
+      ADD_FAILURE() << "byte " << k << " flipped and accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find((dir / "flipped").string()), std::string::npos) << what;
+      // The tag bytes name another kind (or format); every other byte is caught by the checksum.
+      if (k >= 8) {
+        EXPECT_NE(what.find("damaged (checksum mismatch)"), std::string::npos) << what;
+      }
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// A file of the format before the checksum (tag "SCMSCON1" in its byte order, key, state, tag) is
+// refused with a message that says it is an older format.
+TEST(ConsolidationCache, OlderFormatIsRefusedAsSuch) {
+  const fs::path dir = fs::temp_directory_path() / ("sscm_cache_old_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string key = "k";
+  common::ByteWriter w;
+  w.tag(0x314e4f43534d4353ull);
+  w.put_string(key);
+  w.put_bytes(std::vector<std::byte>(3, std::byte{7}));
+  w.tag(0x314e4f43534d4353ull);
+  const auto& b = w.bytes();
+  std::ofstream(dir / "old.bin", std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  try {
+    (void)load_consolidated(dir / "old.bin", key);
+    ADD_FAILURE() << "an old-format file was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("older format"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
 }
