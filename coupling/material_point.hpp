@@ -137,8 +137,9 @@ class MaterialPoint {
   double trial_seconds_ = 0.0;
 };
 
-/// The framing of checkpoint() bytes: magic, kind, committed eps/time/trial, then the
-/// implementation's bytes. Parsed by coupling/points/factory.hpp.
+/// The framing of checkpoint() bytes, a sealed blob (dem/common/binary.hpp, tag "SSCMMPT3"):
+/// kind, committed eps/time/trial, the implementation's bytes, the checksum. Parsed by
+/// coupling/points/factory.hpp.
 struct CheckpointHeader {
   std::string kind;
   double committed_eps = 0.0;
@@ -146,7 +147,8 @@ struct CheckpointHeader {
   Trial committed;
   std::span<const std::byte> body;  // the implementation's bytes (a view into the input)
 };
-/// Throws std::runtime_error for bytes that are not a material-point checkpoint.
+/// Throws std::runtime_error with a one-line reason for bytes that are not a material-point
+/// checkpoint: damaged (checksum mismatch), an older format, truncated, another kind of blob.
 CheckpointHeader parse_checkpoint(std::span<const std::byte> bytes);
 
 /// A material point defined by a function, for testing masters (libcosim's mock_slave). The law

@@ -85,7 +85,7 @@ std::unique_ptr<MaterialPoint> PointFactory::make(const PointSpec& spec) {
     case PointKind::rticm:
       return std::make_unique<RticmPoint>(rticm_of(spec), spec.in_situ);
     case PointKind::rve:
-      return std::make_unique<RveMaterialPoint>(rve_of(spec), log_of(spec));
+      return rve_fmu::RvePoint::uniaxial(rve_of(spec), log_of(spec));
     case PointKind::fmu:
       return std::make_unique<FmuMaterialPoint>(fmu(spec.fmu_path), spec.name, fmu_parameters_of(spec),
                                                 FmuPointOptions{spec.verbose});
@@ -105,7 +105,7 @@ std::unique_ptr<MaterialPoint> PointFactory::restore(const PointSpec& spec,
     case PointKind::rticm:
       return RticmPoint::from_checkpoint(rticm_of(spec), spec.in_situ, bytes);
     case PointKind::rve:
-      return RveMaterialPoint::from_checkpoint(rve_of(spec), bytes, log_of(spec));
+      return rve_fmu::RvePoint::from_checkpoint(rve_of(spec), bytes, log_of(spec));
     case PointKind::fmu:
       return FmuMaterialPoint::from_checkpoint(fmu(spec.fmu_path), spec.name, bytes,
                                                FmuPointOptions{spec.verbose});

@@ -5,7 +5,8 @@
 //
 //   LinearPoint  eps = C_m (sigma_v' - sigma_v0')                 (closed form, no state)
 //   RticmPoint   RTiCM of Pruiksma et al. (2015), SUNDIALS CVODE   (state: plain doubles)
-//   RvePoint     the DEM digital sample (coupling/rve_fmu/rve_point.hpp; state: an RVE checkpoint)
+//   RvePoint     the DEM digital sample (coupling/rve_fmu/rve_point.hpp: the committed sample and the
+//                live one in memory, checkpoints as sealed blobs)
 //
 // The lateral stress of the one-dimensional laws is the elastic uniaxial-strain closed form
 // sigma_h' = sigma_h0' + nu/(1 - nu)(sigma_v' - sigma_v0'), their porosity the solid-volume
@@ -66,35 +67,7 @@ class RticmPoint final : public MaterialPoint {
   SurrogateInSitu in_situ_;
 };
 
-class RveMaterialPoint final : public MaterialPoint {
- public:
-  /// Consolidates the sample to its in-situ state (or loads it from the consolidation cache).
-  /// Throws std::runtime_error with the reason when consolidation fails. The lateral walls are
-  /// held at zero lateral strain (uniaxial strain) whatever settings.lateral says.
-  explicit RveMaterialPoint(const rve_fmu::PointSettings& settings, rve_fmu::PointLog log = {});
-  static std::unique_ptr<RveMaterialPoint> from_checkpoint(const rve_fmu::PointSettings& settings,
-                                                           std::span<const std::byte> bytes,
-                                                           rve_fmu::PointLog log = {});
-  std::string_view kind() const override { return "rve"; }
-  const rve_fmu::RvePoint& point() const { return point_; }
-  /// The sample itself, to drive outside trial and commit (sscm-point-hold). The point no longer
-  /// holds its committed state afterwards: for tools that discard it.
-  rve_fmu::RvePoint& point_for_study() {
-    live_is_committed_ = false;
-    return point_;
-  }
-  bool loaded_from_cache() const { return point_.loaded_from_cache(); }
-
- private:
-  struct Restored {};
-  RveMaterialPoint(const rve_fmu::PointSettings& settings, rve_fmu::PointLog log, Restored);
-  Trial read_trial() const;
-  Trial run_trial(double eps, double t_end_s, double dt_s) override;
-  void accept(double, double) override;
-  std::vector<std::byte> save_committed() const override { return committed_bytes_; }
-  rve_fmu::RvePoint point_;
-  std::vector<std::byte> committed_bytes_;
-  bool live_is_committed_ = true;
-};
+// The DEM point is rve_fmu::RvePoint (coupling/rve_fmu/rve_point.hpp), a MaterialPoint itself; the
+// factory makes it with RvePoint::uniaxial and restores it with RvePoint::from_checkpoint.
 
 }  // namespace sscm::coupling

@@ -12,7 +12,9 @@
 namespace sscm::coupling {
 namespace {
 
-constexpr std::uint64_t kCheckpointTag = 0x3254504d4d435353ull;  // "SSCMMPT2"
+// Version 3: sealed (checksum). Version 2's tag was written in the other byte order.
+constexpr std::uint64_t kCheckpointTag = dem::common::blob_tag("SSCMMPT3");
+constexpr std::uint64_t kCheckpointTag2 = 0x3254504d4d435353ull;
 
 bool same_bits(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
@@ -156,20 +158,19 @@ std::vector<std::byte> MaterialPoint::checkpoint() const {
   w.put(committed_time_);
   put_trial(w, committed_);
   w.put_bytes(save_committed());
-  w.tag(kCheckpointTag);
-  return w.take();
+  return w.take_sealed();
 }
 
 CheckpointHeader parse_checkpoint(std::span<const std::byte> bytes) {
-  dem::common::ByteReader r(bytes);
-  r.expect_tag(kCheckpointTag, "a material-point checkpoint");
+  dem::common::ByteReader r =
+      dem::common::open_sealed(bytes, kCheckpointTag, "material-point checkpoint", {kCheckpointTag2});
   CheckpointHeader h;
   h.kind = r.get_string();
   h.committed_eps = r.get<double>();
   h.committed_time = r.get<double>();
   h.committed = get_trial(r);
   h.body = r.get_bytes();
-  r.expect_tag(kCheckpointTag, "the end of a material-point checkpoint");
+  if (!r.at_end()) throw std::runtime_error("material-point checkpoint: trailing bytes");
   return h;
 }
 

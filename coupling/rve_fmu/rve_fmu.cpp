@@ -269,7 +269,8 @@ class RveModel final : public sscm::fmi::Model {
   void do_step(double, double, sscm::fmi::Values& v) override {
     sscm::rve_fmu::PointTargets t;
     t.eps = {v.get(Vr::eps_xx), v.get(Vr::eps_yy), v.get(Vr::eps_zz)};
-    t.lateral_MPa = {v.get(Vr::sigma_xx_target_MPa), v.get(Vr::sigma_yy_target_MPa)};
+    // The FMI boundary: MPa variables, SI point.
+    t.lateral_Pa = {v.get(Vr::sigma_xx_target_MPa) * 1e6, v.get(Vr::sigma_yy_target_MPa) * 1e6};
     for (double e : t.eps)
       if (!std::isfinite(e) || std::abs(e) > 0.5)
         throw sscm::fmi::InvalidValue("strain input outside [-0.5, 0.5] or not finite");
@@ -305,9 +306,11 @@ class RveModel final : public sscm::fmi::Model {
 
   void write(sscm::fmi::Values& v) const {
     const auto& o = point_->outputs();
-    v.set(Vr::sigma_xx_MPa, o.sigma_MPa[0]);
-    v.set(Vr::sigma_yy_MPa, o.sigma_MPa[1]);
-    v.set(Vr::sigma_zz_MPa, o.sigma_MPa[2]);
+    // The FMI boundary: the point's Pa as the variables' MPa (rve_point.hpp, to_MPa).
+    using sscm::rve_fmu::to_MPa;
+    v.set(Vr::sigma_xx_MPa, to_MPa(o.sigma_Pa[0]));
+    v.set(Vr::sigma_yy_MPa, to_MPa(o.sigma_Pa[1]));
+    v.set(Vr::sigma_zz_MPa, to_MPa(o.sigma_Pa[2]));
     v.set(Vr::eps_xx_out, o.eps[0]);
     v.set(Vr::eps_yy_out, o.eps[1]);
     v.set(Vr::eps_zz_out, o.eps[2]);
@@ -318,7 +321,7 @@ class RveModel final : public sscm::fmi::Model {
     v.set(Vr::grains, static_cast<double>(o.grains));
     v.set(Vr::unbalanced_ratio, o.unbalanced_ratio);
     v.set(Vr::inertial_number, o.inertial_number);
-    v.set(Vr::tangent_zz_MPa, o.tangent_zz_MPa);
+    v.set(Vr::tangent_zz_MPa, o.secant_zz_MPa);  // kept as published (PointOutputs)
     v.set(Vr::particle_steps, o.particle_steps);
     v.set(Vr::status, o.status);
     v.set(Vr::tangent_is_exact, 0.0);  // a secant, see the table

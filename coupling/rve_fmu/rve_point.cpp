@@ -25,7 +25,8 @@ constexpr double kProbeStrain = 1e-4;
 // A refused strain step reports how far its wall-pair stresses moved over its last this many
 // time steps with the walls on target (creep at fixed strain; see cases/study/point).
 constexpr std::int64_t kDriftWindowSteps = 1000;
-constexpr std::uint64_t kPointTag = 0x5343534d50544e31ull;  // "SCSMPTN1"
+// Version 2: sealed (checksum), fields one by one, the RVE state without curve records.
+constexpr std::uint64_t kPointTag = dem::common::blob_tag("SCSMPTN2");
 // Without the affine flow the walls alone strain the sample, and a strain step faster than this
 // reads the wall speed (cases/study/point: a 2e-4 step of the full sample 1.3 % low at 3e-4, 0.7 %
 // at 1e-4, ramped; the Zeerijp column's 0.6 samples ran at 2e-5).
@@ -39,8 +40,35 @@ const char kDefaultCase[] = {
 std::filesystem::path cache_root() { return dem::rve::cache_directory("rve_fmu"); }
 
 void put_outputs(dem::common::ByteWriter& w, const PointOutputs& o) {
-  static_assert(std::is_trivially_copyable_v<PointOutputs>);
-  w.put(o);
+  w.put(o.sigma_Pa);
+  w.put(o.eps);
+  w.put(o.eps_vol);
+  w.put(o.porosity);
+  w.put(o.broken_grains);
+  w.put(o.contacts);
+  w.put(o.grains);
+  w.put(o.unbalanced_ratio);
+  w.put(o.inertial_number);
+  w.put(o.secant_zz_MPa);
+  w.put(o.particle_steps);
+  w.put(o.status);
+}
+
+PointOutputs get_outputs(dem::common::ByteReader& r) {
+  PointOutputs o;
+  o.sigma_Pa = r.get<std::array<double, 3>>();
+  o.eps = r.get<std::array<double, 3>>();
+  o.eps_vol = r.get<double>();
+  o.porosity = r.get<double>();
+  o.broken_grains = r.get<std::int64_t>();
+  o.contacts = r.get<std::int64_t>();
+  o.grains = r.get<std::int64_t>();
+  o.unbalanced_ratio = r.get<double>();
+  o.inertial_number = r.get<double>();
+  o.secant_zz_MPa = r.get<double>();
+  o.particle_steps = r.get<double>();
+  o.status = r.get<std::int64_t>();
+  return o;
 }
 
 }  // namespace
@@ -136,15 +164,15 @@ dem::rve::TargetStage RvePoint::stage_for(const PointTargets& t) const {
   for (int k = 0; k < 2; ++k)
     st.axis[k] = settings_.lateral == Lateral::fixed_strain
                      ? AxisTarget{AxisTarget::Kind::strain, rve_strain(k, t.eps[k])}
-                     : AxisTarget{AxisTarget::Kind::stress, t.lateral_MPa[k] * 1e6};
+                     : AxisTarget{AxisTarget::Kind::stress, t.lateral_Pa[k]};
   st.axis[2] = {AxisTarget::Kind::strain, rve_strain(2, t.eps[2])};
   return st;
 }
 
-void RvePoint::measure(double tangent) {
+void RvePoint::measure(double secant_MPa) {
   const dem::rve::RveState s = rve_->state();
   for (int k = 0; k < 3; ++k) {
-    out_.sigma_MPa[k] = s.stress[k] * 1e-6;
+    out_.sigma_Pa[k] = s.stress[k];
     out_.eps[k] = (s.strain[k] - eps_in_situ_[k]) / (1.0 - eps_in_situ_[k]);
   }
   // Volumetric strain from the in-situ state: (V_is - V) / V_is = 1 - (1 - ev) / (1 - ev_is).
@@ -155,7 +183,7 @@ void RvePoint::measure(double tangent) {
   out_.grains = s.grains;
   out_.unbalanced_ratio = s.unbalanced_force_ratio;
   out_.inertial_number = s.inertial_number;
-  out_.tangent_zz_MPa = tangent;
+  out_.secant_zz_MPa = secant_MPa;
   out_.particle_steps = static_cast<double>(rve_->particle_steps());
 }
 
@@ -172,6 +200,7 @@ bool RvePoint::initialize() {
         bytes = f.read_bytes("/state");
         probe_tangent_MPa_ = f.read_double_attribute("/", "probe_tangent_MPa");
         rve_ = dem::rve::Rve::restore(step_rc_, bytes);
+        rve_->clear_records();
         from_cache_ = true;
         log_.info(fmt::format("consolidated state loaded from {}", cache.string()));
       } else {
@@ -211,14 +240,14 @@ bool RvePoint::initialize() {
       out_.status = static_cast<int>(st);
       return false;
     }
-    bytes = rve_->save_state();
+    bytes = rve_->save_state(dem::rve::Rve::Records::dropped);
     // Probe (the first tangent, an estimate): a small axial shortening under the chosen lateral
     // condition with the consolidation's control, then rolled back to the strain steps' control.
     const dem::rve::RveState s0 = rve_->state();
     for (int k = 0; k < 3; ++k) eps_in_situ_[k] = s0.strain[k];
     PointTargets probe;
     probe.eps[2] = kProbeStrain;
-    probe.lateral_MPa = {settings_.sigma_h0_MPa, settings_.sigma_h0_MPa};
+    probe.lateral_Pa = {settings_.sigma_h0_MPa * 1e6, settings_.sigma_h0_MPa * 1e6};
     const dem::rve::Status sp = rve_->drive(stage_for(probe), "tangent probe");
     const dem::rve::RveState s1 = rve_->state();
     probe_tangent_MPa_ = sp == dem::rve::Status::ok
@@ -256,12 +285,85 @@ bool RvePoint::initialize() {
   volume_strain_in_situ_ = s.volumetric_strain;
   out_.status = 0;
   measure(probe_tangent_MPa_);
+  reason_.clear();
+  committed_rve_ = std::make_unique<dem::rve::Rve>(*rve_);
+  committed_out_ = out_;
+  live_is_committed_ = true;
+  set_committed(trial_of(out_), 0.0, 0.0);
   return true;
+}
+
+std::unique_ptr<RvePoint> RvePoint::uniaxial(PointSettings s, PointLog log) {
+  s.lateral = Lateral::fixed_strain;
+  auto p = std::make_unique<RvePoint>(s, std::move(log));
+  if (!p->initialize()) throw std::runtime_error("RVE point: " + p->reason());
+  return p;
+}
+
+std::unique_ptr<RvePoint> RvePoint::from_checkpoint(PointSettings s, std::span<const std::byte> bytes,
+                                                    PointLog log) {
+  const coupling::CheckpointHeader h = coupling::parse_checkpoint(bytes);
+  if (h.kind != "rve") throw std::runtime_error("RVE point: a checkpoint of a '" + h.kind + "' point");
+  s.lateral = Lateral::fixed_strain;
+  auto p = std::make_unique<RvePoint>(s, std::move(log));
+  p->restore(h.body);
+  if (!p->rve_) throw std::runtime_error("RVE point: a checkpoint without a sample");
+  p->committed_rve_ = std::make_unique<dem::rve::Rve>(*p->rve_);
+  p->committed_out_ = p->out_;
+  p->live_is_committed_ = true;
+  p->set_committed(h.committed, h.committed_eps, h.committed_time);
+  return p;
+}
+
+// The response as the FMU path reports it (file comment): stresses at the resolution of the FMU's
+// MPa variables, the secant as the FMU publishes it.
+coupling::Trial RvePoint::trial_of(const PointOutputs& o) const {
+  coupling::Trial t;
+  t.response.sigma_v_Pa = at_fmu_resolution(o.sigma_Pa[2]);
+  t.response.sigma_h_Pa = 0.5 * (to_MPa(o.sigma_Pa[0]) + to_MPa(o.sigma_Pa[1])) * 1e6;
+  t.response.tangent_Pa = o.tangent_zz_Pa();
+  t.response.tangent_exact = false;  // the secant of the step (or of the probe)
+  t.response.porosity = o.porosity;
+  t.response.eps_vol = o.eps_vol;
+  t.dem = coupling::DemDiagnostics{o.broken_grains, o.contacts, o.unbalanced_ratio, o.inertial_number,
+                                   o.particle_steps};
+  return t;
+}
+
+coupling::Trial RvePoint::run_trial(double eps, double, double) {
+  if (!committed_rve_) throw std::logic_error("RvePoint::trial before initialize");
+  if (!live_is_committed_) {
+    *rve_ = *committed_rve_;  // in memory: continues as the committed sample would, bitwise
+    out_ = committed_out_;
+  }
+  live_is_committed_ = false;
+  PointTargets targets;
+  targets.eps = {0.0, 0.0, eps};
+  if (!step(targets)) {
+    coupling::Trial t = trial_of(out_);  // the diagnostics where it stopped
+    t.response = committed().response;
+    t.refusal = schema::refusal_of(static_cast<schema::PointStatus>(out_.status));
+    if (t.refusal == coupling::Refusal::none) t.refusal = coupling::Refusal::cut_increment;
+    t.reason = "RVE point: " + reason_;
+    return t;
+  }
+  return trial_of(out_);
+}
+
+void RvePoint::accept(double, double) {
+  *committed_rve_ = *rve_;
+  committed_out_ = out_;
+  live_is_committed_ = true;
+}
+
+std::vector<std::byte> RvePoint::save_committed() const {
+  return state_bytes(committed_rve_.get(), committed_out_);
 }
 
 bool RvePoint::step(const PointTargets& t) {
   if (!rve_) throw std::logic_error("RvePoint::step before initialize");
-  const double sz = out_.sigma_MPa[2], ez = out_.eps[2];
+  live_is_committed_ = false;
+  const double sz = to_MPa(out_.sigma_Pa[2]), ez = out_.eps[2];
   const dem::rve::TargetStage stage = stage_for(t);
   // The stresses (time step, stresses) sampled once every strain axis is on target, over the last
   // kDriftWindowSteps: how far they moved is what a refusal reports (computed only then).
@@ -273,9 +375,10 @@ bool RvePoint::step(const PointTargets& t) {
     return false;  // never ends the step: equilibrium does
   };
   const dem::rve::Status st = rve_->drive(stage, "fmu step", watch_drift);
+  rve_->clear_records();  // a point keeps no curves: its state keeps its size
   out_.status = static_cast<int>(st);
-  const double previous_tangent = out_.tangent_zz_MPa;
-  measure(previous_tangent);
+  const double previous_secant = out_.secant_zz_MPa;
+  measure(previous_secant);
   if (st != dem::rve::Status::ok) {
     // Pa; NaN unless the walls stood on target for a whole window.
     double moved = std::nan("");
@@ -287,45 +390,45 @@ bool RvePoint::step(const PointTargets& t) {
     reason_ = fmt::format(
         "step to eps_zz = {:.6g} failed: {} (sigma_zz' = {:.3f} MPa, {} grains broken, unbalanced "
         "ratio {:.2e}, stresses moved {:.3g} kPa over the last {} time steps)",
-        t.eps[2], dem::rve::to_string(st), out_.sigma_MPa[2], out_.broken_grains, out_.unbalanced_ratio,
-        moved * 1e-3, kDriftWindowSteps);
+        t.eps[2], dem::rve::to_string(st), to_MPa(out_.sigma_Pa[2]), out_.broken_grains,
+        out_.unbalanced_ratio, moved * 1e-3, kDriftWindowSteps);
     return false;
   }
-  if (std::abs(out_.eps[2] - ez) > 1e-9) out_.tangent_zz_MPa = (out_.sigma_MPa[2] - sz) / (out_.eps[2] - ez);
+  if (std::abs(out_.eps[2] - ez) > 1e-9)
+    out_.secant_zz_MPa = (to_MPa(out_.sigma_Pa[2]) - sz) / (out_.eps[2] - ez);
   return true;
 }
 
-std::vector<std::byte> RvePoint::save() const {
+std::vector<std::byte> RvePoint::save() const { return state_bytes(rve_.get(), out_); }
+
+std::vector<std::byte> RvePoint::state_bytes(const dem::rve::Rve* rve, const PointOutputs& out) const {
   dem::common::ByteWriter w;
   w.tag(kPointTag);
-  w.put<std::uint8_t>(rve_ ? 1 : 0);
-  if (rve_) w.put_bytes(rve_->save_state());
+  w.put<std::uint8_t>(rve ? 1 : 0);
+  if (rve) w.put_bytes(rve->save_state(dem::rve::Rve::Records::dropped));
   w.put(eps_in_situ_);
   w.put(volume_strain_in_situ_);
   w.put(probe_tangent_MPa_);
-  put_outputs(w, out_);
-  w.put_string(reason_);
-  w.tag(kPointTag);
-  return w.take();
+  put_outputs(w, out);
+  return w.take_sealed();
 }
 
 void RvePoint::restore(std::span<const std::byte> bytes) {
-  dem::common::ByteReader r(bytes);
-  r.expect_tag(kPointTag, "an sscm_rve material-point state");
+  dem::common::ByteReader r = dem::common::open_sealed(bytes, kPointTag, "sscm_rve point state");
   std::unique_ptr<dem::rve::Rve> rve;
   if (r.get<std::uint8_t>() != 0) rve = dem::rve::Rve::restore(step_rc_, r.get_bytes());
   const auto eps = r.get<std::array<double, 3>>();
   const auto ev = r.get<double>();
   const auto probe = r.get<double>();
-  const auto out = r.get<PointOutputs>();
-  std::string reason = r.get_string();
-  r.expect_tag(kPointTag, "the end of an sscm_rve material-point state");
+  const PointOutputs out = get_outputs(r);
+  if (!r.at_end()) throw std::runtime_error("sscm_rve point state: trailing bytes");
   rve_ = std::move(rve);
   eps_in_situ_ = eps;
   volume_strain_in_situ_ = ev;
   probe_tangent_MPa_ = probe;
   out_ = out;
-  reason_ = std::move(reason);
+  reason_.clear();
+  live_is_committed_ = false;
 }
 
 }  // namespace sscm::rve_fmu

@@ -1,5 +1,7 @@
-// The digital sample as a strain-driven material point: what the sscm_rve FMU steps, with no
-// FMI in it (the value-reference mapping is rve_fmu.cpp). Built from a default case
+// The digital sample as a strain-driven material point, in SI units: what the column steps in
+// process (through the MaterialPoint interface, coupling/material_point.hpp) and what the sscm_rve
+// FMU steps, with no FMI in it (the value-reference mapping and the MPa of the FMU's variables are
+// rve_fmu.cpp). Built from a default case
 // (default_case.toml) whose values the settings override; consolidated once to the in-situ
 // effective stresses (sigma_v0 axial on z, sigma_h0 on x and y), then driven by total strain
 // targets measured from that consolidated state.
@@ -8,6 +10,19 @@
 // (one file per key, key = hash of the complete case text, the code version and the probe
 // settings) and reused when the same sample is asked for again. The cache folder is
 // $SSCM_RVE_CACHE_DIR, else $XDG_CACHE_HOME/sscm/rve_fmu, else ~/.cache/sscm/rve_fmu.
+//
+// Trials and commits (the column): the point keeps two samples, the committed one and the live
+// one. A trial runs on the live sample; when the live sample is not the committed one (another
+// trial ran since the commit) it is first assigned the committed sample, a copy in memory that
+// continues bitwise as the committed sample would (dem::rve::Rve's copy). A commit copies the live
+// sample into the committed one, so the next step's first trial continues from the live sample
+// without any copy. The samples keep no curve records (Rve::clear_records after every drive), so
+// a state has the same size at every step.
+//
+// The stresses a point reports carry the resolution of the FMU's MPa variables (the FMU publishes
+// sigma x 1e-6, its master reads that x 1e6), and the secant is taken from stresses at that
+// resolution: the in-process point and the FMU path give the same bits (tests/coupling/points),
+// and the column's results are those of the FMU path.
 //
 // Tangent: after consolidation a probe step (axial strain +1e-4 under the chosen lateral
 // condition, then rolled back exactly) gives an initial secant d sigma_zz / d eps_zz; after every
@@ -29,6 +44,7 @@
 #include <string>
 #include <vector>
 
+#include "coupling/material_point.hpp"
 #include "dem/contact/sscm_parameters.hpp"
 #include "dem/packing/parameters.hpp"
 #include "dem/rve/parameters.hpp"
@@ -115,20 +131,29 @@ struct PointTargets {
   // Total strain from the in-situ state, (L_in_situ - L) / L_in_situ, shortening positive (x, y
   // used with fixed_strain).
   std::array<double, 3> eps{};
-  std::array<double, 2> lateral_MPa{};  // sigma_xx', sigma_yy' targets (stress_servo)
+  std::array<double, 2> lateral_Pa{};  // sigma_xx', sigma_yy' targets (stress_servo), Pa
 };
 
 struct PointOutputs {
-  std::array<double, 3> sigma_MPa{};  // effective stresses of the wall pairs
-  std::array<double, 3> eps{};        // strains from the in-situ state
-  double eps_vol = 0.0;               // volumetric strain from the in-situ state
-  double porosity = 0.0;              // current
+  std::array<double, 3> sigma_Pa{};  // effective stresses of the wall pairs, Pa
+  std::array<double, 3> eps{};       // strains from the in-situ state
+  double eps_vol = 0.0;              // volumetric strain from the in-situ state
+  double porosity = 0.0;             // current
   std::int64_t broken_grains = 0, contacts = 0, grains = 0;
   double unbalanced_ratio = 0.0, inertial_number = 0.0;
-  double tangent_zz_MPa = 0.0;
+  // d sigma_zz / d eps_zz: the secant of the last step (or of the probe), from the stresses at the
+  // resolution of the FMU's MPa variables (file comment), kept as the FMU publishes it: in MPa,
+  // the one value in that unit, so that both paths read the same bits. tangent_zz_Pa() in SI.
+  double secant_zz_MPa = 0.0;
   double particle_steps = 0.0;  // cumulative
   std::int64_t status = 0;      // dem::rve::Status of the last drive (0 ok)
+  double tangent_zz_Pa() const { return secant_zz_MPa * 1e6; }
 };
+
+/// A stress in Pa as the FMU's MPa variables carry it (x 1e-6: the FMI boundary's conversion).
+inline double to_MPa(double Pa) { return Pa * 1e-6; }
+/// A stress at the resolution of the FMU's MPa variables, back in Pa (what a master reads).
+inline double at_fmu_resolution(double Pa) { return to_MPa(Pa) * 1e6; }
 
 /// Logging hooks (the FMU passes its importer's logger).
 struct PointLog {
@@ -136,45 +161,74 @@ struct PointLog {
   std::function<void(const std::string&)> warning = [](const std::string&) {};
 };
 
-class RvePoint {
+class RvePoint final : public coupling::MaterialPoint {
  public:
   /// Composes and validates the case (throws dem::config::CaseError / std::invalid_argument
   /// naming the key and value). Generates nothing yet.
   RvePoint(const PointSettings& s, PointLog log = {});
 
-  /// Consolidates to the in-situ state (or loads it from the cache) and measures the probe
-  /// tangent. Returns false (with reason()) when consolidation fails (breakdown, ...).
+  /// The column's point: lateral walls held at zero lateral strain (uniaxial strain) whatever
+  /// s.lateral says, consolidated (initialize()) and committed at the in-situ state. Throws
+  /// std::runtime_error with the reason when consolidation fails.
+  static std::unique_ptr<RvePoint> uniaxial(PointSettings s, PointLog log = {});
+  /// A uniaxial point at the committed state of checkpoint() bytes (same settings; nothing is
+  /// consolidated). Throws std::runtime_error naming what is wrong with the bytes.
+  static std::unique_ptr<RvePoint> from_checkpoint(PointSettings s, std::span<const std::byte> bytes,
+                                                   PointLog log = {});
+  std::string_view kind() const override { return "rve"; }
+
+  /// Consolidates to the in-situ state (or loads it from the cache), measures the probe tangent
+  /// and commits the in-situ state. Returns false (with reason()) when consolidation fails.
   bool initialize();
-  /// Drives to the targets and equilibrates. False with reason() when it cannot.
+  /// Drives the live sample to the targets and equilibrates (the FMU's doStep), outside trial and
+  /// commit: the committed state stays; a later trial starts from it. False with reason() when
+  /// it cannot.
   bool step(const PointTargets& t);
+  /// The live sample's outputs (after the last step or trial).
   const PointOutputs& outputs() const { return out_; }
   const std::string& reason() const { return reason_; }
   const dem::rve::RunCase& run_case() const { return rc_; }
   const dem::rve::Rve& rve() const { return *rve_; }
-  /// The sample, to drive directly (study tools; outputs() is not updated by such drives).
-  dem::rve::Rve& rve_for_study() { return *rve_; }
+  /// The live sample, to drive directly (study tools; outputs() is not updated by such drives;
+  /// the committed state stays, and a later trial starts from it).
+  dem::rve::Rve& rve_for_study() {
+    live_is_committed_ = false;
+    return *rve_;
+  }
   /// Where the consolidated state was (or would be) cached.
   std::filesystem::path cache_file() const;
   bool loaded_from_cache() const { return from_cache_; }
 
-  /// Dynamic state (RVE checkpoint, in-situ reference, tangent memory, outputs) as bytes.
+  /// The live sample's state (RVE state without curve records, in-situ reference, outputs) as a
+  /// sealed blob (dem/common/binary.hpp, tag "SCSMPTN2"): the FMU's state. The same size at
+  /// every step while the contact and crack lists keep theirs.
   std::vector<std::byte> save() const;
+  /// Makes save() bytes the live state (the committed one stays). Throws std::runtime_error
+  /// naming what is wrong: damaged bytes, an older format, another kind of blob.
   void restore(std::span<const std::byte> bytes);
 
  private:
-  void measure(double tangent);
+  coupling::Trial run_trial(double eps, double t_end_s, double dt_s) override;
+  void accept(double eps, double t_end_s) override;
+  std::vector<std::byte> save_committed() const override;
+  coupling::Trial trial_of(const PointOutputs& o) const;
+  std::vector<std::byte> state_bytes(const dem::rve::Rve* rve, const PointOutputs& out) const;
+  void measure(double secant_MPa);
   dem::rve::TargetStage stage_for(const PointTargets& t) const;
   double rve_strain(int k, double eps_from_in_situ) const;
 
   PointSettings settings_;
   PointLog log_;
-  dem::rve::RunCase rc_;       // the consolidation's case
-  dem::rve::RunCase step_rc_;  // the same with the strain steps' control (step_* settings)
-  std::unique_ptr<dem::rve::Rve> rve_;
-  std::array<double, 3> eps_in_situ_{};  // RVE strains at the in-situ state
+  dem::rve::RunCase rc_;                          // the consolidation's case
+  dem::rve::RunCase step_rc_;                     // the same with the strain steps' control (step_* settings)
+  std::unique_ptr<dem::rve::Rve> rve_;            // the live sample
+  std::unique_ptr<dem::rve::Rve> committed_rve_;  // the committed one (trial/commit)
+  std::array<double, 3> eps_in_situ_{};           // RVE strains at the in-situ state
   double volume_strain_in_situ_ = 0.0;
-  double probe_tangent_MPa_ = 0.0;
-  PointOutputs out_;
+  double probe_tangent_MPa_ = 0.0;  // the probe's secant (PointOutputs::secant_zz_MPa)
+  PointOutputs out_;                // of the live sample
+  PointOutputs committed_out_;
+  bool live_is_committed_ = false;  // the live sample is the committed one (bitwise)
   std::string reason_;
   bool from_cache_ = false;
 };

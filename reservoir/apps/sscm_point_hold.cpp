@@ -77,14 +77,14 @@ int run(int argc, char** argv) {
     const auto f = dem::io::H5File::open_read(ckpt);
     mp = factory.restore(classes.at(klass).spec, f.read_bytes(fmt::format("/points/{:06d}", klass)));
   }
-  auto* rp = dynamic_cast<coupling::RveMaterialPoint*>(mp.get());
+  auto* rp = dynamic_cast<rve_fmu::RvePoint*>(mp.get());
   if (!rp) {
     fmt::print(stderr,
                "sscm-point-hold: class {} is not an in-process DEM point (material.kind must be rve)\n",
                klass);
     return 2;
   }
-  dem::rve::Rve& rve = rp->point_for_study().rve_for_study();
+  dem::rve::Rve& rve = rp->rve_for_study();
   const auto& e = rve.engine();
   const double mu = e.particle_params().mu;
   fmt::print("class {} porosity {:.4f}, {} grains, dt {:.3e} s\n", klass, classes[klass].sample_porosity,

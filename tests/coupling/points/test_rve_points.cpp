@@ -10,15 +10,21 @@
 // the only extra arithmetic (MPa -> Pa, x 1e6, and the mean of sigma_xx and sigma_yy) is the same
 // on both sides. Checked here: the in-situ state and a trial are bitwise equal; a repeated trial
 // is answered from the memo (no DEM step); Newton-like trials then commit equal a direct commit
-// (the FMU path rolls back with fmi2SetFMUstate, the in-process one with an RVE checkpoint); the
-// DEM diagnostics are there; a checkpoint restored by PointFactory::restore continues bitwise.
+// (the FMU path rolls back with fmi2SetFMUstate, the in-process one by copying its committed
+// sample in memory); the
+// DEM diagnostics are there; a checkpoint restored by PointFactory::restore continues bitwise;
+// checkpoints keep their size from step to step, and a flipped byte or an older format of the
+// checkpoint or of the point state inside it is refused with a one-line message.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
 #include <memory>
 #include <vector>
 
 #include "bitwise.hpp"
 #include "coupling/points/factory.hpp"
+#include "dem/common/binary.hpp"
 
 namespace sscm::coupling::test {
 namespace {
@@ -103,8 +109,8 @@ TEST(RvePoints, RepeatedTrialIsMemoised) {
 
 // A Newton-like load step: trial(2e-4), trial(3e-4), commit(2e-4). The commit is of a trial that
 // is not the live one, so the point must roll back (FMU: fmi2SetFMUstate to the committed state;
-// in process: restore the RVE checkpoint) and run it again; the committed state is then bitwise a
-// direct commit(2e-4)'s, and so is the next trial from it (the live DEM state, not only the
+// in process: copy the committed sample into the live one) and run it again; the committed state is then
+// bitwise a direct commit(2e-4)'s, and so is the next trial from it (the live DEM state, not only the
 // reported numbers, is the same).
 TEST(RvePoints, NewtonTrialsThenCommitEqualADirectCommit) {
   for (const PointSpec& spec : {rve_fmu_spec(), rve_spec()}) {
@@ -135,6 +141,94 @@ TEST(RvePoints, CheckpointRestoredThroughTheFactoryContinuesBitwise) {
     EXPECT_EQ(bits(restored->committed_eps()), bits(2e-4));
     EXPECT_EQ(bits(restored->committed_time()), bits(dt_s));
     expect_bitwise_equal(restored->trial(4e-4, dt_s), original->trial(4e-4, dt_s));
+  }
+}
+
+// The checkpoint of the in-process point has the same size after one and after ten commits (no
+// curve records, the committed trial's reason empty; steps of 1e-7 keep the contact lists).
+TEST(RvePoints, CheckpointKeepsItsSize) {
+  auto p = factory().make(rve_spec());
+  p->commit(1e-7, dt_s);
+  const std::size_t one = p->checkpoint().size();
+  for (int k = 2; k <= 10; ++k) p->commit(1e-7 * k, dt_s);
+  EXPECT_EQ(p->checkpoint().size(), one);
+}
+
+// A flipped byte of a checkpoint is refused with a one-line message naming what is damaged: the
+// checkpoint's checksum catches it before the point's state is read. Sampled every 1/100 of
+// the blob past its tag; in the tag, the blob is another kind's.
+TEST(RvePoints, FlippedByteOfACheckpointIsRefused) {
+  auto p = factory().make(rve_spec());
+  p->commit(2e-4, dt_s);
+  const std::vector<std::byte> bytes = p->checkpoint();
+  const std::size_t stride = std::max<std::size_t>(1, bytes.size() / 100);
+  for (std::size_t k = 0; k < bytes.size(); k += (k < 8 ? 1 : stride)) {
+    auto bad = bytes;
+    bad[k] ^= std::byte{0x80};
+    try {
+      (void)factory().restore(rve_spec(), bad);
+      ADD_FAILURE() << "byte " << k << " flipped and accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("material-point checkpoint: ", 0), 0u) << what;
+      if (k >= 8) {
+        EXPECT_NE(what.find("damaged (checksum mismatch)"), std::string::npos) << what;
+      }
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+}
+
+// Inside an intact checkpoint, a damaged point state (resealed checkpoint around a flipped byte
+// of the RVE point's blob) is refused naming the point state; so is an older format of it.
+TEST(RvePoints, DamagedOrOldPointStateInsideACheckpointIsRefused) {
+  auto p = factory().make(rve_spec());
+  p->commit(2e-4, dt_s);
+  const CheckpointHeader h = parse_checkpoint(p->checkpoint());
+  const auto reframed = [&](std::vector<std::byte> body) {
+    // The framing of material_point.cpp: tag, kind, eps, time, the committed trial, the body's
+    // length and bytes, the checksum; everything up to the body's length is kept.
+    const std::vector<std::byte> whole = p->checkpoint();
+    dem::common::ByteWriter w;
+    const std::size_t head = whole.size() - sizeof(std::uint64_t) - h.body.size() - sizeof(std::uint64_t);
+    w.bytes().assign(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(head));
+    w.put_bytes(body);
+    return w.take_sealed();
+  };
+  std::vector<std::byte> body(h.body.begin(), h.body.end());
+  ASSERT_NO_THROW((void)factory().restore(rve_spec(), reframed(body)));  // the reframing is right
+  auto damaged = body;
+  damaged[body.size() / 2] ^= std::byte{0x01};
+  try {
+    (void)factory().restore(rve_spec(), reframed(damaged));
+    ADD_FAILURE() << "a damaged point state was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "sscm_rve point state: damaged (checksum mismatch)");
+  }
+  auto old = body;
+  const std::uint64_t old_tag = 0x5343534d50544e31ull;  // "SCSMPTN1"
+  std::memcpy(old.data(), &old_tag, sizeof old_tag);
+  try {
+    (void)factory().restore(rve_spec(), reframed(old));
+    ADD_FAILURE() << "an old-format point state was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("an older format (version 1; this build reads version 2)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A checkpoint of the format before the checksum (tag "SSCMMPT2") is refused as an older format.
+TEST(RvePoints, OlderCheckpointFormatIsRefusedAsSuch) {
+  auto p = factory().make(rve_spec());
+  auto bytes = p->checkpoint();
+  const std::uint64_t old_tag = 0x3254504d4d435353ull;  // "SSCMMPT2", the old byte order
+  std::memcpy(bytes.data(), &old_tag, sizeof old_tag);
+  try {
+    (void)factory().restore(rve_spec(), bytes);
+    ADD_FAILURE() << "an old-format checkpoint was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("older format"), std::string::npos) << e.what();
   }
 }
 

@@ -230,11 +230,11 @@ TEST(RveFmu, StepAffineFlowReachesTheStrainSteps) {
   s.wall_ramp_steps = 0;
   sscm::rve_fmu::RvePoint p(s);
   ASSERT_TRUE(p.initialize()) << p.reason();
-  const double s0 = p.outputs().sigma_MPa[2];
+  const double s0 = sscm::rve_fmu::to_MPa(p.outputs().sigma_Pa[2]);
   sscm::rve_fmu::PointTargets t;
   t.eps[2] = 2e-4;
   ASSERT_TRUE(p.step(t)) << p.reason();
-  EXPECT_EQ(with_flow, p.outputs().sigma_MPa[2] - s0);
+  EXPECT_EQ(with_flow, sscm::rve_fmu::to_MPa(p.outputs().sigma_Pa[2]) - s0);
 }
 
 TEST(RveFmu, RestoredStateRepeatsAStepBitwise) {
@@ -280,6 +280,36 @@ TEST(RveFmu, SerializedStateContinuesInAnotherProcess) {
   in.read(reinterpret_cast<char*>(there.data()), there.size() * sizeof(double));
   ASSERT_TRUE(in) << "no outputs from the second process";
   EXPECT_TRUE(bitwise(here, there)) << "sigma_zz " << here[2] << " vs " << there[2];
+}
+
+// The serialized state holds the point's state as a sealed blob: the same size after one and
+// after ten steps (no curve records), and a flipped byte in it is refused when the state is set,
+// with the FMU's log naming the damaged point state (the glue's own framing, before it, is not
+// flipped here).
+TEST(RveFmu, SerializedStateKeepsItsSizeAndAFlippedByteIsRefused) {
+  Instance c = started("sealed");
+  c.set_real("eps_zz", 1e-4);
+  ASSERT_EQ(c.do_step(0.0, 1.0), StepStatus::ok);
+  const auto one = c.serialize(c.get_state());
+  for (int k = 2; k <= 10; ++k) {
+    c.set_real("eps_zz", 1e-4 + 1e-7 * k);
+    ASSERT_EQ(c.do_step(k - 1.0, 1.0), StepStatus::ok);
+  }
+  const auto ten = c.serialize(c.get_state());
+  EXPECT_EQ(one.size(), ten.size());
+  // The point's blob is the last part of the serialized state (model bytes after the values).
+  for (std::size_t k : {ten.size() - 1, ten.size() - 9, ten.size() / 2, ten.size() - ten.size() / 4}) {
+    auto bad = ten;
+    bad[k] ^= std::byte{0x04};
+    Instance d(fmu(), "damaged");
+    try {
+      auto s = d.deserialize(bad);
+      d.set_state(s);
+      ADD_FAILURE() << "byte " << k << " of " << bad.size() << " flipped and accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("damaged (checksum mismatch)"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(RveFmu, DISABLED_ContinueFromFile) {

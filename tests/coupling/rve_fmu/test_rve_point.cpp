@@ -45,10 +45,10 @@ TEST(RvePoint, UniaxialStrainKeepsLateralWallsAndStiffens) {
   RvePoint p(small());
   ASSERT_TRUE(p.initialize()) << p.reason();
   const PointOutputs o0 = p.outputs();
-  EXPECT_NEAR(o0.sigma_MPa[2], 10.0, 0.01 * 10.0);  // equilibrium_stress_tolerance 1 %
-  EXPECT_NEAR(o0.sigma_MPa[0], 6.0, 0.01 * 6.0);
+  EXPECT_NEAR(to_MPa(o0.sigma_Pa[2]), 10.0, 0.01 * 10.0);  // equilibrium_stress_tolerance 1 %
+  EXPECT_NEAR(to_MPa(o0.sigma_Pa[0]), 6.0, 0.01 * 6.0);
   EXPECT_DOUBLE_EQ(o0.eps[2], 0.0);
-  EXPECT_GT(o0.tangent_zz_MPa, 0.0);
+  EXPECT_GT(o0.secant_zz_MPa, 0.0);
   PointTargets t;
   t.eps[2] = 5e-4;
   ASSERT_TRUE(p.step(t)) << p.reason();
@@ -56,11 +56,11 @@ TEST(RvePoint, UniaxialStrainKeepsLateralWallsAndStiffens) {
   EXPECT_NEAR(o1.eps[2], 5e-4, 1e-12);  // the last step lands the wall on the target
   EXPECT_NEAR(o1.eps[0], 0.0, 1e-12);
   EXPECT_NEAR(o1.eps[1], 0.0, 1e-12);
-  EXPECT_GT(o1.sigma_MPa[2], o0.sigma_MPa[2]);
-  EXPECT_GT(o1.sigma_MPa[0], o0.sigma_MPa[0]);  // lateral stress rises under uniaxial strain
-  EXPECT_GT(o1.tangent_zz_MPa, 0.0);
-  EXPECT_NEAR(o1.tangent_zz_MPa, (o1.sigma_MPa[2] - o0.sigma_MPa[2]) / (o1.eps[2] - o0.eps[2]),
-              1e-9 * o1.tangent_zz_MPa);
+  EXPECT_GT(to_MPa(o1.sigma_Pa[2]), to_MPa(o0.sigma_Pa[2]));
+  EXPECT_GT(to_MPa(o1.sigma_Pa[0]), to_MPa(o0.sigma_Pa[0]));  // lateral stress rises under uniaxial strain
+  EXPECT_GT(o1.secant_zz_MPa, 0.0);
+  EXPECT_NEAR(o1.secant_zz_MPa, (to_MPa(o1.sigma_Pa[2]) - to_MPa(o0.sigma_Pa[2])) / (o1.eps[2] - o0.eps[2]),
+              1e-9 * o1.secant_zz_MPa);
   // Uniaxial strain, both measured from the in-situ box: (V_is - V) / V_is = (L_is - L) / L_is.
   EXPECT_NEAR(o1.eps_vol, o1.eps[2], 1e-12);
 }
@@ -77,7 +77,7 @@ TEST(RvePoint, RestoredStateRepeatsAStepBitwise) {
   const PointOutputs a = p.outputs();
   p.restore(saved);
   ASSERT_TRUE(p.step(t));
-  EXPECT_TRUE(same(a, p.outputs())) << a.sigma_MPa[2] << " vs " << p.outputs().sigma_MPa[2];
+  EXPECT_TRUE(same(a, p.outputs())) << to_MPa(a.sigma_Pa[2]) << " vs " << to_MPa(p.outputs().sigma_Pa[2]);
   // And into another point built from the same settings (as a freshly instantiated FMU).
   RvePoint q(small());
   q.restore(saved);
@@ -120,10 +120,10 @@ TEST(RvePoint, LateralStressServoHoldsTheTarget) {
   ASSERT_TRUE(p.initialize());
   PointTargets t;
   t.eps[2] = 6e-4;
-  t.lateral_MPa = {6.0, 6.0};
+  t.lateral_Pa = {6e6, 6e6};
   ASSERT_TRUE(p.step(t)) << p.reason();
-  EXPECT_NEAR(p.outputs().sigma_MPa[0], 6.0, 0.01 * 6.0);
-  EXPECT_NEAR(p.outputs().sigma_MPa[1], 6.0, 0.01 * 6.0);
+  EXPECT_NEAR(to_MPa(p.outputs().sigma_Pa[0]), 6.0, 0.01 * 6.0);
+  EXPECT_NEAR(to_MPa(p.outputs().sigma_Pa[1]), 6.0, 0.01 * 6.0);
   EXPECT_GT(p.outputs().eps[0], -1e-2);  // the sample may bulge laterally (negative strain)
 }
 
@@ -167,22 +167,22 @@ TEST(RvePoint, InSituStressesWithinTheTolerance) {
   ASSERT_TRUE(p.initialize()) << p.reason();
   const double tol = PointSettings{}.equilibrium_stress_tolerance;
   ASSERT_LE(tol, 1e-3);
-  EXPECT_NEAR(p.outputs().sigma_MPa[2], 10.0, tol * 10.0);
-  EXPECT_NEAR(p.outputs().sigma_MPa[0], 6.0, tol * 6.0);
-  EXPECT_NEAR(p.outputs().sigma_MPa[1], 6.0, tol * 6.0);
+  EXPECT_NEAR(to_MPa(p.outputs().sigma_Pa[2]), 10.0, tol * 10.0);
+  EXPECT_NEAR(to_MPa(p.outputs().sigma_Pa[0]), 6.0, tol * 6.0);
+  EXPECT_NEAR(to_MPa(p.outputs().sigma_Pa[1]), 6.0, tol * 6.0);
 }
 
 // Stress change of a 2e-4 axial strain applied in `n` equal steps from the in-situ state.
 double stress_change(const PointSettings& s, int n) {
   RvePoint p(s);
   EXPECT_TRUE(p.initialize()) << p.reason();
-  const double s0 = p.outputs().sigma_MPa[2];
+  const double s0 = to_MPa(p.outputs().sigma_Pa[2]);
   PointTargets t;
   for (int i = 1; i <= n; ++i) {
     t.eps[2] = 2e-4 * i / n;
     EXPECT_TRUE(p.step(t)) << p.reason();
   }
-  return p.outputs().sigma_MPa[2] - s0;
+  return to_MPa(p.outputs().sigma_Pa[2]) - s0;
 }
 
 TEST(RvePoint, StrainStepsAreQuasiStaticWhateverTheirNumber) {
@@ -225,7 +225,7 @@ std::vector<double> step_moduli(const PointSettings& s, const std::vector<double
     const PointOutputs a = p.outputs();
     t.eps[2] += d;
     EXPECT_TRUE(p.step(t)) << p.reason();
-    m.push_back((p.outputs().sigma_MPa[2] - a.sigma_MPa[2]) / (p.outputs().eps[2] - a.eps[2]));
+    m.push_back((to_MPa(p.outputs().sigma_Pa[2]) - to_MPa(a.sigma_Pa[2])) / (p.outputs().eps[2] - a.eps[2]));
   }
   return m;
 }
