@@ -14,7 +14,6 @@
 #include "dem/common/binary.hpp"
 #include "dem/common/hash.hpp"
 #include "dem/config/run_case.hpp"
-#include "dem/io/h5.hpp"
 #include "dem/rve/consolidation_cache.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
@@ -22,6 +21,8 @@ namespace sscm::rve_fmu {
 namespace {
 
 constexpr double kProbeStrain = 1e-4;
+// What the consolidation cache file holds for a point: the probe's secant and the RVE state.
+constexpr std::uint64_t kCacheStateTag = dem::common::blob_tag("SCSMPCS1");
 // A refused strain step reports how far its wall-pair stresses moved over its last this many
 // time steps with the walls on target (creep at fixed strain; see cases/study/point).
 constexpr std::int64_t kDriftWindowSteps = 1000;
@@ -144,12 +145,15 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
         s.step_max_inertial_number, kWallsOnlyStepInertialNumber));
 }
 
-std::filesystem::path RvePoint::cache_file() const {
+std::string RvePoint::cache_key() const {
   // The strain steps' control (step_rc_) is not part of it: the consolidation and the probe
   // tangent do not depend on it.
-  const std::string key = fmt::format("{}\nversion {}\nprobe {:.17g}\nlateral {}\n", rc_.text, SSCM_VERSION,
-                                      kProbeStrain, static_cast<int>(settings_.lateral));
-  return cache_root() / fmt::format("consolidated_{:016x}.h5", dem::common::fnv1a(key));
+  return fmt::format("sscm_rve point consolidated state\n{}\nversion {}\nprobe {:.17g}\nlateral {}\n",
+                     rc_.text, SSCM_VERSION, kProbeStrain, static_cast<int>(settings_.lateral));
+}
+
+std::filesystem::path RvePoint::cache_file() const {
+  return cache_root() / fmt::format("consolidated_{:016x}.bin", dem::common::fnv1a(cache_key()));
 }
 
 // The RVE's strain (from the generated length L0) of a strain from the in-situ length L_is:
@@ -192,18 +196,20 @@ bool RvePoint::initialize() {
   const std::filesystem::path cache = cache_file();
   std::vector<std::byte> bytes;
   from_cache_ = false;
-  if (settings_.use_cache && std::filesystem::exists(cache)) {
+  if (settings_.use_cache) {
+    // The file (dem/rve/consolidation_cache.hpp: sealed, under its key) holds a sealed blob of its
+    // own: the probe's secant and the RVE state. Damage, another format or a state this build
+    // cannot read is said and the sample consolidated again.
     try {
-      const auto f = dem::io::H5File::open_read(cache);
-      if (f.read_string_attribute("/", "case_text") == rc_.text &&
-          f.read_string_attribute("/", "version") == SSCM_VERSION) {
-        bytes = f.read_bytes("/state");
-        probe_tangent_MPa_ = f.read_double_attribute("/", "probe_tangent_MPa");
-        rve_ = dem::rve::Rve::restore(step_rc_, bytes);
-        rve_->clear_records();
+      if (const auto stored = dem::rve::load_consolidated(cache, cache_key())) {
+        dem::common::ByteReader r = dem::common::open_sealed(
+            *stored, kCacheStateTag, "sscm_rve consolidated state in " + cache.string());
+        probe_tangent_MPa_ = r.get<double>();
+        rve_ = dem::rve::Rve::restore(step_rc_, r.get_bytes());
+        if (!r.at_end()) throw std::runtime_error("trailing bytes in " + cache.string());
         from_cache_ = true;
         log_.info(fmt::format("consolidated state loaded from {}", cache.string()));
-      } else {
+      } else if (std::filesystem::exists(cache)) {
         log_.warning(
             fmt::format("cache file {} is for another case or version; consolidating again", cache.string()));
       }
@@ -258,22 +264,11 @@ bool RvePoint::initialize() {
     log_.info(fmt::format("consolidated in {:.1f} s; probe tangent {:.1f} MPa", secs, probe_tangent_MPa_));
     if (settings_.use_cache) {
       try {
-        std::filesystem::create_directories(cache.parent_path());
-        const auto tmp =
-            cache.parent_path() / (cache.filename().string() + fmt::format(".tmp{}", ::getpid()));
-        {
-          dem::io::H5File f(tmp);
-          f.write_bytes("/", "state", bytes);
-          f.write_attribute("/", "case_text", rc_.text);
-          f.write_attribute("/", "version", std::string_view(SSCM_VERSION));
-          f.write_attribute("/", "probe_tangent_MPa", probe_tangent_MPa_);
-          f.write_attribute(
-              "/", "description",
-              std::string_view("sscm_rve FMU: RVE checkpoint (dem::rve::Rve::save_state) consolidated to "
-                               "the in-situ state of case_text"));
-          f.close();
-        }
-        std::filesystem::rename(tmp, cache);
+        dem::common::ByteWriter w;
+        w.tag(kCacheStateTag);
+        w.put(probe_tangent_MPa_);
+        w.put_bytes(bytes);
+        dem::rve::store_consolidated(cache, cache_key(), w.take_sealed());
         log_.info(fmt::format("consolidated state cached in {}", cache.string()));
       } catch (const std::exception& e) {
         log_.warning(fmt::format("could not write the cache file {}: {}", cache.string(), e.what()));

@@ -6,9 +6,10 @@
 // effective stresses (sigma_v0 axial on z, sigma_h0 on x and y), then driven by total strain
 // targets measured from that consolidated state.
 //
-// Consolidation is the expensive part (minutes), so the consolidated state is cached in HDF5
-// (one file per key, key = hash of the complete case text, the code version and the probe
-// settings) and reused when the same sample is asked for again. The cache folder is
+// Consolidation is the expensive part (minutes), so the consolidated state is cached (one file
+// per key, dem/rve/consolidation_cache.hpp: a sealed blob holding the key text, the complete case
+// text with the code version and the probe settings, and the state; the file name is the key's
+// hash) and reused when the same sample is asked for again. The cache folder is
 // $SSCM_RVE_CACHE_DIR, else $XDG_CACHE_HOME/sscm/rve_fmu, else ~/.cache/sscm/rve_fmu.
 //
 // Trials and commits (the column): the point keeps two samples, the committed one and the live
@@ -195,8 +196,9 @@ class RvePoint final : public coupling::MaterialPoint {
     live_is_committed_ = false;
     return *rve_;
   }
-  /// Where the consolidated state was (or would be) cached.
+  /// Where the consolidated state was (or would be) cached, and the key it is stored under.
   std::filesystem::path cache_file() const;
+  std::string cache_key() const;
   bool loaded_from_cache() const { return from_cache_; }
 
   /// The live sample's state (RVE state without curve records, in-situ reference, outputs) as a

@@ -4,8 +4,9 @@
 // - uniaxial strain: the lateral walls stay where the in-situ state left them (eps_xx = 0 to
 //   round-off), the vertical stress rises with eps_zz, the step's secant tangent is positive;
 // - save / restore: a restored state repeats a step bitwise;
-// - the consolidated-state cache: a second point of the same case loads the HDF5 file and is
-//   bitwise the one that consolidated; a different seed does not hit it;
+// - the consolidated-state cache: a second point of the same case loads the file and is bitwise
+//   the one that consolidated; a different seed does not hit it; a flipped byte in the file is
+//   named as damage in a warning, and the point consolidates again to the same state;
 // - lateral stress servo: sigma_xx, sigma_yy end within the equilibrium tolerance of the target;
 // - bad settings: one clear error naming the key; fast walls-only strain steps a warning naming
 //   step_affine_flow and step_max_inertial_number;
@@ -22,6 +23,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "coupling/rve_fmu/rve_point.hpp"
@@ -109,6 +112,32 @@ TEST(RvePoint, ConsolidatedStateIsCachedAndReused) {
   PointSettings other = s;
   other.seed = 2;
   EXPECT_NE(RvePoint(other).cache_file(), a.cache_file());
+  // A flipped byte in the file: refused as damage with the file named in a warning (not read as a
+  // sample), consolidated again, the same in-situ state bitwise, and the file replaced.
+  {
+    std::fstream f(a.cache_file(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(static_cast<std::streamoff>(std::filesystem::file_size(a.cache_file()) / 2));
+    char c = 0;
+    f.read(&c, 1);
+    c = static_cast<char>(c ^ 0x20);
+    f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(a.cache_file()) / 2));
+    f.write(&c, 1);
+  }
+  std::vector<std::string> warnings;
+  PointLog log;
+  log.warning = [&](const std::string& w) { warnings.push_back(w); };
+  RvePoint c(s, log);
+  ASSERT_TRUE(c.initialize()) << c.reason();
+  EXPECT_FALSE(c.loaded_from_cache());
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find(a.cache_file().string()), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("damaged (checksum mismatch)"), std::string::npos) << warnings[0];
+  RvePoint fresh(small());  // no cache
+  ASSERT_TRUE(fresh.initialize());
+  EXPECT_TRUE(same(c.outputs(), fresh.outputs()));
+  RvePoint d(s);
+  ASSERT_TRUE(d.initialize());
+  EXPECT_TRUE(d.loaded_from_cache()) << "the damaged file was replaced";
   std::filesystem::remove_all(dir);
   ::unsetenv("SSCM_RVE_CACHE_DIR");
 }
