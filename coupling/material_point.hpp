@@ -3,8 +3,8 @@
 // vertical strain under uniaxial-strain (oedometric) conditions. Shaped for a Newton solver, in
 // the pattern of OpenSees' UniaxialMaterial (setTrialStrain / commitState) and deal.II's
 // quadrature-point history: a trial never touches the committed state, so the solver holds no
-// rollback logic; the rollback (FMI save/restore, an RVE checkpoint, a copy of plain state)
-// lives inside each implementation.
+// rollback logic; the rollback (FMI save/restore, a copy of the committed DEM sample, a copy of
+// plain state) lives inside each implementation.
 //
 // Units are SI: stresses in Pa (effective, compression positive), strains from the in-situ
 // state (shortening positive), time in s.
