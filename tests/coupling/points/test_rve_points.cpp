@@ -184,11 +184,11 @@ TEST(RvePoints, FlippedByteOfACheckpointIsRefused) {
 TEST(RvePoints, DamagedOrOldPointStateInsideACheckpointIsRefused) {
   auto p = factory().make(rve_spec());
   p->commit(2e-4, dt_s);
-  const CheckpointHeader h = parse_checkpoint(p->checkpoint());
+  const std::vector<std::byte> whole = p->checkpoint();
+  const CheckpointHeader h = parse_checkpoint(whole);  // h.body views `whole`
   const auto reframed = [&](std::vector<std::byte> body) {
     // The framing of material_point.cpp: tag, kind, eps, time, the committed trial, the body's
     // length and bytes, the checksum; everything up to the body's length is kept.
-    const std::vector<std::byte> whole = p->checkpoint();
     dem::common::ByteWriter w;
     const std::size_t head = whole.size() - sizeof(std::uint64_t) - h.body.size() - sizeof(std::uint64_t);
     w.bytes().assign(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(head));

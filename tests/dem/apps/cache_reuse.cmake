@@ -2,9 +2,9 @@
 # saves one state, the second starts from it, and both give the curves of a run with --no-cache,
 # line for line. The second run's summary says it was restored, and counts as computed only the
 # particle-steps after the consolidation, so its speed is not inflated by steps it did not take.
-# A saved file whose key matches but whose state this build cannot restore (its RVE tag spoiled
-# here; in practice a build of the same version with another layout) is a cache miss: the run
-# says so, consolidates again and gives the same curves.
+# A saved file whose key matches but whose content is spoiled (the RVE state's tag overwritten
+# here: the file's checksum no longer matches, so it is refused as damaged) is a cache miss: the
+# run says so, consolidates again and gives the same curves.
 #   cmake -DEXE=<sscm-rve> -DCASE=<case.toml> -DWORK=<scratch folder> -P cache_reuse.cmake
 file(REMOVE_RECURSE ${WORK})
 set(ENV{SSCM_RVE_CACHE_DIR} ${WORK}/cache)
@@ -53,17 +53,18 @@ if(NOT computed_first EQUAL total_first OR NOT total_second EQUAL total_first OR
   message(FATAL_ERROR "particle-steps (total / computed): first ${total_first} / ${computed_first}, "
                       "second ${total_second} / ${computed_second}")
 endif()
-# The spoiled state: the RVE checkpoint tag "SCSMRVE2" (little-endian bytes "2EVRMSCS") inside
-# the payload overwritten, the file's own envelope and key left intact.
+# The spoiled state: the RVE state's tag "SCSMRVE3" (little-endian bytes "3EVRMSCS") inside the
+# payload overwritten, the file's own tag and key left intact.
 execute_process(COMMAND /usr/bin/python3 -c
-  "import sys; p=sys.argv[1]; b=bytearray(open(p,'rb').read()); k=b.find(b'2EVRMSCS'); assert k>0; b[k:k+8]=b'XXXXXXXX'; open(p,'wb').write(b)"
+  "import sys; p=sys.argv[1]; b=bytearray(open(p,'rb').read()); k=b.find(b'3EVRMSCS'); assert k>0; b[k:k+8]=b'XXXXXXXX'; open(p,'wb').write(b)"
   ${saved} RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "could not spoil the saved state ${saved}")
 endif()
 execute_process(COMMAND ${EXE} run ${CASE} --out ${WORK}/spoiled --threads 1 --no-plot
                 RESULT_VARIABLE rc ERROR_VARIABLE err_spoiled OUTPUT_QUIET)
-if(NOT rc EQUAL 0 OR NOT err_spoiled MATCHES "unreadable" OR err_spoiled MATCHES "consolidated state from")
+if(NOT rc EQUAL 0 OR NOT err_spoiled MATCHES "unreadable" OR NOT err_spoiled MATCHES "damaged \\(checksum mismatch\\)"
+   OR err_spoiled MATCHES "consolidated state from")
   message(FATAL_ERROR "a spoiled cached state should be consolidated again (${rc}):\n${err_spoiled}")
 endif()
 file(STRINGS ${WORK}/spoiled/curves.csv lines_spoiled REGEX "^[^#]")
