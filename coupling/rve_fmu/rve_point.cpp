@@ -14,7 +14,6 @@
 #include "dem/common/binary.hpp"
 #include "dem/common/hash.hpp"
 #include "dem/config/run_case.hpp"
-#include "dem/io/h5.hpp"
 #include "dem/rve/consolidation_cache.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
@@ -22,10 +21,13 @@ namespace sscm::rve_fmu {
 namespace {
 
 constexpr double kProbeStrain = 1e-4;
+// What the consolidation cache file holds for a point: the probe's secant and the RVE state.
+constexpr std::uint64_t kCacheStateTag = dem::common::blob_tag("SCSMPCS1");
 // A refused strain step reports how far its wall-pair stresses moved over its last this many
 // time steps with the walls on target (creep at fixed strain; see cases/study/point).
 constexpr std::int64_t kDriftWindowSteps = 1000;
-constexpr std::uint64_t kPointTag = 0x5343534d50544e31ull;  // "SCSMPTN1"
+// Version 2: sealed (checksum), fields one by one, the RVE state without curve records.
+constexpr std::uint64_t kPointTag = dem::common::blob_tag("SCSMPTN2");
 // Without the affine flow the walls alone strain the sample, and a strain step faster than this
 // reads the wall speed (cases/study/point: a 2e-4 step of the full sample 1.3 % low at 3e-4, 0.7 %
 // at 1e-4, ramped; the Zeerijp column's 0.6 samples ran at 2e-5).
@@ -39,8 +41,35 @@ const char kDefaultCase[] = {
 std::filesystem::path cache_root() { return dem::rve::cache_directory("rve_fmu"); }
 
 void put_outputs(dem::common::ByteWriter& w, const PointOutputs& o) {
-  static_assert(std::is_trivially_copyable_v<PointOutputs>);
-  w.put(o);
+  w.put(o.sigma_Pa);
+  w.put(o.eps);
+  w.put(o.eps_vol);
+  w.put(o.porosity);
+  w.put(o.broken_grains);
+  w.put(o.contacts);
+  w.put(o.grains);
+  w.put(o.unbalanced_ratio);
+  w.put(o.inertial_number);
+  w.put(o.secant_zz_MPa);
+  w.put(o.particle_steps);
+  w.put(o.status);
+}
+
+PointOutputs get_outputs(dem::common::ByteReader& r) {
+  PointOutputs o;
+  o.sigma_Pa = r.get<std::array<double, 3>>();
+  o.eps = r.get<std::array<double, 3>>();
+  o.eps_vol = r.get<double>();
+  o.porosity = r.get<double>();
+  o.broken_grains = r.get<std::int64_t>();
+  o.contacts = r.get<std::int64_t>();
+  o.grains = r.get<std::int64_t>();
+  o.unbalanced_ratio = r.get<double>();
+  o.inertial_number = r.get<double>();
+  o.secant_zz_MPa = r.get<double>();
+  o.particle_steps = r.get<double>();
+  o.status = r.get<std::int64_t>();
+  return o;
 }
 
 }  // namespace
@@ -116,12 +145,15 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
         s.step_max_inertial_number, kWallsOnlyStepInertialNumber));
 }
 
-std::filesystem::path RvePoint::cache_file() const {
+std::string RvePoint::cache_key() const {
   // The strain steps' control (step_rc_) is not part of it: the consolidation and the probe
   // tangent do not depend on it.
-  const std::string key = fmt::format("{}\nversion {}\nprobe {:.17g}\nlateral {}\n", rc_.text, SSCM_VERSION,
-                                      kProbeStrain, static_cast<int>(settings_.lateral));
-  return cache_root() / fmt::format("consolidated_{:016x}.h5", dem::common::fnv1a(key));
+  return fmt::format("sscm_rve point consolidated state\n{}\nversion {}\nprobe {:.17g}\nlateral {}\n",
+                     rc_.text, SSCM_VERSION, kProbeStrain, static_cast<int>(settings_.lateral));
+}
+
+std::filesystem::path RvePoint::cache_file() const {
+  return cache_root() / fmt::format("consolidated_{:016x}.bin", dem::common::fnv1a(cache_key()));
 }
 
 // The RVE's strain (from the generated length L0) of a strain from the in-situ length L_is:
@@ -136,15 +168,15 @@ dem::rve::TargetStage RvePoint::stage_for(const PointTargets& t) const {
   for (int k = 0; k < 2; ++k)
     st.axis[k] = settings_.lateral == Lateral::fixed_strain
                      ? AxisTarget{AxisTarget::Kind::strain, rve_strain(k, t.eps[k])}
-                     : AxisTarget{AxisTarget::Kind::stress, t.lateral_MPa[k] * 1e6};
+                     : AxisTarget{AxisTarget::Kind::stress, t.lateral_Pa[k]};
   st.axis[2] = {AxisTarget::Kind::strain, rve_strain(2, t.eps[2])};
   return st;
 }
 
-void RvePoint::measure(double tangent) {
+void RvePoint::measure(double secant_MPa) {
   const dem::rve::RveState s = rve_->state();
   for (int k = 0; k < 3; ++k) {
-    out_.sigma_MPa[k] = s.stress[k] * 1e-6;
+    out_.sigma_Pa[k] = s.stress[k];
     out_.eps[k] = (s.strain[k] - eps_in_situ_[k]) / (1.0 - eps_in_situ_[k]);
   }
   // Volumetric strain from the in-situ state: (V_is - V) / V_is = 1 - (1 - ev) / (1 - ev_is).
@@ -155,7 +187,7 @@ void RvePoint::measure(double tangent) {
   out_.grains = s.grains;
   out_.unbalanced_ratio = s.unbalanced_force_ratio;
   out_.inertial_number = s.inertial_number;
-  out_.tangent_zz_MPa = tangent;
+  out_.secant_zz_MPa = secant_MPa;
   out_.particle_steps = static_cast<double>(rve_->particle_steps());
 }
 
@@ -164,17 +196,20 @@ bool RvePoint::initialize() {
   const std::filesystem::path cache = cache_file();
   std::vector<std::byte> bytes;
   from_cache_ = false;
-  if (settings_.use_cache && std::filesystem::exists(cache)) {
+  if (settings_.use_cache) {
+    // The file (dem/rve/consolidation_cache.hpp: sealed, under its key) holds a sealed blob of its
+    // own: the probe's secant and the RVE state. Damage, another format or a state this build
+    // cannot read is said and the sample consolidated again.
     try {
-      const auto f = dem::io::H5File::open_read(cache);
-      if (f.read_string_attribute("/", "case_text") == rc_.text &&
-          f.read_string_attribute("/", "version") == SSCM_VERSION) {
-        bytes = f.read_bytes("/state");
-        probe_tangent_MPa_ = f.read_double_attribute("/", "probe_tangent_MPa");
-        rve_ = dem::rve::Rve::restore(step_rc_, bytes);
+      if (const auto stored = dem::rve::load_consolidated(cache, cache_key())) {
+        dem::common::ByteReader r = dem::common::open_sealed(
+            *stored, kCacheStateTag, "sscm_rve consolidated state in " + cache.string());
+        probe_tangent_MPa_ = r.get<double>();
+        rve_ = dem::rve::Rve::restore(step_rc_, r.get_bytes());
+        if (!r.at_end()) throw std::runtime_error("trailing bytes in " + cache.string());
         from_cache_ = true;
         log_.info(fmt::format("consolidated state loaded from {}", cache.string()));
-      } else {
+      } else if (std::filesystem::exists(cache)) {
         log_.warning(
             fmt::format("cache file {} is for another case or version; consolidating again", cache.string()));
       }
@@ -211,14 +246,14 @@ bool RvePoint::initialize() {
       out_.status = static_cast<int>(st);
       return false;
     }
-    bytes = rve_->save_state();
+    bytes = rve_->save_state(dem::rve::Rve::Records::dropped);
     // Probe (the first tangent, an estimate): a small axial shortening under the chosen lateral
     // condition with the consolidation's control, then rolled back to the strain steps' control.
     const dem::rve::RveState s0 = rve_->state();
     for (int k = 0; k < 3; ++k) eps_in_situ_[k] = s0.strain[k];
     PointTargets probe;
     probe.eps[2] = kProbeStrain;
-    probe.lateral_MPa = {settings_.sigma_h0_MPa, settings_.sigma_h0_MPa};
+    probe.lateral_Pa = {settings_.sigma_h0_MPa * 1e6, settings_.sigma_h0_MPa * 1e6};
     const dem::rve::Status sp = rve_->drive(stage_for(probe), "tangent probe");
     const dem::rve::RveState s1 = rve_->state();
     probe_tangent_MPa_ = sp == dem::rve::Status::ok
@@ -229,22 +264,11 @@ bool RvePoint::initialize() {
     log_.info(fmt::format("consolidated in {:.1f} s; probe tangent {:.1f} MPa", secs, probe_tangent_MPa_));
     if (settings_.use_cache) {
       try {
-        std::filesystem::create_directories(cache.parent_path());
-        const auto tmp =
-            cache.parent_path() / (cache.filename().string() + fmt::format(".tmp{}", ::getpid()));
-        {
-          dem::io::H5File f(tmp);
-          f.write_bytes("/", "state", bytes);
-          f.write_attribute("/", "case_text", rc_.text);
-          f.write_attribute("/", "version", std::string_view(SSCM_VERSION));
-          f.write_attribute("/", "probe_tangent_MPa", probe_tangent_MPa_);
-          f.write_attribute(
-              "/", "description",
-              std::string_view("sscm_rve FMU: RVE checkpoint (dem::rve::Rve::save_state) consolidated to "
-                               "the in-situ state of case_text"));
-          f.close();
-        }
-        std::filesystem::rename(tmp, cache);
+        dem::common::ByteWriter w;
+        w.tag(kCacheStateTag);
+        w.put(probe_tangent_MPa_);
+        w.put_bytes(bytes);
+        dem::rve::store_consolidated(cache, cache_key(), w.take_sealed());
         log_.info(fmt::format("consolidated state cached in {}", cache.string()));
       } catch (const std::exception& e) {
         log_.warning(fmt::format("could not write the cache file {}: {}", cache.string(), e.what()));
@@ -256,12 +280,85 @@ bool RvePoint::initialize() {
   volume_strain_in_situ_ = s.volumetric_strain;
   out_.status = 0;
   measure(probe_tangent_MPa_);
+  reason_.clear();
+  committed_rve_ = std::make_unique<dem::rve::Rve>(*rve_);
+  committed_out_ = out_;
+  live_is_committed_ = true;
+  set_committed(trial_of(out_), 0.0, 0.0);
   return true;
+}
+
+std::unique_ptr<RvePoint> RvePoint::uniaxial(PointSettings s, PointLog log) {
+  s.lateral = Lateral::fixed_strain;
+  auto p = std::make_unique<RvePoint>(s, std::move(log));
+  if (!p->initialize()) throw std::runtime_error("RVE point: " + p->reason());
+  return p;
+}
+
+std::unique_ptr<RvePoint> RvePoint::from_checkpoint(PointSettings s, std::span<const std::byte> bytes,
+                                                    PointLog log) {
+  const coupling::CheckpointHeader h = coupling::parse_checkpoint(bytes);
+  if (h.kind != "rve") throw std::runtime_error("RVE point: a checkpoint of a '" + h.kind + "' point");
+  s.lateral = Lateral::fixed_strain;
+  auto p = std::make_unique<RvePoint>(s, std::move(log));
+  p->restore(h.body);
+  if (!p->rve_) throw std::runtime_error("RVE point: a checkpoint without a sample");
+  p->committed_rve_ = std::make_unique<dem::rve::Rve>(*p->rve_);
+  p->committed_out_ = p->out_;
+  p->live_is_committed_ = true;
+  p->set_committed(h.committed, h.committed_eps, h.committed_time);
+  return p;
+}
+
+// The response as the FMU path reports it (file comment): stresses at the resolution of the FMU's
+// MPa variables, the secant as the FMU publishes it.
+coupling::Trial RvePoint::trial_of(const PointOutputs& o) const {
+  coupling::Trial t;
+  t.response.sigma_v_Pa = at_fmu_resolution(o.sigma_Pa[2]);
+  t.response.sigma_h_Pa = 0.5 * (to_MPa(o.sigma_Pa[0]) + to_MPa(o.sigma_Pa[1])) * 1e6;
+  t.response.tangent_Pa = o.tangent_zz_Pa();
+  t.response.tangent_exact = false;  // the secant of the step (or of the probe)
+  t.response.porosity = o.porosity;
+  t.response.eps_vol = o.eps_vol;
+  t.dem = coupling::DemDiagnostics{o.broken_grains, o.contacts, o.unbalanced_ratio, o.inertial_number,
+                                   o.particle_steps};
+  return t;
+}
+
+coupling::Trial RvePoint::run_trial(double eps, double, double) {
+  if (!committed_rve_) throw std::logic_error("RvePoint::trial before initialize");
+  if (!live_is_committed_) {
+    *rve_ = *committed_rve_;  // in memory: continues as the committed sample would, bitwise
+    out_ = committed_out_;
+  }
+  live_is_committed_ = false;
+  PointTargets targets;
+  targets.eps = {0.0, 0.0, eps};
+  if (!step(targets)) {
+    coupling::Trial t = trial_of(out_);  // the diagnostics where it stopped
+    t.response = committed().response;
+    t.refusal = schema::refusal_of(static_cast<schema::PointStatus>(out_.status));
+    if (t.refusal == coupling::Refusal::none) t.refusal = coupling::Refusal::cut_increment;
+    t.reason = "RVE point: " + reason_;
+    return t;
+  }
+  return trial_of(out_);
+}
+
+void RvePoint::accept(double, double) {
+  *committed_rve_ = *rve_;
+  committed_out_ = out_;
+  live_is_committed_ = true;
+}
+
+std::vector<std::byte> RvePoint::save_committed() const {
+  return state_bytes(committed_rve_.get(), committed_out_);
 }
 
 bool RvePoint::step(const PointTargets& t) {
   if (!rve_) throw std::logic_error("RvePoint::step before initialize");
-  const double sz = out_.sigma_MPa[2], ez = out_.eps[2];
+  live_is_committed_ = false;
+  const double sz = to_MPa(out_.sigma_Pa[2]), ez = out_.eps[2];
   const dem::rve::TargetStage stage = stage_for(t);
   // The stresses (time step, stresses) sampled once every strain axis is on target, over the last
   // kDriftWindowSteps: how far they moved is what a refusal reports (computed only then).
@@ -273,9 +370,10 @@ bool RvePoint::step(const PointTargets& t) {
     return false;  // never ends the step: equilibrium does
   };
   const dem::rve::Status st = rve_->drive(stage, "fmu step", watch_drift);
+  rve_->clear_records();  // a point keeps no curves: its state keeps its size
   out_.status = static_cast<int>(st);
-  const double previous_tangent = out_.tangent_zz_MPa;
-  measure(previous_tangent);
+  const double previous_secant = out_.secant_zz_MPa;
+  measure(previous_secant);
   if (st != dem::rve::Status::ok) {
     // Pa; NaN unless the walls stood on target for a whole window.
     double moved = std::nan("");
@@ -287,45 +385,45 @@ bool RvePoint::step(const PointTargets& t) {
     reason_ = fmt::format(
         "step to eps_zz = {:.6g} failed: {} (sigma_zz' = {:.3f} MPa, {} grains broken, unbalanced "
         "ratio {:.2e}, stresses moved {:.3g} kPa over the last {} time steps)",
-        t.eps[2], dem::rve::to_string(st), out_.sigma_MPa[2], out_.broken_grains, out_.unbalanced_ratio,
-        moved * 1e-3, kDriftWindowSteps);
+        t.eps[2], dem::rve::to_string(st), to_MPa(out_.sigma_Pa[2]), out_.broken_grains,
+        out_.unbalanced_ratio, moved * 1e-3, kDriftWindowSteps);
     return false;
   }
-  if (std::abs(out_.eps[2] - ez) > 1e-9) out_.tangent_zz_MPa = (out_.sigma_MPa[2] - sz) / (out_.eps[2] - ez);
+  if (std::abs(out_.eps[2] - ez) > 1e-9)
+    out_.secant_zz_MPa = (to_MPa(out_.sigma_Pa[2]) - sz) / (out_.eps[2] - ez);
   return true;
 }
 
-std::vector<std::byte> RvePoint::save() const {
+std::vector<std::byte> RvePoint::save() const { return state_bytes(rve_.get(), out_); }
+
+std::vector<std::byte> RvePoint::state_bytes(const dem::rve::Rve* rve, const PointOutputs& out) const {
   dem::common::ByteWriter w;
   w.tag(kPointTag);
-  w.put<std::uint8_t>(rve_ ? 1 : 0);
-  if (rve_) w.put_bytes(rve_->save_state());
+  w.put<std::uint8_t>(rve ? 1 : 0);
+  if (rve) w.put_bytes(rve->save_state(dem::rve::Rve::Records::dropped));
   w.put(eps_in_situ_);
   w.put(volume_strain_in_situ_);
   w.put(probe_tangent_MPa_);
-  put_outputs(w, out_);
-  w.put_string(reason_);
-  w.tag(kPointTag);
-  return w.take();
+  put_outputs(w, out);
+  return w.take_sealed();
 }
 
 void RvePoint::restore(std::span<const std::byte> bytes) {
-  dem::common::ByteReader r(bytes);
-  r.expect_tag(kPointTag, "an sscm_rve material-point state");
+  dem::common::ByteReader r = dem::common::open_sealed(bytes, kPointTag, "sscm_rve point state");
   std::unique_ptr<dem::rve::Rve> rve;
   if (r.get<std::uint8_t>() != 0) rve = dem::rve::Rve::restore(step_rc_, r.get_bytes());
   const auto eps = r.get<std::array<double, 3>>();
   const auto ev = r.get<double>();
   const auto probe = r.get<double>();
-  const auto out = r.get<PointOutputs>();
-  std::string reason = r.get_string();
-  r.expect_tag(kPointTag, "the end of an sscm_rve material-point state");
+  const PointOutputs out = get_outputs(r);
+  if (!r.at_end()) throw std::runtime_error("sscm_rve point state: trailing bytes");
   rve_ = std::move(rve);
   eps_in_situ_ = eps;
   volume_strain_in_situ_ = ev;
   probe_tangent_MPa_ = probe;
   out_ = out;
-  reason_ = std::move(reason);
+  reason_.clear();
+  live_is_committed_ = false;
 }
 
 }  // namespace sscm::rve_fmu

@@ -218,14 +218,14 @@ int run(int argc, char** argv) {
   }
   const reservoir::PointClass& pc = classes.at(static_cast<std::size_t>(o.point_class));
   std::unique_ptr<coupling::MaterialPoint> mp = load_point(o, pc);
-  auto* rp = dynamic_cast<coupling::RveMaterialPoint*>(mp.get());
+  auto* rp = dynamic_cast<rve_fmu::RvePoint*>(mp.get());
   if (!rp) {
     fmt::print(stderr,
                "sscm-point-hold: class {} is not an in-process DEM point (material.kind must be rve)\n",
                o.point_class);
     return 2;
   }
-  dem::rve::Rve& rve = rp->point_for_study().rve_for_study();
+  dem::rve::Rve& rve = rp->rve_for_study();
   fmt::print("class {} porosity {:.4f}, {} grains, dt {:.3e} s\n", o.point_class, pc.sample_porosity,
              rve.engine().particles().position.size(), rve.engine().time_step());
   if (o.fresh > 0)
