@@ -16,9 +16,9 @@ add_library(sscm_common STATIC common/parameter.cpp)
 target_include_directories(sscm_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(sscm_common PUBLIC cxx_std_20)
 
-add_library(sscm_io STATIC io/cpu.cpp io/csv.cpp io/h5.cpp io/plot_script.cpp io/progress.cpp io/snapshot.cpp)
+add_library(sscm_io STATIC io/case_reader.cpp io/cpu.cpp io/csv.cpp io/h5.cpp io/plot_script.cpp io/progress.cpp io/snapshot.cpp)
 target_include_directories(sscm_io PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED_DIR})
-target_link_libraries(sscm_io PUBLIC sscm_common fmt::fmt nlohmann_json::nlohmann_json PkgConfig::HDF5S)
+target_link_libraries(sscm_io PUBLIC sscm_common fmt::fmt nlohmann_json::nlohmann_json PkgConfig::HDF5S PkgConfig::TOMLPP)
 add_dependencies(sscm_io sscm_version)
 
 add_library(sscm_dem_core STATIC core/particles.cpp core/neighbour.cpp core/packing_io.cpp)
@@ -34,7 +34,7 @@ add_library(sscm_dem_rve STATIC rve/rve.cpp rve/protocol.cpp rve/output.cpp rve/
 add_dependencies(sscm_dem_rve sscm_version)  # output.cpp and the cache key carry the version
 target_link_libraries(sscm_dem_rve PUBLIC sscm_dem_packing sscm_io)
 
-add_library(sscm_dem_config STATIC config/reader.cpp config/sample.cpp config/run_case.cpp)
+add_library(sscm_dem_config STATIC config/sample.cpp config/run_case.cpp)
 target_link_libraries(sscm_dem_config PUBLIC sscm_dem_rve PkgConfig::TOMLPP)
 
 add_library(sscm_dem_bench STATIC bench/b1.cpp)

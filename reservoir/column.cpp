@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 #include "dem/contact/correlations.hpp"
 #include "dem/packing/generator.hpp"
 

@@ -11,8 +11,9 @@
 #include <sstream>
 
 #include "coupling/surrogates/parameters.hpp"
-#include "dem/config/case_error.hpp"
-#include "dem/config/reader.hpp"
+#include "dem/contact/sscm_parameters.hpp"
+#include "dem/io/case_error.hpp"
+#include "dem/io/case_reader.hpp"
 #include "dem/io/csv.hpp"
 #include "dem/packing/parameters.hpp"
 #include "dem/rve/parameters.hpp"
@@ -185,48 +186,15 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
         r.checked_number_or(surrogate::sigma_ref_rate_MPa_per_yr, p.sigma_ref_rate_MPa_per_yr);
   }
   if (spec.kind == PointKind::rve) {
-    // Keys, ranges and defaults as the case files and the sscm_rve FMU have them
-    // (dem/packing/parameters.hpp, dem/rve/parameters.hpp, rve_fmu/rve_point.hpp); the
-    // defaults are the PointSettings ones.
-    namespace sample = dem::packing::parameter;
-    namespace numerics = dem::rve::parameter;
-    namespace point = sscm::rve_fmu::parameter;
-    sscm::rve_fmu::PointSettings& s = spec.rve;
-    const toml::node* dmin = table.get(sample::d_min_um.name);
-    const toml::node* dmax = table.get(sample::d_max_um.name);
-    s.d_min_um = r.checked_number_or(sample::d_min_um, s.d_min_um);
-    s.d_max_um = r.checked_number_or(sample::d_max_um, s.d_max_um);
-    r.check_range(
-        sample::d_max_um.name, s.d_max_um,
-        dem::Interval{s.d_min_um, sample::d_max_um.range.hi, false, sample::d_max_um.range.hi_open});
-    // Grain sizes follow the sample porosity (dem::contact::grain_size_group, as the lab's
-    // uniaxial sweep) unless both are given.
-    if (chosen) c.grain_sizes_by_porosity = !(dmin && dmax);
-    s.size_factor = r.checked_number_or(sample::size_factor, s.size_factor);
+    // The point's own keys (coupling/points/factory.hpp). Grain sizes follow the sample porosity
+    // (dem::contact::grain_size_group, as the lab's uniaxial sweep) unless both are given.
+    const bool both_grain_sizes = coupling::read_rve_keys(r, spec.rve);
+    if (chosen) c.grain_sizes_by_porosity = !both_grain_sizes;
     // A floor on each class's grain count (0: none): a class whose sample at size_factor would
     // hold fewer grains gets a larger box (ColumnGeometry's classes, column.cpp).
     const std::int64_t grains = r.integer_or("min_grains", 0);
     r.check_range("min_grains", static_cast<double>(grains), 0.0, 1e6, false, false);
     if (chosen) c.min_grains = grains;
-    s.seed = r.checked_integer_or(sample::seed, s.seed);
-    // A column spans porosities: by default every SSCM parameter follows the porosity (Fig. 9).
-    s.correlated_material = r.boolean_or("correlated_material", true);
-    s.threads = r.checked_integer_or(numerics::threads, s.threads);
-    s.use_cache = r.boolean_or("use_cache", true);
-    s.strain_rate_per_s = r.checked_number_or(numerics::strain_rate_per_s, s.strain_rate_per_s);
-    s.max_inertial_number = r.checked_number_or(numerics::max_inertial_number, s.max_inertial_number);
-    s.mass_scaling_max = r.checked_number_or(numerics::mass_scaling_max, s.mass_scaling_max);
-    s.breakdown_removed_fraction =
-        r.checked_number_or(numerics::breakdown_removed_fraction, s.breakdown_removed_fraction);
-    s.equilibrium_stress_tolerance =
-        r.checked_number_or(point::equilibrium_stress_tolerance, s.equilibrium_stress_tolerance);
-    s.step_max_inertial_number =
-        r.checked_number_or(point::step_max_inertial_number, s.step_max_inertial_number);
-    s.step_equilibrium_unbalanced_ratio =
-        r.checked_number_or(point::step_equilibrium_unbalanced_ratio, s.step_equilibrium_unbalanced_ratio);
-    s.wall_ramp_steps = r.checked_integer_or(point::step_wall_ramp_steps, s.wall_ramp_steps);
-    s.step_affine_flow = r.boolean_or("step_affine_flow", s.step_affine_flow);
-    s.shear_form = r.checked_integer_or(dem::contact::sscm_parameter::shear_form, s.shear_form);
   }
   if (spec.kind == PointKind::fmu) {
     const std::string fmu = r.string_or("fmu_file", "");
@@ -254,18 +222,10 @@ void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpe
   }
 }
 
-}  // namespace
-
-ColumnCase parse_column_case(const std::string& text, const std::string& file,
-                             const std::filesystem::path& directory) {
-  const toml::table root = dem::config::parse_case_text(text, file);
-  TableReader top(root, file, "");
-  ColumnCase c;
-  c.file = file;
-  c.text = text;
-  c.directory = directory;
-
-  // [column]
+// [column]: the blocks (uniform, or a porosity log), densities and the Biot coefficient. Returns
+// the porosity log's name ("" for a uniform column), which messages about porosities name.
+std::string read_column(TableReader& top, const toml::table& root, const std::filesystem::path& directory,
+                        ColumnCase& c) {
   auto col_opt = top.subtable("column");
   if (!col_opt) top.fail("column", "missing required table [column]");
   TableReader& col = *col_opt;
@@ -310,9 +270,13 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file,
       col.fail(log.empty() ? "porosity" : "porosity_log",
                fmt::format("block {}: porosity must be in (0, 1); got {}", b.id,
                            dem::config::format_number(b.porosity)));
+  return log;
+}
+
+// [stress]: the effective stresses at the reference depth (default: the column's middle).
+void read_stress(TableReader& top, ColumnCase& c) {
   const double column_mid = 0.5 * (c.blocks.front().top_m + c.blocks.back().bottom_m);
 
-  // [stress]
   auto st_opt = top.subtable("stress");
   if (!st_opt) top.fail("stress", "missing required table [stress]");
   TableReader& st = *st_opt;
@@ -326,8 +290,11 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file,
   c.horizontal_ratio = st.number_or("horizontal_ratio", sh / sv);
   st.check_range("horizontal_ratio", c.horizontal_ratio, 0.0, 10.0, false, true);
   st.finish();
+}
 
-  // [pressure]
+// [pressure]: the history, the fluid, the run's dates, its step and output dates.
+void read_pressure(TableReader& top, const toml::table& root, const std::filesystem::path& directory,
+                   ColumnCase& c) {
   auto pr_opt = top.subtable("pressure");
   if (!pr_opt) top.fail("pressure", "missing required table [pressure]");
   TableReader& pr = *pr_opt;
@@ -389,8 +356,12 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file,
     c.output_days.push_back(c.rate_end_day);
   }
   pr.finish();
+}
 
-  // [material]
+// [material]: the point kind and its keys (each kind's own [material.<kind>] table, or [material]),
+// and the sharing of points between cells.
+void read_material(TableReader& top, const toml::table& root, const std::filesystem::path& directory,
+                   const std::string& file, const std::string& log, ColumnCase& c) {
   auto ma_opt = top.subtable("material");
   if (!ma_opt) top.fail("material", "missing required table [material]");
   TableReader& ma = *ma_opt;
@@ -446,8 +417,10 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file,
                         fmt::format("block {} has porosity {}, outside what the DEM samples can be built for "
                                     "(porosity {})",
                                     b.id, dem::config::format_number(b.porosity), dem::describe(range)));
+}
 
-  // [solver]
+// [solver] (optional): the method, the Jacobian, tolerances, cut-backs, threads, PETSc options.
+void read_solver(TableReader& top, ColumnCase& c) {
   if (auto so_opt = top.subtable("solver")) {
     TableReader& so = *so_opt;
     const std::string method = so.string_or("method", "newton");
@@ -486,6 +459,23 @@ ColumnCase parse_column_case(const std::string& text, const std::string& file,
     c.petsc_options = so.string_or("petsc_options", "");
     so.finish();
   }
+}
+
+}  // namespace
+
+ColumnCase parse_column_case(const std::string& text, const std::string& file,
+                             const std::filesystem::path& directory) {
+  const toml::table root = dem::config::parse_case_text(text, file);
+  TableReader top(root, file, "");
+  ColumnCase c;
+  c.file = file;
+  c.text = text;
+  c.directory = directory;
+  const std::string log = read_column(top, root, directory, c);
+  read_stress(top, c);
+  read_pressure(top, root, directory, c);
+  read_material(top, root, directory, file, log, c);
+  read_solver(top, c);
   top.finish();
   return c;
 }

@@ -16,7 +16,7 @@
 
 #include "coupling/points/factory.hpp"
 #include "coupling/points/point_set.hpp"
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 #include "dem/io/cpu.hpp"
 #include "dem/io/csv.hpp"
 #include "dem/io/h5.hpp"

@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 
 #include "coupling/points/fmu_point.hpp"
+#include "coupling/rve_fmu/point_fields.hpp"
 
 namespace sscm::coupling {
 namespace {
@@ -69,6 +71,31 @@ std::vector<std::pair<std::string, double>> fmu_parameters_of(const PointSpec& s
     if (!replaced) p.push_back(kv);
   }
   return p;
+}
+
+bool read_rve_keys(dem::config::TableReader& r, rve_fmu::PointSettings& s) {
+  namespace sample = dem::packing::parameter;
+  const bool both_grain_sizes = r.has(sample::d_min_um.name) && r.has(sample::d_max_um.name);
+  s.d_min_um = r.checked_number_or(sample::d_min_um, s.d_min_um);
+  s.d_max_um = r.checked_number_or(sample::d_max_um, s.d_max_um);
+  r.check_range(sample::d_max_um.name, s.d_max_um,
+                dem::Interval{s.d_min_um, sample::d_max_um.range.hi, false, sample::d_max_um.range.hi_open});
+  const bool correlated = r.boolean_or(rve_fmu::parameter::correlated_material.name, true);
+  for (const rve_fmu::PointField& f : rve_fmu::kPointFields) {
+    const dem::Parameter& p = *f.field.parameter;
+    if (!f.column || f.role == rve_fmu::PointRole::in_situ || &p == &sample::d_min_um ||
+        &p == &sample::d_max_um)
+      continue;
+    const bool table1 =
+        std::any_of(dem::contact::kSscmParameters.begin(), dem::contact::kSscmParameters.end(),
+                    [&](const auto& e) { return e.table1 && e.paper == &p; });
+    if (table1 && correlated && r.has(p.name))
+      r.fail(p.name, "applies only when correlated_material = false (the porosity correlations give it)");
+    const double value = r.value_or(p, f.field.type(), rve_fmu::column_default(f));
+    if (f.field.type() != dem::ValueType::boolean) r.check_range(p, value);
+    f.field.set(s, value);
+  }
+  return both_grain_sizes;
 }
 
 std::shared_ptr<importer::Fmu> PointFactory::fmu(const std::filesystem::path& path) {

@@ -17,6 +17,7 @@
 #include "coupling/importer/fmu.hpp"
 #include "coupling/material_point.hpp"
 #include "coupling/points/in_process.hpp"
+#include "dem/io/case_reader.hpp"
 
 namespace sscm::coupling {
 
@@ -52,6 +53,13 @@ class PointFactory {
   std::mutex mutex_;
   std::map<std::filesystem::path, std::shared_ptr<importer::Fmu>> fmus_;
 };
+
+/// Reads the RVE point's keys from a column case's [material.rve] (or [material]) into `s`:
+/// every setting of coupling/rve_fmu/point_fields.hpp but the in-situ state, with the FMU's
+/// defaults and ranges (correlated_material: true, as a column spans porosities). A Table 1 key
+/// given with correlated_material = true is refused. Returns whether both d_min_um and d_max_um
+/// were given. Throws dem::config::CaseError through `r`.
+bool read_rve_keys(dem::config::TableReader& r, rve_fmu::PointSettings& s);
 
 /// The parameters of an FMU point: the spec's in-situ values under the schema's names, then
 /// spec.fmu_parameters (which may override them).

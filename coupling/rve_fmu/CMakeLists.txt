@@ -14,3 +14,7 @@ if(COMMAND sscm_add_fmu)
   sscm_add_fmu(NAME sscm_rve SOURCES rve_fmu.cpp LIBS sscm_rve_point
                RESOURCES ${CMAKE_CURRENT_SOURCE_DIR}/default_case.toml)
 endif()
+
+# sscm-keys: cases/KEYS.md from the settings tables (a CTest entry checks the file is current).
+add_executable(sscm-keys keys_main.cpp)
+target_link_libraries(sscm-keys PRIVATE sscm_rve_point)

@@ -12,9 +12,12 @@
 // tangent_is_exact = 0. status is the dem::rve::Status of the last drive, written before a
 // discarded step is reported, so a master reads the failing status in stepFailed.
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <vector>
 
 #include "coupling/fmi2/model.hpp"
+#include "coupling/rve_fmu/point_fields.hpp"
 #include "coupling/rve_fmu/rve_point.hpp"
 #include "coupling/schema/point_variables.hpp"
 #include "dem/common/binary.hpp"
@@ -44,43 +47,9 @@ static_assert(static_cast<int>(dem::rve::Status::unstable_time_step) ==
 static_assert(static_cast<int>(dem::rve::Status::no_equilibrium) ==
               static_cast<int>(schema::PointStatus::no_equilibrium));
 
+// Value references: the parameters are 1 + their index in kPointFields (point_fields.hpp, where
+// new ones go at the end); inputs from 100, outputs from 200.
 enum class Vr : std::uint32_t {
-  // parameters: the sample
-  porosity = 1,
-  d_min_um,
-  d_max_um,
-  size_factor,
-  seed,
-  sigma_v0_MPa,
-  sigma_h0_MPa,
-  correlated_material,
-  E_g_GPa,
-  R_r,
-  C_el,
-  delta_c_um,
-  k_r,
-  gamma,
-  T_c_um,
-  K_IC_MPa_sqrt_m,
-  kappa,
-  mu,
-  lateral_mode,
-  // parameters: quasi-static numerics
-  time_step_safety,
-  density_scaling,
-  strain_rate_per_s,
-  max_inertial_number,
-  equilibrium_unbalanced_ratio,
-  breakdown_removed_fraction,
-  threads,
-  use_cache,
-  equilibrium_stress_tolerance,
-  wall_ramp_steps,
-  step_max_inertial_number,
-  step_equilibrium_unbalanced_ratio,
-  shear_form,
-  mass_scaling_max,
-  step_affine_flow,
   // inputs
   eps_zz = 100,
   eps_xx,
@@ -107,100 +76,77 @@ enum class Vr : std::uint32_t {
   tangent_is_exact,
 };
 
-// The defaults and ranges are the case files' (dem/packing/parameters.hpp, dem/rve/parameters.hpp,
-// dem/contact/sscm_parameters.hpp) and the RVE point's (rve_point.hpp), so the FMU, `sscm-rve run`
-// and the column start from the same values and refuse the same ones.
-const sscm::rve_fmu::PointSettings kPoint{};
-
 using sscm::fmi::table::input;
 using sscm::fmi::table::output;
-using sscm::fmi::table::parameter;
-using sscm::fmi::table::with_range;
-
 using sscm::fmi::table::parameter_of;  // from a definition: FMU, case files and column read one
+using sscm::rve_fmu::kPointFields;
 
-namespace sample = dem::packing::parameter;
-namespace numerics = dem::rve::parameter;
-namespace material = dem::contact::sscm_parameter;
-namespace point = sscm::rve_fmu::parameter;
+constexpr double kLargestInteger = 2147483647.0;
 
-const Variable kVariables[] = {
-    parameter_of(Vr::porosity, schema::porosity, kPoint.porosity, sample::porosity.range),
-    parameter_of(Vr::d_min_um, sample::d_min_um),
-    parameter_of(Vr::d_max_um, sample::d_max_um),
-    parameter_of(Vr::size_factor, sample::size_factor),
-    parameter_of(Vr::seed, sample::seed, Type::integer),
-    parameter_of(Vr::sigma_v0_MPa, schema::sigma_v0, kPoint.sigma_v0_MPa, numerics::initial_axial_MPa.range),
-    parameter_of(Vr::sigma_h0_MPa, schema::sigma_h0, kPoint.sigma_h0_MPa,
-                 numerics::initial_lateral_MPa.range),
-    parameter(Vr::correlated_material, "correlated_material", 0, "",
-              "true: every SSCM parameter from the porosity correlations (Fig. 9); false: the values below",
-              nan_, nan_, Type::boolean),
-    parameter_of(Vr::E_g_GPa, material::E_g_GPa),
-    parameter_of(Vr::R_r, material::R_r),
-    parameter_of(Vr::C_el, material::C_el),
-    parameter_of(Vr::delta_c_um, material::delta_c_um),
-    parameter_of(Vr::k_r, material::k_r),
-    parameter_of(Vr::gamma, material::gamma),
-    parameter_of(Vr::T_c_um, material::T_c_um),
-    parameter_of(Vr::K_IC_MPa_sqrt_m, material::K_IC_MPa_sqrt_m),
-    parameter_of(Vr::kappa, material::kappa),
-    parameter_of(Vr::mu, material::mu),
-    parameter(Vr::lateral_mode, "lateral_mode", 0, "",
-              "0: lateral walls follow the strain inputs eps_xx, eps_yy (0: uniaxial strain); 1: lateral "
-              "stress servo to "
-              "sigma_xx_target_MPa, sigma_yy_target_MPa",
-              0, 1, Type::integer),
-    parameter_of(Vr::time_step_safety, numerics::time_step_safety),
-    parameter_of(Vr::density_scaling, numerics::density_scaling),
-    parameter_of(Vr::strain_rate_per_s, numerics::strain_rate_per_s),
-    parameter_of(Vr::max_inertial_number, numerics::max_inertial_number),
-    parameter_of(Vr::equilibrium_unbalanced_ratio, numerics::equilibrium_unbalanced_ratio),
-    parameter_of(Vr::breakdown_removed_fraction, numerics::breakdown_removed_fraction),
-    parameter_of(Vr::threads, numerics::threads, Type::integer),
-    parameter(Vr::use_cache, "use_cache", 1, "", "reuse a cached consolidated state (HDF5) when one matches",
-              nan_, nan_, Type::boolean),
-    parameter_of(Vr::equilibrium_stress_tolerance, point::equilibrium_stress_tolerance),
-    parameter_of(Vr::wall_ramp_steps, point::step_wall_ramp_steps, Type::integer),
-    parameter_of(Vr::step_max_inertial_number, point::step_max_inertial_number),
-    parameter_of(Vr::step_equilibrium_unbalanced_ratio, point::step_equilibrium_unbalanced_ratio),
-    parameter_of(Vr::shear_form, material::shear_form, Type::integer),
-    parameter_of(Vr::mass_scaling_max, numerics::mass_scaling_max),
-    parameter(Vr::step_affine_flow, "step_affine_flow", kPoint.step_affine_flow ? 1 : 0, "",
-              "true: the strain steps move every grain with the walls' homogeneous strain (the affine "
-              "background flow), "
-              "so the whole sample strains from the first time step; false: only the walls move",
-              nan_, nan_, Type::boolean),
+constexpr std::uint32_t parameter_vr(std::size_t index) { return static_cast<std::uint32_t>(index + 1); }
 
-    input(Vr::eps_zz, schema::eps_zz, 0.0),
-    input(Vr::eps_xx, "eps_xx", 0.0, "1", "target strain along x (lateral_mode 0)"),
-    input(Vr::eps_yy, "eps_yy", 0.0, "1", "target strain along y (lateral_mode 0)"),
-    input(Vr::sigma_xx_target_MPa, "sigma_xx_target_MPa", 22.0, "MPa",
-          "lateral effective stress target along x (lateral_mode 1)"),
-    input(Vr::sigma_yy_target_MPa, "sigma_yy_target_MPa", 22.0, "MPa",
-          "lateral effective stress target along y (lateral_mode 1)"),
+sscm::fmi::Type fmi_type(dem::ValueType t) {
+  switch (t) {
+    case dem::ValueType::integer:
+      return Type::integer;
+    case dem::ValueType::boolean:
+      return Type::boolean;
+    case dem::ValueType::real:
+      break;
+  }
+  return Type::real;
+}
 
-    // The stresses are those on the walls.
-    output(Vr::sigma_xx_MPa, schema::sigma_xx),
-    output(Vr::sigma_yy_MPa, schema::sigma_yy),
-    output(Vr::sigma_zz_MPa, schema::sigma_zz),
-    output(Vr::eps_xx_out, "eps_xx_actual", "1", "strain along x reached, from the in-situ state"),
-    output(Vr::eps_yy_out, "eps_yy_actual", "1", "strain along y reached"),
-    output(Vr::eps_zz_out, "eps_zz_actual", "1", "strain along z reached"),
-    output(Vr::eps_vol, schema::eps_vol),
-    output(Vr::porosity_now, schema::porosity_current),
-    output(Vr::broken_grains, schema::broken_grains, Type::integer),
-    output(Vr::contacts, schema::contacts, Type::integer),
-    output(Vr::grains, "grains", "", "grains in the sample", Type::integer),
-    output(Vr::unbalanced_ratio, schema::unbalanced_ratio),
-    output(Vr::inertial_number, schema::inertial_number),
-    // A secant: of the last step, or after initialisation of a rolled-back 1e-4 probe.
-    output(Vr::tangent_zz_MPa, schema::tangent_zz),
-    output(Vr::tangent_is_exact, schema::tangent_is_exact, Type::integer),
-    output(Vr::particle_steps, schema::particle_steps),
-    // 0..4 (dem::rve::Status); 5 and 6 are the surrogates' and never occur here.
-    output(Vr::status, schema::status, Type::integer),
-};
+// The parameters, one per entry of kPointFields: name, start (the default), unit, description
+// and range from its definition (booleans have no range in FMI).
+std::vector<Variable> make_variables() {
+  std::vector<Variable> v;
+  for (std::size_t i = 0; i < std::size(kPointFields); ++i) {
+    const auto& f = kPointFields[i].field;
+    Variable var = parameter_of(parameter_vr(i), *f.parameter, fmi_type(f.type()));
+    if (f.type() == dem::ValueType::boolean) var.min = var.max = nan_;
+    // An fmi2Integer is 32 bits: an unbounded count ends at its largest value.
+    if (f.type() == dem::ValueType::integer && !(var.max <= kLargestInteger)) var.max = kLargestInteger;
+    v.push_back(var);
+  }
+  const Variable rest[] = {
+      input(Vr::eps_zz, schema::eps_zz, 0.0),
+      input(Vr::eps_xx, "eps_xx", 0.0, "1", "target strain along x (lateral_mode 0)"),
+      input(Vr::eps_yy, "eps_yy", 0.0, "1", "target strain along y (lateral_mode 0)"),
+      input(Vr::sigma_xx_target_MPa, "sigma_xx_target_MPa", 22.0, "MPa",
+            "lateral effective stress target along x (lateral_mode 1)"),
+      input(Vr::sigma_yy_target_MPa, "sigma_yy_target_MPa", 22.0, "MPa",
+            "lateral effective stress target along y (lateral_mode 1)"),
+
+      // The stresses are those on the walls.
+      output(Vr::sigma_xx_MPa, schema::sigma_xx),
+      output(Vr::sigma_yy_MPa, schema::sigma_yy),
+      output(Vr::sigma_zz_MPa, schema::sigma_zz),
+      output(Vr::eps_xx_out, "eps_xx_actual", "1", "strain along x reached, from the in-situ state"),
+      output(Vr::eps_yy_out, "eps_yy_actual", "1", "strain along y reached"),
+      output(Vr::eps_zz_out, "eps_zz_actual", "1", "strain along z reached"),
+      output(Vr::eps_vol, schema::eps_vol),
+      output(Vr::porosity_now, schema::porosity_current),
+      output(Vr::broken_grains, schema::broken_grains, Type::integer),
+      output(Vr::contacts, schema::contacts, Type::integer),
+      output(Vr::grains, "grains", "", "grains in the sample", Type::integer),
+      output(Vr::unbalanced_ratio, schema::unbalanced_ratio),
+      output(Vr::inertial_number, schema::inertial_number),
+      // A secant: of the last step, or after initialisation of a rolled-back 1e-4 probe.
+      output(Vr::tangent_zz_MPa, schema::tangent_zz),
+      output(Vr::tangent_is_exact, schema::tangent_is_exact, Type::integer),
+      output(Vr::particle_steps, schema::particle_steps),
+      // 0..4 (dem::rve::Status); 5 and 6 are the surrogates' and never occur here.
+      output(Vr::status, schema::status, Type::integer),
+  };
+  v.insert(v.end(), std::begin(rest), std::end(rest));
+  return v;
+}
+
+const std::vector<Variable>& variables() {
+  static const std::vector<Variable> v = make_variables();
+  return v;
+}
 
 const sscm::fmi::ModelInfo kInfo{
     "sscm_rve",
@@ -210,7 +156,7 @@ const sscm::fmi::ModelInfo kInfo{
     "each step "
     "drives the walls quasi-statically to the strain targets",
     SSCM_VERSION,
-    kVariables,
+    variables(),
     0.0,
     1.0,
     0.1,
@@ -218,41 +164,8 @@ const sscm::fmi::ModelInfo kInfo{
 
 sscm::rve_fmu::PointSettings settings_from(const sscm::fmi::Values& v) {
   sscm::rve_fmu::PointSettings s;
-  s.porosity = v.get(Vr::porosity);
-  s.d_min_um = v.get(Vr::d_min_um);
-  s.d_max_um = v.get(Vr::d_max_um);
-  s.size_factor = v.get(Vr::size_factor);
-  s.seed = static_cast<std::int64_t>(v.get(Vr::seed));
-  s.sigma_v0_MPa = v.get(Vr::sigma_v0_MPa);
-  s.sigma_h0_MPa = v.get(Vr::sigma_h0_MPa);
-  s.correlated_material = v.get(Vr::correlated_material) != 0.0;
-  s.material = {.E_g_GPa = v.get(Vr::E_g_GPa),
-                .R_r = v.get(Vr::R_r),
-                .C_el_table = v.get(Vr::C_el),
-                .delta_c_um = v.get(Vr::delta_c_um),
-                .k_r = v.get(Vr::k_r),
-                .gamma = v.get(Vr::gamma),
-                .T_c_um = v.get(Vr::T_c_um),
-                .K_IC_MPa_sqrt_m = v.get(Vr::K_IC_MPa_sqrt_m),
-                .kappa = v.get(Vr::kappa),
-                .mu = v.get(Vr::mu)};
-  s.lateral = v.get(Vr::lateral_mode) != 0.0 ? sscm::rve_fmu::Lateral::stress_servo
-                                             : sscm::rve_fmu::Lateral::fixed_strain;
-  s.time_step_safety = v.get(Vr::time_step_safety);
-  s.density_scaling = v.get(Vr::density_scaling);
-  s.strain_rate_per_s = v.get(Vr::strain_rate_per_s);
-  s.max_inertial_number = v.get(Vr::max_inertial_number);
-  s.equilibrium_unbalanced_ratio = v.get(Vr::equilibrium_unbalanced_ratio);
-  s.breakdown_removed_fraction = v.get(Vr::breakdown_removed_fraction);
-  s.threads = static_cast<std::int64_t>(v.get(Vr::threads));
-  s.use_cache = v.get(Vr::use_cache) != 0.0;
-  s.equilibrium_stress_tolerance = v.get(Vr::equilibrium_stress_tolerance);
-  s.wall_ramp_steps = static_cast<std::int64_t>(v.get(Vr::wall_ramp_steps));
-  s.step_max_inertial_number = v.get(Vr::step_max_inertial_number);
-  s.step_equilibrium_unbalanced_ratio = v.get(Vr::step_equilibrium_unbalanced_ratio);
-  s.shear_form = static_cast<std::int64_t>(v.get(Vr::shear_form));
-  s.mass_scaling_max = v.get(Vr::mass_scaling_max);
-  s.step_affine_flow = v.get(Vr::step_affine_flow) != 0.0;
+  for (std::size_t i = 0; i < std::size(kPointFields); ++i)
+    kPointFields[i].field.set(s, v.get(static_cast<Vr>(parameter_vr(i))));
   return s;
 }
 

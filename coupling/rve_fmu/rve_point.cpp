@@ -1,19 +1,20 @@
 #include "coupling/rve_fmu/rve_point.hpp"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <deque>
-#include <sstream>
+#include <limits>
 #include <stdexcept>
 
+#include "coupling/rve_fmu/point_fields.hpp"
 #include "dem/common/binary.hpp"
 #include "dem/common/hash.hpp"
 #include "dem/config/run_case.hpp"
+#include "dem/contact/correlations.hpp"
 #include "dem/io/h5.hpp"
 #include "dem/rve/consolidation_cache.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
@@ -43,7 +44,130 @@ void put_outputs(dem::common::ByteWriter& w, const PointOutputs& o) {
   w.put(o);
 }
 
+// A setting out of its range, or a cross-key condition, as a case reader words it.
+[[noreturn]] void bad_setting(std::string_view key, const std::string& message) {
+  throw dem::config::CaseError("RVE point", std::string(key), message);
+}
+
+// The sample's box: default_case.toml's [sample] box_mm (read once), each side times size_factor.
+const dem::rve::RunCase& default_case() {
+  static const dem::rve::RunCase rc =
+      dem::config::parse_run_case_text(default_case_text(), "default_case.toml");
+  return rc;
+}
+
+// Every setting in its range, and the cross-key conditions of the case readers (the sample
+// files' d_min <= d_max and box >= 2 d_max). With correlated material the Table 1 values are
+// not used, and not checked.
+void validate(const PointSettings& s) {
+  for (const PointField& f : kPointFields) {
+    const dem::Parameter& p = *f.field.parameter;
+    if (f.field.type() == dem::ValueType::boolean) continue;
+    if (s.correlated_material && f.role == PointRole::material && p.name != std::string_view("shear_form") &&
+        p.name != std::string_view("clay_reference_stress_MPa"))
+      continue;
+    if (const auto bad = dem::check(p, f.field.get(s))) bad_setting(p.name, dem::requirement(*bad, false));
+  }
+  if (s.d_min_um > s.d_max_um)
+    bad_setting("d_min_um", fmt::format("must not exceed d_max_um; got d_min_um = {} > d_max_um = {}",
+                                        dem::format_number(s.d_min_um), dem::format_number(s.d_max_um)));
+  const dem::packing::SampleSpec& base = default_case().sample;
+  for (int k = 0; k < 3; ++k)
+    if (base.box_m[k] * s.size_factor < 2.0 * s.d_max_um * 1e-6)
+      bad_setting(
+          "size_factor",
+          fmt::format("each side of the box ({:g} mm x size_factor) must be at least 2 d_max_um = {} mm; "
+                      "got size_factor = {}",
+                      base.box_m[k] * 1e3, dem::format_number(2.0 * s.d_max_um / 1000.0),
+                      dem::format_number(s.size_factor)));
+}
+
+// The consolidation's settings as text, one `key = value` a line (the cache key, RunCase::text):
+// the default case and every setting that reaches the consolidation.
+std::string case_text(const PointSettings& s) {
+  std::string text = "# sscm_rve material point: default_case.toml with these settings\n";
+  for (const PointField& f : kPointFields) {
+    if (f.role == PointRole::step || f.role == PointRole::point) continue;
+    if (s.correlated_material && f.role == PointRole::material &&
+        f.field.parameter != &parameter::correlated_material &&
+        f.field.parameter != &dem::contact::sscm_parameter::shear_form &&
+        f.field.parameter != &dem::contact::sscm_parameter::clay_reference_stress_MPa)
+      continue;
+    text += fmt::format("{} = {}\n", f.field.parameter->name, dem::format_number(f.field.get(s)));
+  }
+  return text + "# default_case.toml\n" + default_case_text();
+}
+
 }  // namespace
+
+dem::rve::RunCase consolidation_case(const PointSettings& s) {
+  validate(s);
+  dem::rve::RunCase rc;
+  rc.file = "sscm_rve_fmu.toml";
+  rc.name = "sscm_rve_fmu";
+  rc.text = case_text(s);
+  // [sample]: the default case's box and generation numerics, the settings' sample.
+  rc.sample = default_case().sample;
+  rc.sample.porosity = s.porosity;
+  rc.sample.d_min_m = s.d_min_um * 1e-6;
+  rc.sample.d_max_m = s.d_max_um * 1e-6;
+  for (int k = 0; k < 3; ++k) rc.sample.box_m[k] *= s.size_factor;
+  rc.sample.seed = static_cast<std::uint64_t>(s.seed);
+  rc.sample.density_kg_m3 = s.density_kg_m3;
+  // [material]: Table 1's values, or the porosity correlations'; the walls are the case reader's
+  // defaults (frictionless, no clay film, no cracks).
+  dem::contact::PaperParams paper = s.material;
+  if (s.correlated_material) {
+    dem::contact::PaperParams correlated;
+    try {
+      correlated = dem::contact::correlated_params(s.porosity);
+    } catch (const std::invalid_argument& e) {
+      bad_setting("correlated_material",
+                  fmt::format("{} (porosity = {})", e.what(), dem::format_number(s.porosity)));
+    }
+    for (const auto& entry : dem::contact::kSscmParameters)
+      if (entry.table1) paper.*entry.field = correlated.*entry.field;
+  }
+  try {
+    rc.particle_law = dem::SscmParams::from_paper_units(paper);
+  } catch (const dem::ParameterError& e) {
+    bad_setting(e.violation().parameter, dem::requirement(e.violation(), false));
+  }
+  rc.particle_law.shear_form = static_cast<dem::ShearForm>(s.shear_form);
+  rc.correlated_material = s.correlated_material;
+  rc.history_retention = std::max(0.0, paper.T_c_um) * 1e-6;
+  rc.wall_law = rc.particle_law;
+  rc.wall_law.mu = 0.0;
+  rc.wall_law.T_c = 0.0;
+  rc.wall_law.K_IC = std::numeric_limits<double>::infinity();
+  // [protocol]: the in-situ state; the depletion's end is not used, and kept valid above it.
+  rc.protocol.type = dem::rve::ProtocolType::uniaxial_depletion;
+  rc.protocol.initial_axial = s.sigma_v0_MPa * 1e6;
+  rc.protocol.initial_lateral = s.sigma_h0_MPa * 1e6;
+  rc.protocol.final_axial = (s.sigma_v0_MPa + 32.0) * 1e6;
+  rc.protocol.increment = 1.0 * 1e6;
+  // [numerics]: every setting of the same name; the wall-speed rule's stress floor follows the
+  // protocol (dem::rve::default_auto_rate_stress_floor), as in a case that does not set it.
+  for (const PointField& f : kPointFields) {
+    if (f.role != PointRole::numerics) continue;
+    for (const auto& numerics_field : dem::rve::kNumericsFields)
+      if (std::string_view(numerics_field.parameter->name) == f.field.parameter->name)
+        numerics_field.set(rc.numerics, f.field.get(s));
+  }
+  rc.numerics.auto_rate_stress_floor =
+      dem::rve::default_auto_rate_stress_floor(rc.protocol, rc.numerics.affine_flow);
+  // A skin_fraction that differs from the default must hold the retention distance (the case
+  // reader's rule for a given skin_fraction; the RVE raises the default one itself).
+  if (s.skin_fraction != dem::rve::parameter::skin_fraction.default_value &&
+      s.skin_fraction * 0.5 * rc.sample.d_min_m < rc.history_retention)
+    bad_setting(
+        "skin_fraction",
+        fmt::format("the Verlet skin skin_fraction x d_min / 2 = {} um must be at least the history "
+                    "retention (T_c_um) = {} um; got skin_fraction = {}",
+                    dem::format_number(s.skin_fraction * 0.5 * s.d_min_um),
+                    dem::format_number(rc.history_retention * 1e6), dem::format_number(s.skin_fraction)));
+  return rc;
+}
 
 const std::string& default_case_text() {
   static const std::string text(kDefaultCase);
@@ -51,51 +175,7 @@ const std::string& default_case_text() {
 }
 
 RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(std::move(log)) {
-  toml::table root = toml::parse(default_case_text());
-  auto& sample = *root["sample"].as_table();
-  sample.insert_or_assign("porosity", s.porosity);
-  sample.insert_or_assign("d_min_um", s.d_min_um);
-  sample.insert_or_assign("d_max_um", s.d_max_um);
-  sample.insert_or_assign("size_factor", s.size_factor);
-  sample.insert_or_assign("seed", s.seed);
-  if (s.correlated_material) {
-    toml::table m;
-    m.insert("correlated", true);
-    root.insert_or_assign("material", std::move(m));
-  } else {
-    // Table 1's ten, under their case keys (the FMU exposes no others).
-    auto& m = *root["material"].as_table();
-    for (const auto& entry : dem::contact::kSscmParameters)
-      if (entry.table1) m.insert_or_assign(entry.paper->name, s.material.*entry.field);
-  }
-  if (const auto bad =
-          dem::check(dem::contact::sscm_parameter::shear_form, static_cast<double>(s.shear_form)))
-    throw dem::ParameterError(*bad, "RVE point");
-  root["material"].as_table()->insert_or_assign("shear",
-                                                dem::to_string(static_cast<dem::ShearForm>(s.shear_form)));
-  toml::table num;
-  num.insert("time_step_safety", s.time_step_safety);
-  num.insert("density_scaling", s.density_scaling);
-  num.insert("mass_scaling_max", s.mass_scaling_max);
-  num.insert("strain_rate_per_s", s.strain_rate_per_s);
-  num.insert("max_inertial_number", s.max_inertial_number);
-  num.insert("equilibrium_unbalanced_ratio", s.equilibrium_unbalanced_ratio);
-  num.insert("breakdown_removed_fraction", s.breakdown_removed_fraction);
-  num.insert("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance);
-  num.insert("threads", s.threads);
-  // The affine flow (dem/rve/run_spec.hpp, default_affine_flow) stays off for the consolidation of
-  // the FMU's and the column's points (its default would otherwise follow this case's
-  // uniaxial-depletion protocol); the strain steps have their own switch, step_affine_flow.
-  num.insert("affine_flow", false);
-  root.insert_or_assign("numerics", std::move(num));
-  auto& protocol = *root["protocol"].as_table();
-  protocol.insert_or_assign("initial_axial_MPa", s.sigma_v0_MPa);
-  protocol.insert_or_assign("initial_lateral_MPa", s.sigma_h0_MPa);
-  // The depletion end is not used by the FMU; kept valid above the in-situ stress.
-  protocol.insert_or_assign("final_axial_MPa", s.sigma_v0_MPa + 32.0);
-  std::ostringstream text;
-  text << "# sscm_rve FMU case, composed from default_case.toml and the FMU's parameters\n" << root << "\n";
-  rc_ = dem::config::parse_run_case_text(text.str(), "sscm_rve_fmu.toml");
+  rc_ = consolidation_case(s);
   // The strain steps' control is not part of the case: checked here, against the same ranges.
   for (const auto& [p, value] :
        {std::pair{&parameter::step_max_inertial_number, s.step_max_inertial_number},

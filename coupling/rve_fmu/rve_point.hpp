@@ -109,6 +109,16 @@ struct PointSettings {
   bool step_affine_flow = true;
   std::int64_t threads = dem::rve::Numerics{}.threads;
   bool use_cache = true;
+  // The rest of the case's [numerics] and [sample] (the defaults of dem::rve::Numerics and
+  // dem/packing/parameters.hpp); the consolidation's affine flow stays off by default.
+  double local_damping = dem::rve::Numerics{}.local_damping,
+         skin_fraction = dem::rve::Numerics{}.skin_fraction;
+  std::int64_t max_steps_per_stage = dem::rve::Numerics{}.max_steps_per_stage,
+               output_every_steps = dem::rve::Numerics{}.output_every,
+               failure_check_every_steps = dem::rve::Numerics{}.failure_check_every;
+  bool hold_after_removal = dem::rve::Numerics{}.hold_after_removal;
+  bool affine_flow = false;
+  double density_kg_m3 = dem::packing::parameter::density_kg_m3.default_value;
 };
 
 struct PointTargets {
@@ -138,8 +148,8 @@ struct PointLog {
 
 class RvePoint {
  public:
-  /// Composes and validates the case (throws dem::config::CaseError / std::invalid_argument
-  /// naming the key and value). Generates nothing yet.
+  /// Builds and validates the case (consolidation_case; throws dem::config::CaseError naming the
+  /// setting and value). Generates nothing yet.
   RvePoint(const PointSettings& s, PointLog log = {});
 
   /// Consolidates to the in-situ state (or loads it from the cache) and measures the probe
@@ -178,6 +188,11 @@ class RvePoint {
   std::string reason_;
   bool from_cache_ = false;
 };
+
+/// The consolidation's case: default_case.toml's box and generation numerics with the settings'
+/// sample, material, numerics and in-situ state (the table of point_fields.hpp), built from the
+/// values without going through case text. Throws dem::config::CaseError naming the setting.
+dem::rve::RunCase consolidation_case(const PointSettings& s);
 
 /// The default case text (default_case.toml), compiled in.
 const std::string& default_case_text();

@@ -8,11 +8,19 @@
 //
 // Messages state numbers in one form, format_number: the shortest text that reads back as the
 // same double, with the exponent unpadded (0.62, -5, 1e-7, 1.5e20).
+//
+// A settings struct lists its parameters once, as a table of Fields (a Parameter and the member it
+// sets: dem/rve/run_spec.hpp's kNumericsFields, coupling/rve_fmu/point_fields.hpp's
+// kPointFields); the case readers, the FMU's variables and cases/KEYS.md are generated from the
+// tables, so that a key cannot be known to one reader and not to another.
 #pragma once
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 namespace dem {
 
@@ -83,6 +91,85 @@ class ParameterError : public std::invalid_argument {
 
  private:
   RangeViolation violation_;
+};
+
+/// How a settings field holds its value: a case file's number, integer or boolean, an FMU
+/// variable's Real, Integer or Boolean.
+enum class ValueType { real, integer, boolean };
+
+/// The flag interval: false (0) or true (1).
+inline constexpr Interval kFlag{0.0, 1.0, false, false};
+
+/// A field a member pointer cannot name (one inside a nested struct, an enum): its type and two
+/// functions that read and write it as a double in the parameter's unit.
+template <class Settings>
+struct Accessor {
+  ValueType type;
+  double (*get)(const Settings&);
+  void (*set)(Settings&, double);
+};
+
+/// One entry of a settings struct's table: the parameter (key, unit, default, range) and the
+/// member that holds it. The member may hold the value in another unit (SI): member = value x
+/// scale (auto_rate_stress_floor_MPa in Pa: scale 1e6). An optional member is empty when the key
+/// is not given (get() returns NaN then).
+template <class Settings>
+struct Field {
+  using Member = std::variant<double Settings::*, std::int64_t Settings::*, int Settings::*, bool Settings::*,
+                              std::optional<double> Settings::*, Accessor<Settings>>;
+  const Parameter* parameter;
+  Member member;
+  double scale = 1.0;
+
+  constexpr ValueType type() const {
+    if (std::holds_alternative<std::int64_t Settings::*>(member) ||
+        std::holds_alternative<int Settings::*>(member))
+      return ValueType::integer;
+    if (std::holds_alternative<bool Settings::*>(member)) return ValueType::boolean;
+    if (const auto* a = std::get_if<Accessor<Settings>>(&member)) return a->type;
+    return ValueType::real;
+  }
+  constexpr bool optional() const {
+    return std::holds_alternative<std::optional<double> Settings::*>(member);
+  }
+
+  /// The value of `s` in the parameter's unit (flags 0 or 1; NaN: an optional not given).
+  double get(const Settings& s) const {
+    return std::visit(
+        [&](const auto& m) -> double {
+          using M = std::decay_t<decltype(m)>;
+          if constexpr (std::is_same_v<M, Accessor<Settings>>) {
+            return m.get(s);
+          } else if constexpr (std::is_same_v<M, std::optional<double> Settings::*>) {
+            return (s.*m) ? *(s.*m) / scale : std::numeric_limits<double>::quiet_NaN();
+          } else if constexpr (std::is_same_v<M, bool Settings::*>) {
+            return (s.*m) ? 1.0 : 0.0;
+          } else {
+            return static_cast<double>(s.*m) / scale;
+          }
+        },
+        member);
+  }
+  /// Sets the member of `s` from `value` in the parameter's unit (an integer's value is whole).
+  void set(Settings& s, double value) const {
+    std::visit(
+        [&](const auto& m) {
+          using M = std::decay_t<decltype(m)>;
+          if constexpr (std::is_same_v<M, Accessor<Settings>>) {
+            m.set(s, value);
+          } else if constexpr (std::is_same_v<M, std::optional<double> Settings::*>) {
+            s.*m = value * scale;
+          } else if constexpr (std::is_same_v<M, bool Settings::*>) {
+            s.*m = value != 0.0;
+          } else if constexpr (std::is_same_v<M, double Settings::*>) {
+            s.*m = value * scale;
+          } else {
+            using T = std::remove_reference_t<decltype(s.*m)>;
+            s.*m = static_cast<T>(value);
+          }
+        },
+        member);
+  }
 };
 
 }  // namespace dem

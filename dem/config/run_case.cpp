@@ -19,7 +19,7 @@
 #include <utility>
 #include <vector>
 
-#include "dem/config/reader.hpp"
+#include "dem/io/case_reader.hpp"
 #include "dem/config/sample.hpp"
 #include "dem/contact/correlations.hpp"
 #include "dem/contact/sscm.hpp"
@@ -248,54 +248,22 @@ Material read_material(TableReader& material, double porosity) {
 // ---------------------------------------------------------------------------------------------
 // numerics
 
-// Keys, defaults and ranges: dem/rve/parameters.hpp (the sscm_rve FMU and the column read the same).
-rve::Numerics read_numerics(TableReader& numerics, const toml::table& raw) {
-  namespace parameter = rve::parameter;
+// Keys, defaults and ranges: rve::kNumericsFields (dem/rve/run_spec.hpp), which the RVE point's
+// settings and cases/KEYS.md read too. Every key is read, then unknown keys are rejected, then the
+// ranges are checked in table order; an optional key (time_step_s) not given stays unset.
+rve::Numerics read_numerics(TableReader& numerics) {
   rve::Numerics out;
-  out.time_step_safety = numerics.number_or(parameter::time_step_safety);
-  const bool has_time_step = raw.contains(parameter::time_step_s.name);
-  const double time_step = numerics.number_or(parameter::time_step_s, 0.0);
-  out.density_scaling = numerics.number_or(parameter::density_scaling);
-  out.mass_scaling_max = numerics.number_or(parameter::mass_scaling_max);
-  out.local_damping = numerics.number_or(parameter::local_damping);
-  out.strain_rate = numerics.number_or(parameter::strain_rate_per_s);
-  out.max_inertial_number = numerics.number_or(parameter::max_inertial_number);
-  const double stress_floor_MPa = numerics.number_or(parameter::auto_rate_stress_floor_MPa);
-  out.equilibrium_unbalanced_ratio = numerics.number_or(parameter::equilibrium_unbalanced_ratio);
-  out.equilibrium_stress_tolerance = numerics.number_or(parameter::equilibrium_stress_tolerance);
-  out.max_steps_per_stage = numerics.integer_or(parameter::max_steps_per_stage);
-  out.breakdown_removed_fraction = numerics.number_or(parameter::breakdown_removed_fraction);
-  out.hold_after_removal = numerics.boolean_or("hold_after_removal", out.hold_after_removal);
-  out.affine_flow = numerics.boolean_or("affine_flow", out.affine_flow);
-  out.wall_ramp_steps = numerics.integer_or(parameter::wall_ramp_steps);
-  out.skin_fraction = numerics.number_or(parameter::skin_fraction);
-  const std::int64_t threads = numerics.integer_or(parameter::threads);
-  out.output_every = numerics.integer_or(parameter::output_every_steps);
-  out.failure_check_every = numerics.integer_or(parameter::failure_check_every_steps);
+  std::vector<double> values;
+  for (const auto& field : rve::kNumericsFields)
+    values.push_back(
+        numerics.value_or(*field.parameter, field.type(), field.optional() ? 0.0 : field.get(out)));
   numerics.finish();
-
-  numerics.check_range(parameter::time_step_safety, out.time_step_safety);
-  if (has_time_step) {
-    numerics.check_range(parameter::time_step_s, time_step);
-    out.time_step = time_step;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const auto& field = rve::kNumericsFields[i];
+    if (field.optional() && !numerics.has(field.parameter->name)) continue;
+    if (field.type() != ValueType::boolean) numerics.check_range(*field.parameter, values[i]);
+    field.set(out, values[i]);
   }
-  numerics.check_range(parameter::density_scaling, out.density_scaling);
-  numerics.check_range(parameter::mass_scaling_max, out.mass_scaling_max);
-  numerics.check_range(parameter::local_damping, out.local_damping);
-  numerics.check_range(parameter::strain_rate_per_s, out.strain_rate);
-  numerics.check_range(parameter::max_inertial_number, out.max_inertial_number);
-  numerics.check_range(parameter::auto_rate_stress_floor_MPa, stress_floor_MPa);
-  out.auto_rate_stress_floor = stress_floor_MPa * 1e6;
-  numerics.check_range(parameter::equilibrium_unbalanced_ratio, out.equilibrium_unbalanced_ratio);
-  numerics.check_range(parameter::equilibrium_stress_tolerance, out.equilibrium_stress_tolerance);
-  numerics.check_range(parameter::max_steps_per_stage, static_cast<double>(out.max_steps_per_stage));
-  numerics.check_range(parameter::breakdown_removed_fraction, out.breakdown_removed_fraction);
-  numerics.check_range(parameter::wall_ramp_steps, static_cast<double>(out.wall_ramp_steps));
-  numerics.check_range(parameter::skin_fraction, out.skin_fraction);
-  numerics.check_range(parameter::threads, static_cast<double>(threads));
-  out.threads = static_cast<int>(threads);
-  numerics.check_range(parameter::output_every_steps, static_cast<double>(out.output_every));
-  numerics.check_range(parameter::failure_check_every_steps, static_cast<double>(out.failure_check_every));
   return out;
 }
 
@@ -651,10 +619,10 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
   run.history_retention = law.history_retention;
 
   if (numerics) {
-    run.numerics = read_numerics(*numerics, *root.get("numerics")->as_table());
+    run.numerics = read_numerics(*numerics);
   } else {
     TableReader empty(no_table, file_name, "numerics");
-    run.numerics = read_numerics(empty, no_table);
+    run.numerics = read_numerics(empty);
   }
   // The Verlet skin (skin_fraction x the smallest radius, which is at least d_min / 2) must hold
   // every pair within the retention distance: a skin_fraction the case gives is refused when too

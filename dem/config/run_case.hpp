@@ -41,7 +41,7 @@
 #include <filesystem>
 #include <string>
 
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 #include "dem/rve/run_spec.hpp"
 
 namespace dem::config {

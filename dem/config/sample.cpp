@@ -9,7 +9,7 @@
 #include <optional>
 #include <vector>
 
-#include "dem/config/reader.hpp"
+#include "dem/io/case_reader.hpp"
 #include "dem/packing/parameters.hpp"
 
 namespace dem::config {

@@ -31,7 +31,7 @@
 #include <filesystem>
 #include <string>
 
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 #include "dem/packing/sample_spec.hpp"
 
 namespace dem::config {

@@ -80,6 +80,15 @@ inline constexpr Parameter equilibrium_unbalanced_ratio{"equilibrium_unbalanced_
 /// |sigma - target| / target on stress-controlled axes.
 inline constexpr Parameter equilibrium_stress_tolerance{"equilibrium_stress_tolerance", "1", 0.01, kTolerance,
                                                         "relative stress error that counts as on target"};
+/// Flags (0 false, 1 true). hold_after_removal: after a control check at which grains were
+/// removed, the strain-controlled walls stop until the state is an equilibrium again.
+/// affine_flow: every grain also moves with the walls' homogeneous strain (its lab default is the
+/// protocol's, rve::default_affine_flow: on for uniaxial depletion).
+inline constexpr Parameter hold_after_removal{
+    "hold_after_removal", "", 0.0, kFlag,
+    "true: the strain-controlled walls stop after each grain removal until equilibrium"};
+inline constexpr Parameter affine_flow{"affine_flow", "", 0.0, kFlag,
+                                       "true: every grain also moves with the walls' homogeneous strain"};
 inline constexpr Parameter max_steps_per_stage{"max_steps_per_stage", "", 400000.0, kAtLeastOne,
                                                "time steps a stage may take"};
 /// Removed grains / initial grains that stops the run (1: all of them).

@@ -63,6 +63,31 @@ struct Numerics {
       static_cast<std::int64_t>(parameter::failure_check_every_steps.default_value);
 };
 
+/// The [numerics] table (dem/common/parameter.hpp, Field): the case reader (run_case.cpp), the
+/// RVE point's settings (coupling/rve_fmu/point_fields.hpp) and cases/KEYS.md read it. Table
+/// order is the order the reader checks ranges in.
+inline constexpr Field<Numerics> kNumericsFields[] = {
+    {&parameter::time_step_safety, &Numerics::time_step_safety},
+    {&parameter::time_step_s, &Numerics::time_step},
+    {&parameter::density_scaling, &Numerics::density_scaling},
+    {&parameter::mass_scaling_max, &Numerics::mass_scaling_max},
+    {&parameter::local_damping, &Numerics::local_damping},
+    {&parameter::strain_rate_per_s, &Numerics::strain_rate},
+    {&parameter::max_inertial_number, &Numerics::max_inertial_number},
+    {&parameter::auto_rate_stress_floor_MPa, &Numerics::auto_rate_stress_floor, 1e6},
+    {&parameter::equilibrium_unbalanced_ratio, &Numerics::equilibrium_unbalanced_ratio},
+    {&parameter::equilibrium_stress_tolerance, &Numerics::equilibrium_stress_tolerance},
+    {&parameter::max_steps_per_stage, &Numerics::max_steps_per_stage},
+    {&parameter::breakdown_removed_fraction, &Numerics::breakdown_removed_fraction},
+    {&parameter::hold_after_removal, &Numerics::hold_after_removal},
+    {&parameter::affine_flow, &Numerics::affine_flow},
+    {&parameter::wall_ramp_steps, &Numerics::wall_ramp_steps},
+    {&parameter::skin_fraction, &Numerics::skin_fraction},
+    {&parameter::threads, &Numerics::threads},
+    {&parameter::output_every_steps, &Numerics::output_every},
+    {&parameter::failure_check_every_steps, &Numerics::failure_check_every},
+};
+
 enum class ProtocolType { hydrostatic_cycles, triaxial, uniaxial_depletion, targets };
 
 /// The max_inertial_number a case gets when its [numerics] does not set one. The loading rate is

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 #include "reservoir/column_case.hpp"
 #include "reservoir/solver.hpp"
 

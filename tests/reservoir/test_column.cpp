@@ -8,9 +8,11 @@
 //   - the residual is a pure function of u (evaluated twice: bitwise equal);
 //   - a refused trial cuts the step and the run completes; a material failure stops the run and
 //     names the cell; a restart from a checkpoint equals the uninterrupted run.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <petscsys.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <filesystem>
@@ -18,8 +20,9 @@
 #include <sstream>
 
 #include "coupling/points/in_process.hpp"
+#include "coupling/rve_fmu/point_fields.hpp"
 #include "coupling/surrogates/rticm/rticm.hpp"
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 #include "dem/contact/sscm_parameters.hpp"
 #include "dem/packing/parameters.hpp"
 #include "dem/rve/parameters.hpp"
@@ -74,6 +77,38 @@ std::vector<double> logged_strains(const fs::path& out) {
 }
 
 const char* kLinearHistory = "date,pressure_bar\n1965-01-01,350\n2015-01-01,100\n";
+
+// The column's [material.rve] takes every setting of the RVE point but its in-situ state
+// (coupling/rve_fmu/point_fields.hpp, the FMU's parameters): absent, the FMU's default (the
+// column's correlated_material: true); given inside its range, that value.
+TEST(ColumnCase, RveKeysAreThePointTable) {
+  const auto dir = scratch("rve_keys");
+  using sscm::rve_fmu::PointRole;
+  const ColumnCase plain = make_case(dir, kLinearHistory, "", "kind = \"rve\"");
+  for (const auto& f : sscm::rve_fmu::kPointFields) {
+    const dem::Parameter& p = *f.field.parameter;
+    SCOPED_TRACE(p.name);
+    if (!f.column || f.role == PointRole::in_situ) continue;
+    EXPECT_EQ(f.field.get(plain.material.rve), sscm::rve_fmu::column_default(f));
+    const double d = sscm::rve_fmu::column_default(f);
+    double v = f.field.type() == dem::ValueType::boolean   ? 1.0 - d
+               : f.field.type() == dem::ValueType::integer ? d + 1.0
+                                                           : d * 0.9;
+    if (!p.range.contains(v)) v = f.field.type() == dem::ValueType::integer ? d - 1.0 : d * 0.99;
+    ASSERT_TRUE(p.range.contains(v));
+    std::string text =
+        fmt::format("kind = \"rve\"\n{} = {}", p.name,
+                    f.field.type() == dem::ValueType::boolean   ? (v != 0.0 ? "true" : "false")
+                    : f.field.type() == dem::ValueType::integer ? fmt::format("{}", static_cast<long long>(v))
+                                                                : fmt::format("{:.17g}", v));
+    const bool table1 =
+        std::any_of(dem::contact::kSscmParameters.begin(), dem::contact::kSscmParameters.end(),
+                    [&](const auto& e) { return e.table1 && e.paper == &p; });
+    if (table1) text += "\ncorrelated_material = false";
+    const ColumnCase c = make_case(dir, kLinearHistory, "", text);
+    EXPECT_EQ(f.field.get(c.material.rve), v);
+  }
+}
 
 TEST(ColumnLinear, UniformDepletionGivesTheClosedFormCompaction) {
   const auto dir = scratch("linear_uniform");

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "coupling/importer/fmu.hpp"
+#include "coupling/rve_fmu/point_fields.hpp"
 #include "coupling/rve_fmu/rve_point.hpp"
 #include "dem/config/run_case.hpp"
 #include "dem/contact/sscm_parameters.hpp"
@@ -360,6 +361,28 @@ TEST(RveFmu, BadParameterFailsInitialisationNamingIt) {
     FAIL() << "d_min_um > d_max_um accepted";
   } catch (const sscm::importer::FmuError& e) {
     EXPECT_NE(std::string(e.what()).find("d_m"), std::string::npos) << e.what();
+  }
+}
+
+// The FMU's parameters are the point's settings table (point_fields.hpp): one variable per entry,
+// value reference 1 + its index, start the default, min and max the range (Real and Integer).
+TEST(RveFmu, ParametersAreThePointTable) {
+  const auto& md = fmu()->model_description();
+  for (std::size_t i = 0; i < std::size(sscm::rve_fmu::kPointFields); ++i) {
+    const auto& f = sscm::rve_fmu::kPointFields[i].field;
+    SCOPED_TRACE(f.parameter->name);
+    const auto* v = md.find(f.parameter->name);
+    ASSERT_NE(v, nullptr);
+    EXPECT_EQ(v->value_reference, i + 1);
+    ASSERT_TRUE(v->start_value());
+    EXPECT_EQ(*v->start_value(), f.parameter->default_value);
+    if (f.type() == dem::ValueType::boolean) continue;
+    ASSERT_TRUE(v->min && v->max);
+    EXPECT_EQ(*v->min, f.parameter->range.lo);
+    // fmi2Integer is 32 bits: an unbounded count ends at its largest value.
+    const bool unbounded_integer =
+        f.type() == dem::ValueType::integer && !std::isfinite(f.parameter->range.hi);
+    EXPECT_EQ(*v->max, unbounded_integer ? 2147483647.0 : f.parameter->range.hi);
   }
 }
 

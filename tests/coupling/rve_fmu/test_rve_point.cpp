@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "coupling/rve_fmu/rve_point.hpp"
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 
 namespace sscm::rve_fmu {
 namespace {

@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 #include "dem/config/run_case.hpp"
 #include "dem/contact/correlations.hpp"
 #include "dem/contact/sscm.hpp"

@@ -8,8 +8,8 @@
 #include <string>
 #include <string_view>
 
-#include "dem/config/case_error.hpp"
-#include "dem/config/reader.hpp"
+#include "dem/io/case_error.hpp"
+#include "dem/io/case_reader.hpp"
 #include "dem/config/sample.hpp"
 
 #ifndef SSCM_SOURCE_DIR

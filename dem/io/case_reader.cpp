@@ -1,5 +1,5 @@
-// Typed reading of one TOML table of a case file; see reader.hpp.
-#include "dem/config/reader.hpp"
+// Typed reading of one TOML table of a case file; see case_reader.hpp.
+#include "dem/io/case_reader.hpp"
 
 #include <fmt/format.h>
 
@@ -292,6 +292,18 @@ std::vector<double> TableReader::numbers(std::string_view key, std::size_t expec
     }
   }
   return values;
+}
+
+double TableReader::value_or(const Parameter& p, ValueType type, double def) {
+  switch (type) {
+    case ValueType::integer:
+      return static_cast<double>(integer_or(p, static_cast<std::int64_t>(def)));
+    case ValueType::boolean:
+      return boolean_or(p.name, def != 0.0) ? 1.0 : 0.0;
+    case ValueType::real:
+      break;
+  }
+  return number_or(p, def);
 }
 
 double TableReader::number(const Parameter& p) { return number(p.name, unit_hint(p)); }

@@ -7,6 +7,9 @@
 // with the wrong unit suffix is the common mistake in these files (d_min_mm for d_min_um), so
 // an unknown key whose stem matches a known key gets a "did you mean" hint naming the unit.
 //
+// In dem/io (namespace dem::config) so that every layer that reads a case file can: the lab's
+// dem/config, the column (reservoir/) and the point kinds (coupling/points).
+//
 // Units live in key names (d_min_um, box_mm, density_kg_m3); converting to SI is the caller's
 // job, right after reading.
 #pragma once
@@ -22,7 +25,7 @@
 #include <vector>
 
 #include "dem/common/parameter.hpp"
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 
 namespace dem::config {
 
@@ -63,6 +66,11 @@ class TableReader {
   // before their ranges.
   double checked_number_or(const Parameter& p, double def);
   std::int64_t checked_integer_or(const Parameter& p, std::int64_t def);
+  // A parameter by its field's type (dem::Field): a number, an integer or a boolean (0, 1), as a
+  // double in p's unit; `def` when absent. No range check.
+  double value_or(const Parameter& p, ValueType type, double def);
+  // Whether the table holds `key` (asking does not make the key known to finish()).
+  [[nodiscard]] bool has(std::string_view key) const { return table_->contains(key); }
   // Reader for the sub-table `key`, or nullopt when absent; a present non-table is an error.
   // The sub-reader's keys are checked by calling finish() on it, not on this reader.
   std::optional<TableReader> subtable(std::string_view key);

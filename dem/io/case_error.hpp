@@ -9,6 +9,10 @@
 //
 // Errors that belong to no key (TOML syntax, unreadable file) leave the key empty and read
 // "<file>: <message>".
+//
+// In dem/io beside the other input readers, so that every layer that reads a case file (the
+// lab's dem/config, the column's reservoir/, the point kinds' coupling/points) can; the namespace
+// is the case layer's, dem::config.
 #pragma once
 
 #include <stdexcept>
