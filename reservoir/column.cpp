@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "dem/io/case_error.hpp"
 #include "dem/contact/correlations.hpp"
+#include "dem/io/case_error.hpp"
 #include "dem/packing/generator.hpp"
 
 namespace sscm::reservoir {

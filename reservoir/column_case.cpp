@@ -11,7 +11,6 @@
 #include <sstream>
 
 #include "coupling/surrogates/parameters.hpp"
-#include "dem/contact/sscm_parameters.hpp"
 #include "dem/io/case_error.hpp"
 #include "dem/io/case_reader.hpp"
 #include "dem/io/csv.hpp"

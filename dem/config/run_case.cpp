@@ -19,11 +19,11 @@
 #include <utility>
 #include <vector>
 
-#include "dem/io/case_reader.hpp"
 #include "dem/config/sample.hpp"
 #include "dem/contact/correlations.hpp"
 #include "dem/contact/sscm.hpp"
 #include "dem/contact/sscm_parameters.hpp"
+#include "dem/io/case_reader.hpp"
 #include "dem/rve/parameters.hpp"
 
 namespace dem::config {

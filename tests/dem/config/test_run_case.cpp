@@ -13,10 +13,10 @@
 #include <string_view>
 #include <vector>
 
-#include "dem/io/case_error.hpp"
 #include "dem/config/run_case.hpp"
 #include "dem/contact/correlations.hpp"
 #include "dem/contact/sscm.hpp"
+#include "dem/io/case_error.hpp"
 
 #ifndef SSCM_SOURCE_DIR
 #error "SSCM_SOURCE_DIR (the repository root) must be defined by the build"

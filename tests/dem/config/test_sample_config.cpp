@@ -8,9 +8,9 @@
 #include <string>
 #include <string_view>
 
+#include "dem/config/sample.hpp"
 #include "dem/io/case_error.hpp"
 #include "dem/io/case_reader.hpp"
-#include "dem/config/sample.hpp"
 
 #ifndef SSCM_SOURCE_DIR
 #error "SSCM_SOURCE_DIR (the repository root) must be defined by the build"
