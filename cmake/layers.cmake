@@ -32,8 +32,10 @@ set(SSCM_LAYERS
   "coupling/rve_fmu|coupling/fmi2 coupling/schema dem/config dem/rve dem/packing dem/contact dem/core dem/io dem/common"
   "coupling/points|coupling coupling/importer coupling/surrogates coupling/rve_fmu coupling/fmi2 coupling/schema dem/io dem/common"
   "coupling/apps|coupling/points coupling coupling/importer coupling/surrogates coupling/schema dem/io dem/common"
-  "reservoir|coupling/points coupling/surrogates coupling coupling/schema dem/rve dem/packing dem/contact dem/io dem/common"
-  "reservoir/apps|reservoir coupling/points coupling/surrogates coupling coupling/schema dem/rve dem/packing dem/contact dem/io dem/common"
+  # The column knows material points only through the point factory and the MaterialPoint interface;
+  # dem/io for its outputs (CSV, HDF5, JSON) and the case reader.
+  "reservoir|coupling/points coupling coupling/schema dem/io dem/common"
+  "reservoir/apps|reservoir coupling/points coupling coupling/schema dem/io dem/common"
 )
 
 if(NOT CMAKE_SCRIPT_MODE_FILE)

@@ -5,7 +5,7 @@ find_package(MPI REQUIRED COMPONENTS C CXX)
 
 add_library(sscm_reservoir STATIC schedule.cpp column_case.cpp column.cpp solver.cpp)
 target_include_directories(sscm_reservoir PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED_DIR})
-target_link_libraries(sscm_reservoir PUBLIC sscm_points sscm_dem_config sscm_io PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX fmt::fmt)
+target_link_libraries(sscm_reservoir PUBLIC sscm_points sscm_io PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX fmt::fmt)
 add_dependencies(sscm_reservoir sscm_version)
 
 add_executable(sscm-column apps/sscm_column.cpp)

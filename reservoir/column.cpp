@@ -6,9 +6,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "dem/contact/correlations.hpp"
 #include "dem/io/case_error.hpp"
-#include "dem/packing/generator.hpp"
 
 namespace sscm::reservoir {
 
@@ -83,42 +81,6 @@ ColumnGeometry build_column(const ColumnCase& c, const PressureHistory& history)
   return g;
 }
 
-std::int64_t rve_sample_grains(const coupling::PointSpec& spec, double sample_porosity) {
-  dem::packing::PackingSpec ps;
-  ps.porosity = sample_porosity;
-  ps.d_min = spec.rve.d_min_um * 1e-6;
-  ps.d_max = spec.rve.d_max_um * 1e-6;
-  for (int a = 0; a < 3; ++a) ps.box[a] = dem::packing::kPaperBoxM[a] * spec.rve.size_factor;
-  return std::llround(dem::packing::expected_count(ps));
-}
-
-namespace {
-// A table's row at porosity phi: linear between the rows around it, the end rows outside; `keep`
-// for a column the table lacks (NaN there).
-double table_value(const std::vector<SurrogateRow>& table, double phi, double SurrogateRow::*f, double keep) {
-  phi = std::clamp(phi, table.front().porosity, table.back().porosity);
-  std::size_t j = 0;
-  while (j + 2 < table.size() && table[j + 1].porosity < phi) ++j;
-  const SurrogateRow& a = table[j];
-  const SurrogateRow& b = table.size() > 1 ? table[j + 1] : table[j];
-  const double t = b.porosity > a.porosity ? (phi - a.porosity) / (b.porosity - a.porosity) : 0.0;
-  const double va = a.*f, vb = b.*f;
-  return std::isnan(va) || std::isnan(vb) ? keep : va + t * (vb - va);
-}
-
-// A class's surrogate parameters from the case's parameter table (ColumnCase::parameter_table).
-void apply_parameter_table(const std::vector<SurrogateRow>& table, PointClass& pc) {
-  const double phi = std::clamp(pc.porosity, table.front().porosity, table.back().porosity);
-  if (phi != pc.porosity)
-    pc.spec.name += fmt::format(" [parameters of porosity {:.3f}: the table's end]", phi);
-  auto at = [&](double SurrogateRow::*f, double keep) { return table_value(table, pc.porosity, f, keep); };
-  pc.spec.C_m_per_MPa = at(&SurrogateRow::C_m_per_MPa, pc.spec.C_m_per_MPa);
-  pc.spec.rticm.cmd_factor = at(&SurrogateRow::cmd_factor, pc.spec.rticm.cmd_factor);
-  pc.spec.rticm.cmref_factor = at(&SurrogateRow::cmref_factor, pc.spec.rticm.cmref_factor);
-  pc.spec.rticm.b = at(&SurrogateRow::b, pc.spec.rticm.b);
-}
-}  // namespace
-
 std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int ranks) {
   std::vector<PointClass> classes;
   const double width = c.class_porosity_width, tol = c.class_stress_tolerance_Pa;
@@ -158,62 +120,23 @@ std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int 
     pc.spec.name = pc.cells.size() == 1 ? describe_cell(g.cells[static_cast<std::size_t>(pc.cells.front())])
                                         : fmt::format("class {} ({} blocks, porosity {:.3f})", k + 1,
                                                       pc.cells.size(), pc.porosity);
-    // A correlated DEM sample is held inside the correlations' porosity range (Fig. 9).
-    pc.sample_porosity = pc.porosity;
-    if (pc.spec.kind == coupling::PointKind::rve && pc.spec.rve.correlated_material) {
-      pc.sample_porosity = std::clamp(pc.porosity, dem::contact::kCorrelationPorosityMin,
-                                      dem::contact::kCorrelationPorosityMax);
-      if (pc.sample_porosity != pc.porosity)
-        pc.spec.name += fmt::format(" [sample at porosity {:.2f}: the correlations' range is 0.10-0.30]",
-                                    pc.sample_porosity);
-    }
-    pc.spec.in_situ.porosity = pc.sample_porosity;
-    if (pc.spec.kind == coupling::PointKind::rve && c.grain_sizes_by_porosity) {
-      const auto group = dem::contact::grain_size_group(std::clamp(
-          pc.sample_porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax));
-      pc.spec.rve.d_min_um = group.d_min_um;
-      pc.spec.rve.d_max_um = group.d_max_um;
-    }
-    if (pc.spec.kind == coupling::PointKind::rve && c.min_grains > 0) {
-      // The grain count grows with the cube of the size factor: raise the factor until the count
-      // reaches min_grains (a class that already holds as many keeps its factor).
-      const std::int64_t grains = rve_sample_grains(pc.spec, pc.sample_porosity);
-      if (grains < c.min_grains) {
-        const double factor = pc.spec.rve.size_factor *
-                              std::cbrt(static_cast<double>(c.min_grains) / static_cast<double>(grains)) *
-                              (1.0 + 1e-12);
-        pc.spec.name += fmt::format(" [size factor {:.3f}: {} grains at {:g} are below min_grains = {}]",
-                                    factor, grains, pc.spec.rve.size_factor, c.min_grains);
-        pc.spec.rve.size_factor = factor;
-      }
-    }
-    if (!c.parameter_table.empty()) apply_parameter_table(c.parameter_table, pc);
+    // The point kind fits its spec to the class (coupling::fit_to_class: a DEM sample's porosity,
+    // grain sizes and box; a surrogate's parameters by porosity).
+    pc.sample_porosity = coupling::fit_to_class(pc.spec, pc.porosity);
     if (!c.class_scaling_table.empty() && pc.cells.size() > 1) {
       // Each cell strains C_m(its porosity) / C_m(the point's) times its point's strain.
       const double c_point =
-          table_value(c.class_scaling_table, pc.sample_porosity, &SurrogateRow::C_m_per_MPa, 1.0);
+          coupling::parameter_at(c.class_scaling_table, pc.sample_porosity, &SurrogateRow::C_m_per_MPa, 1.0);
       for (int i : pc.cells) {
         Cell& cell = g.cells[static_cast<std::size_t>(i)];
         cell.compliance_scale =
-            table_value(c.class_scaling_table, cell.porosity, &SurrogateRow::C_m_per_MPa, 1.0) / c_point;
+            coupling::parameter_at(c.class_scaling_table, cell.porosity, &SurrogateRow::C_m_per_MPa, 1.0) /
+            c_point;
       }
     }
     pc.spec.in_situ.sigma_v0_MPa = pc.sigma_v0_eff_Pa * 1e-6;
     pc.spec.in_situ.sigma_h0_MPa = pc.sigma_h0_eff_Pa * 1e-6;
-    switch (pc.spec.kind) {
-      case coupling::PointKind::linear:
-        pc.cost = 1.0;
-        break;
-      case coupling::PointKind::rticm:
-        pc.cost = 10.0;
-        break;
-      case coupling::PointKind::rve:
-        pc.cost = 1e4 * std::pow(pc.spec.rve.size_factor, 3);
-        break;
-      case coupling::PointKind::fmu:
-        pc.cost = coupling::is_dem(pc.spec) ? 1e4 : 10.0;
-        break;
-    }
+    pc.cost = coupling::point_cost(pc.spec);
   }
   // Largest first onto the least loaded rank (ties: the lower class index, the lower rank).
   std::vector<std::size_t> order(classes.size());

@@ -78,18 +78,13 @@ struct PointClass {
   double sigma_v0_eff_Pa = 0.0;  // thickness-weighted means: the point's in-situ state
   double sigma_h0_eff_Pa = 0.0;
   coupling::PointSpec spec;  // what to build
-  double cost = 1.0;         // relative cost of a trial (distribution over ranks)
+  double cost = 1.0;         // relative cost of a trial (coupling::point_cost; distribution over ranks)
   int rank = 0;              // the MPI rank that owns the point
 };
 
 /// Groups the cells (sets Cell::point_class) and spreads the classes over `ranks` by cost
 /// (largest first onto the least loaded rank; deterministic).
 std::vector<PointClass> group_cells(const ColumnCase& c, ColumnGeometry& g, int ranks);
-
-/// The grain count of the RVE sample `spec` builds at `sample_porosity`: round(expected_count) of
-/// its box, the paper's times spec.rve.size_factor (dem/packing/generator.cpp), as the generator
-/// draws it.
-std::int64_t rve_sample_grains(const coupling::PointSpec& spec, double sample_porosity);
 
 /// A name for messages: "block 7 (2982.0-2989.0 m)".
 std::string describe_cell(const Cell& cell);

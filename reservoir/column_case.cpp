@@ -10,12 +10,9 @@
 #include <limits>
 #include <sstream>
 
-#include "coupling/surrogates/parameters.hpp"
 #include "dem/io/case_error.hpp"
 #include "dem/io/case_reader.hpp"
 #include "dem/io/csv.hpp"
-#include "dem/packing/parameters.hpp"
-#include "dem/rve/parameters.hpp"
 #include "reservoir/schedule.hpp"
 
 namespace sscm::reservoir {
@@ -85,142 +82,6 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
   return blocks;
 }
 
-// A surrogate parameter table, the file `file` (relative to `directory`) that key `key` of reader
-// `r` names: a `porosity` column (strictly increasing) and one or more of C_m_per_MPa, cmd_factor,
-// cmref_factor, b (the last three for rticm only), each value checked against the key's range; a
-// column not given is NaN (the case's value).
-std::vector<SurrogateRow> read_parameter_table(const std::filesystem::path& directory,
-                                               const std::string& file, const TableReader& r, bool rticm,
-                                               std::string_view key) {
-  namespace surrogate = sscm::surrogates::parameter;
-  const auto path = resolve(directory, file);
-  if (!std::filesystem::is_regular_file(path)) r.fail(key, fmt::format("no such file: {}", path.string()));
-  dem::io::CsvTable t;
-  try {
-    t = dem::io::read_csv(path);
-  } catch (const std::exception& e) {
-    r.fail(key, e.what());
-  }
-  const int phi = t.column("porosity");
-  if (phi < 0) r.fail(key, fmt::format("{} needs a porosity column", path.string()));
-  struct Col {
-    const dem::Parameter* p;
-    double SurrogateRow::*field;
-    int index;
-  };
-  std::vector<Col> cols = {{&surrogate::C_m_per_MPa, &SurrogateRow::C_m_per_MPa, t.column("C_m_per_MPa")}};
-  for (const auto& [p, field] : {std::pair{&surrogate::cmd_factor, &SurrogateRow::cmd_factor},
-                                 std::pair{&surrogate::cmref_factor, &SurrogateRow::cmref_factor},
-                                 std::pair{&surrogate::b, &SurrogateRow::b}}) {
-    const int index = t.column(std::string(p->name));
-    if (index >= 0 && !rticm)
-      r.fail(key, fmt::format("{}: column {} is an RTiCM parameter; the linear point has only C_m_per_MPa",
-                              path.string(), p->name));
-    cols.push_back({p, field, index});
-  }
-  if (std::all_of(cols.begin(), cols.end(), [](const Col& c) { return c.index < 0; }))
-    r.fail(key, fmt::format("{} has no parameter column (C_m_per_MPa{})", path.string(),
-                            rticm ? ", cmd_factor, cmref_factor, b" : ""));
-  std::vector<SurrogateRow> rows;
-  for (const auto& row : t.rows) {
-    SurrogateRow s;
-    s.porosity = parse_field(row, phi, path.string(), "porosity");
-    if (!(s.porosity > 0.0 && s.porosity < 1.0))
-      throw CaseError(path.string(), fmt::format("line {}: porosity", row.line),
-                      fmt::format("must be in (0, 1); got {}", dem::config::format_number(s.porosity)));
-    if (!rows.empty() && !(s.porosity > rows.back().porosity))
-      throw CaseError(
-          path.string(), fmt::format("line {}: porosity", row.line),
-          fmt::format("must increase down the table; got {} after {}", dem::config::format_number(s.porosity),
-                      dem::config::format_number(rows.back().porosity)));
-    for (const Col& c : cols) {
-      s.*c.field = std::nan("");
-      if (c.index < 0) continue;
-      const double v = parse_field(row, c.index, path.string(), c.p->name);
-      if (const auto violation = dem::check(*c.p, v))
-        throw CaseError(path.string(), fmt::format("line {}: {}", row.line, c.p->name),
-                        dem::requirement(*violation, true));
-      s.*c.field = v;
-    }
-    if (rticm && !(std::isnan(s.cmd_factor) || std::isnan(s.cmref_factor)) &&
-        !(s.cmref_factor > s.cmd_factor))
-      throw CaseError(
-          path.string(), fmt::format("line {}: cmref_factor", row.line),
-          fmt::format("must be > cmd_factor ({}); got {}", dem::config::format_number(s.cmd_factor),
-                      dem::config::format_number(s.cmref_factor)));
-    rows.push_back(s);
-  }
-  if (rows.empty()) r.fail(key, path.string() + " has no rows");
-  return rows;
-}
-
-// The keys of one material-point kind, from reader `r` over `table` ([material] or
-// [material.<kind>]); `chosen`: the kind the case runs (only then must an FMU file exist, and
-// only then are the case-wide results, grain sizes, min_grains and the parameter table, kept in c).
-void read_kind_keys(TableReader& r, const toml::table& table, coupling::PointSpec& spec,
-                    const std::filesystem::path& directory, bool chosen, ColumnCase& c) {
-  using coupling::PointKind;
-  if (spec.kind == PointKind::linear || spec.kind == PointKind::rticm) {
-    // Defaults and ranges: coupling/surrogates/parameters.hpp, as the surrogate FMUs have them.
-    namespace surrogate = sscm::surrogates::parameter;
-    spec.C_m_per_MPa = r.checked_number_or(surrogate::C_m_per_MPa, surrogate::C_m_per_MPa.default_value);
-    spec.in_situ.poisson_ratio =
-        r.checked_number_or(surrogate::poisson_ratio, surrogate::poisson_ratio.default_value);
-    // Parameters by porosity (e.g. fitted to the digital lab: cases/study/column/).
-    const std::string file = r.string_or("parameter_table", "");
-    if (!file.empty()) {
-      auto rows = read_parameter_table(directory, file, r, spec.kind == PointKind::rticm, "parameter_table");
-      if (chosen) c.parameter_table = std::move(rows), c.parameter_table_file = file;
-    }
-  }
-  if (spec.kind == PointKind::rticm) {
-    namespace surrogate = sscm::surrogates::parameter;
-    rticm::Parameters& p = spec.rticm;
-    p.cmd_factor = r.checked_number_or(surrogate::cmd_factor, p.cmd_factor);
-    p.cmref_factor = r.checked_number_or(surrogate::cmref_factor, p.cmref_factor);
-    r.check_range(surrogate::cmref_factor.name, p.cmref_factor,
-                  dem::Interval{p.cmd_factor, surrogate::cmref_factor.range.hi, true, false});
-    p.b = r.checked_number_or(surrogate::b, p.b);
-    p.sigma_ref_rate_MPa_per_yr =
-        r.checked_number_or(surrogate::sigma_ref_rate_MPa_per_yr, p.sigma_ref_rate_MPa_per_yr);
-  }
-  if (spec.kind == PointKind::rve) {
-    // The point's own keys (coupling/points/factory.hpp). Grain sizes follow the sample porosity
-    // (dem::contact::grain_size_group, as the lab's uniaxial sweep) unless both are given.
-    const bool both_grain_sizes = coupling::read_rve_keys(r, spec.rve);
-    if (chosen) c.grain_sizes_by_porosity = !both_grain_sizes;
-    // A floor on each class's grain count (0: none): a class whose sample at size_factor would
-    // hold fewer grains gets a larger box (ColumnGeometry's classes, column.cpp).
-    const std::int64_t grains = r.integer_or("min_grains", 0);
-    r.check_range("min_grains", static_cast<double>(grains), 0.0, 1e6, false, false);
-    if (chosen) c.min_grains = grains;
-  }
-  if (spec.kind == PointKind::fmu) {
-    const std::string fmu = r.string_or("fmu_file", "");
-    if (fmu.empty()) r.fail("fmu_file", "missing required key (the .fmu file, relative to the case file)");
-    spec.fmu_path = resolve(directory, fmu);
-    if (chosen && !std::filesystem::exists(spec.fmu_path))
-      r.fail("fmu_file", fmt::format("no such file: {}", spec.fmu_path.string()));
-    if (const toml::node* n = table.get("parameters")) {
-      const toml::table* t = n->as_table();
-      if (!t) r.fail("parameters", "must be a table of NAME = number");
-      for (auto&& [k, v] : *t) {
-        double x = 0.0;
-        if (const auto* f = v.as_floating_point())
-          x = f->get();
-        else if (const auto* i = v.as_integer())
-          x = static_cast<double>(i->get());
-        else if (const auto* b = v.as_boolean())
-          x = b->get() ? 1.0 : 0.0;
-        else
-          r.fail(fmt::format("parameters.{}", k.str()), "must be a number or a boolean");
-        spec.fmu_parameters.emplace_back(std::string(k.str()), x);
-      }
-      (void)r.subtable("parameters");
-    }
-  }
-}
-
 // [column]: the blocks (uniform, or a porosity log), densities and the Biot coefficient. Returns
 // the porosity log's name ("" for a uniform column), which messages about porosities name.
 std::string read_column(TableReader& top, const toml::table& root, const std::filesystem::path& directory,
@@ -255,8 +116,8 @@ std::string read_column(TableReader& top, const toml::table& root, const std::fi
   }
   // The grain density's default and interval are the sample files' (dem/packing/parameters.hpp).
   c.grain_density_kg_m3 =
-      col.number_or("grain_density_kg_m3", dem::packing::parameter::kQuartzDensityKgM3, "kg/m3");
-  col.check_range("grain_density_kg_m3", c.grain_density_kg_m3, dem::packing::parameter::kGrainDensityKgM3);
+      col.number_or("grain_density_kg_m3", coupling::grain_density().default_value, "kg/m3");
+  col.check_range("grain_density_kg_m3", c.grain_density_kg_m3, coupling::grain_density().range);
   if (col_table.contains("bulk_density_kg_m3")) {
     c.bulk_density_kg_m3 = col.number("bulk_density_kg_m3", "kg/m3");
     col.check_range("bulk_density_kg_m3", *c.bulk_density_kg_m3, 0.0, 2.0e4, false, true);
@@ -282,8 +143,8 @@ void read_stress(TableReader& top, ColumnCase& c) {
   c.stress_reference_depth_m = st.number_or("reference_depth_m", column_mid, "m");
   const double sv = st.number("sigma_v_eff_MPa", "MPa"), sh = st.number("sigma_h_eff_MPa", "MPa");
   // In-situ effective stresses, the interval the RVE's case files and FMU take (dem/rve/parameters.hpp).
-  st.check_range("sigma_v_eff_MPa", sv, dem::rve::parameter::kInSituStressMPa);
-  st.check_range("sigma_h_eff_MPa", sh, dem::rve::parameter::kInSituStressMPa);
+  st.check_range("sigma_v_eff_MPa", sv, coupling::in_situ_stress_range());
+  st.check_range("sigma_h_eff_MPa", sh, coupling::in_situ_stress_range());
   c.sigma_v_eff_ref_Pa = sv * 1e6;
   c.sigma_h_eff_ref_Pa = sh * 1e6;
   c.horizontal_ratio = st.number_or("horizontal_ratio", sh / sv);
@@ -390,16 +251,16 @@ void read_material(TableReader& top, const toml::table& root, const std::filesys
     auto sub = ma.subtable(name);
     coupling::PointSpec scratch = spec;
     scratch.kind = k;
-    read_kind_keys(*sub, *node->as_table(), k == spec.kind ? spec : scratch, directory, k == spec.kind, c);
+    coupling::read_point_keys(*sub, k == spec.kind ? spec : scratch, directory, k == spec.kind);
     sub->finish();
   }
   if (!ma_table.contains(std::string(to_string(spec.kind))))
-    read_kind_keys(ma, ma_table, spec, directory, true, c);
+    coupling::read_point_keys(ma, spec, directory, true);
   spec.verbose = ma.boolean_or("verbose", false);
   c.class_porosity_width = ma.number_or("class_porosity_width", 0.0);
   ma.check_range("class_porosity_width", c.class_porosity_width, 0.0, 1.0, false, true);
   if (const std::string file = ma.string_or("class_scaling_table", ""); !file.empty()) {
-    c.class_scaling_table = read_parameter_table(directory, file, ma, false, "class_scaling_table");
+    c.class_scaling_table = coupling::read_parameter_table(directory, file, ma, false, "class_scaling_table");
     if (std::isnan(c.class_scaling_table.front().C_m_per_MPa))
       ma.fail("class_scaling_table",
               fmt::format("{} has no C_m_per_MPa column", resolve(directory, file).string()));
@@ -409,13 +270,13 @@ void read_material(TableReader& top, const toml::table& root, const std::filesys
   ma.check_range("class_stress_tolerance_MPa", c.class_stress_tolerance_Pa * 1e-6, 0.0, 1e3, false, true);
   ma.finish();
   // The porosities the packing generator can build (dem/packing/parameters.hpp).
-  if (coupling::is_dem(spec))
+  if (const std::optional<dem::Interval> range = coupling::porosity_range(spec))
     for (const Block& b : c.blocks)
-      if (const dem::Interval& range = dem::packing::parameter::porosity.range; !range.contains(b.porosity))
+      if (!range->contains(b.porosity))
         throw CaseError(file, log.empty() ? "column.porosity" : "column.porosity_log",
                         fmt::format("block {} has porosity {}, outside what the DEM samples can be built for "
                                     "(porosity {})",
-                                    b.id, dem::config::format_number(b.porosity), dem::describe(range)));
+                                    b.id, dem::config::format_number(b.porosity), dem::describe(*range)));
 }
 
 // [solver] (optional): the method, the Jacobian, tolerances, cut-backs, threads, PETSc options.
@@ -451,7 +312,7 @@ void read_solver(TableReader& top, ColumnCase& c) {
     c.max_cuts = static_cast<int>(cuts);
     const auto th = so.integer_or("threads", 0);
     // At most the threads one RVE may take (the same node), dem/rve/parameters.hpp.
-    const double max_threads = dem::rve::parameter::threads.range.hi;
+    const double max_threads = coupling::max_point_threads();
     if (th < 0 || static_cast<double>(th) > max_threads)
       so.fail("threads", fmt::format("must be in [0, {}] (0: cores over ranks); got {}", max_threads, th));
     c.threads = static_cast<int>(th);

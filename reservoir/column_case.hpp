@@ -8,7 +8,8 @@
 //   [stress]    reference_depth_m, sigma_v_eff_MPa, sigma_h_eff_MPa, horizontal_ratio
 //   [pressure]  history (CSV), reference_depth_m, fluid, fluid_density_kg_m3, start_date,
 //               end_date, max_step_bar, output_dates, rate_window
-//   [material]  kind = linear | rticm | rve | fmu and its parameters; class_porosity_width,
+//   [material]  kind = linear | rticm | rve | fmu and its parameters (each kind's own table,
+//               [material.<kind>], read by the point factory); class_porosity_width,
 //               class_stress_tolerance_MPa (cells sharing one material point)
 //   [solver]    method = newton | decoupled, jacobian = tangent | fd | qn, residual_atol_kPa, rtol,
 //   max_newton_iterations,
@@ -24,7 +25,6 @@
 #include <vector>
 
 #include "coupling/points/factory.hpp"
-#include "dem/packing/parameters.hpp"
 
 namespace sscm::reservoir {
 
@@ -42,13 +42,8 @@ enum class JacobianKind { tangent, fd, qn };
 /// determinate column: solver.hpp).
 enum class SolverMethod { newton, decoupled };
 
-/// One row of a surrogate parameter table (`[material.linear|rticm] parameter_table`): the
-/// parameters at one porosity; a column not in the file keeps the case's value (NaN here).
-struct SurrogateRow {
-  double porosity = 0.0;
-  double C_m_per_MPa = 0.0;
-  double cmd_factor = 0.0, cmref_factor = 0.0, b = 0.0;  // rticm; NaN: the case's value
-};
+/// One row of a parameter table by porosity (coupling/points/factory.hpp).
+using SurrogateRow = coupling::ParameterRow;
 
 struct ColumnCase {
   std::string file;                 // as the user named it
@@ -58,7 +53,7 @@ struct ColumnCase {
   // [column]
   std::vector<Block> blocks;    // top to bottom, contiguous
   std::string porosity_source;  // "uniform" or the log file
-  double grain_density_kg_m3 = dem::packing::parameter::kQuartzDensityKgM3;
+  double grain_density_kg_m3 = coupling::grain_density().default_value;
   std::optional<double> bulk_density_kg_m3;  // overrides (1 - phi) rho_grain + phi rho_fluid
   double biot = 1.0;                         // alpha in sigma' = sigma - alpha p
 
@@ -83,12 +78,6 @@ struct ColumnCase {
   double class_porosity_width =
       0.0;  // cells whose porosity rounds to one class share a point (0: none share)
   double class_stress_tolerance_Pa = 0.0;  // ... and whose in-situ stresses lie within this
-  bool grain_sizes_by_porosity = true;  // rve: d_min, d_max from the sample porosity (the lab sweep's groups)
-  std::int64_t min_grains = 0;  // rve: each class's sample holds at least this many grains (0: no floor)
-  // linear, rticm: parameters by porosity (increasing), interpolated linearly at each point's
-  // porosity and held at the end rows outside; empty: the case's values for every point.
-  std::vector<SurrogateRow> parameter_table;
-  std::string parameter_table_file;
   // [material] class_scaling_table: C_m by porosity (a parameter table's porosity and C_m_per_MPa
   // columns); a cell that shares a point strains C_m(its porosity) / C_m(the point's) times as much
   // (solver.hpp). Empty: every cell of a class strains as its point.

@@ -9,8 +9,10 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -24,6 +26,15 @@ namespace sscm::coupling {
 enum class PointKind { linear, rticm, rve, fmu };
 std::string_view to_string(PointKind k);
 
+/// One row of a parameter table by porosity (`[material.linear|rticm] parameter_table`, the
+/// column's class_scaling_table): the parameters at one porosity; a column not in the file keeps
+/// the case's value (NaN here).
+struct ParameterRow {
+  double porosity = 0.0;
+  double C_m_per_MPa = 0.0;
+  double cmd_factor = 0.0, cmref_factor = 0.0, b = 0.0;  // rticm; NaN: the case's value
+};
+
 struct PointSpec {
   PointKind kind = PointKind::linear;
   std::string name;                // for messages and FMU instance names ("cell 12", "class 3")
@@ -34,6 +45,12 @@ struct PointSpec {
   std::filesystem::path fmu_path;  // fmu
   std::vector<std::pair<std::string, double>> fmu_parameters;  // fmu: set before initialisation
   bool verbose = false;  // fmu: print its log; rve: print progress lines
+  // linear, rticm: parameters by porosity (increasing), interpolated linearly at each class's
+  // porosity and held at the end rows outside (fit_to_class); empty: the spec's values.
+  std::vector<ParameterRow> parameter_table;
+  std::string parameter_table_file;
+  bool grain_sizes_by_porosity = true;  // rve: d_min, d_max from the sample porosity (the lab sweep's groups)
+  std::int64_t min_grains = 0;  // rve: each class's sample holds at least this many grains (0: no floor)
 };
 
 /// Whether a spec's point is a DEM sample: the in-process RVE, or an FMU whose file name says
@@ -53,6 +70,53 @@ class PointFactory {
   std::mutex mutex_;
   std::map<std::filesystem::path, std::shared_ptr<importer::Fmu>> fmus_;
 };
+
+/// Reads the keys of `spec.kind` from a column case's [material.<kind>] (or [material]) table `r`
+/// into `spec`: linear and rticm their parameters and parameter_table, rve the point's settings
+/// (read_rve_keys), min_grains and whether the grain sizes follow the porosity, fmu its file
+/// (which must exist when `chosen`, the kind the case runs) and parameters. Files are relative to
+/// `directory`. Throws dem::config::CaseError through `r`.
+void read_point_keys(dem::config::TableReader& r, PointSpec& spec, const std::filesystem::path& directory,
+                     bool chosen);
+
+/// A parameter table, the file `file` (relative to `directory`) that key `key` of `r` names: a
+/// porosity column (strictly increasing) and one or more of C_m_per_MPa, cmd_factor, cmref_factor,
+/// b (the last three for rticm only), each value checked against its definition's range
+/// (coupling/surrogates/parameters.hpp).
+std::vector<ParameterRow> read_parameter_table(const std::filesystem::path& directory,
+                                               const std::string& file, const dem::config::TableReader& r,
+                                               bool rticm, std::string_view key);
+
+/// A table's value at porosity `phi`: linear between the rows around it, the end rows outside;
+/// `keep` for a column the table lacks (NaN there).
+double parameter_at(const std::vector<ParameterRow>& table, double phi, double ParameterRow::*column,
+                    double keep);
+
+/// Fits `spec` to a class of cells of mean porosity `porosity`, appending what it changed to
+/// spec.name: a DEM sample with correlated parameters is built inside the correlations' porosity
+/// range (Fig. 9), its grain sizes follow the porosity, and its box grows to min_grains; a
+/// surrogate takes its parameter_table's values. Sets spec.in_situ.porosity and returns it (the
+/// porosity the point is built for).
+double fit_to_class(PointSpec& spec, double porosity);
+
+/// The grain count of the RVE sample `spec` builds at `sample_porosity`: round(expected_count) of
+/// its box, the paper's times spec.rve.size_factor, as the packing generator draws it.
+std::int64_t rve_sample_grains(const PointSpec& spec, double sample_porosity);
+
+/// The relative cost of one trial of the point `spec` builds, for spreading points over ranks:
+/// 1 for a linear law, 10 for RTiCM (an ODE per trial), 1e4 size_factor^3 for a DEM sample.
+double point_cost(const PointSpec& spec);
+
+/// The porosities the kind's points can be built for (a DEM sample: the packing generator's,
+/// dem/packing/parameters.hpp); nullopt when the kind takes any.
+std::optional<dem::Interval> porosity_range(const PointSpec& spec);
+
+/// Definitions the column shares with the points (from their own headers): the grain density
+/// (default and interval of a DEM sample's), the interval of in-situ effective stresses (MPa),
+/// and the most threads one point may take.
+const dem::Parameter& grain_density();
+const dem::Interval& in_situ_stress_range();
+double max_point_threads();
 
 /// Reads the RVE point's keys from a column case's [material.rve] (or [material]) into `s`:
 /// every setting of coupling/rve_fmu/point_fields.hpp but the in-situ state, with the FMU's

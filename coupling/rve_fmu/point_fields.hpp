@@ -13,13 +13,17 @@
 // half its in-situ mean stress, at most 10 MPa) and [material] history_retention_um (T_c): their
 // defaults are derived from other values, which an FMU start value cannot express.
 #pragma once
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string_view>
 
 #include "coupling/rve_fmu/rve_point.hpp"
 #include "coupling/schema/point_variables.hpp"
 #include "dem/common/parameter.hpp"
+#include "dem/contact/correlations.hpp"
+#include "dem/packing/generator.hpp"
 
 namespace sscm::rve_fmu {
 
@@ -145,6 +149,30 @@ inline const PointField* find_point_field(std::string_view name) {
   for (const PointField& f : kPointFields)
     if (name == f.field.parameter->name) return &f;
   return nullptr;
+}
+
+/// The porosity a sample with correlated parameters is built for: `porosity` held inside the
+/// correlations' range [0.10, 0.30] (Fig. 9 of the paper).
+inline double correlated_porosity(double porosity) {
+  return std::clamp(porosity, dem::contact::kCorrelationPorosityMin, dem::contact::kCorrelationPorosityMax);
+}
+
+/// The lab sweep's grain sizes at `porosity` (dem::contact::grain_size_group) into `s`.
+inline void grain_sizes_of(double porosity, PointSettings& s) {
+  const auto group = dem::contact::grain_size_group(porosity);
+  s.d_min_um = group.d_min_um;
+  s.d_max_um = group.d_max_um;
+}
+
+/// The grain count of the sample `s` builds at `porosity`: round(expected_count) of its box, the
+/// paper's times s.size_factor (dem/packing/generator.cpp), as the generator draws it.
+inline std::int64_t sample_grains(const PointSettings& s, double porosity) {
+  dem::packing::PackingSpec ps;
+  ps.porosity = porosity;
+  ps.d_min = s.d_min_um * 1e-6;
+  ps.d_max = s.d_max_um * 1e-6;
+  for (int a = 0; a < 3; ++a) ps.box[a] = dem::packing::kPaperBoxM[a] * s.size_factor;
+  return std::llround(dem::packing::expected_count(ps));
 }
 
 /// The default the column's [material.rve] gives a field.

@@ -71,6 +71,9 @@ class TableReader {
   double value_or(const Parameter& p, ValueType type, double def);
   // Whether the table holds `key` (asking does not make the key known to finish()).
   [[nodiscard]] bool has(std::string_view key) const { return table_->contains(key); }
+  // The raw node of `key` (nullptr when absent), for values no accessor reads (a table of
+  // name = number); the caller makes the key known with subtable() or an accessor.
+  [[nodiscard]] const toml::node* node(std::string_view key) const { return table_->get(key); }
   // Reader for the sub-table `key`, or nullopt when absent; a present non-table is an error.
   // The sub-reader's keys are checked by calling finish() on it, not on this reader.
   std::optional<TableReader> subtable(std::string_view key);

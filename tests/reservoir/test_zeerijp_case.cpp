@@ -72,13 +72,13 @@ TEST(ZeerijpCase, TheStudysFittedTablesRunTheCase) {
     EXPECT_FALSE(read_column_case(kCase, {"material.kind=\"linear\"",
                                           std::string("material.linear.parameter_table=\"../study/column/") +
                                               table + "\""})
-                     .parameter_table.empty())
+                     .material.parameter_table.empty())
         << table;
   for (const char* table : {"fit_rticm.csv", "fit_rticm_nam_shape.csv"})
     EXPECT_FALSE(read_column_case(
                      kCase, {"material.kind=\"rticm\"",
                              std::string("material.rticm.parameter_table=\"../study/column/") + table + "\""})
-                     .parameter_table.empty())
+                     .material.parameter_table.empty())
         << table;
   const fs::path out = fs::path(SSCM_TEST_OUT) / "zeerijp_secant";
   fs::remove_all(out);
@@ -205,11 +205,13 @@ TEST(ZeerijpCase, MinGrainsRaisesOnlyTheClassesBelowIt) {
     ColumnGeometry g = build_column(c, PressureHistory::read(c.history_path));
     return std::pair{c, group_cells(c, g, 2)};
   };
-  const auto grains = [](const PointClass& pc) { return rve_sample_grains(pc.spec, pc.sample_porosity); };
+  const auto grains = [](const PointClass& pc) {
+    return sscm::coupling::rve_sample_grains(pc.spec, pc.sample_porosity);
+  };
   const auto [plain_case, plain] = classes_of({"material.kind=\"rve\""});
-  EXPECT_EQ(plain_case.min_grains, 0);
+  EXPECT_EQ(plain_case.material.min_grains, 0);
   const auto [floor_case, floored] = classes_of({"material.kind=\"rve\"", "material.rve.min_grains=900"});
-  EXPECT_EQ(floor_case.min_grains, 900);
+  EXPECT_EQ(floor_case.material.min_grains, 900);
   ASSERT_EQ(plain.size(), floored.size());
   int raised = 0;
   for (std::size_t k = 0; k < plain.size(); ++k) {
