@@ -7,7 +7,8 @@ endif()
 add_executable(test_points
   test_material_point.cpp
   test_in_process.cpp
-  test_rve_points.cpp)
+  test_rve_points.cpp
+  test_factory.cpp)
 target_link_libraries(test_points PRIVATE sscm_points GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_points PRIVATE
   SSCM_LINEAR_FMU="${CMAKE_BINARY_DIR}/fmu/sscm_linear.fmu"
