@@ -3,11 +3,12 @@
 // the sample is quasi-static, each fmi2DoStep drives the walls to the step's strain targets and
 // equilibrates, whatever the step size.
 //
-// The variables every material point shares (porosity, in-situ stresses, eps_zz, the stresses,
-// eps_vol, porosity_current, the tangent, status and the DEM outputs) take their names, units
-// and descriptions from coupling/schema/point_variables.hpp, with the RVE's ranges where they are
-// narrower (the porosity the packing generator can build, in-situ stresses). Every parameter's
-// default and range is the one case files have (parameter_of). tangent_zz_MPa is a
+// The parameters are the point's settings table (point_fields.hpp): one variable per entry, with
+// its definition's name, start (the default), unit, description and range, so that the FMU, the
+// lab's case files and the column take the same keys. The inputs and outputs every material
+// point shares (eps_zz, the stresses, eps_vol, porosity_current, the tangent, status and the DEM
+// outputs) take their names, units and descriptions from coupling/schema/point_variables.hpp
+// (so do the in-situ stresses, through point_fields.hpp). tangent_zz_MPa is a
 // secant (of the last step; after initialisation, of a rolled-back 1e-4 probe), so
 // tangent_is_exact = 0. status is the dem::rve::Status of the last drive, written before a
 // discarded step is reported, so a master reads the failing status in stepFailed.

@@ -38,7 +38,7 @@ namespace sscm::rve_fmu {
 
 /// The point's own parameters (the rest are the case's: dem/packing/parameters.hpp,
 /// dem/rve/parameters.hpp, dem/contact/sscm_parameters.hpp). Ranges: those of the case numerics
-/// they stand in for; the FMU's variable table and the column case read them from here.
+/// they stand in for. The settings table (point_fields.hpp) lists them with the rest.
 namespace parameter {
 // The in-situ state: each stress within this fraction of its target (35 kPa at 35 MPa, a
 // quarter of the 0.14 MPa DSS window; the lab cases' default is 1 %).
