@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 
 namespace sscm::reservoir {
 namespace {

@@ -55,7 +55,7 @@ namespace sscm::rve_fmu {
 
 /// The point's own parameters (the rest are the case's: dem/packing/parameters.hpp,
 /// dem/rve/parameters.hpp, dem/contact/sscm_parameters.hpp). Ranges: those of the case numerics
-/// they stand in for; the FMU's variable table and the column case read them from here.
+/// they stand in for. The settings table (point_fields.hpp) lists them with the rest.
 namespace parameter {
 // The in-situ state: each stress within this fraction of its target (35 kPa at 35 MPa, a
 // quarter of the 0.14 MPa DSS window; the lab cases' default is 1 %).
@@ -126,6 +126,16 @@ struct PointSettings {
   bool step_affine_flow = true;
   std::int64_t threads = dem::rve::Numerics{}.threads;
   bool use_cache = true;
+  // The rest of the case's [numerics] and [sample] (the defaults of dem::rve::Numerics and
+  // dem/packing/parameters.hpp); the consolidation's affine flow stays off by default.
+  double local_damping = dem::rve::Numerics{}.local_damping,
+         skin_fraction = dem::rve::Numerics{}.skin_fraction;
+  std::int64_t max_steps_per_stage = dem::rve::Numerics{}.max_steps_per_stage,
+               output_every_steps = dem::rve::Numerics{}.output_every,
+               failure_check_every_steps = dem::rve::Numerics{}.failure_check_every;
+  bool hold_after_removal = dem::rve::Numerics{}.hold_after_removal;
+  bool affine_flow = false;
+  double density_kg_m3 = dem::packing::parameter::density_kg_m3.default_value;
 };
 
 struct PointTargets {
@@ -164,8 +174,8 @@ struct PointLog {
 
 class RvePoint final : public coupling::MaterialPoint {
  public:
-  /// Composes and validates the case (throws dem::config::CaseError / std::invalid_argument
-  /// naming the key and value). Generates nothing yet.
+  /// Builds and validates the case (consolidation_case; throws dem::config::CaseError naming the
+  /// setting and value). Generates nothing yet.
   RvePoint(const PointSettings& s, PointLog log = {});
 
   /// The column's point: lateral walls held at zero lateral strain (uniaxial strain) whatever
@@ -234,6 +244,11 @@ class RvePoint final : public coupling::MaterialPoint {
   std::string reason_;
   bool from_cache_ = false;
 };
+
+/// The consolidation's case: default_case.toml's box and generation numerics with the settings'
+/// sample, material, numerics and in-situ state (the table of point_fields.hpp), built from the
+/// values without going through case text. Throws dem::config::CaseError naming the setting.
+dem::rve::RunCase consolidation_case(const PointSettings& s);
 
 /// The default case text (default_case.toml), compiled in.
 const std::string& default_case_text();

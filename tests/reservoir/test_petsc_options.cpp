@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include "dem/config/case_error.hpp"
+#include "dem/io/case_error.hpp"
 #include "helpers.hpp"
 #include "reservoir/column_case.hpp"
 #include "reservoir/petsc_options.hpp"
