@@ -6,6 +6,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "dem/io/csv.hpp"
@@ -17,6 +18,64 @@ namespace chr = std::chrono;
 
 // The civil date of a day count (proleptic Gregorian, as std::chrono's calendar).
 chr::year_month_day civil(std::int64_t days) { return chr::year_month_day{chr::sys_days{chr::days{days}}}; }
+
+// The breakpoints of a plan in (start, end]: measurement and output dates inside, and the end.
+std::vector<std::int64_t> breakpoints(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
+                                      const std::vector<std::int64_t>& output_days) {
+  std::vector<std::int64_t> breaks;
+  for (const auto d : h.days())
+    if (d > start_day && d < end_day) breaks.push_back(d);
+  for (const auto d : output_days)
+    if (d > start_day && d < end_day) breaks.push_back(d);
+  breaks.push_back(end_day);
+  std::sort(breaks.begin(), breaks.end());
+  breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+  return breaks;
+}
+
+// Steps of one interval with |dp| of pressure change: ceil(|dp| / max_step), at least 1, as a
+// double (a tiny max_step gives more than any integer holds).
+double interval_steps(double dp_Pa, double max_step_Pa) {
+  return std::max(1.0, std::ceil(std::abs(dp_Pa) / max_step_Pa));
+}
+
+void check_arguments(double max_step_Pa, std::int64_t start_day, std::int64_t end_day) {
+  if (!(max_step_Pa > 0.0)) throw std::invalid_argument("plan_steps: max_step must be > 0");
+  if (!(start_day < end_day)) throw std::invalid_argument("plan_steps: start must be before end");
+}
+
+// The plan's length as a double, and the pressure change summed over its intervals.
+struct PlanSize {
+  double steps = 0.0, total_dp_Pa = 0.0;
+  std::size_t intervals = 0;
+};
+PlanSize plan_size(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day, double max_step_Pa,
+                   const std::vector<std::int64_t>& output_days) {
+  PlanSize size;
+  double p0 = h.pressure_Pa(static_cast<double>(start_day));
+  for (const auto b : breakpoints(h, start_day, end_day, output_days)) {
+    const double p1 = h.pressure_Pa(static_cast<double>(b));
+    size.steps += interval_steps(p1 - p0, max_step_Pa);
+    size.total_dp_Pa += std::abs(p1 - p0);
+    ++size.intervals;
+    p0 = p1;
+  }
+  return size;
+}
+
+std::int64_t saturated(double steps) {
+  return steps >= 9.2e18 ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(steps);
+}
+
+// A max_step (Pa, rounded up to 3 significant digits) with at most `limit` steps: each interval
+// takes at most |dp_k| / m + 1 steps, so m = total |dp| / (limit - intervals) is enough.
+double least_max_step(const PlanSize& size, std::int64_t limit) {
+  const double room = static_cast<double>(limit) - static_cast<double>(size.intervals);
+  if (room <= 0.0) return std::numeric_limits<double>::infinity();
+  const double m = size.total_dp_Pa / room;
+  const double unit = std::pow(10.0, std::floor(std::log10(m)) - 2.0);
+  return std::ceil(m / unit) * unit;
+}
 
 }  // namespace
 
@@ -105,26 +164,35 @@ double PressureHistory::pressure_Pa(double day) const {
   return pressures_Pa_[i - 1] + w * (pressures_Pa_[i] - pressures_Pa_[i - 1]);
 }
 
+std::int64_t planned_step_count(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
+                                double max_step_Pa, const std::vector<std::int64_t>& output_days) {
+  check_arguments(max_step_Pa, start_day, end_day);
+  return saturated(plan_size(h, start_day, end_day, max_step_Pa, output_days).steps);
+}
+
 std::vector<PlannedStep> plan_steps(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
                                     double max_step_Pa, const std::vector<std::int64_t>& output_days) {
-  if (!(max_step_Pa > 0.0)) throw std::invalid_argument("plan_steps: max_step must be > 0");
-  if (!(start_day < end_day)) throw std::invalid_argument("plan_steps: start must be before end");
-  std::vector<std::int64_t> breaks;
-  for (const auto d : h.days())
-    if (d > start_day && d < end_day) breaks.push_back(d);
-  for (const auto d : output_days)
-    if (d > start_day && d < end_day) breaks.push_back(d);
-  breaks.push_back(end_day);
-  std::sort(breaks.begin(), breaks.end());
-  breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+  check_arguments(max_step_Pa, start_day, end_day);
+  const PlanSize size = plan_size(h, start_day, end_day, max_step_Pa, output_days);
+  if (size.steps > static_cast<double>(kMaxPlannedSteps)) {
+    const double least = least_max_step(size, kMaxPlannedSteps);
+    const std::string remedy =
+        std::isfinite(least)
+            ? fmt::format("a max_step of at least {:g} bar keeps it within that", least * 1e-5)
+            : fmt::format("the history and output dates alone give {} breakpoints", size.intervals);
+    throw TooManySteps(fmt::format("max_step {:g} bar plans {} steps from {} to {}, more than {}; {}",
+                                   max_step_Pa * 1e-5, saturated(size.steps), format_date(start_day),
+                                   format_date(end_day), kMaxPlannedSteps, remedy),
+                       saturated(size.steps), least);
+  }
+  const std::vector<std::int64_t> breaks = breakpoints(h, start_day, end_day, output_days);
   std::vector<PlannedStep> steps;
   double day0 = static_cast<double>(start_day);
   double p0 = h.pressure_Pa(day0);
   for (const auto b : breaks) {
     const double day1 = static_cast<double>(b);
     const double p1 = h.pressure_Pa(day1);
-    const auto n =
-        std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(std::abs(p1 - p0) / max_step_Pa)));
+    const auto n = static_cast<std::int64_t>(interval_steps(p1 - p0, max_step_Pa));
     for (std::int64_t k = 1; k <= n; ++k) {
       PlannedStep s;
       s.day = k == n ? day1 : day0 + (day1 - day0) * static_cast<double>(k) / static_cast<double>(n);

@@ -9,10 +9,13 @@
 // The plan: every measurement date and every requested output date inside (start, end] is a
 // breakpoint; between two breakpoints the pressure is linear in time, and the interval is cut
 // into n equal-time steps, n = ceil(|dp| / max_step), so that no step changes the pressure by
-// more than max_step and every breakpoint is landed on exactly.
+// more than max_step and every breakpoint is landed on exactly. A plan is at most
+// kMaxPlannedSteps steps long, so that every run ends in a bounded number of steps: a smaller
+// max_step is refused before any step is made, with the count it would give.
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -54,8 +57,26 @@ struct PlannedStep {
   bool output = false;       // a requested output date
 };
 
+/// The longest plan a run takes (each planned step may be cut up to max_cuts times on top).
+inline constexpr std::int64_t kMaxPlannedSteps = 100000;
+
+/// What plan_steps throws for a plan longer than kMaxPlannedSteps; the message gives the count,
+/// the dates and the smallest max_step that keeps the plan within the limit.
+struct TooManySteps : std::invalid_argument {
+  TooManySteps(const std::string& message, std::int64_t count, double least_max_step_Pa)
+      : std::invalid_argument(message), steps(count), least_max_step_Pa(least_max_step_Pa) {}
+  std::int64_t steps;        // the plan's length (saturated at INT64_MAX)
+  double least_max_step_Pa;  // a max_step that gives at most kMaxPlannedSteps (+inf: none does)
+};
+
+/// The number of steps plan_steps gives for these arguments, counted without making them
+/// (saturated at INT64_MAX, so any max_step_Pa > 0 has an answer).
+std::int64_t planned_step_count(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
+                                double max_step_Pa, const std::vector<std::int64_t>& output_days);
+
 /// The steps from start_day to end_day (both inside the history; start < end) with at most
 /// max_step_Pa (> 0) of pressure change each, landing on every measurement and output date.
+/// Throws TooManySteps, before making any, when that is more than kMaxPlannedSteps steps.
 std::vector<PlannedStep> plan_steps(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
                                     double max_step_Pa, const std::vector<std::int64_t>& output_days);
 

@@ -4,10 +4,17 @@
 // 1600, 2000, 2400 leap), numbered from 1970-01-01 = 0. parse_date and format_date must give that
 // number and its text back for every day; decimal_year is exactly the year on January 1st and
 // the year + 1/2 half a year later (182.5 of 365 days, 183 of 366).
+//
+// The plan's length: a history with breakpoints of pressure changes dp_k takes
+// sum_k max(1, ceil(|dp_k| / max_step)) steps; planned_step_count gives that without making
+// them (for any max_step > 0), and plan_steps refuses a plan of more than kMaxPlannedSteps with
+// the count and a max_step that fits, which it then accepts.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -60,6 +67,58 @@ TEST(Schedule, ImpossibleOrMalformedDatesAreRefusedNamingTheText) {
   }
   EXPECT_NO_THROW((void)parse_date("2000-02-29"));
   EXPECT_NO_THROW((void)parse_date("2400-02-29"));
+}
+
+// 1965-01-01 350 bar, 1980-01-01 300 bar (dp 50), 1990-01-01 300 bar (flat: one step),
+// 2015-01-01 100 bar (dp 200), with an output date inside the last interval (which splits it at
+// a pressure of its linear interpolation).
+PressureHistory three_intervals() {
+  return PressureHistory({parse_date("1965-01-01"), parse_date("1980-01-01"), parse_date("1990-01-01"),
+                          parse_date("2015-01-01")},
+                         {350e5, 300e5, 300e5, 100e5}, "test");
+}
+
+TEST(Schedule, TheStepCountIsTheSumOverIntervalsWithoutMakingTheSteps) {
+  const PressureHistory h = three_intervals();
+  const std::int64_t start = h.first_day(), end = h.last_day();
+  for (const double max_bar : {8.0, 1.0, 0.25, 0.0078125}) {  // exact in binary, as their ratios
+    // ceil(50 / m) + 1 + ceil(200 / m): the flat interval is one step.
+    const auto expected =
+        static_cast<std::int64_t>(std::ceil(50.0 / max_bar) + 1.0 + std::ceil(200.0 / max_bar));
+    EXPECT_EQ(planned_step_count(h, start, end, max_bar * 1e5, {}), expected) << max_bar;
+    EXPECT_EQ(static_cast<std::int64_t>(plan_steps(h, start, end, max_bar * 1e5, {}).size()), expected)
+        << max_bar;
+  }
+  // Far beyond any plan that could be made: counted, saturated, never allocated.
+  EXPECT_EQ(planned_step_count(h, start, end, 1.0 / 1024.0, {}),
+            static_cast<std::int64_t>(250e5 * 1024.0) + 1);
+  EXPECT_EQ(planned_step_count(h, start, end, 1e-300, {}), std::numeric_limits<std::int64_t>::max());
+}
+
+TEST(Schedule, APlanOfMoreThanTheLimitIsRefusedWithItsCountAndAMaxStepThatFits) {
+  const PressureHistory h = three_intervals();
+  const std::int64_t start = h.first_day(), end = h.last_day();
+  const std::vector<std::int64_t> outputs = {parse_date("2000-01-01")};
+  const double tiny_Pa = 1e-6 * 1e5;  // max_step_bar = 1e-6: 2.5e8 steps
+  try {
+    (void)plan_steps(h, start, end, tiny_Pa, outputs);
+    ADD_FAILURE() << "a plan of 2.5e8 steps accepted";
+  } catch (const TooManySteps& e) {
+    EXPECT_EQ(e.steps, planned_step_count(h, start, end, tiny_Pa, outputs));
+    EXPECT_GT(e.steps, 250'000'000 - 10);
+    const std::string what = e.what();
+    EXPECT_NE(what.find(std::to_string(e.steps) + " steps from 1965-01-01 to 2015-01-01, more than 100000"),
+              std::string::npos)
+        << what;
+    // The max_step it names gives at most the limit, and is within 1 % of the smallest that does
+    // (250 bar over 100000 steps less the 4 intervals).
+    const double least = e.least_max_step_Pa;
+    EXPECT_LE(planned_step_count(h, start, end, least, outputs), kMaxPlannedSteps);
+    EXPECT_NO_THROW((void)plan_steps(h, start, end, least, outputs));
+    EXPECT_NEAR(least, 250e5 / (kMaxPlannedSteps - 4), 0.01 * least);
+  }
+  // The limit itself is a plan that is made.
+  EXPECT_NO_THROW((void)plan_steps(h, start, end, 250e5 / (kMaxPlannedSteps - 1 - 1), {}));
 }
 
 }  // namespace
