@@ -4,8 +4,8 @@ pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc)
 find_package(MPI REQUIRED COMPONENTS C CXX)
 
 add_library(sscm_reservoir STATIC schedule.cpp column_case.cpp column.cpp exchange.cpp column_problem.cpp
-            newton_solver.cpp decoupled_solver.cpp petsc_options.cpp step_record.cpp checkpoint.cpp
-            column_output.cpp solver.cpp)
+            newton_solver.cpp decoupled_solver.cpp petsc_error.cpp petsc_options.cpp step_record.cpp
+            content_hash.cpp checkpoint.cpp column_output.cpp solver.cpp)
 target_include_directories(sscm_reservoir PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED_DIR})
 target_link_libraries(sscm_reservoir PUBLIC sscm_points sscm_dem_config sscm_io PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX fmt::fmt)
 add_dependencies(sscm_reservoir sscm_version)

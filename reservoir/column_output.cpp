@@ -48,10 +48,10 @@ const StepRecord* ColumnOutput::record_at(std::int64_t day) const {
   return nullptr;
 }
 
-std::vector<std::string> ColumnOutput::compaction_log_comments(const RunFacts& run,
-                                                               bool window_complete) const {
+std::vector<std::string> ColumnOutput::compaction_log_comments(const RunFacts& run, bool window_complete,
+                                                               int blocks_without_dp) const {
   const RunSummary& s = run.summary;
-  return {
+  std::vector<std::string> lines{
       fmt::format("sscm-column {} case {}", SSCM_VERSION, case_.file),
       fmt::format("status {}{}", s.status, s.message.empty() ? "" : ": " + s.message),
       "cumulative_strain: vertical strain of the block from the start date to the last converged step "
@@ -70,6 +70,16 @@ std::vector<std::string> ColumnOutput::compaction_log_comments(const RunFacts& r
       "sample_porosity_in_situ: the point's porosity after consolidation to its in-situ state; "
       "strain_at_window_end: the cumulative strain at the end of the rate window",
       fmt::format("porosity from {}", case_.porosity_source)};
+  if (blocks_without_dp > 0) {
+    const auto blocks = geometry_.cells.size();
+    lines.insert(
+        lines.begin() + 4,
+        fmt::format("warning: strain_per_bar is NaN for {} of {} blocks: their pore pressure does not "
+                    "change over the rate window {} to {}",
+                    blocks_without_dp == static_cast<int>(blocks) ? "all" : std::to_string(blocks_without_dp),
+                    blocks, format_date(case_.rate_start_day), format_date(case_.rate_end_day)));
+  }
+  return lines;
 }
 
 // Strain per bar over the rate window: the records at its two dates (both are planned
@@ -87,10 +97,12 @@ void ColumnOutput::write_compaction_log(const RunFacts& run) const {
                            "strain_per_bar", "strain_per_bar_uncertainty", "broken_grains", "status", "point",
                            "sample_porosity", "sample_porosity_in_situ", "strain_at_window_end"})
     log.add_column(name, "");
+  int blocks_without_dp = 0;
   for (std::size_t i = 0; i < geometry_.cells.size(); ++i) {
     const Cell& c = geometry_.cells[i];
     const auto k = static_cast<std::size_t>(c.point_class);
     const double dp_bar = (w0->pore_pressure_Pa[i] - w1->pore_pressure_Pa[i]) * 1e-5;
+    if (dp_bar == 0.0) ++blocks_without_dp;
     const double rate = dp_bar != 0.0 ? (w1->eps[i] - w0->eps[i]) / dp_bar : std::nan("");
     // The solver's resolution only: each end state's stress residual is below residual_atol,
     // i.e. its strain within atol / T; two ends. Not the material point's own scatter.
@@ -113,7 +125,8 @@ void ColumnOutput::write_compaction_log(const RunFacts& run) const {
                           w1->eps[i]};
     log.append_row(row);
   }
-  dem::io::write_csv(folder_ / "compaction_log.csv", log, compaction_log_comments(run, window_complete), 17);
+  dem::io::write_csv(folder_ / "compaction_log.csv", log,
+                     compaction_log_comments(run, window_complete, blocks_without_dp), 17);
 }
 
 void ColumnOutput::write_time_series() const {
@@ -149,7 +162,8 @@ void ColumnOutput::write_time_series() const {
 }
 
 void ColumnOutput::write_column_h5(const RunFacts& run) const {
-  dem::io::H5File f(folder_ / "column.h5");
+  // Built in memory and written in one atomic write by close(): a full disk is one exception.
+  auto f = dem::io::H5File::create_atomic(folder_ / "column.h5");
   f.write_attribute("/", "case_text", case_.text);
   f.write_attribute("/", "version", std::string_view(SSCM_VERSION));
   f.write_attribute("/", "status", run.summary.status);

@@ -6,7 +6,10 @@
 //                       iterations, accepted residual, cuts, material-point steps
 //   column.h5           the cells and every step record (reservoir/step_record.hpp)
 //   summary.json        status, counts, timings and the time split
-// Every file carries the version and the case (the case text in column.h5).
+// Every file carries the version and the case (the case text in column.h5). Each is written
+// atomically (dem/io/atomic_file.hpp): a reader sees the previous file or the whole new one, and
+// a write error (a full disk) is one std::runtime_error naming the file, with no temporary left.
+// The run writes summary.json last (solver.cpp), after removing an earlier run's set at its start.
 #pragma once
 #include <filesystem>
 #include <string>
@@ -41,7 +44,8 @@ class ColumnOutput {
   void plot(bool quiet) const;
 
  private:
-  std::vector<std::string> compaction_log_comments(const RunFacts& run, bool window_complete) const;
+  std::vector<std::string> compaction_log_comments(const RunFacts& run, bool window_complete,
+                                                   int blocks_without_dp) const;
   const StepRecord* record_at(std::int64_t day) const;
 
   const ColumnCase& case_;

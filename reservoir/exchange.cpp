@@ -2,6 +2,7 @@
 #include "reservoir/exchange.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace sscm::reservoir {
 namespace {
@@ -140,6 +141,28 @@ double max_over_ranks(double value, MPI_Comm comm) {
   double all = 0.0;
   MPI_Allreduce(&value, &all, 1, MPI_DOUBLE, MPI_MAX, comm);
   return all;
+}
+
+void run_on_every_rank(const std::function<void()>& body, MPI_Comm comm) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  std::string message;
+  bool failed = false;
+  try {
+    body();
+  } catch (const std::exception& e) {
+    failed = true;
+    message = e.what();
+  }
+  int mine = failed ? rank : size, first = size;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
+  if (first == size) return;
+  long n = static_cast<long>(message.size());
+  MPI_Bcast(&n, 1, MPI_LONG, first, comm);
+  message.resize(static_cast<std::size_t>(n));
+  MPI_Bcast(message.data(), static_cast<int>(n), MPI_CHAR, first, comm);
+  throw std::runtime_error(message);
 }
 
 int ranks_on_node(MPI_Comm comm) {

@@ -3,11 +3,14 @@
 // packed into plain doubles and summed over the ranks in one MPI_Allreduce. Each class is filled
 // by its owner only and the others contribute zeros, so the sum is exact and every rank holds
 // the same numbers whatever the rank count. Also here: the reason of a refused class, sent from
-// its owner; the points' checkpoint bytes, sent to rank 0; and run-wide counts.
+// its owner; the points' checkpoint bytes, sent to rank 0; run-wide counts; and the agreement of
+// the ranks on an error only some of them met (a write on rank 0, a damaged blob of one rank's
+// point), so that every rank stops with the same line instead of the others waiting forever.
 #pragma once
 #include <mpi.h>
 
 #include <cstddef>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -71,6 +74,10 @@ long total_trials(const coupling::PointSet& points, MPI_Comm comm);
 double total_trial_seconds(const coupling::PointSet& points, MPI_Op op, MPI_Comm comm);
 /// `value` reduced by MPI_MAX over the ranks. Collective.
 double max_over_ranks(double value, MPI_Comm comm);
+/// Runs `body` on this rank, then agrees with the other ranks on how it ended: when it threw a
+/// std::exception on any rank, every rank throws std::runtime_error with the message of the
+/// lowest rank that failed. Collective.
+void run_on_every_rank(const std::function<void()>& body, MPI_Comm comm);
 /// Ranks of `comm` that share this rank's node (a shared-memory split). Collective.
 int ranks_on_node(MPI_Comm comm);
 

@@ -10,15 +10,15 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "reservoir/petsc_error.hpp"
 #include "reservoir/step_solver.hpp"
 
 namespace sscm::reservoir {
 namespace {
 
-// PETSc error codes inside C++: throw with the code (the callbacks turn exceptions back into codes).
-void check(PetscErrorCode ierr, const char* what) {
-  if (ierr) throw std::runtime_error(fmt::format("PETSc error {} in {}", static_cast<int>(ierr), what));
-}
+// PETSc error codes inside C++: throw with PETSc's message (the callbacks turn exceptions back into
+// codes with the exception's message).
+void check(PetscErrorCode ierr, const char* what) { check_petsc(ierr, what); }
 
 class NewtonSolver final : public StepSolver {
  public:
@@ -133,8 +133,7 @@ class NewtonSolver final : public StepSolver {
       }
       self->set_local(F, self->problem_.residual(e));
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "sscm-column: %s\n", e.what());
-      return PETSC_ERR_LIB;
+      return petsc_callback_error("form_function", e.what());
     }
     return 0;
   }
@@ -154,8 +153,7 @@ class NewtonSolver final : public StepSolver {
         PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
       }
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "sscm-column: %s\n", e.what());
-      return PETSC_ERR_LIB;
+      return petsc_callback_error("form_jacobian", e.what());
     }
     return 0;
   }

@@ -12,13 +12,12 @@
 #include <utility>
 
 #include "dem/config/case_error.hpp"
+#include "reservoir/petsc_error.hpp"
 
 namespace sscm::reservoir {
 namespace {
 
-void check(PetscErrorCode ierr, const char* what) {
-  if (ierr) throw std::runtime_error(fmt::format("PETSc error {} in {}", static_cast<int>(ierr), what));
-}
+void check(PetscErrorCode ierr, const char* what) { check_petsc(ierr, what); }
 
 // The options of `db` that nothing has read, as (name with its dash, value or "").
 std::vector<std::pair<std::string, std::string>> unread(PetscOptions db) {

@@ -13,10 +13,13 @@
 
 #include "coupling/points/factory.hpp"
 #include "coupling/points/point_set.hpp"
+#include "dem/config/case_error.hpp"
 #include "reservoir/checkpoint.hpp"
 #include "reservoir/column_output.hpp"
 #include "reservoir/column_problem.hpp"
+#include "reservoir/content_hash.hpp"
 #include "reservoir/exchange.hpp"
+#include "reservoir/petsc_error.hpp"
 #include "reservoir/petsc_options.hpp"
 #include "reservoir/step_solver.hpp"
 
@@ -48,13 +51,15 @@ struct ColumnSolver::Impl {
   MPI_Comm comm;
   int rank = 0, size = 1;
   PressureHistory history;
+  std::vector<InputFile> inputs;  // the files the case names, with their checksums at the start
   ColumnGeometry geometry;
   std::vector<PointClass> classes;
   std::vector<PlannedStep> plan;
   coupling::PointFactory factory;
   PointMaker make;
   PointRestorer restore_point;
-  ScopedPetscOptions petsc_options;  // before the solver: cleared after it is gone
+  ScopedPetscErrorHandler petsc_errors;  // PETSc's errors as one line, not a traceback
+  ScopedPetscOptions petsc_options;      // before the solver: cleared after it is gone
   std::unique_ptr<ColumnProblem> problem;
   std::unique_ptr<StepSolver> solver;
 
@@ -72,13 +77,19 @@ struct ColumnSolver::Impl {
         options(std::move(o)),
         comm(comm_),
         history(PressureHistory::read(cs.history_path)),
+        inputs(case_input_files(cs)),
         make(std::move(m)),
         restore_point(std::move(rp)) {
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &size);
     geometry = build_column(cs, history);
     classes = group_cells(cs, geometry, size);
-    plan = plan_steps(history, cs.start_day, cs.end_day, cs.max_step_Pa, cs.output_days);
+    try {
+      plan = plan_steps(history, cs.start_day, cs.end_day, cs.max_step_Pa, cs.output_days);
+    } catch (const TooManySteps& e) {
+      throw dem::config::CaseError(cs.file, "pressure.max_step_bar", e.what());
+    }
+    if (cs.method == SolverMethod::newton) check_rank_count();
     problem = std::make_unique<ColumnProblem>(geometry, classes, comm, point_threads());
     if (!make) make = [this](const coupling::PointSpec& s) { return factory.make(s); };
     if (!restore_point)
@@ -88,6 +99,16 @@ struct ColumnSolver::Impl {
     if (!cs.petsc_options.empty()) petsc_options.insert_case_options(cs.petsc_options, cs.file);
     solver = cs.method == SolverMethod::decoupled ? make_decoupled_solver(cs, *problem)
                                                   : make_newton_solver(cs, *problem, comm, petsc_options);
+  }
+
+  // The DMDA of the Newton solver gives every rank at least one node: refused here, in one line,
+  // rather than as PETSc's "More processors than points" deep in its set-up.
+  void check_rank_count() const {
+    if (static_cast<std::size_t>(size) > nodes())
+      throw std::runtime_error(fmt::format(
+          "{} MPI ranks for a column of {} block{} ({} nodes): every rank needs at least one node; run "
+          "with at most {} ranks",
+          size, geometry.cells.size(), geometry.cells.size() == 1 ? "" : "s", nodes(), nodes()));
   }
 
   // Threads over this rank's points: the options', else the case's, else the cores this rank
@@ -136,7 +157,14 @@ struct ColumnSolver::Impl {
   }
 
   void restore(const std::filesystem::path& path) {
-    Checkpoint k = read_checkpoint(path, cs, geometry.cells.size(), classes.size(), problem->local_classes());
+    // Every rank reads its own points' bytes: a damaged blob stops every rank with the same line.
+    Checkpoint k;
+    run_on_every_rank(
+        [&] {
+          k = read_checkpoint(path, cs, inputs, geometry.cells.size(), classes.size(),
+                              problem->local_classes());
+        },
+        comm);
     state = std::move(k.state);
     problem->class_states() = std::move(k.classes);
     records = std::move(k.records);
@@ -152,11 +180,52 @@ struct ColumnSolver::Impl {
     (void)problem->evaluate(state.u_m);
   }
 
+  // The outputs of an earlier run in the output folder go before this run starts, so that the
+  // folder never holds a finished-looking set (a summary.json, CSVs saying "status ok") of
+  // another run; the checkpoint goes too unless this run restarts from it.
+  void remove_earlier_outputs() const {
+    namespace fs = std::filesystem;
+    const bool restarting_here =
+        options.restart && fs::exists(*options.restart) && fs::equivalent(*options.restart, options.out);
+    std::vector<fs::path> stale;
+    for (const char* name :
+         {"summary.json", "compaction_log.csv", "time_series.csv", "column.h5", "column.png"})
+      stale.push_back(options.out / name);
+    if (!restarting_here) stale.push_back(options.out / "checkpoint.h5");
+    // Temporaries of an earlier build's checkpoint writer (checkpoint.h5.tmpPID).
+    for (const auto& entry : fs::directory_iterator(options.out))
+      if (entry.path().filename().string().rfind("checkpoint.h5.tmp", 0) == 0) stale.push_back(entry.path());
+    for (const fs::path& p : stale) {
+      std::error_code ec;
+      fs::remove(p, ec);
+      if (ec)
+        throw std::runtime_error(
+            fmt::format("cannot remove {} of an earlier run: {}", p.string(), ec.message()));
+    }
+  }
+
+  // A rate window over which the pressure does not change has no strain per bar (NaN in the log).
+  void warn_about_rate_window() const {
+    const double p0 = history.pressure_Pa(static_cast<double>(cs.rate_start_day));
+    const double p1 = history.pressure_Pa(static_cast<double>(cs.rate_end_day));
+    if (rank == 0 && p0 == p1)
+      std::fprintf(stderr,
+                   "sscm-column: warning: the rate window %s to %s has no pressure change (%.6g bar at both "
+                   "ends): strain_per_bar is NaN\n",
+                   format_date(cs.rate_start_day).c_str(), format_date(cs.rate_end_day).c_str(), p0 * 1e-5);
+  }
+
   void start() {
-    std::filesystem::create_directories(options.out);
-    if (options.restart) {
-      restore(*options.restart / "checkpoint.h5");
-    } else if (!points_created) {
+    run_on_every_rank([&] { std::filesystem::create_directories(options.out); }, comm);
+    warn_about_rate_window();
+    // A restart is checked first: one that is refused leaves the folder as it was.
+    if (options.restart) restore(*options.restart / "checkpoint.h5");
+    run_on_every_rank(
+        [&] {
+          if (rank == 0) remove_earlier_outputs();
+        },
+        comm);
+    if (!options.restart && !points_created) {
       create_points();
       record_start();
     }
@@ -273,7 +342,13 @@ struct ColumnSolver::Impl {
 
   void checkpoint() {
     const auto bytes = gather_point_bytes(problem->points(), problem->local_classes(), classes, comm);
-    write_checkpoint(options.out, rank, cs, state, problem->class_states(), records, bytes);
+    // Written by rank 0; a write error (a full disk) stops every rank with its line.
+    run_on_every_rank(
+        [&] {
+          if (rank == 0)
+            write_checkpoint(options.out, cs, inputs, state, problem->class_states(), records, bytes);
+        },
+        comm);
   }
 
   // The cells of the stopping class, with depth, date and pressure: the stop line.
@@ -329,24 +404,29 @@ struct ColumnSolver::Impl {
     summary.total_compaction_m = records.back().total_compaction_m;
     summary.wall_seconds = seconds_since(started);
     summary.unused_petsc_options = unused_petsc_options();
-    if (rank != 0) return;
-    if (!summary.unused_petsc_options.empty()) {
+    if (rank == 0 && !summary.unused_petsc_options.empty()) {
       std::string list;
       for (const auto& o : summary.unused_petsc_options) list += (list.empty() ? "" : ", ") + o;
       std::fprintf(stderr, "sscm-column: warning: PETSc options not used: %s\n", list.c_str());
     }
-    write_outputs(summary);
+    run_on_every_rank(
+        [&] {
+          if (rank == 0) write_outputs(summary);
+        },
+        comm);
   }
 
+  // Each file atomic (a reader sees the old one or the whole new one), summary.json last: a
+  // folder with a summary.json holds the whole set of this run.
   void write_outputs(const RunSummary& summary) const {
     const RunFacts facts{summary, stopped_class, problem->class_states().tangent_Pa, size,
                          problem->points().threads()};
     const ColumnOutput out(cs, geometry, classes, records, options.out);
-    out.write_compaction_log(facts);
-    out.write_time_series();
     out.write_column_h5(facts);
-    out.write_summary_json(facts);
+    out.write_time_series();
+    out.write_compaction_log(facts);
     if (options.plot) out.plot(options.quiet);
+    out.write_summary_json(facts);
   }
 
   // Time left from the share of this run's pressure change done so far (steps when it is none).

@@ -1,6 +1,10 @@
 // The step records in HDF5; see step_record.hpp.
 #include "reservoir/step_record.hpp"
 
+#include <fmt/format.h>
+
+#include "reservoir/content_hash.hpp"
+
 namespace sscm::reservoir {
 namespace {
 
@@ -37,29 +41,38 @@ void write_records(dem::io::H5File& f, const std::string& group, const std::vect
     trials.push_back(static_cast<double>(s.trials));
     output.push_back(s.output ? 1.0 : 0.0);
   }
-  f.write_array(group, "day", day, {}, "d (days from 1970-01-01)");
-  f.write_array(group, "reservoir_pressure", p, {}, "Pa");
-  f.write_array(group, "total_compaction", comp, {}, "m");
-  f.write_array(group, "residual_norm", res, {}, "Pa (||F||_2 at the converged state)");
-  f.write_array(group, "newton_iterations", its, {}, "");
-  f.write_array(group, "cuts", cuts, {}, "");
-  f.write_array(group, "material_point_steps", trials, {}, "");
-  f.write_array(group, "output_date", output, {}, "");
+  write_checked(f, group, "day", day, {}, "d (days from 1970-01-01)");
+  write_checked(f, group, "reservoir_pressure", p, {}, "Pa");
+  write_checked(f, group, "total_compaction", comp, {}, "m");
+  write_checked(f, group, "residual_norm", res, {}, "Pa (||F||_2 at the converged state)");
+  write_checked(f, group, "newton_iterations", its, {}, "");
+  write_checked(f, group, "cuts", cuts, {}, "");
+  write_checked(f, group, "material_point_steps", trials, {}, "");
+  write_checked(f, group, "output_date", output, {}, "");
   for (const PerRecord& q : kPerRecord) {
     std::vector<double> all;
     for (const auto& s : records) all.insert(all.end(), (s.*q.member).begin(), (s.*q.member).end());
-    f.write_array(group, q.name, all, {records.size(), q.per_cell ? cells : classes}, q.unit);
+    write_checked(f, group, q.name, all, {records.size(), q.per_cell ? cells : classes}, q.unit);
   }
 }
 
 std::vector<StepRecord> read_records(const dem::io::H5File& f, const std::string& group, std::size_t cells,
                                      std::size_t classes) {
-  auto read = [&](const char* name) { return f.read_doubles(group + "/" + name); };
-  const auto day = read("day"), p = read("reservoir_pressure"), comp = read("total_compaction");
-  const auto its = read("newton_iterations"), cuts = read("cuts"), trials = read("material_point_steps");
-  const auto output = read("output_date");
-  const auto res = f.exists(group + "/residual_norm") ? read("residual_norm")
-                                                      : std::vector<double>(day.size(), std::nan(""));
+  // Every array checked against its checksum and its length (steps, or steps x cells or classes).
+  const auto day = read_checked_doubles(f, group + "/day");
+  const std::size_t steps = day.size();
+  auto read = [&](const char* name, std::size_t per_step) {
+    const std::string path = group + "/" + name;
+    std::vector<double> v = read_checked_doubles(f, path);
+    if (v.size() != steps * per_step)
+      throw DamagedFile(fmt::format("{}: dataset {} holds {} values; {} steps of {} expected",
+                                    f.path().string(), path, v.size(), steps, per_step));
+    return v;
+  };
+  const auto p = read("reservoir_pressure", 1), comp = read("total_compaction", 1);
+  const auto its = read("newton_iterations", 1), cuts = read("cuts", 1);
+  const auto trials = read("material_point_steps", 1), output = read("output_date", 1);
+  const auto res = read("residual_norm", 1);
   std::vector<StepRecord> records(day.size());
   for (std::size_t s = 0; s < day.size(); ++s) {
     StepRecord& r = records[s];
@@ -73,8 +86,8 @@ std::vector<StepRecord> read_records(const dem::io::H5File& f, const std::string
     r.output = output[s] != 0.0;
   }
   for (const PerRecord& q : kPerRecord) {
-    const auto all = read(q.name);
     const std::size_t n = q.per_cell ? cells : classes;
+    const auto all = read(q.name, n);
     for (std::size_t s = 0; s < records.size(); ++s)
       records[s].*q.member = std::vector<double>(all.begin() + static_cast<long>(s * n),
                                                  all.begin() + static_cast<long>((s + 1) * n));

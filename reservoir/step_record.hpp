@@ -23,10 +23,12 @@ struct StepRecord {
   std::vector<double> point_porosity, broken_grains, unbalanced, particle_steps;  // per class (NaN: no DEM)
 };
 
-/// Writes `records` under `group`; every record has `cells` cell and `classes` class values.
+/// Writes `records` under `group`; every record has `cells` cell and `classes` class values. Each
+/// array carries its checksum (content_hash.hpp).
 void write_records(dem::io::H5File& f, const std::string& group, const std::vector<StepRecord>& records,
                    std::size_t cells, std::size_t classes);
-/// Reads what write_records wrote. A file without residual norms gives NaN for them.
+/// Reads what write_records wrote; DamagedFile for an array that is missing, does not match its
+/// checksum or has the wrong length.
 std::vector<StepRecord> read_records(const dem::io::H5File& f, const std::string& group, std::size_t cells,
                                      std::size_t classes);
 

@@ -28,6 +28,12 @@ if(TARGET sscm_linear_fmu AND TARGET sscm_rticm_fmu)
   gtest_discover_tests(test_faults_fmu TEST_PREFIX "faults." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS faults)
 endif()
 
+# The column solver in process: damaged checkpoints, inputs edited before a restart, a full disk
+# at every output and in the middle of a run, an earlier run's outputs, a flat rate window.
+add_executable(test_faults_column test_column_faults.cpp ${PROJECT_SOURCE_DIR}/tests/reservoir/petsc_main.cpp)
+target_link_libraries(test_faults_column PRIVATE sscm_reservoir GTest::gtest)
+gtest_discover_tests(test_faults_column TEST_PREFIX "faults." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS faults)
+
 set(expect_error ${faults_dir}/expect_error.sh)
 set(full_disk ${faults_dir}/full_disk.sh)
 set(fault_cli_tests "")
@@ -79,5 +85,37 @@ if(TARGET sscm_rve_fmu)
             $<TARGET_FILE:sscm-fmu-run> ${rve_fmu} --eps 1e-4 --set use_cache=2 --out ${work}/fmu_bool.csv)
   list(APPEND fault_cli_tests faults.fmu_run_integer_not_integer faults.fmu_run_boolean_not_0_or_1)
 endif()
+
+# sscm-column, a six-block RTiCM column (82 steps, about 1 s):
+set(column_case ${PROJECT_SOURCE_DIR}/cases/column/rticm_history/column.toml)
+# on a 16 KiB disk: the checkpoint does not fit; one line, exit 1, the stale summary.json of an
+# "earlier run" removed, no temporary left.
+add_test(NAME faults.column_full_disk
+  COMMAND ${full_disk} 16k ${work}/column_disk run/summary.json
+          $<TARGET_FILE:sscm-column> ${column_case} --out ${work}/column_disk/run --quiet --no-plot)
+# the same on two ranks: rank 0's write error stops both ranks with the one line.
+add_test(NAME faults.column_full_disk_two_ranks
+  COMMAND ${full_disk} 64k ${work}/column_disk2 run/summary.json
+          ${MPIEXEC_EXECUTABLE} --quiet --oversubscribe -n 2
+          $<TARGET_FILE:sscm-column> ${column_case} --out ${work}/column_disk2/run --quiet --no-plot)
+# a max_step_bar that would take more than 100,000 steps is refused before any, with the count.
+add_test(NAME faults.column_max_step_too_small
+  COMMAND ${expect_error} "pressure.max_step_bar: max_step 1e-06 bar plans"
+          $<TARGET_FILE:sscm-column> ${column_case} --set pressure.max_step_bar=1e-6
+          --out ${work}/column_tiny_step --quiet --no-plot)
+# more ranks than the Newton solver's nodes: one line, not PETSc's traceback (mpiexec --quiet
+# keeps its own notice of a failed job off stderr).
+add_test(NAME faults.column_more_ranks_than_nodes
+  COMMAND ${expect_error} "3 MPI ranks for a column of 1 block (2 nodes)"
+          ${MPIEXEC_EXECUTABLE} --quiet --oversubscribe -n 3
+          $<TARGET_FILE:sscm-column> ${column_case} --set column.blocks=1 --out ${work}/column_np3 --quiet --no-plot)
+# a PETSc error (an unknown solver type): PETSc's message in one line, not its traceback.
+add_test(NAME faults.column_petsc_error
+  COMMAND ${expect_error} "PETSc error in SNESSetFromOptions: Unable to find requested SNES type bogus"
+          $<TARGET_FILE:sscm-column> ${column_case} --out ${work}/column_petsc --quiet --no-plot -snes_type bogus)
+set_tests_properties(faults.column_full_disk_two_ranks faults.column_more_ranks_than_nodes PROPERTIES
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_WAIT_POLICY=PASSIVE")
+list(APPEND fault_cli_tests faults.column_full_disk faults.column_full_disk_two_ranks faults.column_max_step_too_small
+     faults.column_more_ranks_than_nodes faults.column_petsc_error)
 
 set_tests_properties(${fault_cli_tests} PROPERTIES LABELS faults TIMEOUT 60 SKIP_RETURN_CODE 77)
