@@ -24,6 +24,7 @@
 #include "dem/io/h5.hpp"
 #include "reservoir/column.hpp"
 #include "reservoir/column_case.hpp"
+#include "reservoir/content_hash.hpp"
 #include "reservoir/schedule.hpp"
 
 namespace {
@@ -173,7 +174,9 @@ std::unique_ptr<coupling::MaterialPoint> load_point(const Options& o, const rese
   if (o.fresh > 0) return factory.make(pc.spec);
   if (o.checkpoint.empty()) throw std::runtime_error("a CHECKPOINT.h5 is required unless --fresh N is given");
   const auto f = dem::io::H5File::open_read(o.checkpoint);
-  return factory.restore(pc.spec, f.read_bytes(fmt::format("/points/{:06d}", o.point_class)));
+  // The blob checked against its checksum: a damaged one is one line naming the file and dataset.
+  return factory.restore(pc.spec,
+                         reservoir::read_checked_bytes(f, fmt::format("/points/{:06d}", o.point_class)));
 }
 
 void add_options(CLI::App& app, Options& o) {
