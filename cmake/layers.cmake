@@ -1,4 +1,4 @@
-# The layers of sscm and what each may include (issue 11: "layers the build enforces").
+# The layers of sscm and what each may include; the build enforces them.
 #
 # Every source file under dem/, coupling/ and reservoir/ belongs to the layer of the longest
 # folder below that holds it; a quoted #include of a project header belongs to the header's layer.

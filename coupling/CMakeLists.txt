@@ -1,6 +1,6 @@
 # FMI 2.0 Co-Simulation: the glue every FMU shares, the FMUs (the RVE and two continuum
 # surrogates), and the importer with the MaterialPoint interface the column solver uses.
-# Physics stays in dem/ (STYLE.md item 8).
+# Physics stays in dem/: the models here only map FMI variables to calls of it.
 include(${CMAKE_CURRENT_SOURCE_DIR}/fmi2/SscmFmu.cmake)  # sscm_add_fmu()
 add_subdirectory(fmi2)                # sscm_fmi2_model library, XML generator
 add_subdirectory(surrogates/linear)   # sscm_linear.fmu

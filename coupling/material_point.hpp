@@ -9,7 +9,7 @@
 // Units are SI: stresses in Pa (effective, compression positive), strains from the in-situ
 // state (shortening positive), time in s.
 //
-// Call sequence of a Newton master (STYLE.md item 8):
+// Call sequence of a Newton master:
 //
 //   auto& mp = *points[k];                       // committed at the in-situ state, time 0
 //   for (each load step dt) {

@@ -1,6 +1,6 @@
 # The DEM engine, one library per layer (see cmake/layers.cmake for the include rules the build
 # checks). Each layer links only the layers below it, so a back-edge fails to link as well as the
-# layer check. No PETSc here (DESIGN.md).
+# layer check. No PETSc here: only reservoir/ uses it.
 #
 #   common   byte streams, content hash, parameter definitions; depends on nothing (the FMUs
 #            link it, and a surrogate FMU needs no more than the C++ runtime)

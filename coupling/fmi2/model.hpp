@@ -3,7 +3,7 @@
 // one table (from which modelDescription.xml and the guid are generated), reads parameters and
 // inputs from a Values store, writes its outputs there, and saves / restores its own dynamic
 // state as bytes. The glue owns lifecycle, Get/Set rules, logging and the exception barrier
-// (STYLE.md item 8: Reference-FMUs' model.c vs fmi2Functions.c).
+// (the split of the Reference-FMUs' model.c and fmi2Functions.c).
 //
 // One FMU shared object = fmu_glue.cpp + one model source that defines the two functions at the
 // bottom (model_info, make_model), both with hidden visibility.

@@ -65,10 +65,10 @@ inline constexpr dem::Parameter equilibrium_stress_tolerance{
 // Strain steps (step()) run with the affine background flow (step_affine_flow), and then at the
 // consolidation's speed. On the full-size 21.5 % sample, a step of 2e-4 from the in-situ state
 // (1.5676 MPa at max_inertial_number 3e-6 without the flow, in 10 steps) comes out within 0.06 %
-// with the flow at 3e-4, in 1 or 10 steps, in 1,359 time steps for one step (cases/study/point,
-// session 14). Without the flow the walls alone strain the sample and a step must be slow: 29 % low
-// at 3e-4 unramped, within 0.4 % at 1e-5 (7,858 time steps). Not part of the consolidation, so
-// not of its cache key.
+// with the flow at 3e-4, in 1 or 10 steps, in 1,359 time steps for one step
+// (cases/study/point/README.md). Without the flow the walls alone strain the sample and a step
+// must be slow: 29 % low at 3e-4 unramped, within 0.4 % at 1e-5 (7,858 time steps). Not part of
+// the consolidation, so not of its cache key.
 inline constexpr dem::Parameter step_max_inertial_number{
     "step_max_inertial_number", "1", 3e-4, dem::rve::parameter::max_inertial_number.range,
     "quasi-static threshold of the strain steps (the consolidation uses max_inertial_number)"};
@@ -80,13 +80,13 @@ inline constexpr dem::Parameter step_equilibrium_unbalanced_ratio{
     "unbalanced-force ratio that ends a strain step"};
 // The strain steps' walls start from rest and brake to rest over this many time steps (the
 // trapezoidal profile of dem::rve::Numerics::wall_ramp_steps). A wall that starts and stops at
-// full speed leaves a memory in the sample that the next step reads: on the Zeerijp column's 0.6
-// samples at about 60 MPa (13.5-23.7 %), a step of 1.26 bar after one of 2.69 bar came out 3-13 %
-// softer than the same step after equal ones, and the big step 1-5 % stiffer (the DSS window's
-// step effect, issue 13). Ramped over 300 / 600 / 1000 / 2000 steps the small step is within
-// 2.1 / 1.2 / 0.6 / 0.8 % of it, for about 1.1 / 1.3 / 1.5 / 2x the time steps of an unramped
-// step (cases/zeerijp3a/README.md). The ramp is a count of time steps: a larger sample needs a
-// longer one.
+// full speed leaves a memory in the sample that the next step reads (the step effect): on the
+// Zeerijp column's 0.6 samples (13.5 and 21.5 %), a step of 5e-6 after one of 1.1e-5 differs by
+// 4.5-8.3 % from the same step after equal ones without a ramp, and by at most 0.7 % ramped over
+// 1000 time steps, for 1.1-1.3x the time steps (cases/study/point/README.md, "The step effect").
+// Over 500 time steps the effect stays within 0.7 % for 5-9 % fewer time steps; over 300 it grows
+// to 1.7 %. The ramp is a count of time steps, so a larger sample, slower to follow its walls,
+// needs a longer one.
 inline constexpr dem::Parameter step_wall_ramp_steps{
     "wall_ramp_steps", "", 1000.0, dem::rve::parameter::wall_ramp_steps.range,
     "time steps over which a strain step's walls accelerate from rest and brake to rest (0: none)"};

@@ -1,6 +1,6 @@
 // sscm-bench: benchmarks that print figures (not timed tests).
 //   sscm-bench b1 --packing FILE --steps N --out DIR [--threads T] [--skin-um S] [--law linear|sscm]
-// B1 is defined in shared/peers/B1.md; DIR/summary.json and DIR/b1_series.csv are written.
+// B1 is defined in cases/bench/b1/README.md; DIR/summary.json and DIR/b1_series.csv are written.
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
@@ -26,7 +26,7 @@ int run_b1(Engine engine, std::size_t n, const std::string& law, const std::file
   std::filesystem::remove(out / "summary.json");  // written last: its presence says "complete"
   // Checked and atomic (dem/io/atomic_file.hpp): a full disk is an error, not a cut series.
   io::AtomicFile csv(out / "b1_series.csv");
-  csv.write(fmt::format("# B1 (shared/peers/B1.md), law {}, sscm {}, {} spheres, {} thread(s)\n", law,
+  csv.write(fmt::format("# B1 (cases/bench/b1/README.md), law {}, sscm {}, {} spheres, {} thread(s)\n", law,
                         SSCM_VERSION, n, s.threads));
   csv.write(std::string_view("step,time_s,mean_wall_stress_MPa,pp_contacts\n"));
   auto record = [&] {
@@ -79,7 +79,8 @@ int run_b1(Engine engine, std::size_t n, const std::string& law, const std::file
 int main(int argc, char** argv) {
   CLI::App app{"sscm benchmarks"};
   app.require_subcommand(1);
-  auto* b1 = app.add_subcommand("b1", "B1 isotropic compression on a shared packing (shared/peers/B1.md)");
+  auto* b1 =
+      app.add_subcommand("b1", "B1 isotropic compression on a given packing (cases/bench/b1/README.md)");
   std::string packing, out, law = "linear";
   dem::bench::B1Settings s;
   double skin_um = s.skin * 1e6;

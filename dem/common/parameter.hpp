@@ -1,6 +1,6 @@
-// A parameter as every reader of it sees it (issue 11, "one source for every parameter"): the
-// name case files and FMUs give it, its unit, its default and the interval its values must lie
-// in, written once beside the code that uses it (dem/contact/sscm_parameters.hpp,
+// A parameter as every reader of it sees it, from one source: the name case files and FMUs give
+// it, its unit, its default and the interval its values must lie in, written once beside the
+// code that uses it (dem/contact/sscm_parameters.hpp,
 // dem/packing/parameters.hpp, dem/rve/parameters.hpp) and read by the case readers
 // (config::TableReader), the FMU variable tables (start, min, max) and the validation of the
 // typed parameters. A value outside its interval is reported as data (RangeViolation); each

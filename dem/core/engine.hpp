@@ -1,6 +1,6 @@
 // The DEM engine: spheres between six axis-aligned walls, any contact law that follows the
 // interface of dem/core/contact_law.hpp. One step is an ordered list of named stages
-// (STYLE.md item 3):
+// (Engine::step, in this order):
 //   kick_and_drift(); update_neighbours(); compute_contact_forces(); apply_walls();
 //   apply_local_damping(); kick(); update_servos();
 // Integration is velocity Verlet with rotation (spheres: isotropic inertia, so the angular
@@ -777,8 +777,8 @@ class Engine {
       return;
     }
     // The one-contact loop is written out here rather than through the block loop's helpers
-    // (pair_touches, pair_geometry, apply_pair_result): through them, the linear law's B1 ran
-    // 0.68x as fast (session 11).
+    // (pair_touches, pair_geometry, apply_pair_result): through them, the linear law's B1 runs
+    // 0.68x as fast (cases/bench/b1/README.md, "How the SSCM step is made cheap").
     const int nt = settings_.threads;
     const std::size_t nc = contacts_.size();
     const std::size_t c0 = nc * t / nt, c1 = nc * (t + 1) / nt;

@@ -1,6 +1,6 @@
 // Errors in a case file (the TOML input of a run).
 //
-// Parameters are validated once, where they are built from the case file (STYLE.md item 5);
+// Parameters are validated once, where they are built from the case file;
 // every rejection is a CaseError whose message states the physical constraint and the value
 // given, so that a user can fix the input without reading the code. what() is always one line:
 //

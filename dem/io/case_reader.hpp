@@ -1,6 +1,6 @@
 // Typed reading of one TOML table of a case file.
 //
-// The case-file layer is the one place where user input is checked (STYLE.md item 5): a
+// The case-file layer is the one place where user input is checked: a
 // TableReader hands out values of the expected type, turns every wrong type, missing key or
 // out-of-range value into a one-line CaseError ("<file>: <table.key>: <message>"), and records
 // which keys were asked for, so that finish() can reject keys the code does not know. A key

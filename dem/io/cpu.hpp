@@ -1,5 +1,5 @@
-// The CPU a figure was measured on, for every printed timing (README: "write the CPU model next
-// to every timing").
+// The CPU a figure was measured on, printed next to every timing (README.md, "Conventions":
+// results files carry the CPU).
 #pragma once
 #include <string>
 

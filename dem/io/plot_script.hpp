@@ -3,7 +3,7 @@
 // <prefix>/share/sscm, so every executable in <...>/bin finds them at
 //   <folder of /proc/self/exe>/../share/sscm/<script>,
 // in the build tree, in an installed tree and in a copy of either moved elsewhere.
-// The scripts run under Debian's /usr/bin/python3 (their shebang; DESIGN.md "Package roles"),
+// The scripts run under Debian's /usr/bin/python3 (their shebang; matplotlib and h5py from Debian),
 // or the python3 on PATH where that is absent, without a shell (no quoting of folder names).
 #pragma once
 

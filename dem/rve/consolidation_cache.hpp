@@ -1,5 +1,5 @@
-// The consolidated-state cache of `sscm-rve run` (issue 12: consolidation is paid once per
-// distinct sample). A protocol's first stage brings the generated, force-free sample to the state
+// The consolidated-state cache of `sscm-rve run`: consolidation is paid once per distinct
+// sample. A protocol's first stage brings the generated, force-free sample to the state
 // its measurements start from (P_c, the in-situ stresses, the start of cycles); every case of one
 // sample, law and numerics that starts from the same state can start from the same saved RVE.
 //

@@ -1,5 +1,5 @@
-// The output folder of one RVE run, in one layout for every writer (sscm-rve run today; the RVE
-// FMU and the column can write the same for a material point):
+// The output folder of one RVE run, as sscm-rve run writes it (write_run_outputs below;
+// tests/dem/rve/test_output.cpp checks it on the small sample):
 //   curves.csv          Rve::curves(): one row per record (every output_every steps, and every
 //                       equilibrium, flag 1), the unit in each column name (MPa, s, 1); comment
 //                       lines: the command and code version, the sign conventions, where the
@@ -12,8 +12,8 @@
 //   final_particles.h5  the final particle snapshot (+ .xdmf for ParaView; dem/io/snapshot.hpp),
 //                       with the largest contact force on each grain as its force magnitude (N)
 //   summary.json        the case, status, cost, final state and the protocol's results
-//                       (dem/rve/protocol.hpp), units in the key names (DESIGN.md "Conventions")
-// Every file carries the case file and the code version (DESIGN.md "Conventions").
+//                       (dem/rve/protocol.hpp), units in the key names (README.md, "Conventions")
+// Every file carries the case file and the code version (README.md, "Conventions").
 // Every file is written atomically and durably (dem/io/atomic_file.hpp), and summary.json last:
 // a folder that holds a summary.json holds the whole set, and a reader never sees part of a file.
 #pragma once

@@ -38,9 +38,9 @@ inline constexpr Parameter density_scaling{"density_scaling", "1", 100.0, kAtLea
 /// grains on the walls, whose contacts are twice as stiff) move with their mass and moment of
 /// inertia multiplied by up to this factor, until their critical step reaches sqrt(factor) times
 /// the shortest; the time step is then sqrt(factor) longer (rve.cpp, Rve::scale_masses). 1: none.
-/// 1.3 (issue 12, cases/lab/README.md): 12 % fewer steps on the 21.5 % uniaxial depletion; from
-/// 1.5 up the grains' inertial forces hold the unbalanced-force ratio above 1e-3 while the walls
-/// move, and every depletion stage waits to settle (2.4x the steps per stage).
+/// 1.3 (cases/lab/README.md, "The control of a run, and why"): a 1.14x longer step, the largest
+/// cap at which the depletion stages settle at once; from 1.5 up the grains' inertial forces hold
+/// the unbalanced-force ratio above 1e-3 while the walls move, and every stage waits (2.4x steps).
 /// At most 4: a grain that touches nothing at a re-evaluation moves unscaled until the next one,
 /// and a contact it makes meanwhile sees a step sqrt(c) times nearer its own limit. For the same
 /// reason the factor used is at most 1 / time_step_safety^2, so that the step stays within the
@@ -62,7 +62,7 @@ inline constexpr Parameter max_inertial_number{"max_inertial_number", "1", 3e-4,
 /// The mean stress (MPa) below which auto_rate computes the wall speed as if the sample carried
 /// this much: I = rate d sqrt(rho / p) goes to infinity as p goes to zero, so an unloaded sample
 /// must move at some finite rate; how fast it closes its gaps while it carries almost nothing is
-/// the choice this sets (issue 12). Below it (and below 1 MPa) the sample counts as unloaded and
+/// the choice this sets. Below it (and below 1 MPa) the sample counts as unloaded and
 /// its inertial number is not checked (rve.cpp, quasi_static_check_from). 0.5 MPa is the default of
 /// `targets` cases and of a bare Numerics; the other protocols default to half the mean stress of
 /// their first measured state, at most 10 MPa, and with the affine flow on (the default of a

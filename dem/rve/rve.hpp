@@ -1,6 +1,6 @@
 // The representative volume: a digital sample of Slochteren sandstone with SSCM contacts between
 // six walls, under servo control, with grain failure and removal (Mehranpour et al. 2021,
-// sections 2-3). The RVE knows nothing of FMI or PETSc (STYLE.md item 8).
+// sections 2-3). The RVE knows nothing of FMI or PETSc: coupling/ and reservoir/ drive it.
 //
 // Quasi-static control. drive() moves each wall pair toward its target (a stress, by PFC's servo;
 // a strain, at the case's strain rate; or held fixed) and stops when the state is an
@@ -18,7 +18,7 @@
 // - an equilibrium is reached within `max_steps_per_stage`, else no_equilibrium.
 // With `affine_flow` (the default of a uniaxial depletion) the grains also move with the walls'
 // homogeneous strain (dem/core/engine.hpp), so the whole sample strains as the walls move instead
-// of a layer next to them first; the wall-speed rule and the checks above are unchanged.
+// of a layer next to them first; the wall-speed rule and the checks above are the same.
 // With `hold_after_removal`, a removal stops the strain-controlled walls until the state is an
 // equilibrium again (a removal hold, at most `max_steps_per_stage` steps, else no_equilibrium);
 // the stress servos go on meanwhile. Hold steps do not count against the stage's step limit.

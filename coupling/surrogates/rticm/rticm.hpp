@@ -25,7 +25,7 @@
 // 1/c_md for a step short against the creep time, the slope of the relaxed response for a long
 // one. That is what a strain-driven Newton iteration of the column solver needs.
 //
-// No FMI here (STYLE.md item 8): coupling/surrogates/rticm/rticm_model.cpp maps the FMU
+// No FMI here: coupling/surrogates/rticm/rticm_model.cpp maps the FMU
 // variables to this class.
 #pragma once
 #include <cstdint>
@@ -109,7 +109,7 @@ class Rticm {
   void step(double eps_end, double h_seconds);
 
   /// Applies a total strain instantaneously (the h -> 0 limit: purely elastic, eps_i fixed).
-  /// Used to start from an imposed initial strain. Same failure rule as step().
+  /// For a start from an imposed initial strain. Same failure rule as step().
   void impose_instantaneous_strain(double eps);
 
   const State& state() const { return state_; }

@@ -1,5 +1,5 @@
 // The project's FMI 2.0 declarations (coupling/fmi2/fmi2_abi.h, written from the specification)
-// against the standard's own headers (shared/fmi2-headers/, the FMI 2.0 release): every one of
+// against the standard's own headers (the FMI 2.0 release, in SSCM_FMI2_HEADERS_DIR): every one of
 // the 34 Co-Simulation function types must be the same function type, every platform type the
 // same type, the enums the same values and size, and fmi2CallbackFunctions the same layout. The
 // checks are static_asserts: a mismatch does not compile. The standard's headers are included in

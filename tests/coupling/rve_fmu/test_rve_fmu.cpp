@@ -90,7 +90,7 @@ TEST(RveFmu, DefaultsDescribeThePapersSampleInSitu) {
   EXPECT_TRUE(md.co_simulation->can_serialize_fmu_state);
 }
 
-// One definition of each parameter (issue 11): the FMU declares the default and the range the
+// One definition of each parameter: the FMU declares the default and the range the
 // case files have, and the case reader refuses a value just outside that same range, naming it.
 // FMI's min and max are closed, so an open end shows as the bound itself in the XML and as the
 // first refused value in the case.

@@ -16,8 +16,8 @@
 //   out more than 2 % low in one step (the rate effect the slower step control removes; measured
 //   -5 % on this sample, cases/study/point, walls unramped); with the affine flow for the strain
 //   steps, one step at that faster control is within 2 % of the 40 slow ones (-1.0 % measured);
-// - a step does not read the size of the one before it (the wall ramp; the DSS window's step
-//   effect of issue 13).
+// - a step does not read the size of the one before it (the wall ramp against the step effect,
+//   cases/study/point/README.md).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -232,7 +232,7 @@ TEST(RvePoint, StrainStepsAreQuasiStaticWhateverTheirNumber) {
 // on this sample), one step with the flow is within 2 % of the slow control's 40 steps (-1.0 %
 // measured: what is left is the grains' own inertia at that speed, which the default wall ramp
 // removes, -0.04 %). On the full-size sample the flow at that speed is within 0.06 % in 1,359
-// time steps, against 7,858 at the point's default (cases/study/point, session 14).
+// time steps, against 7,858 for the walls alone at 1e-5 (cases/study/point/README.md).
 TEST(RvePoint, StrainStepsWithTheAffineFlowAreQuasiStaticAtTheConsolidationsSpeed) {
   const double fine = stress_change(small(), 40);
   ASSERT_GT(fine, 0.0);
@@ -259,15 +259,15 @@ std::vector<double> step_moduli(const PointSettings& s, const std::vector<double
   return m;
 }
 
-// The DSS window's step effect (issue 13): a step must not read the size of the one before it.
-// At the point's step control (the affine flow at step_max_inertial_number 3e-4, walls ramped over
-// 1000 time steps) and the paper's in-situ stresses, the modulus of a seventh step of 5e-6 after
-// six equal ones, against the same step after five equal ones and one of 1.1e-5: the two agree
-// within 1 % (measured 0.9997-1.0013 over seeds 1-3 at 13.5 and 21.5 %). With the walls alone
-// straining the sample (no flow, 2e-5, the column's control before session 14) and walls that
-// start and stop at full speed, the small step comes out 7-13 % softer (the test requires 5 %, so
-// that it would fail without a remedy). With the flow and no ramp it is within 1.1 % on this
-// sample, but 4-8 % stiffer on the 0.6 samples of the Zeerijp column, hence the ramp.
+// The step effect (cases/study/point/README.md): a step must not read the size of the one before
+// it. At the point's step control (the affine flow at step_max_inertial_number 3e-4, walls ramped
+// over 1000 time steps) and the paper's in-situ stresses, the modulus of a seventh step of 5e-6
+// after six equal ones, against the same step after five equal ones and one of 1.1e-5: the two
+// agree within 1 % (measured 0.9997-1.0013 over seeds 1-3 at 13.5 and 21.5 %). With the walls
+// alone straining the sample (no flow, 2e-5) and walls that start and stop at full speed, the
+// small step comes out 7-13 % softer (the test requires 5 %, so that it would fail without a
+// remedy). With the flow and no ramp it is within 1.1 % on this sample, but 4-8 % stiffer on the
+// 0.6 samples of the Zeerijp column, hence the ramp.
 TEST(RvePoint, AStepDoesNotFeelTheSizeOfTheOneBefore) {
   PointSettings s = small();
   s.sigma_v0_MPa = 35.0;

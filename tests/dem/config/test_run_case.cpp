@@ -1,7 +1,7 @@
 // Tests of the run case-file layer (dem/config/run_case.hpp): every case of cases/lab loads, the
 // Table 1 units of Mehranpour et al. (2021) and the MPa of the protocols reach RunCase in SI,
 // `correlated = true` takes the Fig. 9 correlations (section 4.2) and honours overrides, and every
-// bad input is a one-line CaseError naming the key and the value given (STYLE.md item 5).
+// bad input is a one-line CaseError naming the key and the value given.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -285,7 +285,7 @@ TEST(RunCaseParse, MaxInertialNumberDefaultFollowsTheProtocol) {
       1e-4);
 }
 
-// Issue 10: the removed-grain limit and the quasi-static removal variant are case keys; the
+// The removed-grain limit and the quasi-static removal variant are case keys; the
 // monotonic 40 MPa cases are monotonic triaxial tests at 40 MPa.
 TEST(RunCaseParse, BreakdownLimitAndRemovalHold) {
   const RunCase defaults = parse(std::string(kValid));
@@ -306,7 +306,7 @@ TEST(RunCaseParse, BreakdownLimitAndRemovalHold) {
   EXPECT_EQ(strength.sample.name, "phi215");
 }
 
-// Issue 13: the wall ramp of strain-controlled stages is a case key, off by default, and a
+// The wall ramp of strain-controlled stages is a case key, off by default, and a
 // negative count is refused naming the key.
 TEST(RunCaseParse, WallRampSteps) {
   EXPECT_EQ(parse(std::string(kValid)).numerics.wall_ramp_steps, 0);
@@ -317,7 +317,7 @@ TEST(RunCaseParse, WallRampSteps) {
                          "numerics.wall_ramp_steps", "-5");
 }
 
-// Per-grain mass scaling (issue 12): 1.3 by default, within [1, 4].
+// Per-grain mass scaling: 1.3 by default, within [1, 4].
 TEST(RunCaseParse, MassScalingMax) {
   EXPECT_EQ(parse(std::string(kValid)).numerics.mass_scaling_max, 1.3);
   EXPECT_EQ(
@@ -329,8 +329,8 @@ TEST(RunCaseParse, MassScalingMax) {
                          "numerics.mass_scaling_max", "0.9");
 }
 
-// The wall-speed rule's stress floor (issue 12): 0.5 MPa by default, in Pa inside; a floor of
-// zero would give an unloaded sample no speed at all, and is refused.
+// The wall-speed rule's stress floor: 0.5 MPa by default, in Pa inside; a floor of zero would give
+// an unloaded sample no speed at all, and is refused.
 TEST(RunCaseParse, AutoRateStressFloor) {
   // The default follows the protocol: half the mean stress of its first measured state, at most
   // 10 MPa; 0.5 MPa for targets (rve::default_auto_rate_stress_floor).
@@ -360,7 +360,7 @@ TEST(RunCaseParse, AutoRateStressFloor) {
       "numerics.auto_rate_stress_floor_MPa", "must be in (0, 1000)");
 }
 
-// The affine flow (issue 12): on by default for uniaxial depletion only, a case key either way;
+// The affine flow: on by default for uniaxial depletion only, a case key either way;
 // turning it off there brings the floor back to half the in-situ mean stress, capped at 10 MPa.
 TEST(RunCaseParse, AffineFlowFollowsTheProtocol) {
   EXPECT_TRUE(dem::rve::default_affine_flow(ProtocolType::uniaxial_depletion));
@@ -588,7 +588,7 @@ TEST(RunCaseReject, TomlSyntaxError) {
   EXPECT_NE(std::string(error.what()).find("line "), std::string::npos) << error.what();
 }
 
-// Issue 10, items 1-3: the shear form, the history retention distance and clay at the walls.
+// The shear form, the history retention distance and clay at the walls.
 // Defaults (cases/lab/README.md, "Interpretation choices"): incremental shear, the film kept within T_c
 // of an opening, no film at the walls; history_retention_um = 0 is the reset on opening.
 TEST(RunCaseFidelity, ShearRetentionAndWallClayKeys) {

@@ -1,6 +1,6 @@
 // Tests of the sample case-file layer (dem/config/sample.hpp): the paper's three samples
 // (Mehranpour et al. 2021, section 3.1) parse to SI values, and every bad input is rejected
-// with a one-line CaseError naming the key and the value given (STYLE.md item 5).
+// with a one-line CaseError naming the key and the value given.
 #include <gtest/gtest.h>
 #include <toml++/toml.h>
 
@@ -94,7 +94,7 @@ void expect_paper_sample(const SampleSpec& spec, std::string_view name, double p
   EXPECT_EQ(spec.relax_max_steps, 30000);
 }
 
-// --- The paper's samples (values of shared/data/lab/paper_samples.csv) ---
+// --- The paper's samples (values of cases/lab/paper_samples.csv) ---
 
 TEST(SampleCaseFiles, Phi134) {
   expect_paper_sample(dem::config::load_sample(case_file("phi134")), "phi134", 0.134, 130e-6, 330e-6);

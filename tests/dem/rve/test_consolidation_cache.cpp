@@ -1,7 +1,7 @@
-// The consolidated-state cache of sscm-rve run (dem/rve/consolidation_cache.hpp; issue 12): its key
-// changes with whatever the consolidated state depends on and with nothing after it; a saved file
-// is used only under its own key and refused when damaged; and a protocol run from a restored
-// state gives bitwise the results of the uninterrupted run.
+// The consolidated-state cache of sscm-rve run (dem/rve/consolidation_cache.hpp): its key changes
+// with whatever the consolidated state depends on and with nothing after it; a saved file is used
+// only under its own key and refused when damaged; and a protocol run from a restored state gives
+// bitwise the results of the uninterrupted run.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

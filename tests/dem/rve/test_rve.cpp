@@ -184,7 +184,7 @@ TEST(RveSscm, ClayFilmLeavesPermanentStrain) { EXPECT_GT(permanent_strain(true),
 namespace dem::rve {
 namespace {
 
-// Quasi-static removal (numerics.hold_after_removal, issue 10): after a control check at which
+// Quasi-static removal (numerics.hold_after_removal): after a control check at which
 // grains were removed, the axial (strain-controlled) walls must not move again until the state
 // is an equilibrium: unbalanced-force ratio below its threshold and each stress-servoed axis
 // within the stress tolerance of its target. The test watches every control check from outside
