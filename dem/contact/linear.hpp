@@ -29,6 +29,20 @@ struct LinearSpringDashpot {
   using History = TangentialHistory;
   static constexpr const char* name = "linear";
 
+  /// The parameters' and the history's fields one by one, in a fixed order: f(field) for each
+  /// (the engine's checkpoint writes and reads them so, and compares parameters with them).
+  template <class P, class F>
+  static void for_each_param(P& p, F&& f) {
+    f(p.normal_stiffness);
+    f(p.tangential_stiffness);
+    f(p.normal_damping);
+    f(p.friction);
+  }
+  template <class H, class F>
+  static void for_each_history(H& h, F&& f) {
+    f(h.shear_displacement);
+  }
+
   static ContactResult<History> evaluate(const Params& p, const ContactGeometry& g, const History& h) {
     ContactResult<History> out;
     const Vec3& n = g.normal;

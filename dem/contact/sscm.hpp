@@ -67,6 +67,32 @@ struct SscmLaw {
   using Params = SscmParams;
   using History = SscmHistory;
   static constexpr const char* name = "sscm";
+
+  /// The parameters' and the history's fields one by one, in a fixed order: f(field) for each
+  /// (the engine's checkpoint writes and reads them so, and compares parameters with them).
+  template <class P, class F>
+  static void for_each_param(P& p, F&& f) {
+    f(p.E_g);
+    f(p.R_r);
+    f(p.C_el);
+    f(p.delta_c);
+    f(p.k_r);
+    f(p.gamma);
+    f(p.T_c);
+    f(p.K_IC);
+    f(p.kappa);
+    f(p.mu);
+    f(p.clay_reference_stress);
+    f(p.shear_form);
+  }
+  template <class H, class F>
+  static void for_each_history(H& h, F&& f) {
+    f(h.shear_displacement);
+    f(h.shear_stiffness);
+    f(h.clay_thickness_change);
+    f(h.max_normal_force);
+    f(h.i_is_indented);
+  }
   /// ContactGeometry::effective_mass is not read (no dashpot): the engine need not compute it.
   static constexpr bool reads_effective_mass = false;
 

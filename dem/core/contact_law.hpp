@@ -5,6 +5,9 @@
 //   using Params  = ...;   constant for a run (one set for particle-particle, one for walls)
 //   using History = ...;   persistent per-contact state, value type, default = fresh contact
 //   static ContactResult<History> evaluate(const Params&, const ContactGeometry&, const History&);
+//   template <class P, class F> static void for_each_param(P&, F&&);    f(field) for each field
+//   template <class H, class F> static void for_each_history(H&, F&&);  of Params / History, in a
+//                          fixed order (the engine's checkpoint writes and reads them so)
 // The law never touches particles, global arrays or the contact list; the engine applies the
 // returned force and torque and stores the returned history.
 #pragma once

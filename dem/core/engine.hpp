@@ -277,10 +277,8 @@ class Engine {
   /// buffers are not written (they are re-zeroed before use). load() of these bytes continues
   /// bitwise-identically to the engine that wrote them (same thread count).
   void save(common::ByteWriter& w) const {
-    static_assert(std::is_trivially_copyable_v<Params> &&
-                  std::is_trivially_copyable_v<PairContact<History>> &&
-                  std::is_trivially_copyable_v<WallContact<History>>);
     w.tag(checkpoint_tag);
+    w.put_string(Law::name);
     w.put_vector(p_.position);
     w.put_vector(p_.velocity);
     w.put_vector(p_.angular_velocity);
@@ -293,15 +291,15 @@ class Engine {
     w.put_vector(p_.mass_scale);
     w.put_vector(p_.id);
     w.put(box_);
-    w.put(particle_params_);
-    w.put(wall_params_);
+    put_params(w, particle_params_);
+    put_params(w, wall_params_);
     put_settings(w, settings_);
     w.put(control_);
     w.put(wall_velocity_);
     w.put(wall_force_);
     w.put(wall_stiffness_);
-    w.put_vector(contacts_);
-    for (const auto& l : wall_contacts_) w.put_vector(l);
+    put_contacts(w, contacts_);
+    for (const auto& l : wall_contacts_) put_contacts(w, l);
     w.put_vector(position_at_build_);
     w.put(box_at_build_);
     w.put(max_displacement_);
@@ -320,6 +318,9 @@ class Engine {
   static Engine load(common::ByteReader& r) {
     Engine e{FromCheckpoint{}};
     r.expect_tag(checkpoint_tag, "an engine checkpoint");
+    if (const std::string law = r.get_string(); law != Law::name)
+      throw std::runtime_error("engine checkpoint: written for the contact law '" + law +
+                               "', this engine's is '" + Law::name + "'");
     Particles& p = e.p_;
     p.position = r.get_vector<Vec3>();
     p.velocity = r.get_vector<Vec3>();
@@ -338,15 +339,15 @@ class Engine {
           p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(), p.mass_scale.size(), p.id.size()})
       if (len != n) throw std::runtime_error("engine checkpoint: particle arrays of different lengths");
     e.box_ = r.get<Box>();
-    e.particle_params_ = r.get<Params>();
-    e.wall_params_ = r.get<Params>();
+    e.particle_params_ = get_params(r);
+    e.wall_params_ = get_params(r);
     e.settings_ = get_settings(r);
     e.control_ = r.get<std::array<AxisControl, 3>>();
     e.wall_velocity_ = r.get<std::array<double, 6>>();
     e.wall_force_ = r.get<std::array<double, 6>>();
     e.wall_stiffness_ = r.get<std::array<double, 6>>();
-    e.contacts_ = r.get_vector<PairContact<History>>();
-    for (auto& l : e.wall_contacts_) l = r.get_vector<WallContact<History>>();
+    e.contacts_ = get_contacts<PairContact<History>>(r);
+    for (auto& l : e.wall_contacts_) l = get_contacts<WallContact<History>>(r);
     e.position_at_build_ = r.get_vector<Vec3>();
     e.box_at_build_ = r.get<Box>();
     e.max_displacement_ = r.get<double>();
@@ -520,13 +521,76 @@ class Engine {
   }
 
  private:
-  // "SCSMENG5" mixed with the sizes of the law's records (its parameters and the contact records,
-  // written whole): a stream written by a build whose law history has another layout is refused as
-  // foreign instead of being misread. The settings are written field by field.
-  static constexpr std::uint64_t checkpoint_tag = 0x5343534d454e4735ull ^
-                                                  (std::uint64_t{sizeof(Params)} << 24) ^
-                                                  (std::uint64_t{sizeof(PairContact<History>)} << 40) ^
-                                                  (std::uint64_t{sizeof(WallContact<History>)} << 52);
+  // "SCSMENG6": version 6, every record field by field (the law's name follows the tag; its
+  // parameters and the contacts' histories in the order of Law::for_each_param and
+  // Law::for_each_history).
+  static constexpr std::uint64_t checkpoint_tag = common::blob_tag("SCSMENG6");
+  // One field of a law's record or a contact: a flag as 0 or 1, an enumeration as its underlying
+  // integer, numbers and vectors as they are.
+  template <class T>
+  static void put_field(common::ByteWriter& w, const T& v) {
+    if constexpr (std::is_same_v<T, bool>)
+      w.put<std::uint8_t>(v ? 1 : 0);
+    else if constexpr (std::is_enum_v<T>)
+      w.put(static_cast<std::underlying_type_t<T>>(v));
+    else {
+      static_assert(std::is_arithmetic_v<T> || std::is_same_v<T, Vec3>);
+      w.put(v);
+    }
+  }
+  template <class T>
+  static void get_field(common::ByteReader& r, T& v) {
+    if constexpr (std::is_same_v<T, bool>) {
+      const auto flag = r.get<std::uint8_t>();
+      if (flag > 1) throw std::runtime_error("engine checkpoint: a flag neither 0 nor 1");
+      v = flag == 1;
+    } else if constexpr (std::is_enum_v<T>)
+      v = static_cast<T>(r.get<std::underlying_type_t<T>>());
+    else {
+      static_assert(std::is_arithmetic_v<T> || std::is_same_v<T, Vec3>);
+      v = r.get<T>();
+    }
+  }
+  static void put_params(common::ByteWriter& w, const Params& p) {
+    Law::for_each_param(p, [&](const auto& f) { put_field(w, f); });
+  }
+  static Params get_params(common::ByteReader& r) {
+    Params p{};
+    Law::for_each_param(p, [&](auto& f) { get_field(r, f); });
+    return p;
+  }
+  // A pair or wall contact list: its length, then each contact's fields in declaration order.
+  template <class Contact>
+  static void put_contacts(common::ByteWriter& w, const std::vector<Contact>& list) {
+    w.put<std::uint64_t>(list.size());
+    for (const Contact& c : list) {
+      w.put(c.i);
+      if constexpr (requires { c.j; }) w.put(c.j);
+      w.put(c.reference_overlap);
+      Law::for_each_history(c.history, [&](const auto& f) { put_field(w, f); });
+      w.put(c.force);
+      w.put(c.stiffness);
+      put_field(w, c.closed);
+      put_field(w, c.has_history);
+    }
+  }
+  template <class Contact>
+  static std::vector<Contact> get_contacts(common::ByteReader& r) {
+    const auto n = r.get<std::uint64_t>();
+    std::vector<Contact> list;
+    for (std::uint64_t k = 0; k < n; ++k) {  // a length beyond the stream ends in "truncated"
+      Contact& c = list.emplace_back();
+      c.i = r.get<std::int32_t>();
+      if constexpr (requires { c.j; }) c.j = r.get<std::int32_t>();
+      c.reference_overlap = r.get<double>();
+      Law::for_each_history(c.history, [&](auto& f) { get_field(r, f); });
+      c.force = r.get<Vec3>();
+      c.stiffness = r.get<double>();
+      get_field(r, c.closed);
+      get_field(r, c.has_history);
+    }
+    return list;
+  }
   static void put_settings(common::ByteWriter& w, const EngineSettings& s) {
     w.put(s.time_step);
     w.put(s.skin);

@@ -635,7 +635,7 @@ bool Rve::balanced(const Drive& d, const RveState& s) const {
 
 namespace {
 // Version 3: sealed (checksum), fields written one by one, curve records optional.
-constexpr std::uint64_t rve_tag = common::blob_tag("SCSMRVE3");
+constexpr std::uint64_t rve_tag = common::blob_tag("SCSMRVE4");
 
 void put_law(common::ByteWriter& w, const SscmParams& p) {
   for (double v : {p.E_g, p.R_r, p.C_el, p.delta_c, p.k_r, p.gamma, p.T_c, p.K_IC, p.kappa, p.mu,

@@ -143,7 +143,7 @@ class Rve {
   /// Checkpoint: everything drive() and state() depend on (the engine with its contact
   /// histories, removed grains and crack records, strain references, counters), and with
   /// Records::kept the curves and stage names. Fields in order, no pointers, sealed with a
-  /// checksum (dem/common/binary.hpp, tag "SCSMRVE3"): restorable in another process.
+  /// checksum (dem/common/binary.hpp, tag "SCSMRVE4"): restorable in another process.
   std::vector<std::byte> save_state(Records records = Records::kept) const;
   /// The RVE of save_state() bytes for the case `rc` (no sample is generated). Throws
   /// std::runtime_error with a one-line reason for damaged bytes (checksum), an older format, a

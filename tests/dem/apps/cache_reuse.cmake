@@ -53,10 +53,10 @@ if(NOT computed_first EQUAL total_first OR NOT total_second EQUAL total_first OR
   message(FATAL_ERROR "particle-steps (total / computed): first ${total_first} / ${computed_first}, "
                       "second ${total_second} / ${computed_second}")
 endif()
-# The spoiled state: the RVE state's tag "SCSMRVE3" (little-endian bytes "3EVRMSCS") inside the
+# The spoiled state: the RVE state's tag "SCSMRVE4" (little-endian bytes "4EVRMSCS") inside the
 # payload overwritten, the file's own tag and key left intact.
 execute_process(COMMAND /usr/bin/python3 -c
-  "import sys; p=sys.argv[1]; b=bytearray(open(p,'rb').read()); k=b.find(b'3EVRMSCS'); assert k>0; b[k:k+8]=b'XXXXXXXX'; open(p,'wb').write(b)"
+  "import sys; p=sys.argv[1]; b=bytearray(open(p,'rb').read()); k=b.find(b'4EVRMSCS'); assert k>0; b[k:k+8]=b'XXXXXXXX'; open(p,'wb').write(b)"
   ${saved} RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "could not spoil the saved state ${saved}")

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "dem/common/binary.hpp"
+#include "dem/contact/linear.hpp"
 #include "dem/contact/sscm.hpp"
 #include "dem/core/engine.hpp"
 
@@ -24,6 +25,7 @@ namespace dem::test {
 namespace {
 
 using SscmEngine = Engine<SscmLaw>;
+using LinearEngine = Engine<LinearSpringDashpot>;
 
 constexpr double kRadius = 1e-4;       // m
 constexpr double kRetention = 5.2e-6;  // m, T_c of Table 1 (21.5 %)
@@ -191,6 +193,16 @@ TEST(HistoryRetention, CheckpointWhileOpenContinuesBitwise) {
   const std::vector<std::byte> bytes = w.take();
   common::ByteReader r(bytes);
   SscmEngine b = SscmEngine::load(r);
+  common::ByteWriter again;  // every field read back: the loaded engine writes the same bytes
+  b.save(again);
+  EXPECT_EQ(again.take(), bytes);
+  common::ByteReader other(bytes);  // an SSCM engine's record is not read as another law's
+  try {
+    (void)LinearEngine::load(other);
+    ADD_FAILURE() << "an SSCM engine checkpoint was loaded into a linear engine";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("contact law 'sscm'"), std::string::npos) << e.what();
+  }
   a.run(5000);
   b.run(5000);
   EXPECT_EQ(a.particles().position[0].x, b.particles().position[0].x);

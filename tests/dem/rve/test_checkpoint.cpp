@@ -200,18 +200,19 @@ TEST(RveCheckpoint, FlippedByteIsRefusedAsDamage) {
   }
 }
 
-// A state of the format before the checksum (tag "SCSMRVE2") is refused as an older format.
+// A state of the format before the engine's records were written field by field (tag "SCSMRVE3")
+// is refused as an older format.
 TEST(RveCheckpoint, OlderFormatIsRefusedAsSuch) {
   const RunCase rc = small_case(5, 0.3);
   Rve a(rc);
   auto bytes = a.save_state();
-  const std::uint64_t old_tag = 0x5343534d52564532ull;  // "SCSMRVE2"
+  const std::uint64_t old_tag = dem::common::blob_tag("SCSMRVE3");
   std::memcpy(bytes.data(), &old_tag, sizeof old_tag);
   try {
     (void)Rve::restore(rc, bytes);
     ADD_FAILURE() << "an old-format state was accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("an older format (version 2; this build reads version 3)"),
+    EXPECT_NE(std::string(e.what()).find("an older format (version 3; this build reads version 4)"),
               std::string::npos)
         << e.what();
   }
