@@ -200,8 +200,7 @@ TEST(RveCheckpoint, FlippedByteIsRefusedAsDamage) {
   }
 }
 
-// A state of the format before the engine's records were written field by field (tag "SCSMRVE3")
-// is refused as an older format.
+// A state of the previous format version (tag "SCSMRVE3") is refused as an older format.
 TEST(RveCheckpoint, OlderFormatIsRefusedAsSuch) {
   const RunCase rc = small_case(5, 0.3);
   Rve a(rc);
