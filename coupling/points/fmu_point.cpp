@@ -9,6 +9,8 @@
 #include <array>
 #include <cmath>
 #include <iterator>
+#include <limits>
+#include <sstream>
 
 namespace sscm::coupling {
 
@@ -22,6 +24,14 @@ std::string join(const std::vector<std::string>& items, const char* separator) {
   std::string s;
   for (const auto& item : items) s += (s.empty() ? "" : separator) + item;
   return s;
+}
+
+// A parameter value for a message, to 17 significant digits (1.5 shows as 1.5).
+std::string number(double x) {
+  std::ostringstream os;
+  os.precision(17);
+  os << x;
+  return os.str();
 }
 
 constexpr const schema::PointVariable* real_outputs[] = {&schema::sigma_zz, &schema::sigma_xx,
@@ -112,10 +122,18 @@ FmuMaterialPoint::FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::stri
         instance_->set_real(name, value);
         break;
       case VariableType::integer:
-        instance_->set_integer(name, static_cast<std::int32_t>(std::lround(value)));
+        // Exact, never rounded: the FMU would otherwise run with a value nobody asked for.
+        if (!(value == std::floor(value) && value >= std::numeric_limits<std::int32_t>::min() &&
+              value <= std::numeric_limits<std::int32_t>::max()))
+          throw FmuError("FMU '" + md.model_name + "': " + name + " is an Integer parameter; " +
+                         number(value) + " is not a 32-bit integer");
+        instance_->set_integer(name, static_cast<std::int32_t>(value));
         break;
       case VariableType::boolean:
-        instance_->set_boolean(name, value != 0.0);
+        if (value != 0.0 && value != 1.0)
+          throw FmuError("FMU '" + md.model_name + "': " + name + " is a Boolean parameter; " +
+                         number(value) + " is not 0 or 1");
+        instance_->set_boolean(name, value == 1.0);
         break;
       default:
         throw FmuError("FMU '" + md.model_name + "': parameter '" + name + "' has type " +

@@ -26,18 +26,20 @@ class FmuMaterialPoint final : public MaterialPoint {
   using Options = FmuPointOptions;
   using Parameters = std::vector<std::pair<std::string, double>>;
 
-  /// Instantiates `fmu` as `instance_name`, sets `parameters` (name, value; Integer parameters
-  /// take the value rounded, Boolean ones value != 0), then fmi2SetupExperiment(t = 0) and
-  /// enter / exit initialisation mode: the committed state is the in-situ state at time 0.
-  /// Throws importer::FmuError for an unknown parameter (the message lists the FMU's
-  /// parameters), a missing interface variable, no canGetAndSetFMUstate, or an FMU error.
+  /// Instantiates `fmu` as `instance_name`, sets `parameters` (name, value; an Integer
+  /// parameter takes an integer in the 32-bit range, a Boolean one 0 or 1, exactly), then
+  /// fmi2SetupExperiment(t = 0) and enter / exit initialisation mode: the committed state is
+  /// the in-situ state at time 0. Throws importer::FmuError for an unknown parameter (the
+  /// message lists the FMU's parameters), an Integer or Boolean parameter given another value
+  /// (the message names it), a missing interface variable, no canGetAndSetFMUstate, or an FMU
+  /// error.
   FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::string instance_name,
                    const Parameters& parameters = {}, Options options = {});
   ~FmuMaterialPoint() override;
 
   /// A point continuing from checkpoint() bytes of an FmuMaterialPoint of the same FMU:
-  /// fmi2Instantiate, fmi2DeSerializeFMUstate, fmi2SetFMUstate, no initialisation (the sequence
-  /// of shared/FMI_NOTES.md). Needs canSerializeFMUstate.
+  /// fmi2Instantiate, fmi2DeSerializeFMUstate, fmi2SetFMUstate, no initialisation (a restored
+  /// state replaces the initialisation). Needs canSerializeFMUstate.
   static std::unique_ptr<FmuMaterialPoint> from_checkpoint(std::shared_ptr<importer::Fmu> fmu,
                                                            std::string instance_name,
                                                            std::span<const std::byte> bytes,

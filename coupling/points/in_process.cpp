@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "coupling/surrogates/parameters.hpp"
 #include "coupling/surrogates/uniaxial.hpp"
@@ -40,6 +41,14 @@ Response uniaxial_response(const SurrogateInSitu& in, double sigma_v_MPa, double
   return r;
 }
 
+// A trial refused for `reason`: the committed response, cut_increment (the master cuts).
+Trial refused(const Trial& committed, std::string reason) {
+  Trial t = committed;
+  t.refusal = Refusal::cut_increment;
+  t.reason = std::move(reason);
+  return t;
+}
+
 constexpr std::uint64_t kRticmTag = 0x314d434954524d50ull;  // "PMRTICM1"
 
 }  // namespace
@@ -73,13 +82,16 @@ Trial LinearPoint::evaluate(double eps) const {
   return t;
 }
 
+// Outside the domain the linear FMU shares (coupling/surrogates/uniaxial.hpp) the trial is
+// refused with the FMU's reason, checked on the same numbers in the same order.
 Trial LinearPoint::run_trial(double eps, double, double) {
-  if (!(eps < 1.0)) {
-    Trial t = committed();
-    t.refusal = Refusal::cut_increment;
-    t.reason = "linear point: eps = " + std::to_string(eps) + " leaves no volume (must be < 1)";
-    return t;
-  }
+  if (std::string why = surrogates::strain_outside_domain(in_situ_.porosity, eps); !why.empty())
+    return refused(committed(), "linear point: " + why);
+  const double sigma_v = in_situ_.sigma_v0_MPa + eps / C_m_per_MPa_;
+  const double sigma_h = surrogates::uniaxial_lateral_stress(in_situ_.sigma_h0_MPa, in_situ_.poisson_ratio,
+                                                             sigma_v, in_situ_.sigma_v0_MPa);
+  if (std::string why = surrogates::stress_outside_domain(eps, sigma_v, sigma_h); !why.empty())
+    return refused(committed(), "linear point: " + why);
   return evaluate(eps);
 }
 
@@ -99,7 +111,13 @@ Trial RticmPoint::response_of(const rticm::State& s) const {
   return t;
 }
 
+// The domain the RTiCM FMU shares (coupling/surrogates/uniaxial.hpp), checked as the FMU does:
+// a strain that leaves no volume or pore space before the integration, a tensile stress on the
+// state the step ends in (the RTiCM class refuses a tensile vertical stress itself). A refused
+// trial leaves the model at the committed state.
 Trial RticmPoint::run_trial(double eps, double, double dt_s) {
+  if (std::string why = surrogates::strain_outside_domain(in_situ_.porosity, eps); !why.empty())
+    return refused(committed(), "RTiCM point: " + why);
   model_.set_state(committed_state_);
   try {
     if (dt_s > 0.0)
@@ -108,12 +126,16 @@ Trial RticmPoint::run_trial(double eps, double, double dt_s) {
       model_.impose_instantaneous_strain(eps);
   } catch (const rticm::StepFailure& e) {
     model_.set_state(committed_state_);
-    Trial t = committed();
-    t.refusal = Refusal::cut_increment;
-    t.reason = std::string("RTiCM point: ") + e.what();
-    return t;
+    return refused(committed(), std::string("RTiCM point: ") + e.what());
   }
-  return response_of(model_.state());
+  const rticm::State& s = model_.state();
+  const double sigma_h = surrogates::uniaxial_lateral_stress(in_situ_.sigma_h0_MPa, in_situ_.poisson_ratio,
+                                                             s.sigma_MPa, in_situ_.sigma_v0_MPa);
+  if (std::string why = surrogates::stress_outside_domain(s.eps, s.sigma_MPa, sigma_h); !why.empty()) {
+    model_.set_state(committed_state_);
+    return refused(committed(), "RTiCM point: " + why);
+  }
+  return response_of(s);
 }
 
 std::vector<std::byte> RticmPoint::save_committed() const {

@@ -11,6 +11,8 @@
 // The lateral stress of the one-dimensional laws is the elastic uniaxial-strain closed form
 // sigma_h' = sigma_h0' + nu/(1 - nu)(sigma_v' - sigma_v0'), their porosity the solid-volume
 // conserving 1 - (1 - phi0)/(1 - eps_vol) (coupling/surrogates/uniaxial.hpp), as in the FMUs.
+// A trial outside the domain the FMUs share (uniaxial.hpp: eps finite, < 1 and <= phi0;
+// sigma_v' > 0, sigma_h' >= 0) is refused as they refuse it: cut_increment, with their reason.
 #pragma once
 #include <memory>
 #include <span>

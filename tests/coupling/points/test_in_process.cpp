@@ -13,8 +13,10 @@
 // - PointSet on two threads gives bitwise the trials of one thread, and its default thread count
 //   follows the process's affinity mask;
 // - a trial that makes the RTiCM stress tensile is refused (cut_increment), nothing committed.
-// The surrogate FMUs are being changed (DEM outputs removed, Integer `status` and
-// `tangent_is_exact` added): these tests hold with or without those variables.
+// - in process and through the FMU the same strains are refused, with the same reason, at the
+//   edges of the domain both share (coupling/surrogates/uniaxial.hpp);
+// - an FMU point takes an Integer or Boolean parameter exactly or refuses it.
+// The FMU comparisons hold whether or not an FMU declares `status` and `tangent_is_exact`.
 #include <gtest/gtest.h>
 #include <sched.h>
 
@@ -241,6 +243,92 @@ TEST(RticmPoint, TensileTrialIsRefusedAndLeavesTheCommittedState) {
     ASSERT_TRUE(next.ok()) << next.reason;
     expect_bitwise_equal(next, fresh->trial(3e-4, year_s));
   }
+}
+
+// The domain the surrogate FMUs share (coupling/surrogates/uniaxial.hpp) is the in-process
+// points' too: on both sides of each of its edges the in-process point and the FMU point accept
+// or refuse alike, a refusal is cut_increment in both, and the in-process reason (after its
+// "linear point: " or "RTiCM point: ") is in the FMU's. With sigma_h0 = 5 MPa, nu = 0.25 and
+// sigma_v0 = 30 MPa the lateral stress 5 + (sigma_v - 30) / 3 turns tensile at sigma_v = 15 MPa
+// while the vertical stress is still compressive: at eps = -15 C (linear, C = C_m = 2e-4; RTiCM
+// in a 1 s step, elastic with C = c_md = 4e-5); the vertical stress turns tensile at
+// eps = -30 C. The pore space closes at eps = porosity = 0.25, no volume is left at eps = 1.
+TEST(SurrogatePoints, RefuseTheSameStrainsAsTheirFmus) {
+  const double inf = HUGE_VAL;
+  struct Pair {
+    PointSpec in_process, fmu;
+    double C;  // the elastic compressibility of a 1 s step, 1/MPa
+  };
+  for (Pair pair : {Pair{linear_spec(), linear_fmu_spec(), linear_c_m},
+                    Pair{rticm_spec(), rticm_fmu_spec(), 0.4 * rticm_c_m}}) {
+    for (double sigma_h0 : {20.0, 5.0}) {
+      pair.in_process.in_situ.sigma_h0_MPa = sigma_h0;
+      pair.fmu.in_situ.sigma_h0_MPa = sigma_h0;
+      SCOPED_TRACE(pair.in_process.name + ", sigma_h0 = " + std::to_string(sigma_h0));
+      auto a = factory().make(pair.in_process);
+      auto b = factory().make(pair.fmu);
+      struct Strain {
+        double eps;
+        bool refused;
+      };
+      std::vector<Strain> strains = {{0.25, false},  {std::nextafter(0.25, 1.0), true},
+                                     {0.9999, true}, {1.0, true},
+                                     {1e300, true},  {-30.0 * pair.C * 1.01, true}};
+      if (sigma_h0 == 5.0) {
+        strains.push_back({-15.0 * pair.C * 0.99, false});
+        strains.push_back({-15.0 * pair.C * 1.01, true});
+      } else {
+        strains.push_back({-30.0 * pair.C * 0.99, false});
+      }
+      for (const Strain& s : strains) {
+        SCOPED_TRACE("eps = " + std::to_string(s.eps));
+        const Trial& ta = a->trial(s.eps, 1.0);
+        const Trial& tb = b->trial(s.eps, 1.0);
+        EXPECT_EQ(ta.ok(), !s.refused) << ta.reason;
+        EXPECT_EQ(tb.ok(), !s.refused) << tb.reason;
+        if (!s.refused) continue;
+        EXPECT_EQ(ta.refusal, Refusal::cut_increment);
+        EXPECT_EQ(tb.refusal, Refusal::cut_increment);
+        const std::size_t colon = ta.reason.find(": ");
+        ASSERT_NE(colon, std::string::npos) << ta.reason;
+        const std::string why = ta.reason.substr(colon + 2);
+        EXPECT_FALSE(why.empty());
+        EXPECT_NE(tb.reason.find(why), std::string::npos)
+            << "in process: " << ta.reason << "\nFMU: " << tb.reason;
+        expect_bitwise_equal(ta.response, a->committed().response);
+      }
+      // A strain that is not a number is a caller's error before any law sees it (the
+      // MaterialPoint contract), for both alike.
+      for (const double eps : {inf, -inf, std::nan("")}) {
+        EXPECT_THROW(a->trial(eps, 1.0), std::invalid_argument);
+        EXPECT_THROW(b->trial(eps, 1.0), std::invalid_argument);
+      }
+    }
+  }
+}
+
+// An FMU point takes an Integer parameter only as an integer in the 32-bit range and a Boolean
+// one only as 0 or 1: anything else is refused with a line naming the parameter, before the
+// instance is initialised (no sample is made). sscm_rve's seed is an Integer, use_cache a Boolean.
+TEST(FmuMaterialPoint, IntegerAndBooleanParametersAreExact) {
+  const auto fmu = factory().fmu(SSCM_RVE_FMU);
+  ASSERT_EQ(fmu->model_description().variable("seed").type, importer::VariableType::integer);
+  ASSERT_EQ(fmu->model_description().variable("use_cache").type, importer::VariableType::boolean);
+  const auto message = [&](const char* name, double value) {
+    try {
+      FmuMaterialPoint p(fmu, "exact", {{name, value}});
+    } catch (const importer::FmuError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string model = "FMU '" + fmu->model_description().model_name + "': ";
+  EXPECT_EQ(message("seed", 1.5), model + "seed is an Integer parameter; 1.5 is not a 32-bit integer");
+  EXPECT_EQ(message("seed", 3e9), model + "seed is an Integer parameter; 3000000000 is not a 32-bit integer");
+  EXPECT_EQ(message("seed", std::nan("")),
+            model + "seed is an Integer parameter; nan is not a 32-bit integer");
+  EXPECT_EQ(message("use_cache", 2.0), model + "use_cache is a Boolean parameter; 2 is not 0 or 1");
+  EXPECT_EQ(message("use_cache", 0.5), model + "use_cache is a Boolean parameter; 0.5 is not 0 or 1");
 }
 
 // checkpoint() bytes restored by PointFactory::restore into a fresh point (a new FMU instance
