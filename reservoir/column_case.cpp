@@ -45,6 +45,9 @@ double parse_field(const dem::io::CsvTable::Row& row, int col, const std::string
 }
 
 // A porosity log: columns depth_top_m, depth_bottom_m, porosity (block optional), top to bottom.
+// Each block lies below the surface (depth_top_m >= 0) and starts where the one above ends (to
+// 1e-6 m: no gap, no overlap); the block numbers, when given, run 1, 2, 3, ... top to bottom
+// (none repeated or skipped). A row that breaks a rule is refused with its line and block.
 std::vector<Block> read_porosity_log(const std::filesystem::path& path, const TableReader& r) {
   dem::io::CsvTable t;
   try {
@@ -57,28 +60,58 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
   if (top < 0 || bottom < 0 || phi < 0)
     r.fail("porosity_log",
            fmt::format("{} needs the columns depth_top_m, depth_bottom_m and porosity", path.string()));
+  const std::string file = path.string();
+  using dem::config::format_number;
   std::vector<Block> blocks;
   for (const auto& row : t.rows) {
     Block b;
-    b.top_m = parse_field(row, top, path.string(), "depth_top_m");
-    b.bottom_m = parse_field(row, bottom, path.string(), "depth_bottom_m");
-    b.porosity = parse_field(row, phi, path.string(), "porosity");
-    b.id = id >= 0 ? static_cast<int>(parse_field(row, id, path.string(), "block"))
-                   : static_cast<int>(blocks.size()) + 1;
+    b.top_m = parse_field(row, top, file, "depth_top_m");
+    b.bottom_m = parse_field(row, bottom, file, "depth_bottom_m");
+    b.porosity = parse_field(row, phi, file, "porosity");
+    const int expected = static_cast<int>(blocks.size()) + 1;
+    b.id = expected;
+    if (id >= 0) {
+      const double number = parse_field(row, id, file, "block");
+      const std::string where = fmt::format("line {}: block", row.line);
+      if (!(number == std::floor(number) && number >= 1.0 && number <= 1e9))
+        throw CaseError(file, where,
+                        fmt::format("a block number is a whole number >= 1; got {}", format_number(number)));
+      b.id = static_cast<int>(number);
+      if (b.id != expected) {
+        std::string what;
+        if (blocks.empty())
+          what = fmt::format("the first block is {}; the block numbers run 1, 2, 3, ... top to bottom", b.id);
+        else if (b.id <= blocks.back().id)
+          what = fmt::format(
+              "block {} again or out of order (the block above is {}); the block numbers run "
+              "1, 2, 3, ... top to bottom",
+              b.id, blocks.back().id);
+        else
+          what = fmt::format("block {} follows block {}: block {} is missing", b.id, blocks.back().id,
+                             blocks.back().id + 1);
+        throw CaseError(file, where, what);
+      }
+    }
+    const std::string block = fmt::format("line {} (block {}): ", row.line, b.id);
+    if (!(b.top_m >= 0.0))
+      throw CaseError(file, block + "depth_top_m",
+                      fmt::format("must be >= 0 (depths are positive down from the surface); got {}",
+                                  format_number(b.top_m)));
     if (!(b.bottom_m > b.top_m))
-      throw CaseError(path.string(), fmt::format("line {}: depth_bottom_m", row.line),
-                      fmt::format("must be > depth_top_m ({}); got {}", dem::config::format_number(b.top_m),
-                                  dem::config::format_number(b.bottom_m)));
+      throw CaseError(file, block + "depth_bottom_m",
+                      fmt::format("must be > depth_top_m ({}); got {}", format_number(b.top_m),
+                                  format_number(b.bottom_m)));
     if (!blocks.empty() && std::abs(b.top_m - blocks.back().bottom_m) > 1e-6)
       throw CaseError(
-          path.string(), fmt::format("line {}: depth_top_m", row.line),
-          fmt::format("blocks must be contiguous and increasing in depth: this block starts at {} m, the "
-                      "one above ends at {} m",
-                      dem::config::format_number(b.top_m),
-                      dem::config::format_number(blocks.back().bottom_m)));
+          file, block + "depth_top_m",
+          fmt::format("blocks must be contiguous and increasing in depth: this block starts at {} m, "
+                      "the one above ends at {} m ({} of {} m)",
+                      format_number(b.top_m), format_number(blocks.back().bottom_m),
+                      b.top_m < blocks.back().bottom_m ? "an overlap" : "a gap",
+                      format_number(std::abs(b.top_m - blocks.back().bottom_m))));
     blocks.push_back(b);
   }
-  if (blocks.empty()) r.fail("porosity_log", path.string() + " has no blocks");
+  if (blocks.empty()) r.fail("porosity_log", file + " has no blocks");
   return blocks;
 }
 

@@ -1,4 +1,4 @@
-// The case file of a column run (column.toml), read once into typed values (STYLE.md item 5):
+// The case file of a column run (column.toml), read once into typed values:
 // every key is checked here, with one-line errors naming the file, the key, the value and the
 // allowed range; nothing downstream re-validates. Units are in the key names; values are
 // converted to SI right after reading.

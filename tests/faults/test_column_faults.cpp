@@ -277,6 +277,60 @@ TEST_F(ColumnFaults, ChangedAttributesMissingChecksumsAndACutFileAreRefused) {
 // the porosity log, the parameter table and the class scaling table, each edited (a value
 // changed, the file still valid) between the stop and the restart, is refused naming it, and
 // the folder is left as it was; put back, the restart goes on.
+// A porosity log whose block numbers repeat, skip or do not start at 1, whose depths leave a gap
+// or overlap, or whose top lies above the surface is refused with one line naming the file, the
+// line (and block) and what is wrong; the same log without the block column is checked for its
+// depths alike.
+TEST_F(ColumnFaults, ADamagedPorosityLogIsRefusedWithItsLine) {
+  const std::string header = "block,depth_top_m,depth_bottom_m,porosity\n";
+  struct Log {
+    const char* what;
+    const char* rows;
+    const char* message;  // after "<file>: "
+  };
+  const Log logs[] = {
+      {"a block number repeated", "1,2940,2947,0.14\n2,2947,2954,0.16\n2,2954,2961,0.24\n",
+       "line 4: block: block 2 again or out of order (the block above is 2); the block numbers run 1, 2, "
+       "3, ... top to bottom"},
+      {"a block number skipped", "1,2940,2947,0.14\n2,2947,2954,0.16\n4,2954,2961,0.24\n",
+       "line 4: block: block 4 follows block 2: block 3 is missing"},
+      {"the first block not 1", "0,2940,2947,0.14\n1,2947,2954,0.16\n",
+       "line 2: block: a block number is a whole number >= 1; got 0"},
+      {"the first block 2", "2,2940,2947,0.14\n3,2947,2954,0.16\n",
+       "line 2: block: the first block is 2; the block numbers run 1, 2, 3, ... top to bottom"},
+      {"a fractional block number", "1,2940,2947,0.14\n2.5,2947,2954,0.16\n",
+       "line 3: block: a block number is a whole number >= 1; got 2.5"},
+      {"a gap", "1,2940,2947,0.14\n2,2948,2954,0.16\n",
+       "line 3 (block 2): depth_top_m: blocks must be contiguous and increasing in depth: this block starts "
+       "at 2948 m, the one above ends at 2947 m (a gap of 1 m)"},
+      {"an overlap", "1,2940,2947,0.14\n2,2946.5,2954,0.16\n",
+       "line 3 (block 2): depth_top_m: blocks must be contiguous and increasing in depth: this block starts "
+       "at 2946.5 m, the one above ends at 2947 m (an overlap of 0.5 m)"},
+      {"a top above the surface", "1,-5,2,0.14\n2,2,9,0.16\n",
+       "line 2 (block 1): depth_top_m: must be >= 0 (depths are positive down from the surface); got -5"},
+      {"a block upside down", "1,2940,2947,0.14\n2,2947,2940,0.16\n",
+       "line 3 (block 2): depth_bottom_m: must be > depth_top_m (2947); got 2940"},
+  };
+  const std::string file = (dir_ / "porosity.csv").string();
+  for (const Log& log : logs) {
+    SCOPED_TRACE(log.what);
+    write(dir_ / "porosity.csv", header + log.rows);
+    EXPECT_EQ(error_of([&] { column_case(); }), file + ": " + log.message);
+  }
+  // Without the block column the blocks are numbered by their row; the depths are checked alike.
+  write(dir_ / "porosity.csv", "depth_top_m,depth_bottom_m,porosity\n2940,2947,0.14\n2948,2954,0.16\n");
+  EXPECT_EQ(error_of([&] { column_case(); }),
+            file +
+                ": line 3 (block 2): depth_top_m: blocks must be contiguous and increasing in depth: this "
+                "block starts at 2948 m, the one above ends at 2947 m (a gap of 1 m)");
+  // A good log (the fixture's, with a top at the surface) is read as given.
+  write(dir_ / "porosity.csv", header + "1,0,7,0.14\n2,7,14,0.16\n");
+  const ColumnCase c = column_case();
+  ASSERT_EQ(c.blocks.size(), 2u);
+  EXPECT_EQ(c.blocks[1].id, 2);
+  EXPECT_EQ(c.blocks[1].top_m, 7.0);
+}
+
 TEST_F(ColumnFaults, AnInputEditedBeforeTheRestartIsRefused) {
   run_part(dir_ / "part", 5);
   struct Edit {
