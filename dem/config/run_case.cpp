@@ -212,10 +212,10 @@ Material read_material(TableReader& material, double porosity) {
       paper.*entry.field = material.number(parameter);
     }
   }
-  // Issue 10, items 1-2 (cases/lab/README.md, "Interpretation choices").
+  // The shear form and the history retention (cases/lab/README.md, "Interpretation choices").
   const std::string shear = material.string_or("shear", to_string(SscmParams{}.shear_form));
   // Default: the film thickness T_c (beyond it the film of one grain no longer reaches the other;
-  // cases/lab/README.md, "Interpretation choices"); 0 resets on opening as before issue 10.
+  // cases/lab/README.md, "Interpretation choices"); 0 resets the history on opening.
   // (A T_c out of range is reported by from_paper_units below, not as a retention.)
   const double retention_um =
       material.number_or("history_retention_um", std::max(0.0, paper.T_c_um), "micrometres");
@@ -331,6 +331,14 @@ void uniaxial_depletion(TableReader& protocol, rve::Protocol& out) {
   out.initial_lateral = initial_lateral * kPaPerMPa;
   out.final_axial = final_axial * kPaPerMPa;
   out.increment = increment * kPaPerMPa;
+  if (const double stages = rve::planned_stages(out); stages > rve::kMaxPlannedStages)
+    protocol.fail(
+        "increment_MPa",
+        fmt::format("{} MPa from initial_axial_MPa = {} to final_axial_MPa = {} plans {} stages, "
+                    "more than {} (one equilibrium each); give at least {} MPa",
+                    format_number(increment), format_number(initial_axial), format_number(final_axial),
+                    format_number(stages), format_number(rve::kMaxPlannedStages),
+                    format_number((final_axial - initial_axial) / (rve::kMaxPlannedStages - 1.0))));
 }
 
 void hydrostatic_cycles(TableReader& protocol, const toml::table& raw, rve::Protocol& out) {
@@ -431,6 +439,20 @@ void triaxial(TableReader& protocol, const toml::table& raw, rve::Protocol& out)
   out.cyclic = cyclic;
   out.cycle_increment = cycle_increment * kPaPerMPa;
   out.cycle_unload_to = cycle_unload_to * kPaPerMPa;
+  // Two stages a cycle (load, unload) up to stop_differential_MPa, or up to the ceiling a peak
+  // stays below (rve::kTriaxialPeakCeiling) when the test stops past its peak or at a strain.
+  if (const double stages = rve::planned_stages(out); cyclic && stages > rve::kMaxPlannedStages) {
+    const double limit_MPa = rve::triaxial_cycle_limit(out) / kPaPerMPa;
+    protocol.fail("cycle_increment_MPa",
+                  fmt::format("{} MPa plans {} stages (a loading and an unloading every {} MPa up to "
+                              "q = {} MPa, {}), more than {}; give at least {} MPa",
+                              format_number(cycle_increment), format_number(stages),
+                              format_number(cycle_increment), format_number(limit_MPa),
+                              out.stop == rve::Protocol::Stop::stress ? "stop_differential_MPa"
+                                                                      : "above any sandstone's peak",
+                              format_number(rve::kMaxPlannedStages),
+                              format_number(limit_MPa / std::floor((rve::kMaxPlannedStages - 1.0) / 2.0))));
+  }
 }
 
 constexpr std::string_view kAxisForms = "{stress_MPa = ...}, {strain = ...} or {fixed = true}";
@@ -610,8 +632,8 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
   walls_reader.finish();
   walls_reader.check_range("friction", wall_friction, contact::sscm_parameter::mu.range);
   // The wall is a rigid plane: the elastic part of the particle law, nothing to crack, and no
-  // clay film to compact unless clay_film = true (issue 10, item 3: the grain's film against the
-  // wall). validate() holds: mu was checked just above, the rest as the particle law.
+  // clay film to compact unless clay_film = true (then the grain's film against the wall). validate() holds:
+  // mu was checked just above, the rest as the particle law.
   run.wall_law = run.particle_law;
   run.wall_law.mu = wall_friction;
   if (!wall_clay) run.wall_law.T_c = 0.0;
@@ -650,6 +672,19 @@ rve::RunCase parse_run_case(const toml::table& root, const std::filesystem::path
   if (!(numerics && root.get("numerics")->as_table()->contains("auto_rate_stress_floor_MPa")))
     run.numerics.auto_rate_stress_floor =
         rve::default_auto_rate_stress_floor(run.protocol, run.numerics.affine_flow);
+  // The worst case: every stage runs to max_steps_per_stage (rve::kMaxPlannedSteps).
+  const double stages = rve::planned_stages(run.protocol);
+  const double max_steps = static_cast<double>(run.numerics.max_steps_per_stage);
+  if (stages * max_steps > rve::kMaxPlannedSteps) {
+    TableReader empty(no_table, file_name, "numerics");
+    (numerics ? *numerics : empty)
+        .fail("max_steps_per_stage",
+              fmt::format("{} steps a stage for the protocol's {} stages plan up to {} time steps, more "
+                          "than {}; give at most {}",
+                          format_number(max_steps), format_number(stages), format_number(stages * max_steps),
+                          format_number(rve::kMaxPlannedSteps),
+                          format_number(std::floor(rve::kMaxPlannedSteps / stages))));
+  }
   return run;
 }
 

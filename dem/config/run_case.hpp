@@ -4,7 +4,7 @@
 // micrometres, MPa sqrt(m), C_el as printed) and converted to SI once, here, through
 // SscmParams::from_paper_units; or they come from the Fig. 9 porosity correlations
 // (`correlated = true`, section 4.2) at the sample's porosity. Stresses are in MPa in the file and
-// in Pa in RunCase; strains are fractions. Every check happens here (STYLE.md item 5): a bad
+// in Pa in RunCase; strains are fractions. Every check happens here: a bad
 // input is a one-line CaseError "<file>: <table.key>: <message>", and the RVE assumes valid input.
 //
 // Layout:

@@ -4,6 +4,7 @@
 // RVE and the protocols assume valid input.
 #pragma once
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -44,12 +45,12 @@ struct Numerics {
   // Quasi-static removal: after a control check at which grains were removed, the
   // strain-controlled walls stop (stress servos go on) until the state is an equilibrium again
   // (unbalanced-force ratio and stress tolerance as above), then loading resumes. false: loading
-  // goes on through each removal at the wall speed (the default, as before).
+  // goes on through each removal at the wall speed (the default).
   bool hold_after_removal = false;
   // Affine background flow (EngineSettings::affine_flow): every grain also moves with the
   // homogeneous strain of the walls, so that the sample strains as a whole from the first step.
   // false in a bare Numerics and for targets, hydrostatic cycles and triaxial tests (their lab
-  // cases were not rerun with it); true for uniaxial depletion (default_affine_flow).
+  // cases are measured without it); true for uniaxial depletion (default_affine_flow).
   bool affine_flow = false;
   // Strain-controlled walls start from rest and stop on their target on a trapezoidal velocity
   // profile: they accelerate to their speed over this many time steps and brake over as many
@@ -95,7 +96,7 @@ enum class ProtocolType { hydrostatic_cycles, triaxial, uniaxial_depletion, targ
 /// (cases/study/rve, three seeds, 21.5 % sample):
 ///  - compaction (uniaxial depletion; hydrostatic and general paths alike): 3e-4 is 1.65 % from
 ///    I_max = 1e-4 (Numerics::max_inertial_number);
-///  - peak strength (triaxial): under the 10 /s cap, 3e-4 loads as fast as the old 1e-3 at
+///  - peak strength (triaxial): under the 10 /s cap, 3e-4 loads as fast as 1e-3 does at
 ///    P_c = 20 MPa. Its peak is 3.0 % above the run with unscaled masses (density scaling 1,
 ///    which is 10x slower in inertial number). With I_max = 1e-4 it is 1.1 % above.
 inline double default_max_inertial_number(ProtocolType type) {
@@ -136,13 +137,14 @@ struct Protocol {
   std::vector<TargetStage> stages;
 };
 
-/// The affine flow a case gets when its [numerics] does not set affine_flow (issue 12,
-/// cases/lab/README.md "Session 13"): on for uniaxial depletion, where it was measured (the three
-/// lab samples, three seeds: the compaction rate no longer depends on how fast the sample was
-/// consolidated, and lies within 0.33 % of the study's slow reference on all nine), off elsewhere.
+/// The affine flow a case gets when its [numerics] does not set affine_flow (cases/lab/README.md,
+/// "The control of a run, and why"): on for uniaxial depletion, where it is measured (the three
+/// lab samples, three seeds: with it the compaction rate does not depend on how fast the sample
+/// is consolidated, and lies within 0.33 % of the study's slow reference on all nine), off
+/// elsewhere.
 inline bool default_affine_flow(ProtocolType type) { return type == ProtocolType::uniaxial_depletion; }
 
-/// The auto_rate stress floor a case gets when its [numerics] does not set one (issue 12). Below
+/// The auto_rate stress floor a case gets when its [numerics] does not set one. Below
 /// the floor the sample counts as unloaded and the walls close its gaps at the rate the floor's
 /// stress allows; that only shortens the way to the protocol's first measured state, so the floor
 /// is half that state's mean stress (the start of hydrostatic cycles, P_c of a triaxial test, the
@@ -152,7 +154,7 @@ inline bool default_affine_flow(ProtocolType type) { return type == ProtocolType
 /// floor takes the uniaxial-depletion consolidation from 27,000-50,000 steps to 44-47 % of them and
 /// moves the compaction rate by -0.14 % to -1.23 % (sample means -0.26, -0.49, -0.56 %).
 inline constexpr double kAutoRateStressFloorCap = 10e6;  // Pa
-/// With the affine flow on (a uniaxial depletion by default) the wall speed no longer sets the
+/// With the affine flow on (a uniaxial depletion by default) the wall speed does not set the
 /// state the consolidation reaches, and the floor is that state's whole mean stress, not capped:
 /// the walls run at the strain-rate cap until the first measured state.
 inline double default_auto_rate_stress_floor(const Protocol& p, bool affine_flow = false) {
@@ -172,6 +174,39 @@ inline double default_auto_rate_stress_floor(const Protocol& p, bool affine_flow
   }
   if (affine_flow) return first_measured_mean;
   return std::min(kAutoRateStressFloorCap, 0.5 * first_measured_mean);
+}
+
+// What bounds a run: every stage of a protocol ends in an equilibrium or after
+// Numerics::max_steps_per_stage time steps (a failed stage), so a run takes at most
+// planned_stages x max_steps_per_stage steps. The case reader (dem/config/run_case.cpp) refuses a
+// protocol that plans more than kMaxPlannedStages stages, and a case whose worst case is more than
+// kMaxPlannedSteps steps, with the estimate.
+inline constexpr double kMaxPlannedStages = 10000;
+inline constexpr double kMaxPlannedSteps = 1e11;
+/// Pa: the differential stress a cyclic triaxial test that stops past its peak or at a strain
+/// counts its cycles up to (a peak above 1 GPa is beyond any sandstone).
+inline constexpr double kTriaxialPeakCeiling = 1e9;
+
+/// The differential stress (Pa) a cyclic triaxial test counts its cycles up to.
+inline double triaxial_cycle_limit(const Protocol& p) {
+  return p.stop == Protocol::Stop::stress ? p.stop_differential : kTriaxialPeakCeiling;
+}
+
+/// The stages `p` plans, its consolidation included (at most: a cyclic triaxial test may end
+/// before its last cycle). A double, so that an absurd step size gives an absurd count rather
+/// than an overflow.
+inline double planned_stages(const Protocol& p) {
+  switch (p.type) {
+    case ProtocolType::uniaxial_depletion:
+      return 1.0 + std::ceil((p.final_axial - p.initial_axial) / p.increment - 1e-9);
+    case ProtocolType::hydrostatic_cycles:
+      return 1.0 + 2.0 * static_cast<double>(p.peaks.size());
+    case ProtocolType::triaxial:
+      return p.cyclic ? 1.0 + 2.0 * std::ceil(triaxial_cycle_limit(p) / p.cycle_increment) : 2.0;
+    case ProtocolType::targets:
+      return static_cast<double>(p.stages.size());
+  }
+  return 0.0;
 }
 
 struct RunCase {

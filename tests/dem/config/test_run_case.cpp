@@ -1,7 +1,8 @@
 // Tests of the run case-file layer (dem/config/run_case.hpp): every case of cases/lab loads, the
 // Table 1 units of Mehranpour et al. (2021) and the MPa of the protocols reach RunCase in SI,
 // `correlated = true` takes the Fig. 9 correlations (section 4.2) and honours overrides, and every
-// bad input is a one-line CaseError naming the key and the value given (STYLE.md item 5).
+// bad input is a one-line CaseError naming the key and the value given.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dem/common/parameter.hpp"
 #include "dem/config/run_case.hpp"
 #include "dem/contact/correlations.hpp"
 #include "dem/contact/sscm.hpp"
@@ -285,7 +287,7 @@ TEST(RunCaseParse, MaxInertialNumberDefaultFollowsTheProtocol) {
       1e-4);
 }
 
-// Issue 10: the removed-grain limit and the quasi-static removal variant are case keys; the
+// The removed-grain limit and the quasi-static removal variant are case keys; the
 // monotonic 40 MPa cases are monotonic triaxial tests at 40 MPa.
 TEST(RunCaseParse, BreakdownLimitAndRemovalHold) {
   const RunCase defaults = parse(std::string(kValid));
@@ -306,7 +308,7 @@ TEST(RunCaseParse, BreakdownLimitAndRemovalHold) {
   EXPECT_EQ(strength.sample.name, "phi215");
 }
 
-// Issue 13: the wall ramp of strain-controlled stages is a case key, off by default, and a
+// The wall ramp of strain-controlled stages is a case key, off by default, and a
 // negative count is refused naming the key.
 TEST(RunCaseParse, WallRampSteps) {
   EXPECT_EQ(parse(std::string(kValid)).numerics.wall_ramp_steps, 0);
@@ -317,7 +319,7 @@ TEST(RunCaseParse, WallRampSteps) {
                          "numerics.wall_ramp_steps", "-5");
 }
 
-// Per-grain mass scaling (issue 12): 1.3 by default, within [1, 4].
+// Per-grain mass scaling: 1.3 by default, within [1, 4].
 TEST(RunCaseParse, MassScalingMax) {
   EXPECT_EQ(parse(std::string(kValid)).numerics.mass_scaling_max, 1.3);
   EXPECT_EQ(
@@ -329,7 +331,7 @@ TEST(RunCaseParse, MassScalingMax) {
                          "numerics.mass_scaling_max", "0.9");
 }
 
-// The wall-speed rule's stress floor (issue 12): 0.5 MPa by default, in Pa inside; a floor of
+// The wall-speed rule's stress floor: 0.5 MPa by default, in Pa inside; a floor of
 // zero would give an unloaded sample no speed at all, and is refused.
 TEST(RunCaseParse, AutoRateStressFloor) {
   // The default follows the protocol: half the mean stress of its first measured state, at most
@@ -360,7 +362,7 @@ TEST(RunCaseParse, AutoRateStressFloor) {
       "numerics.auto_rate_stress_floor_MPa", "must be in (0, 1000)");
 }
 
-// The affine flow (issue 12): on by default for uniaxial depletion only, a case key either way;
+// The affine flow: on by default for uniaxial depletion only, a case key either way;
 // turning it off there brings the floor back to half the in-situ mean stress, capped at 10 MPa.
 TEST(RunCaseParse, AffineFlowFollowsTheProtocol) {
   EXPECT_TRUE(dem::rve::default_affine_flow(ProtocolType::uniaxial_depletion));
@@ -581,6 +583,55 @@ TEST(RunCaseReject, CycleKeysWithoutCyclic) {
       "protocol.cycle_increment_MPa", "cyclic = false");
 }
 
+// A step size sets how many stages a protocol plans, and so (with max_steps_per_stage, the most
+// steps a stage may take) how long the run can be: a uniaxial depletion's increment_MPa, a cyclic
+// triaxial test's cycle_increment_MPa (two stages a cycle up to stop_differential_MPa, or up to the
+// 1 GPa ceiling of a peak) and max_steps_per_stage over all stages are refused, with the estimate,
+// beyond dem::rve::kMaxPlannedStages stages or kMaxPlannedSteps steps; just inside, accepted.
+TEST(RunCaseReject, StepSizesThatPlanAnEndlessRun) {
+  const auto depletion = [](double increment_MPa) {
+    return with_protocol(
+        fmt::format("[protocol]\ntype = \"uniaxial_depletion\"\ninitial_axial_MPa = 35.0\n"
+                    "initial_lateral_MPa = 22.0\nfinal_axial_MPa = 67.0\nincrement_MPa = {}\n",
+                    dem::format_number(increment_MPa)));
+  };
+  expect_one_line_naming(rejection(depletion(1e-9)), "protocol.increment_MPa",
+                         "1e-9 MPa from initial_axial_MPa = 35 to final_axial_MPa = 67 plans 3200000000");
+  expect_one_line_naming(rejection(depletion(1e-9)), "protocol.increment_MPa", "stages, more than 10000");
+  // (67 - 35) / 10001 MPa: 1 + 10001 stages; (67 - 35) / 9998 MPa: 1 + 9998 stages.
+  expect_one_line_naming(rejection(depletion(32.0 / 10001)), "protocol.increment_MPa", "plans 10002 stages");
+  EXPECT_EQ(dem::rve::planned_stages(parse(depletion(32.0 / 9998)).protocol), 9999.0);
+
+  const auto cyclic = [](std::string_view keys) {
+    return with_protocol("[protocol]\ntype = \"triaxial\"\nconfining_MPa = 20.0\ncyclic = true\n" +
+                         std::string(keys));
+  };
+  // Past the peak: cycles up to 1000 MPa, two stages each: 1 + 2 x 1e12 stages.
+  expect_one_line_naming(rejection(cyclic("cycle_increment_MPa = 1e-9\ncycle_unload_to_MPa = 0\n")),
+                         "protocol.cycle_increment_MPa", "MPa plans 200000000000");
+  expect_one_line_naming(rejection(cyclic("cycle_increment_MPa = 1e-9\ncycle_unload_to_MPa = 0\n")),
+                         "protocol.cycle_increment_MPa", "up to q = 1000 MPa, above any sandstone's peak");
+  // stop = "stress" at 100 MPa: 0.01 MPa is 1 + 2 x 10000 stages, 0.1 MPa 1 + 2 x 1000.
+  const std::string stop = "stop = \"stress\"\nstop_differential_MPa = 100.0\ncycle_unload_to_MPa = 0\n";
+  expect_one_line_naming(rejection(cyclic(stop + "cycle_increment_MPa = 0.01\n")),
+                         "protocol.cycle_increment_MPa",
+                         "plans 20001 stages (a loading and an unloading every 0.01 MPa up to q = 100 MPa, "
+                         "stop_differential_MPa), more than 10000");
+  EXPECT_EQ(dem::rve::planned_stages(parse(cyclic(stop + "cycle_increment_MPa = 0.1\n")).protocol), 2001.0);
+  // The lab's 10 MPa cycles past the peak: 201 stages.
+  EXPECT_EQ(dem::rve::planned_stages(parse(cyclic("")).protocol), 201.0);
+
+  // max_steps_per_stage: the monotonic triaxial test's 2 stages at 6e10 steps each are 1.2e11.
+  expect_one_line_naming(
+      rejection(replaced("[protocol]", "[numerics]\nmax_steps_per_stage = 60000000000\n[protocol]")),
+      "numerics.max_steps_per_stage",
+      "60000000000 steps a stage for the protocol's 2 stages plan up to 120000000000 time steps, more than "
+      "100000000000; give at most 50000000000");
+  EXPECT_EQ(parse(replaced("[protocol]", "[numerics]\nmax_steps_per_stage = 50000000000\n[protocol]"))
+                .numerics.max_steps_per_stage,
+            50000000000);
+}
+
 TEST(RunCaseReject, TomlSyntaxError) {
   const CaseError error = rejection(replaced("mu = 0.30", "mu = = 0.30"));
   EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos);
@@ -588,7 +639,7 @@ TEST(RunCaseReject, TomlSyntaxError) {
   EXPECT_NE(std::string(error.what()).find("line "), std::string::npos) << error.what();
 }
 
-// Issue 10, items 1-3: the shear form, the history retention distance and clay at the walls.
+// The shear form, the history retention distance and clay at the walls.
 // Defaults (cases/lab/README.md, "Interpretation choices"): incremental shear, the film kept within T_c
 // of an opening, no film at the walls; history_retention_um = 0 is the reset on opening.
 TEST(RunCaseFidelity, ShearRetentionAndWallClayKeys) {
