@@ -48,6 +48,14 @@ set_tests_properties(faults.rve_run_full_disk PROPERTIES
   ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;SSCM_RVE_CACHE_DIR=${work}/rve_cache")
 list(APPEND fault_cli_tests faults.rve_run_full_disk)
 
+# sscm-rve run on a cyclic triaxial case that unloads every 1e-9 MPa (about 2e12 stages): refused
+# before the sample is made, with the estimated stage count.
+add_test(NAME faults.rve_run_endless_cycles
+  COMMAND ${expect_error} "protocol.cycle_increment_MPa: 1e-9 MPa plans 200000000000"
+          $<TARGET_FILE:sscm-rve> run ${faults_dir}/endless_cycles.toml --out ${work}/rve_endless --threads 1
+          --quiet --no-plot)
+list(APPEND fault_cli_tests faults.rve_run_endless_cycles)
+
 # sscm-column (the linear column, 10 steps) on a disk that fills at its second checkpoint (32 KiB)
 # or at column.h5 (48 KiB): one line and exit 1, not HDF5's SIGSEGV at exit (dem/io/h5.hpp: the
 # files are written through memory).
