@@ -116,9 +116,9 @@ Trial RticmPoint::response_of(const rticm::State& s) const {
 // state the step ends in (the RTiCM class refuses a tensile vertical stress itself). A refused
 // trial leaves the model at the committed state.
 Trial RticmPoint::run_trial(double eps, double, double dt_s) {
+  model_.set_state(committed_state_);
   if (std::string why = surrogates::strain_outside_domain(in_situ_.porosity, eps); !why.empty())
     return refused(committed(), "RTiCM point: " + why);
-  model_.set_state(committed_state_);
   try {
     if (dt_s > 0.0)
       model_.step(eps, dt_s);
