@@ -316,7 +316,8 @@ bool read_rve_keys(dem::config::TableReader& r, rve_fmu::PointSettings& s) {
     if (table1 && correlated && r.has(p.name))
       r.fail(p.name, "applies only when correlated_material = false (the porosity correlations give it)");
     const double value = r.value_or(p, f.field.type(), rve_fmu::column_default(f));
-    if (f.field.type() != dem::ValueType::boolean) r.check_range(p, value);
+    // A derived default's sentinel (point_fields.hpp) stands for the lab's derived default.
+    if (f.field.type() != dem::ValueType::boolean && !rve_fmu::is_derived(f, value)) r.check_range(p, value);
     f.field.set(s, value);
   }
   return both_grain_sizes;

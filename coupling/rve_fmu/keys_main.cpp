@@ -94,9 +94,10 @@ std::string markdown() {
     md += row(*f.field.parameter, f.field.type(), column);
   }
   md +=
-      "\nNot taken from the lab's keys: `time_step_s` and `auto_rate_stress_floor_MPa` (the consolidation\n"
-      "uses the estimated time step and the protocol's stress floor) and `history_retention_um`\n"
-      "(`T_c_um`). The column also takes `min_grains` (0: no floor on a class's grain count).\n";
+      "\n`time_step_s`, `auto_rate_stress_floor_MPa` and `history_retention_um` have defaults derived from\n"
+      "other values (the estimated time step, the protocol's stress floor, `T_c_um`): their default is a\n"
+      "value outside the range that stands for it. The column also takes `min_grains` (0: no floor on a\n"
+      "class's grain count).\n";
   return md;
 }
 

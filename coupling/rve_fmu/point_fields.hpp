@@ -8,10 +8,12 @@
 //
 // The parameters are those of the lab's case files (dem/packing/parameters.hpp,
 // dem/contact/sscm_parameters.hpp, dem/rve/parameters.hpp), except the point's own ones
-// (rve_point.hpp's parameter namespace and the flags below). Not taken: time_step_s (a fixed time
-// step: none), auto_rate_stress_floor_MPa (the point's consolidation takes the protocol's rule,
-// half its in-situ mean stress, at most 10 MPa) and [material] history_retention_um (T_c): their
-// defaults are derived from other values, which an FMU start value cannot express.
+// (rve_point.hpp's parameter namespace and the flags below). Three lab keys have defaults derived
+// from other values, which an FMU start value cannot express: time_step_s (none: the estimate),
+// auto_rate_stress_floor_MPa (the protocol's rule) and [material] history_retention_um (T_c_um).
+// Their entries carry a sentinel (PointField::derived) outside the lab's range that stands for
+// the derived default: it is their default, the FMU's start value (its declared min includes it)
+// and the column's default, and it is left out of the point's case text (its cache key).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -50,6 +52,26 @@ inline constexpr dem::Parameter step_affine_flow{
     "step_affine_flow", "", 1.0, dem::kFlag,
     "true: the strain steps move every grain with the walls' homogeneous strain (the affine background "
     "flow), so the whole sample strains from the first time step; false: only the walls move"};
+// The lab keys with derived defaults (file comment), each with the lab's range and its sentinel
+// as the default.
+inline constexpr dem::Parameter time_step_s{
+    dem::rve::parameter::time_step_s.name, dem::rve::parameter::time_step_s.unit, 0.0,
+    dem::rve::parameter::time_step_s.range,
+    "fixed time step instead of the estimate (checked against the critical one); 0: none, the estimate"};
+inline constexpr dem::Parameter auto_rate_stress_floor_MPa{
+    dem::rve::parameter::auto_rate_stress_floor_MPa.name,
+    dem::rve::parameter::auto_rate_stress_floor_MPa.unit, 0.0,
+    dem::rve::parameter::auto_rate_stress_floor_MPa.range,
+    "mean stress the wall-speed rule assumes below it; 0: the protocol's rule (half the in-situ mean "
+    "stress, at most 10 MPa; with affine_flow the whole in-situ mean stress)"};
+// The lab's [material] history_retention_um (dem/config/run_case.cpp): [0, inf), 0 resets the
+// shear history on opening.
+inline constexpr dem::Parameter history_retention_um{
+    "history_retention_um",
+    "um",
+    -1.0,
+    {0.0, std::numeric_limits<double>::infinity(), false, true},
+    "opening beyond which a contact's shear history is forgotten; -1: T_c_um"};
 }  // namespace parameter
 
 /// Where a setting goes.
@@ -68,7 +90,15 @@ struct PointField {
   bool column = true;  // the column's [material.rve] takes it (lateral_mode: the column's points
                        // are under uniaxial strain)
   double column_default = std::numeric_limits<double>::quiet_NaN();  // NaN: the parameter's
+  // The value that stands for a default derived from other values (file comment), outside the
+  // parameter's range; NaN: none.
+  double derived = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// Whether `value` is `f`'s derived-default sentinel.
+inline bool is_derived(const PointField& f, double value) {
+  return !std::isnan(f.derived) && value == f.derived;
+}
 
 namespace fields {
 template <double dem::contact::PaperParams::*F>
@@ -85,6 +115,7 @@ namespace material = dem::contact::sscm_parameter;
 namespace point = parameter;
 using P = PointSettings;
 using dem::contact::PaperParams;
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace fields
 
 /// In the FMU's value-reference order (vr = 1 + index): new entries go at the end.
@@ -142,6 +173,17 @@ inline constexpr PointField kPointFields[] = {
     {{&fields::material::clay_reference_stress_MPa,
       fields::in_material<&fields::PaperParams::clay_reference_stress_MPa>()},
      PointRole::material},
+    {{&fields::point::time_step_s, &fields::P::time_step_s}, PointRole::numerics, true, fields::kNaN, 0.0},
+    {{&fields::point::auto_rate_stress_floor_MPa, &fields::P::auto_rate_stress_floor_MPa},
+     PointRole::numerics,
+     true,
+     fields::kNaN,
+     0.0},
+    {{&fields::point::history_retention_um, &fields::P::history_retention_um},
+     PointRole::material,
+     true,
+     fields::kNaN,
+     -1.0},
 };
 
 /// The entry named `name`, or nullptr.

@@ -12,6 +12,7 @@
 // secant (of the last step; after initialisation, of a rolled-back 1e-4 probe), so
 // tangent_is_exact = 0. status is the dem::rve::Status of the last drive, written before a
 // discarded step is reported, so a master reads the failing status in stepFailed.
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -106,6 +107,9 @@ std::vector<Variable> make_variables() {
     const auto& f = kPointFields[i].field;
     Variable var = parameter_of(parameter_vr(i), *f.parameter, fmi_type(f.type()));
     if (f.type() == dem::ValueType::boolean) var.min = var.max = nan_;
+    // A derived default's sentinel (point_fields.hpp) lies below the range: the declared min
+    // includes it, and the point's own check refuses the rest of what lies between.
+    if (!std::isnan(kPointFields[i].derived)) var.min = std::min(var.min, kPointFields[i].derived);
     // An fmi2Integer is 32 bits: an unbounded count ends at its largest value.
     if (f.type() == dem::ValueType::integer && !(var.max <= kLargestInteger)) var.max = kLargestInteger;
     v.push_back(var);

@@ -74,6 +74,10 @@ PointOutputs get_outputs(dem::common::ByteReader& r) {
   return o;
 }
 
+// The sentinels of the derived defaults (point_fields.hpp).
+constexpr double kDerivedRetention = parameter::history_retention_um.default_value;
+constexpr double kDerivedStressFloor = parameter::auto_rate_stress_floor_MPa.default_value;
+
 // A setting out of its range, or a cross-key condition, as a case reader words it.
 [[noreturn]] void bad_setting(std::string_view key, const std::string& message) {
   throw dem::config::CaseError("RVE point", std::string(key), message);
@@ -88,14 +92,15 @@ const dem::rve::RunCase& default_case() {
 
 // Every setting in its range, and the cross-key conditions of the case readers (the sample
 // files' d_min <= d_max and box >= 2 d_max). With correlated material the Table 1 values are
-// not used, and not checked.
+// not used, and not checked. A derived default's sentinel (point_fields.hpp) is accepted.
 void validate(const PointSettings& s) {
   for (const PointField& f : kPointFields) {
     const dem::Parameter& p = *f.field.parameter;
     if (f.field.type() == dem::ValueType::boolean) continue;
     if (s.correlated_material && f.role == PointRole::material && p.name != std::string_view("shear_form") &&
-        p.name != std::string_view("clay_reference_stress_MPa"))
+        p.name != std::string_view("clay_reference_stress_MPa") && &p != &parameter::history_retention_um)
       continue;
+    if (is_derived(f, f.field.get(s))) continue;
     if (const auto bad = dem::check(p, f.field.get(s))) bad_setting(p.name, dem::requirement(*bad, false));
   }
   if (s.d_min_um > s.d_max_um)
@@ -113,7 +118,8 @@ void validate(const PointSettings& s) {
 }
 
 // The consolidation's settings as text, one `key = value` a line (the cache key, RunCase::text):
-// the default case and every setting that reaches the consolidation.
+// the default case and every setting that reaches the consolidation, save those at their derived
+// default's sentinel (so that a default point's key is that of the settings without them).
 std::string case_text(const PointSettings& s) {
   std::string text = "# sscm_rve material point: default_case.toml with these settings\n";
   for (const PointField& f : kPointFields) {
@@ -121,8 +127,10 @@ std::string case_text(const PointSettings& s) {
     if (s.correlated_material && f.role == PointRole::material &&
         f.field.parameter != &parameter::correlated_material &&
         f.field.parameter != &dem::contact::sscm_parameter::shear_form &&
-        f.field.parameter != &dem::contact::sscm_parameter::clay_reference_stress_MPa)
+        f.field.parameter != &dem::contact::sscm_parameter::clay_reference_stress_MPa &&
+        f.field.parameter != &parameter::history_retention_um)
       continue;
+    if (is_derived(f, f.field.get(s))) continue;
     text += fmt::format("{} = {}\n", f.field.parameter->name, dem::format_number(f.field.get(s)));
   }
   return text + "# default_case.toml\n" + default_case_text();
@@ -165,7 +173,10 @@ dem::rve::RunCase consolidation_case(const PointSettings& s) {
   }
   rc.particle_law.shear_form = static_cast<dem::ShearForm>(s.shear_form);
   rc.correlated_material = s.correlated_material;
-  rc.history_retention = std::max(0.0, paper.T_c_um) * 1e-6;
+  // The retention: the given one, else the film thickness T_c (the case reader's default).
+  rc.history_retention =
+      (s.history_retention_um == kDerivedRetention ? std::max(0.0, paper.T_c_um) : s.history_retention_um) *
+      1e-6;
   rc.wall_law = rc.particle_law;
   rc.wall_law.mu = 0.0;
   rc.wall_law.T_c = 0.0;
@@ -176,16 +187,18 @@ dem::rve::RunCase consolidation_case(const PointSettings& s) {
   rc.protocol.initial_lateral = s.sigma_h0_MPa * 1e6;
   rc.protocol.final_axial = (s.sigma_v0_MPa + 32.0) * 1e6;
   rc.protocol.increment = 1.0 * 1e6;
-  // [numerics]: every setting of the same name; the wall-speed rule's stress floor follows the
-  // protocol (dem::rve::default_auto_rate_stress_floor), as in a case that does not set it.
+  // [numerics]: every setting of the same name (time_step_s at its sentinel: none); the
+  // wall-speed rule's stress floor at its sentinel follows the protocol
+  // (dem::rve::default_auto_rate_stress_floor), as in a case that does not set it.
   for (const PointField& f : kPointFields) {
-    if (f.role != PointRole::numerics) continue;
+    if (f.role != PointRole::numerics || is_derived(f, f.field.get(s))) continue;
     for (const auto& numerics_field : dem::rve::kNumericsFields)
       if (std::string_view(numerics_field.parameter->name) == f.field.parameter->name)
         numerics_field.set(rc.numerics, f.field.get(s));
   }
-  rc.numerics.auto_rate_stress_floor =
-      dem::rve::default_auto_rate_stress_floor(rc.protocol, rc.numerics.affine_flow);
+  if (s.auto_rate_stress_floor_MPa == kDerivedStressFloor)
+    rc.numerics.auto_rate_stress_floor =
+        dem::rve::default_auto_rate_stress_floor(rc.protocol, rc.numerics.affine_flow);
   // A skin_fraction that differs from the default must hold the retention distance (the case
   // reader's rule for a given skin_fraction; the RVE raises the default one itself).
   if (s.skin_fraction != dem::rve::parameter::skin_fraction.default_value &&
@@ -193,7 +206,7 @@ dem::rve::RunCase consolidation_case(const PointSettings& s) {
     bad_setting(
         "skin_fraction",
         fmt::format("the Verlet skin skin_fraction x d_min / 2 = {} um must be at least the history "
-                    "retention (T_c_um) = {} um; got skin_fraction = {}",
+                    "retention (history_retention_um, default T_c_um) = {} um; got skin_fraction = {}",
                     dem::format_number(s.skin_fraction * 0.5 * s.d_min_um),
                     dem::format_number(rc.history_retention * 1e6), dem::format_number(s.skin_fraction)));
   return rc;

@@ -136,6 +136,9 @@ struct PointSettings {
   bool hold_after_removal = dem::rve::Numerics{}.hold_after_removal;
   bool affine_flow = false;
   double density_kg_m3 = dem::packing::parameter::density_kg_m3.default_value;
+  // The lab keys with derived defaults, at their sentinels by default (point_fields.hpp): 0 s, no
+  // fixed time step; 0 MPa, the protocol's stress floor; -1 um, the retention T_c_um.
+  double time_step_s = 0.0, auto_rate_stress_floor_MPa = 0.0, history_retention_um = -1.0;
 };
 
 struct PointTargets {

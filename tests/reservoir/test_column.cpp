@@ -90,7 +90,8 @@ TEST(ColumnCase, RveKeysAreThePointTable) {
     SCOPED_TRACE(p.name);
     if (!f.column || f.role == PointRole::in_situ) continue;
     EXPECT_EQ(f.field.get(plain.material.rve), sscm::rve_fmu::column_default(f));
-    const double d = sscm::rve_fmu::column_default(f);
+    // A derived default's sentinel lies outside the range: from 1 then.
+    const double d = std::isnan(f.derived) ? sscm::rve_fmu::column_default(f) : 1.0;
     double v = f.field.type() == dem::ValueType::boolean   ? 1.0 - d
                : f.field.type() == dem::ValueType::integer ? d + 1.0
                                                            : d * 0.9;
@@ -139,7 +140,11 @@ TEST(ColumnCase, RveKeysTakeTheCaseFilesRanges) {
       {"size_factor", "0", dem::packing::parameter::size_factor},
       {"seed", "-1", dem::packing::parameter::seed},
       {"step_equilibrium_unbalanced_ratio", "1", dem::rve::parameter::equilibrium_unbalanced_ratio},
-      {"shear_form", "3", dem::contact::sscm_parameter::shear_form}};
+      {"shear_form", "3", dem::contact::sscm_parameter::shear_form},
+      // Derived defaults: a given value other than the sentinel within the lab's range.
+      {"time_step_s", "-1", sscm::rve_fmu::parameter::time_step_s},
+      {"auto_rate_stress_floor_MPa", "-2", sscm::rve_fmu::parameter::auto_rate_stress_floor_MPa},
+      {"history_retention_um", "-0.5", sscm::rve_fmu::parameter::history_retention_um}};
   for (const Bad& b : bad) {
     try {
       (void)make_case(dir, kLinearHistory, "", std::string("kind = \"rve\"\n") + b.key + " = " + b.value);
@@ -152,6 +157,8 @@ TEST(ColumnCase, RveKeysTakeTheCaseFilesRanges) {
     }
   }
   EXPECT_NO_THROW((void)make_case(dir, kLinearHistory, "", "kind = \"rve\"\nthreads = 256\nseed = 0"));
+  EXPECT_NO_THROW((void)make_case(
+      dir, kLinearHistory, "", "kind = \"rve\"\nhistory_retention_um = 0\nauto_rate_stress_floor_MPa = 3"));
 }
 
 TEST(ColumnLinear, EveryJacobianChoiceReachesTheClosedForm) {

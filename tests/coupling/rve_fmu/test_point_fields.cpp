@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -26,9 +29,10 @@ using sscm::rve_fmu::PointField;
 using sscm::rve_fmu::PointRole;
 using sscm::rve_fmu::PointSettings;
 
-// Lab keys the point does not take, with why: their defaults are derived from other values
-// (point_fields.hpp).
-const std::set<std::string> kNotTaken = {"time_step_s", "auto_rate_stress_floor_MPa"};
+// Lab keys whose defaults are derived from other values (point_fields.hpp): the point takes them
+// with the lab's range, and a sentinel outside it as the default.
+const std::set<std::string> kDerivedDefaults = {"time_step_s", "auto_rate_stress_floor_MPa",
+                                                "history_retention_um"};
 // Lab keys whose default the point sets otherwise (rve_point.hpp, parameter namespace): the
 // in-situ state within 0.1 % (the lab's 1 %).
 // wall_ramp_steps is the strain steps' ramp there (1000 time steps; the consolidation keeps the
@@ -54,12 +58,11 @@ TEST(PointFields, EveryLabKeyWithItsRangeAndDefault) {
   for (const dem::Parameter* lab : lab_parameters()) {
     SCOPED_TRACE(lab->name);
     const PointField* f = find_point_field(lab->name);
-    if (kNotTaken.count(lab->name)) {
-      EXPECT_EQ(f, nullptr) << "taken now: remove it from kNotTaken";
-      continue;
-    }
     ASSERT_NE(f, nullptr) << "a lab key the point does not take";
     EXPECT_TRUE(same_interval(f->field.parameter->range, lab->range));
+    EXPECT_EQ(kDerivedDefaults.count(lab->name) != 0, !std::isnan(f->derived));
+    if (kDerivedDefaults.count(lab->name))
+      continue;  // its default: the sentinel (DerivedDefaultsAreSentinelsOutsideTheRange)
     if (kPointDefaults.count(lab->name))
       EXPECT_NE(f->field.parameter->default_value, lab->default_value) << "the same now: unlist it";
     else
@@ -67,19 +70,45 @@ TEST(PointFields, EveryLabKeyWithItsRangeAndDefault) {
   }
 }
 
+// The lab's [material] history_retention_um has no Parameter (the case reader checks [0, inf)).
+TEST(PointFields, RetentionHasTheLabReadersRange) {
+  const PointField* f = find_point_field("history_retention_um");
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->role, PointRole::material);
+  EXPECT_TRUE(same_interval(f->field.parameter->range,
+                            dem::Interval{0.0, std::numeric_limits<double>::infinity(), false, true}));
+}
+
+TEST(PointFields, DerivedDefaultsAreSentinelsOutsideTheRange) {
+  std::set<std::string> derived;
+  for (const PointField& f : kPointFields) {
+    if (std::isnan(f.derived)) continue;
+    SCOPED_TRACE(f.field.parameter->name);
+    derived.insert(f.field.parameter->name);
+    EXPECT_EQ(f.field.parameter->default_value, f.derived);
+    EXPECT_TRUE(std::isnan(f.column_default));  // the column's default is the sentinel too
+    EXPECT_FALSE(f.field.parameter->range.contains(f.derived));
+    EXPECT_TRUE(std::isfinite(f.derived));  // an FMU start value
+  }
+  EXPECT_EQ(derived, kDerivedDefaults);
+}
+
 TEST(PointFields, SettingsDefaultsAreTheTables) {
   const PointSettings s;
   for (const PointField& f : kPointFields) {
     SCOPED_TRACE(f.field.parameter->name);
     EXPECT_EQ(f.field.get(s), f.field.parameter->default_value);
-    EXPECT_TRUE(f.field.parameter->range.contains(f.field.parameter->default_value));
+    if (std::isnan(f.derived)) {
+      EXPECT_TRUE(f.field.parameter->range.contains(f.field.parameter->default_value));
+    }
   }
   std::set<std::string> names;
   for (const PointField& f : kPointFields) EXPECT_TRUE(names.insert(f.field.parameter->name).second);
 }
 
 // The point's case as a lab case file with the same values: [sample] from default_case.toml,
-// the settings under the lab's keys.
+// the settings under the lab's keys; a key at its derived default's sentinel is left out (the lab
+// reader derives it).
 std::string lab_text(const PointSettings& s) {
   toml::table root = toml::parse(sscm::rve_fmu::default_case_text());
   auto& sample = *root["sample"].as_table();
@@ -88,6 +117,7 @@ std::string lab_text(const PointSettings& s) {
   for (const PointField& f : kPointFields) {
     const char* name = f.field.parameter->name;
     const double v = f.field.get(s);
+    if (sscm::rve_fmu::is_derived(f, v)) continue;
     const auto put = [&](toml::table& t, const char* key) {
       if (f.field.type() == dem::ValueType::boolean)
         t.insert_or_assign(key, v != 0.0);
@@ -182,7 +212,7 @@ TEST(PointFields, PointCaseIsTheLabCaseOfTheSameValues) {
   moved.sigma_h0_MPa = 27.1;
   moved.shear_form = 0;
   for (const PointField& f : kPointFields) {
-    if (f.role != PointRole::numerics) continue;
+    if (f.role != PointRole::numerics || !std::isnan(f.derived)) continue;  // GivenDerivedKey...
     const double d = f.field.parameter->default_value;
     const dem::Interval& r = f.field.parameter->range;
     double v = f.field.type() == dem::ValueType::boolean   ? 1.0 - d
@@ -199,6 +229,55 @@ TEST(PointFields, PointCaseIsTheLabCaseOfTheSameValues) {
   for (const PointSettings& s : cases) {
     const dem::rve::RunCase lab = dem::config::parse_run_case_text(lab_text(s), "lab.toml");
     expect_same_case(sscm::rve_fmu::consolidation_case(s), lab);
+  }
+}
+
+// A derived-default key given a value reaches the case as the lab reader's does for the same
+// key, and the point's case text (its cache key) holds it only then.
+TEST(PointFields, GivenDerivedKeyIsTheLabsValue) {
+  const std::string default_text = sscm::rve_fmu::consolidation_case(PointSettings{}).text;
+  for (const std::string& key : kDerivedDefaults)
+    EXPECT_EQ(default_text.find(key + " ="), std::string::npos) << key;
+  std::vector<PointSettings> cases(6);
+  cases[0].time_step_s = 2.5e-8;
+  cases[1].auto_rate_stress_floor_MPa = 3.25;
+  cases[2].auto_rate_stress_floor_MPa = 3.25;
+  cases[2].affine_flow = true;  // the derived floor follows the flow; a given one does not
+  cases[3].history_retention_um = 0.0;
+  cases[4].history_retention_um = 5.5;
+  cases[5].history_retention_um = 5.5;
+  cases[5].correlated_material = true;
+  cases[5].porosity = 0.2;
+  const dem::rve::RunCase plain = sscm::rve_fmu::consolidation_case(PointSettings{});
+  for (const PointSettings& s : cases) {
+    const dem::rve::RunCase point = sscm::rve_fmu::consolidation_case(s);
+    const dem::rve::RunCase lab = dem::config::parse_run_case_text(lab_text(s), "lab.toml");
+    expect_same_case(point, lab);
+    EXPECT_NE(point.text, default_text);
+  }
+  EXPECT_EQ(sscm::rve_fmu::consolidation_case(cases[0]).numerics.time_step, std::optional<double>(2.5e-8));
+  EXPECT_FALSE(plain.numerics.time_step);
+  EXPECT_EQ(sscm::rve_fmu::consolidation_case(cases[1]).numerics.auto_rate_stress_floor, 3.25e6);
+  EXPECT_EQ(sscm::rve_fmu::consolidation_case(cases[3]).history_retention, 0.0);
+  EXPECT_EQ(plain.history_retention, std::max(0.0, PointSettings{}.material.T_c_um) * 1e-6);
+  EXPECT_NE(plain.history_retention, 0.0);
+}
+
+// A value of a derived-default key below its range (save the sentinel) is refused, naming it.
+TEST(PointFields, DerivedKeyBelowItsRangeNamesTheKey) {
+  for (const PointField& f : kPointFields) {
+    if (std::isnan(f.derived)) continue;
+    for (const double v : {-0.5, -2.0}) {
+      PointSettings s;
+      f.field.set(s, v);
+      if (sscm::rve_fmu::is_derived(f, v)) continue;
+      try {
+        (void)sscm::rve_fmu::consolidation_case(s);
+        ADD_FAILURE() << f.field.parameter->name << " = " << v << " accepted";
+      } catch (const dem::config::CaseError& e) {
+        EXPECT_NE(std::string(e.what()).find(f.field.parameter->name), std::string::npos) << e.what();
+      }
+    }
   }
 }
 

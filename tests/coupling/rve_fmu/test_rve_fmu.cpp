@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -408,7 +409,11 @@ TEST(RveFmu, ParametersAreThePointTable) {
     EXPECT_EQ(*v->start_value(), f.parameter->default_value);
     if (f.type() == dem::ValueType::boolean) continue;
     ASSERT_TRUE(v->min && v->max);
-    EXPECT_EQ(*v->min, f.parameter->range.lo);
+    // A derived default's sentinel (point_fields.hpp) is the start value: the declared min holds it.
+    const double derived = sscm::rve_fmu::kPointFields[i].derived;
+    EXPECT_EQ(*v->min,
+              std::isnan(derived) ? f.parameter->range.lo : std::min(f.parameter->range.lo, derived));
+    EXPECT_GE(*v->start_value(), *v->min);
     // fmi2Integer is 32 bits: an unbounded count ends at its largest value.
     const bool unbounded_integer =
         f.type() == dem::ValueType::integer && !std::isfinite(f.parameter->range.hi);
