@@ -138,3 +138,11 @@ list(APPEND fault_cli_tests faults.column_full_disk faults.column_full_disk_two_
      faults.column_more_ranks_than_nodes faults.column_petsc_error)
 
 set_tests_properties(${fault_cli_tests} PROPERTIES LABELS faults TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# sscm-column killed with SIGKILL part way (the RTiCM column in 1-bar steps, about 275 steps),
+# then --restart from the checkpoint it left: the logs equal, bitwise, those of a run never stopped.
+add_test(NAME faults.column_kill_restart
+  COMMAND ${faults_dir}/kill_restart.sh $<TARGET_FILE:sscm-column>
+          ${PROJECT_SOURCE_DIR}/cases/column/rticm_history/column.toml ${work}/kill_restart
+          --set pressure.max_step_bar=1)
+set_tests_properties(faults.column_kill_restart PROPERTIES LABELS faults TIMEOUT 120)
