@@ -89,8 +89,10 @@ inline constexpr Parameter hold_after_removal{
     "true: the strain-controlled walls stop after each grain removal until equilibrium"};
 inline constexpr Parameter affine_flow{"affine_flow", "", 0.0, kFlag,
                                        "true: every grain also moves with the walls' homogeneous strain"};
-inline constexpr Parameter max_steps_per_stage{"max_steps_per_stage", "", 400000.0, kAtLeastOne,
-                                               "time steps a stage may take"};
+// At most 1e12: the count is held as a 64-bit integer and converted through a double, and a
+// value near the integer's limit would wrap; 1e12 steps of the smallest sample are days of work.
+inline constexpr Parameter max_steps_per_stage{
+    "max_steps_per_stage", "", 400000.0, Interval{1.0, 1e12, false, false}, "time steps a stage may take"};
 /// Removed grains / initial grains that stops the run (1: all of them).
 inline constexpr Parameter breakdown_removed_fraction{
     "breakdown_removed_fraction",

@@ -630,6 +630,10 @@ TEST(RunCaseReject, StepSizesThatPlanAnEndlessRun) {
   EXPECT_EQ(parse(replaced("[protocol]", "[numerics]\nmax_steps_per_stage = 50000000000\n[protocol]"))
                 .numerics.max_steps_per_stage,
             50000000000);
+  // The largest 64-bit integer would wrap on its way through a double: refused by the key's range.
+  expect_one_line_naming(
+      rejection(replaced("[protocol]", "[numerics]\nmax_steps_per_stage = 9223372036854775807\n[protocol]")),
+      "numerics.max_steps_per_stage", "must be in [1, 1000000000000]");
 }
 
 TEST(RunCaseReject, TomlSyntaxError) {
