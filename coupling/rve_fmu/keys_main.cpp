@@ -1,8 +1,8 @@
 // sscm-keys: writes cases/KEYS.md, the key tables of the lab's case files ([sample], [material],
 // [numerics]) and of the RVE material point (the sscm_rve FMU's parameters and the column's
 // [material.rve]), from the settings tables the readers are generated from
-// (dem/rve/run_spec.hpp's kNumericsFields, dem/contact/sscm_parameters.hpp's kSscmParameters,
-// point_fields.hpp's kPointFields).
+// (dem/packing/parameters.hpp's kSampleFields, dem/rve/run_spec.hpp's kNumericsFields,
+// dem/contact/sscm_parameters.hpp's kSscmParameters, point_fields.hpp's kPointFields).
 //
 //   sscm-keys                  the markdown on stdout
 //   sscm-keys --check FILE     exit 1 (naming FILE and the command) unless FILE holds it
@@ -57,10 +57,7 @@ std::string markdown() {
   md +=
       "### `[sample]` (`dem/packing/parameters.hpp`)\n\n| key | unit | default | range | meaning "
       "|\n|---|---|---|---|---|\n";
-  namespace sample = dem::packing::parameter;
-  for (const dem::Parameter* p : {&sample::porosity, &sample::d_min_um, &sample::d_max_um,
-                                  &sample::size_factor, &sample::seed, &sample::density_kg_m3})
-    md += row(*p, p == &sample::seed ? dem::ValueType::integer : dem::ValueType::real);
+  for (const auto& f : dem::packing::kSampleFields) md += row(*f.field.parameter, f.field.type());
   md += "\nAlso `name`, `box_mm` (three sides, mm) and `[generation]` (`dem/config/sample.hpp`).\n\n";
   md +=
       "### `[material]` (`dem/contact/sscm_parameters.hpp`)\n\n| key | unit | default | range | meaning "

@@ -16,12 +16,13 @@
 //   box_mm = [2.5, 2.5, 6.25] # millimetres, each side >= 2 d_max (after size_factor)
 //   size_factor = 1.0         # optional, scales every box side, in (0, 10]
 //   seed = 1                  # optional integer in [0, 2147483647]
-// The ranges and defaults of porosity, d_min_um, d_max_um, size_factor, seed and density_kg_m3, and why, are
-// in dem/packing/parameters.hpp (the sscm_rve FMU and the column read the same ones).
 //   density_kg_m3 = 2650.0    # optional grain density, in [500, 25000]
 //   [generation]              # optional
 //   relax_tolerance = 1e-2    # optional, in (0, 1): unbalanced-force ratio that ends relaxation
 //   relax_max_steps = 30000   # optional integer >= 1
+// The keys porosity, d_min_um, d_max_um, size_factor, seed and density_kg_m3 are read from
+// packing::kSampleFields (dem/packing/parameters.hpp), which gives their ranges and defaults, and
+// why (the sscm_rve FMU and the column read the same parameters).
 #pragma once
 
 #include <toml++/toml.h>

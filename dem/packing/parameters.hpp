@@ -1,8 +1,11 @@
 // The digital sample's parameters (Mehranpour et al. 2021, section 3.1: spheres uniform by number
 // between d_min and d_max in a box, at a target porosity), defined once for the sample files
 // (dem/config/sample.cpp), the sscm_rve FMU (coupling/rve_fmu) and the column's RVE points
-// (reservoir/column_case.cpp). Defaults: the paper's 21.5 % sample.
+// (reservoir/column_case.cpp). Defaults: the paper's 21.5 % sample. kSampleFields lists them as
+// the [sample] reader and cases/KEYS.md read them.
 #pragma once
+#include <cstdint>
+
 #include "dem/common/parameter.hpp"
 
 namespace dem::packing::parameter {
@@ -47,3 +50,36 @@ inline constexpr Parameter density_kg_m3{"density_kg_m3", "kg/m3", kQuartzDensit
                                          "grain density"};
 
 }  // namespace dem::packing::parameter
+
+namespace dem::packing {
+
+/// The [sample] values that parameter tables describe, in the case file's units (um, kg/m^3);
+/// dem/config/sample.cpp converts them, with name, box_mm and [generation], to SampleSpec's SI.
+struct SampleSettings {
+  double porosity = parameter::porosity.default_value;
+  double d_min_um = parameter::d_min_um.default_value;
+  double d_max_um = parameter::d_max_um.default_value;
+  double size_factor = parameter::size_factor.default_value;
+  std::int64_t seed = static_cast<std::int64_t>(parameter::seed.default_value);
+  double density_kg_m3 = parameter::density_kg_m3.default_value;
+};
+
+/// One [sample] key: its field, and whether a case file must give it (a required key's
+/// Parameter default is the paper's value, which the FMU and the column take, not a file default).
+struct SampleField {
+  Field<SampleSettings> field;
+  bool required;
+};
+
+/// The [sample] table (dem/common/parameter.hpp, Field): the case reader (dem/config/sample.cpp)
+/// and cases/KEYS.md read it. Table order is the order the reader reads and checks them in.
+inline constexpr SampleField kSampleFields[] = {
+    {{&parameter::porosity, &SampleSettings::porosity}, true},
+    {{&parameter::d_min_um, &SampleSettings::d_min_um}, true},
+    {{&parameter::d_max_um, &SampleSettings::d_max_um}, true},
+    {{&parameter::size_factor, &SampleSettings::size_factor}, false},
+    {{&parameter::seed, &SampleSettings::seed}, false},
+    {{&parameter::density_kg_m3, &SampleSettings::density_kg_m3}, false},
+};
+
+}  // namespace dem::packing

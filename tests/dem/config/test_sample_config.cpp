@@ -1,6 +1,7 @@
 // Tests of the sample case-file layer (dem/config/sample.hpp): the paper's three samples
 // (Mehranpour et al. 2021, section 3.1) parse to SI values, and every bad input is rejected
 // with a one-line CaseError naming the key and the value given.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <toml++/toml.h>
 
@@ -11,6 +12,7 @@
 #include "dem/config/sample.hpp"
 #include "dem/io/case_error.hpp"
 #include "dem/io/case_reader.hpp"
+#include "dem/packing/parameters.hpp"
 
 #ifndef SSCM_SOURCE_DIR
 #error "SSCM_SOURCE_DIR (the repository root) must be defined by the build"
@@ -137,6 +139,61 @@ TEST(SampleSpecParse, SizeFactorScalesEveryBoxSide) {
 
 TEST(SampleSpecParse, BoxOfExactlyTwoLargestGrainsIsAccepted) {
   EXPECT_NO_THROW((void)parse(replaced("box_mm = [2.5, 2.5, 6.25]", "box_mm = [0.6, 0.6, 0.6]")));
+}
+
+// Every key of packing::kSampleFields is read from [sample]: a value the file gives (each
+// field's default + its own offset, inside the range) reaches SampleSpec in SI; the required
+// keys are refused when absent, the optional ones take their Parameter default.
+TEST(SampleSpecParse, EveryTableKeyIsRead) {
+  std::string text = "[sample]\nbox_mm = [5, 5, 5]\n";
+  dem::packing::SampleSettings given;
+  double offset = 0.0;
+  for (const auto& [field, required] : dem::packing::kSampleFields) {
+    offset += 1.0;
+    const double value =
+        field.parameter == &dem::packing::parameter::porosity ? 0.01 * offset : field.get(given) + offset;
+    field.set(given, value);
+    text += fmt::format("{} = {}\n", field.parameter->name, dem::format_number(value));
+  }
+  const SampleSpec spec = parse(text);
+  EXPECT_EQ(spec.porosity, given.porosity);
+  EXPECT_EQ(spec.d_min_m, given.d_min_um * 1e-6);
+  EXPECT_EQ(spec.d_max_m, given.d_max_um * 1e-6);
+  EXPECT_EQ(spec.box_m[0], 5.0 * 1e-3 * given.size_factor);
+  EXPECT_EQ(spec.seed, static_cast<std::uint64_t>(given.seed));
+  EXPECT_EQ(spec.density_kg_m3, given.density_kg_m3);
+}
+
+TEST(SampleSpecParse, RequiredTableKeysAreRefusedWhenAbsentAndOptionalOnesDefault) {
+  const dem::packing::SampleSettings defaults;
+  for (const auto& [field, required] : dem::packing::kSampleFields) {
+    const std::string name = field.parameter->name;
+    const std::string line = name + " = ";
+    std::string text(kValid);
+    const auto pos = text.find(line);
+    ASSERT_NE(pos, std::string::npos) << name;
+    text.erase(pos, text.find('\n', pos) + 1 - pos);
+    if (required) {
+      expect_one_line_naming(rejection(text), "sample." + name, "missing required key");
+    } else {
+      EXPECT_NO_THROW((void)parse(text)) << name;
+      EXPECT_EQ(field.get(defaults), field.parameter->default_value) << name;
+    }
+  }
+}
+
+// The grain-size order is checked right after d_max_um, the box right after size_factor: with
+// two bad values, the earlier check names its key.
+TEST(SampleSpecReject, ChecksFollowTableOrder) {
+  std::string text = replaced("d_min_um = 110.0", "d_min_um = 400.0");
+  text.replace(text.find("seed = 1"), 8, "seed = -1");
+  expect_one_line_naming(rejection(text), "sample.d_min_um", "400");
+  text = replaced("box_mm = [2.5, 2.5, 6.25]", "box_mm = [0.5, 2.5, 6.25]");
+  text.replace(text.find("seed = 1"), 8, "seed = -1");
+  expect_one_line_naming(rejection(text), "sample.box_mm", "0.5");
+  text = replaced("box_mm = [2.5, 2.5, 6.25]", "box_mm = [0.5, 2.5, 6.25]");
+  text.replace(text.find("size_factor = 1.0"), 17, "size_factor = 11");
+  expect_one_line_naming(rejection(text), "sample.size_factor", "11");
 }
 
 // --- Rejections ---
