@@ -414,10 +414,9 @@ TEST(RveFmu, ParametersAreThePointTable) {
     EXPECT_EQ(*v->min,
               std::isnan(derived) ? f.parameter->range.lo : std::min(f.parameter->range.lo, derived));
     EXPECT_GE(*v->start_value(), *v->min);
-    // fmi2Integer is 32 bits: an unbounded count ends at its largest value.
-    const bool unbounded_integer =
-        f.type() == dem::ValueType::integer && !std::isfinite(f.parameter->range.hi);
-    EXPECT_EQ(*v->max, unbounded_integer ? 2147483647.0 : f.parameter->range.hi);
+    // fmi2Integer is 32 bits: a count whose range reaches past it ends at its largest value.
+    const bool integer = f.type() == dem::ValueType::integer;
+    EXPECT_EQ(*v->max, integer ? std::min(2147483647.0, f.parameter->range.hi) : f.parameter->range.hi);
   }
 }
 
