@@ -35,15 +35,6 @@ std::int64_t date_of(const TableReader& r, std::string_view key, const std::stri
   }
 }
 
-double parse_field(const dem::io::CsvTable::Row& row, int col, const std::string& file, const char* name) {
-  const std::string& f = row.fields[static_cast<std::size_t>(col)];
-  double v = 0.0;
-  const auto r = std::from_chars(f.data(), f.data() + f.size(), v);
-  if (r.ec != std::errc() || r.ptr != f.data() + f.size() || !std::isfinite(v))
-    throw CaseError(file, fmt::format("line {}: {}", row.line, name), fmt::format("not a number: '{}'", f));
-  return v;
-}
-
 // A porosity log: columns depth_top_m, depth_bottom_m, porosity (block optional), top to bottom.
 // Each block lies below the surface (depth_top_m >= 0) and starts where the one above ends (to
 // 1e-6 m: no gap, no overlap); the block numbers, when given, run 1, 2, 3, ... top to bottom
@@ -65,13 +56,13 @@ std::vector<Block> read_porosity_log(const std::filesystem::path& path, const Ta
   std::vector<Block> blocks;
   for (const auto& row : t.rows) {
     Block b;
-    b.top_m = parse_field(row, top, file, "depth_top_m");
-    b.bottom_m = parse_field(row, bottom, file, "depth_bottom_m");
-    b.porosity = parse_field(row, phi, file, "porosity");
+    b.top_m = dem::io::number_field(row, top, file, "depth_top_m");
+    b.bottom_m = dem::io::number_field(row, bottom, file, "depth_bottom_m");
+    b.porosity = dem::io::number_field(row, phi, file, "porosity");
     const int expected = static_cast<int>(blocks.size()) + 1;
     b.id = expected;
     if (id >= 0) {
-      const double number = parse_field(row, id, file, "block");
+      const double number = dem::io::number_field(row, id, file, "block");
       const std::string where = fmt::format("line {}: block", row.line);
       if (!(number == std::floor(number) && number >= 1.0 && number <= 1e9))
         throw CaseError(file, where,

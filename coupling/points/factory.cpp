@@ -22,15 +22,6 @@ std::filesystem::path resolve(const std::filesystem::path& dir, const std::strin
   return path.is_absolute() ? path : dir / path;
 }
 
-double parse_field(const dem::io::CsvTable::Row& row, int col, const std::string& file, const char* name) {
-  const std::string& f = row.fields[static_cast<std::size_t>(col)];
-  double v = 0.0;
-  const auto r = std::from_chars(f.data(), f.data() + f.size(), v);
-  if (r.ec != std::errc() || r.ptr != f.data() + f.size() || !std::isfinite(v))
-    throw CaseError(file, fmt::format("line {}: {}", row.line, name), fmt::format("not a number: '{}'", f));
-  return v;
-}
-
 rticm::Parameters rticm_of(const PointSpec& s) {
   rticm::Parameters p = s.rticm;
   p.compressibility_per_MPa = s.C_m_per_MPa;
@@ -128,7 +119,7 @@ std::vector<ParameterRow> read_parameter_table(const std::filesystem::path& dire
   std::vector<ParameterRow> rows;
   for (const auto& row : t.rows) {
     ParameterRow s;
-    s.porosity = parse_field(row, phi, path.string(), "porosity");
+    s.porosity = dem::io::number_field(row, phi, path.string(), "porosity");
     if (!(s.porosity > 0.0 && s.porosity < 1.0))
       throw CaseError(path.string(), fmt::format("line {}: porosity", row.line),
                       fmt::format("must be in (0, 1); got {}", dem::config::format_number(s.porosity)));
@@ -140,7 +131,7 @@ std::vector<ParameterRow> read_parameter_table(const std::filesystem::path& dire
     for (const Col& c : cols) {
       s.*c.field = std::nan("");
       if (c.index < 0) continue;
-      const double v = parse_field(row, c.index, path.string(), c.p->name);
+      const double v = dem::io::number_field(row, c.index, path.string(), c.p->name);
       if (const auto violation = dem::check(*c.p, v))
         throw CaseError(path.string(), fmt::format("line {}: {}", row.line, c.p->name),
                         dem::requirement(*violation, true));

@@ -3,12 +3,15 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
 #include <string_view>
 
 #include "dem/io/atomic_file.hpp"
+#include "dem/io/case_error.hpp"
 
 namespace dem::io {
 
@@ -171,6 +174,16 @@ CsvTable read_csv(const std::filesystem::path& path) {
     throw std::runtime_error(fmt::format("{}: no header line", path.string()));
   }
   return table;
+}
+
+double number_field(const CsvTable::Row& row, int col, const std::string& file, const char* name) {
+  const std::string& f = row.fields[static_cast<std::size_t>(col)];
+  double v = 0.0;
+  const auto r = std::from_chars(f.data(), f.data() + f.size(), v);
+  if (r.ec != std::errc() || r.ptr != f.data() + f.size() || !std::isfinite(v))
+    throw config::CaseError(file, fmt::format("line {}: {}", row.line, name),
+                            fmt::format("not a number: '{}'", f));
+  return v;
 }
 
 }  // namespace dem::io

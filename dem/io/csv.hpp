@@ -41,6 +41,10 @@ struct CsvTable {
   // Index of column `name`, or -1.
   [[nodiscard]] int column(std::string_view name) const;
 };
+// Field `col` of `row` as a finite number (the whole field, no trailing text); throws
+// dem::config::CaseError "<file>: line L: <name>: not a number: '<field>'" otherwise.
+[[nodiscard]] double number_field(const CsvTable::Row& row, int col, const std::string& file,
+                                  const char* name);
 // Reads `path`; throws std::runtime_error "<path>: line L: ..." for an unreadable file, an
 // unterminated quote or a row with the wrong number of fields, "<path>: the file is UTF-16 ..."
 // for a file that starts with a UTF-16 byte order mark.

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/io/case_error.hpp"
 #include "dem/io/csv.hpp"
 #include "dem/io/h5.hpp"
 #include "dem/io/progress.hpp"
@@ -395,3 +396,24 @@ TEST(Progress, QuietOrSscmQuietDisablesOutput) {
 
 }  // namespace
 }  // namespace dem::io
+
+// A CSV field read as a number is the whole field and finite; anything else is a CaseError that
+// names the file, the line, the column and the text found.
+TEST(Csv, NumberFieldTakesOnlyAWholeFiniteNumber) {
+  const dem::io::CsvTable::Row row{7, {"0.215", "1e-4", "0.2x", "", "nan", "inf", " 3"}};
+  EXPECT_EQ(dem::io::number_field(row, 0, "log.csv", "porosity"), 0.215);
+  EXPECT_EQ(dem::io::number_field(row, 1, "log.csv", "C_m_per_MPa"), 1e-4);
+  for (int col = 2; col < 7; ++col) {
+    try {
+      (void)dem::io::number_field(row, col, "log.csv", "porosity");
+      ADD_FAILURE() << "accepted '" << row.fields[static_cast<std::size_t>(col)] << "'";
+    } catch (const dem::config::CaseError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("log.csv"), std::string::npos) << what;
+      EXPECT_NE(what.find("line 7: porosity"), std::string::npos) << what;
+      EXPECT_NE(what.find("not a number: '" + row.fields[static_cast<std::size_t>(col)] + "'"),
+                std::string::npos)
+          << what;
+    }
+  }
+}
