@@ -22,11 +22,6 @@ using dem::config::CaseError;
 using dem::config::TableReader;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::filesystem::path resolve(const std::filesystem::path& dir, const std::string& p) {
-  const std::filesystem::path path(p);
-  return path.is_absolute() ? path : dir / path;
-}
-
 std::int64_t date_of(const TableReader& r, std::string_view key, const std::string& text) {
   try {
     return parse_date(text);
@@ -120,7 +115,7 @@ std::string read_column(TableReader& top, const toml::table& root, const std::fi
         col_table.contains("block_thickness_m"))
       col.fail("porosity_log",
                "give either porosity_log or top_depth_m, blocks, block_thickness_m and porosity");
-    const auto path = resolve(directory, log);
+    const auto path = dem::config::case_path(directory, log);
     if (!std::filesystem::is_regular_file(path))
       col.fail("porosity_log", fmt::format("no such file: {}", path.string()));
     c.blocks = read_porosity_log(path, col);
@@ -183,7 +178,7 @@ void read_pressure(TableReader& top, const toml::table& root, const std::filesys
   if (!pr_opt) top.fail("pressure", "missing required table [pressure]");
   TableReader& pr = *pr_opt;
   const toml::table& pr_table = *root["pressure"].as_table();
-  c.history_path = resolve(directory, pr.string_or("history", ""));
+  c.history_path = dem::config::case_path(directory, pr.string_or("history", ""));
   if (!pr_table.contains("history"))
     pr.fail("history", "missing required key (a CSV with date, pressure_bar)");
   if (!std::filesystem::is_regular_file(c.history_path))
@@ -287,7 +282,7 @@ void read_material(TableReader& top, const toml::table& root, const std::filesys
     c.class_scaling_table = coupling::read_parameter_table(directory, file, ma, false, "class_scaling_table");
     if (std::isnan(c.class_scaling_table.front().C_m_per_MPa))
       ma.fail("class_scaling_table",
-              fmt::format("{} has no C_m_per_MPa column", resolve(directory, file).string()));
+              fmt::format("{} has no C_m_per_MPa column", dem::config::case_path(directory, file).string()));
     c.class_scaling_file = file;
   }
   c.class_stress_tolerance_Pa = ma.number_or("class_stress_tolerance_MPa", 1.0, "MPa") * 1e6;

@@ -10,6 +10,9 @@
 #include <fstream>
 #include <iterator>
 
+#include "dem/common/hash.hpp"
+#include "dem/io/case_reader.hpp"
+
 namespace sscm::reservoir {
 namespace {
 
@@ -46,16 +49,10 @@ std::string file_checksum(const std::filesystem::path& path) {
   return ContentHash().add(std::span(reinterpret_cast<const std::byte*>(bytes.data()), bytes.size())).hex();
 }
 
-// A path of the case, relative to the case file's folder unless absolute.
-std::filesystem::path resolved(const ColumnCase& c, const std::string& p) {
-  const std::filesystem::path path(p);
-  return path.is_absolute() ? path : c.directory / path;
-}
-
 }  // namespace
 
 void ContentHash::add_raw(std::span<const unsigned char> bytes) {
-  for (unsigned char b : bytes) h_ = (h_ ^ b) * 0x100000001b3ull;
+  h_ = dem::common::fnv1a(std::as_bytes(bytes), h_);
 }
 
 ContentHash& ContentHash::add(std::span<const std::byte> bytes) {
@@ -124,9 +121,10 @@ std::vector<InputFile> case_input_files(const ColumnCase& c) {
   add("pressure history", c.history_path);
   if (c.porosity_source != "uniform") add("porosity log", c.porosity_source);
   if (!c.material.parameter_table_file.empty())
-    add("parameter table", resolved(c, c.material.parameter_table_file));
+    add("parameter table", dem::config::case_path(c.directory, c.material.parameter_table_file));
   if (c.material.kind == coupling::PointKind::fmu) add("FMU", c.material.fmu_path);
-  if (!c.class_scaling_file.empty()) add("class scaling table", resolved(c, c.class_scaling_file));
+  if (!c.class_scaling_file.empty())
+    add("class scaling table", dem::config::case_path(c.directory, c.class_scaling_file));
   return files;
 }
 

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dem/common/hash.hpp"
 #include "dem/io/h5.hpp"
 #include "reservoir/column_case.hpp"
 
@@ -35,7 +36,7 @@ class ContentHash {
 
  private:
   void add_raw(std::span<const unsigned char> bytes);
-  std::uint64_t h_ = 0xcbf29ce484222325ull;  // FNV-1a 64 offset basis
+  std::uint64_t h_ = dem::common::fnv1a_offset_basis;
 };
 
 /// What a damaged or mismatched file throws: one line naming the file and what is wrong.

@@ -10,17 +10,13 @@
 #include "coupling/points/fmu_point.hpp"
 #include "coupling/rve_fmu/point_fields.hpp"
 #include "coupling/surrogates/parameters.hpp"
+#include "dem/io/case_reader.hpp"
 #include "dem/io/csv.hpp"
 
 namespace sscm::coupling {
 namespace {
 
 using dem::config::CaseError;
-
-std::filesystem::path resolve(const std::filesystem::path& dir, const std::string& p) {
-  const std::filesystem::path path(p);
-  return path.is_absolute() ? path : dir / path;
-}
 
 rticm::Parameters rticm_of(const PointSpec& s) {
   rticm::Parameters p = s.rticm;
@@ -88,7 +84,7 @@ std::vector<ParameterRow> read_parameter_table(const std::filesystem::path& dire
                                                const std::string& file, const dem::config::TableReader& r,
                                                bool rticm, std::string_view key) {
   namespace surrogate = sscm::surrogates::parameter;
-  const auto path = resolve(directory, file);
+  const auto path = dem::config::case_path(directory, file);
   if (!std::filesystem::is_regular_file(path)) r.fail(key, fmt::format("no such file: {}", path.string()));
   dem::io::CsvTable t;
   try {
@@ -187,7 +183,7 @@ void read_point_keys(dem::config::TableReader& r, PointSpec& spec, const std::fi
   if (spec.kind == PointKind::fmu) {
     const std::string fmu = r.string_or("fmu_file", "");
     if (fmu.empty()) r.fail("fmu_file", "missing required key (the .fmu file, relative to the case file)");
-    spec.fmu_path = resolve(directory, fmu);
+    spec.fmu_path = dem::config::case_path(directory, fmu);
     if (chosen && !std::filesystem::exists(spec.fmu_path))
       r.fail("fmu_file", fmt::format("no such file: {}", spec.fmu_path.string()));
     if (const toml::node* n = r.node("parameters")) {

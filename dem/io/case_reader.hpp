@@ -123,4 +123,11 @@ using dem::format_number;
 // The text of a case file; CaseError if it is missing, not a regular file or unreadable.
 [[nodiscard]] std::string read_case_text(const std::filesystem::path& path);
 
+/// A path a case file names: as given when absolute, else relative to `directory` (the case
+/// file's folder).
+inline std::filesystem::path case_path(const std::filesystem::path& directory, const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.is_absolute() ? p : directory / p;
+}
+
 }  // namespace dem::config
