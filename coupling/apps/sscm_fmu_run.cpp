@@ -78,11 +78,10 @@ double parameter_value(const std::string& name, const std::string& text, Variabl
   if (values.size() != 1)
     throw std::runtime_error(fmt::format("{}: '{}' holds {} values; give one", what, text, values.size()));
   const double x = values.front();
-  if (type == VariableType::integer && (x != std::floor(x) || x < std::numeric_limits<std::int32_t>::min() ||
-                                        x > std::numeric_limits<std::int32_t>::max()))
+  if (type == VariableType::integer && !sscm::importer::holds_exactly(type, x))
     throw std::runtime_error(
         fmt::format("{}: {} is an Integer parameter; '{}' is not a 32-bit integer", what, name, text));
-  if (type == VariableType::boolean && x != 0.0 && x != 1.0)
+  if (type == VariableType::boolean && !sscm::importer::holds_exactly(type, x))
     throw std::runtime_error(
         fmt::format("{}: {} is a Boolean parameter; '{}' is not 0, 1, true or false", what, name, text));
   return x;

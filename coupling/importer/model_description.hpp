@@ -3,6 +3,7 @@
 // flags, DefaultExperiment, and the ScalarVariables with their attributes. Missing optional
 // attributes get the standard's defaults (causality local, variability continuous).
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -16,6 +17,21 @@
 namespace sscm::importer {
 
 enum class VariableType { real, integer, boolean, string, enumeration };
+/// Whether `value` is exactly a value of a variable of type `t`: an Integer is a whole number in
+/// fmi2Integer's 32-bit range, a Boolean 0 or 1, a Real any number; String and Enumeration none.
+/// Masters refuse what is not, rather than round it.
+inline bool holds_exactly(VariableType t, double value) {
+  switch (t) {
+    case VariableType::real:
+      return true;
+    case VariableType::integer:
+      return value == std::floor(value) && value >= -2147483648.0 && value <= 2147483647.0;
+    case VariableType::boolean:
+      return value == 0.0 || value == 1.0;
+    default:
+      return false;
+  }
+}
 enum class Causality { parameter, calculated_parameter, input, output, local, independent };
 enum class Variability { constant, fixed, tunable, discrete, continuous };
 /// `unspecified` when the attribute is absent (the standard then implies one from causality

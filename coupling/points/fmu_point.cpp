@@ -123,14 +123,13 @@ FmuMaterialPoint::FmuMaterialPoint(std::shared_ptr<importer::Fmu> fmu, std::stri
         break;
       case VariableType::integer:
         // Exact, never rounded: the FMU would otherwise run with a value nobody asked for.
-        if (!(value == std::floor(value) && value >= std::numeric_limits<std::int32_t>::min() &&
-              value <= std::numeric_limits<std::int32_t>::max()))
+        if (!importer::holds_exactly(v->type, value))
           throw FmuError("FMU '" + md.model_name + "': " + name + " is an Integer parameter; " +
                          number(value) + " is not a 32-bit integer");
         instance_->set_integer(name, static_cast<std::int32_t>(value));
         break;
       case VariableType::boolean:
-        if (value != 0.0 && value != 1.0)
+        if (!importer::holds_exactly(v->type, value))
           throw FmuError("FMU '" + md.model_name + "': " + name + " is a Boolean parameter; " +
                          number(value) + " is not 0 or 1");
         instance_->set_boolean(name, value == 1.0);
