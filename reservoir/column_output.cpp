@@ -60,8 +60,9 @@ std::vector<std::string> ColumnOutput::compaction_log_comments(const RunFacts& r
           "strain_per_bar: strain change over {} to {} divided by the block's pore-pressure drop (1/bar){}",
           format_date(case_.rate_start_day), format_date(case_.rate_end_day),
           window_complete ? "" : " (window not reached: over the steps taken)"),
-      "strain_per_bar_uncertainty: the solver's resolution only (2 residual_atol / tangent / dp), not the "
-      "material point's scatter",
+      "strain_per_bar_uncertainty: the solver's part only, a bound: each end state's block stress within "
+      "residual_atol of equilibrium, so its strain within residual_atol / tangent; 2 residual_atol / tangent "
+      "/ dp. Not the material point's scatter",
       "broken_grains: of the block's material point (shared by every block of its class; NaN: not a DEM "
       "point)",
       "status: 1 for the blocks of the material point that stopped the run, else 0",
@@ -104,8 +105,9 @@ void ColumnOutput::write_compaction_log(const RunFacts& run) const {
     const double dp_bar = (w0->pore_pressure_Pa[i] - w1->pore_pressure_Pa[i]) * 1e-5;
     if (dp_bar == 0.0) ++blocks_without_dp;
     const double rate = dp_bar != 0.0 ? (w1->eps[i] - w0->eps[i]) / dp_bar : std::nan("");
-    // The solver's resolution only: each end state's stress residual is below residual_atol,
-    // i.e. its strain within atol / T; two ends. Not the material point's own scatter.
+    // The solver's part, a bound: each end state's block stress is within residual_atol of
+    // equilibrium (the solvers' test), i.e. its strain within atol / T; two ends. Not the
+    // material point's own scatter.
     const double unc = dp_bar != 0.0 ? 2.0 * case_.residual_atol_Pa * c.compliance_scale /
                                            run.class_tangent_Pa[k] / std::abs(dp_bar)
                                      : std::nan("");
@@ -133,7 +135,7 @@ void ColumnOutput::write_time_series() const {
   dem::io::Series ts;
   for (const char* name :
        {"day", "decimal_year", "reservoir_pressure_bar", "total_compaction_m", "newton_iterations",
-        "final_residual_kPa", "cuts", "material_point_steps", "output_date"})
+        "final_residual_kPa", "cuts", "material_point_steps", "output_date", "largest_stress_error_kPa"})
     ts.add_column(name, "");
   for (const auto& r : records_) {
     const double row[] = {r.day,
@@ -144,7 +146,8 @@ void ColumnOutput::write_time_series() const {
                           r.residual_norm_Pa * 1e-3,
                           static_cast<double>(r.cuts),
                           static_cast<double>(r.trials),
-                          r.output ? 1.0 : 0.0};
+                          r.output ? 1.0 : 0.0,
+                          r.stress_error_Pa * 1e-3};
     ts.append_row(row);
   }
   // Dates as text beside the numbers: a second file keeps the numeric CSV plain.
@@ -153,8 +156,10 @@ void ColumnOutput::write_time_series() const {
       {fmt::format("sscm-column {} case {}", SSCM_VERSION, case_.file),
        "day: days from 1970-01-01; reservoir pressure at the reference depth; total compaction = top "
        "displacement (base fixed)",
-       fmt::format("final_residual_kPa: ||F||_2 of the equilibrium equations at the converged state, which "
-                   "the Newton test holds below residual_atol = {:g} kPa",
+       "final_residual_kPa: ||F||_2 of the equilibrium equations at the converged state",
+       fmt::format("largest_stress_error_kPa: the largest error of a block's vertical stress against "
+                   "equilibrium at the converged state (the sum of the residual's rows above its middle), "
+                   "which the solvers' test holds within residual_atol = {:g} kPa",
                    case_.residual_atol_Pa * 1e-3),
        fmt::format("dates: {} to {}", format_date(static_cast<std::int64_t>(records_.front().day)),
                    last_date(records_.back()))},

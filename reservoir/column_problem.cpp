@@ -1,6 +1,7 @@
 // The column's equilibrium problem; see column_problem.hpp and solver.hpp for the equations.
 #include "reservoir/column_problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sscm::reservoir {
@@ -126,6 +127,20 @@ double ColumnProblem::residual_norm(const Evaluation& e) const {
   double norm2 = 0.0;
   for (double f : residual(e)) norm2 += f * f;
   return std::sqrt(norm2);
+}
+
+double ColumnProblem::largest_stress_error(const Evaluation& e) const {
+  return largest_stress_error(residual(e));
+}
+
+double ColumnProblem::largest_stress_error(std::span<const double> F) {
+  if (F.empty()) return 0.0;
+  double block_error = 0.0, largest = std::abs(F.back());
+  for (std::size_t j = 0; j + 1 < F.size(); ++j) {
+    block_error += F[j];
+    largest = std::max(largest, std::abs(block_error));
+  }
+  return largest;
 }
 
 // The cells' offsets use the fixed offset tangent instead, so the Jacobian's diagonal is

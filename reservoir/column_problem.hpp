@@ -82,6 +82,11 @@ class ColumnProblem {
   /// The residual F (Pa, N+1 rows) of solver.hpp, and its 2-norm summed in node order.
   std::vector<double> residual(const Evaluation& e) const;
   double residual_norm(const Evaluation& e) const;
+  /// The solvers' convergence test (Pa): the largest error of a block's vertical stress against
+  /// equilibrium, with the base row beside. Block i's error is F_0 + ... + F_i, its total stress
+  /// less the overburden and the weight above its middle; the base row's is |F_N|.
+  double largest_stress_error(const Evaluation& e) const;
+  static double largest_stress_error(std::span<const double> F);
   /// d sigma_i / d u_i = T_c / (h_i s_i) per cell (Pa/m): the Jacobian's entries.
   std::vector<double> cell_stiffness(const Evaluation& e) const;
   /// k_N = T_{N-1} / (h_{N-1} s_{N-1}) of the fixed base's row, from the committed tangent (Pa/m).

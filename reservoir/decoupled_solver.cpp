@@ -7,9 +7,10 @@
 // solved by a Newton iteration on eps_c with the trial's tangent, each class on its own (a class
 // that has converged keeps its strain, so its trial is a memo hit); the cells then take
 //   eps_i = s_i (eps_c + (S_i - sigma_v0'_i + sigma'_c(0) - sigma'_c*) / T_c0),
-// whose weighted mean of eps_i / s_i is eps_c exactly, and u follows from the base up. It stops
-// when the residual of the coupled equations, ||F(u)||_2, is below residual_atol (the Newton
-// test), for which every class within atol / (2 sqrt(N + 1)) suffices.
+// whose weighted mean of eps_i / s_i is eps_c exactly, and u follows from the base up. Every cell
+// of a class then carries its class's stress error, so the solver's test (every block's stress
+// within residual_atol of equilibrium, ColumnProblem::largest_stress_error, the Newton solver's
+// too) holds once every class is within it: a class within it is not trialled again.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -45,7 +46,7 @@ class DecoupledSolver final : public StepSolver {
         out.refused = e.responses;
         return out;
       }
-      if (problem_.residual_norm(e) <= atol_Pa_) {
+      if (problem_.largest_stress_error(e) <= atol_Pa_) {
         out.converged = true;
         out.iterations = it;
         out.u_m = e.u_m;
@@ -103,7 +104,9 @@ class DecoupledSolver final : public StepSolver {
   // One safeguarded Newton update of every class that is not yet within its tolerance.
   void update(const ClassResponses& r, std::vector<double>& eps_c, std::vector<double>& lo,
               std::vector<double>& hi) const {
-    const double class_tol = atol_Pa_ / (2.0 * std::sqrt(static_cast<double>(problem_.nodes())));
+    // A hair inside the test, so that a class the test (which sums the rows) finds outside it by a
+    // rounding is updated, never left as it is.
+    const double class_tol = atol_Pa_ * (1.0 - 1e-9);
     const ClassStates& st = problem_.class_states();
     for (std::size_t k = 0; k < eps_c.size(); ++k) {
       const double res = r.at(k, ClassResponses::sigma_v) - class_target_[k];

@@ -7,6 +7,7 @@
 #include <petscdmda.h>
 #include <petscsnes.h>
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -94,9 +95,13 @@ class NewtonSolver final : public StepSolver {
         check(SNESSetJacobian(snes_, J_, J_, &NewtonSolver::form_jacobian, this), "SNESSetJacobian");
         break;
     }
-    check(SNESSetTolerances(snes_, c.residual_atol_Pa, c.rtol, PETSC_DEFAULT, c.max_newton_iterations,
-                            PETSC_DEFAULT),
+    // The absolute test is ColumnProblem::largest_stress_error (converged_test); SNES's own tests
+    // (rtol, the step length, the iteration limit, a NaN) stay, with no absolute tolerance of its own.
+    atol_Pa_ = c.residual_atol_Pa;
+    check(SNESSetTolerances(snes_, 0.0, c.rtol, PETSC_DEFAULT, c.max_newton_iterations, PETSC_DEFAULT),
           "SNESSetTolerances");
+    check(SNESSetConvergenceTest(snes_, &NewtonSolver::converged_test, this, nullptr),
+          "SNESSetConvergenceTest");
     check(SNESSetFromOptions(snes_), "SNESSetFromOptions");
   }
 
@@ -136,6 +141,24 @@ class NewtonSolver final : public StepSolver {
       return petsc_callback_error("form_function", e.what());
     }
     return 0;
+  }
+
+  // Converged when every block's stress is within residual_atol of equilibrium (the decoupled
+  // solver's test); otherwise SNES's default test decides (rtol, step length, limits, NaN).
+  static PetscErrorCode converged_test(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm,
+                                       PetscReal fnorm, SNESConvergedReason* reason, void* ctx) {
+    auto* self = static_cast<NewtonSolver*>(ctx);
+    try {
+      Vec F = nullptr;
+      PetscCall(SNESGetFunction(snes, &F, nullptr, nullptr));
+      if (std::isfinite(fnorm) && ColumnProblem::largest_stress_error(self->gather(F)) <= self->atol_Pa_) {
+        *reason = SNES_CONVERGED_FNORM_ABS;
+        return 0;
+      }
+    } catch (const std::exception& e) {
+      return petsc_callback_error("converged_test", e.what());
+    }
+    return SNESConvergedDefault(snes, it, xnorm, snorm, fnorm, reason, nullptr);
   }
 
   // J = dF/du: row j of F_j = sigma_j - sigma_{j-1} - ..., with d sigma_i / d u_i = k_i and
@@ -182,7 +205,8 @@ class NewtonSolver final : public StepSolver {
   }
 
   ColumnProblem& problem_;
-  ClassResponses last_;  // of the last evaluation: its refusal stops a failed solve
+  double atol_Pa_ = 0.0;  // every block's stress within this of equilibrium (converged_test)
+  ClassResponses last_;   // of the last evaluation: its refusal stops a failed solve
   DM da_ = nullptr;
   SNES snes_ = nullptr;
   Vec x_ = nullptr, r_ = nullptr, x_all_ = nullptr;

@@ -37,10 +37,11 @@ std::string date_of(double day) { return format_date(static_cast<std::int64_t>(s
 struct ConvergedStep {
   double day = 0.0;  // its end
   StepOutcome outcome;
-  int cuts = 0;         // cuts of its planned step so far
-  bool landed = false;  // on the planned step's date
-  bool output = false;  // ... and that date is an output date
-  double accepted_residual_Pa = 0.0;
+  int cuts = 0;                           // cuts of its planned step so far
+  bool landed = false;                    // on the planned step's date
+  bool output = false;                    // ... and that date is an output date
+  double accepted_residual_Pa = 0.0;      // ||F||_2 of the committed state
+  double accepted_stress_error_Pa = 0.0;  // its largest block stress error (the solvers' test)
 };
 
 }  // namespace
@@ -153,7 +154,8 @@ struct ColumnSolver::Impl {
     state.day = static_cast<double>(cs.start_day);
     problem->set_step(0.0, history.pressure_Pa(state.day));
     const Evaluation e = problem->evaluate(state.u_m);
-    records.push_back(make_record(e, state.day, 0, 0, 0, true, problem->residual_norm(e)));
+    records.push_back(make_record(e, state.day, 0, 0, 0, true, problem->residual_norm(e),
+                                  problem->largest_stress_error(e)));
   }
 
   void restore(const std::filesystem::path& path) {
@@ -289,6 +291,7 @@ struct ColumnSolver::Impl {
     Evaluation e =
         step.outcome.class_strains ? problem->evaluate(u, *step.outcome.class_strains) : problem->evaluate(u);
     step.accepted_residual_Pa = problem->residual_norm(e);
+    step.accepted_stress_error_Pa = problem->largest_stress_error(e);
     problem->commit(e);
     return e;
   }
@@ -310,14 +313,15 @@ struct ColumnSolver::Impl {
   void record(const Evaluation& e, const ConvergedStep& step) {
     const long trials = trials_before_restart + total_trials(problem->points(), comm);
     records.push_back(make_record(e, step.day, static_cast<int>(step.outcome.iterations), step.cuts, trials,
-                                  step.output, step.accepted_residual_Pa));
+                                  step.output, step.accepted_residual_Pa, step.accepted_stress_error_Pa));
   }
 
   StepRecord make_record(const Evaluation& e, double day, int its, int cuts_so_far, long trials, bool output,
-                         double residual_norm_Pa) const {
+                         double residual_norm_Pa, double stress_error_Pa) const {
     StepRecord s;
     s.day = day;
     s.residual_norm_Pa = residual_norm_Pa;
+    s.stress_error_Pa = stress_error_Pa;
     s.pressure_ref_Pa = history.pressure_Pa(day);
     s.total_compaction_m = e.u_m[0] - e.u_m[geometry.cells.size()];
     s.newton_iterations = its;

@@ -30,12 +30,13 @@ constexpr PerRecord kPerRecord[] = {
 
 void write_records(dem::io::H5File& f, const std::string& group, const std::vector<StepRecord>& records,
                    std::size_t cells, std::size_t classes) {
-  std::vector<double> day, p, comp, res, its, cuts, trials, output;
+  std::vector<double> day, p, comp, res, err, its, cuts, trials, output;
   for (const auto& s : records) {
     day.push_back(s.day);
     p.push_back(s.pressure_ref_Pa);
     comp.push_back(s.total_compaction_m);
     res.push_back(s.residual_norm_Pa);
+    err.push_back(s.stress_error_Pa);
     its.push_back(s.newton_iterations);
     cuts.push_back(s.cuts);
     trials.push_back(static_cast<double>(s.trials));
@@ -45,6 +46,8 @@ void write_records(dem::io::H5File& f, const std::string& group, const std::vect
   write_checked(f, group, "reservoir_pressure", p, {}, "Pa");
   write_checked(f, group, "total_compaction", comp, {}, "m");
   write_checked(f, group, "residual_norm", res, {}, "Pa (||F||_2 at the converged state)");
+  write_checked(f, group, "largest_stress_error", err, {},
+                "Pa (the largest block stress error at the converged state, the solvers' test)");
   write_checked(f, group, "newton_iterations", its, {}, "");
   write_checked(f, group, "cuts", cuts, {}, "");
   write_checked(f, group, "material_point_steps", trials, {}, "");
@@ -72,7 +75,7 @@ std::vector<StepRecord> read_records(const dem::io::H5File& f, const std::string
   const auto p = read("reservoir_pressure", 1), comp = read("total_compaction", 1);
   const auto its = read("newton_iterations", 1), cuts = read("cuts", 1);
   const auto trials = read("material_point_steps", 1), output = read("output_date", 1);
-  const auto res = read("residual_norm", 1);
+  const auto res = read("residual_norm", 1), err = read("largest_stress_error", 1);
   std::vector<StepRecord> records(day.size());
   for (std::size_t s = 0; s < day.size(); ++s) {
     StepRecord& r = records[s];
@@ -80,6 +83,7 @@ std::vector<StepRecord> read_records(const dem::io::H5File& f, const std::string
     r.pressure_ref_Pa = p[s];
     r.total_compaction_m = comp[s];
     r.residual_norm_Pa = res[s];
+    r.stress_error_Pa = err[s];
     r.newton_iterations = static_cast<int>(its[s]);
     r.cuts = static_cast<int>(cuts[s]);
     r.trials = static_cast<long>(trials[s]);

@@ -16,6 +16,7 @@ struct StepRecord {
   double pressure_ref_Pa = 0.0;            // reservoir pressure at the reference depth
   double total_compaction_m = 0.0;         // top displacement (base fixed)
   double residual_norm_Pa = std::nan("");  // ||F||_2 at the converged state (NaN: not recorded)
+  double stress_error_Pa = std::nan("");   // its largest block stress error (the solvers' test)
   int newton_iterations = 0, cuts = 0;     // of this step; cuts of its planned step so far
   long trials = 0;                         // material-point steps of the run so far
   bool output = false;                     // lands on a requested output date

@@ -1,5 +1,6 @@
 // The solvers of one depletion step, behind one interface: from a predictor, find the nodal
-// displacements where the column's residual (column_problem.hpp) is below residual_atol.
+// displacements where every block's stress is within residual_atol of equilibrium
+// (ColumnProblem::largest_stress_error).
 //   newton     PETSc SNES on the nodal displacements over a DMDA (newton_solver.cpp), the
 //              Jacobian from the trials' tangents, finite differences or quasi-Newton;
 //   decoupled  no global system: each point driven to its cells' known effective stress, which

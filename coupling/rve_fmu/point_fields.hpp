@@ -142,7 +142,7 @@ inline constexpr PointField kPointFields[] = {
     {{&fields::material::kappa, fields::in_material<&fields::PaperParams::kappa>()}, PointRole::material},
     {{&fields::material::mu, fields::in_material<&fields::PaperParams::mu>()}, PointRole::material},
     {{&fields::point::lateral_mode, fields::kLateral}, PointRole::point, false},
-    {{&fields::numerics::time_step_safety, &fields::P::time_step_safety}, PointRole::numerics},
+    {{&fields::point::time_step_safety, &fields::P::time_step_safety}, PointRole::numerics},
     {{&fields::numerics::density_scaling, &fields::P::density_scaling}, PointRole::numerics},
     {{&fields::numerics::strain_rate_per_s, &fields::P::strain_rate_per_s}, PointRole::numerics},
     {{&fields::numerics::max_inertial_number, &fields::P::max_inertial_number}, PointRole::numerics},

@@ -57,6 +57,15 @@ namespace sscm::rve_fmu {
 /// dem/rve/parameters.hpp, dem/contact/sscm_parameters.hpp). Ranges: those of the case numerics
 /// they stand in for. The settings table (point_fields.hpp) lists them with the rest.
 namespace parameter {
+// The time step over the critical estimate, sqrt(2 m / K) per grain with K its summed contact
+// stiffness (shear and rotation included): that estimate is already the Gershgorin bound of the
+// grains' coupled vibrations, so the point takes 0.7 of it, where the lab cases keep 0.35. On
+// 0.6-size samples at 13.5, 21.5 and 26.4 % porosity the tangent over a 3e-3 depletion path moves
+// by 0.1-0.2 % (the sample draw's scatter is 0.2-0.7 %) for 1.6x fewer time steps per strain step
+// and per consolidation (cases/study/point/step_cost.csv).
+inline constexpr dem::Parameter time_step_safety{dem::rve::parameter::time_step_safety.name, "1", 0.7,
+                                                 dem::rve::parameter::time_step_safety.range,
+                                                 dem::rve::parameter::time_step_safety.description};
 // The in-situ state: each stress within this fraction of its target (35 kPa at 35 MPa, a
 // quarter of the 0.14 MPa DSS window; the lab cases' default is 1 %).
 inline constexpr dem::Parameter equilibrium_stress_tolerance{
@@ -72,11 +81,14 @@ inline constexpr dem::Parameter equilibrium_stress_tolerance{
 inline constexpr dem::Parameter step_max_inertial_number{
     "step_max_inertial_number", "1", 3e-4, dem::rve::parameter::max_inertial_number.range,
     "quasi-static threshold of the strain steps (the consolidation uses max_inertial_number)"};
-// A step ends at an unbalanced-force ratio of 1e-5: at 1e-4 the stress of a 0.4 sample, as a
-// function of the step's strain, scatters by +-3 to 5 kPa about a straight line over +-6e-7
-// (a floor for Newton at the column's 1 kPa tolerance); at 1e-5 by +-0.04 kPa.
+// A step ends at an unbalanced-force ratio of 3e-5. Without the affine flow at 1e-4 the stress
+// of a 0.4 sample, as a function of the step's strain, scatters by +-3 to 5 kPa about a straight
+// line over +-6e-7 (a floor for Newton at the column's 1 kPa tolerance), at 1e-5 by +-0.04 kPa;
+// with the flow the 0.6 sample scatters by 0.08 kPa at 3e-5 and 0.01 kPa at 1e-5. From the
+// in-situ state to a strain of 1e-3 the stress comes out within 0.5-2.2 kPa (0.03 % of its
+// change) of steps ending at 3e-6, for 0.8x the time steps of 1e-5 (cases/study/point/step_cost.csv).
 inline constexpr dem::Parameter step_equilibrium_unbalanced_ratio{
-    "step_equilibrium_unbalanced_ratio", "1", 1e-5, dem::rve::parameter::equilibrium_unbalanced_ratio.range,
+    "step_equilibrium_unbalanced_ratio", "1", 3e-5, dem::rve::parameter::equilibrium_unbalanced_ratio.range,
     "unbalanced-force ratio that ends a strain step"};
 // The strain steps' walls start from rest and brake to rest over this many time steps (the
 // trapezoidal profile of dem::rve::Numerics::wall_ramp_steps). A wall that starts and stops at
@@ -85,10 +97,11 @@ inline constexpr dem::Parameter step_equilibrium_unbalanced_ratio{
 // 4.5-8.3 % from the same step after equal ones without a ramp, and by at most 0.7 % ramped over
 // 1000 time steps, for 1.1-1.3x the time steps (cases/study/point/README.md, "The step effect").
 // Over 500 time steps the effect stays within 0.7 % for 5-9 % fewer time steps; over 300 it grows
-// to 1.7 %. The ramp is a count of time steps, so a larger sample, slower to follow its walls,
-// needs a longer one.
+// to 1.7 %. Those are time steps of the lab's time_step_safety 0.35; at the point's 0.7 a time
+// step is twice as long, and 500 of them give the walls the same ramp in time as 1000 did. The
+// ramp is a count of time steps, so a larger sample, slower to follow its walls, needs a longer one.
 inline constexpr dem::Parameter step_wall_ramp_steps{
-    "wall_ramp_steps", "", 1000.0, dem::rve::parameter::wall_ramp_steps.range,
+    "wall_ramp_steps", "", 500.0, dem::rve::parameter::wall_ramp_steps.range,
     "time steps over which a strain step's walls accelerate from rest and brake to rest (0: none)"};
 }  // namespace parameter
 
@@ -108,7 +121,7 @@ struct PointSettings {
   std::int64_t shear_form = static_cast<std::int64_t>(dem::contact::sscm_parameter::shear_form.default_value);
   Lateral lateral = Lateral::fixed_strain;
   // Quasi-static numerics (dem::rve::Numerics defaults)
-  double time_step_safety = dem::rve::Numerics{}.time_step_safety,
+  double time_step_safety = parameter::time_step_safety.default_value,
          density_scaling = dem::rve::Numerics{}.density_scaling,
          strain_rate_per_s = dem::rve::Numerics{}.strain_rate,
          max_inertial_number = dem::rve::Numerics{}.max_inertial_number,

@@ -137,7 +137,7 @@ TEST(RveFmu, ParameterDefaultsAndRangesAreTheCaseFilesOnes) {
       {"R_r", "material", material::R_r, false},
       {"K_IC_MPa_sqrt_m", "material", material::K_IC_MPa_sqrt_m, false},
       {"threads", "numerics", numerics::threads, true},
-      {"time_step_safety", "numerics", numerics::time_step_safety, false},
+      {"time_step_safety", "numerics", sscm::rve_fmu::parameter::time_step_safety, false},
       {"mass_scaling_max", "numerics", numerics::mass_scaling_max, false},
       {"equilibrium_unbalanced_ratio", "numerics", numerics::equilibrium_unbalanced_ratio, false},
   };

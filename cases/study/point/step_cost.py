@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""What a strain step of the RVE point costs, and what its control buys.
+
+Runs the sscm_rve FMU (build/fmu/sscm_rve.fmu, through build/bin/sscm-fmu-run) from the in-situ
+state (21.5 %, 35 / 22 MPa, correlated material) to eps_zz = 1e-3 in steps of 2.5e-5, 5e-5 and
+1e-4, at sample sizes 0.6 and 1.0, with several strain-step controls (the wall ramp and the
+unbalanced ratio that ends a step), and a tight control (ramp 1000, unbalanced 3e-6) as the
+reference of each step size. Per run: the time steps and wall seconds per strain step (medians),
+and the stress at 5e-4 and 1e-3 against the reference's (kPa). Writes step_cost.csv beside
+this file (with the CPU model) unless --out says otherwise.
+
+    /usr/bin/python3 cases/study/point/step_cost.py [--out FILE] [--sizes 0.6,1.0]
+
+The consolidation is cached (~/.cache/sscm), so only the first run of each size pays it.
+Not a test: the figures depend on the machine.
+"""
+import argparse
+import csv
+import datetime
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", "..", ".."))
+
+# (label, wall_ramp_steps, step_equilibrium_unbalanced_ratio)
+CONTROLS = [
+    ("ramp 1000, unbalanced 1e-5", 1000, 1e-5),
+    ("ramp 500, unbalanced 1e-5", 500, 1e-5),
+    ("ramp 500, unbalanced 3e-5 (the default)", 500, 3e-5),
+    ("ramp 300, unbalanced 1e-5", 300, 1e-5),
+    ("ramp 300, unbalanced 3e-5", 300, 3e-5),
+    ("ramp 100, unbalanced 3e-5", 100, 3e-5),
+]
+REFERENCE = ("reference: ramp 1000, unbalanced 3e-6", 1000, 3e-6)
+STEPS = [2.5e-5, 5e-5, 1e-4]
+END = 1e-3
+
+
+def cpu_model():
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name:"):
+                return line.split(":", 1)[1].strip()
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return "unknown"
+
+
+def run(size, step, ramp, unbalanced, tmp):
+    n = int(round(END / step))
+    eps = ",".join("%.10g" % (step * k) for k in range(1, n + 1))
+    out = os.path.join(tmp, "run.csv")
+    cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu"),
+           "--set", "size_factor=%g" % size, "--set", "porosity=0.215", "--set", "correlated_material=1",
+           "--set", "sigma_v0_MPa=35", "--set", "sigma_h0_MPa=22",
+           "--set", "wall_ramp_steps=%d" % ramp, "--set", "step_equilibrium_unbalanced_ratio=%g" % unbalanced,
+           "--eps", eps, "--out", out]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    with open(out) as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    grains = float(rows[-1]["grains"])
+    steps = [(float(rows[k]["particle_steps"]) - float(rows[k - 1]["particle_steps"])) / grains
+             for k in range(1, len(rows))]
+    walls = [float(r["wall_seconds"]) for r in rows[1:]]
+    sigma = {round(float(r["eps_zz_target"]) / step): float(r["sigma_zz_MPa"]) for r in rows}
+    return dict(grains=int(grains), time_steps=statistics.median(steps), wall_s=statistics.median(walls),
+                sigma_half=sigma[n // 2], sigma_end=sigma[n])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default=os.path.join(HERE, "step_cost.csv"))
+    ap.add_argument("--sizes", default="0.6,1.0")
+    a = ap.parse_args()
+    sizes = [float(x) for x in a.sizes.split(",")]
+    cpu = cpu_model()
+    version = subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"], capture_output=True,
+                             text=True).stdout.strip()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for size in sizes:
+            for step in STEPS:
+                ref = run(size, step, REFERENCE[1], REFERENCE[2], tmp)
+                for label, ramp, unb in [REFERENCE] + CONTROLS:
+                    r = ref if label == REFERENCE[0] else run(size, step, ramp, unb, tmp)
+                    row = dict(size_factor=size, grains=r["grains"], step_strain=step, control=label,
+                               wall_ramp_steps=ramp, unbalanced_ratio=unb,
+                               time_steps_per_step=round(r["time_steps"]), wall_s_per_step=r["wall_s"],
+                               dsigma_5e4_kPa=(r["sigma_half"] - ref["sigma_half"]) * 1e3,
+                               dsigma_1e3_kPa=(r["sigma_end"] - ref["sigma_end"]) * 1e3,
+                               sigma_1e3_MPa=r["sigma_end"])
+                    rows.append(row)
+                    print("size %.1f step %.1e %-40s %5d time steps %.3f s  d_sigma(1e-3) %+.2f kPa" %
+                          (size, step, label, row["time_steps_per_step"], r["wall_s"], row["dsigma_1e3_kPa"]),
+                          flush=True)
+    with open(a.out, "w", newline="") as f:
+        f.write("# cases/study/point/step_cost.py: cost and error of a strain step of the RVE point, 21.5 %, "
+                "35 / 22 MPa, from the in-situ state to eps_zz = 1e-3; medians over the steps; "
+                "d_sigma against the reference control at the same step size\n")
+        f.write("# caption: time steps and wall seconds per strain step, stress error at 5e-4 and 1e-3 (kPa). "
+                "%s, code %s, run %s.\n" % (cpu, version, datetime.date.today().isoformat()))
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()), lineterminator="\n")
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: ("%.4g" % v if isinstance(v, float) else v) for k, v in row.items()})
+    print("->", a.out)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
