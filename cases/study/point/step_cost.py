@@ -10,6 +10,12 @@ and the stress at 5e-4 and 1e-3 against the reference's (kPa). Writes step_cost.
 this file (with the CPU model) unless --out says otherwise.
 
     /usr/bin/python3 cases/study/point/step_cost.py [--out FILE] [--sizes 0.6,1.0]
+    /usr/bin/python3 cases/study/point/step_cost.py --time-step [--out FILE]
+
+--time-step instead compares the point's time_step_safety 0.7 with the lab's 0.35 (each its own
+consolidation) on 0.6 samples at 13.5, 21.5 and 26.4 %: 60 steps of 5e-5 from 35 / 22 MPa, the
+time steps of the consolidation and of a strain step, the stress change over the first 10 steps
+and the whole path, and the tangent over its second half (time_step.csv).
 
 The consolidation is cached (~/.cache/sscm), so only the first run of each size pays it.
 Not a test: the figures depend on the machine.
@@ -72,15 +78,59 @@ def run(size, step, ramp, unbalanced, tmp):
                 sigma_half=sigma[n // 2], sigma_end=sigma[n])
 
 
+def time_step_study(out_file, cpu, version):
+    rows = []
+    eps = ",".join("%.10g" % (5e-5 * k) for k in range(1, 61))
+    with tempfile.TemporaryDirectory() as tmp:
+        for porosity in (0.135, 0.215, 0.264):
+            for safety in (0.35, 0.7):
+                out = os.path.join(tmp, "run.csv")
+                cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu"),
+                       "--set", "size_factor=0.6", "--set", "porosity=%g" % porosity,
+                       "--set", "correlated_material=1", "--set", "sigma_v0_MPa=35", "--set", "sigma_h0_MPa=22",
+                       "--set", "time_step_safety=%g" % safety, "--eps", eps, "--out", out]
+                subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+                with open(out) as f:
+                    d = list(csv.DictReader(line for line in f if not line.startswith("#")))
+                grains = float(d[-1]["grains"])
+                ps = [float(x["particle_steps"]) / grains for x in d]
+                s = [float(x["sigma_zz_MPa"]) for x in d]
+                e = [float(x["eps_zz_actual"]) for x in d]
+                row = dict(porosity=porosity, time_step_safety=safety, grains=int(grains),
+                           consolidation_time_steps=round(ps[0]), consolidation_wall_s=float(d[0]["wall_seconds"]),
+                           time_steps_per_step=round(statistics.median(ps[k] - ps[k - 1] for k in range(1, len(ps)))),
+                           wall_s_per_step=statistics.median(float(x["wall_seconds"]) for x in d[1:]),
+                           dsigma_first_10_MPa=s[10] - s[0], dsigma_path_MPa=s[-1] - s[0],
+                           tangent_second_half_MPa=(s[-1] - s[30]) / (e[-1] - e[30]), broken_grains=d[-1]["broken_grains"])
+                rows.append(row)
+                print(row, flush=True)
+    with open(out_file, "w", newline="") as f:
+        f.write("# cases/study/point/step_cost.py --time-step: the point's time_step_safety against the lab's, "
+                "0.6 samples, correlated material, 60 steps of 5e-5 from 35 / 22 MPa; each safety its own "
+                "consolidation (so its own packing after the consolidation's dynamics)\n")
+        f.write("# caption: time steps and wall seconds of the consolidation and per strain step; stress change "
+                "over the first 10 steps and the path (MPa); tangent over the path's second half (MPa). "
+                "%s, code %s, run %s.\n" % (cpu, version, datetime.date.today().isoformat()))
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()), lineterminator="\n")
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: ("%.5g" % v if isinstance(v, float) else v) for k, v in row.items()})
+    print("->", out_file)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", default=os.path.join(HERE, "step_cost.csv"))
+    ap.add_argument("--out")
     ap.add_argument("--sizes", default="0.6,1.0")
+    ap.add_argument("--time-step", action="store_true", help="the time_step_safety comparison instead")
     a = ap.parse_args()
     sizes = [float(x) for x in a.sizes.split(",")]
     cpu = cpu_model()
     version = subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"], capture_output=True,
                              text=True).stdout.strip()
+    if a.time_step:
+        return time_step_study(a.out or os.path.join(HERE, "time_step.csv"), cpu, version)
+    a.out = a.out or os.path.join(HERE, "step_cost.csv")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for size in sizes:

@@ -31,20 +31,34 @@ TEST(PointFactory, CorrelatedSampleIsHeldInsideTheCorrelationsRange) {
 }
 
 // min_grains: the box grows (size_factor ~ cube root of the grain ratio) until the sample holds
-// at least that many grains, and the cost follows the box volume, 1e4 size_factor^3.
+// at least that many grains, and the cost follows the grain count.
 TEST(PointFactory, MinGrainsGrowsTheBoxAndTheCost) {
   PointSpec spec;
   spec.kind = PointKind::rve;
   spec.rve.size_factor = 0.3;
-  const double plain_cost = point_cost(spec);
-  EXPECT_NEAR(plain_cost, 1e4 * 0.027, 1e-9);
-  const std::int64_t grains = rve_sample_grains(spec, 0.2);
+  PointSpec plain = spec;
+  (void)fit_to_class(plain, 0.2);
+  const std::int64_t grains = rve_sample_grains(plain, 0.2);
   spec.min_grains = 4 * grains;
   (void)fit_to_class(spec, 0.2);
   EXPECT_GE(rve_sample_grains(spec, 0.2), spec.min_grains);
   EXPECT_NEAR(spec.rve.size_factor, 0.3 * std::cbrt(4.0), 1e-3);
-  EXPECT_NEAR(point_cost(spec), 1e4 * std::pow(spec.rve.size_factor, 3), 1e-9);
-  EXPECT_GT(point_cost(spec), plain_cost);
+  EXPECT_NEAR(point_cost(spec) / point_cost(plain),
+              static_cast<double>(rve_sample_grains(spec, 0.2)) / static_cast<double>(grains), 1e-12);
+}
+
+// A DEM point's cost is its grains times a trial time per grain that falls with the porosity
+// (fewer contacts per grain, fewer time steps to settle): a denser sample of the same box costs
+// more than its grain count alone says.
+TEST(PointFactory, DenserSamplesCostMorePerGrain) {
+  PointSpec dense, loose;
+  dense.kind = loose.kind = PointKind::rve;
+  (void)fit_to_class(dense, 0.13);
+  (void)fit_to_class(loose, 0.25);
+  const double per_grain_dense = point_cost(dense) / static_cast<double>(rve_sample_grains(dense, 0.13));
+  const double per_grain_loose = point_cost(loose) / static_cast<double>(rve_sample_grains(loose, 0.25));
+  EXPECT_GT(per_grain_dense, 1.3 * per_grain_loose);
+  EXPECT_GT(point_cost(dense), point_cost(loose));
 }
 
 // A surrogate's parameters by porosity: linear between rows, the end rows outside (named).
