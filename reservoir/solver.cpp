@@ -131,18 +131,21 @@ struct ColumnSolver::Impl {
   void create_points() {
     points_created = true;
     const auto t0 = Clock::now();
-    for (int k : problem->local_classes()) {
-      const PointClass& pc = classes[static_cast<std::size_t>(k)];
+    // On the rank's point threads (each RVE sample consolidates on its own); the first failing
+    // point in class order is named.
+    const std::vector<int>& local = problem->local_classes();
+    problem->points().add_made(local.size(), [&](std::size_t m) {
+      const PointClass& pc = classes[static_cast<std::size_t>(local[m])];
       if (progress_on())
         std::fprintf(stderr, "creating %s (%s)\n", pc.spec.name.c_str(),
                      std::string(to_string(pc.spec.kind)).c_str());
       try {
-        problem->points().add(make(pc.spec));
+        return make(pc.spec);
       } catch (const std::exception& e) {
         throw std::runtime_error(
             fmt::format("{}: the material point could not be created: {}", pc.spec.name, e.what()));
       }
-    }
+    });
     consolidation_seconds = max_over_ranks(seconds_since(t0), comm);
     problem->gather_committed();
   }
@@ -402,7 +405,7 @@ struct ColumnSolver::Impl {
     summary.steps = state.steps_done;
     summary.newton_iterations = state.newton_iterations;
     summary.material_point_steps = trials_before_restart + total_trials(problem->points(), comm);
-    summary.trial_seconds = total_trial_seconds(problem->points(), MPI_MAX, comm);
+    summary.trial_seconds = max_over_ranks(problem->points().trial_wall_seconds(), comm);
     summary.trial_cpu_seconds = total_trial_seconds(problem->points(), MPI_SUM, comm);
     summary.consolidation_seconds = consolidation_seconds;
     summary.total_compaction_m = records.back().total_compaction_m;

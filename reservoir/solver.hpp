@@ -75,7 +75,8 @@ struct RunSummary {
 };
 
 /// Builds a material point from a spec; the default is coupling::PointFactory::make. Tests pass
-/// mocks. `restore` the same from checkpoint bytes.
+/// mocks. Called on the rank's point threads, several at once: it must be thread-safe. `restore`
+/// the same from checkpoint bytes.
 using PointMaker = std::function<std::unique_ptr<coupling::MaterialPoint>(const coupling::PointSpec&)>;
 using PointRestorer = std::function<std::unique_ptr<coupling::MaterialPoint>(const coupling::PointSpec&,
                                                                              std::span<const std::byte>)>;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <exception>
 #include <mutex>
 #include <stdexcept>
@@ -70,12 +71,38 @@ void PointSet::for_each_point(F&& f) {
   if (error) std::rethrow_exception(error);
 }
 
+void PointSet::add_made(std::size_t n,
+                        const std::function<std::unique_ptr<MaterialPoint>(std::size_t)>& make) {
+  std::vector<std::unique_ptr<MaterialPoint>> made(n);
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < n; i = next++) {
+      try {
+        made[i] = make(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), n));
+  std::vector<std::thread> pool;
+  for (int k = 1; k < workers; ++k) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (auto& p : made) add(std::move(p));
+}
+
 std::vector<Trial> PointSet::trials(std::span<const double> eps, double dt_s) {
   if (eps.size() != points_.size())
     throw std::invalid_argument("PointSet::trials: " + std::to_string(eps.size()) + " strains for " +
                                 std::to_string(points_.size()) + " points");
+  const auto t0 = std::chrono::steady_clock::now();
   std::vector<Trial> out(points_.size());
   for_each_point([&](std::size_t i) { out[i] = points_[i]->trial(eps[i], dt_s); });
+  trial_wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 

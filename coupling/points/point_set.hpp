@@ -10,6 +10,7 @@
 // run on over the ranks that share a node (at least 1). An RVE point's own OpenMP threads
 // (PointSettings::threads) multiply on top.
 #pragma once
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -31,6 +32,10 @@ class PointSet {
  public:
   explicit PointSet(int threads = 1);
   void add(std::unique_ptr<MaterialPoint> point);
+  /// make(i) for i = 0 .. n-1 on the set's threads (an RVE sample's consolidation each), added in
+  /// order of i. When any throws, the others finish, nothing is added, and the exception of the
+  /// lowest i is rethrown.
+  void add_made(std::size_t n, const std::function<std::unique_ptr<MaterialPoint>(std::size_t)>& make);
   /// Replaces point i (a restore from a checkpoint).
   void replace(std::size_t i, std::unique_ptr<MaterialPoint> point);
   std::size_t size() const { return points_.size(); }
@@ -43,12 +48,16 @@ class PointSet {
   std::vector<Trial> trials(std::span<const double> eps, double dt_s);
   /// commit(eps[i], dt_s) of every point.
   void commit(std::span<const double> eps, double dt_s);
+  /// Wall-clock seconds spent in trials() since the set was made: all its threads at once, so
+  /// with threads less than the sum of the points' own trial seconds.
+  double trial_wall_seconds() const { return trial_wall_seconds_; }
 
  private:
   template <class F>
   void for_each_point(F&& f);
   int threads_;
   std::vector<std::unique_ptr<MaterialPoint>> points_;
+  double trial_wall_seconds_ = 0.0;
 };
 
 }  // namespace sscm::coupling

@@ -61,7 +61,7 @@ namespace parameter {
 // stiffness (shear and rotation included): that estimate is already the Gershgorin bound of the
 // grains' coupled vibrations, so the point takes 0.7 of it, where the lab cases keep 0.35. On
 // 0.6-size samples at 13.5, 21.5 and 26.4 % porosity the tangent over a 3e-3 depletion path moves
-// by 0.1-0.2 % (the sample draw's scatter is 0.2-0.7 %) for 1.6x fewer time steps per strain step
+// by at most 0.16 % (the sample draw's scatter is 0.2-0.7 %) for 1.6x fewer time steps per strain step
 // and per consolidation (cases/study/point/step_cost.csv).
 inline constexpr dem::Parameter time_step_safety{dem::rve::parameter::time_step_safety.name, "1", 0.7,
                                                  dem::rve::parameter::time_step_safety.range,
