@@ -13,7 +13,7 @@
 //               class_stress_tolerance_MPa (cells sharing one material point)
 //   [solver]    method = newton | decoupled, jacobian = tangent | fd | qn, residual_atol_kPa, rtol,
 //   max_newton_iterations,
-//               max_cuts, threads, petsc_options
+//               max_cuts, threads, checkpoint_interval_s, petsc_options
 //
 // See cases/column/README.md for every key with its default and meaning.
 #pragma once
@@ -92,6 +92,9 @@ struct ColumnCase {
   int max_newton_iterations = 25;
   int max_cuts = 8;
   int threads = 0;  // 0: cores over ranks
+  // A checkpoint after a converged step once this many wall seconds have passed since the last
+  // (and after the last step a run takes); 0: after every step.
+  double checkpoint_interval_s = 60.0;
   std::string petsc_options;
 };
 

@@ -72,6 +72,8 @@ struct ColumnSolver::Impl {
   bool points_created = false;
   double consolidation_seconds = 0.0;
   Clock::time_point started = Clock::now();
+  Clock::time_point last_checkpoint = Clock::now();  // or the run's start
+  int checkpointed_steps = 0;                        // state.steps_done of the last checkpoint
 
   Impl(ColumnCase c, MPI_Comm comm_, RunOptions o, PointMaker m, PointRestorer rp)
       : cs(std::move(c)),
@@ -174,6 +176,7 @@ struct ColumnSolver::Impl {
     problem->class_states() = std::move(k.classes);
     records = std::move(k.records);
     trials_before_restart = records.back().trials;
+    checkpointed_steps = state.steps_done;
     points_created = true;
     for (std::size_t m = 0; m < k.point_bytes.size(); ++m) {
       const auto cls = static_cast<std::size_t>(problem->local_classes()[m]);
@@ -347,7 +350,16 @@ struct ColumnSolver::Impl {
     return s;
   }
 
+  // checkpoint_interval_s of wall time since the last checkpoint (rank 0's clock, for every rank).
+  bool checkpoint_due() const {
+    int due = cs.checkpoint_interval_s <= 0.0 || seconds_since(last_checkpoint) >= cs.checkpoint_interval_s;
+    MPI_Bcast(&due, 1, MPI_INT, 0, comm);
+    return due != 0;
+  }
+
   void checkpoint() {
+    last_checkpoint = Clock::now();
+    checkpointed_steps = state.steps_done;
     const auto bytes = gather_point_bytes(problem->points(), problem->local_classes(), classes, comm);
     // Written by rank 0; a write error (a full disk) stops every rank with its line.
     run_on_every_rank(
@@ -383,10 +395,13 @@ struct ColumnSolver::Impl {
       const Evaluation converged = commit(*step);
       record(converged, *step);
       advance(*step);
-      checkpoint();
+      if (checkpoint_due()) checkpoint();
       ++steps_this_run;
       progress.report();
     }
+    // The last committed state is on disk whatever stopped the run (the end, a stop request, a
+    // failure), so that --restart continues from it.
+    if (state.steps_done > checkpointed_steps) checkpoint();
     if (progress_on()) std::fprintf(stderr, "\n");
     finish(summary);
     return summary;

@@ -327,12 +327,12 @@ void H5File::write_array(std::string_view group_path, std::string_view name,
 
 void H5File::write_bytes(std::string_view group_path, std::string_view name,
                          std::span<const std::byte> data) {
-  write_dataset(group_path, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, data.data(), data.size(), {}, "");
+  write_dataset(group_path, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, data.data(), data.size(), {}, "", false);
 }
 
 void H5File::write_dataset(std::string_view group_path, std::string_view name, hid_t file_type,
                            hid_t memory_type, const void* data, std::size_t count,
-                           std::vector<std::size_t> dims, std::string_view unit) {
+                           std::vector<std::size_t> dims, std::string_view unit, bool compress) {
   validate_name(name, "dataset");
   if (dims.empty()) {
     dims.push_back(count);
@@ -353,7 +353,7 @@ void H5File::write_dataset(std::string_view group_path, std::string_view name, h
   const int rank = static_cast<int>(extent.size());
   H5DataspaceHandle space(checked(H5Screate_simple(rank, extent.data(), nullptr), what, path_));
   H5PropertyListHandle creation(checked(H5Pcreate(H5P_DATASET_CREATE), what, path_));
-  if (count > contiguous_limit_elements) {
+  if (compress && count > contiguous_limit_elements) {
     // Chunks of whole rows, about contiguous_limit_elements values each.
     std::vector<hsize_t> chunk = extent;
     const hsize_t row_elements =

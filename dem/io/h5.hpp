@@ -154,7 +154,8 @@ class H5File {
   void write_array(std::string_view group_path, std::string_view name, std::span<const std::int64_t> data,
                    std::vector<std::size_t> dims, std::string_view unit);
 
-  // Raw bytes (checkpoints) as a 1-D uint8 dataset.
+  // Raw bytes (checkpoints) as a 1-D uint8 dataset, contiguous and not compressed: a sample's
+  // state (mostly doubles) deflates by little at much cost, and a checksum guards it anyway.
   void write_bytes(std::string_view group_path, std::string_view name, std::span<const std::byte> data);
 
   // Readers (tests, post-processing). Whole dataset, flattened row-major, converted
@@ -182,7 +183,7 @@ class H5File {
                               hid_t file_type, hid_t memory_type, const void* buffer);
   void write_dataset(std::string_view group_path, std::string_view name, hid_t file_type, hid_t memory_type,
                      const void* data, std::size_t count, std::vector<std::size_t> dims,
-                     std::string_view unit);
+                     std::string_view unit, bool compress = true);
   template <typename Value>
   std::vector<Value> read_dataset(std::string_view dataset_path, hid_t memory_type) const;
 

@@ -144,5 +144,5 @@ set_tests_properties(${fault_cli_tests} PROPERTIES LABELS faults TIMEOUT 60 SKIP
 add_test(NAME faults.column_kill_restart
   COMMAND ${faults_dir}/kill_restart.sh $<TARGET_FILE:sscm-column>
           ${PROJECT_SOURCE_DIR}/cases/column/rticm_history/column.toml ${work}/kill_restart
-          --set pressure.max_step_bar=1)
+          --set pressure.max_step_bar=1 --set solver.checkpoint_interval_s=0)
 set_tests_properties(faults.column_kill_restart PROPERTIES LABELS faults TIMEOUT 120)

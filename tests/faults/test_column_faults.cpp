@@ -84,7 +84,9 @@ const char* kCaseText =
     "[stress]\nsigma_v_eff_MPa = 35.0\nsigma_h_eff_MPa = 22.0\n\n"
     "[pressure]\nhistory = \"history.csv\"\nfluid = \"gas\"\nfluid_density_kg_m3 = 200\nmax_step_bar = 10\n\n"
     "[material]\nkind = \"rticm\"\nparameter_table = \"parameters.csv\"\nclass_porosity_width = 0.05\n"
-    "class_stress_tolerance_MPa = 10\nclass_scaling_table = \"scaling.csv\"\n";
+    "class_stress_tolerance_MPa = 10\nclass_scaling_table = \"scaling.csv\"\n\n"
+    // A checkpoint after every step: the faults below fill the disk and damage it step by step.
+    "[solver]\ncheckpoint_interval_s = 0\n";
 
 class ColumnFaults : public ::testing::Test {
  protected:
@@ -446,6 +448,31 @@ TEST_F(ColumnFaults, AFullDiskInTheMiddleOfARunLeavesTheLastGoodCheckpoint) {
   ASSERT_EQ(r.status, "ok") << r.message;
   EXPECT_EQ(body(dir_ / "full" / "compaction_log.csv"), body(kept / "compaction_log.csv"));
   EXPECT_EQ(body(dir_ / "full" / "time_series.csv"), body(kept / "time_series.csv"));
+}
+
+// With checkpoints far apart in time (checkpoint_interval_s) a run still leaves its last
+// committed state: a run stopped after 5 steps holds 5, a whole run all of them, and the stopped
+// one continues to the uninterrupted run.
+TEST_F(ColumnFaults, TheLastStepIsCheckpointedWhateverTheInterval) {
+  std::string text = kCaseText;
+  text.replace(text.find("checkpoint_interval_s = 0"), std::string("checkpoint_interval_s = 0").size(),
+               "checkpoint_interval_s = 1e6");
+  const ColumnCase c = parse_column_case(text, (dir_ / "column.toml").string(), dir_);
+  ColumnSolver whole(c, PETSC_COMM_WORLD, quiet(dir_ / "whole"));
+  const RunSummary r = whole.run();
+  ASSERT_EQ(r.status, "ok") << r.message;
+  EXPECT_EQ(steps_done(dir_ / "whole" / "checkpoint.h5"), r.steps);
+  RunOptions o = quiet(dir_ / "part");
+  o.stop_after_steps = 5;
+  ColumnSolver part(c, PETSC_COMM_WORLD, o);
+  ASSERT_EQ(part.run().status, "stopped");
+  EXPECT_EQ(steps_done(dir_ / "part" / "checkpoint.h5"), 5);
+  RunOptions again = quiet(dir_ / "part");
+  again.restart = dir_ / "part";
+  ColumnSolver rest(c, PETSC_COMM_WORLD, again);
+  ASSERT_EQ(rest.run().status, "ok");
+  EXPECT_EQ(body(dir_ / "whole" / "compaction_log.csv"), body(dir_ / "part" / "compaction_log.csv"));
+  EXPECT_EQ(body(dir_ / "whole" / "time_series.csv"), body(dir_ / "part" / "time_series.csv"));
 }
 
 // An earlier run's outputs in the folder go before a run starts: a run that stops at its first
