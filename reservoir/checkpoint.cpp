@@ -13,7 +13,7 @@ namespace {
 
 // The layout this build writes and reads: every dataset with its checksum, the root attributes
 // with one over all of them, the input files' checksums.
-constexpr std::int64_t kFormat = 2;
+constexpr std::int64_t kFormat = 3;
 
 // A refusal of read_checkpoint, passed through as it is (its message is already the line).
 struct Refusal : std::runtime_error {
@@ -25,7 +25,7 @@ struct RootAttributes {
   std::int64_t format = kFormat;
   std::string case_text, version, input_files;
   std::int64_t steps_done = 0, next_planned = 0, newton_iterations = 0;
-  double day_committed = 0.0, last_dp_Pa = 0.0;
+  double day_committed = 0.0, last_dp_Pa = 0.0, prev_dp_Pa = 0.0;
 
   [[nodiscard]] std::string checksum() const {
     return ContentHash()
@@ -38,6 +38,7 @@ struct RootAttributes {
         .add(newton_iterations)
         .add(day_committed)
         .add(last_dp_Pa)
+        .add(prev_dp_Pa)
         .hex();
   }
 };
@@ -86,6 +87,7 @@ Checkpoint read_checked(const dem::io::H5File& f, const ColumnCase& c, const std
   a.newton_iterations = f.read_int64_attribute("/", "newton_iterations");
   a.day_committed = f.read_double_attribute("/", "day_committed");
   a.last_dp_Pa = f.read_double_attribute("/", "last_dp_Pa");
+  a.prev_dp_Pa = f.read_double_attribute("/", "prev_dp_Pa");
   if (const std::string stored = f.read_string_attribute("/", "attributes_fnv1a64"); stored != a.checksum())
     throw Refusal(
         fmt::format("--restart: {}: the root attributes do not match their checksum (stored {}, "
@@ -107,8 +109,10 @@ Checkpoint read_checked(const dem::io::H5File& f, const ColumnCase& c, const std
   k.state.day = a.day_committed;
   k.state.newton_iterations = static_cast<long>(a.newton_iterations);
   k.state.last_dp_Pa = a.last_dp_Pa;
+  k.state.prev_dp_Pa = a.prev_dp_Pa;
   k.state.u_m = read_checked_doubles(f, "/u");
   k.state.du_last_m = read_checked_doubles(f, "/du_last");
+  k.state.du_prev_m = read_checked_doubles(f, "/du_prev");
   k.classes.sigma0_Pa = read_checked_doubles(f, "/class_sigma0");
   k.classes.sigma_h0_Pa = read_checked_doubles(f, "/class_sigma_h0");
   k.classes.tangent_Pa = read_checked_doubles(f, "/class_tangent");
@@ -120,6 +124,7 @@ Checkpoint read_checked(const dem::io::H5File& f, const ColumnCase& c, const std
   };
   expect("/u", k.state.u_m.size(), cells + 1);
   expect("/du_last", k.state.du_last_m.size(), cells + 1);
+  expect("/du_prev", k.state.du_prev_m.size(), cells + 1);
   expect("/class_sigma0", k.classes.sigma0_Pa.size(), classes);
   expect("/class_sigma_h0", k.classes.sigma_h0_Pa.size(), classes);
   expect("/class_tangent", k.classes.tangent_Pa.size(), classes);
@@ -147,6 +152,7 @@ void write_checkpoint(const std::filesystem::path& folder, const ColumnCase& c,
   a.newton_iterations = state.newton_iterations;
   a.day_committed = state.day;
   a.last_dp_Pa = state.last_dp_Pa;
+  a.prev_dp_Pa = state.prev_dp_Pa;
   f.write_attribute("/", "format", a.format);
   f.write_attribute("/", "case_text", a.case_text);
   f.write_attribute("/", "version", a.version);
@@ -156,10 +162,14 @@ void write_checkpoint(const std::filesystem::path& folder, const ColumnCase& c,
   f.write_attribute("/", "newton_iterations", a.newton_iterations);
   f.write_attribute("/", "day_committed", a.day_committed);
   f.write_attribute("/", "last_dp_Pa", a.last_dp_Pa);
+  f.write_attribute("/", "prev_dp_Pa", a.prev_dp_Pa);
   f.write_attribute("/", "attributes_fnv1a64", a.checksum());
   write_checked(f, "/", "u", state.u_m, {}, "m");
   write_checked(f, "/", "du_last",
                 state.du_last_m.empty() ? std::vector<double>(state.u_m.size(), 0.0) : state.du_last_m, {},
+                "m");
+  write_checked(f, "/", "du_prev",
+                state.du_prev_m.empty() ? std::vector<double>(state.u_m.size(), 0.0) : state.du_prev_m, {},
                 "m");
   write_checked(f, "/", "class_sigma0", classes.sigma0_Pa, {}, "Pa");
   write_checked(f, "/", "class_sigma_h0", classes.sigma_h0_Pa, {}, "Pa");

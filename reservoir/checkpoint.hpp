@@ -29,6 +29,8 @@ struct ColumnState {
   std::vector<double> u_m;        // nodal displacements (m), N+1
   std::vector<double> du_last_m;  // the last converged step's increment of u (m): the predictor
   double last_dp_Pa = 0.0;        // that step's change of the reservoir pressure
+  std::vector<double> du_prev_m;  // the increment of the step before it (m; empty: none yet)
+  double prev_dp_Pa = 0.0;        // that step's change of the reservoir pressure
   double day = 0.0;               // days from 1970-01-01
   int steps_done = 0;             // converged steps, all runs (restarts included)
   std::size_t next_planned = 0;   // index into the plan of the next target

@@ -206,13 +206,13 @@ TEST_F(ColumnFaults, AFlippedByteInAnyCheckpointDatasetIsRefused) {
   run_full(dir_ / "full");
   run_part(dir_ / "part", 5);
   const auto datasets = contiguous_datasets(dir_ / "part" / "checkpoint.h5");
-  EXPECT_EQ(datasets.size(), 25u);  // u, du_last, 4 of the classes, 17 records, 2 points
+  EXPECT_EQ(datasets.size(), 26u);  // u, du_last, du_prev, 4 of the classes, 17 records, 2 points
   std::vector<std::string> names;
   for (const auto& d : datasets) names.push_back(d.name);
   for (const char* expected :
-       {"/u", "/du_last", "/class_sigma0", "/class_sigma_h0", "/class_tangent", "/class_offset_tangent",
-        "/records/day", "/records/strain", "/records/point_porosity", "/records/largest_stress_error",
-        "/points/000000", "/points/000001"})
+       {"/u", "/du_last", "/du_prev", "/class_sigma0", "/class_sigma_h0", "/class_tangent",
+        "/class_offset_tangent", "/records/day", "/records/strain", "/records/point_porosity",
+        "/records/largest_stress_error", "/points/000000", "/points/000001"})
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected << " not in the file";
   for (const auto& d : datasets) {
     const fs::path damaged = dir_ / "damaged";
