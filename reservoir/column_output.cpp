@@ -200,7 +200,21 @@ void ColumnOutput::write_summary_json(const RunFacts& run) const {
   time_split.add("consolidation_s", s.consolidation_seconds)
       .add("trials_s", s.trial_seconds)
       .add("trials_all_points_s", s.trial_cpu_seconds)
-      .add("solver_and_io_s", std::max(0.0, s.wall_seconds - s.consolidation_seconds - s.trial_seconds));
+      .add("solver_and_io_s", std::max(0.0, s.wall_seconds - s.consolidation_seconds - s.trial_seconds))
+      .add("rank_trials_s", s.rank_trial_seconds);
+  // Per material point (class order; this run's, not those of a run before a restart): what the
+  // ranks' load and a cost model are made of.
+  std::vector<double> rank, cost;
+  for (const PointClass& pc : classes_) {
+    rank.push_back(static_cast<double>(pc.rank));
+    cost.push_back(pc.cost);
+  }
+  dem::io::JsonObject points;
+  points.add("rank", rank)
+      .add("cost", cost)
+      .add("consolidation_s", s.point_consolidation_seconds)
+      .add("trials", s.point_trials)
+      .add("trial_s", s.point_trial_seconds);
   dem::io::JsonObject j;
   j.add("status", s.status)
       .add("message", s.message)
@@ -220,7 +234,8 @@ void ColumnOutput::write_summary_json(const RunFacts& run) const {
       .add("newton_iterations", static_cast<std::int64_t>(s.newton_iterations))
       .add("material_point_steps", static_cast<std::int64_t>(s.material_point_steps))
       .add("last_date", last_date(records_.back()))
-      .add("time_split", time_split);
+      .add("time_split", time_split)
+      .add("points", points);
   j.write(folder_ / "summary.json");
 }
 

@@ -137,6 +137,23 @@ double total_trial_seconds(const coupling::PointSet& points, MPI_Op op, MPI_Comm
   return all;
 }
 
+std::vector<double> by_class(const std::vector<int>& local_classes, std::size_t class_count,
+                             const std::function<double(std::size_t)>& value, MPI_Comm comm) {
+  std::vector<double> mine(class_count, 0.0), all(class_count, 0.0);
+  for (std::size_t m = 0; m < local_classes.size(); ++m)
+    mine[static_cast<std::size_t>(local_classes[m])] = value(m);
+  MPI_Allreduce(mine.data(), all.data(), static_cast<int>(class_count), MPI_DOUBLE, MPI_SUM, comm);
+  return all;
+}
+
+std::vector<double> of_every_rank(double value, MPI_Comm comm) {
+  int size = 1;
+  MPI_Comm_size(comm, &size);
+  std::vector<double> all(static_cast<std::size_t>(size), 0.0);
+  MPI_Allgather(&value, 1, MPI_DOUBLE, all.data(), 1, MPI_DOUBLE, comm);
+  return all;
+}
+
 double max_over_ranks(double value, MPI_Comm comm) {
   double all = 0.0;
   MPI_Allreduce(&value, &all, 1, MPI_DOUBLE, MPI_MAX, comm);

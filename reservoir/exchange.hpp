@@ -72,6 +72,12 @@ long total_trials(const coupling::PointSet& points, MPI_Comm comm);
 /// Seconds this rank's points spent in trials, reduced by `op` over the ranks (MPI_SUM: CPU time
 /// of every point; MPI_MAX: the wall time of the slowest rank). Collective.
 double total_trial_seconds(const coupling::PointSet& points, MPI_Op op, MPI_Comm comm);
+/// value(m) of this rank's m-th point, by class, on every rank (each class lives on one rank).
+/// Collective.
+std::vector<double> by_class(const std::vector<int>& local_classes, std::size_t class_count,
+                             const std::function<double(std::size_t)>& value, MPI_Comm comm);
+/// `value` of every rank, in rank order, on every rank. Collective.
+std::vector<double> of_every_rank(double value, MPI_Comm comm);
 /// `value` reduced by MPI_MAX over the ranks. Collective.
 double max_over_ranks(double value, MPI_Comm comm);
 /// Runs `body` on this rank, then agrees with the other ranks on how it ended: when it threw a

@@ -457,6 +457,16 @@ struct ColumnSolver::Impl {
     summary.material_point_steps = trials_before_restart + total_trials(problem->points(), comm);
     summary.trial_seconds = max_over_ranks(problem->points().trial_wall_seconds(), comm);
     summary.trial_cpu_seconds = total_trial_seconds(problem->points(), MPI_SUM, comm);
+    summary.rank_trial_seconds = of_every_rank(problem->points().trial_wall_seconds(), comm);
+    const coupling::PointSet& points = problem->points();
+    const std::vector<int>& local = problem->local_classes();
+    summary.point_consolidation_seconds = by_class(
+        local, classes.size(), [&](std::size_t m) { return points.made_seconds(m); }, comm);
+    summary.point_trial_seconds = by_class(
+        local, classes.size(), [&](std::size_t m) { return points[m].trial_seconds(); }, comm);
+    summary.point_trials = by_class(
+        local, classes.size(),
+        [&](std::size_t m) { return static_cast<double>(points[m].trials_computed()); }, comm);
     summary.consolidation_seconds = consolidation_seconds;
     summary.total_compaction_m = records.back().total_compaction_m;
     summary.wall_seconds = seconds_since(started);

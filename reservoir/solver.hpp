@@ -64,9 +64,11 @@ struct RunSummary {
   std::string status;   // ok, stopped, material_failure, too_many_cuts
   std::string message;  // the stop line when not ok
   double wall_seconds = 0.0;
-  double consolidation_seconds = 0.0;  // creating the points (max over ranks)
-  double trial_seconds = 0.0;          // computing trials: the largest per rank (wall time)
-  double trial_cpu_seconds = 0.0;      // computing trials: summed over every point of every rank
+  double consolidation_seconds = 0.0;      // creating the points (max over ranks)
+  double trial_seconds = 0.0;              // computing trials: the largest per rank (wall time)
+  double trial_cpu_seconds = 0.0;          // computing trials: summed over every point of every rank
+  std::vector<double> rank_trial_seconds;  // each rank's trial wall time, in rank order
+  std::vector<double> point_consolidation_seconds, point_trial_seconds, point_trials;  // by class
   double total_compaction_m = 0.0;
   int steps = 0, cuts = 0;
   long newton_iterations = 0;

@@ -34,6 +34,7 @@ PointSet::PointSet(int threads) : threads_(threads) {
 void PointSet::add(std::unique_ptr<MaterialPoint> point) {
   if (!point) throw std::invalid_argument("PointSet::add: null point");
   points_.push_back(std::move(point));
+  made_seconds_.push_back(0.0);
 }
 
 void PointSet::replace(std::size_t i, std::unique_ptr<MaterialPoint> point) {
@@ -75,14 +76,17 @@ void PointSet::add_made(std::size_t n,
                         const std::function<std::unique_ptr<MaterialPoint>(std::size_t)>& make) {
   std::vector<std::unique_ptr<MaterialPoint>> made(n);
   std::vector<std::exception_ptr> errors(n);
+  std::vector<double> seconds(n, 0.0);
   std::atomic<std::size_t> next{0};
   auto work = [&] {
     for (std::size_t i = next++; i < n; i = next++) {
+      const auto t0 = std::chrono::steady_clock::now();
       try {
         made[i] = make(i);
       } catch (...) {
         errors[i] = std::current_exception();
       }
+      seconds[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
   };
   const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), n));
@@ -92,7 +96,9 @@ void PointSet::add_made(std::size_t n,
   for (auto& t : pool) t.join();
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
+  const std::size_t first = points_.size();
   for (auto& p : made) add(std::move(p));
+  for (std::size_t i = 0; i < n; ++i) made_seconds_[first + i] = seconds[i];
 }
 
 std::vector<Trial> PointSet::trials(std::span<const double> eps, double dt_s) {

@@ -51,6 +51,9 @@ class PointSet {
   /// Wall-clock seconds spent in trials() since the set was made: all its threads at once, so
   /// with threads less than the sum of the points' own trial seconds.
   double trial_wall_seconds() const { return trial_wall_seconds_; }
+  /// Wall-clock seconds add_made spent making point i (an RVE sample's consolidation; 0 for a
+  /// point given to add or replace).
+  double made_seconds(std::size_t i) const { return made_seconds_.at(i); }
 
  private:
   template <class F>
@@ -58,6 +61,7 @@ class PointSet {
   int threads_;
   std::vector<std::unique_ptr<MaterialPoint>> points_;
   double trial_wall_seconds_ = 0.0;
+  std::vector<double> made_seconds_;  // per point
 };
 
 }  // namespace sscm::coupling
