@@ -213,6 +213,10 @@ void read_pressure(TableReader& top, const toml::table& root, const std::filesys
   if (!(max_bar > 0.0) || !std::isfinite(max_bar))
     pr.fail("max_step_bar", fmt::format("must be > 0; got {}", dem::config::format_number(max_bar)));
   c.max_step_Pa = max_bar * 1e5;
+  if (pr.has("max_step_days")) {
+    c.max_step_days = pr.number_or("max_step_days", 0.0, "d");
+    pr.check_range("max_step_days", c.max_step_days, 0.0, 1e6, true, false);
+  }
   for (const auto& d : pr.strings_or("output_dates")) {
     const auto day = date_of(pr, "output_dates", d);
     if (day < c.start_day || day > c.end_day)

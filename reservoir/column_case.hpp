@@ -19,6 +19,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -70,6 +71,8 @@ struct ColumnCase {
   double fluid_density_kg_m3 = 0.0;  // at the start date's pressure
   std::int64_t start_day = 0, end_day = 0;
   double max_step_Pa = 0.0;
+  double max_step_days =
+      std::numeric_limits<double>::infinity();  // [pressure] max_step_days (none: no limit)
   std::vector<std::int64_t> output_days;
   std::int64_t rate_start_day = 0, rate_end_day = 0;  // window of strain_per_bar
 

@@ -33,14 +33,16 @@ std::vector<std::int64_t> breakpoints(const PressureHistory& h, std::int64_t sta
   return breaks;
 }
 
-// Steps of one interval with |dp| of pressure change: ceil(|dp| / max_step), at least 1, as a
-// double (a tiny max_step gives more than any integer holds).
-double interval_steps(double dp_Pa, double max_step_Pa) {
-  return std::max(1.0, std::ceil(std::abs(dp_Pa) / max_step_Pa));
+// Steps of one interval of `days` with |dp| of pressure change: ceil(|dp| / max_step) and
+// ceil(days / max_step_days), at least 1, as a double (a tiny max_step gives more than any
+// integer holds).
+double interval_steps(double dp_Pa, double max_step_Pa, double days, double max_step_days) {
+  return std::max({1.0, std::ceil(std::abs(dp_Pa) / max_step_Pa), std::ceil(days / max_step_days)});
 }
 
-void check_arguments(double max_step_Pa, std::int64_t start_day, std::int64_t end_day) {
+void check_arguments(double max_step_Pa, double max_step_days, std::int64_t start_day, std::int64_t end_day) {
   if (!(max_step_Pa > 0.0)) throw std::invalid_argument("plan_steps: max_step must be > 0");
+  if (!(max_step_days > 0.0)) throw std::invalid_argument("plan_steps: max_step_days must be > 0");
   if (!(start_day < end_day)) throw std::invalid_argument("plan_steps: start must be before end");
 }
 
@@ -50,15 +52,17 @@ struct PlanSize {
   std::size_t intervals = 0;
 };
 PlanSize plan_size(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day, double max_step_Pa,
-                   const std::vector<std::int64_t>& output_days) {
+                   const std::vector<std::int64_t>& output_days, double max_step_days) {
   PlanSize size;
   double p0 = h.pressure_Pa(static_cast<double>(start_day));
+  std::int64_t d0 = start_day;
   for (const auto b : breakpoints(h, start_day, end_day, output_days)) {
     const double p1 = h.pressure_Pa(static_cast<double>(b));
-    size.steps += interval_steps(p1 - p0, max_step_Pa);
+    size.steps += interval_steps(p1 - p0, max_step_Pa, static_cast<double>(b - d0), max_step_days);
     size.total_dp_Pa += std::abs(p1 - p0);
     ++size.intervals;
     p0 = p1;
+    d0 = b;
   }
   return size;
 }
@@ -165,15 +169,17 @@ double PressureHistory::pressure_Pa(double day) const {
 }
 
 std::int64_t planned_step_count(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
-                                double max_step_Pa, const std::vector<std::int64_t>& output_days) {
-  check_arguments(max_step_Pa, start_day, end_day);
-  return saturated(plan_size(h, start_day, end_day, max_step_Pa, output_days).steps);
+                                double max_step_Pa, const std::vector<std::int64_t>& output_days,
+                                double max_step_days) {
+  check_arguments(max_step_Pa, max_step_days, start_day, end_day);
+  return saturated(plan_size(h, start_day, end_day, max_step_Pa, output_days, max_step_days).steps);
 }
 
 std::vector<PlannedStep> plan_steps(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
-                                    double max_step_Pa, const std::vector<std::int64_t>& output_days) {
-  check_arguments(max_step_Pa, start_day, end_day);
-  const PlanSize size = plan_size(h, start_day, end_day, max_step_Pa, output_days);
+                                    double max_step_Pa, const std::vector<std::int64_t>& output_days,
+                                    double max_step_days) {
+  check_arguments(max_step_Pa, max_step_days, start_day, end_day);
+  const PlanSize size = plan_size(h, start_day, end_day, max_step_Pa, output_days, max_step_days);
   if (size.steps > static_cast<double>(kMaxPlannedSteps)) {
     const double least = least_max_step(size, kMaxPlannedSteps);
     const std::string remedy =
@@ -192,7 +198,8 @@ std::vector<PlannedStep> plan_steps(const PressureHistory& h, std::int64_t start
   for (const auto b : breaks) {
     const double day1 = static_cast<double>(b);
     const double p1 = h.pressure_Pa(day1);
-    const auto n = static_cast<std::int64_t>(interval_steps(p1 - p0, max_step_Pa));
+    const auto n =
+        static_cast<std::int64_t>(interval_steps(p1 - p0, max_step_Pa, day1 - day0, max_step_days));
     for (std::int64_t k = 1; k <= n; ++k) {
       PlannedStep s;
       s.day = k == n ? day1 : day0 + (day1 - day0) * static_cast<double>(k) / static_cast<double>(n);

@@ -15,6 +15,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -72,12 +73,15 @@ struct TooManySteps : std::invalid_argument {
 /// The number of steps plan_steps gives for these arguments, counted without making them
 /// (saturated at INT64_MAX, so any max_step_Pa > 0 has an answer).
 std::int64_t planned_step_count(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
-                                double max_step_Pa, const std::vector<std::int64_t>& output_days);
+                                double max_step_Pa, const std::vector<std::int64_t>& output_days,
+                                double max_step_days = std::numeric_limits<double>::infinity());
 
 /// The steps from start_day to end_day (both inside the history; start < end) with at most
-/// max_step_Pa (> 0) of pressure change each, landing on every measurement and output date.
+/// max_step_Pa (> 0) of pressure change and max_step_days (> 0; infinity: no limit) each,
+/// landing on every measurement and output date (an interval's steps share it equally in time).
 /// Throws TooManySteps, before making any, when that is more than kMaxPlannedSteps steps.
 std::vector<PlannedStep> plan_steps(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day,
-                                    double max_step_Pa, const std::vector<std::int64_t>& output_days);
+                                    double max_step_Pa, const std::vector<std::int64_t>& output_days,
+                                    double max_step_days = std::numeric_limits<double>::infinity());
 
 }  // namespace sscm::reservoir

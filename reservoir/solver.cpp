@@ -88,7 +88,7 @@ struct ColumnSolver::Impl {
     geometry = build_column(cs, history);
     classes = group_cells(cs, geometry, size);
     try {
-      plan = plan_steps(history, cs.start_day, cs.end_day, cs.max_step_Pa, cs.output_days);
+      plan = plan_steps(history, cs.start_day, cs.end_day, cs.max_step_Pa, cs.output_days, cs.max_step_days);
     } catch (const TooManySteps& e) {
       throw dem::config::CaseError(cs.file, "pressure.max_step_bar", e.what());
     }

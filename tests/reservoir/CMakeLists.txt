@@ -23,7 +23,8 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY
 
 # Bad input: one line on stderr naming the key, a non-zero exit (sscm-column exits 1 for a bad
 # case; 2 is kept for a run that stopped).
-foreach(bad overlapping_depths history_too_short porosity_outside_dem max_step_zero unknown_kind fmu_missing
+foreach(bad overlapping_depths history_too_short porosity_outside_dem max_step_zero max_step_days_negative
+            unknown_kind fmu_missing
             grain_density_in_g_cm3 c_m_far_too_large)
   add_test(NAME column_bad_case_${bad}
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sscm-column>

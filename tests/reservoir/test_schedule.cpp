@@ -95,6 +95,34 @@ TEST(Schedule, TheStepCountIsTheSumOverIntervalsWithoutMakingTheSteps) {
   EXPECT_EQ(planned_step_count(h, start, end, 1e-300, {}), std::numeric_limits<std::int64_t>::max());
 }
 
+// max_step_days: each interval takes the larger of its two counts, ceil(|dp| / max_step) and
+// ceil(days / max_step_days); every step is then within both, and the dates are still landed on.
+TEST(Schedule, MaxStepDaysBoundsEveryStepInTime) {
+  const PressureHistory h = three_intervals();
+  const std::int64_t start = h.first_day(), end = h.last_day();
+  const double max_days = 400.0, max_Pa = 10e5;
+  const std::int64_t d1 = parse_date("1980-01-01") - start,
+                     d2 = parse_date("1990-01-01") - parse_date("1980-01-01"),
+                     d3 = end - parse_date("1990-01-01");
+  const auto expected =
+      static_cast<std::int64_t>(std::max(5.0, std::ceil(static_cast<double>(d1) / max_days)) +
+                                std::max(1.0, std::ceil(static_cast<double>(d2) / max_days)) +
+                                std::max(20.0, std::ceil(static_cast<double>(d3) / max_days)));
+  EXPECT_EQ(planned_step_count(h, start, end, max_Pa, {}, max_days), expected);
+  const auto plan = plan_steps(h, start, end, max_Pa, {}, max_days);
+  ASSERT_EQ(static_cast<std::int64_t>(plan.size()), expected);
+  double day = static_cast<double>(start), p = h.pressure_Pa(day);
+  for (const auto& s : plan) {
+    EXPECT_LE(s.day - day, max_days * (1.0 + 1e-12));
+    EXPECT_LE(std::abs(s.pressure_Pa - p), max_Pa * (1.0 + 1e-12));
+    day = s.day;
+    p = s.pressure_Pa;
+  }
+  EXPECT_EQ(plan.back().day, static_cast<double>(end));
+  // No limit in time: the pressure steps alone.
+  EXPECT_EQ(planned_step_count(h, start, end, max_Pa, {}), 5 + 1 + 20);
+}
+
 TEST(Schedule, APlanOfMoreThanTheLimitIsRefusedWithItsCountAndAMaxStepThatFits) {
   const PressureHistory h = three_intervals();
   const std::int64_t start = h.first_day(), end = h.last_day();

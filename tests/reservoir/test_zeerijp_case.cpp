@@ -102,6 +102,37 @@ TEST(ZeerijpCase, TheStudysFittedTablesRunTheCase) {
   }
 }
 
+// RTiCM creeps over a step, so a step carries an error of its length besides the solver's. Against
+// a run in steps of 0.5 bar and 10 days with a tight solver: (1) the case's run (5 bar, 1 kPa)
+// with steps of at most 30 days has every block's window rate within the solver part it states,
+// strain_per_bar_uncertainty; (2) with the tight solver, limiting the steps to 30 days brings the
+// largest rate error down from what 5-bar steps alone leave.
+TEST(ZeerijpCase, TheStatedSolverUncertaintyCoversAFinerStepRun) {
+  const auto run = [](const std::string& name, std::vector<std::string> sets) {
+    const fs::path out = fs::path(SSCM_TEST_OUT) / name;
+    fs::remove_all(out);
+    sets.insert(sets.end(), {"material.kind=\"rticm\"", "material.class_porosity_width=0"});
+    ColumnSolver s(read_column_case(kCase, sets), PETSC_COMM_WORLD, quiet(out));
+    EXPECT_EQ(s.run().status, "ok") << name;
+    return csv_rows(out / "compaction_log.csv");
+  };
+  const auto fine = run("zeerijp_rticm_fine", {"pressure.max_step_bar=0.5", "pressure.max_step_days=10",
+                                               "solver.residual_atol_kPa=1e-6"});
+  const auto stated = run("zeerijp_rticm_30d", {"pressure.max_step_days=30"});
+  const auto long_steps = run("zeerijp_rticm_tight", {"solver.residual_atol_kPa=1e-6"});
+  const auto short_steps =
+      run("zeerijp_rticm_tight_30d", {"solver.residual_atol_kPa=1e-6", "pressure.max_step_days=30"});
+  ASSERT_EQ(fine.size(), 31u);
+  double worst_long = 0.0, worst_short = 0.0;
+  for (std::size_t i = 0; i < fine.size(); ++i) {
+    EXPECT_LE(std::abs(stated[i][5] - fine[i][5]), stated[i][6]) << "block " << fine[i][0];
+    worst_long = std::max(worst_long, std::abs(long_steps[i][5] / fine[i][5] - 1.0));
+    worst_short = std::max(worst_short, std::abs(short_steps[i][5] / fine[i][5] - 1.0));
+  }
+  EXPECT_LT(worst_short, worst_long);
+  EXPECT_GT(worst_long, 0.0);
+}
+
 TEST(ZeerijpCase, LinearWindowRateIsTheCompactionCoefficient) {
   const fs::path out = fs::path(SSCM_TEST_OUT) / "zeerijp_linear";
   fs::remove_all(out);
