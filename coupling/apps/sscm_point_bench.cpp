@@ -12,6 +12,7 @@
 // Not a test: numbers depend on the machine; the CPU model is printed with them.
 //
 //   build/bin/sscm-point-bench [--trials N] [--repetitions R] [--rve] [--fmu-dir build/fmu]
+//   build/bin/sscm-point-bench --overhead 1.0 [--overhead-steps 20]   (the DEM point's trial overhead)
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
@@ -134,6 +135,54 @@ std::pair<Timing, Timing> measure(PointFactory& factory, const Case& in_process,
 
 std::string microseconds(double s) { return fmt::format("{:.3f}", s * 1e6); }
 
+double seconds_of(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// --overhead: what a trial of the in-process DEM point costs besides its DEM steps, along a
+// column-like path (each step: a trial past the target, the trial at it, the commit). The first
+// trial after a commit runs on the live sample; the second first copies the committed sample back
+// (the rollback), and the commit copies the live one forward: a copy per trial. The checkpoint
+// (the committed state's bytes, for the column's checkpoint file) is timed and sized every step:
+// its size stays constant when the point keeps no history that grows.
+int overhead(PointFactory& factory, double size, int steps) {
+  PointSpec s;
+  s.kind = PointKind::rve;
+  s.name = "rve";
+  s.in_situ = {.porosity = 0.215, .sigma_v0_MPa = 35.0, .sigma_h0_MPa = 22.0};
+  s.rve.size_factor = size;
+  s.rve.correlated_material = true;
+  s.rve.threads = 1;
+  auto point = factory.make(s);
+  std::vector<double> trial_s, commit_s, checkpoint_s;
+  std::vector<std::size_t> bytes;
+  for (int k = 1; k <= steps; ++k) {
+    const double eps = 5e-5 * k;
+    for (const double e : {eps * (1.0 + 2e-3), eps})
+      trial_s.push_back(seconds_of([&] {
+        if (!point->trial(e, 1.0).ok()) throw std::runtime_error("overhead: a trial was refused");
+      }));
+    commit_s.push_back(seconds_of([&] { point->commit(eps, 1.0); }));
+    std::vector<std::byte> b;
+    checkpoint_s.push_back(seconds_of([&] { b = point->checkpoint(); }));
+    bytes.push_back(b.size());
+  }
+  const double trial = median(trial_s), copy = median(commit_s);
+  fmt::print("CPU: {}\n", cpu_model());
+  fmt::print("in-process DEM point, size {:g} (21.5 %, 35 / 22 MPa), {} steps of 5e-5, 2 trials each\n", size,
+             steps);
+  fmt::print("  trial (median)                    {:10.3f} ms\n", trial * 1e3);
+  fmt::print(
+      "  copy of the sample (commit; the rollback is the same copy) {:10.3f} ms = {:.3f} % of a trial\n",
+      copy * 1e3, 100.0 * copy / trial);
+  fmt::print(
+      "  checkpoint bytes (median)         {:10.3f} ms, {} bytes; first step {} bytes, last {} bytes\n",
+      median(checkpoint_s) * 1e3, bytes[bytes.size() / 2], bytes.front(), bytes.back());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -147,7 +196,23 @@ int main(int argc, char** argv) {
   app.add_flag("--rve", rve, "also the small DEM sample (size_factor 0.3, in situ 10 / 6 MPa)");
   app.add_option("--rve-trials", rve_trials, "calls per repetition for the RVE")->check(CLI::PositiveNumber);
   app.add_option("--fmu-dir", fmu_dir, "folder with sscm_linear.fmu, sscm_rticm.fmu, sscm_rve.fmu");
+  double overhead_size = 0.0;
+  int overhead_steps = 20;
+  app.add_option("--overhead", overhead_size,
+                 "only the DEM point's trial overhead (rollback copy, checkpoint bytes) at this size_factor")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--overhead-steps", overhead_steps, "steps of the --overhead path")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
+  if (overhead_size > 0.0) {
+    PointFactory factory;
+    try {
+      return overhead(factory, overhead_size, overhead_steps);
+    } catch (const std::exception& e) {
+      std::cerr << "sscm-point-bench: " << e.what() << "\n";
+      return 1;
+    }
+  }
 
   const sscm::coupling::SurrogateInSitu in_situ;  // 0.215, 35 / 22 MPa, nu = 0.2: the FMUs' defaults
   std::vector<Case> cases;
