@@ -133,6 +133,26 @@ TEST(ZeerijpCase, TheStatedSolverUncertaintyCoversAFinerStepRun) {
   EXPECT_GT(worst_long, 0.0);
 }
 
+// The continuous estimate of the pressure history is one --set away: the same dates up to the
+// last Zeerijp value (2013-02-05), then about 13 bar above the joined series at the DSS window
+// (about 100 bar in 2016 against about 87), and a linear column on it runs.
+TEST(ZeerijpCase, TheContinuousPressureHistoryIsOneSetAway) {
+  const ColumnCase joined = read_column_case(kCase, {"material.kind=\"linear\""});
+  const ColumnCase continuous = read_column_case(
+      kCase, {"material.kind=\"linear\"", "pressure.history=\"pressure_history_continuous.csv\""});
+  const PressureHistory a = PressureHistory::read(joined.history_path);
+  const PressureHistory b = PressureHistory::read(continuous.history_path);
+  const double before = static_cast<double>(parse_date("2013-02-05"));
+  EXPECT_EQ(a.pressure_Pa(before), b.pressure_Pa(before));
+  const double window = static_cast<double>(joined.rate_start_day);
+  EXPECT_NEAR(a.pressure_Pa(window) * 1e-5, 87.0, 1.5);
+  EXPECT_NEAR(b.pressure_Pa(window) * 1e-5, 100.0, 1.5);
+  const fs::path out = fs::path(SSCM_TEST_OUT) / "zeerijp_continuous";
+  fs::remove_all(out);
+  ColumnSolver s(continuous, PETSC_COMM_WORLD, quiet(out));
+  EXPECT_EQ(s.run().status, "ok");
+}
+
 TEST(ZeerijpCase, LinearWindowRateIsTheCompactionCoefficient) {
   const fs::path out = fs::path(SSCM_TEST_OUT) / "zeerijp_linear";
   fs::remove_all(out);
