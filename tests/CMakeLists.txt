@@ -45,6 +45,9 @@ find_program(SSCM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(SSCM_PYTHON3)
   add_test(NAME docs_tables_match_their_results_files
     COMMAND ${SSCM_PYTHON3} ${PROJECT_SOURCE_DIR}/cases/tables.py --check)
+  # The main job's uncertainty budget: every part a column, measured or marked (make_log.py).
+  add_test(NAME zeerijp3a_log_budget_columns
+    COMMAND ${SSCM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cases/make_log_budget.py)
 endif()
 # The surrogate FMUs' binaries need only the C and C++ runtime: nothing of the DEM comes with them.
 foreach(fmu sscm_linear sscm_rticm)

@@ -6,23 +6,30 @@ SSCM_SEEDS was given) and writes OUT/zeerijp3a_log.csv, one row per block: the D
 over the DSS window with its uncertainty, the cumulative strain by November 2016, and the linear
 and RTiCM values beside them.
 
-The DEM rate's uncertainty (one standard deviation) combines two parts:
-  - u_solver: the column solver's resolution (strain_per_bar_uncertainty of the DEM log: two
-    residual tolerances over the tangent and the block's pressure drop);
-  - u_sample: the sample-to-sample scatter of one packing draw. With seed runs under OUT
-    (dem_s<k>) it is the standard deviation over the seeds of each block's rate, and the rate is
-    their mean (the mean's own uncertainty is then u_sample / sqrt(seeds), given as well). Without
-    them it is the relative standard deviation measured by the column study's seed runs
-    (cases/zeerijp3a/seed_scatter.csv: cases/study/column/run.sh, three seeds of the main job's
-    classes), interpolated in the sample porosity and held at its ends.
-u_total = sqrt(u_solver^2 + u_sample^2 / n), n the number of seeds (1 without seed runs): the
-uncertainty of the rate as an estimate of the sample ensemble's mean (a 7 m block holds far more
-grains than one sample), also as a fraction of the rate. The header says which
-source u_sample came from and whether every block is below 10 %.
+The DEM rate's uncertainty budget, one column per part (1/bar; how each is obtained is written
+in the file's header):
+  - u_solver: the column solver's part, a bound (strain_per_bar_uncertainty of the DEM log: every
+    block's stress within residual_atol of equilibrium at both ends of the window);
+  - u_seed: the scatter of one packing draw over sqrt(seeds). With seed runs under OUT
+    (dem_s<k>) u_sample is the standard deviation over the seeds of each block's rate, and the
+    rate is their mean; without them it is the relative standard deviation measured by the
+    column study's seed runs (cases/zeerijp3a/seed_scatter.csv), interpolated in the sample
+    porosity and held at its ends;
+  - u_size: |the rate - the full-size reference's| (cases/study/column/results/reference_full:
+    one size-1.0 sample per block), so the sample size and the class sharing together (u_class is
+    then NaN), and the reference's own grain failures in the window;
+  - u_pressure: |the rate on the continuous pressure estimate - on the joined series| (runs in
+    cases/study/column/results/);
+  - u_biot: a bound of the grains' own expansion that alpha = 1 leaves out, dp / (3 K_s) per bar;
+  - u_label, u_sigma_h: NaN, not quantified (no column run labels a sample by its in-situ
+    porosity, or takes another sigma_h').
+u_size and u_pressure are measured for the main job's 31 blocks; a run of other blocks gets NaN
+there. u_total is the root sum of squares of the parts that are numbers, also as a fraction of
+the rate; the header gives each part's mean share and whether every block is below 10 %.
 
 dem_strain_per_bar_centred is the same rate measured over a wider window centred on the DSS
 window's state (the converged steps nearest to its centre pressure -/+ 5 bar, about 8 bar), with
-its uncertainty u_total_centred from the same two parts: the DSS window is a single column step
+its uncertainty u_total_centred from the solver and seed parts: the DSS window is a single column step
 of about 1.3 bar, and a strain step whose walls start and stop at full speed reads the size of
 the step before it (the wall ramp removes that: cases/study/point/README.md);
 window_step_effect, the relative difference, is the check that the window's step reads its
@@ -120,6 +127,26 @@ def main():
     # DSS window's own 1.26 bar is one column step, and the two agree only if a step does not
     # read the one before it (README: "The DSS window's step effect").
     centred = [centred_rates(d, 5.0) for d in [out / 'dem'] + seed_dirs]
+    # Parts measured once for the main job's column (the same 31 blocks), against runs kept in
+    # cases/study/column/results/: the full-size reference (one size-1.0 sample per block: the
+    # sample size and the class sharing together) and the main job on the continuous pressure
+    # estimate (the pressure history). A run of other blocks gets NaN there, and says so.
+    results = HERE.parent / 'study' / 'column' / 'results'
+    def kept(name):
+        path = results / name / 'compaction_log.csv'
+        if not path.exists():
+            return None
+        rows_kept = read(path)[1]
+        same = [q['block'] for q in rows_kept] == [r['block'] for r in dem] and all(
+            q['porosity'] == r['porosity'] for q, r in zip(rows_kept, dem))
+        return rows_kept if same else None
+    reference = kept('reference_full')
+    continuous = kept('main_job_continuous_pressure')
+    joined = kept('main_job')
+    # The Biot coefficient: alpha = 1 leaves out the grains' own expansion on depletion, of order
+    # dp / (3 K_s) per bar of depletion for quartz grains (K_s = 37 GPa): a bound of the omitted
+    # term, the same for every block.
+    u_biot = 1e5 / (3.0 * 37e9)
     rows = []
     for i, r in enumerate(dem):
         rates = [float(r['strain_per_bar'])] + [float(s[i]['strain_per_bar']) for s in seeds]
@@ -131,7 +158,13 @@ def main():
             u_sample = abs(rate) * interp(float(r['sample_porosity']), sc_phi, sc_rel)
         else:
             u_sample = float('nan')
-        u_total = math.hypot(u_solver, u_sample / math.sqrt(len(rates)))
+        u_seed = u_sample / math.sqrt(len(rates))
+        nan = float('nan')
+        u_size = abs(rate - float(reference[i]['strain_per_bar'])) if reference else nan
+        u_pressure = (abs(float(continuous[i]['strain_per_bar']) - float(joined[i]['strain_per_bar']))
+                      if continuous and joined else nan)
+        quantified = [u_solver, u_seed, u_size, u_biot, u_pressure]
+        u_total = math.sqrt(sum(u * u for u in quantified if u == u))
         if all(c is not None for c in centred):
             c_rates = [c['rate'][i] for c in centred]
             c_rate = statistics.fmean(c_rates)
@@ -144,9 +177,9 @@ def main():
             c_rate = u_total_c = float('nan')
         row = {'block': r['block'], 'depth_top_m': r['depth_top_m'], 'depth_bottom_m': r['depth_bottom_m'],
                'porosity': r['porosity'], 'sample_porosity': r['sample_porosity'], 'point': r['point'],
-               'dem_strain_per_bar': rate, 'u_solver': u_solver, 'u_sample': u_sample,
-               'u_mean': u_sample / math.sqrt(len(rates)) if seeds else float('nan'), 'u_total': u_total,
-               'u_total_relative': u_total / abs(rate),
+               'dem_strain_per_bar': rate, 'u_solver': u_solver, 'u_seed': u_seed, 'u_class': nan,
+               'u_size': u_size, 'u_label': nan, 'u_sigma_h': nan, 'u_biot': u_biot, 'u_pressure': u_pressure,
+               'u_total': u_total, 'u_total_relative': u_total / abs(rate), 'u_sample': u_sample,
                'dem_strain_nov2016': statistics.fmean([float(r['strain_at_window_end'])] +
                                                       [float(s[i]['strain_at_window_end']) for s in seeds]),
                'dem_broken_grains': r['broken_grains'],
@@ -165,9 +198,30 @@ def main():
                 f.write(c + '\n')
         f.write('# dem_strain_per_bar: DEM strain per bar of the block\'s pore-pressure drop over the DSS window '
                 '(1/bar); u_*: one standard deviation of it (1/bar)\n')
-        f.write('# u_solver: the column solver\'s resolution; u_sample: the sample-to-sample scatter, from '
-                f'{source or "nowhere (no seed runs and no seed_scatter.csv): NaN"}; u_mean: of the seeds\' mean; '
-                'u_total = hypot(u_solver, u_sample / sqrt(seeds))\n')
+        size_how = 'measured' if reference else 'NaN: the run is not of the main job blocks'
+        share = {k: statistics.fmean([r[k] / abs(r['dem_strain_per_bar']) for r in rows])
+                 for k in ('u_solver', 'u_seed', 'u_size', 'u_biot', 'u_pressure')}
+        ranked = sorted((v, k) for k, v in share.items() if v == v)[::-1]
+        f.write('# the budget, one standard deviation or a bound of each part (1/bar), each obtained so: '
+                'u_solver: a bound, the column solver\'s (every block\'s stress within residual_atol of equilibrium, '
+                '2 residual_atol / tangent / dp); u_seed: the scatter of one packing draw, from '
+                f'{source or "nowhere (no seed runs and no seed_scatter.csv): NaN"}, over sqrt(seeds); '
+                'u_class: NaN, measured together with the size in u_size; u_size: |this rate - the full-size '
+                'reference\'s| (cases/study/column/results/reference_full: one size-1.0 sample per block, so also the '
+                'class sharing, and the reference\'s own grain failures in the window), '
+                f'{size_how}; '
+                'u_label: NaN, not quantified (which porosity labels a sample, generation or in situ: 25-30 % of the '
+                'rate in the lab fits, no column run); u_sigma_h: NaN, not quantified (sigma_h\' 8-22 MPa in the '
+                'literature, the case takes 22; no column run); u_biot: a bound of the grains\' own expansion that '
+                'alpha = 1 leaves out, dp / (3 K_s) per bar, K_s = 37 GPa; u_pressure: |the rate on the continuous '
+                'estimate - on the joined series| (cases/zeerijp3a/pressure_history_continuous.csv; runs in '
+                f'cases/study/column/results/), {"measured" if continuous and joined else "NaN: not of these blocks"}; '
+                'u_total: the root sum of squares of the parts that are numbers; u_sample: the per-sample scatter '
+                'u_seed is made of\n')
+        f.write('# mean share of the rate over the blocks: ' +
+                ', '.join(f'{k} {100 * v:.1f} %' for v, k in ranked) +
+                f'; the largest parts: {ranked[0][1]} and {ranked[1][1]}; u_class, u_label and u_sigma_h are not '
+                'in u_total\n')
         f.write(f'# largest u_total_relative over the blocks: {100 * worst:.2f} % '
                 f'({"below" if worst < 0.10 else "NOT below"} 10 %)\n')
         if rows[0]['dem_strain_per_bar_centred'] == rows[0]['dem_strain_per_bar_centred']:
@@ -181,13 +235,9 @@ def main():
                     f'{100 * min(effect):+.1f} to {100 * max(effect):+.1f} %: the DSS window is one column step of '
                     'about 1.3 bar; the two agree when a step does not read the size of the step before it '
                     '(the strain steps\' wall ramp; cases/study/point/README.md)\n')
-        f.write('# not in u_total: (1) the sharing of one sample by the blocks of a porosity class (each block takes '
-                'its class\'s rate; the column study, cases/study/column/README.md, measures it against one sample per '
-                'block); (2) what is left of the sequence effect of unequal steps with the wall ramp (about 2 % on one step '
-                'when the steps end at unbalanced ratios of 1e-6 or 1e-7; within 0.4 % at the case\'s 1e-5); not quantified '
-                'and not in u_total either: (3) the sample size, (4) which porosity labels a sample (generation or in '
-                'situ), (5) sigma_h\', (6) the Biot coefficient and the grains\' compressibility, (7) the pressure '
-                'history (cases/zeerijp3a/README.md)\n')
+        f.write('# not in u_total besides u_label and u_sigma_h: what is left of the sequence effect of unequal '
+                'steps with the wall ramp (about 2 % on one step when the steps end at unbalanced ratios of 1e-6 or '
+                '1e-7; cases/study/point/README.md)\n')
         f.write('# dem_strain_nov2016: cumulative vertical strain at the window\'s end (shortening +); linear_*, '
                 'rticm_*: the continuum columns of the same run\n')
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))

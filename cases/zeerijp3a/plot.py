@@ -91,8 +91,8 @@ def main():
         x, y = steps(top, bottom, [1e5 * v for v in col(r, "strain_per_bar")])
         ax[2].plot(x, y, color=color, ls=dash[k], label=name)
         if k == "dem" and (out / "zeerijp3a_log.csv").exists():
-            # The DEM rate at the window's state over +-5 bar with its uncertainty (make_log.py:
-            # solver resolution and sample scatter); the one-step window rate is the line above.
+            # The DEM rate at the window's state over +-5 bar with its solver and seed parts
+            # (make_log.py); the one-step window rate is the line above.
             _, lg = read(out / "zeerijp3a_log.csv")
             mid = [(a + b) / 2 for a, b in zip(col(lg, "depth_top_m"), col(lg, "depth_bottom_m"))]
             centred = col(lg, "dem_strain_per_bar_centred")
@@ -100,11 +100,13 @@ def main():
                 x, y = steps(top, bottom, [1e5 * v for v in centred])
                 ax[2].plot(x, y, color="C4", lw=1.2, label="DEM at the window's state, +-5 bar (zeerijp3a_log.csv)")
                 ax[2].errorbar([1e5 * v for v in centred], mid, xerr=[1e5 * v for v in col(lg, "u_total_centred")],
-                               fmt="none", ecolor="C4", elinewidth=0.8, capsize=1.5, label="its uncertainty (1 sd)")
-            else:
-                ax[2].errorbar([1e5 * v for v in col(lg, "dem_strain_per_bar")], mid,
-                               xerr=[1e5 * v for v in col(lg, "u_total")], fmt="none", ecolor=color, elinewidth=0.8,
-                               capsize=1.5, label="DEM uncertainty (1 sd, zeerijp3a_log.csv)")
+                               fmt="none", ecolor="C4", elinewidth=0.8, capsize=1.5,
+                               label="its solver and seed parts (1 sd)")
+            # The one-step window rate with the whole budget (u_total: solver, seed, size, Biot,
+            # pressure; the parts not quantified are not in it).
+            ax[2].errorbar([1e5 * v for v in col(lg, "dem_strain_per_bar")], mid,
+                           xerr=[1e5 * v for v in col(lg, "u_total")], fmt="none", ecolor=color, elinewidth=0.8,
+                           capsize=1.5, label="DEM uncertainty budget u_total (zeerijp3a_log.csv)")
         bad = [r2 for r2 in r if r2["status"] not in ("0", "0.0")]
         for r2 in bad:
             ax[2].axhspan(float(r2["depth_top_m"]), float(r2["depth_bottom_m"]), color=color, alpha=0.15)
