@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <array>
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -263,20 +262,11 @@ double fit_to_class(PointSpec& spec, double porosity) {
 }
 
 namespace {
-// A DEM trial's time per grain (ms) by sample porosity, held at the ends: measured on the
-// correlated samples (size 0.6, 60 steps of 5e-5 from 35 / 22 MPa, AMD EPYC). A denser sample has
-// more contacts per grain and takes more time steps to settle a step.
-constexpr std::array<std::array<double, 2>, 3> kTrialMsPerGrain{
-    {{0.135, 0.140}, {0.215, 0.093}, {0.264, 0.084}}};
-
-double trial_ms_per_grain(double porosity) {
-  const auto& t = kTrialMsPerGrain;
-  if (porosity <= t.front()[0]) return t.front()[1];
-  for (std::size_t k = 1; k < t.size(); ++k)
-    if (porosity <= t[k][0])
-      return t[k - 1][1] + (t[k][1] - t[k - 1][1]) * (porosity - t[k - 1][0]) / (t[k][0] - t[k - 1][0]);
-  return t.back()[1];
-}
+// A DEM trial's time per grain (ms), about the same at every porosity in the column: 0.028-0.036 ms
+// over the 31 samples (13-26.4 %) of the full-size reference's case at size 0.45, 20 steps, AMD
+// EPYC (summary.json's points). A denser sample has more contacts per grain but takes smaller
+// strain steps (it is stiffer), and the two about cancel.
+constexpr double kTrialMsPerGrain = 0.03;
 }  // namespace
 
 double point_cost(const PointSpec& spec) {
@@ -286,8 +276,7 @@ double point_cost(const PointSpec& spec) {
     case PointKind::rticm:
       return 10.0;
     case PointKind::rve:
-      return static_cast<double>(rve_sample_grains(spec, spec.in_situ.porosity)) *
-             trial_ms_per_grain(spec.in_situ.porosity);
+      return static_cast<double>(rve_sample_grains(spec, spec.in_situ.porosity)) * kTrialMsPerGrain;
     case PointKind::fmu:
       return is_dem(spec) ? 1e4 : 10.0;
   }

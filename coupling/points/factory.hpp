@@ -105,8 +105,7 @@ std::int64_t rve_sample_grains(const PointSpec& spec, double sample_porosity);
 
 /// The relative cost of one trial of the point `spec` builds, for spreading points over ranks:
 /// 1 for a linear law, 10 for RTiCM (an ODE per trial); a DEM sample its grains times a measured
-/// trial time per grain at its porosity (ms; about 520 for the full-size 21.5 % sample), an FMU
-/// DEM sample 1e4.
+/// trial time per grain (ms; about 170 for the full-size 21.5 % sample), an FMU DEM sample 1e4.
 double point_cost(const PointSpec& spec);
 
 /// The porosities the kind's points can be built for (a DEM sample: the packing generator's,

@@ -47,20 +47,6 @@ TEST(PointFactory, MinGrainsGrowsTheBoxAndTheCost) {
               static_cast<double>(rve_sample_grains(spec, 0.2)) / static_cast<double>(grains), 1e-12);
 }
 
-// A DEM point's cost is its grains times a trial time per grain that falls with the porosity
-// (fewer contacts per grain, fewer time steps to settle): a denser sample of the same box costs
-// more than its grain count alone says.
-TEST(PointFactory, DenserSamplesCostMorePerGrain) {
-  PointSpec dense, loose;
-  dense.kind = loose.kind = PointKind::rve;
-  (void)fit_to_class(dense, 0.13);
-  (void)fit_to_class(loose, 0.25);
-  const double per_grain_dense = point_cost(dense) / static_cast<double>(rve_sample_grains(dense, 0.13));
-  const double per_grain_loose = point_cost(loose) / static_cast<double>(rve_sample_grains(loose, 0.25));
-  EXPECT_GT(per_grain_dense, 1.3 * per_grain_loose);
-  EXPECT_GT(point_cost(dense), point_cost(loose));
-}
-
 // A surrogate's parameters by porosity: linear between rows, the end rows outside (named).
 TEST(PointFactory, ParameterTableIsInterpolatedAtTheClassPorosity) {
   PointSpec spec;
