@@ -42,11 +42,11 @@ void PointSet::replace(std::size_t i, std::unique_ptr<MaterialPoint> point) {
   points_.at(i) = std::move(point);
 }
 
-// Plain std::threads over a shared counter: no nesting questions with the RVE's own OpenMP
-// teams, and a serial loop (no thread at all) when one thread is asked for.
+// f(i) for i = 0 .. n-1 on plain std::threads over a shared counter: no nesting questions with
+// the RVE's own OpenMP teams, and a serial loop (no thread at all) when one thread is asked for.
+// The first exception thrown is rethrown after every thread has finished.
 template <class F>
-void PointSet::for_each_point(F&& f) {
-  const std::size_t n = points_.size();
+void PointSet::for_each_index(std::size_t n, F&& f) {
   const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), n));
   if (workers <= 1) {
     for (std::size_t i = 0; i < n; ++i) f(i);
@@ -75,25 +75,17 @@ void PointSet::for_each_point(F&& f) {
 void PointSet::add_made(std::size_t n,
                         const std::function<std::unique_ptr<MaterialPoint>(std::size_t)>& make) {
   std::vector<std::unique_ptr<MaterialPoint>> made(n);
-  std::vector<std::exception_ptr> errors(n);
+  std::vector<std::exception_ptr> errors(n);  // each point's own, so that the lowest i's is rethrown
   std::vector<double> seconds(n, 0.0);
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < n; i = next++) {
-      const auto t0 = std::chrono::steady_clock::now();
-      try {
-        made[i] = make(i);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-      seconds[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for_each_index(n, [&](std::size_t i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      made[i] = make(i);
+    } catch (...) {
+      errors[i] = std::current_exception();
     }
-  };
-  const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), n));
-  std::vector<std::thread> pool;
-  for (int k = 1; k < workers; ++k) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+    seconds[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   const std::size_t first = points_.size();
@@ -107,7 +99,7 @@ std::vector<Trial> PointSet::trials(std::span<const double> eps, double dt_s) {
                                 std::to_string(points_.size()) + " points");
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Trial> out(points_.size());
-  for_each_point([&](std::size_t i) { out[i] = points_[i]->trial(eps[i], dt_s); });
+  for_each_index(points_.size(), [&](std::size_t i) { out[i] = points_[i]->trial(eps[i], dt_s); });
   trial_wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -116,7 +108,7 @@ void PointSet::commit(std::span<const double> eps, double dt_s) {
   if (eps.size() != points_.size())
     throw std::invalid_argument("PointSet::commit: " + std::to_string(eps.size()) + " strains for " +
                                 std::to_string(points_.size()) + " points");
-  for_each_point([&](std::size_t i) { points_[i]->commit(eps[i], dt_s); });
+  for_each_index(points_.size(), [&](std::size_t i) { points_[i]->commit(eps[i], dt_s); });
 }
 
 }  // namespace sscm::coupling

@@ -57,7 +57,7 @@ class PointSet {
 
  private:
   template <class F>
-  void for_each_point(F&& f);
+  void for_each_index(std::size_t n, F&& f);
   int threads_;
   std::vector<std::unique_ptr<MaterialPoint>> points_;
   double trial_wall_seconds_ = 0.0;

@@ -20,8 +20,10 @@
 #include <gtest/gtest.h>
 #include <sched.h>
 
+#include <atomic>
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -414,6 +416,35 @@ TEST(PointFactory, CheckpointRestoredInAFreshPointContinuesBitwise) {
     EXPECT_NE(what.find("'linear'"), std::string::npos) << what;
     EXPECT_NE(what.find("'rticm'"), std::string::npos) << what;
   }
+}
+
+// PointSet::add_made: the points made on two threads are added in the order of their index
+// (each its own in-situ stress here), and when two of them fail every other is still made, none
+// is added, and the error rethrown is the lowest index's, whichever thread failed first.
+TEST(PointSet, AddMadeKeepsTheOrderAndRethrowsTheLowestFailure) {
+  PointSet set(2);
+  set.add_made(6, [](std::size_t i) {
+    PointSpec spec = rticm_spec();
+    spec.in_situ.sigma_v0_MPa = 20.0 + static_cast<double>(i);
+    return factory().make(spec);
+  });
+  ASSERT_EQ(set.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i)
+    EXPECT_EQ(set[i].committed().response.sigma_v_Pa, (20.0 + static_cast<double>(i)) * 1e6) << i;
+  std::atomic<int> made{0};
+  PointSet failing(2);
+  try {
+    failing.add_made(6, [&](std::size_t i) -> std::unique_ptr<MaterialPoint> {
+      ++made;
+      if (i == 4 || i == 2) throw std::runtime_error("point " + std::to_string(i));
+      return factory().make(rticm_spec());
+    });
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "point 2");
+  }
+  EXPECT_EQ(made.load(), 6);
+  EXPECT_EQ(failing.size(), 0u);
 }
 
 // PointSet: a point's trial depends only on its own committed state and arguments, so running
