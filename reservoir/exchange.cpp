@@ -130,13 +130,6 @@ long total_trials(const coupling::PointSet& points, MPI_Comm comm) {
   return all;
 }
 
-double total_trial_seconds(const coupling::PointSet& points, MPI_Op op, MPI_Comm comm) {
-  double mine = 0.0, all = 0.0;
-  for (std::size_t m = 0; m < points.size(); ++m) mine += points[m].trial_seconds();
-  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, op, comm);
-  return all;
-}
-
 std::vector<double> by_class(const std::vector<int>& local_classes, std::size_t class_count,
                              const std::function<double(std::size_t)>& value, MPI_Comm comm) {
   std::vector<double> mine(class_count, 0.0), all(class_count, 0.0);

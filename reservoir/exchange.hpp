@@ -69,9 +69,6 @@ std::vector<std::vector<std::byte>> gather_point_bytes(const coupling::PointSet&
 
 /// Trials computed by this rank's points, summed over the ranks. Collective.
 long total_trials(const coupling::PointSet& points, MPI_Comm comm);
-/// Seconds this rank's points spent in trials, reduced by `op` over the ranks (MPI_SUM: CPU time
-/// of every point; MPI_MAX: the wall time of the slowest rank). Collective.
-double total_trial_seconds(const coupling::PointSet& points, MPI_Op op, MPI_Comm comm);
 /// value(m) of this rank's m-th point, by class, on every rank (each class lives on one rank).
 /// Collective.
 std::vector<double> by_class(const std::vector<int>& local_classes, std::size_t class_count,

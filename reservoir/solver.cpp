@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <stdexcept>
 
 #include "coupling/points/factory.hpp"
@@ -455,15 +456,17 @@ struct ColumnSolver::Impl {
     summary.steps = state.steps_done;
     summary.newton_iterations = state.newton_iterations;
     summary.material_point_steps = trials_before_restart + total_trials(problem->points(), comm);
-    summary.trial_seconds = max_over_ranks(problem->points().trial_wall_seconds(), comm);
-    summary.trial_cpu_seconds = total_trial_seconds(problem->points(), MPI_SUM, comm);
-    summary.rank_trial_seconds = of_every_rank(problem->points().trial_wall_seconds(), comm);
     const coupling::PointSet& points = problem->points();
     const std::vector<int>& local = problem->local_classes();
+    summary.rank_trial_seconds = of_every_rank(points.trial_wall_seconds(), comm);
+    summary.trial_seconds =
+        *std::max_element(summary.rank_trial_seconds.begin(), summary.rank_trial_seconds.end());
     summary.point_consolidation_seconds = by_class(
         local, classes.size(), [&](std::size_t m) { return points.made_seconds(m); }, comm);
     summary.point_trial_seconds = by_class(
         local, classes.size(), [&](std::size_t m) { return points[m].trial_seconds(); }, comm);
+    summary.trial_cpu_seconds =
+        std::accumulate(summary.point_trial_seconds.begin(), summary.point_trial_seconds.end(), 0.0);
     summary.point_trials = by_class(
         local, classes.size(),
         [&](std::size_t m) { return static_cast<double>(points[m].trials_computed()); }, comm);
