@@ -46,9 +46,10 @@ void check_arguments(double max_step_Pa, double max_step_days, std::int64_t star
   if (!(start_day < end_day)) throw std::invalid_argument("plan_steps: start must be before end");
 }
 
-// The plan's length as a double, and the pressure change summed over its intervals.
+// The plan's length as a double, the pressure change summed over its intervals, and the steps
+// max_step_days alone gives them.
 struct PlanSize {
-  double steps = 0.0, total_dp_Pa = 0.0;
+  double steps = 0.0, total_dp_Pa = 0.0, day_steps = 0.0;
   std::size_t intervals = 0;
 };
 PlanSize plan_size(const PressureHistory& h, std::int64_t start_day, std::int64_t end_day, double max_step_Pa,
@@ -60,6 +61,7 @@ PlanSize plan_size(const PressureHistory& h, std::int64_t start_day, std::int64_
     const double p1 = h.pressure_Pa(static_cast<double>(b));
     size.steps += interval_steps(p1 - p0, max_step_Pa, static_cast<double>(b - d0), max_step_days);
     size.total_dp_Pa += std::abs(p1 - p0);
+    size.day_steps += interval_steps(0.0, max_step_Pa, static_cast<double>(b - d0), max_step_days);
     ++size.intervals;
     p0 = p1;
     d0 = b;
@@ -180,6 +182,18 @@ std::vector<PlannedStep> plan_steps(const PressureHistory& h, std::int64_t start
                                     double max_step_days) {
   check_arguments(max_step_Pa, max_step_days, start_day, end_day);
   const PlanSize size = plan_size(h, start_day, end_day, max_step_Pa, output_days, max_step_days);
+  if (size.day_steps > static_cast<double>(kMaxPlannedSteps)) {
+    // Each interval takes at most days / m + 1 steps: m = total days / (limit - intervals), rounded
+    // up to 3 significant digits, fits.
+    const double room = static_cast<double>(kMaxPlannedSteps) - static_cast<double>(size.intervals);
+    const double m = static_cast<double>(end_day - start_day) / room;
+    const double unit = std::pow(10.0, std::floor(std::log10(m)) - 2.0);
+    throw TooManySteps(fmt::format("max_step_days {:g} plans {} steps from {} to {}, more than {}; a "
+                                   "max_step_days of at least {:g} keeps it within that",
+                                   max_step_days, saturated(size.day_steps), format_date(start_day),
+                                   format_date(end_day), kMaxPlannedSteps, std::ceil(m / unit) * unit),
+                       saturated(size.steps), std::numeric_limits<double>::infinity(), true);
+  }
   if (size.steps > static_cast<double>(kMaxPlannedSteps)) {
     const double least = least_max_step(size, kMaxPlannedSteps);
     const std::string remedy =

@@ -64,10 +64,15 @@ inline constexpr std::int64_t kMaxPlannedSteps = 100000;
 /// What plan_steps throws for a plan longer than kMaxPlannedSteps; the message gives the count,
 /// the dates and the smallest max_step that keeps the plan within the limit.
 struct TooManySteps : std::invalid_argument {
-  TooManySteps(const std::string& message, std::int64_t count, double least_max_step_Pa)
-      : std::invalid_argument(message), steps(count), least_max_step_Pa(least_max_step_Pa) {}
+  TooManySteps(const std::string& message, std::int64_t count, double least_max_step_Pa, bool by_days = false)
+      : std::invalid_argument(message),
+        steps(count),
+        least_max_step_Pa(least_max_step_Pa),
+        by_days(by_days) {}
   std::int64_t steps;        // the plan's length (saturated at INT64_MAX)
   double least_max_step_Pa;  // a max_step that gives at most kMaxPlannedSteps (+inf: none does)
+  bool by_days;              // max_step_days alone plans more than kMaxPlannedSteps (the message
+                             // then names a max_step_days that fits; least_max_step_Pa is +inf)
 };
 
 /// The number of steps plan_steps gives for these arguments, counted without making them

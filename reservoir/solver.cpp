@@ -91,7 +91,8 @@ struct ColumnSolver::Impl {
     try {
       plan = plan_steps(history, cs.start_day, cs.end_day, cs.max_step_Pa, cs.output_days, cs.max_step_days);
     } catch (const TooManySteps& e) {
-      throw dem::config::CaseError(cs.file, "pressure.max_step_bar", e.what());
+      throw dem::config::CaseError(cs.file, e.by_days ? "pressure.max_step_days" : "pressure.max_step_bar",
+                                   e.what());
     }
     if (cs.method == SolverMethod::newton) check_rank_count();
     problem = std::make_unique<ColumnProblem>(geometry, classes, comm, point_threads());

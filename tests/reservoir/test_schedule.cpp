@@ -123,6 +123,29 @@ TEST(Schedule, MaxStepDaysBoundsEveryStepInTime) {
   EXPECT_EQ(planned_step_count(h, start, end, max_Pa, {}), 5 + 1 + 20);
 }
 
+// A max_step_days that alone plans more than the limit is refused naming max_step_days and a
+// value of it that fits (a larger max_step could not help).
+TEST(Schedule, TooShortAMaxStepDaysIsRefusedWithOneThatFits) {
+  const PressureHistory h = three_intervals();
+  const std::int64_t start = h.first_day(), end = h.last_day();
+  const double tiny_days = 0.1;  // 50 years in 0.1-day steps: about 183,000 steps
+  try {
+    (void)plan_steps(h, start, end, 100e5, {}, tiny_days);
+    ADD_FAILURE() << "a plan of 183,000 steps accepted";
+  } catch (const TooManySteps& e) {
+    EXPECT_TRUE(e.by_days);
+    EXPECT_EQ(e.steps, planned_step_count(h, start, end, 100e5, {}, tiny_days));
+    const std::string what = e.what();
+    EXPECT_NE(what.find("max_step_days 0.1 plans"), std::string::npos) << what;
+    const std::string tag = "max_step_days of at least ";
+    const auto at = what.find(tag);
+    ASSERT_NE(at, std::string::npos) << what;
+    const double fits = std::stod(what.substr(at + tag.size()));
+    EXPECT_LE(planned_step_count(h, start, end, 100e5, {}, fits), kMaxPlannedSteps);
+    EXPECT_NEAR(fits, static_cast<double>(end - start) / (kMaxPlannedSteps - 3), 0.01 * fits);
+  }
+}
+
 TEST(Schedule, APlanOfMoreThanTheLimitIsRefusedWithItsCountAndAMaxStepThatFits) {
   const PressureHistory h = three_intervals();
   const std::int64_t start = h.first_day(), end = h.last_day();
