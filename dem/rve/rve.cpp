@@ -634,23 +634,34 @@ bool Rve::balanced(const Drive& d, const RveState& s) const {
 }
 
 namespace {
-// Version 3: sealed (checksum), fields written one by one, curve records optional.
+// Version 4: sealed (checksum), fields written one by one, curve records optional.
 constexpr std::uint64_t rve_tag = common::blob_tag("SCSMRVE4");
 
+// A law's parameters in SscmLaw::for_each_param's order (the engine's checkpoint's too): each
+// number as a double, the shear form as an int64.
 void put_law(common::ByteWriter& w, const SscmParams& p) {
-  for (double v : {p.E_g, p.R_r, p.C_el, p.delta_c, p.k_r, p.gamma, p.T_c, p.K_IC, p.kappa, p.mu,
-                   p.clay_reference_stress})
-    w.put(v);
-  w.put(static_cast<std::int64_t>(p.shear_form));
+  SscmLaw::for_each_param(p, [&](const auto& field) {
+    using T = std::decay_t<decltype(field)>;
+    if constexpr (std::is_enum_v<T>) {
+      w.put(static_cast<std::int64_t>(field));
+    } else {
+      static_assert(std::is_same_v<T, double>);
+      w.put(field);
+    }
+  });
 }
 
 // Field by field, as put_law wrote them; bitwise (a NaN-free law compares equal to itself).
 bool same_law(common::ByteReader& r, const SscmParams& p) {
   bool same = true;
-  for (double v : {p.E_g, p.R_r, p.C_el, p.delta_c, p.k_r, p.gamma, p.T_c, p.K_IC, p.kappa, p.mu,
-                   p.clay_reference_stress})
-    same = (std::bit_cast<std::uint64_t>(r.get<double>()) == std::bit_cast<std::uint64_t>(v)) && same;
-  return (r.get<std::int64_t>() == static_cast<std::int64_t>(p.shear_form)) && same;
+  SscmLaw::for_each_param(p, [&](const auto& field) {
+    using T = std::decay_t<decltype(field)>;
+    if constexpr (std::is_enum_v<T>)
+      same = (r.get<std::int64_t>() == static_cast<std::int64_t>(field)) && same;
+    else
+      same = (std::bit_cast<std::uint64_t>(r.get<double>()) == std::bit_cast<std::uint64_t>(field)) && same;
+  });
+  return same;
 }
 
 void put_state(common::ByteWriter& w, const RveState& s) {
