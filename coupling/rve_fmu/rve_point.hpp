@@ -62,7 +62,7 @@ namespace parameter {
 // grains' coupled vibrations, so the point takes 0.7 of it, where the lab cases keep 0.35. On
 // 0.6-size samples at 13.5, 21.5 and 26.4 % porosity the tangent over a 3e-3 depletion path moves
 // by at most 0.16 % (the sample draw's scatter is 0.2-0.7 %) for 1.6x fewer time steps per strain step
-// and per consolidation (cases/study/point/step_cost.csv).
+// and 2x fewer per consolidation (cases/study/point/time_step.csv).
 inline constexpr dem::Parameter time_step_safety{dem::rve::parameter::time_step_safety.name, "1", 0.7,
                                                  dem::rve::parameter::time_step_safety.range,
                                                  dem::rve::parameter::time_step_safety.description};
