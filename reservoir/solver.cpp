@@ -259,9 +259,9 @@ struct ColumnSolver::Impl {
   // s1 + (s1 - s2) (dp + last_dp) / (last_dp + prev_dp) per pascal, unless s1 and s2 differ by
   // more than kTrendLimit of s1 (a rearrangement, grains breaking: no trend to follow) or by a
   // rounding only (1e-9 of s1), or the three pressure changes differ in sign. u then follows
-  // from the base up. On the full-size 21.5 % sample the trend leaves 0.04 % of a step's secant
-  // unpredicted, against 0.37 % for the first order: 0.2 against 1.9 kPa of a 5 bar step, inside
-  // or outside the 1 kPa test.
+  // from the base up. On the full-size 21.5 % sample the trend leaves 0.05 % of a step's secant
+  // unpredicted, against 0.37 % for the first order (medians): 0.2 against 1.8 kPa of a 5 bar
+  // step, inside or outside the 1 kPa test (cases/study/point/predictor.csv).
   std::vector<double> predict(double dp) const {
     constexpr double kTrendLimit = 0.02;
     const std::size_t n = geometry.cells.size();
