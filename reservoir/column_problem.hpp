@@ -65,6 +65,8 @@ class ColumnProblem {
   /// The step being solved: its length (s) and the reservoir pressure at its end (Pa).
   void set_step(double dt_s, double pressure_ref_end_Pa);
   double pressure_ref_end_Pa() const { return pressure_ref_end_Pa_; }
+  double step_seconds() const { return dt_s_; }
+  MPI_Comm comm() const { return comm_; }
 
   ColumnStrains strains(std::span<const double> u) const;
   /// Trials at the class strains of u. Collective.

@@ -11,12 +11,20 @@
 // of a class then carries its class's stress error, so the solver's test (every block's stress
 // within residual_atol of equilibrium, ColumnProblem::largest_stress_error, the Newton solver's
 // too) holds once every class is within it: a class within it is not trialled again.
+//
+// A class's iteration depends on its own trials only, so each rank first drives its own points to
+// their targets, each point on one of the rank's threads and none waiting for another (a batch
+// per iteration would hold every rank to the slowest point of each iteration). One collective
+// evaluation at the strains found, every trial a memo hit, then tests the column as a whole; in
+// the rare case it does not pass (a rounding at the edge of the test), the same updates go on as
+// batches. The strains, and so the answer, are those of batches from the start.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "reservoir/exchange.hpp"
 #include "reservoir/step_solver.hpp"
 
 namespace sscm::reservoir {
@@ -38,8 +46,9 @@ class DecoupledSolver final : public StepSolver {
     // break down on a path the converged step never takes.
     const double inf = std::numeric_limits<double>::infinity();
     std::vector<double> lo(nk, -inf), hi(nk, inf);
+    const int first = drive_local_points(eps_c, lo, hi);
     StepOutcome out;
-    for (int it = 0; it <= max_iterations_; ++it) {
+    for (int it = first; it <= max_iterations_; ++it) {
       const Evaluation e = problem_.evaluate(displacements(eps_c), eps_c);
       if (e.responses.refusal != coupling::Refusal::none) {
         out.iterations = max_iterations_;
@@ -101,21 +110,82 @@ class DecoupledSolver final : public StepSolver {
     return u;
   }
 
+  // A hair inside the test, so that a class the test (which sums the rows) finds outside it by a
+  // rounding is updated, never left as it is.
+  double class_tolerance() const { return atol_Pa_ * (1.0 - 1e-9); }
+
+  // Each of this rank's points driven to its class target on the rank's threads, up to the
+  // iteration limit or a refusal; then the class strains and brackets of every rank on every
+  // rank. Returns the most updates any class took: the iteration the batches go on from. When a
+  // point refused, the batches would have stopped at the first iteration that met a refusal, so
+  // the strains are set back to that iteration's, and its evaluation (whose trials may be run
+  // again) gives the same refusal. Collective.
+  int drive_local_points(std::vector<double>& eps_c, std::vector<double>& lo, std::vector<double>& hi) {
+    const std::vector<int>& local = problem_.local_classes();
+    const double dt_s = problem_.step_seconds(), tol = class_tolerance();
+    std::vector<std::vector<double>> tried(local.size());  // each point's strains, by iteration
+    std::vector<int> refused_at(local.size(), -1);
+    problem_.points().for_each_point([&](std::size_t m, coupling::MaterialPoint& point) {
+      const auto k = static_cast<std::size_t>(local[m]);
+      for (int it = 0; it < max_iterations_; ++it) {
+        tried[m].push_back(eps_c[k]);
+        const coupling::Trial& t = point.trial(eps_c[k], dt_s);
+        if (!t.ok()) {
+          refused_at[m] = it;
+          return;
+        }
+        const double res = t.response.sigma_v_Pa - class_target_[k];
+        if (!(std::abs(res) > tol)) return;
+        update_class(k, res, t.response.tangent_Pa, eps_c, lo, hi);
+      }
+      tried[m].push_back(eps_c[k]);  // the limit's strain, the batches' last evaluation
+    });
+    const MPI_Comm comm = problem_.comm();
+    int first_refusal = std::numeric_limits<int>::max();
+    for (int it : refused_at)
+      if (it >= 0) first_refusal = std::min(first_refusal, it);
+    first_refusal = -static_cast<int>(max_over_ranks(-static_cast<double>(first_refusal), comm));
+    int most = 0;
+    for (std::size_t m = 0; m < local.size(); ++m) {
+      const std::vector<double>& h = tried[m];
+      most = std::max(most, static_cast<int>(h.size()) - 1);
+      if (first_refusal != std::numeric_limits<int>::max())
+        eps_c[static_cast<std::size_t>(local[m])] =
+            h[std::min(h.size() - 1, static_cast<std::size_t>(first_refusal))];
+    }
+    const std::size_t nk = eps_c.size();
+    auto gather = [&](const std::vector<double>& v) {
+      return by_class(
+          local, nk, [&](std::size_t m) { return v[static_cast<std::size_t>(local[m])]; }, comm);
+    };
+    eps_c = gather(eps_c);
+    lo = gather(lo);
+    hi = gather(hi);
+    if (first_refusal != std::numeric_limits<int>::max()) return first_refusal;
+    return static_cast<int>(max_over_ranks(most, comm));
+  }
+
+  // One safeguarded Newton update of class k from its residual `res` (Pa) and its trial's tangent.
+  void update_class(std::size_t k, double res, double trial_tangent_Pa, std::vector<double>& eps_c,
+                    std::vector<double>& lo, std::vector<double>& hi) const {
+    const ClassStates& st = problem_.class_states();
+    // The trial's tangent when positive and finite, else the committed (ColumnProblem::class_tangent).
+    const double t =
+        std::isfinite(trial_tangent_Pa) && trial_tangent_Pa > 0.0 ? trial_tangent_Pa : st.tangent_Pa[k];
+    (res > 0.0 ? hi[k] : lo[k]) = eps_c[k];
+    double next = eps_c[k] - res / std::max(t, 0.5 * st.tangent_Pa[k]);
+    if (std::isfinite(lo[k]) && std::isfinite(hi[k]) && !(next > lo[k] && next < hi[k]))
+      next = 0.5 * (lo[k] + hi[k]);
+    eps_c[k] = next;
+  }
+
   // One safeguarded Newton update of every class that is not yet within its tolerance.
   void update(const ClassResponses& r, std::vector<double>& eps_c, std::vector<double>& lo,
               std::vector<double>& hi) const {
-    // A hair inside the test, so that a class the test (which sums the rows) finds outside it by a
-    // rounding is updated, never left as it is.
-    const double class_tol = atol_Pa_ * (1.0 - 1e-9);
-    const ClassStates& st = problem_.class_states();
     for (std::size_t k = 0; k < eps_c.size(); ++k) {
       const double res = r.at(k, ClassResponses::sigma_v) - class_target_[k];
-      if (!(std::abs(res) > class_tol)) continue;
-      (res > 0.0 ? hi[k] : lo[k]) = eps_c[k];
-      double next = eps_c[k] - res / std::max(problem_.class_tangent(r, k), 0.5 * st.tangent_Pa[k]);
-      if (std::isfinite(lo[k]) && std::isfinite(hi[k]) && !(next > lo[k] && next < hi[k]))
-        next = 0.5 * (lo[k] + hi[k]);
-      eps_c[k] = next;
+      if (!(std::abs(res) > class_tolerance())) continue;
+      update_class(k, res, r.at(k, ClassResponses::tangent), eps_c, lo, hi);
     }
   }
 

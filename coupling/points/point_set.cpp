@@ -104,6 +104,12 @@ std::vector<Trial> PointSet::trials(std::span<const double> eps, double dt_s) {
   return out;
 }
 
+void PointSet::for_each_point(const std::function<void(std::size_t, MaterialPoint&)>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for_each_index(points_.size(), [&](std::size_t i) { f(i, *points_[i]); });
+  trial_wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 void PointSet::commit(std::span<const double> eps, double dt_s) {
   if (eps.size() != points_.size())
     throw std::invalid_argument("PointSet::commit: " + std::to_string(eps.size()) + " strains for " +

@@ -46,6 +46,11 @@ class PointSet {
   /// trial(eps[i], dt_s) of every point, in order (copies: the points' memos move on).
   /// An exception thrown by any point is rethrown here after all threads have finished.
   std::vector<Trial> trials(std::span<const double> eps, double dt_s);
+  /// f(i, point i) for every point on the set's threads, each point on one thread for the whole
+  /// call: a point's own sequence of trials (the decoupled update drives each point to its
+  /// target this way, without a batch per iteration). Its wall time counts in
+  /// trial_wall_seconds(). The first exception thrown is rethrown after all threads have finished.
+  void for_each_point(const std::function<void(std::size_t, MaterialPoint&)>& f);
   /// commit(eps[i], dt_s) of every point.
   void commit(std::span<const double> eps, double dt_s);
   /// Wall-clock seconds spent in trials() since the set was made: all its threads at once, so

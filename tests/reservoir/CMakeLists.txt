@@ -39,3 +39,10 @@ add_test(NAME column_mpi_two_ranks_equal_one
           -DCASE=${PROJECT_SOURCE_DIR}/cases/column/rticm_history/column.toml
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/mpi -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_ranks.cmake)
 set_tests_properties(column_mpi_two_ranks_equal_one PROPERTIES TIMEOUT 300 FIXTURES_SETUP summary_json_writers)
+# The same with the decoupled update, whose ranks drive their own points without a batch per
+# iteration.
+add_test(NAME column_mpi_two_ranks_equal_one_decoupled
+  COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sscm-column> -DMPIEXEC=${MPIEXEC_EXECUTABLE}
+          -DCASE=${PROJECT_SOURCE_DIR}/cases/column/rticm_history/column.toml -DSET=solver.method=decoupled
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/mpi_decoupled -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_ranks.cmake)
+set_tests_properties(column_mpi_two_ranks_equal_one_decoupled PROPERTIES TIMEOUT 300)

@@ -353,15 +353,19 @@ TEST(ColumnSolver, RefusedTrialsCutTheStepAndTheRunCompletes) {
   // most 1e-3 per trial from the committed state. The whole step (2.5e-3) and its half (1.25e-3)
   // are refused, the quarter (6.25e-4) converges; the remaining three quarters (1.875e-3) are
   // tried whole again, refused, and taken in two halves (9.375e-4): three cuts, three steps.
-  ColumnCase c =
-      make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 1000", "kind = \"linear\"", 3);
-  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"), mock_maker(1e-10, 1e-3, 1.0));
-  const RunSummary r = s.run();
-  ASSERT_EQ(r.status, "ok") << r.message;
-  EXPECT_EQ(r.cuts, 3);
-  EXPECT_EQ(r.steps, 3);
-  const double expected = 1e-10 * 25e6 * 21.0;
-  EXPECT_NEAR(r.total_compaction_m, expected, 1e-12 * expected);
+  // The same with the decoupled update, whose points are driven one by one (its refusal is the
+  // batches' refusal).
+  for (const std::string method : {"newton", "decoupled"}) {
+    ColumnCase c = make_case(dir, kLinearHistory, "fluid = \"liquid\"\nmax_step_bar = 1000",
+                             "kind = \"linear\"", 3, "[solver]\nmethod = \"" + method + "\"\n");
+    ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / method), mock_maker(1e-10, 1e-3, 1.0));
+    const RunSummary r = s.run();
+    ASSERT_EQ(r.status, "ok") << method << ": " << r.message;
+    EXPECT_EQ(r.cuts, 3) << method;
+    EXPECT_EQ(r.steps, 3) << method;
+    const double expected = 1e-10 * 25e6 * 21.0;
+    EXPECT_NEAR(r.total_compaction_m, expected, 1e-12 * expected) << method;
+  }
 }
 
 // Cells that share one point differ from it by T_c0 (eps_i - eps_c), T_c0 the point's in-situ
