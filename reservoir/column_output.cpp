@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "coupling/points/factory.hpp"
 #include "dem/io/cpu.hpp"
 #include "dem/io/csv.hpp"
 #include "dem/io/h5.hpp"
@@ -204,13 +205,17 @@ void ColumnOutput::write_summary_json(const RunFacts& run) const {
       .add("rank_trials_s", s.rank_trial_seconds);
   // Per material point (class order; this run's, not those of a run before a restart): what the
   // ranks' load and a cost model are made of.
-  std::vector<double> rank, cost;
+  std::vector<double> rank, cost, grains;
   for (const PointClass& pc : classes_) {
     rank.push_back(static_cast<double>(pc.rank));
     cost.push_back(pc.cost);
+    grains.push_back(pc.spec.kind == coupling::PointKind::rve
+                         ? static_cast<double>(coupling::rve_sample_grains(pc.spec, pc.spec.in_situ.porosity))
+                         : 0.0);  // a DEM sample's grains (0: a continuum point)
   }
   dem::io::JsonObject points;
   points.add("rank", rank)
+      .add("grains", grains)
       .add("cost", cost)
       .add("consolidation_s", s.point_consolidation_seconds)
       .add("trials", s.point_trials)
