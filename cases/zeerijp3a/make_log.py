@@ -21,8 +21,11 @@ in the file's header):
   - u_pressure: |the rate on the continuous pressure estimate - on the joined series| (runs in
     cases/study/column/results/);
   - u_biot: a bound of the grains' own expansion that alpha = 1 leaves out, dp / (3 K_s) per bar;
-  - u_label, u_sigma_h: NaN, not quantified (no column run labels a sample by its in-situ
-    porosity, or takes another sigma_h').
+  - u_label: the porosity label, the difference between labelling a block by the sample's
+    generation porosity (the case's choice) and by its in-situ porosity, read from the run's own
+    samples (NaN where that needs a sample outside them);
+  - u_sigma_h: the rate's change from sigma_h' = 22 MPa to 15 MPa, from one-block columns
+    (cases/study/size/sigma_h_effect.csv), interpolated in the sample porosity.
 u_size and u_pressure are measured for the main job's 31 blocks; a run of other blocks gets NaN
 there. u_total is the root sum of squares of the parts that are numbers, also as a fraction of
 the rate; the header gives each part's mean share and whether every block is below 10 %.
@@ -103,6 +106,61 @@ def centred_rates(run, half_bar):
             'dp_window': list(pp[i0] - pp[i1]), 'dates': (float(day[a]), float(day[b]))}
 
 
+def mean_by(xs, ys):
+    """The (x, mean y) pairs of equal x, in increasing x."""
+    groups = {}
+    for x, y in zip(xs, ys):
+        groups.setdefault(x, []).append(y)
+    keys = sorted(groups)
+    return keys, [statistics.fmean(groups[k]) for k in keys]
+
+
+def label_effects(dem):
+    """Per block, |the rate of a sample whose in-situ porosity is the block's - the rate of the
+    sample generated at the block's porosity| (1/bar), both read from this run: its samples'
+    in-situ porosity against their generation porosity, and its blocks' rates against their
+    porosity, interpolated linearly; NaN where the sample needed lies outside the run's samples or
+    blocks (no extrapolation)."""
+    gen, ins = mean_by([float(r['sample_porosity']) for r in dem], [float(r['sample_porosity_in_situ']) for r in dem])
+    phi, rate = mean_by([float(r['porosity']) for r in dem], [float(r['strain_per_bar']) for r in dem])
+    nan = float('nan')
+    if len(gen) < 2 or any(b <= a for a, b in zip(ins, ins[1:])):
+        return [nan] * len(dem)
+    out = []
+    for r in dem:
+        target = float(r['porosity'])
+        if not ins[0] <= target <= ins[-1]:
+            out.append(nan)
+            continue
+        needed = interp(target, ins, gen)  # the generation porosity whose in-situ porosity is the block's
+        if not phi[0] <= needed <= phi[-1]:
+            out.append(nan)
+            continue
+        out.append(abs(interp(needed, phi, rate) - float(r['strain_per_bar'])))
+    return out
+
+
+def window_failures(run):
+    """Per block, from the run's column.h5: the grains its point broke in the rate window (the DSS
+    window), in the year before it, and from its end to the run's last step ('window', 'before',
+    'after'; the converged steps nearest to those dates); None without column.h5."""
+    path = run / 'column.h5'
+    if not path.exists():
+        return None
+    import h5py
+    import numpy as np
+    with h5py.File(path, 'r') as f:
+        day = f['/steps/day'][:]
+        broken = f['/steps/point_broken_grains'][:]
+        point_class = f['/cells/point_class'][:].astype(int)
+        text = f.attrs['case_text']
+    d0, d1 = rate_window_days(text.decode() if isinstance(text, bytes) else str(text), day)
+    i0, i1 = int(np.argmin(abs(day - d0))), int(np.argmin(abs(day - d1)))
+    y = int(np.argmin(abs(day - (d0 - 365.0))))
+    by_class = {'window': broken[i1] - broken[i0], 'before': broken[i0] - broken[y], 'after': broken[-1] - broken[i1]}
+    return {k: [int(v[c]) for c in point_class] for k, v in by_class.items()}
+
+
 def main():
     out = Path(sys.argv[1])
     if not (out / 'dem' / 'compaction_log.csv').exists():
@@ -141,12 +199,25 @@ def main():
             q['porosity'] == r['porosity'] for q, r in zip(rows_kept, dem))
         return rows_kept if same else None
     reference = kept('reference_full')
+    # Grain failures in and beside the window, per block: the run's own and the reference's.
+    failures = window_failures(out / 'dem')
+    reference_failures = window_failures(results / 'reference_full') if reference else None
     continuous = kept('main_job_continuous_pressure')
     joined = kept('main_job')
     # The Biot coefficient: alpha = 1 leaves out the grains' own expansion on depletion, of order
     # dp / (3 K_s) per bar of depletion for quartz grains (K_s = 37 GPa): a bound of the omitted
     # term, the same for every block.
     u_biot = 1e5 / (3.0 * 37e9)
+    # The porosity label, from this run's own samples; sigma_h', from one-block columns at 15 MPa
+    # against 22 (cases/study/size/sigma_h_effect.csv), interpolated in the sample porosity.
+    u_labels = label_effects(dem)
+    sh_file = HERE.parent / 'study' / 'size' / 'sigma_h_effect.csv'
+    if sh_file.exists():
+        _, sh = read(sh_file)
+        sh_phi = [float(q['porosity']) for q in sh]
+        sh_rel = [float(q['strain_per_bar_relative_change']) for q in sh]
+    else:
+        sh_phi = None
     rows = []
     for i, r in enumerate(dem):
         rates = [float(r['strain_per_bar'])] + [float(s[i]['strain_per_bar']) for s in seeds]
@@ -163,7 +234,9 @@ def main():
         u_size = abs(rate - float(reference[i]['strain_per_bar'])) if reference else nan
         u_pressure = (abs(float(continuous[i]['strain_per_bar']) - float(joined[i]['strain_per_bar']))
                       if continuous and joined else nan)
-        quantified = [u_solver, u_seed, u_size, u_biot, u_pressure]
+        u_label = u_labels[i]
+        u_sigma_h = abs(rate * interp(float(r['sample_porosity']), sh_phi, sh_rel)) if sh_phi else nan
+        quantified = [u_solver, u_seed, u_size, u_biot, u_pressure, u_label, u_sigma_h]
         u_total = math.sqrt(sum(u * u for u in quantified if u == u))
         if all(c is not None for c in centred):
             c_rates = [c['rate'][i] for c in centred]
@@ -178,11 +251,17 @@ def main():
         row = {'block': r['block'], 'depth_top_m': r['depth_top_m'], 'depth_bottom_m': r['depth_bottom_m'],
                'porosity': r['porosity'], 'sample_porosity': r['sample_porosity'], 'point': r['point'],
                'dem_strain_per_bar': rate, 'u_solver': u_solver, 'u_seed': u_seed, 'u_class': nan,
-               'u_size': u_size, 'u_label': nan, 'u_sigma_h': nan, 'u_biot': u_biot, 'u_pressure': u_pressure,
+               'u_size': u_size, 'u_label': u_label, 'u_sigma_h': u_sigma_h, 'u_biot': u_biot,
+               'u_pressure': u_pressure,
                'u_total': u_total, 'u_total_relative': u_total / abs(rate), 'u_sample': u_sample,
                'dem_strain_nov2016': statistics.fmean([float(r['strain_at_window_end'])] +
                                                       [float(s[i]['strain_at_window_end']) for s in seeds]),
                'dem_broken_grains': r['broken_grains'],
+               'dem_broken_in_window': failures['window'][i] if failures else nan,
+               'dem_broken_beside_window': failures['before'][i] + failures['after'][i] if failures else nan,
+               'reference_broken_in_window': reference_failures['window'][i] if reference_failures else nan,
+               'reference_broken_beside_window': (reference_failures['before'][i] + reference_failures['after'][i]
+                                                  if reference_failures else nan),
                'dem_strain_per_bar_centred': c_rate, 'u_total_centred': u_total_c,
                'u_total_centred_relative': u_total_c / abs(c_rate) if c_rate == c_rate else float('nan'),
                'window_step_effect': rate / c_rate - 1.0 if c_rate == c_rate else float('nan')}
@@ -199,8 +278,12 @@ def main():
         f.write('# dem_strain_per_bar: DEM strain per bar of the block\'s pore-pressure drop over the DSS window '
                 '(1/bar); u_*: one standard deviation of it (1/bar)\n')
         size_how = 'measured' if reference else 'NaN: the run is not of the main job blocks'
-        share = {k: statistics.fmean([r[k] / abs(r['dem_strain_per_bar']) for r in rows])
-                 for k in ('u_solver', 'u_seed', 'u_size', 'u_biot', 'u_pressure')}
+        def mean_share(k):
+            v = [r[k] / abs(r['dem_strain_per_bar']) for r in rows if r[k] == r[k]]
+            return statistics.fmean(v) if v else float('nan')
+        share = {k: mean_share(k) for k in ('u_solver', 'u_seed', 'u_size', 'u_biot', 'u_pressure', 'u_label',
+                                             'u_sigma_h')}
+        label_blocks = sum(1 for r in rows if r['u_label'] == r['u_label'])
         ranked = sorted((v, k) for k, v in share.items() if v == v)[::-1]
         f.write('# the budget, one standard deviation or a bound of each part (1/bar), each obtained so: '
                 'u_solver: a bound, the column solver\'s (every block\'s stress within residual_atol of equilibrium, '
@@ -210,9 +293,13 @@ def main():
                 'reference\'s| (cases/study/column/results/reference_full: one size-1.0 sample per block, so also the '
                 'class sharing, and the reference\'s own grain failures in the window), '
                 f'{size_how}; '
-                'u_label: NaN, not quantified (which porosity labels a sample, generation or in situ: 25-30 % of the '
-                'rate in the lab fits, no column run); u_sigma_h: NaN, not quantified (sigma_h\' 8-22 MPa in the '
-                'literature, the case takes 22; no column run); u_biot: a bound of the grains\' own expansion that '
+                'u_label: the porosity label, |the rate of the sample whose in-situ porosity is the block\'s - that of '
+                'the sample generated at the block\'s porosity| (the case labels by generation), both from this run\'s '
+                'own samples and blocks interpolated, NaN where that needs a sample outside them '
+                f'({label_blocks} of {len(rows)} blocks quantified); u_sigma_h: |the rate\'s change from sigma_h\' = '
+                '22 MPa (the case) to 15 MPa|, the middle of the literature\'s 8-22 MPa, one-block columns at 2,970 m '
+                'at size 0.6 over seeds 1-3 (cases/study/size/sigma_h_effect.csv) interpolated in the sample '
+                f'porosity{"" if sh_phi else " (NaN: the file is missing)"}; u_biot: a bound of the grains\' own expansion that '
                 'alpha = 1 leaves out, dp / (3 K_s) per bar, K_s = 37 GPa; u_pressure: |the rate on the continuous '
                 'estimate - on the joined series| (cases/zeerijp3a/pressure_history_continuous.csv; runs in '
                 f'cases/study/column/results/), {"measured" if continuous and joined else "NaN: not of these blocks"}; '
@@ -220,8 +307,8 @@ def main():
                 'u_seed is made of\n')
         f.write('# mean share of the rate over the blocks: ' +
                 ', '.join(f'{k} {100 * v:.1f} %' for v, k in ranked) +
-                f'; the largest parts: {ranked[0][1]} and {ranked[1][1]}; u_class, u_label and u_sigma_h are not '
-                'in u_total\n')
+                f'; the largest parts: {ranked[0][1]} and {ranked[1][1]}; u_class is not in u_total (it is in u_size), '
+                'nor a part where its value is NaN\n')
         f.write(f'# largest u_total_relative over the blocks: {100 * worst:.2f} % '
                 f'({"below" if worst < 0.10 else "NOT below"} 10 %)\n')
         if rows[0]['dem_strain_per_bar_centred'] == rows[0]['dem_strain_per_bar_centred']:
@@ -235,9 +322,15 @@ def main():
                     f'{100 * min(effect):+.1f} to {100 * max(effect):+.1f} %: the DSS window is one column step of '
                     'about 1.3 bar; the two agree when a step does not read the size of the step before it '
                     '(the strain steps\' wall ramp; cases/study/point/README.md)\n')
-        f.write('# not in u_total besides u_label and u_sigma_h: what is left of the sequence effect of unequal '
+        f.write('# not in u_total besides u_class: what is left of the sequence effect of unequal '
                 'steps with the wall ramp (about 2 % on one step when the steps end at unbalanced ratios of 1e-6 or '
                 '1e-7; cases/study/point/README.md)\n')
+        f.write('# dem_broken_grains: grains the block\'s sample broke over the run; dem_broken_in_window: in the DSS '
+                'window; dem_broken_beside_window: in the year before it and from its end to the last step (the '
+                'converged steps nearest those dates; NaN without column.h5); reference_broken_*: the same of the '
+                'full-size reference\'s sample of the block. A window rate is the secant of one sample across the '
+                'window: where a grain breaks inside it, the rate holds that event, and the seed scatter (u_seed) '
+                'is what holds such events\' noise\n')
         f.write('# dem_strain_nov2016: cumulative vertical strain at the window\'s end (shortening +); linear_*, '
                 'rticm_*: the continuum columns of the same run\n')
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))

@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """The main job's uncertainty budget (cases/zeerijp3a/make_log.py) on the main job's kept run
 (cases/study/column/results/main_job): every part has its column; the parts measured for these
-blocks (u_solver, u_seed, u_size, u_biot, u_pressure) are finite and positive in every block, the
-ones not quantified (u_class, u_label, u_sigma_h) are NaN and the header says why; u_total is their
-root sum of squares; a run of other blocks gets NaN for u_size and u_pressure, and says so.
+blocks (u_solver, u_seed, u_size, u_biot, u_pressure, u_sigma_h) are finite and positive in every
+block, u_label wherever the sample it needs lies inside the run's samples (NaN elsewhere), u_class
+is NaN (it is in u_size) and the header says so; u_total is the root sum of squares of the finite
+parts; a run of other blocks gets NaN for u_size and u_pressure. u_label against its closed form:
+on a log whose rate is linear in the porosity, b + a phi, and whose samples lose 0.03 of porosity
+consolidating, every block inside the range gets a * 0.03.
 Exit 1 naming the first failure."""
 import csv
 import math
@@ -15,7 +18,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 PARTS = ['u_solver', 'u_seed', 'u_class', 'u_size', 'u_label', 'u_sigma_h', 'u_biot', 'u_pressure']
-MEASURED = ['u_solver', 'u_seed', 'u_size', 'u_biot', 'u_pressure']
+MEASURED = ['u_solver', 'u_seed', 'u_size', 'u_biot', 'u_pressure', 'u_sigma_h']
 
 
 def fail(message):
@@ -50,22 +53,53 @@ def main():
                 v = float(r[part])
                 if not (math.isfinite(v) and v > 0.0):
                     fail(f'block {r["block"]}: {part} = {r[part]}, not a positive number')
-            for part in ('u_class', 'u_label', 'u_sigma_h'):
-                if not math.isnan(float(r[part])):
-                    fail(f'block {r["block"]}: {part} = {r[part]}, expected NaN (not quantified)')
-            total = math.sqrt(sum(float(r[p]) ** 2 for p in MEASURED))
+            if not math.isnan(float(r['u_class'])):
+                fail(f'block {r["block"]}: u_class = {r["u_class"]}, expected NaN (it is in u_size)')
+            label = float(r['u_label'])
+            if not (math.isnan(label) or (math.isfinite(label) and label >= 0.0)):
+                fail(f'block {r["block"]}: u_label = {r["u_label"]}, neither NaN nor a number >= 0')
+            finite = [float(r[p]) for p in MEASURED + ['u_label'] if not math.isnan(float(r[p]))]
+            total = math.sqrt(sum(v * v for v in finite))
             if abs(float(r['u_total']) - total) > 1e-5 * total:
                 fail(f'block {r["block"]}: u_total {r["u_total"]} is not the root sum of squares {total:.6g}')
+        if sum(not math.isnan(float(r['u_label'])) for r in rows) < 20:
+            fail('u_label is a number in fewer than 20 of the 31 blocks')
         text = '\n'.join(header)
-        for said in ('u_label: NaN, not quantified', 'u_sigma_h: NaN, not quantified', 'u_class: NaN',
-                     'the largest parts:'):
+        for said in ('u_label: the porosity label', 'u_sigma_h: |the rate', 'u_class: NaN', 'the largest parts:'):
             if said not in text:
                 fail(f'the header does not say "{said}"')
+        # The closed form of u_label: rate = b + a phi, in-situ porosity = generation - 0.03.
+        a, b = 5e-5, 1e-6
+
+        def linear(t):
+            lines = t.splitlines()
+            head = [l for l in lines if l.startswith('#')]
+            body = list(csv.DictReader(l for l in lines if not l.startswith('#')))
+            for q in body:
+                phi = float(q['porosity'])
+                q['sample_porosity'] = repr(phi)
+                q['sample_porosity_in_situ'] = repr(phi - 0.03)
+                q['strain_per_bar'] = repr(b + a * phi)
+            import io
+            buf = io.StringIO()
+            w = csv.DictWriter(buf, fieldnames=list(body[0].keys()), lineterminator='\n')
+            w.writeheader()
+            w.writerows(body)
+            return '\n'.join(head) + '\n' + buf.getvalue()
+        _, lin = make_log(run, tmp, 'linear', linear)
+        phis = [float(q['porosity']) for q in lin]
+        for q in lin:
+            phi, label = float(q['porosity']), float(q['u_label'])
+            inside = min(phis) - 0.03 <= phi <= max(phis) - 0.03 and phi + 0.03 <= max(phis)
+            if inside and not abs(label - a * 0.03) <= 1e-9 * a * 0.03:
+                fail(f'linear log, block {q["block"]} (porosity {phi}): u_label {label:.9g}, closed form {a * 0.03:.9g}')
+            if not inside and not math.isnan(label):
+                fail(f'linear log, block {q["block"]} (porosity {phi}): u_label {label} outside the samples, not NaN')
         # Other blocks (the porosity of block 1 changed): no measured size or pressure part.
         _, other = make_log(run, tmp, 'other', lambda t: t.replace('\n1,2940,2947,0.2369', '\n1,2940,2947,0.2469', 1))
         if not math.isnan(float(other[0]['u_size'])) or not math.isnan(float(other[0]['u_pressure'])):
             fail('a run of other blocks got a measured u_size or u_pressure')
-    print('make_log_budget: every part present; measured ones finite, the others NaN and said so')
+    print('make_log_budget: every part present and obtained as the header says; u_label meets its closed form')
 
 
 if __name__ == '__main__':

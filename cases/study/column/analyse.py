@@ -5,7 +5,8 @@
                            committed copies of every run's compaction_log.csv, summary.json and
                            time_series.csv, which the first form refreshes)
 
-Reference: OUT/dem_w0, one DEM sample per block (the case's sample size and strain-step control).
+Reference: OUT/reference_full, one full-size DEM sample per block (cases/zeerijp3a/column_reference.toml),
+else OUT/dem_w0, one sample of the case's size (0.6) per block.
 For every run folder with a compaction_log.csv:
   - window_rms, window_max: the RMS and the largest relative difference, over the 31 blocks, of
     the strain per bar over the DSS window (April-November 2016) from the reference's;
@@ -28,15 +29,18 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parent
 
 LABELS = {
-    'dem_w0': 'DEM, one sample per block (reference)',
+    'reference_full': 'DEM, one full-size sample per block (reference)',
+    'dem_w0': 'DEM, one 0.6 sample per block',
     'dem_w002': 'DEM, 2 % classes',
     'dem_w004': 'DEM, 4 % classes, unscaled',
     'dem_w008': 'DEM, 8 % classes',
     'dem_w004_fd': 'DEM 4 %, Newton with FD tangents',
     'dem_w004_qn': 'DEM 4 %, quasi-Newton (L-BFGS), first 30 steps',
-    'dem_w004_decoupled': 'DEM 4 %, decoupled per-cell update',
+    'dem_w004_newton': 'DEM 4 %, Newton (the others: the decoupled update)',
     'dem_w004_scaled': 'DEM 4 %, cells scaled by the window-tangent fit (the main job)',
     'dem_w008_scaled': 'DEM 8 %, cells scaled by the window-tangent fit',
+    'dem_w004_size1_scaled': 'DEM 4 %, full-size samples, cells scaled',
+    'dem_w008_size1_scaled': 'DEM 8 %, full-size samples, cells scaled',
     'dem_w004_atol02': 'DEM 4 %, residual 0.2 kPa',
     'dem_w004_unb3e6': 'DEM 4 %, steps end at unbalanced 3e-6',
     'dem_w004_s2': 'DEM 4 %, sample seed 2',
@@ -191,7 +195,8 @@ def window_widths(out):
 
 def main():
     out = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else 'out/study_column')
-    ref_dir = out / 'dem_w0'
+    ref_name = 'reference_full' if (out / 'reference_full' / 'compaction_log.csv').exists() else 'dem_w0'
+    ref_dir = out / ref_name
     ref = read_log(ref_dir) if (ref_dir / 'compaction_log.csv').exists() else None
     ref_total = json.loads((ref_dir / 'summary.json').read_text())['total_compaction_m'] if ref else None
     results = []
@@ -224,9 +229,9 @@ def main():
             'point_steps', 'total_m'] + [e + '_pct' for e in errors] + ['ranks', 'cpu']
     ref_summary = json.loads((ref_dir / 'summary.json').read_text()) if ref else {}
     with open(HERE / 'study_column.csv', 'w', newline='') as f:
-        f.write(f'# cases/study/column/analyse.py over {out}; *_pct: errors relative to dem_w0 (one DEM sample per '
-                'block), per cent; wall_s etc. in seconds on the CPU named\n')
-        f.write(f'# caption: errors against one DEM sample per block over the 31 blocks; code '
+        f.write(f'# cases/study/column/analyse.py over {out}; *_pct: errors relative to {ref_name} '
+                f'({LABELS[ref_name]}), per cent; wall_s etc. in seconds on the CPU named\n')
+        f.write(f'# caption: errors against {LABELS[ref_name]} over the 31 blocks; code '
                 f'{ref_summary.get("version", "?")}, {ref_summary.get("cpu", "?")}, analysed {datetime.date.today()}.\n')
         w = csv.DictWriter(f, fieldnames=cols, extrasaction='ignore')
         w.writeheader()
@@ -259,7 +264,9 @@ def main():
         res.mkdir(exist_ok=True)
         for r in results:
             (res / r['name']).mkdir(exist_ok=True)
-            for f in ('compaction_log.csv', 'summary.json', 'time_series.csv'):
+            for f in ('compaction_log.csv', 'summary.json', 'time_series.csv', 'column.h5'):
+                if f == 'column.h5' and r['name'] != ref_name:
+                    continue  # the reference's per-step records (make_log.py reads its grain failures)
                 if (out / r['name'] / f).exists():
                     shutil.copyfile(out / r['name'] / f, res / r['name'] / f)
 
@@ -268,7 +275,7 @@ def main():
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(1, 3, figsize=(18, 5.6))
     for r in results:
-        if 'window_rms' not in r or r['name'] == 'dem_w0':
+        if 'window_rms' not in r or r['name'] == ref_name:
             continue
         dem = r['name'].startswith('dem')
         marker = 'o' if dem else ('s' if r['name'].startswith('linear') else '^')
@@ -278,7 +285,7 @@ def main():
             y = max(abs(r[key]) * 100, 1e-3)
             a.loglog(r['wall_s'], y, marker, ms=7, color='C0' if dem else 'C1')
             a.annotate(r['label'], (r['wall_s'], y), fontsize=6.5, xytext=(4, 2), textcoords='offset points')
-    ref_wall = next((r['wall_s'] for r in results if r['name'] == 'dem_w0'), None)
+    ref_wall = next((r['wall_s'] for r in results if r['name'] == ref_name), None)
     for a, title in ((ax[0], 'strain per bar over the DSS window (one step): RMS error over the blocks (%)'),
                      (ax[1], 'strain per bar at the window, +-5 bar: RMS error over the blocks (%)'),
                      (ax[2], 'total compaction by 2017: |error| (%)')):
@@ -288,8 +295,8 @@ def main():
         a.set_xlabel(f"wall time (s), {results[0]['cpu']}")
         a.set_title(title, fontsize=10)
         a.grid(True, which='both', alpha=0.3)
-    fig.suptitle('Zeerijp-3a column (ILLUSTRATIVE porosity log): error against the one-sample-per-block DEM column '
-                 'vs cost', fontsize=10)
+    fig.suptitle(f'Zeerijp-3a column (ILLUSTRATIVE porosity log): error against {LABELS[ref_name]} vs cost',
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(HERE / 'study_column.png', dpi=110)
     print(f'analyse.py: {len(results)} runs -> {HERE / "study_column.csv"}, study_column.png')

@@ -6,7 +6,9 @@ lies at the reference depth (2,970 m: in situ sigma_v' = 35 MPa, sigma_h' = 22 M
 pressure history, the main job's point settings (correlated material, affine flow in the strain
 steps, the decoupled update within 1 kPa), one DEM sample at size factor 0.6, 1.0 and 1.5 of the
 paper's 2.5 x 2.5 x 6.25 mm, porosity 13.5, 21.5 and 26.4 %, seeds 1-3: 27 runs. Each run is one
-rank and one thread; --jobs of them run at once (default 2). Every run consolidates its sample
+rank and one thread; --jobs of them run at once (default 2). --sigma-h runs the same with another
+in-situ sigma_h' (sigma_h_study.csv: 15 MPa at size 0.6, the sensitivity make_log.py's u_sigma_h
+takes). Every run consolidates its sample
 (its own cache folder), so wall_s is the whole run's.
 
 Per run, one row of size_study.csv beside this file (--out another): the cumulative strain by
@@ -53,7 +55,7 @@ biot = 1.0
 [stress]
 reference_depth_m = 2970.0
 sigma_v_eff_MPa = 35.0
-sigma_h_eff_MPa = 22.0
+sigma_h_eff_MPa = {sigma_h}
 
 [pressure]
 history = "{history}"
@@ -119,13 +121,13 @@ def analyse_run(folder):
                 wall_s=float(summary["wall_seconds"]))
 
 
-def run_one(size, porosity, seed, work, exe):
-    name = "s%.1f_p%.3f_seed%d" % (size, porosity, seed)
+def run_one(size, porosity, seed, work, exe, sigma_h):
+    name = "s%.1f_p%.3f_seed%d%s" % (size, porosity, seed, "" if sigma_h == 22.0 else "_sh%g" % sigma_h)
     folder = os.path.join(work, name)
     os.makedirs(folder, exist_ok=True)
     case = os.path.join(folder, "column.toml")
     with open(case, "w") as f:
-        f.write(CASE.format(porosity=porosity, size=size, seed=seed, year_before=YEAR_BEFORE, w0=WINDOW[0],
+        f.write(CASE.format(porosity=porosity, size=size, seed=seed, sigma_h=sigma_h, year_before=YEAR_BEFORE, w0=WINDOW[0],
                             w1=WINDOW[1], history=os.path.join(ROOT, "cases", "zeerijp3a", "pressure_history.csv")))
     env = dict(os.environ, SSCM_RVE_CACHE_DIR=os.path.join(folder, "cache"), OMP_NUM_THREADS="1")
     out = os.path.join(folder, "out")
@@ -149,6 +151,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--sizes", default="0.6,1.0,1.5")
     ap.add_argument("--exe", default=os.path.join(ROOT, "build", "bin", "sscm-column"))
+    ap.add_argument("--sigma-h", type=float, default=22.0,
+                    help="in-situ sigma_h' (MPa) at 2,970 m; the main job's is 22 (sigma_h_study.csv: 15)")
     args = ap.parse_args()
     sizes = [float(s) for s in args.sizes.split(",")]
     rows = {}
@@ -165,8 +169,8 @@ def main():
         ordered = sorted(rows.values(), key=lambda r: (float(r["size_factor"]), float(r["porosity"]), int(r["seed"])))
         tmp = args.out + ".tmp"
         with open(tmp, "w", newline="") as f:
-            f.write("# cases/study/size/run.py: one-block columns of the main job's case at 2,970 m (35 / 22 MPa in "
-                    "situ), NAM's history, one DEM sample each; %s\n" % datetime.date.today().isoformat())
+            f.write("# cases/study/size/run.py: one-block columns of the main job's case at 2,970 m (35 / %g MPa in "
+                    "situ), NAM's history, one DEM sample each; %s\n" % (args.sigma_h, datetime.date.today().isoformat()))
             f.write("# cumulative_strain_2016: vertical strain 1960-04-01 to 2016-11-01 (1); strain_per_bar: over "
                     "2016-04-01 to 2016-11-01 per bar of the block's pressure drop (1/bar); strain_per_bar_wide: "
                     "the same over 2015-01-01 to 2017-07-06; broken_*: grains broken in the window, in the year "
@@ -179,7 +183,7 @@ def main():
         os.replace(tmp, args.out)
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {pool.submit(run_one, s, p, n, args.work, args.exe): (s, p, n) for s, p, n in todo}
+        futures = {pool.submit(run_one, s, p, n, args.work, args.exe, args.sigma_h): (s, p, n) for s, p, n in todo}
         for k, fut in enumerate(concurrent.futures.as_completed(futures), 1):
             s, p, n = futures[fut]
             r = fut.result()
