@@ -163,8 +163,11 @@ double ColumnProblem::base_stiffness() const {
 
 // A DEM secant of a tiny step can be noise: then the committed tangent.
 double ColumnProblem::class_tangent(const ClassResponses& r, std::size_t k) const {
-  const double t = r.at(k, ClassResponses::tangent);
-  return std::isfinite(t) && t > 0.0 ? t : states_.tangent_Pa[k];
+  return class_tangent(r.at(k, ClassResponses::tangent), k);
+}
+
+double ColumnProblem::class_tangent(double trial_tangent_Pa, std::size_t k) const {
+  return std::isfinite(trial_tangent_Pa) && trial_tangent_Pa > 0.0 ? trial_tangent_Pa : states_.tangent_Pa[k];
 }
 
 }  // namespace sscm::reservoir

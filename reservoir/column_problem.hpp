@@ -95,6 +95,8 @@ class ColumnProblem {
   double base_stiffness() const;
   /// The Jacobian's tangent of class k: the trial's when positive and finite, else the committed.
   double class_tangent(const ClassResponses& r, std::size_t k) const;
+  /// The same from a trial's tangent of class k (Pa).
+  double class_tangent(double trial_tangent_Pa, std::size_t k) const;
 
  private:
   Evaluation run_trials(std::span<const double> u, ColumnStrains s, std::vector<double> class_strains);

@@ -169,11 +169,9 @@ class DecoupledSolver final : public StepSolver {
   void update_class(std::size_t k, double res, double trial_tangent_Pa, std::vector<double>& eps_c,
                     std::vector<double>& lo, std::vector<double>& hi) const {
     const ClassStates& st = problem_.class_states();
-    // The trial's tangent when positive and finite, else the committed (ColumnProblem::class_tangent).
-    const double t =
-        std::isfinite(trial_tangent_Pa) && trial_tangent_Pa > 0.0 ? trial_tangent_Pa : st.tangent_Pa[k];
     (res > 0.0 ? hi[k] : lo[k]) = eps_c[k];
-    double next = eps_c[k] - res / std::max(t, 0.5 * st.tangent_Pa[k]);
+    double next =
+        eps_c[k] - res / std::max(problem_.class_tangent(trial_tangent_Pa, k), 0.5 * st.tangent_Pa[k]);
     if (std::isfinite(lo[k]) && std::isfinite(hi[k]) && !(next > lo[k] && next < hi[k]))
       next = 0.5 * (lo[k] + hi[k]);
     eps_c[k] = next;

@@ -76,6 +76,13 @@ def rate_window_days(case_text, day):
     return tuple(float((datetime.date.fromisoformat(d) - epoch).days) for d in window)
 
 
+def window_steps(day, case_text):
+    """The indices of the converged steps nearest to the rate window's ends (rate_window_days)."""
+    import numpy as np
+    d0, d1 = rate_window_days(case_text.decode() if isinstance(case_text, bytes) else str(case_text), day)
+    return int(np.argmin(abs(day - d0))), int(np.argmin(abs(day - d1)))
+
+
 def centred_rates(run, half_bar):
     """Per block, from the run's column.h5: the strain per bar over the window centred on the rate
     window's (the DSS window's) centre pressure, between the converged steps nearest to centre +
@@ -93,8 +100,7 @@ def centred_rates(run, half_bar):
         eps = f['/steps/strain'][:]
         pp = f['/steps/pore_pressure'][:] * 1e-5
         text = f.attrs['case_text']
-    d0, d1 = rate_window_days(text.decode() if isinstance(text, bytes) else str(text), day)
-    i0, i1 = int(np.argmin(abs(day - d0))), int(np.argmin(abs(day - d1)))
+    i0, i1 = window_steps(day, text)
     if half_bar is None:
         a, b = i0, i1
     else:
@@ -154,9 +160,8 @@ def window_failures(run):
         broken = f['/steps/point_broken_grains'][:]
         point_class = f['/cells/point_class'][:].astype(int)
         text = f.attrs['case_text']
-    d0, d1 = rate_window_days(text.decode() if isinstance(text, bytes) else str(text), day)
-    i0, i1 = int(np.argmin(abs(day - d0))), int(np.argmin(abs(day - d1)))
-    y = int(np.argmin(abs(day - (d0 - 365.0))))
+    i0, i1 = window_steps(day, text)
+    y = int(np.argmin(abs(day - (day[i0] - 365.0))))
     by_class = {'window': broken[i1] - broken[i0], 'before': broken[i0] - broken[y], 'after': broken[-1] - broken[i1]}
     return {k: [int(v[c]) for c in point_class] for k, v in by_class.items()}
 
