@@ -24,6 +24,16 @@
 //
 // Equal arguments give a bitwise-equal answer: trial(e, dt) twice costs one evaluation, and
 // trial(e1, dt), trial(e2, dt), trial(e1, dt) gives the first answer again.
+//
+// Continued trials (set_continue_trials, for laws that allow it: can_continue()). A quasi-static
+// rate-independent law may take a trial that goes on in the direction of the trial before it
+// (|e2 - c| > |e1 - c| on the same side of the committed strain c, the same dt) from that trial's
+// end state instead of from the committed state: the step to e2 is then taken in two parts, c to
+// e1 and e1 to e2, which a path-independent law answers as one, and a corrective trial of a few
+// tenths of a per cent of the step costs a few per cent of one (the DEM point: 22 time steps
+// against 314). Its answer depends on the trial it continued, so each trial keeps its chain (the
+// strains of its parts from the committed state), and a commit that has to run a trial again
+// runs its chain. The memo's answers stay those of the trials as they ran.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -101,6 +111,13 @@ class MaterialPoint {
   virtual std::string_view kind() const = 0;
   /// Trials actually computed (memo misses), commits that had to re-run. Not state.
   std::int64_t trials_computed() const { return trials_computed_; }
+  /// Of those, the ones that continued the trial before (file comment). Not state.
+  std::int64_t trials_continued() const { return trials_continued_; }
+  /// Lets a trial continue the one before it when the law allows it (file comment); off by
+  /// default. Not state: a restored point takes it again from its owner.
+  void set_continue_trials(bool on) { continue_trials_ = on; }
+  /// Whether trials may continue one another: set_continue_trials and the law's can_continue().
+  bool continues_trials() const { return continue_trials_ && can_continue(); }
   /// Wall seconds spent computing trials (not state).
   double trial_seconds() const { return trial_seconds_; }
 
@@ -115,8 +132,14 @@ class MaterialPoint {
   /// committed until accept() is called. Refusals are returned, not thrown; exceptions are for
   /// programming errors and bad input.
   virtual Trial run_trial(double eps, double t_end_s, double dt_s) = 0;
-  /// Called right after run_trial(eps, t_end_s) returned an accepted trial: make its end state
-  /// the committed one.
+  /// Whether continue_trial may be called (a quasi-static, rate-independent law). Default: no.
+  virtual bool can_continue() const { return false; }
+  /// Computes the response at `eps` from the end state of the last run_trial or continue_trial,
+  /// which was accepted and lies between the committed strain and `eps` (file comment); the
+  /// response's tangent is the secant from the committed state. Called only when can_continue().
+  virtual Trial continue_trial(double eps, double t_end_s, double dt_s);
+  /// Called right after run_trial(eps, t_end_s) (or continue_trial) returned an accepted trial:
+  /// make its end state the committed one.
   virtual void accept(double eps, double t_end_s) = 0;
   /// The implementation's committed state as bytes (no pointers).
   virtual std::vector<std::byte> save_committed() const = 0;
@@ -125,11 +148,18 @@ class MaterialPoint {
   struct Memo {
     double eps, dt;
     Trial trial;
+    std::vector<double> chain;  // the strains of its parts, from the committed state (empty: none ran)
   };
+  const Memo& memo_entry(double eps, double dt_s);
+  Trial run_chain(const std::vector<double>& chain, double dt_s);
   static constexpr std::size_t memo_size = 4;
   std::vector<Memo> memo_;         // most recent last
-  bool last_run_is_live_ = false;  // the implementation's live state is the last memo entry's
+  bool last_run_is_live_ = false;  // the implementation's live state is the last computed trial's
+  bool last_run_ok_ = false;       // ... and that trial was accepted
   double last_run_eps_ = 0.0, last_run_dt_ = 0.0;
+  std::vector<double> live_chain_;  // the chain of the live state
+  bool continue_trials_ = false;
+  std::int64_t trials_continued_ = 0;
   Trial committed_;
   double committed_eps_ = 0.0;
   double committed_time_ = 0.0;
@@ -153,21 +183,27 @@ CheckpointHeader parse_checkpoint(std::span<const std::byte> bytes);
 
 /// A material point defined by a function, for testing masters (libcosim's mock_slave). The law
 /// maps (target eps, time at the end of the step, committed eps, committed response) to a
-/// trial: plain values, so the mock's committed state is the last committed trial.
+/// trial: plain values, so the mock's committed state is the last committed trial. With a
+/// `continuation` law the mock continues trials (can_continue()): it maps (eps, t_end_s, the live
+/// trial's eps, the live trial) to the continued trial.
 class MockMaterialPoint final : public MaterialPoint {
  public:
   using Law = std::function<Trial(double eps, double t_end_s, double committed_eps, const Trial& committed)>;
-  MockMaterialPoint(Law law, Response in_situ);
+  MockMaterialPoint(Law law, Response in_situ, Law continuation = {});
   std::string_view kind() const override { return "mock"; }
   /// Calls of the law so far (refused ones included); not part of the state.
   std::int64_t law_calls() const { return law_calls_; }
 
  private:
   Trial run_trial(double eps, double t_end_s, double dt_s) override;
+  bool can_continue() const override { return static_cast<bool>(continuation_); }
+  Trial continue_trial(double eps, double t_end_s, double dt_s) override;
   void accept(double, double) override {}
   std::vector<std::byte> save_committed() const override { return {}; }
-  Law law_;
+  Law law_, continuation_;
   std::int64_t law_calls_ = 0;
+  Trial live_;  // the last trial the laws computed, at live_eps_
+  double live_eps_ = 0.0;
 };
 
 }  // namespace sscm::coupling

@@ -339,6 +339,7 @@ void read_solver(TableReader& top, ColumnCase& c) {
     if (th < 0 || static_cast<double>(th) > max_threads)
       so.fail("threads", fmt::format("must be in [0, {}] (0: cores over ranks); got {}", max_threads, th));
     c.threads = static_cast<int>(th);
+    c.continue_trials = so.boolean_or("continue_trials", c.continue_trials);
     c.checkpoint_interval_s = so.number_or("checkpoint_interval_s", c.checkpoint_interval_s, "s");
     so.check_range("checkpoint_interval_s", c.checkpoint_interval_s, 0.0, 1e7, false, false);
     c.petsc_options = so.string_or("petsc_options", "");

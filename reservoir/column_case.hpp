@@ -12,8 +12,8 @@
 //               [material.<kind>], read by the point factory); class_porosity_width,
 //               class_stress_tolerance_MPa (cells sharing one material point)
 //   [solver]    method = newton | decoupled, jacobian = tangent | fd | qn, residual_atol_kPa, rtol,
-//   max_newton_iterations,
-//               max_cuts, threads, checkpoint_interval_s, petsc_options
+//               max_newton_iterations, max_cuts, threads, continue_trials,
+//               checkpoint_interval_s, petsc_options
 //
 // See cases/column/README.md for every key with its default and meaning.
 #pragma once
@@ -95,6 +95,10 @@ struct ColumnCase {
   int max_newton_iterations = 25;
   int max_cuts = 8;
   int threads = 0;  // 0: cores over ranks
+  // A corrective trial goes on from the trial before it when it continues its way and the point
+  // allows it (the DEM point; coupling/material_point.hpp), and the decoupled update's first
+  // trial then aims short of its target (decoupled_solver.cpp).
+  bool continue_trials = true;
   // A checkpoint after a converged step once this many wall seconds have passed since the last
   // (and after the last step a run takes); 0: after every step.
   double checkpoint_interval_s = 60.0;

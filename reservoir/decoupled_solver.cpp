@@ -127,6 +127,11 @@ class DecoupledSolver final : public StepSolver {
     std::vector<int> refused_at(local.size(), -1);
     problem_.points().for_each_point([&](std::size_t m, coupling::MaterialPoint& point) {
       const auto k = static_cast<std::size_t>(local[m]);
+      const bool continues = point.continues_trials();
+      const double committed_eps = point.committed_eps();
+      if (continues &&
+          (eps_c[k] - committed_eps) * (class_target_[k] - point.committed().response.sigma_v_Pa) > 0.0)
+        aim_short(k, committed_eps, 2.0 * atol_Pa_, eps_c);
       for (int it = 0; it < max_iterations_; ++it) {
         tried[m].push_back(eps_c[k]);
         const coupling::Trial& t = point.trial(eps_c[k], dt_s);
@@ -136,7 +141,10 @@ class DecoupledSolver final : public StepSolver {
         }
         const double res = t.response.sigma_v_Pa - class_target_[k];
         if (!(std::abs(res) > tol)) return;
+        const double current = eps_c[k];
         update_class(k, res, t.response.tangent_Pa, eps_c, lo, hi);
+        if (continues && (eps_c[k] - current) * (current - committed_eps) > 0.0)
+          aim_short(k, current, 0.5 * atol_Pa_, eps_c);
       }
       tried[m].push_back(eps_c[k]);  // the limit's strain, the batches' last evaluation
     });
@@ -163,6 +171,20 @@ class DecoupledSolver final : public StepSolver {
     hi = gather(hi);
     if (first_refusal != std::numeric_limits<int>::max()) return first_refusal;
     return static_cast<int>(max_over_ranks(most, comm));
+  }
+
+  // A point that continues its trials (coupling/material_point.hpp) pays a few per cent of a
+  // trial for a correction that goes on the way its trial went, and a whole trial for one that
+  // turns back. So a trial aims short, by `margin_Pa` over the committed tangent and never by
+  // more than half its way from `from`: the first (from the committed strain) by twice the
+  // tolerance (on the main job's samples the first trials land within 2 kPa of their aim in four
+  // cases of five), a continuing one by half of it (a continued part is stiffer than the secant
+  // that aims it: aimed at the target, the main job's land 0.2 to 1.0 kPa past it).
+  void aim_short(std::size_t k, double from, double margin_Pa, std::vector<double>& eps_c) const {
+    const double tangent = problem_.class_states().tangent_Pa[k];
+    if (!(tangent > 0.0)) return;
+    const double way = eps_c[k] - from;
+    eps_c[k] -= std::copysign(std::min(margin_Pa / tangent, 0.5 * std::abs(way)), way);
   }
 
   // One safeguarded Newton update of class k from its residual `res` (Pa) and its trial's tangent.

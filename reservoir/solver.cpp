@@ -144,7 +144,9 @@ struct ColumnSolver::Impl {
         std::fprintf(stderr, "creating %s (%s)\n", pc.spec.name.c_str(),
                      std::string(to_string(pc.spec.kind)).c_str());
       try {
-        return make(pc.spec);
+        std::unique_ptr<coupling::MaterialPoint> p = make(pc.spec);
+        p->set_continue_trials(cs.continue_trials);
+        return p;
       } catch (const std::exception& e) {
         throw std::runtime_error(
             fmt::format("{}: the material point could not be created: {}", pc.spec.name, e.what()));
@@ -182,7 +184,9 @@ struct ColumnSolver::Impl {
     points_created = true;
     for (std::size_t m = 0; m < k.point_bytes.size(); ++m) {
       const auto cls = static_cast<std::size_t>(problem->local_classes()[m]);
-      problem->points().add(restore_point(classes[cls].spec, k.point_bytes[m]));
+      std::unique_ptr<coupling::MaterialPoint> p = restore_point(classes[cls].spec, k.point_bytes[m]);
+      p->set_continue_trials(cs.continue_trials);
+      problem->points().add(std::move(p));
     }
     problem->gather_committed();
     // The committed state's trials, as at the in-situ start (the points' memos then match).
@@ -471,6 +475,9 @@ struct ColumnSolver::Impl {
     summary.point_trials = by_class(
         local, classes.size(),
         [&](std::size_t m) { return static_cast<double>(points[m].trials_computed()); }, comm);
+    summary.point_trials_continued = by_class(
+        local, classes.size(),
+        [&](std::size_t m) { return static_cast<double>(points[m].trials_continued()); }, comm);
     summary.consolidation_seconds = consolidation_seconds;
     summary.total_compaction_m = records.back().total_compaction_m;
     summary.wall_seconds = seconds_since(started);

@@ -69,6 +69,8 @@ struct RunSummary {
   double trial_cpu_seconds = 0.0;          // computing trials: summed over every point of every rank
   std::vector<double> rank_trial_seconds;  // each rank's trial wall time, in rank order
   std::vector<double> point_consolidation_seconds, point_trial_seconds, point_trials;  // by class
+  std::vector<double>
+      point_trials_continued;  // by class: of point_trials, those that continued the one before
   double total_compaction_m = 0.0;
   int steps = 0, cuts = 0;
   long newton_iterations = 0;

@@ -90,49 +90,81 @@ Trial get_trial(dem::common::ByteReader& r) {
 
 }  // namespace
 
-const Trial& MaterialPoint::trial(double eps, double dt_s) {
+const Trial& MaterialPoint::trial(double eps, double dt_s) { return memo_entry(eps, dt_s).trial; }
+
+Trial MaterialPoint::continue_trial(double, double, double) {
+  throw std::logic_error("MaterialPoint::continue_trial: this law does not continue trials");
+}
+
+const MaterialPoint::Memo& MaterialPoint::memo_entry(double eps, double dt_s) {
   check_arguments(eps, dt_s);
   for (auto it = memo_.rbegin(); it != memo_.rend(); ++it)
-    if (same_bits(it->eps, eps) && same_bits(it->dt, dt_s)) return it->trial;
-  Trial result;
+    if (same_bits(it->eps, eps) && same_bits(it->dt, dt_s)) return *it;
+  Memo m{eps, dt_s, {}, {}};
   if (dt_s == 0.0 && same_bits(eps, committed_eps_)) {
-    result = committed_;  // no step at all: the committed state; the live state is not moved
+    m.trial = committed_;  // no step at all: the committed state; the live state is not moved
   } else {
-    // The live state moves as soon as run_trial starts: if it throws, no memo entry is live.
+    // Going on from the live trial: the same step, further from the committed strain on its side.
+    const bool go_on = continues_trials() && last_run_is_live_ && last_run_ok_ &&
+                       same_bits(last_run_dt_, dt_s) &&
+                       (eps - last_run_eps_) * (last_run_eps_ - committed_eps_) > 0.0;
+    if (go_on) m.chain = live_chain_;
+    m.chain.push_back(eps);
+    // The live state moves as soon as the law starts: if it throws, no memo entry is live.
     last_run_is_live_ = false;
     const auto t0 = std::chrono::steady_clock::now();
-    result = run_trial(eps, committed_time_ + dt_s, dt_s);
+    m.trial = go_on ? continue_trial(eps, committed_time_ + dt_s, dt_s)
+                    : run_trial(eps, committed_time_ + dt_s, dt_s);
     trial_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++trials_computed_;
+    if (go_on) ++trials_continued_;
     last_run_is_live_ = true;
+    last_run_ok_ = m.trial.ok();
     last_run_eps_ = eps;
     last_run_dt_ = dt_s;
+    live_chain_ = m.chain;
   }
   if (memo_.size() == memo_size) memo_.erase(memo_.begin());
-  memo_.push_back({eps, dt_s, std::move(result)});
-  return memo_.back().trial;
+  memo_.push_back(std::move(m));
+  return memo_.back();
+}
+
+// Runs `chain` from the committed state (its first part from it, each next one continuing) and
+// leaves the live state at its end. Every part was accepted when it first ran.
+Trial MaterialPoint::run_chain(const std::vector<double>& chain, double dt_s) {
+  last_run_is_live_ = false;
+  Trial t;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < chain.size(); ++i) {
+    t = i == 0 ? run_trial(chain[i], committed_time_ + dt_s, dt_s)
+               : continue_trial(chain[i], committed_time_ + dt_s, dt_s);
+    ++trials_computed_;
+    if (i > 0) ++trials_continued_;
+    if (!t.ok()) break;
+  }
+  trial_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return t;
 }
 
 void MaterialPoint::commit(double eps, double dt_s) {
-  const Trial t = trial(eps, dt_s);  // a copy: the memo is cleared below
+  const Memo m = memo_entry(eps, dt_s);  // a copy: the memo is cleared below
+  const Trial& t = m.trial;
   if (!t.ok())
     throw CommitRefused("MaterialPoint::commit: the trial to eps = " + std::to_string(eps) + " is refused (" +
                         std::string(schema::to_string(t.refusal)) + "): " + t.reason);
   if (dt_s == 0.0 && same_bits(eps, committed_eps_)) return;  // nothing moves
   if (!(last_run_is_live_ && same_bits(last_run_eps_, eps) && same_bits(last_run_dt_, dt_s))) {
-    // The memo answered, but the live state is another trial's: run this one again.
-    last_run_is_live_ = false;
-    const auto t0 = std::chrono::steady_clock::now();
-    const Trial again = run_trial(eps, committed_time_ + dt_s, dt_s);
-    trial_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++trials_computed_;
+    // The memo answered, but the live state is another trial's: run this one again, part by part.
+    const Trial again = run_chain(m.chain, dt_s);
     if (!again.ok())
       throw std::logic_error(
           "MaterialPoint::commit: a re-run of an accepted trial was refused (not reproducible): " +
           again.reason);
     last_run_is_live_ = true;
+    last_run_ok_ = true;
     last_run_eps_ = eps;
     last_run_dt_ = dt_s;
+    live_chain_ = m.chain;
   }
   accept(eps, committed_time_ + dt_s);
   committed_ = t;
@@ -140,6 +172,7 @@ void MaterialPoint::commit(double eps, double dt_s) {
   committed_time_ += dt_s;
   memo_.clear();
   last_run_is_live_ = false;
+  live_chain_.clear();
 }
 
 void MaterialPoint::set_committed(const Trial& committed, double eps, double time_s) {
@@ -148,6 +181,7 @@ void MaterialPoint::set_committed(const Trial& committed, double eps, double tim
   committed_time_ = time_s;
   memo_.clear();
   last_run_is_live_ = false;
+  live_chain_.clear();
 }
 
 std::vector<std::byte> MaterialPoint::checkpoint() const {
@@ -177,7 +211,8 @@ CheckpointHeader parse_checkpoint(std::span<const std::byte> bytes) {
 // ---------------------------------------------------------------------------------------------
 // MockMaterialPoint
 
-MockMaterialPoint::MockMaterialPoint(Law law, Response in_situ) : law_(std::move(law)) {
+MockMaterialPoint::MockMaterialPoint(Law law, Response in_situ, Law continuation)
+    : law_(std::move(law)), continuation_(std::move(continuation)) {
   if (!law_) throw std::invalid_argument("MockMaterialPoint: empty law");
   Trial t;
   t.response = in_situ;
@@ -186,7 +221,16 @@ MockMaterialPoint::MockMaterialPoint(Law law, Response in_situ) : law_(std::move
 
 Trial MockMaterialPoint::run_trial(double eps, double t_end_s, double) {
   ++law_calls_;
-  return law_(eps, t_end_s, committed_eps(), committed());
+  live_ = law_(eps, t_end_s, committed_eps(), committed());
+  live_eps_ = eps;
+  return live_;
+}
+
+Trial MockMaterialPoint::continue_trial(double eps, double t_end_s, double) {
+  ++law_calls_;
+  live_ = continuation_(eps, t_end_s, live_eps_, live_);
+  live_eps_ = eps;
+  return live_;
 }
 
 }  // namespace sscm::coupling

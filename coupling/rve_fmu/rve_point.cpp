@@ -425,6 +425,17 @@ coupling::Trial RvePoint::run_trial(double eps, double, double) {
     *rve_ = *committed_rve_;  // in memory: continues as the committed sample would, bitwise
     out_ = committed_out_;
   }
+  return trial_step(eps);
+}
+
+coupling::Trial RvePoint::continue_trial(double eps, double, double) {
+  if (live_is_committed_) throw std::logic_error("RvePoint::continue_trial without a trial to continue");
+  return trial_step(eps);
+}
+
+// The live sample driven on to eps; the secant from the committed state (step() takes that of
+// its own drive, which for a continued trial is only the last part).
+coupling::Trial RvePoint::trial_step(double eps) {
   live_is_committed_ = false;
   PointTargets targets;
   targets.eps = {0.0, 0.0, eps};
@@ -436,6 +447,10 @@ coupling::Trial RvePoint::run_trial(double eps, double, double) {
     t.reason = "RVE point: " + reason_;
     return t;
   }
+  const double de = out_.eps[2] - committed_out_.eps[2];
+  out_.secant_zz_MPa = std::abs(de) > 1e-9
+                           ? (to_MPa(out_.sigma_Pa[2]) - to_MPa(committed_out_.sigma_Pa[2])) / de
+                           : committed_out_.secant_zz_MPa;
   return trial_of(out_);
 }
 

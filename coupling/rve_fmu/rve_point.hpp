@@ -237,6 +237,10 @@ class RvePoint final : public coupling::MaterialPoint {
 
  private:
   coupling::Trial run_trial(double eps, double t_end_s, double dt_s) override;
+  // Quasi-static: a trial may go on from the one before (coupling/material_point.hpp).
+  bool can_continue() const override { return true; }
+  coupling::Trial continue_trial(double eps, double t_end_s, double dt_s) override;
+  coupling::Trial trial_step(double eps);
   void accept(double eps, double t_end_s) override;
   std::vector<std::byte> save_committed() const override;
   coupling::Trial trial_of(const PointOutputs& o) const;

@@ -7,7 +7,11 @@
 // (sigma'_i = sigma'_c(eps_c) + offset_i + T_c (eps_i - eps_c), and equilibrium makes every
 // Delta sigma'_i = alpha dp); the compaction is the sum of eps_i h_i; the strain per bar is
 // positive and of the order of the lab samples' (1e-6 to 1e-4 per bar); DEM diagnostics reach
-// the log (broken grains a count, not NaN).
+// the log (broken grains a count, not NaN). And the same sample, with correlated parameters at
+// the Zeerijp column's 35 / 22 MPa, through 50 bar in 5 bar steps with the decoupled update,
+// with and without continued trials: the same log within the solver's stated bound, for fewer
+// trials from the committed state. (At 10 / 6 MPa the small sample stiffens so fast that every
+// first trial overshoots, and no correction goes on the way of the trial before it.)
 #include <gtest/gtest.h>
 #include <petscsys.h>
 
@@ -78,6 +82,70 @@ residual_atol_kPa = 1.0
     sum += eps[i] * 7.0;
   }
   EXPECT_NEAR(r.total_compaction_m, sum, 1e-12);
+}
+
+// Continued trials (coupling/material_point.hpp, [solver] continue_trials) change the converged
+// strains by what a continued part's extra stiffness moves the stress at a strain (a fraction of
+// a kPa) over the tangent: each block's window rate stays within its stated solver bound
+// (strain_per_bar_uncertainty, what a 1 kPa stress error at each end allows) of the run without
+// them, and the cumulative strain within 1e-3 of itself. The continued run takes fewer trials
+// from the committed state than the other takes in all, and continues some.
+TEST(ColumnDem, ContinuedTrialsGiveTheLogWithinTheSolversBound) {
+  const fs::path dir = fs::path(SSCM_TEST_OUT) / "dem_column_continued";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "history.csv") << "date,pressure_bar\n2000-01-01,350\n2005-01-01,300\n";
+  const auto run = [&](bool on) {
+    const std::string text = std::string(R"([column]
+top_depth_m = 2940.0
+blocks = 2
+block_thickness_m = 7.0
+porosity = 0.215
+
+[stress]
+sigma_v_eff_MPa = 35.0
+sigma_h_eff_MPa = 22.0
+
+[pressure]
+history = "history.csv"
+fluid = "liquid"
+max_step_bar = 5
+rate_window = ["2002-01-01", "2004-01-01"]
+
+[material]
+kind = "rve"
+size_factor = 0.3
+correlated_material = true
+class_porosity_width = 0.05
+class_stress_tolerance_MPa = 1.0
+
+[solver]
+method = "decoupled"
+residual_atol_kPa = 1.0
+continue_trials = )") + (on ? "true" : "false") +
+                             "\n";
+    const fs::path out = dir / (on ? "continued" : "fresh");
+    ColumnCase c = parse_column_case(text, (dir / "column.toml").string(), dir);
+    ColumnSolver s(c, PETSC_COMM_WORLD, test::quiet(out, 0));
+    const RunSummary r = s.run();
+    EXPECT_EQ(r.status, "ok") << r.message;
+    return std::make_pair(r, test::csv_rows(out / "compaction_log.csv"));
+  };
+  const auto [fresh, fresh_log] = run(false);
+  const auto [continued, continued_log] = run(true);
+  ASSERT_EQ(fresh.point_trials.size(), 1u);
+  ASSERT_EQ(continued.point_trials.size(), 1u);
+  EXPECT_EQ(fresh.point_trials_continued[0], 0.0);
+  EXPECT_GT(continued.point_trials_continued[0], 0.0);
+  EXPECT_LT(continued.point_trials[0] - continued.point_trials_continued[0], fresh.point_trials[0]);
+  ASSERT_EQ(fresh_log.size(), 2u);
+  ASSERT_EQ(continued_log.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_NEAR(continued_log[i][4], fresh_log[i][4], 1e-3 * fresh_log[i][4])
+        << "cumulative strain, block " << i;
+    EXPECT_GT(fresh_log[i][6], 0.0);
+    EXPECT_NEAR(continued_log[i][5], fresh_log[i][5], fresh_log[i][6]) << "strain per bar, block " << i;
+  }
 }
 
 }  // namespace

@@ -8,7 +8,10 @@
 //   throws CommitRefused;
 // - a step-cutting master reaches its target (the port of the old StepCuttingMasterReachesTarget);
 // - non-finite or negative arguments are errors, not trials;
-// - checkpoint() bytes carry the committed state (parse_checkpoint round trip).
+// - checkpoint() bytes carry the committed state (parse_checkpoint round trip);
+// - continued trials: only a trial that goes on the way the live one went continues it, never
+//   with the setting off or after a refusal or a commit, and a commit that has to run a
+//   continued trial again runs its parts, so its committed state is the trial's.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -310,6 +313,88 @@ TEST(MaterialPointBase, CommitAfterATrialThatThrewRunsTheCommittedTrialAgain) {
   p.commit(1e-3, 1.0);
   EXPECT_EQ(p.accepted_live_eps, 1e-3);
   EXPECT_EQ(p.committed().response.eps_vol, 1e-3);
+}
+
+// A continuing mock: a fresh trial is the viscous law; a continued one adds 1.5 x the law's
+// tangent over its own part (a continued part is stiffer) and counts its parts in
+// particle_steps' tenths, so a continued answer differs from a fresh one at the same strain.
+Trial continued_law(double eps, double, double live_eps, const Trial& live) {
+  Trial t = live;
+  t.response.sigma_v_Pa += 1.5 * 5e9 * (eps - live_eps);
+  t.response.eps_vol = eps;
+  t.dem->particle_steps += 0.1;
+  return t;
+}
+
+// Which trials continue: on from the live trial, further from the committed strain on its side
+// (loading and unloading alike), with the same dt; a trial that turns back, one of another dt,
+// and the first after a commit start from the committed state; with the setting off none
+// continues. Continued answers are the continuation law's, fresh ones the law's.
+TEST(MockMaterialPoint, OnlyATrialThatGoesOnTheWayOfTheLiveOneContinuesIt) {
+  MockMaterialPoint mp(viscous_law, in_situ(), continued_law);
+  EXPECT_FALSE(mp.continues_trials()) << "off until set";
+  mp.set_continue_trials(true);
+  EXPECT_TRUE(mp.continues_trials());
+  MockMaterialPoint fresh(viscous_law, in_situ());
+  const Trial a = mp.trial(1e-3, 1.0);
+  const Trial b = mp.trial(1.2e-3, 1.0);  // on: continues a
+  EXPECT_EQ(mp.trials_continued(), 1);
+  EXPECT_DOUBLE_EQ(b.response.sigma_v_Pa, a.response.sigma_v_Pa + 1.5 * 5e9 * 0.2e-3);
+  const Trial c = mp.trial(1.1e-3, 1.0);  // back: from the committed state
+  EXPECT_EQ(mp.trials_continued(), 1);
+  expect_bitwise_equal(c, fresh.trial(1.1e-3, 1.0));
+  ASSERT_TRUE(mp.trial(1.3e-3, 2.0).ok());  // another dt: fresh
+  EXPECT_EQ(mp.trials_continued(), 1);
+  ASSERT_TRUE(mp.trial(1.4e-3, 2.0).ok());  // on from 1.3e-3 at dt 2: continues
+  EXPECT_EQ(mp.trials_continued(), 2);
+  mp.commit(1.4e-3, 2.0);
+  // Unloading continues as loading does.
+  ASSERT_TRUE(mp.trial(1.0e-3, 1.0).ok());  // the first trial after a commit: fresh
+  EXPECT_EQ(mp.trials_continued(), 2);
+  ASSERT_TRUE(mp.trial(0.9e-3, 1.0).ok());
+  EXPECT_EQ(mp.trials_continued(), 3);
+  EXPECT_EQ(mp.trials_computed(), 7);
+
+  MockMaterialPoint off(viscous_law, in_situ(), continued_law);
+  ASSERT_TRUE(off.trial(1e-3, 1.0).ok());
+  expect_bitwise_equal(off.trial(1.2e-3, 1.0), fresh.trial(1.2e-3, 1.0));
+  EXPECT_EQ(off.trials_continued(), 0);
+}
+
+// A refused trial is not continued: the next trial starts from the committed state.
+TEST(MockMaterialPoint, ARefusedTrialIsNotContinued) {
+  MockMaterialPoint mp(viscous_law, in_situ(), continued_law);
+  mp.set_continue_trials(true);
+  EXPECT_EQ(mp.trial(max_increment * 1.5, 1.0).refusal, Refusal::cut_increment);
+  MockMaterialPoint fresh(viscous_law, in_situ());
+  expect_bitwise_equal(mp.trial(max_increment * 1.75, 1.0), fresh.trial(max_increment * 1.75, 1.0));
+  EXPECT_EQ(mp.trials_continued(), 0);
+}
+
+// trial(1e-3), trial(1.2e-3) (continued), trial(0.5e-3) (fresh), commit(1.2e-3): the memo
+// answers 1.2e-3, but the live state is 0.5e-3's, so the commit runs 1.2e-3's parts again (1e-3
+// fresh, then on to 1.2e-3): the committed state is the continued trial's, bitwise, as a point
+// that committed it while it was live has it, and the next step's trial is the same too.
+TEST(MockMaterialPoint, ACommitRunsAContinuedTrialAgainPartByPart) {
+  MockMaterialPoint mp(viscous_law, in_situ(), continued_law), live(viscous_law, in_situ(), continued_law);
+  mp.set_continue_trials(true);
+  live.set_continue_trials(true);
+  const Trial b = mp.trial(1e-3, 1.0);
+  const Trial continued = mp.trial(1.2e-3, 1.0);
+  ASSERT_TRUE(mp.trial(0.5e-3, 1.0).ok());
+  EXPECT_EQ(mp.law_calls(), 3);
+  mp.commit(1.2e-3, 1.0);
+  EXPECT_EQ(mp.law_calls(), 5) << "both parts ran again";
+  EXPECT_EQ(mp.trials_continued(), 2);
+  ASSERT_TRUE(live.trial(1e-3, 1.0).ok());
+  ASSERT_TRUE(live.trial(1.2e-3, 1.0).ok());
+  live.commit(1.2e-3, 1.0);
+  EXPECT_EQ(live.law_calls(), 2) << "the live trial: no re-run";
+  expect_bitwise_equal(mp.committed(), continued);
+  expect_bitwise_equal(mp.committed(), live.committed());
+  EXPECT_EQ(mp.checkpoint(), live.checkpoint());
+  expect_bitwise_equal(mp.trial(2e-3, 1.0), live.trial(2e-3, 1.0));
+  EXPECT_NE(b.response.sigma_v_Pa, continued.response.sigma_v_Pa);
 }
 
 }  // namespace

@@ -14,7 +14,10 @@
 // sample in memory); the
 // DEM diagnostics are there; a checkpoint restored by PointFactory::restore continues bitwise;
 // checkpoints keep their size from step to step, and a flipped byte or an older format of the
-// checkpoint or of the point state inside it is refused with a one-line message.
+// checkpoint or of the point state inside it is refused with a one-line message. Continued
+// trials (in process only): a correction that goes on from a trial costs a fraction of one,
+// lands beside a fresh trial to the same strain, reports the secant from the committed state, and
+// a commit that runs it again gives the state it had.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -230,6 +233,60 @@ TEST(RvePoints, OlderCheckpointFormatIsRefusedAsSuch) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("older format"), std::string::npos) << e.what();
   }
+}
+
+// A trial to 2e-4, then a correction on to 2.05e-4 (continued), against a fresh trial to 2.05e-4
+// on a second point from the same in-situ state. The continued part costs a fraction of a trial
+// in time steps (its walls move 2.5 % of the way); its stress lies beside the fresh trial's,
+// within 0.2 % of the step's stress change (0.02 % here; a continued part is stiffer than the secant; on the
+// column's samples the difference is 0.1-0.2 % of a step's); its tangent is the secant of the
+// whole step, from the committed state.
+TEST(RvePoints, AContinuedTrialCostsAFractionOfOneAndLandsBesideAFreshOne) {
+  auto p = factory().make(rve_spec());
+  auto fresh = factory().make(rve_spec());
+  p->set_continue_trials(true);
+  ASSERT_TRUE(p->continues_trials());
+  const Trial& c0 = p->committed();
+  const Trial a = p->trial(2e-4, dt_s);
+  const Trial b = p->trial(2.05e-4, dt_s);
+  ASSERT_TRUE(a.ok()) << a.reason;
+  ASSERT_TRUE(b.ok()) << b.reason;
+  EXPECT_EQ(p->trials_continued(), 1);
+  const Trial f = fresh->trial(2.05e-4, dt_s);
+  ASSERT_TRUE(f.ok()) << f.reason;
+  const double step_cost = a.dem->particle_steps - c0.dem->particle_steps;
+  const double continued_cost = b.dem->particle_steps - a.dem->particle_steps;
+  EXPECT_GT(continued_cost, 0.0);
+  EXPECT_LT(continued_cost, 0.3 * step_cost);
+  const double change = f.response.sigma_v_Pa - c0.response.sigma_v_Pa;
+  EXPECT_GT(change, 0.0);
+  EXPECT_NEAR(b.response.sigma_v_Pa, f.response.sigma_v_Pa, 2e-3 * change);
+  const double secant =
+      (b.response.sigma_v_Pa - c0.response.sigma_v_Pa) / (b.response.eps_vol - c0.response.eps_vol);
+  EXPECT_NEAR(b.response.tangent_Pa, secant, 1e-6 * secant);
+}
+
+// trial(2e-4), trial(2.05e-4) (continued), trial(1e-4) (from the committed state), then
+// commit(2.05e-4): the commit runs 2e-4 and its continuation again, and the committed DEM state is
+// bitwise that of a point that committed the continued trial while it was live (the next trial
+// from it too).
+TEST(RvePoints, ACommitOfAContinuedTrialThatIsNotLiveRunsItsPartsAgain) {
+  auto p = factory().make(rve_spec());
+  auto live = factory().make(rve_spec());
+  p->set_continue_trials(true);
+  live->set_continue_trials(true);
+  ASSERT_TRUE(p->trial(2e-4, dt_s).ok());
+  const Trial continued = p->trial(2.05e-4, dt_s);
+  ASSERT_TRUE(p->trial(1e-4, dt_s).ok());
+  p->commit(2.05e-4, dt_s);
+  EXPECT_EQ(p->trials_computed(), 5);
+  EXPECT_EQ(p->trials_continued(), 2);
+  ASSERT_TRUE(live->trial(2e-4, dt_s).ok());
+  ASSERT_TRUE(live->trial(2.05e-4, dt_s).ok());
+  live->commit(2.05e-4, dt_s);
+  expect_bitwise_equal(p->committed(), continued);
+  expect_bitwise_equal(p->committed(), live->committed());
+  expect_bitwise_equal(p->trial(3e-4, dt_s), live->trial(3e-4, dt_s));
 }
 
 }  // namespace
