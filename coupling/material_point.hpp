@@ -33,7 +33,11 @@
 // tenths of a per cent of the step costs a few per cent of one (the DEM point: 22 time steps
 // against 314). Its answer depends on the trial it continued, so each trial keeps its chain (the
 // strains of its parts from the committed state), and a commit that has to run a trial again
-// runs its chain. The memo's answers stay those of the trials as they ran.
+// runs its chain. The memo's answers stay those of the trials as they ran. A continued part reads
+// a stiffer response than a step from the committed state to the same strain, so a master that
+// brackets its root with both kinds can cycle (a fresh trial short, its continuation past the
+// target, the next fresh one short again); once a trial turns back from a continued one, the
+// step's later trials (same dt) all start from the committed state, until the next commit.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -118,6 +122,8 @@ class MaterialPoint {
   void set_continue_trials(bool on) { continue_trials_ = on; }
   /// Whether trials may continue one another: set_continue_trials and the law's can_continue().
   bool continues_trials() const { return continue_trials_ && can_continue(); }
+  /// Whether trial(eps, dt_s), if the memo does not hold it, would continue the live trial.
+  bool would_continue(double eps, double dt_s) const;
   /// Wall seconds spent computing trials (not state).
   double trial_seconds() const { return trial_seconds_; }
 
@@ -151,6 +157,7 @@ class MaterialPoint {
     std::vector<double> chain;  // the strains of its parts, from the committed state (empty: none ran)
   };
   const Memo& memo_entry(double eps, double dt_s);
+  bool may_continue(double dt_s) const;
   Trial run_chain(const std::vector<double>& chain, double dt_s);
   static constexpr std::size_t memo_size = 4;
   std::vector<Memo> memo_;         // most recent last
@@ -159,6 +166,8 @@ class MaterialPoint {
   double last_run_eps_ = 0.0, last_run_dt_ = 0.0;
   std::vector<double> live_chain_;  // the chain of the live state
   bool continue_trials_ = false;
+  bool turned_back_ = false;  // a trial of dt turned_back_dt_ turned back from a continued one
+  double turned_back_dt_ = 0.0;
   std::int64_t trials_continued_ = 0;
   Trial committed_;
   double committed_eps_ = 0.0;

@@ -127,9 +127,8 @@ class DecoupledSolver final : public StepSolver {
     std::vector<int> refused_at(local.size(), -1);
     problem_.points().for_each_point([&](std::size_t m, coupling::MaterialPoint& point) {
       const auto k = static_cast<std::size_t>(local[m]);
-      const bool continues = point.continues_trials();
       const double committed_eps = point.committed_eps();
-      if (continues &&
+      if (point.continues_trials() &&
           (eps_c[k] - committed_eps) * (class_target_[k] - point.committed().response.sigma_v_Pa) > 0.0)
         aim_short(k, committed_eps, 2.0 * atol_Pa_, eps_c);
       for (int it = 0; it < max_iterations_; ++it) {
@@ -143,8 +142,7 @@ class DecoupledSolver final : public StepSolver {
         if (!(std::abs(res) > tol)) return;
         const double current = eps_c[k];
         update_class(k, res, t.response.tangent_Pa, eps_c, lo, hi);
-        if (continues && (eps_c[k] - current) * (current - committed_eps) > 0.0)
-          aim_short(k, current, 0.5 * atol_Pa_, eps_c);
+        if (point.would_continue(eps_c[k], dt_s)) aim_short(k, current, 0.5 * atol_Pa_, eps_c);
       }
       tried[m].push_back(eps_c[k]);  // the limit's strain, the batches' last evaluation
     });
@@ -175,7 +173,8 @@ class DecoupledSolver final : public StepSolver {
 
   // A point that continues its trials (coupling/material_point.hpp) pays a few per cent of a
   // trial for a correction that goes on the way its trial went, and a whole trial for one that
-  // turns back. So a trial aims short, by `margin_Pa` over the committed tangent and never by
+  // turns back (and after which its step's trials all start from the committed state). So a
+  // trial aims short, by `margin_Pa` over the committed tangent and never by
   // more than half its way from `from`: the first (from the committed strain) by twice the
   // tolerance (on the main job's samples the first trials land within 2 kPa of their aim in four
   // cases of five), a continuing one by half of it (a continued part is stiffer than the secant

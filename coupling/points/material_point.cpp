@@ -96,6 +96,18 @@ Trial MaterialPoint::continue_trial(double, double, double) {
   throw std::logic_error("MaterialPoint::continue_trial: this law does not continue trials");
 }
 
+// A trial of dt_s may go on from the live one: an accepted trial of the same step, and no trial
+// of this step has turned back from a continued one (material_point.hpp).
+bool MaterialPoint::may_continue(double dt_s) const {
+  return continues_trials() && last_run_is_live_ && last_run_ok_ && same_bits(last_run_dt_, dt_s) &&
+         !(turned_back_ && same_bits(turned_back_dt_, dt_s));
+}
+
+// ... and trial(eps, dt_s) does: further from the committed strain on the live trial's side.
+bool MaterialPoint::would_continue(double eps, double dt_s) const {
+  return may_continue(dt_s) && (eps - last_run_eps_) * (last_run_eps_ - committed_eps_) > 0.0;
+}
+
 const MaterialPoint::Memo& MaterialPoint::memo_entry(double eps, double dt_s) {
   check_arguments(eps, dt_s);
   for (auto it = memo_.rbegin(); it != memo_.rend(); ++it)
@@ -104,10 +116,12 @@ const MaterialPoint::Memo& MaterialPoint::memo_entry(double eps, double dt_s) {
   if (dt_s == 0.0 && same_bits(eps, committed_eps_)) {
     m.trial = committed_;  // no step at all: the committed state; the live state is not moved
   } else {
-    // Going on from the live trial: the same step, further from the committed strain on its side.
-    const bool go_on = continues_trials() && last_run_is_live_ && last_run_ok_ &&
-                       same_bits(last_run_dt_, dt_s) &&
-                       (eps - last_run_eps_) * (last_run_eps_ - committed_eps_) > 0.0;
+    const bool could = may_continue(dt_s);
+    const bool go_on = would_continue(eps, dt_s);
+    if (could && !go_on && live_chain_.size() > 1) {
+      turned_back_ = true;
+      turned_back_dt_ = dt_s;
+    }
     if (go_on) m.chain = live_chain_;
     m.chain.push_back(eps);
     // The live state moves as soon as the law starts: if it throws, no memo entry is live.
@@ -173,6 +187,7 @@ void MaterialPoint::commit(double eps, double dt_s) {
   memo_.clear();
   last_run_is_live_ = false;
   live_chain_.clear();
+  turned_back_ = false;
 }
 
 void MaterialPoint::set_committed(const Trial& committed, double eps, double time_s) {
@@ -182,6 +197,7 @@ void MaterialPoint::set_committed(const Trial& committed, double eps, double tim
   memo_.clear();
   last_run_is_live_ = false;
   live_chain_.clear();
+  turned_back_ = false;
 }
 
 std::vector<std::byte> MaterialPoint::checkpoint() const {

@@ -429,7 +429,10 @@ coupling::Trial RvePoint::run_trial(double eps, double, double) {
 }
 
 coupling::Trial RvePoint::continue_trial(double eps, double, double) {
-  if (live_is_committed_) throw std::logic_error("RvePoint::continue_trial without a trial to continue");
+  if (!live_is_trial_)
+    throw std::logic_error(
+        "RvePoint::continue_trial: the live sample is not the last trial's (committed, restored, or "
+        "moved by step() or rve_for_study() since)");
   return trial_step(eps);
 }
 
@@ -447,6 +450,7 @@ coupling::Trial RvePoint::trial_step(double eps) {
     t.reason = "RVE point: " + reason_;
     return t;
   }
+  live_is_trial_ = true;
   const double de = out_.eps[2] - committed_out_.eps[2];
   out_.secant_zz_MPa = std::abs(de) > 1e-9
                            ? (to_MPa(out_.sigma_Pa[2]) - to_MPa(committed_out_.sigma_Pa[2])) / de
@@ -458,6 +462,7 @@ void RvePoint::accept(double, double) {
   *committed_rve_ = *rve_;
   committed_out_ = out_;
   live_is_committed_ = true;
+  live_is_trial_ = false;
 }
 
 std::vector<std::byte> RvePoint::save_committed() const {
@@ -467,6 +472,7 @@ std::vector<std::byte> RvePoint::save_committed() const {
 bool RvePoint::step(const PointTargets& t) {
   if (!rve_) throw std::logic_error("RvePoint::step before initialize");
   live_is_committed_ = false;
+  live_is_trial_ = false;
   const double sz = to_MPa(out_.sigma_Pa[2]), ez = out_.eps[2];
   const dem::rve::TargetStage stage = stage_for(t);
   // The stresses (time step, stresses) sampled once every strain axis is on target, over the last
@@ -533,6 +539,7 @@ void RvePoint::restore(std::span<const std::byte> bytes) {
   out_ = out;
   reason_.clear();
   live_is_committed_ = false;
+  live_is_trial_ = false;
 }
 
 }  // namespace sscm::rve_fmu

@@ -23,7 +23,9 @@
 // The stresses a point reports carry the resolution of the FMU's MPa variables (the FMU publishes
 // sigma x 1e-6, its master reads that x 1e6), and the secant is taken from stresses at that
 // resolution: the in-process point and the FMU path give the same bits (tests/coupling/points),
-// and the column's results are those of the FMU path.
+// and a column whose trials all start from the committed state ([solver] continue_trials =
+// false) gives the FMU path's results. A continued trial (can_continue, coupling/material_point.hpp)
+// drives the live sample on from the trial before; its secant is taken from the committed state.
 //
 // Tangent: after consolidation a probe step (axial strain +1e-4 under the chosen lateral
 // condition, then rolled back exactly) gives an initial secant d sigma_zz / d eps_zz; after every
@@ -220,6 +222,7 @@ class RvePoint final : public coupling::MaterialPoint {
   /// the committed state stays, and a later trial starts from it).
   dem::rve::Rve& rve_for_study() {
     live_is_committed_ = false;
+    live_is_trial_ = false;
     return *rve_;
   }
   /// Where the consolidated state was (or would be) cached, and the key it is stored under.
@@ -261,6 +264,7 @@ class RvePoint final : public coupling::MaterialPoint {
   PointOutputs out_;                // of the live sample
   PointOutputs committed_out_;
   bool live_is_committed_ = false;  // the live sample is the committed one (bitwise)
+  bool live_is_trial_ = false;      // the live sample is the end state of the last accepted trial
   std::string reason_;
   bool from_cache_ = false;
 };

@@ -6,7 +6,9 @@
 RUN and REFERENCE are sscm-column output folders (REFERENCE defaults to
 cases/study/column/results/reference_full). Writes, per block, both window rates (strain per bar
 over the DSS window), both cumulative strains at the window's end, their relative differences and
-the grains the reference's sample broke, then a summary (RMS, largest, mean of each difference;
+the grains the reference's sample broke, the window-rate difference over the sum of the two runs'
+solver bounds (strain_per_bar_uncertainty: within 1, the two agree within what their solvers
+resolve), then a summary (RMS, largest, mean of each difference;
 the total compaction of both) as comment lines; default FILE: reference_errors.csv beside this
 script. Prints the summary.
 """
@@ -48,7 +50,9 @@ def main():
                         strain_per_bar_reference=rate_ref, rate_error_pct=100 * (rate / rate_ref - 1),
                         strain_2016=strain, strain_2016_reference=strain_ref,
                         strain_error_pct=100 * (strain / strain_ref - 1),
-                        reference_broken_grains=int(float(q["broken_grains"]))))
+                        reference_broken_grains=int(float(q["broken_grains"])),
+                        rate_difference_over_solver_bounds=(rate - rate_ref) / (
+                            float(r["strain_per_bar_uncertainty"]) + float(q["strain_per_bar_uncertainty"]))))
 
     def stats(key):
         v = [o[key] for o in out]
@@ -58,6 +62,8 @@ def main():
     for key, what in (("rate_error_pct", "window rate"), ("strain_error_pct", "strain at the window's end")):
         rms, worst, mean = stats(key)
         lines.append(f"{what}: RMS {rms:.1f} %, largest {worst:+.1f} %, mean {mean:+.1f} %")
+    worst_bound = max((o["rate_difference_over_solver_bounds"] for o in out), key=abs)
+    lines.append(f"largest window-rate difference over the two runs' solver bounds {worst_bound:+.2f}")
     total, total_ref = run_summary["total_compaction_m"], ref_summary["total_compaction_m"]
     lines.append(f"total compaction {total:.4f} m against {total_ref:.4f} m ({100 * (total / total_ref - 1):+.1f} %)")
     root = os.path.normpath(os.path.join(HERE, "..", "..", ".."))

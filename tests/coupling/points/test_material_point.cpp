@@ -397,5 +397,30 @@ TEST(MockMaterialPoint, ACommitRunsAContinuedTrialAgainPartByPart) {
   EXPECT_NE(b.response.sigma_v_Pa, continued.response.sigma_v_Pa);
 }
 
+// Once a trial turns back from a continued one, the step's later trials start from the
+// committed state even when they go on (a bracketing master would otherwise mix the two kinds of
+// answer and could cycle); another dt, and the step after the commit, continue again.
+// would_continue() says beforehand what trial() will do.
+TEST(MockMaterialPoint, AfterATurnBackFromAContinuedTrialTheStepRunsFresh) {
+  MockMaterialPoint mp(viscous_law, in_situ(), continued_law);
+  MockMaterialPoint fresh(viscous_law, in_situ());
+  mp.set_continue_trials(true);
+  EXPECT_FALSE(mp.would_continue(1e-3, 1.0)) << "nothing live after the commit";
+  ASSERT_TRUE(mp.trial(1e-3, 1.0).ok());
+  EXPECT_TRUE(mp.would_continue(1.2e-3, 1.0));
+  EXPECT_FALSE(mp.would_continue(0.9e-3, 1.0));
+  ASSERT_TRUE(mp.trial(1.2e-3, 1.0).ok());  // continued
+  ASSERT_TRUE(mp.trial(1.1e-3, 1.0).ok());  // turns back: fresh
+  EXPECT_FALSE(mp.would_continue(1.15e-3, 1.0));
+  expect_bitwise_equal(mp.trial(1.15e-3, 1.0), fresh.trial(1.15e-3, 1.0));  // goes on, yet fresh
+  EXPECT_EQ(mp.trials_continued(), 1);
+  ASSERT_TRUE(mp.trial(1.16e-3, 2.0).ok());  // another dt: fresh, and it may be continued
+  EXPECT_TRUE(mp.would_continue(1.2e-3, 2.0));
+  mp.commit(1.15e-3, 1.0);
+  ASSERT_TRUE(mp.trial(2e-3, 1.0).ok());
+  ASSERT_TRUE(mp.trial(2.1e-3, 1.0).ok());  // the next step continues again
+  EXPECT_EQ(mp.trials_continued(), 2);
+}
+
 }  // namespace
 }  // namespace sscm::coupling::test
