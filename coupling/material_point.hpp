@@ -117,6 +117,8 @@ class MaterialPoint {
   std::int64_t trials_computed() const { return trials_computed_; }
   /// Of those, the ones that continued the trial before (file comment). Not state.
   std::int64_t trials_continued() const { return trials_continued_; }
+  /// The DEM work of the computed trials: time steps x grains (0 for a continuum law). Not state.
+  double trial_particle_steps() const { return trial_particle_steps_; }
   /// Lets a trial continue the one before it when the law allows it (file comment); off by
   /// default. Not state: a restored point takes it again from its owner.
   void set_continue_trials(bool on) { continue_trials_ = on; }
@@ -158,6 +160,7 @@ class MaterialPoint {
   };
   const Memo& memo_entry(double eps, double dt_s);
   bool may_continue(double dt_s) const;
+  void count_work(const Trial& t, bool continued);
   Trial run_chain(const std::vector<double>& chain, double dt_s);
   static constexpr std::size_t memo_size = 4;
   std::vector<Memo> memo_;         // most recent last
@@ -169,6 +172,7 @@ class MaterialPoint {
   bool turned_back_ = false;  // a trial of dt turned_back_dt_ turned back from a continued one
   double turned_back_dt_ = 0.0;
   std::int64_t trials_continued_ = 0;
+  double trial_particle_steps_ = 0.0, live_particle_steps_ = 0.0;
   Trial committed_;
   double committed_eps_ = 0.0;
   double committed_time_ = 0.0;

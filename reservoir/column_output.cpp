@@ -220,6 +220,7 @@ void ColumnOutput::write_summary_json(const RunFacts& run) const {
       .add("consolidation_s", s.point_consolidation_seconds)
       .add("trials", s.point_trials)
       .add("trials_continued", s.point_trials_continued)
+      .add("trial_particle_steps", s.point_trial_particle_steps)
       .add("trial_s", s.point_trial_seconds);
   dem::io::JsonObject j;
   j.add("status", s.status)

@@ -133,7 +133,12 @@ class DecoupledSolver final : public StepSolver {
         aim_short(k, committed_eps, 2.0 * atol_Pa_, eps_c);
       for (int it = 0; it < max_iterations_; ++it) {
         tried[m].push_back(eps_c[k]);
+        const std::int64_t continued_before = point.trials_continued();
         const coupling::Trial& t = point.trial(eps_c[k], dt_s);
+        // A continued trial's answer is not that of a trial from the committed state (it reads
+        // a stiffer last part), so it does not bracket the root the step's fresh trials seek
+        // once one has turned back (coupling/material_point.hpp): only fresh trials bracket.
+        const bool brackets = point.trials_continued() == continued_before;
         if (!t.ok()) {
           refused_at[m] = it;
           return;
@@ -141,7 +146,7 @@ class DecoupledSolver final : public StepSolver {
         const double res = t.response.sigma_v_Pa - class_target_[k];
         if (!(std::abs(res) > tol)) return;
         const double current = eps_c[k];
-        update_class(k, res, t.response.tangent_Pa, eps_c, lo, hi);
+        update_class(k, res, t.response.tangent_Pa, eps_c, lo, hi, brackets);
         if (point.would_continue(eps_c[k], dt_s)) aim_short(k, current, 0.5 * atol_Pa_, eps_c);
       }
       tried[m].push_back(eps_c[k]);  // the limit's strain, the batches' last evaluation
@@ -188,9 +193,9 @@ class DecoupledSolver final : public StepSolver {
 
   // One safeguarded Newton update of class k from its residual `res` (Pa) and its trial's tangent.
   void update_class(std::size_t k, double res, double trial_tangent_Pa, std::vector<double>& eps_c,
-                    std::vector<double>& lo, std::vector<double>& hi) const {
+                    std::vector<double>& lo, std::vector<double>& hi, bool brackets = true) const {
     const ClassStates& st = problem_.class_states();
-    (res > 0.0 ? hi[k] : lo[k]) = eps_c[k];
+    if (brackets) (res > 0.0 ? hi[k] : lo[k]) = eps_c[k];
     double next =
         eps_c[k] - res / std::max(problem_.class_tangent(trial_tangent_Pa, k), 0.5 * st.tangent_Pa[k]);
     if (std::isfinite(lo[k]) && std::isfinite(hi[k]) && !(next > lo[k] && next < hi[k]))

@@ -478,6 +478,8 @@ struct ColumnSolver::Impl {
     summary.point_trials_continued = by_class(
         local, classes.size(),
         [&](std::size_t m) { return static_cast<double>(points[m].trials_continued()); }, comm);
+    summary.point_trial_particle_steps = by_class(
+        local, classes.size(), [&](std::size_t m) { return points[m].trial_particle_steps(); }, comm);
     summary.consolidation_seconds = consolidation_seconds;
     summary.total_compaction_m = records.back().total_compaction_m;
     summary.wall_seconds = seconds_since(started);

@@ -132,6 +132,7 @@ const MaterialPoint::Memo& MaterialPoint::memo_entry(double eps, double dt_s) {
     trial_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++trials_computed_;
     if (go_on) ++trials_continued_;
+    count_work(m.trial, go_on);
     last_run_is_live_ = true;
     last_run_ok_ = m.trial.ok();
     last_run_eps_ = eps;
@@ -141,6 +142,16 @@ const MaterialPoint::Memo& MaterialPoint::memo_entry(double eps, double dt_s) {
   if (memo_.size() == memo_size) memo_.erase(memo_.begin());
   memo_.push_back(std::move(m));
   return memo_.back();
+}
+
+// Adds a computed trial's DEM work (its cumulative particle-steps less those of the state it
+// started from: the committed one, or the live trial's when it continued that one).
+void MaterialPoint::count_work(const Trial& t, bool continued) {
+  if (!t.dem) return;
+  const double from =
+      continued ? live_particle_steps_ : (committed_.dem ? committed_.dem->particle_steps : 0.0);
+  trial_particle_steps_ += t.dem->particle_steps - from;
+  live_particle_steps_ = t.dem->particle_steps;
 }
 
 // Runs `chain` from the committed state (its first part from it, each next one continuing) and
@@ -154,6 +165,7 @@ Trial MaterialPoint::run_chain(const std::vector<double>& chain, double dt_s) {
                : continue_trial(chain[i], committed_time_ + dt_s, dt_s);
     ++trials_computed_;
     if (i > 0) ++trials_continued_;
+    count_work(t, i > 0);
     if (!t.ok()) break;
   }
   trial_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -89,7 +89,8 @@ residual_atol_kPa = 1.0
 // a kPa) over the tangent: each block's window rate stays within its stated solver bound
 // (strain_per_bar_uncertainty, what a 1 kPa stress error at each end allows) of the run without
 // them, and the cumulative strain within 1e-3 of itself. The continued run takes fewer trials
-// from the committed state than the other takes in all, and continues some.
+// from the committed state than the other takes in all, continues some, and spends fewer DEM
+// particle-steps on its trials.
 TEST(ColumnDem, ContinuedTrialsGiveTheLogWithinTheSolversBound) {
   const fs::path dir = fs::path(SSCM_TEST_OUT) / "dem_column_continued";
   fs::remove_all(dir);
@@ -138,6 +139,7 @@ continue_trials = )") + (on ? "true" : "false") +
   EXPECT_EQ(fresh.point_trials_continued[0], 0.0);
   EXPECT_GT(continued.point_trials_continued[0], 0.0);
   EXPECT_LT(continued.point_trials[0] - continued.point_trials_continued[0], fresh.point_trials[0]);
+  EXPECT_LT(continued.point_trial_particle_steps[0], fresh.point_trial_particle_steps[0]);
   ASSERT_EQ(fresh_log.size(), 2u);
   ASSERT_EQ(continued_log.size(), 2u);
   for (std::size_t i = 0; i < 2; ++i) {

@@ -420,6 +420,10 @@ TEST(MockMaterialPoint, AfterATurnBackFromAContinuedTrialTheStepRunsFresh) {
   ASSERT_TRUE(mp.trial(2e-3, 1.0).ok());
   ASSERT_TRUE(mp.trial(2.1e-3, 1.0).ok());  // the next step continues again
   EXPECT_EQ(mp.trials_continued(), 2);
+  // The work counted: each fresh trial (the commit's re-run too) 1 particle-step of the mock,
+  // each continued part 0.1, each from the state it started from.
+  EXPECT_EQ(mp.trials_computed(), 8);
+  EXPECT_NEAR(mp.trial_particle_steps(), 6 * 1.0 + 2 * 0.1, 1e-12);
 }
 
 }  // namespace
