@@ -30,6 +30,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 
 LABELS = {
     'reference_full': 'DEM, one full-size sample per block (reference)',
+    'reference_full_fresh_trials': 'DEM, one full-size sample per block, no continued trials',
     'dem_w0': 'DEM, one 0.6 sample per block',
     'dem_w002': 'DEM, 2 % classes',
     'dem_w004': 'DEM, 4 % classes, unscaled',
