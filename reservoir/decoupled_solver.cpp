@@ -18,6 +18,10 @@
 // evaluation at the strains found, every trial a memo hit, then tests the column as a whole; in
 // the rare case it does not pass (a rounding at the edge of the test), the same updates go on as
 // batches. The strains, and so the answer, are those of batches from the start.
+//
+// With continued trials (coupling/material_point.hpp, [solver] continue_trials) a point's
+// correction that goes on the way its trial went costs a tenth of a trial, so its trials aim
+// short of the target (aim_short), and only trials from the committed state bracket its root.
 #include <fmt/format.h>
 
 #include <algorithm>
