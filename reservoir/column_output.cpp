@@ -202,7 +202,8 @@ void ColumnOutput::write_summary_json(const RunFacts& run) const {
       .add("trials_s", s.trial_seconds)
       .add("trials_all_points_s", s.trial_cpu_seconds)
       .add("solver_and_io_s", std::max(0.0, s.wall_seconds - s.consolidation_seconds - s.trial_seconds))
-      .add("rank_trials_s", s.rank_trial_seconds);
+      .add("rank_trials_s", s.rank_trial_seconds)
+      .add("rank_meeting_wait_s", s.rank_meeting_wait_seconds);
   // Per material point (class order; this run's, not those of a run before a restart): what the
   // ranks' load and a cost model are made of.
   std::vector<double> rank, cost, grains;

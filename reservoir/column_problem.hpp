@@ -67,6 +67,10 @@ class ColumnProblem {
   double pressure_ref_end_Pa() const { return pressure_ref_end_Pa_; }
   double step_seconds() const { return dt_s_; }
   MPI_Comm comm() const { return comm_; }
+  /// Wall seconds this rank waited for the others where the decoupled update's ranks meet after
+  /// driving their own points (a part of the solver-and-I/O time). Not state.
+  double meeting_wait_seconds() const { return meeting_wait_s_; }
+  void add_meeting_wait(double s) { meeting_wait_s_ += s; }
 
   ColumnStrains strains(std::span<const double> u) const;
   /// Trials at the class strains of u. Collective.
@@ -109,6 +113,7 @@ class ColumnProblem {
   coupling::PointSet points_;
   ClassStates states_;
   double dt_s_ = 0.0;
+  double meeting_wait_s_ = 0.0;
   double pressure_ref_end_Pa_ = 0.0;
 };
 

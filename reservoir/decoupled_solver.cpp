@@ -25,6 +25,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -159,7 +160,10 @@ class DecoupledSolver final : public StepSolver {
     int first_refusal = std::numeric_limits<int>::max();
     for (int it : refused_at)
       if (it >= 0) first_refusal = std::min(first_refusal, it);
+    // The ranks meet here: this collective waits for the rank whose points took longest.
+    const auto meet = std::chrono::steady_clock::now();
     first_refusal = -static_cast<int>(max_over_ranks(-static_cast<double>(first_refusal), comm));
+    problem_.add_meeting_wait(std::chrono::duration<double>(std::chrono::steady_clock::now() - meet).count());
     int most = 0;
     for (std::size_t m = 0; m < local.size(); ++m) {
       const std::vector<double>& h = tried[m];

@@ -464,6 +464,7 @@ struct ColumnSolver::Impl {
     const coupling::PointSet& points = problem->points();
     const std::vector<int>& local = problem->local_classes();
     summary.rank_trial_seconds = of_every_rank(points.trial_wall_seconds(), comm);
+    summary.rank_meeting_wait_seconds = of_every_rank(problem->meeting_wait_seconds(), comm);
     summary.trial_seconds =
         *std::max_element(summary.rank_trial_seconds.begin(), summary.rank_trial_seconds.end());
     summary.point_consolidation_seconds = by_class(

@@ -64,10 +64,11 @@ struct RunSummary {
   std::string status;   // ok, stopped, material_failure, too_many_cuts
   std::string message;  // the stop line when not ok
   double wall_seconds = 0.0;
-  double consolidation_seconds = 0.0;      // creating the points (max over ranks)
-  double trial_seconds = 0.0;              // computing trials: the largest per rank (wall time)
-  double trial_cpu_seconds = 0.0;          // computing trials: summed over every point of every rank
-  std::vector<double> rank_trial_seconds;  // each rank's trial wall time, in rank order
+  double consolidation_seconds = 0.0;             // creating the points (max over ranks)
+  double trial_seconds = 0.0;                     // computing trials: the largest per rank (wall time)
+  double trial_cpu_seconds = 0.0;                 // computing trials: summed over every point of every rank
+  std::vector<double> rank_trial_seconds;         // each rank's trial wall time, in rank order
+  std::vector<double> rank_meeting_wait_seconds;  // each rank's wait for the others (decoupled update)
   std::vector<double> point_consolidation_seconds, point_trial_seconds, point_trials;  // by class
   std::vector<double>
       point_trials_continued;  // by class: of point_trials, those that continued the one before
