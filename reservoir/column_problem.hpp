@@ -68,7 +68,8 @@ class ColumnProblem {
   double step_seconds() const { return dt_s_; }
   MPI_Comm comm() const { return comm_; }
   /// Wall seconds this rank waited for the others where the decoupled update's ranks meet after
-  /// driving their own points (a part of the solver-and-I/O time). Not state.
+  /// driving their own points (that of the rank with the most trial time is a part of the
+  /// solver-and-I/O time). Not state.
   double meeting_wait_seconds() const { return meeting_wait_s_; }
   void add_meeting_wait(double s) { meeting_wait_s_ += s; }
 
