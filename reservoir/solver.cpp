@@ -132,6 +132,13 @@ struct ColumnSolver::Impl {
   bool progress_on() const { return rank == 0 && !options.quiet && isatty(STDERR_FILENO); }
 
   // --- start: new points at the in-situ state, or a checkpoint's ---------------------------
+  // A made or restored point takes the case's settings that are not point state.
+  std::unique_ptr<coupling::MaterialPoint> with_case_settings(
+      std::unique_ptr<coupling::MaterialPoint> p) const {
+    p->set_continue_trials(cs.continue_trials);
+    return p;
+  }
+
   void create_points() {
     points_created = true;
     const auto t0 = Clock::now();
@@ -144,9 +151,7 @@ struct ColumnSolver::Impl {
         std::fprintf(stderr, "creating %s (%s)\n", pc.spec.name.c_str(),
                      std::string(to_string(pc.spec.kind)).c_str());
       try {
-        std::unique_ptr<coupling::MaterialPoint> p = make(pc.spec);
-        p->set_continue_trials(cs.continue_trials);
-        return p;
+        return with_case_settings(make(pc.spec));
       } catch (const std::exception& e) {
         throw std::runtime_error(
             fmt::format("{}: the material point could not be created: {}", pc.spec.name, e.what()));
@@ -184,9 +189,7 @@ struct ColumnSolver::Impl {
     points_created = true;
     for (std::size_t m = 0; m < k.point_bytes.size(); ++m) {
       const auto cls = static_cast<std::size_t>(problem->local_classes()[m]);
-      std::unique_ptr<coupling::MaterialPoint> p = restore_point(classes[cls].spec, k.point_bytes[m]);
-      p->set_continue_trials(cs.continue_trials);
-      problem->points().add(std::move(p));
+      problem->points().add(with_case_settings(restore_point(classes[cls].spec, k.point_bytes[m])));
     }
     problem->gather_committed();
     // The committed state's trials, as at the in-situ start (the points' memos then match).

@@ -70,8 +70,7 @@ struct RunSummary {
   std::vector<double> rank_trial_seconds;         // each rank's trial wall time, in rank order
   std::vector<double> rank_meeting_wait_seconds;  // each rank's wait for the others (decoupled update)
   std::vector<double> point_consolidation_seconds, point_trial_seconds, point_trials;  // by class
-  std::vector<double>
-      point_trials_continued;  // by class: of point_trials, those that continued the one before
+  std::vector<double> point_trials_continued;      // by class: of point_trials, the continued ones
   std::vector<double> point_trial_particle_steps;  // by class: the trials' DEM time steps x grains
   double total_compaction_m = 0.0;
   int steps = 0, cuts = 0;
