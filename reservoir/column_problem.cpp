@@ -31,9 +31,10 @@ void ColumnProblem::gather_committed() {
   }
 }
 
-void ColumnProblem::set_step(double dt_s, double pressure_ref_end_Pa) {
+void ColumnProblem::set_step(double dt_s, double pressure_ref_end_Pa, bool reverses) {
   dt_s_ = dt_s;
   pressure_ref_end_Pa_ = pressure_ref_end_Pa;
+  reverses_ = reverses;
 }
 
 ColumnStrains ColumnProblem::strains(std::span<const double> u) const {

@@ -62,9 +62,12 @@ class ColumnProblem {
   /// Reads the points' committed responses into class_states(): the committed tangents, and on
   /// the first call (empty sigma0_Pa) the in-situ stresses and offset tangents. Collective.
   void gather_committed();
-  /// The step being solved: its length (s) and the reservoir pressure at its end (Pa).
-  void set_step(double dt_s, double pressure_ref_end_Pa);
+  /// The step being solved: its length (s) and the reservoir pressure at its end (Pa); and
+  /// whether its pressure change turns back the last converged step's (a depletion after an
+  /// injection, or the reverse: the points reverse their load).
+  void set_step(double dt_s, double pressure_ref_end_Pa, bool reverses = false);
   double pressure_ref_end_Pa() const { return pressure_ref_end_Pa_; }
+  bool step_reverses() const { return reverses_; }
   double step_seconds() const { return dt_s_; }
   MPI_Comm comm() const { return comm_; }
   /// Wall seconds this rank waited for the others where the decoupled update's ranks meet after
@@ -116,6 +119,7 @@ class ColumnProblem {
   double dt_s_ = 0.0;
   double meeting_wait_s_ = 0.0;
   double pressure_ref_end_Pa_ = 0.0;
+  bool reverses_ = false;
 };
 
 }  // namespace sscm::reservoir

@@ -4,8 +4,8 @@
 // With the offsets of solver.hpp, the thickness-weighted mean over a class gives one scalar
 // equation per point,
 //   sigma'_c(eps_c) = sum_i w_i (S_i - sigma_v0'_i) + sigma'_c(0),
-// solved by a Newton iteration on eps_c with the trial's tangent, each class on its own (a class
-// that has converged keeps its strain, so its trial is a memo hit); the cells then take
+// solved by a secant iteration on eps_c, each class on its own (a class that has converged keeps
+// its strain, so its trial is a memo hit); the cells then take
 //   eps_i = s_i (eps_c + (S_i - sigma_v0'_i + sigma'_c(0) - sigma'_c*) / T_c0),
 // whose weighted mean of eps_i / s_i is eps_c exactly, and u follows from the base up. Every cell
 // of a class then carries its class's stress error, so the solver's test (every block's stress
@@ -16,12 +16,24 @@
 // their targets, each point on one of the rank's threads and none waiting for another (a batch
 // per iteration would hold every rank to the slowest point of each iteration). One collective
 // evaluation at the strains found, every trial a memo hit, then tests the column as a whole; in
-// the rare case it does not pass (a rounding at the edge of the test), the same updates go on as
-// batches. The strains, and so the answer, are those of batches from the start.
+// the rare case it does not pass (a rounding at the edge of the test), Newton updates with the
+// trials' tangents go on as batches. The strains, and so the answer, do not depend on the ranks
+// or threads.
+//
+// The iteration's slope: a point's first trial is aimed with the predictor (and the committed
+// tangent), every later one with the slope through the trial before it and this one (the
+// secant iteration), since a DEM sample's own trial tangent is a chord from the committed state:
+// on a sample whose stress bends over the step (the first step from the consolidated state
+// stiffens, a depletion softens), a Newton update with the chord closes the residual by a
+// constant factor a trial, the secant superlinearly. On the main job's case with full-size
+// samples to 1990 it took 9 to 12 trials for the first step with the chord, 3 or 4 with the
+// secant, and 9 % less DEM work over the run (cases/column/README.md).
 //
 // With continued trials (coupling/material_point.hpp, [solver] continue_trials) a point's
 // correction that goes on the way its trial went costs a tenth of a trial, so its trials aim
-// short of the target (aim_short), and only trials from the committed state bracket its root.
+// short of the target (aim_short), and only trials from the committed state bracket its root. A
+// step that turns the load back (ColumnProblem::step_reverses) aims its first trial a part of
+// the predicted way (kReversalStiffening).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -35,7 +47,18 @@
 namespace sscm::reservoir {
 namespace {
 
+// How much stiffer a DEM sample is where its load turns back than along its last step: on the
+// main job's case at full size, the unloading steps' secants were 1.3 to 1.8 times the committed
+// tangents of the depletion before them. A first trial aimed with the tangent overshoots and
+// must start again; one aimed short of it by this factor is continued.
+constexpr double kReversalStiffening = 2.0;
+
 class DecoupledSolver final : public StepSolver {
+  struct Sample {
+    bool set = false;
+    double eps = 0.0, res = 0.0;  // a trial's strain and residual (Pa)
+  };
+
  public:
   DecoupledSolver(const ColumnCase& c, ColumnProblem& problem)
       : problem_(problem), atol_Pa_(c.residual_atol_Pa), max_iterations_(c.max_newton_iterations) {}
@@ -134,8 +157,18 @@ class DecoupledSolver final : public StepSolver {
       const auto k = static_cast<std::size_t>(local[m]);
       const double committed_eps = point.committed_eps();
       if (point.continues_trials() &&
-          (eps_c[k] - committed_eps) * (class_target_[k] - point.committed().response.sigma_v_Pa) > 0.0)
+          (eps_c[k] - committed_eps) * (class_target_[k] - point.committed().response.sigma_v_Pa) > 0.0) {
+        // A point whose load turns back is stiffer than the tangent of its last step (the
+        // predictor's): its first trial goes a part of the predicted way only.
+        if (problem_.step_reverses())
+          eps_c[k] = committed_eps + (eps_c[k] - committed_eps) / kReversalStiffening;
         aim_short(k, committed_eps, 2.0 * atol_Pa_, eps_c);
+      }
+      // The last trial's and the last fresh trial's (strain, residual): the secant through the
+      // trial before and this one (a continued trial goes on from the one before it, a fresh one
+      // starts where the last fresh one did) is the slope of the stress at this strain, where the
+      // trial's own tangent, a secant from the committed state, is the slope of a chord.
+      Sample last, last_fresh;
       for (int it = 0; it < max_iterations_; ++it) {
         tried[m].push_back(eps_c[k]);
         const std::int64_t continued_before = point.trials_continued();
@@ -151,7 +184,15 @@ class DecoupledSolver final : public StepSolver {
         const double res = t.response.sigma_v_Pa - class_target_[k];
         if (!(std::abs(res) > tol)) return;
         const double current = eps_c[k];
-        update_class(k, res, t.response.tangent_Pa, eps_c, lo, hi, brackets);
+        const Sample& before = brackets ? last_fresh : last;
+        double tangent = t.response.tangent_Pa;
+        if (before.set && current != before.eps) {
+          const double slope = (res - before.res) / (current - before.eps);
+          if (std::isfinite(slope) && slope > 0.0) tangent = slope;
+        }
+        last = {true, current, res};
+        if (brackets) last_fresh = last;
+        update_class(k, res, tangent, eps_c, lo, hi, brackets);
         if (point.would_continue(eps_c[k], dt_s)) aim_short(k, current, 0.5 * atol_Pa_, eps_c);
       }
       tried[m].push_back(eps_c[k]);  // the limit's strain, the batches' last evaluation

@@ -145,18 +145,23 @@ struct ColumnSolver::Impl {
     // On the rank's point threads (each RVE sample consolidates on its own); the first failing
     // point in class order is named.
     const std::vector<int>& local = problem->local_classes();
-    problem->points().add_made(local.size(), [&](std::size_t m) {
-      const PointClass& pc = classes[static_cast<std::size_t>(local[m])];
-      if (progress_on())
-        std::fprintf(stderr, "creating %s (%s)\n", pc.spec.name.c_str(),
-                     std::string(to_string(pc.spec.kind)).c_str());
-      try {
-        return with_case_settings(make(pc.spec));
-      } catch (const std::exception& e) {
-        throw std::runtime_error(
-            fmt::format("{}: the material point could not be created: {}", pc.spec.name, e.what()));
-      }
-    });
+    std::vector<double> cost;
+    for (int k : local) cost.push_back(classes[static_cast<std::size_t>(k)].cost);
+    problem->points().add_made(
+        local.size(),
+        [&](std::size_t m) {
+          const PointClass& pc = classes[static_cast<std::size_t>(local[m])];
+          if (progress_on())
+            std::fprintf(stderr, "creating %s (%s)\n", pc.spec.name.c_str(),
+                         std::string(to_string(pc.spec.kind)).c_str());
+          try {
+            return with_case_settings(make(pc.spec));
+          } catch (const std::exception& e) {
+            throw std::runtime_error(
+                fmt::format("{}: the material point could not be created: {}", pc.spec.name, e.what()));
+          }
+        },
+        cost);
     consolidation_seconds = max_over_ranks(seconds_since(t0), comm);
     problem->gather_committed();
   }
@@ -189,7 +194,8 @@ struct ColumnSolver::Impl {
     points_created = true;
     for (std::size_t m = 0; m < k.point_bytes.size(); ++m) {
       const auto cls = static_cast<std::size_t>(problem->local_classes()[m]);
-      problem->points().add(with_case_settings(restore_point(classes[cls].spec, k.point_bytes[m])));
+      problem->points().add(with_case_settings(restore_point(classes[cls].spec, k.point_bytes[m])),
+                            classes[cls].cost);
     }
     problem->gather_committed();
     // The committed state's trials, as at the in-situ start (the points' memos then match).
@@ -252,9 +258,9 @@ struct ColumnSolver::Impl {
   // Solves the step from the committed state to `day`, from the predictor (predict). Saves
   // iterations of costly points; the answer is the same equilibrium.
   StepOutcome try_step(double day) {
-    const double p_end = history.pressure_Pa(day);
-    problem->set_step((day - state.day) * 86400.0, p_end);
-    StepOutcome out = solver->solve(predict(p_end - history.pressure_Pa(state.day)));
+    const double p_end = history.pressure_Pa(day), dp = p_end - history.pressure_Pa(state.day);
+    problem->set_step((day - state.day) * 86400.0, p_end, dp * state.last_dp_Pa < 0.0);
+    StepOutcome out = solver->solve(predict(dp));
     state.newton_iterations += out.iterations;
     return out;
   }

@@ -31,10 +31,20 @@ PointSet::PointSet(int threads) : threads_(threads) {
     throw std::invalid_argument("PointSet: threads must be >= 1; got " + std::to_string(threads));
 }
 
-void PointSet::add(std::unique_ptr<MaterialPoint> point) {
+void PointSet::add(std::unique_ptr<MaterialPoint> point, double cost) {
   if (!point) throw std::invalid_argument("PointSet::add: null point");
   points_.push_back(std::move(point));
   made_seconds_.push_back(0.0);
+  expected_.push_back(cost);
+  step_seconds_.push_back(0.0);
+}
+
+std::vector<std::size_t> PointSet::work_order() const {
+  std::vector<std::size_t> order(points_.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return expected_[a] > expected_[b]; });
+  return order;
 }
 
 void PointSet::replace(std::size_t i, std::unique_ptr<MaterialPoint> point) {
@@ -42,23 +52,24 @@ void PointSet::replace(std::size_t i, std::unique_ptr<MaterialPoint> point) {
   points_.at(i) = std::move(point);
 }
 
-// f(i) for i = 0 .. n-1 on plain std::threads over a shared counter: no nesting questions with
-// the RVE's own OpenMP teams, and a serial loop (no thread at all) when one thread is asked for.
-// The first exception thrown is rethrown after every thread has finished.
+// f(i) for each i of `order` on plain std::threads over a shared counter into it: no nesting
+// questions with the RVE's own OpenMP teams, and a serial loop (no thread at all) when one thread
+// is asked for. The first exception thrown is rethrown after every thread has finished.
 template <class F>
-void PointSet::for_each_index(std::size_t n, F&& f) {
+void PointSet::for_each_index(const std::vector<std::size_t>& order, F&& f) {
+  const std::size_t n = order.size();
   const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), n));
   if (workers <= 1) {
-    for (std::size_t i = 0; i < n; ++i) f(i);
+    for (std::size_t i : order) f(i);
     return;
   }
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
   auto work = [&] {
-    for (std::size_t i = next++; i < n; i = next++) {
+    for (std::size_t q = next++; q < n; q = next++) {
       try {
-        f(i);
+        f(order[q]);
       } catch (...) {
         std::lock_guard lock(error_mutex);
         if (!error) error = std::current_exception();
@@ -72,12 +83,29 @@ void PointSet::for_each_index(std::size_t n, F&& f) {
   if (error) std::rethrow_exception(error);
 }
 
-void PointSet::add_made(std::size_t n,
-                        const std::function<std::unique_ptr<MaterialPoint>(std::size_t)>& make) {
+template <class F>
+void PointSet::for_each_point_timed(F&& f) {
+  for_each_index(work_order(), [&](std::size_t i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f(i);
+    step_seconds_[i] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
+}
+
+void PointSet::add_made(std::size_t n, const std::function<std::unique_ptr<MaterialPoint>(std::size_t)>& make,
+                        std::span<const double> cost) {
+  if (!cost.empty() && cost.size() != n)
+    throw std::invalid_argument("PointSet::add_made: " + std::to_string(cost.size()) + " costs for " +
+                                std::to_string(n) + " points");
   std::vector<std::unique_ptr<MaterialPoint>> made(n);
   std::vector<std::exception_ptr> errors(n);  // each point's own, so that the lowest i's is rethrown
   std::vector<double> seconds(n, 0.0);
-  for_each_index(n, [&](std::size_t i) {
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  if (!cost.empty())
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return cost[a] > cost[b]; });
+  for_each_index(order, [&](std::size_t i) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       made[i] = make(i);
@@ -89,8 +117,10 @@ void PointSet::add_made(std::size_t n,
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   const std::size_t first = points_.size();
-  for (auto& p : made) add(std::move(p));
-  for (std::size_t i = 0; i < n; ++i) made_seconds_[first + i] = seconds[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    add(std::move(made[i]), cost.empty() ? 0.0 : cost[i]);
+    made_seconds_[first + i] = seconds[i];
+  }
 }
 
 std::vector<Trial> PointSet::trials(std::span<const double> eps, double dt_s) {
@@ -99,14 +129,14 @@ std::vector<Trial> PointSet::trials(std::span<const double> eps, double dt_s) {
                                 std::to_string(points_.size()) + " points");
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Trial> out(points_.size());
-  for_each_index(points_.size(), [&](std::size_t i) { out[i] = points_[i]->trial(eps[i], dt_s); });
+  for_each_point_timed([&](std::size_t i) { out[i] = points_[i]->trial(eps[i], dt_s); });
   trial_wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 
 void PointSet::for_each_point(const std::function<void(std::size_t, MaterialPoint&)>& f) {
   const auto t0 = std::chrono::steady_clock::now();
-  for_each_index(points_.size(), [&](std::size_t i) { f(i, *points_[i]); });
+  for_each_point_timed([&](std::size_t i) { f(i, *points_[i]); });
   trial_wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -114,7 +144,11 @@ void PointSet::commit(std::span<const double> eps, double dt_s) {
   if (eps.size() != points_.size())
     throw std::invalid_argument("PointSet::commit: " + std::to_string(eps.size()) + " strains for " +
                                 std::to_string(points_.size()) + " points");
-  for_each_index(points_.size(), [&](std::size_t i) { points_[i]->commit(eps[i], dt_s); });
+  for_each_index(work_order(), [&](std::size_t i) { points_[i]->commit(eps[i], dt_s); });
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    if (step_seconds_[i] > 0.0) expected_[i] = step_seconds_[i];
+    step_seconds_[i] = 0.0;
+  }
 }
 
 }  // namespace sscm::coupling

@@ -6,6 +6,12 @@
 // touched by two threads at once. Threads do not change any answer: each point's trial depends
 // only on its own committed state and arguments.
 //
+// The threads take the points from a shared queue, the costliest first (longest processing time
+// first), so that no thread is left with a long point when the others are done: add_made by the
+// costs it is given, then by each point's wall time in its trials over the last committed step (a
+// point that breaks grains costs several times its neighbours). The order changes no answer,
+// only which thread runs a point.
+//
 // Threads times ranks must not exceed the cores: default_threads() is the cores this process may
 // run on over the ranks that share a node (at least 1). An RVE point's own OpenMP threads
 // (PointSettings::threads) multiply on top.
@@ -31,11 +37,14 @@ int default_threads(int cores, int ranks_on_node);
 class PointSet {
  public:
   explicit PointSet(int threads = 1);
-  void add(std::unique_ptr<MaterialPoint> point);
+  /// Adds a point with its expected trial time (any unit; see add_made's cost).
+  void add(std::unique_ptr<MaterialPoint> point, double cost = 0.0);
   /// make(i) for i = 0 .. n-1 on the set's threads (an RVE sample's consolidation each), added in
   /// order of i. When any throws, the others finish, nothing is added, and the exception of the
-  /// lowest i is rethrown.
-  void add_made(std::size_t n, const std::function<std::unique_ptr<MaterialPoint>(std::size_t)>& make);
+  /// lowest i is rethrown. `cost` (empty, or one per point, any unit) orders the work, the
+  /// costliest first, and is the points' expected trial time until they have been timed.
+  void add_made(std::size_t n, const std::function<std::unique_ptr<MaterialPoint>(std::size_t)>& make,
+                std::span<const double> cost = {});
   /// Replaces point i (a restore from a checkpoint).
   void replace(std::size_t i, std::unique_ptr<MaterialPoint> point);
   std::size_t size() const { return points_.size(); }
@@ -59,14 +68,23 @@ class PointSet {
   /// Wall-clock seconds add_made spent making point i (an RVE sample's consolidation; 0 for a
   /// point given to add or replace).
   double made_seconds(std::size_t i) const { return made_seconds_.at(i); }
+  /// The order in which the threads take the points: by expected time, the longest first (ties
+  /// in index order).
+  std::vector<std::size_t> work_order() const;
 
  private:
+  // f(i) for every i of `order`, taken in that order by the threads.
   template <class F>
-  void for_each_index(std::size_t n, F&& f);
+  void for_each_index(const std::vector<std::size_t>& order, F&& f);
+  // f(i) over the points in work_order(), each point's wall time added to its step's.
+  template <class F>
+  void for_each_point_timed(F&& f);
   int threads_;
   std::vector<std::unique_ptr<MaterialPoint>> points_;
   double trial_wall_seconds_ = 0.0;
   std::vector<double> made_seconds_;  // per point
+  std::vector<double> expected_;      // per point: its trial seconds in the last committed step, or its cost
+  std::vector<double> step_seconds_;  // per point: its trial seconds since the last commit
 };
 
 }  // namespace sscm::coupling

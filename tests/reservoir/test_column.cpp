@@ -17,6 +17,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "coupling/points/in_process.hpp"
@@ -409,6 +410,53 @@ TEST(ColumnSolver, SharedClassOffsetsDoNotFollowANoisyTangent) {
       EXPECT_NEAR(eps[i], expected, 1e-9 * expected) << method << " cell " << i;
     }
   }
+}
+
+// A softening elastic law, sigma' = sigma0' + K e0 ln(1 + eps / e0) with K e0 = 2.5 MPa, whose
+// trial tangent is the chord from the committed state (as a DEM sample's secant is). Over each
+// 1 MPa step the slope at the step's end is 0.81 of the chord, so an update with the trial's
+// tangent closes the residual by a factor of about 0.19 a trial; the decoupled update takes the
+// slope through its last two trials (a secant iteration), which converges superlinearly. (The
+// slope stays above the update's floor, half the committed tangent.) With a liquid every block
+// takes the same 1 MPa a step, so every block's strain is e0 (exp(n / 2.5) - 1) after n steps,
+// within the residual over the slope.
+TEST(ColumnSolver, DecoupledUpdateTakesTheSecantThroughItsTrials) {
+  const auto dir = scratch("decoupled_secant");
+  const double K = 1e10, e0 = 2.5e-4;  // Pa, 1
+  auto calls = std::make_shared<std::int64_t>(0);
+  PointMaker softening = [=](const coupling::PointSpec& spec) -> std::unique_ptr<coupling::MaterialPoint> {
+    coupling::Response in_situ;
+    in_situ.sigma_v_Pa = spec.in_situ.sigma_v0_MPa * 1e6;
+    in_situ.sigma_h_Pa = spec.in_situ.sigma_h0_MPa * 1e6;
+    in_situ.tangent_Pa = K;
+    auto sigma = [=](double eps) { return in_situ.sigma_v_Pa + K * e0 * std::log1p(eps / e0); };
+    auto law = [=](double eps, double, double committed_eps, const coupling::Trial& committed) {
+      ++*calls;
+      coupling::Trial t;
+      t.response = committed.response;
+      t.response.sigma_v_Pa = sigma(eps);
+      if (eps != committed_eps)
+        t.response.tangent_Pa = (sigma(eps) - sigma(committed_eps)) / (eps - committed_eps);
+      return t;
+    };
+    return std::make_unique<coupling::MockMaterialPoint>(law, in_situ);
+  };
+  ColumnCase c = make_case(dir, "date,pressure_bar\n1965-01-01,350\n1970-01-01,300\n",
+                           "fluid = \"liquid\"\nmax_step_bar = 10", "kind = \"linear\"", 2,
+                           "[solver]\nresidual_atol_kPa = 1e-3\nmethod = \"decoupled\"\n");
+  ColumnSolver s(c, PETSC_COMM_WORLD, quiet(dir / "out"), softening);
+  const RunSummary r = s.run();
+  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.steps, 5);
+  EXPECT_EQ(r.cuts, 0);
+  const std::vector<double> eps = logged_strains(dir / "out");
+  ASSERT_EQ(eps.size(), 2u);
+  // The closed form within 2 atol over the slope at the end, K / e^2.
+  for (double e : eps) EXPECT_NEAR(e, e0 * std::expm1(2.0), 2.0 * 1.0 * std::exp(2.0) / K);
+  const double per_point_step =
+      static_cast<double>(*calls) / (static_cast<double>(s.classes().size()) * r.steps);
+  // From the predictor to 1 Pa the chord update takes 9 trials a step, the secant 5.
+  EXPECT_LE(per_point_step, 6.0) << *calls << " trials";
 }
 
 // The decoupled update against Newton on a case where every part of the coupling matters: RTiCM

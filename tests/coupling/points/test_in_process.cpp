@@ -21,10 +21,12 @@
 #include <sched.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "bitwise.hpp"
@@ -445,6 +447,29 @@ TEST(PointSet, AddMadeKeepsTheOrderAndRethrowsTheLowestFailure) {
   }
   EXPECT_EQ(made.load(), 6);
   EXPECT_EQ(failing.size(), 0u);
+}
+
+// PointSet's work order: the costliest first, by the costs add_made is given, then by each point's
+// wall time in its trials over the last committed step; ties in index order. On one thread the
+// points then run in that order.
+TEST(PointSet, ThreadsTakeTheCostliestPointFirst) {
+  PointSet set(1);
+  set.add_made(
+      4, [](std::size_t) { return factory().make(rticm_spec()); }, std::vector<double>{1.0, 3.0, 2.0, 3.0});
+  EXPECT_EQ(set.work_order(), (std::vector<std::size_t>{1, 3, 2, 0}));
+  std::vector<std::size_t> ran;
+  set.for_each_point([&](std::size_t i, MaterialPoint&) {
+    ran.push_back(i);
+    if (i == 2) std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  });
+  EXPECT_EQ(ran, (std::vector<std::size_t>{1, 3, 2, 0}));
+  // Until a commit the costs still order the work; after it, point 2's 30 ms lead.
+  EXPECT_EQ(set.work_order(), (std::vector<std::size_t>{1, 3, 2, 0}));
+  set.commit(std::vector<double>(4, 0.0), 0.0);
+  EXPECT_EQ(set.work_order().front(), 2u);
+  EXPECT_THROW(set.add_made(
+                   2, [](std::size_t) { return factory().make(rticm_spec()); }, std::vector<double>{1.0}),
+               std::invalid_argument);
 }
 
 // PointSet: a point's trial depends only on its own committed state and arguments, so running
