@@ -184,6 +184,7 @@ inline constexpr PointField kPointFields[] = {
      true,
      fields::kNaN,
      -1.0},
+    {{&fields::point::condition_strain, &fields::P::condition_strain}, PointRole::point},
 };
 
 /// The entry named `name`, or nullptr.

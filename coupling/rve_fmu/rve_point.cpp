@@ -240,10 +240,19 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
 }
 
 std::string RvePoint::cache_key() const {
-  // The strain steps' control (step_rc_) is not part of it: the consolidation and the probe
-  // tangent do not depend on it.
-  return fmt::format("sscm_rve point consolidated state\n{}\nversion {}\nprobe {:.17g}\nlateral {}\n",
-                     rc_.text, SSCM_VERSION, kProbeStrain, static_cast<int>(settings_.lateral));
+  // The strain steps' control (step_rc_) is part of it through the conditioning step, which runs
+  // with it; without a conditioning the consolidation and the probe do not depend on it.
+  std::string key =
+      fmt::format("sscm_rve point consolidated state\n{}\nversion {}\nprobe {:.17g}\nlateral {}\n", rc_.text,
+                  SSCM_VERSION, kProbeStrain, static_cast<int>(settings_.lateral));
+  if (settings_.condition_strain > 0.0)
+    key += fmt::format(
+        "conditioning {:.17g}: step_max_inertial_number {:.17g}, step_equilibrium_unbalanced_ratio "
+        "{:.17g}, wall_ramp_steps {}, step_affine_flow {}\n",
+        settings_.condition_strain, settings_.step_max_inertial_number,
+        settings_.step_equilibrium_unbalanced_ratio, settings_.wall_ramp_steps,
+        settings_.step_affine_flow ? 1 : 0);
+  return key;
 }
 
 std::filesystem::path RvePoint::cache_file() const {
@@ -341,6 +350,28 @@ bool RvePoint::initialize() {
       return false;
     }
     bytes = rve_->save_state(dem::rve::Rve::Records::dropped);
+    for (int k = 0; k < 3; ++k) eps_in_situ_[k] = rve_->state().strain[k];
+    // Conditioning (parameter::condition_strain): a uniaxial shortening with the strain steps'
+    // control puts the contacts the servo left below their largest force back on their loading
+    // curve; its end is the in-situ state.
+    if (settings_.condition_strain > 0.0) {
+      const double sigma_before = rve_->state().stress[2];
+      rve_ = dem::rve::Rve::restore(step_rc_, bytes);
+      PointTargets condition;
+      condition.eps[2] = settings_.condition_strain;
+      condition.lateral_Pa = {settings_.sigma_h0_MPa * 1e6, settings_.sigma_h0_MPa * 1e6};
+      const dem::rve::Status sc = rve_->drive(stage_for(condition), "condition the in-situ state");
+      if (sc != dem::rve::Status::ok) {
+        reason_ = fmt::format("the conditioning step of {:g} after the consolidation failed: {}",
+                              settings_.condition_strain, dem::rve::to_string(sc));
+        out_.status = static_cast<int>(sc);
+        return false;
+      }
+      bytes = rve_->save_state(dem::rve::Rve::Records::dropped);
+      log_.info(fmt::format("conditioned by a shortening of {:g}: sigma_v' {:+.1f} kPa",
+                            settings_.condition_strain, (rve_->state().stress[2] - sigma_before) * 1e-3));
+      rve_ = dem::rve::Rve::restore(rc_, bytes);
+    }
     // Probe (the first tangent, an estimate): a small axial shortening under the chosen lateral
     // condition with the consolidation's control, then rolled back to the strain steps' control.
     const dem::rve::RveState s0 = rve_->state();

@@ -3,14 +3,17 @@
 // FMU steps, with no FMI in it (the value-reference mapping and the MPa of the FMU's variables are
 // rve_fmu.cpp). Built from a default case
 // (default_case.toml) whose values the settings override; consolidated once to the in-situ
-// effective stresses (sigma_v0 axial on z, sigma_h0 on x and y), then driven by total strain
-// targets measured from that consolidated state.
+// effective stresses (sigma_v0 axial on z, sigma_h0 on x and y), optionally conditioned by a
+// uniaxial shortening (parameter::condition_strain: the contacts the stress servo left a little
+// below their largest force back on their loading curve, so that the first step does not read a
+// stiff reload), then driven by total strain targets measured from that in-situ state.
 //
 // Consolidation is the expensive part (minutes), so the consolidated state is cached (one file
 // per key, dem/rve/consolidation_cache.hpp: a sealed blob holding the key text, the complete case
 // text with the code version and the probe settings, and the state; the file name is the key's
-// hash) and reused when the same sample is asked for again. The cache folder is
-// $SSCM_RVE_CACHE_DIR, else $XDG_CACHE_HOME/sscm/rve_fmu, else ~/.cache/sscm/rve_fmu.
+// hash) and reused when the same sample is asked for again. It holds the in-situ state (after the
+// conditioning, if any). The cache folder
+// is $SSCM_RVE_CACHE_DIR, else $XDG_CACHE_HOME/sscm/rve_fmu, else ~/.cache/sscm/rve_fmu.
 //
 // Trials and commits (the column): the point keeps two samples, the committed one and the live
 // one. A trial runs on the live sample; when the live sample is not the committed one (another
@@ -33,7 +36,7 @@
 //
 // Control: the consolidation and the probe use the case's numerics (max_inertial_number,
 // equilibrium_unbalanced_ratio, and equilibrium_stress_tolerance for the in-situ stresses); the
-// strain steps use their own, tighter (step_max_inertial_number,
+// conditioning and the strain steps use their own, tighter (step_max_inertial_number,
 // step_equilibrium_unbalanced_ratio, wall_ramp_steps, step_affine_flow), which the cache key does
 // not include.
 #pragma once
@@ -102,6 +105,21 @@ inline constexpr dem::Parameter step_equilibrium_unbalanced_ratio{
 // to 1.7 %. Those are time steps of the lab's time_step_safety 0.35; at the point's 0.7 a time
 // step is twice as long, and 500 of them give the walls the same ramp in time as 1000 did. The
 // ramp is a count of time steps, so a larger sample, slower to follow its walls, needs a longer one.
+// The conditioning step after the consolidation (PointSettings::condition_strain). The stress
+// servo leaves its equilibrium with 30-50 % of the contacts 0.01-1 % below the largest normal
+// force they carried (its approach overshoots the target and backs off: the sample is a little
+// overconsolidated); below it a contact reloads elastically, without compacting its film, so the
+// first 1e-5 of strain from the consolidated state reads stiff: on the 21.5 % sample, 35 / 22
+// MPa, a 2.5e-5 step's tangent is 1.19x (size 0.5) and 1.20x (size 1.0) a 1e-4 step's. After a
+// uniaxial shortening of 1e-5 the two agree within 0.1 % (0.5) and 1.3 % (1.0), as they do after
+// a depletion path (1.000 and 1.003 after 1e-3); 5e-6 leaves 0.5 and 3.0 %, 2.5e-5 0.0 and 1.1 %.
+// The shortening raises the in-situ stresses by 0.2-0.3 % (0.1 MPa at full size), above the
+// in-situ tolerance of 0.1 %, so it is off by default (cases/study/point/README.md, "The first
+// step"); a consolidation whose servo does not overshoot would need none.
+inline constexpr dem::Parameter condition_strain{
+    "condition_strain", "1", 0.0, dem::Interval{0.0, 1e-3, false, false},
+    "uniaxial shortening after the consolidation, with the strain steps' control, whose end is the in-situ "
+    "state (0: none)"};
 inline constexpr dem::Parameter step_wall_ramp_steps{
     "wall_ramp_steps", "", 500.0, dem::rve::parameter::wall_ramp_steps.range,
     "time steps over which a strain step's walls accelerate from rest and brake to rest (0: none)"};
@@ -141,6 +159,11 @@ struct PointSettings {
   bool step_affine_flow = true;
   std::int64_t threads = dem::rve::Numerics{}.threads;
   bool use_cache = true;
+  // The strain of the conditioning step that ends the consolidation (RvePoint::initialize): a
+  // uniaxial shortening with the strain steps' control that puts the contacts the stress servo's
+  // last cycles left a little below their largest force back on their loading curve. 0: none
+  // (for studies of the consolidated state itself). Part of the cache key; not a case key.
+  double condition_strain = parameter::condition_strain.default_value;
   // The rest of the case's [numerics] and [sample] (the defaults of dem::rve::Numerics and
   // dem/packing/parameters.hpp); the consolidation's affine flow stays off by default.
   double local_damping = dem::rve::Numerics{}.local_damping,

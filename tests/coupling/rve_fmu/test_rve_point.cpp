@@ -286,5 +286,42 @@ TEST(RvePoint, AStepDoesNotFeelTheSizeOfTheOneBefore) {
   EXPECT_LT(abrupt, 0.95) << "walls alone and unramped: the effect should show (7-13 % measured)";
 }
 
+// The first step from the consolidated state (parameter::condition_strain): the stress servo
+// leaves part of the contacts a little below the largest force they carried, so a small first
+// step reloads them elastically and reads stiff; a conditioning shortening of 1e-5 puts them back
+// on their loading curve. Secant of a 2.5e-5 step over that of a 1e-4 step, both from the in-situ
+// state (the 21.5 % sample at 35 / 22 MPa, size 0.4): well above 1 without the conditioning
+// (1.19-1.20 measured at sizes 0.5 and 1.0), within 3 % of 1 with it (0.1 and 1.3 % measured).
+double first_step_ratio(double condition) {
+  PointSettings s;
+  s.size_factor = 0.4;
+  s.porosity = 0.215;
+  s.sigma_v0_MPa = 35.0;
+  s.sigma_h0_MPa = 22.0;
+  s.correlated_material = true;
+  s.use_cache = false;
+  s.condition_strain = condition;
+  RvePoint p(s);
+  EXPECT_TRUE(p.initialize()) << p.reason();
+  const std::vector<std::byte> in_situ = p.save();
+  const double s0 = p.outputs().sigma_Pa[2];
+  auto secant = [&](double de) {
+    p.restore(in_situ);
+    PointTargets t;
+    t.eps[2] = de;
+    EXPECT_TRUE(p.step(t)) << p.reason();
+    return (p.outputs().sigma_Pa[2] - s0) / de;
+  };
+  const double small_step = secant(2.5e-5), large_step = secant(1e-4);
+  std::printf("condition_strain %g: secant 2.5e-5 %.0f MPa, 1e-4 %.0f MPa\n", condition, small_step * 1e-6,
+              large_step * 1e-6);
+  return small_step / large_step;
+}
+
+TEST(RvePoint, ConditioningRemovesTheStiffFirstStep) {
+  EXPECT_GT(first_step_ratio(0.0), 1.08);
+  EXPECT_NEAR(first_step_ratio(1e-5), 1.0, 0.03);
+}
+
 }  // namespace
 }  // namespace sscm::rve_fmu

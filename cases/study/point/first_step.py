@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""The first step from the consolidated state, with and without the conditioning shortening
+(coupling/rve_fmu/rve_point.hpp, parameter::condition_strain).
+
+Runs the sscm_rve FMU (build/fmu/sscm_rve.fmu through build/bin/sscm-fmu-run; 21.5 %, 35 / 22
+MPa, correlated material, one thread) at sizes 0.5 and 1.0 and conditioning strains 0, 5e-6,
+1e-5 and 2.5e-5: one step of 2.5e-5 and, from the same in-situ state, one of 1e-4; writes each
+step's secant, their ratio and the in-situ sigma_zz to first_step.csv beside this file (with the
+CPU model) unless --out says otherwise. The consolidations are cached (~/.cache/sscm), so the
+second step of each pair starts from the same state.
+
+    /usr/bin/python3 cases/study/point/first_step.py [--out FILE]      # about 4 min, cold cache
+
+Not a test: the ratio's test is RvePoint.ConditioningRemovesTheStiffFirstStep (size 0.4).
+"""
+import argparse
+import csv
+import datetime
+import os
+import subprocess
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", "..", ".."))
+SIZES = (0.5, 1.0)
+CONDITIONS = (0.0, 5e-6, 1e-5, 2.5e-5)
+STEPS = (2.5e-5, 1e-4)
+
+
+def cpu_model():
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name:"):
+                return line.split(":", 1)[1].strip()
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return "unknown"
+
+
+def version():
+    try:
+        return subprocess.run(["git", "describe", "--always", "--dirty"], cwd=ROOT, capture_output=True,
+                              text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def step(size, condition, eps, out):
+    cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu"),
+           "--set", "size_factor=%g" % size, "--set", "porosity=0.215", "--set", "correlated_material=1",
+           "--set", "sigma_v0_MPa=35", "--set", "sigma_h0_MPa=22", "--set", "threads=1",
+           "--set", "condition_strain=%g" % condition, "--eps", "%.10g" % eps, "--out", out]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    with open(out) as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    s0, s1 = float(rows[0]["sigma_zz_MPa"]), float(rows[-1]["sigma_zz_MPa"])
+    return s0, (s1 - s0) / eps
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default=os.path.join(HERE, "first_step.csv"))
+    a = ap.parse_args()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for size in SIZES:
+            for c in CONDITIONS:
+                s0, small = step(size, c, STEPS[0], os.path.join(tmp, "a.csv"))
+                _, large = step(size, c, STEPS[1], os.path.join(tmp, "b.csv"))
+                rows.append([size, c, "%.4f" % s0, "%.0f" % small, "%.0f" % large, "%.3f" % (small / large)])
+                print("size %g, conditioning %g: in-situ sigma_zz %.4f MPa, secants %.0f / %.0f MPa, ratio %.3f"
+                      % (size, c, s0, small, large, small / large))
+    with open(a.out, "w", newline="") as f:
+        f.write("# cases/study/point/first_step.py: the secant of a 2.5e-5 step over that of a 1e-4 step from the "
+                "in-situ state, by the conditioning shortening after the consolidation; 21.5 %, 35 / 22 MPa, "
+                "correlated material; sigma_zz_in_situ_MPa: the in-situ state's axial stress\n")
+        f.write("# caption: the first step's stiffness against the conditioning. %s, code %s, run %s.\n"
+                % (cpu_model(), version(), datetime.date.today().isoformat()))
+        w = csv.writer(f)
+        w.writerow(["size_factor", "condition_strain", "sigma_zz_in_situ_MPa", "secant_2.5e-5_MPa",
+                    "secant_1e-4_MPa", "ratio"])
+        w.writerows(rows)
+    print("->", a.out)
+
+
+if __name__ == "__main__":
+    main()
