@@ -23,7 +23,8 @@ in the file's header):
   - u_biot: a bound of the grains' own expansion that alpha = 1 leaves out, dp / (3 K_s) per bar;
   - u_label: the porosity label, the difference between labelling a block by the sample's
     generation porosity (the case's choice) and by its in-situ porosity, read from the run's own
-    samples (NaN where that needs a sample outside them);
+    samples (NaN where that needs a sample outside them; the blocks whose sample broke a grain in
+    the window are left out of the rate curve);
   - u_sigma_h: the rate's change from sigma_h' = 22 MPa to 15 MPa, from one-block columns
     (cases/study/size/sigma_h_effect.csv), interpolated in the sample porosity.
 u_size and u_pressure are measured for the main job's 31 blocks; a run of other blocks gets NaN
@@ -121,16 +122,19 @@ def mean_by(xs, ys):
     return keys, [statistics.fmean(groups[k]) for k in keys]
 
 
-def label_effects(dem):
+def label_effects(dem, broken_in_window=None):
     """Per block, |the rate of a sample whose in-situ porosity is the block's - the rate of the
     sample generated at the block's porosity| (1/bar), both read from this run: its samples'
     in-situ porosity against their generation porosity, and its blocks' rates against their
     porosity, interpolated linearly; NaN where the sample needed lies outside the run's samples or
-    blocks (no extrapolation)."""
+    blocks (no extrapolation). The rate curve leaves out the blocks whose sample broke a grain in
+    the window (broken_in_window, per block): such a rate is an event's (several times its
+    neighbours'), not the porosity trend the label moves along."""
     gen, ins = mean_by([float(r['sample_porosity']) for r in dem], [float(r['sample_porosity_in_situ']) for r in dem])
-    phi, rate = mean_by([float(r['porosity']) for r in dem], [float(r['strain_per_bar']) for r in dem])
+    calm = [r for i, r in enumerate(dem) if not (broken_in_window and broken_in_window[i] > 0)]
+    phi, rate = mean_by([float(r['porosity']) for r in calm], [float(r['strain_per_bar']) for r in calm])
     nan = float('nan')
-    if len(gen) < 2 or any(b <= a for a, b in zip(ins, ins[1:])):
+    if len(gen) < 2 or len(phi) < 2 or any(b <= a for a, b in zip(ins, ins[1:])):
         return [nan] * len(dem)
     out = []
     for r in dem:
@@ -215,7 +219,7 @@ def main():
     u_biot = 1e5 / (3.0 * 37e9)
     # The porosity label, from this run's own samples; sigma_h', from one-block columns at 15 MPa
     # against 22 (cases/study/size/sigma_h_effect.csv), interpolated in the sample porosity.
-    u_labels = label_effects(dem)
+    u_labels = label_effects(dem, failures['window'] if failures else None)
     sh_file = HERE.parent / 'study' / 'size' / 'sigma_h_effect.csv'
     if sh_file.exists():
         _, sh = read(sh_file)
@@ -300,7 +304,8 @@ def main():
                 f'{size_how}; '
                 'u_label: the porosity label, |the rate of the sample whose in-situ porosity is the block\'s - that of '
                 'the sample generated at the block\'s porosity| (the case labels by generation), both from this run\'s '
-                'own samples and blocks interpolated, NaN where that needs a sample outside them '
+                'own samples and blocks interpolated (the blocks whose sample broke a grain in the window left out), '
+                'NaN where that needs a sample outside them '
                 f'({label_blocks} of {len(rows)} blocks quantified); u_sigma_h: |the rate\'s change from sigma_h\' = '
                 '22 MPa (the case) to 15 MPa|, the middle of the literature\'s 8-22 MPa, one-block columns at 2,970 m '
                 'at size 0.6 over seeds 1-3 (cases/study/size/sigma_h_effect.csv) interpolated in the sample '

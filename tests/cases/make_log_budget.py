@@ -95,6 +95,28 @@ def main():
                 fail(f'linear log, block {q["block"]} (porosity {phi}): u_label {label:.9g}, closed form {a * 0.03:.9g}')
             if not inside and not math.isnan(label):
                 fail(f'linear log, block {q["block"]} (porosity {phi}): u_label {label} outside the samples, not NaN')
+        # An event in the window: a block's rate 10x (a grain broken in the window). Left in the
+        # rate curve it moves the u_label of the blocks that interpolate next to it; left out (its
+        # sample broke a grain in the window), every other block keeps the closed form.
+        sys.path.insert(0, str(ROOT / 'cases/zeerijp3a'))
+        import make_log as ml
+        base = list(csv.DictReader(l for l in linear((run / 'compaction_log.csv').read_text()).splitlines()
+                                   if not l.startswith('#')))
+
+        def off_closed_form(labels, event):
+            return [i for i, u in enumerate(labels) if i != event and u == u and not abs(u - a * 0.03) <= 1e-9 * a * 0.03]
+        seen = 0
+        for event in range(len(base)):
+            dem = [dict(q) for q in base]
+            dem[event]['strain_per_bar'] = repr(10.0 * float(dem[event]['strain_per_bar']))
+            if not off_closed_form(ml.label_effects(dem), event):
+                continue  # no block interpolates next to this one
+            seen += 1
+            off = off_closed_form(ml.label_effects(dem, [1 if i == event else 0 for i in range(len(dem))]), event)
+            if off:
+                fail(f'an event in block {dem[event]["block"]} moves the u_label of block {dem[off[0]]["block"]}')
+        if seen == 0:
+            fail('no event block moves another block\'s u_label even when left in the curve: the check cannot fail')
         # Other blocks (the porosity of block 1 changed): no measured size or pressure part.
         _, other = make_log(run, tmp, 'other', lambda t: t.replace('\n1,2940,2947,0.2369', '\n1,2940,2947,0.2469', 1))
         if not math.isnan(float(other[0]['u_size'])) or not math.isnan(float(other[0]['u_pressure'])):
