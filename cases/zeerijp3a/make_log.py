@@ -16,8 +16,9 @@ in the file's header):
     column study's seed runs (cases/zeerijp3a/seed_scatter.csv), interpolated in the sample
     porosity and held at its ends;
   - u_size: |the rate - the full-size reference's| (cases/study/column/results/reference_full:
-    one size-1.0 sample per block), so the sample size and the class sharing together (u_class is
-    then NaN), and the reference's own grain failures in the window;
+    one size-1.0 sample per block; with reference_full_s2, _s3, ... of other sample seeds, the
+    median over the seeds, which leaves out one seed's grain failures in the window), so the
+    sample size and the class sharing together (u_class is then NaN);
   - u_pressure: |the rate on the continuous pressure estimate - on the joined series| (runs in
     cases/study/column/results/);
   - u_biot: a bound of the grains' own expansion that alpha = 1 leaves out, dp / (3 K_s) per bar;
@@ -208,6 +209,12 @@ def main():
             q['porosity'] == r['porosity'] for q, r in zip(rows_kept, dem))
         return rows_kept if same else None
     reference = kept('reference_full')
+    # More seeds of the reference: the median over them per block (an event in one seed's window
+    # is several times the others' rate; the median is the rate between events).
+    reference_seeds = [q for q in [reference] + [kept(d.name) for d in sorted(results.glob('reference_full_s*'))
+                                                  if d.name[len('reference_full_s'):].isdigit()] if q]
+    reference_rates = ([statistics.median(float(q[i]['strain_per_bar']) for q in reference_seeds)
+                        for i in range(len(dem))] if reference else None)
     # Grain failures in and beside the window, per block: the run's own and the reference's.
     failures = window_failures(out / 'dem')
     reference_failures = window_failures(results / 'reference_full') if reference else None
@@ -240,7 +247,7 @@ def main():
             u_sample = float('nan')
         u_seed = u_sample / math.sqrt(len(rates))
         nan = float('nan')
-        u_size = abs(rate - float(reference[i]['strain_per_bar'])) if reference else nan
+        u_size = abs(rate - reference_rates[i]) if reference else nan
         u_pressure = (abs(float(continuous[i]['strain_per_bar']) - float(joined[i]['strain_per_bar']))
                       if continuous and joined else nan)
         u_label = u_labels[i]
@@ -286,7 +293,8 @@ def main():
                 f.write(c + '\n')
         f.write('# dem_strain_per_bar: DEM strain per bar of the block\'s pore-pressure drop over the DSS window '
                 '(1/bar); u_*: one standard deviation of it (1/bar)\n')
-        size_how = 'measured' if reference else 'NaN: the run is not of the main job blocks'
+        size_how = (f'measured against the median of {len(reference_seeds)} seed(s)' if reference
+                    else 'NaN: the run is not of the main job blocks')
         def mean_share(k):
             v = [r[k] / abs(r['dem_strain_per_bar']) for r in rows if r[k] == r[k]]
             return statistics.fmean(v) if v else float('nan')
@@ -299,8 +307,8 @@ def main():
                 '2 residual_atol / tangent / dp); u_seed: the scatter of one packing draw, from '
                 f'{source or "nowhere (no seed runs and no seed_scatter.csv): NaN"}, over sqrt(seeds); '
                 'u_class: NaN, measured together with the size in u_size; u_size: |this rate - the full-size '
-                'reference\'s| (cases/study/column/results/reference_full: one size-1.0 sample per block, so also the '
-                'class sharing, and the reference\'s own grain failures in the window), '
+                'reference\'s| (cases/study/column/results/reference_full and reference_full_s*: one size-1.0 sample '
+                'per block and seed, the median over the seeds; so also the class sharing), '
                 f'{size_how}; '
                 'u_label: the porosity label, |the rate of the sample whose in-situ porosity is the block\'s - that of '
                 'the sample generated at the block\'s porosity| (the case labels by generation), both from this run\'s '

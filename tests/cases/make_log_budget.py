@@ -62,6 +62,20 @@ def main():
             total = math.sqrt(sum(v * v for v in finite))
             if abs(float(r['u_total']) - total) > 1e-5 * total:
                 fail(f'block {r["block"]}: u_total {r["u_total"]} is not the root sum of squares {total:.6g}')
+        # u_size against the median over the kept reference seeds.
+        results = ROOT / 'cases/study/column/results'
+        seeds = [p for p in sorted(results.glob('reference_full*')) if p.name == 'reference_full' or
+                 p.name[len('reference_full_s'):].isdigit() and p.name.startswith('reference_full_s')]
+        ref = [list(csv.DictReader(l for l in (p / 'compaction_log.csv').read_text().splitlines()
+                                   if not l.startswith('#'))) for p in seeds]
+        mine = list(csv.DictReader(l for l in (run / 'compaction_log.csv').read_text().splitlines()
+                                   if not l.startswith('#')))
+        import statistics
+        for i, r in enumerate(rows):
+            median = statistics.median(float(q[i]['strain_per_bar']) for q in ref)
+            expected = abs(float(mine[i]['strain_per_bar']) - median)
+            if not abs(float(r['u_size']) - expected) <= 1e-5 * max(expected, 1e-12):
+                fail(f'block {r["block"]}: u_size {r["u_size"]}, |rate - median of {len(ref)} reference seeds| {expected:.6g}')
         if sum(not math.isnan(float(r['u_label'])) for r in rows) < 20:
             fail('u_label is a number in fewer than 20 of the 31 blocks')
         text = '\n'.join(header)
