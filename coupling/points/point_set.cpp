@@ -7,11 +7,25 @@
 #include <chrono>
 #include <exception>
 #include <mutex>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <thread>
 
 namespace sscm::coupling {
+namespace {
+
+// 0 .. n-1, the largest cost first, ties in index order; index order when `cost` is empty.
+std::vector<std::size_t> costliest_first(std::size_t n, std::span<const double> cost) {
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (!cost.empty())
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return cost[a] > cost[b]; });
+  return order;
+}
+
+}  // namespace
 
 int usable_cores() {
   cpu_set_t mask;
@@ -39,13 +53,7 @@ void PointSet::add(std::unique_ptr<MaterialPoint> point, double cost) {
   step_seconds_.push_back(0.0);
 }
 
-std::vector<std::size_t> PointSet::work_order() const {
-  std::vector<std::size_t> order(points_.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return expected_[a] > expected_[b]; });
-  return order;
-}
+std::vector<std::size_t> PointSet::work_order() const { return costliest_first(points_.size(), expected_); }
 
 void PointSet::replace(std::size_t i, std::unique_ptr<MaterialPoint> point) {
   if (!point) throw std::invalid_argument("PointSet::replace: null point");
@@ -100,12 +108,7 @@ void PointSet::add_made(std::size_t n, const std::function<std::unique_ptr<Mater
   std::vector<std::unique_ptr<MaterialPoint>> made(n);
   std::vector<std::exception_ptr> errors(n);  // each point's own, so that the lowest i's is rethrown
   std::vector<double> seconds(n, 0.0);
-  std::vector<std::size_t> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = i;
-  if (!cost.empty())
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return cost[a] > cost[b]; });
-  for_each_index(order, [&](std::size_t i) {
+  for_each_index(costliest_first(n, cost), [&](std::size_t i) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       made[i] = make(i);
