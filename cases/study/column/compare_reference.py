@@ -14,22 +14,17 @@ script. Prints the summary.
 """
 import argparse
 import csv
-import json
 import math
 import os
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, ".."))
+from study_tools import column_run  # noqa: E402
 
 
 def load(folder):
-    with open(os.path.join(folder, "compaction_log.csv")) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
-    with open(os.path.join(folder, "summary.json")) as f:
-        summary = json.load(f)
-    if summary.get("status") != "ok":
-        sys.exit(f"compare_reference.py: {folder}: status {summary.get('status')}, not ok")
-    return rows, summary
+    return column_run(folder, "compare_reference.py")
 
 
 def main():

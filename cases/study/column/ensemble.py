@@ -16,29 +16,23 @@ and the same for the cumulative strain. Prints the summary.
 """
 import argparse
 import csv
-import json
 import math
 import os
 import statistics
-import subprocess
+import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", "..", ".."))
+sys.path.insert(0, os.path.join(HERE, ".."))
+from study_tools import column_run, cpu_model  # noqa: E402
 
 
 def load(folder):
-    with open(os.path.join(folder, "compaction_log.csv")) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
-    with open(os.path.join(folder, "summary.json")) as f:
-        summary = json.load(f)
-    if summary.get("status") != "ok":
-        raise SystemExit(f"ensemble.py: {folder} did not finish (status {summary.get('status')})")
-    return rows, summary
+    return column_run(folder, "ensemble.py")
 
 
 def window_broken(folder, n):
     """Grains each block's sample broke in the DSS window (make_log.window_failures), or None."""
-    import sys
     sys.path.insert(0, os.path.join(ROOT, "cases", "zeerijp3a"))
     import make_log
     from pathlib import Path
@@ -48,17 +42,6 @@ def window_broken(folder, n):
 
 def rms(xs):
     return math.sqrt(sum(x * x for x in xs) / len(xs))
-
-
-def cpu_model():
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return "unknown"
 
 
 def main():

@@ -21,48 +21,26 @@ import argparse
 import csv
 import datetime
 import os
-import subprocess
+import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.normpath(os.path.join(HERE, "..", "..", ".."))
 POROSITIES = (0.215, 0.264, 0.30)
 # Per porosity the path's length in steps of STEP: the 26.4 and 30 % samples far enough to break grains.
 PATH_STEPS = {0.215: 30, 0.264: 100, 0.30: 100}
-CONTROLS = {"flow": ["--set", "step_affine_flow=1", "--set", "step_max_inertial_number=3e-4"],
-            "walls": ["--set", "step_affine_flow=0", "--set", "step_max_inertial_number=1e-5"]}
+CONTROLS = {"flow": ["step_affine_flow=1", "step_max_inertial_number=3e-4"],
+            "walls": ["step_affine_flow=0", "step_max_inertial_number=1e-5"]}
 STEP = 1e-4
 
-
-def cpu_model():
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return "unknown"
-
-
-def version():
-    try:
-        return subprocess.run(["git", "describe", "--always", "--dirty"], cwd=ROOT, capture_output=True,
-                              text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+sys.path.insert(0, os.path.join(HERE, ".."))
+from study_tools import code_version, cpu_model, run_rve_fmu  # noqa: E402
 
 
 def run(porosity, control, out):
-    eps = ",".join("%.10g" % (STEP * k) for k in range(1, PATH_STEPS[porosity] + 1))
-    cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu"),
-           "--set", "size_factor=0.6", "--set", "porosity=%g" % porosity, "--set", "correlated_material=1",
-           "--set", "sigma_v0_MPa=35", "--set", "sigma_h0_MPa=22", "--set", "threads=1"] + CONTROLS[control] + [
-           "--eps", eps, "--out", out]
+    eps = [STEP * k for k in range(1, PATH_STEPS[porosity] + 1)]
     # A path that breaks the sample down ends early (the master stops at the refused step).
-    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL)
-    with open(out) as f:
-        return list(csv.DictReader(line for line in f if not line.startswith("#")))
+    return run_rve_fmu(["size_factor=0.6", "porosity=%g" % porosity, "correlated_material=1", "sigma_v0_MPa=35",
+                        "sigma_h0_MPa=22", "threads=1"] + CONTROLS[control], eps, out, check=False)
 
 
 def main():
@@ -99,7 +77,7 @@ def main():
                  "step_max_inertial_number 1e-5 (walls); sigma_h: the mean of sigma_xx and sigma_yy; K0: "
                  "d sigma_h / d sigma_zz over the path; time_steps: over the path\n")
         fo.write("# caption: the affine flow against a slow walls-only reference beyond sigma_zz. %s, code %s, run %s.\n"
-                 % (cpu_model(), version(), datetime.date.today().isoformat()))
+                 % (cpu_model(), code_version(), datetime.date.today().isoformat()))
         wr = csv.writer(fo)
         wr.writerow(["porosity", "sigma_zz_flow_MPa", "sigma_zz_walls_MPa", "sigma_zz_diff_pct", "sigma_h_flow_MPa",
                      "sigma_h_walls_MPa", "sigma_h_diff_pct", "K0_flow", "K0_walls", "broken_flow", "broken_walls",
@@ -108,7 +86,7 @@ def main():
     steps_file = os.path.splitext(a.out)[0] + "_steps.csv"
     with open(steps_file, "w", newline="") as fo:
         fo.write("# cases/study/point/affine_lateral.py: every step of both paths (MPa; broken grains; cumulative "
-                 "particle-steps). %s, code %s, run %s.\n" % (cpu_model(), version(), datetime.date.today().isoformat()))
+                 "particle-steps). %s, code %s, run %s.\n" % (cpu_model(), code_version(), datetime.date.today().isoformat()))
         wr = csv.writer(fo)
         wr.writerow(["porosity", "control", "eps_zz", "sigma_zz_MPa", "sigma_xx_MPa", "sigma_yy_MPa", "broken_grains",
                      "particle_steps"])

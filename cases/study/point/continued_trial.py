@@ -23,24 +23,15 @@ import csv
 import datetime
 import os
 import statistics
-import subprocess
+import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.normpath(os.path.join(HERE, "..", "..", ".."))
 STEP, PART_LEFT, STEPS = 5.5e-5, 2.75e-7, 20
 SIZES = (0.6, 1.0)
 
-
-def cpu_model():
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return "unknown"
+sys.path.insert(0, os.path.join(HERE, ".."))
+from study_tools import code_version, cpu_model, csv_rows, run_rve_fmu  # noqa: E402
 
 
 def paths():
@@ -52,20 +43,12 @@ def paths():
 
 
 def run(size, eps, out):
-    cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu"),
-           "--set", "size_factor=%g" % size, "--set", "porosity=0.215", "--set", "correlated_material=1",
-           "--set", "sigma_v0_MPa=35", "--set", "sigma_h0_MPa=22", "--set", "threads=1",
-           "--eps", ",".join("%.10g" % e for e in eps), "--out", out]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-
-
-def rows(path):
-    with open(path) as f:
-        return list(csv.DictReader(line for line in f if not line.startswith("#")))
+    run_rve_fmu(["size_factor=%g" % size, "porosity=0.215", "correlated_material=1", "sigma_v0_MPa=35",
+                 "sigma_h0_MPa=22", "threads=1"], eps, out)
 
 
 def analyse(size, fresh_file, continued_file):
-    a, b = rows(fresh_file), rows(continued_file)
+    a, b = csv_rows(fresh_file), csv_rows(continued_file)
     grains = float(a[-1]["grains"])
     steps = lambda r: [(float(r[k]["particle_steps"]) - float(r[k - 1]["particle_steps"])) / grains
                        for k in range(1, len(r))]
@@ -97,8 +80,7 @@ def main():
                 run(size, fresh, f)
                 run(size, continued, c)
             results.append(analyse(size, f, c))
-    version = a.code or subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"],
-                                       capture_output=True, text=True).stdout.strip() or "unknown"
+    version = a.code or code_version()
     day = a.date or datetime.date.today().isoformat()
     with open(a.out, "w", newline="") as out:
         out.write("# cases/study/point/continued_trial.py: a step of 5.5e-5 in one part against two (2.75e-7 "

@@ -17,43 +17,21 @@ import argparse
 import csv
 import datetime
 import os
-import subprocess
+import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.normpath(os.path.join(HERE, "..", "..", ".."))
 SIZES = (0.5, 1.0)
 CONDITIONS = (0.0, 5e-6, 1e-5, 2.5e-5)
 STEPS = (2.5e-5, 1e-4)
 
-
-def cpu_model():
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return "unknown"
-
-
-def version():
-    try:
-        return subprocess.run(["git", "describe", "--always", "--dirty"], cwd=ROOT, capture_output=True,
-                              text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+sys.path.insert(0, os.path.join(HERE, ".."))
+from study_tools import code_version, cpu_model, run_rve_fmu  # noqa: E402
 
 
 def step(size, condition, eps, out):
-    cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu"),
-           "--set", "size_factor=%g" % size, "--set", "porosity=0.215", "--set", "correlated_material=1",
-           "--set", "sigma_v0_MPa=35", "--set", "sigma_h0_MPa=22", "--set", "threads=1",
-           "--set", "condition_strain=%g" % condition, "--eps", "%.10g" % eps, "--out", out]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    with open(out) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    rows = run_rve_fmu(["size_factor=%g" % size, "porosity=0.215", "correlated_material=1", "sigma_v0_MPa=35",
+                        "sigma_h0_MPa=22", "threads=1", "condition_strain=%g" % condition], [eps], out)
     s0, s1 = float(rows[0]["sigma_zz_MPa"]), float(rows[-1]["sigma_zz_MPa"])
     return s0, (s1 - s0) / eps
 
@@ -76,7 +54,7 @@ def main():
                 "in-situ state, by the conditioning shortening after the consolidation; 21.5 %, 35 / 22 MPa, "
                 "correlated material; sigma_zz_in_situ_MPa: the in-situ state's axial stress\n")
         f.write("# caption: the first step's stiffness against the conditioning. %s, code %s, run %s.\n"
-                % (cpu_model(), version(), datetime.date.today().isoformat()))
+                % (cpu_model(), code_version(), datetime.date.today().isoformat()))
         w = csv.writer(f)
         w.writerow(["size_factor", "condition_strain", "sigma_zz_in_situ_MPa", "secant_2.5e-5_MPa",
                     "secant_1e-4_MPa", "ratio"])

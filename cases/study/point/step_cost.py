@@ -25,12 +25,10 @@ import csv
 import datetime
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.normpath(os.path.join(HERE, "..", "..", ".."))
 
 # (label, wall_ramp_steps, step_equilibrium_unbalanced_ratio)
 CONTROLS = [
@@ -45,30 +43,16 @@ REFERENCE = ("reference: ramp 1000, unbalanced 3e-6", 1000, 3e-6)
 STEPS = [2.5e-5, 5e-5, 1e-4]
 END = 1e-3
 
-
-def cpu_model():
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return "unknown"
+sys.path.insert(0, os.path.join(HERE, ".."))
+from study_tools import code_version, cpu_model, run_rve_fmu  # noqa: E402
 
 
 def run(size, step, ramp, unbalanced, tmp):
     n = int(round(END / step))
-    eps = ",".join("%.10g" % (step * k) for k in range(1, n + 1))
-    out = os.path.join(tmp, "run.csv")
-    cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu"),
-           "--set", "size_factor=%g" % size, "--set", "porosity=0.215", "--set", "correlated_material=1",
-           "--set", "sigma_v0_MPa=35", "--set", "sigma_h0_MPa=22",
-           "--set", "wall_ramp_steps=%d" % ramp, "--set", "step_equilibrium_unbalanced_ratio=%g" % unbalanced,
-           "--eps", eps, "--out", out]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    with open(out) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    rows = run_rve_fmu(["size_factor=%g" % size, "porosity=0.215", "correlated_material=1", "sigma_v0_MPa=35",
+                        "sigma_h0_MPa=22", "wall_ramp_steps=%d" % ramp,
+                        "step_equilibrium_unbalanced_ratio=%g" % unbalanced],
+                       [step * k for k in range(1, n + 1)], os.path.join(tmp, "run.csv"))
     grains = float(rows[-1]["grains"])
     steps = [(float(rows[k]["particle_steps"]) - float(rows[k - 1]["particle_steps"])) / grains
              for k in range(1, len(rows))]
@@ -80,18 +64,13 @@ def run(size, step, ramp, unbalanced, tmp):
 
 def time_step_study(out_file, cpu, version):
     rows = []
-    eps = ",".join("%.10g" % (5e-5 * k) for k in range(1, 61))
+    eps = [5e-5 * k for k in range(1, 61)]
     with tempfile.TemporaryDirectory() as tmp:
         for porosity in (0.135, 0.215, 0.264):
             for safety in (0.35, 0.7):
-                out = os.path.join(tmp, "run.csv")
-                cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu"),
-                       "--set", "size_factor=0.6", "--set", "porosity=%g" % porosity,
-                       "--set", "correlated_material=1", "--set", "sigma_v0_MPa=35", "--set", "sigma_h0_MPa=22",
-                       "--set", "time_step_safety=%g" % safety, "--eps", eps, "--out", out]
-                subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-                with open(out) as f:
-                    d = list(csv.DictReader(line for line in f if not line.startswith("#")))
+                d = run_rve_fmu(["size_factor=0.6", "porosity=%g" % porosity, "correlated_material=1",
+                                 "sigma_v0_MPa=35", "sigma_h0_MPa=22", "time_step_safety=%g" % safety], eps,
+                                os.path.join(tmp, "run.csv"))
                 grains = float(d[-1]["grains"])
                 ps = [float(x["particle_steps"]) / grains for x in d]
                 s = [float(x["sigma_zz_MPa"]) for x in d]
@@ -126,8 +105,7 @@ def main():
     a = ap.parse_args()
     sizes = [float(x) for x in a.sizes.split(",")]
     cpu = cpu_model()
-    version = subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"], capture_output=True,
-                             text=True).stdout.strip()
+    version = code_version()
     if a.time_step:
         return time_step_study(a.out or os.path.join(HERE, "time_step.csv"), cpu, version)
     a.out = a.out or os.path.join(HERE, "step_cost.csv")
