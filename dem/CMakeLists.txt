@@ -22,7 +22,7 @@ target_include_directories(sscm_io PUBLIC ${PROJECT_SOURCE_DIR} ${SSCM_GENERATED
 target_link_libraries(sscm_io PUBLIC sscm_common fmt::fmt nlohmann_json::nlohmann_json PkgConfig::HDF5S PkgConfig::TOMLPP)
 add_dependencies(sscm_io sscm_version)
 
-add_library(sscm_dem_core STATIC core/particles.cpp core/neighbour.cpp core/packing_io.cpp)
+add_library(sscm_dem_core STATIC core/particles.cpp core/neighbour.cpp core/packing_io.cpp core/worker_governor.cpp)
 target_link_libraries(sscm_dem_core PUBLIC sscm_common Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 add_library(sscm_dem_contact STATIC contact/correlations.cpp)

@@ -15,6 +15,7 @@ sscm_test(test_dem_core
   dem/core/test_walls_stress.cpp
   dem/core/test_neighbour.cpp
   dem/core/test_determinism.cpp
+  dem/core/test_worker_governor.cpp
   dem/core/test_history_retention.cpp
   dem/core/test_mass_scale.cpp
   dem/core/test_affine_flow.cpp)

@@ -1,5 +1,6 @@
 // sscm-bench: benchmarks that print figures (not timed tests).
-//   sscm-bench b1 --packing FILE --steps N --out DIR [--threads T] [--skin-um S] [--law linear|sscm]
+//   sscm-bench b1 --packing FILE --steps N --out DIR [--threads T] [--fixed-threads] [--skin-um S]
+//                 [--law linear|sscm]
 // B1 is defined in cases/bench/b1/README.md; DIR/summary.json and DIR/b1_series.csv are written.
 #include <fmt/core.h>
 
@@ -57,6 +58,9 @@ int run_b1(Engine engine, std::size_t n, const std::string& law, const std::file
       .add("particles", static_cast<std::int64_t>(n))
       .add("steps", s.steps)
       .add("threads", s.threads)
+      .add("adapt_threads", s.adapt_threads)
+      .add("steps_on_fewer_threads", engine.governor().steps_below_slices())
+      .add("thread_drops", engine.governor().drops())
       .add("skin_m", s.skin)
       .add("box_scale", s.box_scale)
       .add("loop_seconds", loop_seconds)
@@ -68,9 +72,9 @@ int run_b1(Engine engine, std::size_t n, const std::string& law, const std::file
   j.write(out / "summary.json");
   fmt::print(
       "B1 ({} law): {} spheres, {} steps, {} thread(s): {:.3f} s, {:.4g} particle-steps/s, "
-      "mean wall stress {:.8g} MPa, {} particle-particle contacts; {}\n",
+      "mean wall stress {:.8g} MPa, {} particle-particle contacts; {} steps on fewer threads; {}\n",
       law, n, s.steps, s.threads, loop_seconds, pss, engine.mean_wall_stress() * 1e-6,
-      engine.touching_pairs(), dem::io::cpu_model());
+      engine.touching_pairs(), engine.governor().steps_below_slices(), dem::io::cpu_model());
   return 0;
 }
 
@@ -92,6 +96,10 @@ int main(int argc, char** argv) {
   const dem::Interval& threads = dem::rve::parameter::threads.range;  // as a case's numerics.threads
   b1->add_option("--threads", s.threads, "OpenMP threads")
       ->check(CLI::Range(static_cast<int>(threads.lo), static_cast<int>(threads.hi)));
+  bool fixed_threads = false;
+  b1->add_flag("--fixed-threads", fixed_threads,
+               "keep every thread even while another process holds a core (default: the slices then "
+               "run on fewer threads; the results are the same)");
   b1->add_option("--skin-um", skin_um, "Verlet skin, micrometres")->check(CLI::PositiveNumber);
   b1->add_option("--box-scale", s.box_scale, "box sides relative to 2.5 x 2.5 x 6.25 mm")
       ->check(CLI::PositiveNumber);
@@ -100,6 +108,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"linear", "sscm"}));
   CLI11_PARSE(app, argc, argv);
   s.skin = skin_um * 1e-6;
+  s.adapt_threads = !fixed_threads;
   try {
     if (b1->parsed()) {
       dem::Particles particles = dem::read_text_packing(packing, dem::bench::B1Physics::density);

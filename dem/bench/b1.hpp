@@ -24,8 +24,9 @@ namespace dem::bench {
 struct B1Settings {
   std::int64_t steps = 20000;
   int threads = 1;
-  double skin = 11e-6;     // m, Verlet skin (0.2 r_min of the packing)
-  double box_scale = 1.0;  // box sides relative to 2.5 x 2.5 x 6.25 mm (larger packings)
+  bool adapt_threads = true;  // run the slices on fewer threads while a core is held (engine.hpp)
+  double skin = 11e-6;        // m, Verlet skin (0.2 r_min of the packing)
+  double box_scale = 1.0;     // box sides relative to 2.5 x 2.5 x 6.25 mm (larger packings)
   std::int64_t output_every = 1000;
 };
 
@@ -68,6 +69,7 @@ Engine<Law> make_b1_engine(Particles particles, const B1Settings& s, const typen
   es.time_step = B1Physics::time_step;
   es.skin = s.skin;
   es.threads = s.threads;
+  es.adapt_threads = s.adapt_threads;
   Engine<Law> engine(std::move(particles), box, particle_law, wall_law, es);
   // Each wall travels 0.25 % of its box side over 20,000 steps (the reference schedule).
   const double duration = 20000 * B1Physics::time_step;

@@ -41,6 +41,7 @@
 #include "dem/core/double2.hpp"
 #include "dem/core/neighbour.hpp"
 #include "dem/core/particles.hpp"
+#include "dem/core/worker_governor.hpp"
 
 namespace dem {
 
@@ -48,7 +49,11 @@ struct EngineSettings {
   double time_step = 0.0;          // s, > 0
   double skin = 0.0;               // m, > 0: Verlet skin (rebuild when a sphere moved skin/2)
   double local_damping = 0.0;      // PFC local damping coefficient in [0, 1); 0.7 is PFC's default
-  int threads = 1;                 // OpenMP threads, >= 1; results are bitwise-repeatable per count
+  int threads = 1;                 // force slices and OpenMP threads, >= 1; results are
+                                   // bitwise-repeatable per count
+  bool adapt_threads = true;       // run the slices on fewer threads while a core is held by
+                                   // another process (worker_governor.hpp); changes no result.
+                                   // Not saved by a checkpoint (a loaded engine adapts)
   bool affine_flow = false;        // spheres move with the walls' homogeneous strain (file comment)
   double density_scaling = 1.0;    // >= 1: masses and inertias multiplied by this factor
                                    // (quasi-static runs: larger stable time step, same statics)
@@ -158,6 +163,7 @@ class Engine {
     if (settings_.local_damping < 0.0 || settings_.local_damping >= 1.0)
       throw std::invalid_argument("local_damping must be in [0, 1)");
     if (settings_.threads < 1) throw std::invalid_argument("threads must be >= 1");
+    governor_ = WorkerGovernor(settings_.threads, settings_.adapt_threads);
     if (p_.mass_scale.size() != p_.size())
       throw std::invalid_argument("particles: one mass_scale per sphere (Particles::add sets 1)");
     if (!(settings_.density_scaling >= 1.0)) throw std::invalid_argument("density_scaling must be >= 1");
@@ -191,6 +197,7 @@ class Engine {
     compute_forces();
     kick();
     update_servos();
+    governor_.count_step();
     ++steps_;
     time_ = static_cast<double>(steps_) * settings_.time_step;
   }
@@ -370,6 +377,7 @@ class Engine {
         if (c.i < 0 || static_cast<std::size_t>(c.i) >= n)
           throw std::runtime_error("engine checkpoint: wall contact with a particle index out of range");
     if (e.settings_.threads < 1) throw std::runtime_error("engine checkpoint: thread count < 1");
+    e.governor_ = WorkerGovernor(e.settings_.threads);
     return e;
   }
 
@@ -393,6 +401,14 @@ class Engine {
   const Params& particle_params() const { return particle_params_; }
   const Params& wall_params() const { return wall_params_; }
   std::int64_t neighbour_builds() const { return neighbour_builds_; }
+  /// The threads that run the force slices (worker_governor.hpp): how many run them now, and
+  /// how many steps ran on fewer threads than slices.
+  const WorkerGovernor& governor() const { return governor_; }
+  /// Fixes the thread count at settings().threads (false) or lets it follow the machine's load
+  /// (true, the default); the results are the same either way.
+  void set_thread_adaptation(bool on) { governor_ = WorkerGovernor(settings_.threads, on); }
+  /// Runs the slices on `workers` threads from now on (clamped to [1, threads]), without adapting.
+  void pin_threads(int workers) { governor_.pin(workers); }
   /// Contacts whose compacted clay film (Law::carries_film) has been erased since the start:
   /// opened beyond the retention distance, or dropped from the neighbour list (removed grains
   /// and set_reference_overlaps are not counted).
@@ -640,7 +656,7 @@ class Engine {
     const double half = 0.5 * dt;
     const std::size_t n = p_.size();
     double max_disp2 = 0.0;
-#pragma omp parallel for num_threads(settings_.threads) schedule(static) reduction(max : max_disp2)
+#pragma omp parallel for num_threads(governor_.workers()) schedule(static) reduction(max : max_disp2)
     for (std::size_t a = 0; a < n; ++a) {
       p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
       p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
@@ -687,7 +703,7 @@ class Engine {
 
   void rebuild_neighbours() {
     const std::vector<PairIndex> pairs =
-        build_pair_list(p_.position, p_.radius, box_, settings_.skin, settings_.threads);
+        build_pair_list(p_.position, p_.radius, box_, settings_.skin, governor_.workers());
     // Merge: both lists are sorted by (i, j); surviving pairs keep reference gap and history.
     // A pair that drops out with a film is a reset (only possible beyond the skin, so beyond the
     // retention distance): counted as the films before minus the films carried over.
@@ -730,43 +746,49 @@ class Engine {
     return n;
   }
 
-  // Forces of the current configuration, in one parallel region. Thread t owns the particle
-  // slice [a0, a1) and the pair contacts [c0, c1):
+  // Forces of the current configuration, in one parallel region. The work is cut into
+  // settings_.threads slices; slice t owns the particles [a0, a1) and the pair contacts [c0, c1):
   //   zero_buffers; (barrier) compute_contact_forces; (barrier) reduce_buffers; apply_walls;
   //   apply_body_forces; apply_local_damping.
-  // Pair forces accumulate into a per-thread buffer (thread 0: the particle arrays), zeroed and
-  // summed only over the index span that thread's contacts touch; wall contacts are taken by the
-  // thread that owns the particle. Sums run in thread order: results depend only on the
-  // thread count. Each thread zeroes and reduces its own slice, so cache lines stay on one core.
+  // Pair forces accumulate into a per-slice buffer (slice 0: the particle arrays), zeroed and
+  // summed only over the index span that slice's contacts touch; wall contacts are taken by the
+  // slice that owns the particle. Sums run in slice order: results depend only on the slice count.
+  // The governor (worker_governor.hpp) picks how many threads run the slices, each thread taking
+  // every team-th slice, so a held core costs a thread and not the results. Each slice zeroes
+  // and reduces its own particles, so cache lines stay on one core.
   void compute_forces() {
-    const int nt = settings_.threads;
-    if (static_cast<int>(force_buffer_.size()) != nt - 1) {
-      force_buffer_.assign(nt - 1, {});
-      torque_buffer_.assign(nt - 1, {});
+    const int ns = settings_.threads;
+    if (static_cast<int>(force_buffer_.size()) != ns - 1) {
+      force_buffer_.assign(ns - 1, {});
+      torque_buffer_.assign(ns - 1, {});
     }
     for (auto& b : force_buffer_) b.resize(p_.size());
     for (auto& b : torque_buffer_) b.resize(p_.size());
-    thread_stats_.assign(nt, ThreadStats{});
+    thread_stats_.assign(ns, ThreadStats{});
     update_touched_spans();
-#pragma omp parallel num_threads(nt)
+    const bool sample = governor_.sample_due();
+#pragma omp parallel num_threads(governor_.workers())
     {
 #ifdef _OPENMP
-      const int t = omp_get_thread_num();
+      const int w = omp_get_thread_num(), team = omp_get_num_threads();
 #else
-      const int t = 0;
+      const int w = 0, team = 1;
 #endif
-      ThreadStats& stats = thread_stats_[t];
+      if (sample) governor_.record(w, team);
       const std::size_t n = p_.size();
-      const std::size_t a0 = n * t / nt, a1 = n * (t + 1) / nt;
-      const ForceSink sink = zero_buffers(t, a0, a1);
+      for (int t = w; t < ns; t += team) zero_buffers(t, n * t / ns, n * (t + 1) / ns);
 #pragma omp barrier
-      compute_contact_forces(t, sink, stats);
+      for (int t = w; t < ns; t += team) compute_contact_forces(t, force_sink(t), thread_stats_[t]);
 #pragma omp barrier
-      reduce_buffers(a0, a1);
-      apply_walls(a0, a1, stats);
-      apply_body_forces(a0, a1);
-      apply_local_damping(a0, a1, stats);
+      for (int t = w; t < ns; t += team) {
+        const std::size_t a0 = n * t / ns, a1 = n * (t + 1) / ns;
+        reduce_buffers(a0, a1);
+        apply_walls(a0, a1, thread_stats_[t]);
+        apply_body_forces(a0, a1);
+        apply_local_damping(a0, a1, thread_stats_[t]);
+      }
     }
+    if (sample) governor_.observe();
     touching_pairs_ = touching_walls_ = 0;
     contact_force_sum_ = unbalanced_force_sum_ = 0.0;
     wall_force_.fill(0.0);
@@ -788,16 +810,16 @@ class Engine {
     Vec3* force;
     Vec3* torque;
   };
-  struct alignas(64) ThreadStats {  // whole cache lines per thread: no false sharing
+  struct alignas(64) ThreadStats {  // one per slice, whole cache lines: no false sharing
     std::int64_t touching_pairs = 0, touching_walls = 0, film_resets = 0;
     double contact_force_sum = 0.0, unbalanced_force_sum = 0.0;
     std::array<double, 6> wall_force{}, wall_stiffness{};
   };
   struct Span {
-    std::size_t begin = 0, end = 0;  // particle indices [begin, end) written by a thread's pairs
+    std::size_t begin = 0, end = 0;  // particle indices [begin, end) written by a slice's pairs
   };
 
-  // The particle-index span each thread's pair contacts write to (recomputed when the
+  // The particle-index span each slice's pair contacts write to (recomputed when the
   // contact list changes).
   void update_touched_spans() {
     const int nt = settings_.threads;
@@ -814,13 +836,16 @@ class Engine {
     spans_build_ = neighbour_builds_;
   }
 
-  ForceSink zero_buffers(int t, std::size_t a0, std::size_t a1) {
+  void zero_buffers(int t, std::size_t a0, std::size_t a1) {
     std::fill(p_.force.begin() + a0, p_.force.begin() + a1, Vec3{});
     std::fill(p_.torque.begin() + a0, p_.torque.begin() + a1, Vec3{});
-    if (t == 0) return {p_.force.data(), p_.torque.data()};
+    if (t == 0) return;
     const Span s = touched_span_[t];
     std::fill(force_buffer_[t - 1].begin() + s.begin, force_buffer_[t - 1].begin() + s.end, Vec3{});
     std::fill(torque_buffer_[t - 1].begin() + s.begin, torque_buffer_[t - 1].begin() + s.end, Vec3{});
+  }
+  ForceSink force_sink(int t) {
+    if (t == 0) return {p_.force.data(), p_.torque.data()};
     return {force_buffer_[t - 1].data(), torque_buffer_[t - 1].data()};
   }
 
@@ -1155,7 +1180,7 @@ class Engine {
   void kick() {
     const double half = 0.5 * settings_.time_step;
     const std::size_t n = p_.size();
-#pragma omp parallel for num_threads(settings_.threads) schedule(static)
+#pragma omp parallel for num_threads(governor_.workers()) schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
       p_.velocity[a] += (half * p_.inv_mass[a]) * p_.force[a];
       p_.angular_velocity[a] += (half * p_.inv_inertia[a]) * p_.torque[a];
@@ -1204,6 +1229,7 @@ class Engine {
   std::int64_t neighbour_builds_ = 0;
   std::int64_t film_resets_ = 0;
 
+  WorkerGovernor governor_;
   std::vector<std::vector<Vec3>> force_buffer_, torque_buffer_;
   std::vector<ThreadStats> thread_stats_;
   std::vector<Span> touched_span_;

@@ -1,6 +1,6 @@
 // Reproducibility: the same input and thread count give bitwise-identical trajectories (the
-// force reduction is ordered by thread, never by arrival). Also, one and two threads agree to
-// round-off (different summation order, same physics).
+// force reduction is ordered by slice, never by arrival), whichever threads run the slices. Also,
+// one and two threads agree to round-off (different summation order, same physics).
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -10,7 +10,8 @@
 namespace dem::test {
 namespace {
 
-std::vector<Vec3> run(int threads) {
+// The damped stress-controlled lattice of both tests below, its engine made and its walls set.
+LinearEngine make_engine(int threads) {
   const double r_min = 6e-5, r_max = 1.2e-4, k = 1e5;
   Particles p = lattice_particles(8, r_min, r_max, 0.99, 0.3, 21);
   const double side = 8 * 2.0 * r_max * 0.99;
@@ -25,6 +26,11 @@ std::vector<Vec3> run(int threads) {
     c.max_velocity = 0.01;
     e.set_axis_control(axis, c);
   }
+  return e;
+}
+
+std::vector<Vec3> run(int threads) {
+  LinearEngine e = make_engine(threads);
   e.run(3000);
   return e.particles().position;
 }
@@ -43,6 +49,30 @@ TEST(Determinism, OneAndTwoThreadsAgreeToRoundOff) {
   for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, norm(a[k] - b[k]));
   // 3000 damped steps: round-off differences stay far below a micrometre.
   EXPECT_LT(worst, 1e-9);
+}
+
+// The thread count fixes the slices the force sums are cut into; which threads run the slices
+// (the worker governor's choice under load) must change nothing: three slices on one, two or
+// three threads, and switching between them during the run, give the same trajectory bitwise.
+TEST(Determinism, SlicesFixTheResultWhicheverThreadsRunThem) {
+  const auto reference = run(3);
+  for (int workers : {1, 2, 3}) {
+    LinearEngine e = make_engine(3);
+    e.pin_threads(workers);
+    e.run(3000);
+    const auto& got = e.particles().position;
+    ASSERT_EQ(got.size(), reference.size());
+    EXPECT_EQ(std::memcmp(got.data(), reference.data(), got.size() * sizeof(Vec3)), 0)
+        << workers << " worker(s)";
+  }
+  LinearEngine e = make_engine(3);
+  for (int workers : {1, 3, 2, 1, 3, 2}) {
+    e.pin_threads(workers);
+    e.run(500);
+  }
+  EXPECT_EQ(e.governor().workers(), 2);
+  const auto& got = e.particles().position;
+  EXPECT_EQ(std::memcmp(got.data(), reference.data(), got.size() * sizeof(Vec3)), 0) << "switching workers";
 }
 
 }  // namespace
