@@ -19,10 +19,10 @@
 namespace dem {
 
 struct GovernorTuning {
-  double window_s = 0.05;      // s of wall time per measurement window
+  double window_s = 0.02;      // s of wall time per measurement window
   double min_share = 0.75;     // a worker with less CPU time / wall time than this lacks a core
-  double first_probe_s = 0.5;  // s after a drop before the full count is tried again
-  double max_probe_s = 8.0;    // s, cap of the doubling probe interval
+  double first_probe_s = 1.0;  // s after a drop before the full count is tried again
+  double max_probe_s = 16.0;   // s, cap of the doubling probe interval
 };
 
 class WorkerGovernor {

@@ -49,6 +49,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
+    version = code_version()  # before contention.csv is rewritten (which would make it "-dirty")
     results = {}
     with tempfile.TemporaryDirectory() as tmp:
         for machine in ("quiet", "busy"):
@@ -70,7 +71,7 @@ def main():
         f.write("# cases/bench/b1/contention.py: sscm-bench b1 (linear law, 8000 steps), median over %d runs "
                 "each, configurations alternating\n" % args.repeats)
         f.write("# caption: B1 on 1 and 2 threads, quiet and with one core held by a busy loop; "
-                "median of %d runs. %s, code %s, %s.\n" % (args.repeats, results[CONFIGS[0][:1] + ("-", "quiet", "default")][0]["cpu"], code_version(),
+                "median of %d runs. %s, code %s, %s.\n" % (args.repeats, results[CONFIGS[0][:1] + ("-", "quiet", "default")][0]["cpu"], version,
                                                          time.strftime("%Y-%m-%d")))
         f.write("threads,threads_mode,machine,wait_policy,loop_s,steps_on_fewer_threads,mean_wall_stress_MPa\n")
         for machine in ("quiet", "busy"):
