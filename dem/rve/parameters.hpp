@@ -111,8 +111,12 @@ inline constexpr Parameter skin_fraction{"skin_fraction", "1", 0.2, kPositive,
                                          "Verlet skin over the smallest radius"};
 /// OpenMP threads of one sample: at most the cores of the largest shared-memory node (256 on
 /// today's two-socket machines); a typo (threads = 80000) is caught rather than spawned.
-inline constexpr Parameter threads{
-    "threads", "", 1.0, {1.0, 256.0, false, false}, "OpenMP threads of this instance"};
+inline constexpr Parameter threads{"threads",
+                                   "",
+                                   1.0,
+                                   {1.0, 256.0, false, false},
+                                   "OpenMP threads of this instance; the results depend on this count only "
+                                   "(fewer threads run its slices while another process holds a core)"};
 inline constexpr Parameter output_every_steps{"output_every_steps", "", 500.0, kAtLeastOne,
                                               "time steps between curve samples"};
 inline constexpr Parameter failure_check_every_steps{"failure_check_every_steps", "", 10.0, kAtLeastOne,
