@@ -44,8 +44,11 @@ function(sscm_add_fmu)
     CXX_VISIBILITY_PRESET hidden C_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
     BUILD_WITH_INSTALL_RPATH ON INSTALL_RPATH "$ORIGIN"
     LINK_DEPENDS ${version_script})
+  # -z nodelete: an importer's dlclose leaves the FMU mapped. The OpenMP runtime it brings keeps
+  # its worker threads after an instance is freed; were the FMU and that runtime unmapped, those
+  # threads would crash an importer that has no OpenMP of its own (tests/coupling: fmu_run.*).
   target_link_options(${id} PRIVATE "LINKER:--version-script=${version_script}" "LINKER:--no-undefined"
-    "LINKER:--exclude-libs,ALL")
+    "LINKER:--exclude-libs,ALL" "LINKER:-z,nodelete")
 
   add_executable(${id}_xml ${SSCM_FMI2_DIR}/fmu_xml_main.cpp)
   target_link_libraries(${id}_xml PRIVATE ${id}_model sscm_fmi2_model ${FMU_LIBS})

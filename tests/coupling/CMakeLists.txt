@@ -63,3 +63,13 @@ if(TARGET sscm_linear_fmu)
     COMMAND sscm-fmu-run ${linear_fmu_file} --eps 1e-3,abc --out ${CMAKE_CURRENT_BINARY_DIR}/fmu_run_bad_eps.csv)
   set_tests_properties(fmu_run.bad_eps_named PROPERTIES PASS_REGULAR_EXPRESSION "--eps: 'abc' is not a finite number")
 endif()
+
+# An importer without OpenMP of its own (sscm-fmu-run) that steps the RVE FMU on two threads and
+# unloads it exits normally: the FMU is linked not to be unloaded, because the OpenMP runtime it
+# brings keeps worker threads that outlive the instance (unloaded, they crash the importer).
+if(TARGET sscm_rve_fmu)
+  get_target_property(rve_fmu_file sscm_rve_fmu SSCM_FMU_FILE)
+  add_test(NAME fmu_run.rve_two_threads_unloads
+    COMMAND sscm-fmu-run ${rve_fmu_file} --eps 1e-4 --set threads=2 --set size_factor=0.3 --set sigma_v0_MPa=10
+            --set sigma_h0_MPa=6 --set use_cache=0 --out ${CMAKE_CURRENT_BINARY_DIR}/fmu_run_rve_threads.csv)
+endif()
