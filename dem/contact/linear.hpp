@@ -53,10 +53,8 @@ struct LinearSpringDashpot {
     out.normal_stiffness = p.normal_stiffness;
     if (p.friction <= 0.0 || p.tangential_stiffness <= 0.0) return out;  // no shear spring
 
-    const ShearSpringStep shear =
-        shear_spring_step(g, h.shear_displacement, p.tangential_stiffness, p.friction * fn);
-    out.tangential_force = shear.force;
-    out.history.shear_displacement = shear.shear_displacement;
+    shear_spring_step_into(g, h.shear_displacement, p.tangential_stiffness, p.friction * fn,
+                           out.tangential_force, out.history.shear_displacement);
     return out;
   }
 };

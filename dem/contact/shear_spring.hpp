@@ -55,6 +55,31 @@ inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& s
   return coulomb_capped(s, stiffness, max_force);
 }
 
+/// shear_spring_step, bitwise, with the force and the new elongation written into `force` and
+/// `elongation` one component at a time. The struct that shear_spring_step returns, copied into
+/// a contact result after the Coulomb cap's branch, makes GCC 12 join the two paths' vectors
+/// through the stack, and the 16-byte reload of two 8-byte stores stalls on store forwarding
+/// (a sixth of B1's pair loop; cases/bench/b1/README.md). Both vectors are scaled on both paths,
+/// by 1 exactly when the spring sticks.
+[[gnu::always_inline]] inline void shear_spring_step_into(const ContactGeometry& g,
+                                                          const Vec3& shear_displacement, double stiffness,
+                                                          double max_force, Vec3& force, Vec3& elongation) {
+  const Vec3& n = g.normal;
+  const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
+  Vec3 s = shear_displacement + g.dt * vt;
+  s -= dot(s, n) * n;
+  const Vec3 ft = -stiffness * s;
+  const double ft_sq = dot(ft, ft);  // as in coulomb_capped
+  double scale = 1.0;
+  if (ft_sq > max_force * max_force) scale = coulomb_scale(ft_sq, max_force);
+  force.x = ft.x * scale;
+  force.y = ft.y * scale;
+  force.z = ft.z * scale;
+  elongation.x = s.x * scale;
+  elongation.y = s.y * scale;
+  elongation.z = s.z * scale;
+}
+
 /// How the shear spring carries its force from step to step (the case key [material] shear; the
 /// choice of default: dem/contact/README.md, "Choices the paper leaves open").
 ///   total:       F_t = -k_s(now) s, s the tangential elongation accumulated since the contact

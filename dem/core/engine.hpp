@@ -313,7 +313,7 @@ class Engine {
     w.put(neighbour_builds_);
     w.put(touching_pairs_);
     w.put(touching_walls_);
-    w.put(contact_force_sum_);
+    w.put(contact_force_sum());
     w.put(unbalanced_force_sum_);
     w.put(film_resets_);
     w.put(time_);
@@ -361,7 +361,7 @@ class Engine {
     e.neighbour_builds_ = r.get<std::int64_t>();
     e.touching_pairs_ = r.get<std::int64_t>();
     e.touching_walls_ = r.get<std::int64_t>();
-    e.contact_force_sum_ = r.get<double>();
+    r.get<double>();  // the contact force sum: recomputed from the contacts when asked for
     e.unbalanced_force_sum_ = r.get<double>();
     e.film_resets_ = r.get<std::int64_t>();
     e.time_ = r.get<double>();
@@ -436,7 +436,17 @@ class Engine {
   /// Mean magnitude of contact forces (pairs and walls) at the last evaluation, N.
   double mean_contact_force() const {
     const auto n = touching_pairs_ + touching_walls_;
-    return n > 0 ? contact_force_sum_ / static_cast<double>(n) : 0.0;
+    return n > 0 ? contact_force_sum() / static_cast<double>(n) : 0.0;
+  }
+  /// Sum of the contact force magnitudes (pairs and walls) at the last evaluation, N. Taken from
+  /// the contacts when first asked for after an evaluation (the RVE asks every control check,
+  /// not every step), in the order a slice meets its contacts: pairs, then walls.
+  double contact_force_sum() const {
+    if (force_sum_evaluation_ != force_evaluations_) {
+      force_sum_ = sum_contact_forces();
+      force_sum_evaluation_ = force_evaluations_;
+    }
+    return force_sum_;
   }
   /// Mean magnitude of the net (undamped) force on a particle, N.
   double mean_unbalanced_force() const {
@@ -790,14 +800,14 @@ class Engine {
     }
     if (sample) governor_.observe();
     touching_pairs_ = touching_walls_ = 0;
-    contact_force_sum_ = unbalanced_force_sum_ = 0.0;
+    unbalanced_force_sum_ = 0.0;
+    ++force_evaluations_;
     wall_force_.fill(0.0);
     wall_stiffness_.fill(0.0);
     for (const ThreadStats& s : thread_stats_) {  // fixed order: deterministic sums
       film_resets_ += s.film_resets;
       touching_pairs_ += s.touching_pairs;
       touching_walls_ += s.touching_walls;
-      contact_force_sum_ += s.contact_force_sum;
       unbalanced_force_sum_ += s.unbalanced_force_sum;
       for (int w = 0; w < 6; ++w) {
         wall_force_[w] += s.wall_force[w];
@@ -812,7 +822,7 @@ class Engine {
   };
   struct alignas(64) ThreadStats {  // one per slice, whole cache lines: no false sharing
     std::int64_t touching_pairs = 0, touching_walls = 0, film_resets = 0;
-    double contact_force_sum = 0.0, unbalanced_force_sum = 0.0;
+    double unbalanced_force_sum = 0.0;
     std::array<double, 6> wall_force{}, wall_stiffness{};
   };
   struct Span {
@@ -877,7 +887,6 @@ class Engine {
     // Local tallies: the stores through f and tq could alias a ThreadStats member, which would
     // force a memory round trip per contact.
     std::int64_t touching = 0, film_resets = 0;
-    double force_sum = 0.0;
     const double retention = settings_.history_retention;
     for (std::size_t k = c0; k < c1; ++k) {
       PairContact<History>& c = contacts_[k];
@@ -932,11 +941,9 @@ class Engine {
       tq[i] -= cri * arm_torque;
       tq[j] -= crj * arm_torque;
       ++touching;
-      force_sum += norm(force);
     }
     stats.touching_pairs = touching;
     stats.film_resets += film_resets;
-    stats.contact_force_sum += force_sum;
   }
 
   // The pair loop for a law with evaluate_block (has_block_evaluation): the work of
@@ -989,7 +996,6 @@ class Engine {
     }
     stats.touching_pairs = tally.touching;
     stats.film_resets += tally.film_resets;
-    stats.contact_force_sum += tally.force_sum;
   }
 
   // An open contact (pair or wall) that has a history carries no force. Within the retention
@@ -1012,7 +1018,6 @@ class Engine {
 
   struct PairTally {
     std::int64_t touching = 0, film_resets = 0;
-    double force_sum = 0.0;
   };
   struct LeverArms {
     double i = 0.0, j = 0.0;  // m, from each centre to the contact point (middle of the overlap lens)
@@ -1084,7 +1089,33 @@ class Engine {
     tq[i] -= arms.i * arm_torque;
     tq[j] -= arms.j * arm_torque;
     ++tally.touching;
-    tally.force_sum += norm(force);
+  }
+
+  // Sum of |F| over the contacts that touched at the last evaluation, bitwise the sum the force
+  // pass would take (it is left out of the pass: the square root per contact costs a step about
+  // 5 % of B1): per slice, its pair contacts in order, then its particles' wall contacts wall by
+  // wall; the slices' sums in slice order.
+  double sum_contact_forces() const {
+    const int ns = settings_.threads;
+    const std::size_t n = p_.size(), nc = contacts_.size();
+    double total = 0.0;
+    for (int t = 0; t < ns; ++t) {
+      const std::size_t c0 = nc * t / ns, c1 = nc * (t + 1) / ns;
+      const std::size_t a0 = n * t / ns, a1 = n * (t + 1) / ns;
+      double slice = 0.0;
+      for (std::size_t k = c0; k < c1; ++k)
+        if (contacts_[k].closed) slice += norm(contacts_[k].force);
+      for (int w = 0; w < 6; ++w) {
+        const auto& list = wall_contacts_[w];
+        auto it = std::lower_bound(
+            list.begin(), list.end(), a0,
+            [](const WallContact<History>& c, std::size_t a) { return static_cast<std::size_t>(c.i) < a; });
+        for (; it != list.end() && static_cast<std::size_t>(it->i) < a1; ++it)
+          if (it->closed) slice += norm(it->force);
+      }
+      total += slice;
+    }
+    return total;
   }
 
   Vec3 wall_normal(int w) const {
@@ -1143,7 +1174,6 @@ class Engine {
         wall_force += r.normal_force;
         wall_k += r.normal_stiffness;
         ++stats.touching_walls;
-        stats.contact_force_sum += norm(force);
       }
       stats.wall_force[w] = wall_force;
       stats.wall_stiffness[w] = wall_k;
@@ -1235,7 +1265,10 @@ class Engine {
   std::vector<Span> touched_span_;
   std::int64_t spans_build_ = -1;
   std::int64_t touching_pairs_ = 0, touching_walls_ = 0;
-  double contact_force_sum_ = 0.0, unbalanced_force_sum_ = 0.0;
+  double unbalanced_force_sum_ = 0.0;
+  std::int64_t force_evaluations_ = 0;              // compute_forces calls, for the lazy sum
+  mutable std::int64_t force_sum_evaluation_ = -1;  // the evaluation force_sum_ belongs to
+  mutable double force_sum_ = 0.0;
 
   double time_ = 0.0;
   std::int64_t steps_ = 0;

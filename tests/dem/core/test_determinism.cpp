@@ -75,5 +75,38 @@ TEST(Determinism, SlicesFixTheResultWhicheverThreadsRunThem) {
   EXPECT_EQ(std::memcmp(got.data(), reference.data(), got.size() * sizeof(Vec3)), 0) << "switching workers";
 }
 
+// The engine's contact force sum (the unbalanced-force ratio's denominator) is the sum of |F| over
+// the contacts that touched at the last evaluation, pairs and walls; it is taken from the
+// contacts when asked for. Summed here in plain contact order, it agrees to round-off, for any
+// slice count, at every check of a run that opens and closes contacts.
+TEST(Determinism, ContactForceSumIsTheTouchingContactsForces) {
+  for (int threads : {1, 2, 3}) {
+    // A lattice packed closer than its largest diameter, with random velocities: contacts open
+    // and close between the checks.
+    const double r_min = 6e-5, r_max = 1.2e-4, k = 1e5;
+    Particles p = lattice_particles(6, r_min, r_max, 0.85, 0.3, 5);
+    const double side = 6 * 2.0 * r_max * 0.85;
+    const double m_min = p.mass[0] * std::pow(r_min / p.radius[0], 3);
+    LinearParams law{k, k / 2.5, 1e-3, 0.3};
+    LinearEngine e(std::move(p), cube_box(0.0, side), law, law,
+                   settings(0.1 * std::sqrt(m_min / k), 0.2 * r_min, threads, 0.3));
+    for (int check = 0; check < 6; ++check) {
+      e.run(97);
+      double sum = 0.0;
+      std::int64_t touching = 0;
+      for (const auto& c : e.contacts())
+        if (c.closed) sum += norm(c.force), ++touching;
+      for (int w = 0; w < 6; ++w)
+        for (const auto& c : e.wall_contacts(w))
+          if (c.closed) sum += norm(c.force), ++touching;
+      ASSERT_EQ(touching, e.touching_pairs() + e.touching_wall_contacts());
+      ASSERT_GT(touching, 0);
+      // Sums of a few hundred positive terms in two orders: a few ulps of the sum apart.
+      EXPECT_NEAR(e.mean_contact_force() * static_cast<double>(touching), sum, 1e-13 * sum)
+          << threads << " thread(s), check " << check;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace dem::test
