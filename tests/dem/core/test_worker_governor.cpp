@@ -1,7 +1,8 @@
-// The worker governor's decision (dem/core/worker_governor.hpp) on given windows: a worker that
-// gets less than min_share of a window's wall time lacks its core and the count drops by one; the
-// full count is tried again after first_probe_s; a probe that finds the machine still busy doubles
-// the wait (capped at max_probe_s); one that finds every worker on its core keeps the count.
+// The worker governor's decision (dem/core/worker_governor.hpp) on given windows of 0.05 s: a
+// worker that gets less than min_share of the wall time in two windows running lacks its core
+// and the count drops by one; the drop is undone if the next window runs slower; the full count
+// is tried again after first_probe_s, and a probe that does not run faster drops back and
+// doubles the wait (capped at max_probe_s).
 #include <gtest/gtest.h>
 
 #include "dem/core/worker_governor.hpp"
@@ -13,60 +14,87 @@ GovernorTuning tuning() {
   GovernorTuning t;
   t.window_s = 0.05;
   t.min_share = 0.75;
+  t.low_windows = 2;
+  t.keep_ratio = 0.95;
+  t.gain_ratio = 1.05;
   t.first_probe_s = 0.5;
   t.max_probe_s = 2.0;
   return t;
 }
 
+constexpr double kWindow = 0.05;
+// Three runnable threads on two cores: each of ours gets about two thirds of the wall time.
+const std::vector<double> kShared{0.034, 0.033}, kOwn{0.050, 0.049}, kOne{0.050};
+
+// Drives `g` at 2 workers into a kept drop at time `now` (two shared windows, then a one-worker
+// window faster than the shared ones); returns the time after it.
+double drop(WorkerGovernor& g, double now) {
+  EXPECT_EQ(g.decide(now, kWindow, 50, kShared), 2);
+  EXPECT_EQ(g.decide(now + kWindow, kWindow, 50, kShared), 1);
+  EXPECT_EQ(g.decide(now + 2 * kWindow, kWindow, 95, kOne), 1);  // 1900 against 1000 steps/s: kept
+  return now + 2 * kWindow;
+}
+
 TEST(WorkerGovernor, KeepsEveryWorkerWhileEachHasItsCore) {
   WorkerGovernor g(2, true, tuning());
-  EXPECT_EQ(g.decide(0.05, 0.05, {0.0500, 0.0490}), 2);
-  EXPECT_EQ(g.decide(0.10, 0.05, {0.0400, 0.0380}), 2);  // share 0.76: above 0.75
+  EXPECT_EQ(g.decide(0.05, kWindow, 100, kOwn), 2);
+  EXPECT_EQ(g.decide(0.10, kWindow, 100, {0.0400, 0.0380}), 2);  // share 0.76: above 0.75
   EXPECT_EQ(g.drops(), 0);
 }
 
-TEST(WorkerGovernor, DropsAWorkerThatSharesItsCore) {
+TEST(WorkerGovernor, DropsAWorkerThatSharesItsCoreTwoWindowsRunning) {
   WorkerGovernor g(2, true, tuning());
-  // Three runnable threads on two cores: each of ours gets about two thirds of the wall time.
-  EXPECT_EQ(g.decide(0.05, 0.05, {0.034, 0.033}), 1);
+  EXPECT_EQ(g.decide(0.05, kWindow, 50, kShared), 2);  // one short window: a passing stall
+  EXPECT_EQ(g.decide(0.10, kWindow, 100, kOwn), 2);
+  EXPECT_EQ(g.decide(0.15, kWindow, 50, kShared), 2);
+  EXPECT_EQ(g.decide(0.20, kWindow, 50, kShared), 1);
   EXPECT_EQ(g.drops(), 1);
+}
+
+TEST(WorkerGovernor, UndoesADropThatRunsSlower) {
+  WorkerGovernor g(2, true, tuning());
+  g.decide(0.05, kWindow, 80, kShared);
+  ASSERT_EQ(g.decide(0.10, kWindow, 80, kShared), 1);
+  // One worker: 1200 steps/s against the shared windows' 1600: below 0.95 of it, back to two.
+  EXPECT_EQ(g.decide(0.15, kWindow, 60, kOne), 2);
 }
 
 TEST(WorkerGovernor, ProbesAgainAfterAnIntervalThatDoublesWhileBusy) {
   WorkerGovernor g(2, true, tuning());
-  double now = 0.05;
-  ASSERT_EQ(g.decide(now, 0.05, {0.03, 0.05}), 1);  // drop at t = 0.05
-  // One worker: no probe before first_probe_s has passed...
-  EXPECT_EQ(g.decide(0.50, 0.05, {0.05}), 1);
+  double now = drop(g, 0.05);
+  // One worker: no probe before first_probe_s has passed since the kept drop...
+  EXPECT_EQ(g.decide(now + 0.49, kWindow, 95, kOne), 1);
   // ...and a probe once it has.
-  now = 0.55;
-  ASSERT_EQ(g.decide(now, 0.05, {0.05}), 2);
-  // The probe finds the core still held: back to one, and the next probe waits 2 x 0.5 s.
-  ASSERT_EQ(g.decide(now + 0.05, 0.05, {0.05, 0.02}), 1);
-  EXPECT_EQ(g.decide(now + 0.05 + 0.99, 0.05, {0.05}), 1);
-  ASSERT_EQ(g.decide(now + 0.05 + 1.0, 0.05, {0.05}), 2);
-  // Still busy: the wait doubles again to 2 s, the cap; a third failure keeps it at the cap.
-  now += 1.1;
-  ASSERT_EQ(g.decide(now, 0.05, {0.05, 0.01}), 1);
-  EXPECT_EQ(g.decide(now + 1.99, 0.05, {0.05}), 1);
-  ASSERT_EQ(g.decide(now + 2.0, 0.05, {0.05}), 2);
-  now += 2.05;
-  ASSERT_EQ(g.decide(now, 0.05, {0.05, 0.01}), 1);
-  EXPECT_EQ(g.decide(now + 1.99, 0.05, {0.05}), 1);
-  ASSERT_EQ(g.decide(now + 2.0, 0.05, {0.05}), 2);
-  // The core is free again: the probe passes and the count stays.
-  now += 2.05;
-  EXPECT_EQ(g.decide(now, 0.05, {0.05, 0.049}), 2);
-  EXPECT_EQ(g.decide(now + 10.0, 0.05, {0.05, 0.049}), 2);
+  now += 0.5;
+  ASSERT_EQ(g.decide(now, kWindow, 95, kOne), 2);
+  // The probe runs no faster (the core is still held): back to one, the next probe after 1 s.
+  ASSERT_EQ(g.decide(now + kWindow, kWindow, 50, kShared), 1);
+  now += kWindow;
+  EXPECT_EQ(g.decide(now + 0.99, kWindow, 95, kOne), 1);
+  ASSERT_EQ(g.decide(now + 1.0, kWindow, 95, kOne), 2);
+  // Still busy: 2 s, the cap; a third failure keeps it at the cap.
+  now += 1.0 + kWindow;
+  ASSERT_EQ(g.decide(now, kWindow, 50, kShared), 1);
+  EXPECT_EQ(g.decide(now + 1.99, kWindow, 95, kOne), 1);
+  ASSERT_EQ(g.decide(now + 2.0, kWindow, 95, kOne), 2);
+  now += 2.0 + kWindow;
+  ASSERT_EQ(g.decide(now, kWindow, 50, kShared), 1);
+  EXPECT_EQ(g.decide(now + 1.99, kWindow, 95, kOne), 1);
+  ASSERT_EQ(g.decide(now + 2.0, kWindow, 95, kOne), 2);
+  // The core is free again: the probe runs faster (3600 against 1900 steps/s) and stays.
+  now += 2.0 + kWindow;
+  EXPECT_EQ(g.decide(now, kWindow, 180, kOwn), 2);
+  EXPECT_EQ(g.decide(now + 10.0, kWindow, 180, kOwn), 2);
   // A later drop waits only the first interval again.
-  now += 10.05;
-  ASSERT_EQ(g.decide(now, 0.05, {0.05, 0.02}), 1);
-  EXPECT_EQ(g.decide(now + 0.5, 0.05, {0.05}), 2);
+  now = drop(g, now + 10.0 + kWindow);
+  EXPECT_EQ(g.decide(now + 0.5, kWindow, 95, kOne), 2);
 }
 
 TEST(WorkerGovernor, StepsDownOneWorkerAtATime) {
   WorkerGovernor g(4, true, tuning());
-  EXPECT_EQ(g.decide(0.05, 0.05, {0.05, 0.05, 0.02, 0.05}), 3);
+  const std::vector<double> one_short{0.05, 0.05, 0.02, 0.05};
+  EXPECT_EQ(g.decide(0.05, kWindow, 50, one_short), 4);
+  EXPECT_EQ(g.decide(0.10, kWindow, 50, one_short), 3);
 }
 
 TEST(WorkerGovernor, OneSliceOrNoAdaptationNeverSamples) {
@@ -84,6 +112,9 @@ TEST(WorkerGovernor, OneSliceOrNoAdaptationNeverSamples) {
 TEST(WorkerGovernor, RefusesBadTuning) {
   GovernorTuning t = tuning();
   t.min_share = 1.5;
+  EXPECT_THROW(WorkerGovernor(2, true, t), std::invalid_argument);
+  t = tuning();
+  t.keep_ratio = 1.2;
   EXPECT_THROW(WorkerGovernor(2, true, t), std::invalid_argument);
   EXPECT_THROW(WorkerGovernor(0, true, tuning()), std::invalid_argument);
 }
