@@ -37,6 +37,52 @@ void write_curves_csv(const std::filesystem::path& file, const Rve& rve, const s
        "stage index -> name: see results.h5 /curves attribute stage_names or summary.json stages"});
 }
 
+namespace {
+
+// The touching grain-grain contacts at the end of the run, and the box: what a microstate study
+// reads (the distributions of F_max / F_n, dT / T_c and crack length / radius, and where the
+// broken grains sit against the walls).
+void write_final_contacts(io::H5File& h5, const Rve& rve) {
+  const auto& e = rve.engine();
+  const Particles& p = e.particles();
+  const SscmParams& law = e.particle_params();
+  std::vector<std::int64_t> id_i, id_j;
+  std::vector<double> normal_force, max_force, thickness_change, crack, indented_radius, point;
+  for (const auto& c : e.contacts()) {
+    if (!c.closed) continue;
+    const Vec3 d = p.position[c.i] - p.position[c.j];
+    const double dist = norm(d);
+    const Vec3 n = (1.0 / dist) * d;  // from j to i: a compressive force on i is along +n
+    id_i.push_back(p.id[c.i]);
+    id_j.push_back(p.id[c.j]);
+    normal_force.push_back(dot(c.force, n));
+    max_force.push_back(c.history.max_normal_force);
+    thickness_change.push_back(c.history.clay_thickness_change);
+    crack.push_back(SscmLaw::crack_length(law, c.history));
+    indented_radius.push_back(c.history.i_is_indented ? p.radius[c.i] : p.radius[c.j]);
+    // The middle of the overlap lens, on the line of centres.
+    const double overlap = p.radius[c.i] + p.radius[c.j] - dist;
+    const Vec3 x = p.position[c.j] + (p.radius[c.j] - 0.5 * overlap) * n;
+    for (int k = 0; k < 3; ++k) point.push_back(x[k]);
+  }
+  const std::size_t n = id_i.size();
+  h5.write_array("/final_contacts", "id_i", id_i, {n}, "1");
+  h5.write_array("/final_contacts", "id_j", id_j, {n}, "1");
+  h5.write_array("/final_contacts", "normal_force", normal_force, {n}, "N");
+  h5.write_array("/final_contacts", "max_normal_force", max_force, {n}, "N");
+  h5.write_array("/final_contacts", "clay_thickness_change", thickness_change, {n}, "m");
+  h5.write_array("/final_contacts", "crack_length", crack, {n}, "m");
+  h5.write_array("/final_contacts", "indented_radius", indented_radius, {n}, "m");
+  h5.write_array("/final_contacts", "contact_point", point, {n, 3}, "m");
+  h5.write_attribute("/final_contacts", "clay_thickness_T_c_m", law.T_c);
+  const Box& b = e.box();
+  const std::vector<double> lo{b.lo[0], b.lo[1], b.lo[2]}, hi{b.hi[0], b.hi[1], b.hi[2]};
+  h5.write_array("/final_box", "lo", lo, {3}, "m");
+  h5.write_array("/final_box", "hi", hi, {3}, "m");
+}
+
+}  // namespace
+
 void write_results_h5(const std::filesystem::path& file, const Rve& rve, Status status) {
   const RunCase& rc = rve.run_case();
   io::H5File h5 = io::H5File::create_atomic(file);
@@ -69,6 +115,7 @@ void write_results_h5(const std::filesystem::path& file, const Rve& rve, Status 
   h5.write_array("/failed_grains", "radius", radius, {failed.size()}, "m");
   h5.write_array("/failed_grains", "time", time, {failed.size()}, "s");
   h5.write_array("/failed_grains", "axial_strain", strain, {failed.size()}, "1");
+  write_final_contacts(h5, rve);
   h5.close();
 }
 

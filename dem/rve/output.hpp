@@ -7,8 +7,12 @@
 //   results.h5          /curves: the same series (a "unit" attribute per column) with the
 //                       attribute stage_names (one per line, stage index = line); /failed_grains:
 //                       id, crack_a, crack_b (unit vectors, N x 3), position (m, N x 3), radius
-//                       (m), time (s), axial_strain at failure; root attributes case_file,
-//                       case_text, sscm_version, status
+//                       (m), time (s), axial_strain at failure; /final_contacts: the touching
+//                       grain pairs at the end, id_i, id_j, normal_force (N, compressive
+//                       positive), max_normal_force (N), clay_thickness_change (m),
+//                       crack_length (m, eq. 6 at the largest force), indented_radius (m),
+//                       contact_point (m, N x 3), attribute clay_thickness_T_c_m; /final_box: lo,
+//                       hi (m); root attributes case_file, case_text, sscm_version, status
 //   final_particles.h5  the final particle snapshot (+ .xdmf for ParaView; dem/io/snapshot.hpp),
 //                       with the largest contact force on each grain as its force magnitude (N)
 //   summary.json        the case, status, cost, final state and the protocol's results

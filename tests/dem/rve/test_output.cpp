@@ -67,6 +67,30 @@ TEST(RveOutput, RunFolderHoldsTheCurvesWithUnitsAndTheSummary) {
   }
   EXPECT_EQ(h5.read_string_attribute("/curves", "stage_names"), "to 5 MPa");
   EXPECT_EQ(h5.read_string_attribute("/", "status"), "ok");
+  // The final contacts: one row per touching grain pair. Each carries a normal force that is
+  // compressive or zero (the law carries no tension) and no larger than the largest it has
+  // carried (F_max; within 1e-10: F_max is F_clay at the film's compaction, solved to 1e-15 in
+  // dT, which F_clay's exponential amplifies by dT / its scale), a crack shorter than the indented
+  // grain's radius (none broke here), and sits inside the final box.
+  const auto fn = h5.read_doubles("/final_contacts/normal_force");
+  const auto fmax = h5.read_doubles("/final_contacts/max_normal_force");
+  const auto crack = h5.read_doubles("/final_contacts/crack_length");
+  const auto radius = h5.read_doubles("/final_contacts/indented_radius");
+  const auto point = h5.read_doubles("/final_contacts/contact_point");
+  const auto lo = h5.read_doubles("/final_box/lo"), hi = h5.read_doubles("/final_box/hi");
+  ASSERT_EQ(static_cast<std::int64_t>(fn.size()), rve.engine().touching_pairs());
+  ASSERT_GT(fn.size(), 0u);
+  ASSERT_EQ(point.size(), 3 * fn.size());
+  EXPECT_EQ(h5.read_string_attribute("/final_contacts/normal_force", "unit"), "N");
+  for (std::size_t k = 0; k < fn.size(); ++k) {
+    EXPECT_GE(fn[k], 0.0) << k;
+    EXPECT_LE(fn[k], fmax[k] * (1.0 + 1e-10)) << k;
+    EXPECT_LT(crack[k], radius[k]) << k;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GT(point[3 * k + a], lo[a]) << k;
+      EXPECT_LT(point[3 * k + a], hi[a]) << k;
+    }
+  }
 
   std::ifstream in(out / run_files::summary_json);
   const nlohmann::json summary = nlohmann::json::parse(in);
