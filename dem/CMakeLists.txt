@@ -31,7 +31,8 @@ target_link_libraries(sscm_dem_contact PUBLIC sscm_dem_core)
 add_library(sscm_dem_packing STATIC packing/generator.cpp packing/sample.cpp)
 target_link_libraries(sscm_dem_packing PUBLIC sscm_dem_contact)
 
-add_library(sscm_dem_rve STATIC rve/rve.cpp rve/protocol.cpp rve/output.cpp rve/consolidation_cache.cpp)
+add_library(sscm_dem_rve STATIC rve/rve.cpp rve/protocol.cpp rve/output.cpp rve/consolidation_cache.cpp
+  rve/microstate.cpp)
 add_dependencies(sscm_dem_rve sscm_version)  # output.cpp and the cache key carry the version
 target_link_libraries(sscm_dem_rve PUBLIC sscm_dem_packing sscm_io)
 

@@ -48,6 +48,12 @@ inline constexpr dem::Parameter lateral_mode{
     "servo to sigma_xx_target_MPa, sigma_yy_target_MPa"};
 inline constexpr dem::Parameter use_cache{"use_cache", "", 1.0, dem::kFlag,
                                           "reuse a cached consolidated state (HDF5) when one matches"};
+inline constexpr dem::Parameter log_microstate{
+    "log_microstate", "", 0.0, dem::kFlag,
+    "true: after each strain step, one log line with the contact microstate (deciles of F_max / F_n, dT / "
+    "T_c "
+    "and crack length / radius over the touching grain pairs, the broken grains and their distance to the "
+    "walls; dem/rve/microstate.hpp)"};
 inline constexpr dem::Parameter step_affine_flow{
     "step_affine_flow", "", 1.0, dem::kFlag,
     "true: the strain steps move every grain with the walls' homogeneous strain (the affine background "
@@ -185,6 +191,7 @@ inline constexpr PointField kPointFields[] = {
      fields::kNaN,
      -1.0},
     {{&fields::point::condition_strain, &fields::P::condition_strain}, PointRole::point},
+    {{&fields::point::log_microstate, &fields::P::log_microstate}, PointRole::point},
 };
 
 /// The entry named `name`, or nullptr.

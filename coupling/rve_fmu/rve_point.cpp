@@ -17,6 +17,7 @@
 #include "dem/contact/correlations.hpp"
 #include "dem/io/h5.hpp"
 #include "dem/rve/consolidation_cache.hpp"
+#include "dem/rve/microstate.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace sscm::rve_fmu {
@@ -520,6 +521,7 @@ bool RvePoint::step(const PointTargets& t) {
   out_.status = static_cast<int>(st);
   const double previous_secant = out_.secant_zz_MPa;
   measure(previous_secant);
+  if (settings_.log_microstate) log_.info(dem::rve::to_line(dem::rve::microstate(*rve_)));
   if (st != dem::rve::Status::ok) {
     // Pa; NaN unless the walls stood on target for a whole window.
     double moved = std::nan("");

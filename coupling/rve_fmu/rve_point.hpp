@@ -164,6 +164,8 @@ struct PointSettings {
   // last cycles left a little below their largest force back on their loading curve. 0: none
   // (for studies of the consolidated state itself). Part of the cache key; not a case key.
   double condition_strain = parameter::condition_strain.default_value;
+  // One info line with the contact microstate after each strain step (step()); changes no result.
+  bool log_microstate = false;
   // The rest of the case's [numerics] and [sample] (the defaults of dem::rve::Numerics and
   // dem/packing/parameters.hpp); the consolidation's affine flow stays off by default.
   double local_damping = dem::rve::Numerics{}.local_damping,

@@ -20,6 +20,7 @@
 //   cases/study/point/README.md).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -29,6 +30,7 @@
 
 #include "coupling/rve_fmu/rve_point.hpp"
 #include "dem/io/case_error.hpp"
+#include "dem/rve/microstate.hpp"
 
 namespace sscm::rve_fmu {
 namespace {
@@ -172,6 +174,51 @@ TEST(RvePoint, BadSettingsNameTheKey) {
 
 // The walls-only strain steps at a speed that reads the wall speed are allowed, with a warning
 // that names both keys; the default control and a slow walls-only one warn of nothing.
+// log_microstate: one info line per strain step, none without it. The summary it prints obeys the
+// law's invariants: every decile is at least the one below it; a loaded contact sits at or below
+// the largest force it carried (F_max / F_n >= 1, to the film solve's rounding, 1e-10); the film
+// compacts but not through (0 <= dT / T_c < 1); no crack reaches its grain's radius while no grain
+// has broken; and the contacts counted are the engine's touching pairs.
+TEST(RvePoint, MicrostateLineObeysTheLaw) {
+  for (bool on : {false, true}) {
+    PointSettings s = small();
+    s.log_microstate = on;
+    std::vector<std::string> lines;
+    PointLog log;
+    log.info = [&](const std::string& m) {
+      if (m.rfind("microstate:", 0) == 0) lines.push_back(m);
+    };
+    RvePoint p(s, log);
+    ASSERT_TRUE(p.initialize()) << p.reason();
+    PointTargets t;
+    for (double eps : {2e-4, 5e-4}) {
+      t.eps[2] = eps;
+      ASSERT_TRUE(p.step(t)) << p.reason();
+    }
+    ASSERT_EQ(lines.size(), on ? 2u : 0u);
+    if (!on) continue;
+    const dem::rve::Microstate m = dem::rve::microstate(p.rve());
+    EXPECT_EQ(lines.back(), dem::rve::to_line(m));
+    EXPECT_EQ(m.contacts, p.rve().engine().touching_pairs());
+    EXPECT_EQ(m.broken_grains, 0);
+    for (int k = 0; k < dem::rve::Microstate::kDeciles; ++k) {
+      EXPECT_GE(m.fmax_over_fn[k], 1.0 - 1e-10) << k;
+      EXPECT_GE(m.thickness_change_over_T_c[k], 0.0) << k;
+      EXPECT_LT(m.thickness_change_over_T_c[k], 1.0) << k;
+      EXPECT_GE(m.crack_over_radius[k], 0.0) << k;
+      EXPECT_LT(m.crack_over_radius[k], 1.0) << k;
+      EXPECT_TRUE(std::isnan(m.broken_wall_distance[k])) << k;
+      if (k > 0) {
+        EXPECT_GE(m.fmax_over_fn[k], m.fmax_over_fn[k - 1]) << k;
+        EXPECT_GE(m.thickness_change_over_T_c[k], m.thickness_change_over_T_c[k - 1]) << k;
+        EXPECT_GE(m.crack_over_radius[k], m.crack_over_radius[k - 1]) << k;
+      }
+    }
+    EXPECT_GE(m.reloading_share, 0.0);
+    EXPECT_LE(m.reloading_share, 1.0);
+  }
+}
+
 TEST(RvePoint, WallsOnlyFastStepsWarn) {
   const auto warnings = [](const PointSettings& s) {
     std::vector<std::string> w;

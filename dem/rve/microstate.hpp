@@ -1,0 +1,34 @@
+// The contact microstate of an RVE, summarised: over the touching grain pairs, the deciles of
+// F_max / F_n (how far below the largest force it carried a contact sits: 1 on the loading curve,
+// above 1 reloading elastically), of dT / T_c (the clay film's compaction, eq. 3-4 of Mehranpour
+// et al. 2021) and of crack length / indented grain radius (eq. 6; 1 breaks the grain); the share
+// of contacts reloading (F_n < 0.99 F_max); and the broken grains with the deciles of their
+// distance to the nearest wall, in mean grain diameters. What a study of two controls compares
+// (cases/study/point/affine_microstate.py); the lab runner's results.h5 holds the contacts
+// themselves (/final_contacts, output.hpp).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "dem/rve/rve.hpp"
+
+namespace dem::rve {
+
+struct Microstate {
+  static constexpr int kDeciles = 9;  // 10, 20, ..., 90 %
+  std::int64_t contacts = 0;          // touching grain pairs (loaded ones for F_max / F_n)
+  std::array<double, kDeciles> fmax_over_fn{}, thickness_change_over_T_c{}, crack_over_radius{};
+  double reloading_share = 0.0;  // of the touching pairs, those with F_n < 0.99 F_max
+  std::int64_t broken_grains = 0;
+  std::array<double, kDeciles> broken_wall_distance{};  // in mean grain diameters (NaN: none broken)
+};
+
+/// The summary of `rve`'s current state.
+Microstate microstate(const Rve& rve);
+
+/// One line: "microstate: contacts N, reloading S, fmax_over_fn d10..d90, ..." with every decile,
+/// space-separated (what a study reads back from a log).
+std::string to_line(const Microstate& m);
+
+}  // namespace dem::rve
