@@ -62,15 +62,17 @@ Microstate microstate(const Rve& rve) {
   for (double r : p.radius) diameter += 2.0 * r;
   diameter = p.size() > 0 ? diameter / static_cast<double>(p.size()) : 1.0;
   const Box& b = e.box();
-  std::vector<double> distance;
-  for (const auto& f : rve.failed_grains()) {
+  const auto wall_distance = [&](const Vec3& x) {  // to the nearest wall, in mean diameters
     double nearest = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 3; ++k)
-      nearest = std::min({nearest, f.position[k] - b.lo[k], b.hi[k] - f.position[k]});
-    distance.push_back(nearest / diameter);
-  }
+    for (int k = 0; k < 3; ++k) nearest = std::min({nearest, x[k] - b.lo[k], b.hi[k] - x[k]});
+    return nearest / diameter;
+  };
+  std::vector<double> distance, every;
+  for (const auto& f : rve.failed_grains()) distance.push_back(wall_distance(f.position));
+  for (const Vec3& x : p.position) every.push_back(wall_distance(x));
   m.broken_grains = static_cast<std::int64_t>(distance.size());
   m.broken_wall_distance = deciles(std::move(distance));
+  m.grain_wall_distance = deciles(std::move(every));
   return m;
 }
 
@@ -78,9 +80,9 @@ std::string to_line(const Microstate& m) {
   return fmt::format(
       "microstate: contacts {}, reloading {:.6g}, fmax_over_fn{}, dT_over_Tc{}, crack_over_radius{}, broken "
       "{}, "
-      "broken_wall_distance_d{}",
+      "broken_wall_distance_d{}, grain_wall_distance_d{}",
       m.contacts, m.reloading_share, join(m.fmax_over_fn), join(m.thickness_change_over_T_c),
-      join(m.crack_over_radius), m.broken_grains, join(m.broken_wall_distance));
+      join(m.crack_over_radius), m.broken_grains, join(m.broken_wall_distance), join(m.grain_wall_distance));
 }
 
 }  // namespace dem::rve

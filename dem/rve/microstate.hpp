@@ -3,8 +3,9 @@
 // above 1 reloading elastically), of dT / T_c (the clay film's compaction, eq. 3-4 of Mehranpour
 // et al. 2021) and of crack length / indented grain radius (eq. 6; 1 breaks the grain); the share
 // of contacts reloading (F_n < 0.99 F_max); and the broken grains with the deciles of their
-// distance to the nearest wall, in mean grain diameters. What a study of two controls compares
-// (cases/study/point/affine_microstate.py); the lab runner's results.h5 holds the contacts
+// distance to the nearest wall, in mean grain diameters, beside the same deciles of every grain
+// present (where grains would break if failure did not care for the walls). What a study of two controls
+// compares (cases/study/point/affine_microstate.py); the lab runner's results.h5 holds the contacts
 // themselves (/final_contacts, output.hpp).
 #pragma once
 #include <array>
@@ -22,6 +23,7 @@ struct Microstate {
   double reloading_share = 0.0;  // of the touching pairs, those with F_n < 0.99 F_max
   std::int64_t broken_grains = 0;
   std::array<double, kDeciles> broken_wall_distance{};  // in mean grain diameters (NaN: none broken)
+  std::array<double, kDeciles> grain_wall_distance{};   // of every grain present, the same measure
 };
 
 /// The summary of `rve`'s current state.

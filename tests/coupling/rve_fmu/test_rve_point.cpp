@@ -208,10 +208,12 @@ TEST(RvePoint, MicrostateLineObeysTheLaw) {
       EXPECT_GE(m.crack_over_radius[k], 0.0) << k;
       EXPECT_LT(m.crack_over_radius[k], 1.0) << k;
       EXPECT_TRUE(std::isnan(m.broken_wall_distance[k])) << k;
+      EXPECT_GT(m.grain_wall_distance[k], 0.0) << k;  // every centre inside the box
       if (k > 0) {
         EXPECT_GE(m.fmax_over_fn[k], m.fmax_over_fn[k - 1]) << k;
         EXPECT_GE(m.thickness_change_over_T_c[k], m.thickness_change_over_T_c[k - 1]) << k;
         EXPECT_GE(m.crack_over_radius[k], m.crack_over_radius[k - 1]) << k;
+        EXPECT_GE(m.grain_wall_distance[k], m.grain_wall_distance[k - 1]) << k;
       }
     }
     EXPECT_GE(m.reloading_share, 0.0);
