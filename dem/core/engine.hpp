@@ -785,13 +785,12 @@ class Engine {
       const int w = 0, team = 1;
 #endif
       if (sample) governor_.record(w, team);
-      const std::size_t n = p_.size();
-      for (int t = w; t < ns; t += team) zero_buffers(t, n * t / ns, n * (t + 1) / ns);
+      for (int t = w; t < ns; t += team) zero_buffers(t, slice(p_.size(), t));
 #pragma omp barrier
       for (int t = w; t < ns; t += team) compute_contact_forces(t, force_sink(t), thread_stats_[t]);
 #pragma omp barrier
       for (int t = w; t < ns; t += team) {
-        const std::size_t a0 = n * t / ns, a1 = n * (t + 1) / ns;
+        const auto [a0, a1] = slice(p_.size(), t);
         reduce_buffers(a0, a1);
         apply_walls(a0, a1, thread_stats_[t]);
         apply_body_forces(a0, a1);
@@ -826,8 +825,20 @@ class Engine {
     std::array<double, 6> wall_force{}, wall_stiffness{};
   };
   struct Span {
-    std::size_t begin = 0, end = 0;  // particle indices [begin, end) written by a slice's pairs
+    std::size_t begin = 0, end = 0;  // indices [begin, end)
   };
+  // Slice t's share of `count` particles or pair contacts: the cut that fixes the order of the
+  // force sums (compute_forces) and of the contact force sum taken after it (sum_contact_forces).
+  Span slice(std::size_t count, int t) const {
+    const auto ns = static_cast<std::size_t>(settings_.threads), ts = static_cast<std::size_t>(t);
+    return {count * ts / ns, count * (ts + 1) / ns};
+  }
+  // The first contact of a wall's list (sorted by particle) whose particle index is at least a.
+  template <class List>
+  static auto first_wall_contact(List& list, std::size_t a) {
+    return std::lower_bound(list.begin(), list.end(), a,
+                            [](const auto& c, std::size_t x) { return static_cast<std::size_t>(c.i) < x; });
+  }
 
   // The particle-index span each slice's pair contacts write to (recomputed when the
   // contact list changes).
@@ -835,9 +846,8 @@ class Engine {
     const int nt = settings_.threads;
     if (spans_build_ == neighbour_builds_ && static_cast<int>(touched_span_.size()) == nt) return;
     touched_span_.assign(nt, Span{});
-    const std::size_t nc = contacts_.size();
     for (int t = 0; t < nt; ++t) {
-      const std::size_t c0 = nc * t / nt, c1 = nc * (t + 1) / nt;
+      const auto [c0, c1] = slice(contacts_.size(), t);
       if (c0 == c1) continue;
       Span s{static_cast<std::size_t>(contacts_[c0].i), 0};
       for (std::size_t k = c0; k < c1; ++k) s.end = std::max<std::size_t>(s.end, contacts_[k].j + 1);
@@ -846,9 +856,9 @@ class Engine {
     spans_build_ = neighbour_builds_;
   }
 
-  void zero_buffers(int t, std::size_t a0, std::size_t a1) {
-    std::fill(p_.force.begin() + a0, p_.force.begin() + a1, Vec3{});
-    std::fill(p_.torque.begin() + a0, p_.torque.begin() + a1, Vec3{});
+  void zero_buffers(int t, Span particles) {
+    std::fill(p_.force.begin() + particles.begin, p_.force.begin() + particles.end, Vec3{});
+    std::fill(p_.torque.begin() + particles.begin, p_.torque.begin() + particles.end, Vec3{});
     if (t == 0) return;
     const Span s = touched_span_[t];
     std::fill(force_buffer_[t - 1].begin() + s.begin, force_buffer_[t - 1].begin() + s.end, Vec3{});
@@ -878,9 +888,7 @@ class Engine {
     // The one-contact loop is written out here rather than through the block loop's helpers
     // (pair_touches, pair_geometry, apply_pair_result): through them, the linear law's B1 runs
     // 0.68x as fast (cases/bench/b1/README.md, "How the SSCM step is made cheap").
-    const int nt = settings_.threads;
-    const std::size_t nc = contacts_.size();
-    const std::size_t c0 = nc * t / nt, c1 = nc * (t + 1) / nt;
+    const auto [c0, c1] = slice(contacts_.size(), t);
     const double dt = settings_.time_step;
     Vec3* f = sink.force;
     Vec3* tq = sink.torque;
@@ -949,9 +957,7 @@ class Engine {
   // The pair loop for a law with evaluate_block (has_block_evaluation): the work of
   // compute_contact_forces, in blocks of contacts.
   void compute_contact_forces_in_blocks(int t, ForceSink sink, ThreadStats& stats) {
-    const int nt = settings_.threads;
-    const std::size_t nc = contacts_.size();
-    const std::size_t c0 = nc * t / nt, c1 = nc * (t + 1) / nt;
+    const auto [c0, c1] = slice(contacts_.size(), t);
     Vec3* f = sink.force;
     Vec3* tq = sink.torque;
     PairTally tally;  // local, as in compute_contact_forces
@@ -1096,24 +1102,18 @@ class Engine {
   // 5 % of B1): per slice, its pair contacts in order, then its particles' wall contacts wall by
   // wall; the slices' sums in slice order.
   double sum_contact_forces() const {
-    const int ns = settings_.threads;
-    const std::size_t n = p_.size(), nc = contacts_.size();
     double total = 0.0;
-    for (int t = 0; t < ns; ++t) {
-      const std::size_t c0 = nc * t / ns, c1 = nc * (t + 1) / ns;
-      const std::size_t a0 = n * t / ns, a1 = n * (t + 1) / ns;
-      double slice = 0.0;
+    for (int t = 0; t < settings_.threads; ++t) {
+      const auto [c0, c1] = slice(contacts_.size(), t);
+      const auto [a0, a1] = slice(p_.size(), t);
+      double sum = 0.0;
       for (std::size_t k = c0; k < c1; ++k)
-        if (contacts_[k].closed) slice += norm(contacts_[k].force);
-      for (int w = 0; w < 6; ++w) {
-        const auto& list = wall_contacts_[w];
-        auto it = std::lower_bound(
-            list.begin(), list.end(), a0,
-            [](const WallContact<History>& c, std::size_t a) { return static_cast<std::size_t>(c.i) < a; });
-        for (; it != list.end() && static_cast<std::size_t>(it->i) < a1; ++it)
-          if (it->closed) slice += norm(it->force);
-      }
-      total += slice;
+        if (contacts_[k].closed) sum += norm(contacts_[k].force);
+      for (const auto& list : wall_contacts_)
+        for (auto it = first_wall_contact(list, a0); it != list.end() && static_cast<std::size_t>(it->i) < a1;
+             ++it)
+          if (it->closed) sum += norm(it->force);
+      total += sum;
     }
     return total;
   }
@@ -1139,10 +1139,8 @@ class Engine {
       const Vec3 wall_v = wall_velocity_[w] * n;  // inward speed along the inward normal
       double wall_force = 0.0, wall_k = 0.0;
       auto& list = wall_contacts_[w];
-      auto first = std::lower_bound(
-          list.begin(), list.end(), a0,
-          [](const WallContact<History>& c, std::size_t a) { return static_cast<std::size_t>(c.i) < a; });
-      for (auto it = first; it != list.end() && static_cast<std::size_t>(it->i) < a1; ++it) {
+      for (auto it = first_wall_contact(list, a0); it != list.end() && static_cast<std::size_t>(it->i) < a1;
+           ++it) {
         WallContact<History>& c = *it;
         const std::int32_t a = c.i;
         const double gap = wall_gap(w, a);
