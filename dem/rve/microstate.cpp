@@ -35,22 +35,42 @@ std::string join(const std::array<double, Microstate::kDeciles>& d) {
 
 }  // namespace
 
-Microstate microstate(const Rve& rve) {
+std::vector<ContactState> contact_states(const Rve& rve) {
   const auto& e = rve.engine();
   const Particles& p = e.particles();
   const SscmParams& law = e.particle_params();
-  std::vector<double> fmax_over_fn, thickness, crack;
-  std::int64_t reloading = 0;
+  std::vector<ContactState> out;
   for (const auto& c : e.contacts()) {
     if (!c.closed) continue;
     const Vec3 d = p.position[c.i] - p.position[c.j];
-    const double fn = dot(c.force, (1.0 / norm(d)) * d);
-    const double fmax = c.history.max_normal_force;
-    if (fn > 0.0) fmax_over_fn.push_back(fmax / fn);
-    reloading += fn < 0.99 * fmax;
-    thickness.push_back(law.T_c > 0.0 ? c.history.clay_thickness_change / law.T_c : 0.0);
-    const double r = c.history.i_is_indented ? p.radius[c.i] : p.radius[c.j];
-    crack.push_back(SscmLaw::crack_length(law, c.history) / r);
+    const double dist = norm(d);
+    const Vec3 n = (1.0 / dist) * d;
+    ContactState s;
+    s.id_i = p.id[c.i];
+    s.id_j = p.id[c.j];
+    s.normal_force = dot(c.force, n);
+    s.max_normal_force = c.history.max_normal_force;
+    s.clay_thickness_change = c.history.clay_thickness_change;
+    s.crack_length = SscmLaw::crack_length(law, c.history);
+    s.indented_radius = c.history.i_is_indented ? p.radius[c.i] : p.radius[c.j];
+    const double overlap = p.radius[c.i] + p.radius[c.j] - dist;
+    s.contact_point = p.position[c.j] + (p.radius[c.j] - 0.5 * overlap) * n;
+    out.push_back(s);
+  }
+  return out;
+}
+
+Microstate microstate(const Rve& rve) {
+  const auto& e = rve.engine();
+  const Particles& p = e.particles();
+  const double T_c = e.particle_params().T_c;
+  std::vector<double> fmax_over_fn, thickness, crack;
+  std::int64_t reloading = 0;
+  for (const ContactState& c : contact_states(rve)) {
+    if (c.normal_force > 0.0) fmax_over_fn.push_back(c.max_normal_force / c.normal_force);
+    reloading += c.normal_force < 0.99 * c.max_normal_force;
+    thickness.push_back(T_c > 0.0 ? c.clay_thickness_change / T_c : 0.0);
+    crack.push_back(c.crack_length / c.indented_radius);
   }
   Microstate m;
   m.contacts = static_cast<std::int64_t>(thickness.size());

@@ -11,10 +11,26 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "dem/rve/rve.hpp"
 
 namespace dem::rve {
+
+/// One touching grain pair of the RVE's current state.
+struct ContactState {
+  std::int64_t id_i = 0, id_j = 0;     // the grains' stable ids
+  double normal_force = 0.0;           // N, compressive positive (on i, along the centres from j to i)
+  double max_normal_force = 0.0;       // N, the largest it has carried (SscmHistory)
+  double clay_thickness_change = 0.0;  // m, the film's compaction dT
+  double crack_length = 0.0;           // m, eq. 6 at the largest force
+  double indented_radius = 0.0;        // m, of the grain the crack grows in
+  Vec3 contact_point;                  // m, the middle of the overlap lens
+};
+
+/// The touching grain pairs of `rve`, in contact order (results.h5 /final_contacts writes them;
+/// microstate summarises them).
+std::vector<ContactState> contact_states(const Rve& rve);
 
 struct Microstate {
   static constexpr int kDeciles = 9;  // 10, 20, ..., 90 %

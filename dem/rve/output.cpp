@@ -7,6 +7,7 @@
 
 #include "dem/io/csv.hpp"
 #include "dem/io/h5.hpp"
+#include "dem/rve/microstate.hpp"
 #include "sscm_version.hpp"  // SSCM_VERSION, generated at build time
 
 namespace dem::rve {
@@ -43,27 +44,17 @@ namespace {
 // reads (the distributions of F_max / F_n, dT / T_c and crack length / radius, and where the
 // broken grains sit against the walls).
 void write_final_contacts(io::H5File& h5, const Rve& rve) {
-  const auto& e = rve.engine();
-  const Particles& p = e.particles();
-  const SscmParams& law = e.particle_params();
   std::vector<std::int64_t> id_i, id_j;
   std::vector<double> normal_force, max_force, thickness_change, crack, indented_radius, point;
-  for (const auto& c : e.contacts()) {
-    if (!c.closed) continue;
-    const Vec3 d = p.position[c.i] - p.position[c.j];
-    const double dist = norm(d);
-    const Vec3 n = (1.0 / dist) * d;  // from j to i: a compressive force on i is along +n
-    id_i.push_back(p.id[c.i]);
-    id_j.push_back(p.id[c.j]);
-    normal_force.push_back(dot(c.force, n));
-    max_force.push_back(c.history.max_normal_force);
-    thickness_change.push_back(c.history.clay_thickness_change);
-    crack.push_back(SscmLaw::crack_length(law, c.history));
-    indented_radius.push_back(c.history.i_is_indented ? p.radius[c.i] : p.radius[c.j]);
-    // The middle of the overlap lens, on the line of centres.
-    const double overlap = p.radius[c.i] + p.radius[c.j] - dist;
-    const Vec3 x = p.position[c.j] + (p.radius[c.j] - 0.5 * overlap) * n;
-    for (int k = 0; k < 3; ++k) point.push_back(x[k]);
+  for (const ContactState& c : contact_states(rve)) {
+    id_i.push_back(c.id_i);
+    id_j.push_back(c.id_j);
+    normal_force.push_back(c.normal_force);
+    max_force.push_back(c.max_normal_force);
+    thickness_change.push_back(c.clay_thickness_change);
+    crack.push_back(c.crack_length);
+    indented_radius.push_back(c.indented_radius);
+    for (int k = 0; k < 3; ++k) point.push_back(c.contact_point[k]);
   }
   const std::size_t n = id_i.size();
   h5.write_array("/final_contacts", "id_i", id_i, {n}, "1");
@@ -74,8 +65,8 @@ void write_final_contacts(io::H5File& h5, const Rve& rve) {
   h5.write_array("/final_contacts", "crack_length", crack, {n}, "m");
   h5.write_array("/final_contacts", "indented_radius", indented_radius, {n}, "m");
   h5.write_array("/final_contacts", "contact_point", point, {n, 3}, "m");
-  h5.write_attribute("/final_contacts", "clay_thickness_T_c_m", law.T_c);
-  const Box& b = e.box();
+  h5.write_attribute("/final_contacts", "clay_thickness_T_c_m", rve.engine().particle_params().T_c);
+  const Box& b = rve.engine().box();
   const std::vector<double> lo{b.lo[0], b.lo[1], b.lo[2]}, hi{b.hi[0], b.hi[1], b.hi[2]};
   h5.write_array("/final_box", "lo", lo, {3}, "m");
   h5.write_array("/final_box", "hi", hi, {3}, "m");
