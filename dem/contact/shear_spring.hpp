@@ -31,45 +31,19 @@ template <class Real>
 }
 
 /// F_t = -k_s s, put on the Coulomb cone when |F_t| > max_force, with the elongation scaled to
-/// hold exactly the capped force (both spring forms end a step this way).
-inline ShearSpringStep coulomb_capped(Vec3 s, double stiffness, double max_force) {
-  Vec3 ft = -stiffness * s;
+/// hold exactly the capped force (both spring forms end a step this way), written into `force`
+/// and `elongation` one component at a time. Both vectors are scaled on both paths, by 1 exactly
+/// when the spring sticks: a struct returned after the cap's branch and copied into a contact
+/// result makes GCC 12 join the two paths' vectors through the stack, and the 16-byte reload of
+/// two 8-byte stores stalls on store forwarding (a sixth of B1's pair loop;
+/// cases/bench/b1/README.md).
+[[gnu::always_inline]] inline void coulomb_capped_into(const Vec3& s, double stiffness, double max_force,
+                                                       Vec3& force, Vec3& elongation) {
+  const Vec3 ft = -stiffness * s;
   // The magnitude's square against the cap's first: a sticking contact (most of them in a
   // quasi-static run) needs no square root. The same decision as norm(ft) > max_force except
   // within a rounding of the tie, where the cap's scale is 1 to an ulp either way.
   const double ft_sq = dot(ft, ft);
-  if (ft_sq > max_force * max_force) {
-    const double scale = coulomb_scale(ft_sq, max_force);
-    ft *= scale;
-    s *= scale;
-  }
-  return {ft, s};
-}
-
-inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& shear_displacement,
-                                         double stiffness, double max_force) {
-  const Vec3& n = g.normal;
-  const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
-  Vec3 s = shear_displacement + g.dt * vt;
-  s -= dot(s, n) * n;
-  return coulomb_capped(s, stiffness, max_force);
-}
-
-/// shear_spring_step, bitwise, with the force and the new elongation written into `force` and
-/// `elongation` one component at a time. The struct that shear_spring_step returns, copied into
-/// a contact result after the Coulomb cap's branch, makes GCC 12 join the two paths' vectors
-/// through the stack, and the 16-byte reload of two 8-byte stores stalls on store forwarding
-/// (a sixth of B1's pair loop; cases/bench/b1/README.md). Both vectors are scaled on both paths,
-/// by 1 exactly when the spring sticks.
-[[gnu::always_inline]] inline void shear_spring_step_into(const ContactGeometry& g,
-                                                          const Vec3& shear_displacement, double stiffness,
-                                                          double max_force, Vec3& force, Vec3& elongation) {
-  const Vec3& n = g.normal;
-  const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
-  Vec3 s = shear_displacement + g.dt * vt;
-  s -= dot(s, n) * n;
-  const Vec3 ft = -stiffness * s;
-  const double ft_sq = dot(ft, ft);  // as in coulomb_capped
   double scale = 1.0;
   if (ft_sq > max_force * max_force) scale = coulomb_scale(ft_sq, max_force);
   force.x = ft.x * scale;
@@ -78,6 +52,30 @@ inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& s
   elongation.x = s.x * scale;
   elongation.y = s.y * scale;
   elongation.z = s.z * scale;
+}
+inline ShearSpringStep coulomb_capped(const Vec3& s, double stiffness, double max_force) {
+  ShearSpringStep out;
+  coulomb_capped_into(s, stiffness, max_force, out.force, out.shear_displacement);
+  return out;
+}
+
+/// The total-form spring step (ShearSpringStep above): s += v_t dt projected into the contact
+/// plane, then the Coulomb cap, into `force` and `elongation` (coulomb_capped_into).
+[[gnu::always_inline]] inline void shear_spring_step_into(const ContactGeometry& g,
+                                                          const Vec3& shear_displacement, double stiffness,
+                                                          double max_force, Vec3& force, Vec3& elongation) {
+  const Vec3& n = g.normal;
+  const Vec3 vt = g.relative_velocity - dot(g.relative_velocity, n) * n;
+  Vec3 s = shear_displacement + g.dt * vt;
+  s -= dot(s, n) * n;
+  coulomb_capped_into(s, stiffness, max_force, force, elongation);
+}
+
+inline ShearSpringStep shear_spring_step(const ContactGeometry& g, const Vec3& shear_displacement,
+                                         double stiffness, double max_force) {
+  ShearSpringStep out;
+  shear_spring_step_into(g, shear_displacement, stiffness, max_force, out.force, out.shear_displacement);
+  return out;
 }
 
 /// How the shear spring carries its force from step to step (the case key [material] shear; the
