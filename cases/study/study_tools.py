@@ -54,9 +54,14 @@ def run_rve_fmu(settings, eps, out, check=True):
     """build/fmu/sscm_rve.fmu through build/bin/sscm-fmu-run: each of `settings` ("NAME=VALUE") set
     before initialisation, then the eps_zz targets `eps` (a sequence of strains); the output CSV
     `out`'s rows. With check=False a run that stops early (a refused step) keeps the rows it wrote."""
+    subprocess.run(rve_fmu_command(settings, eps, out), check=check, stdout=subprocess.DEVNULL)
+    return csv_rows(out)
+
+
+def rve_fmu_command(settings, eps, out):
+    """The sscm-fmu-run command line of run_rve_fmu (for a caller that reads the FMU's log: add
+    --verbose)."""
     cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu")]
     for s in settings:
         cmd += ["--set", s]
-    cmd += ["--eps", ",".join("%.10g" % e for e in eps), "--out", out]
-    subprocess.run(cmd, check=check, stdout=subprocess.DEVNULL)
-    return csv_rows(out)
+    return cmd + ["--eps", ",".join("%.10g" % e for e in eps), "--out", out]

@@ -36,11 +36,20 @@ sys.path.insert(0, os.path.join(HERE, ".."))
 from study_tools import code_version, cpu_model, run_rve_fmu  # noqa: E402
 
 
+def path(porosity):
+    """The eps_zz targets of the path at `porosity`."""
+    return [STEP * k for k in range(1, PATH_STEPS[porosity] + 1)]
+
+
+def point_settings(porosity, control):
+    """The FMU's settings of the sample at `porosity` under `control` (a key of CONTROLS)."""
+    return ["size_factor=0.6", "porosity=%g" % porosity, "correlated_material=1", "sigma_v0_MPa=35",
+            "sigma_h0_MPa=22", "threads=1"] + CONTROLS[control]
+
+
 def run(porosity, control, out):
-    eps = [STEP * k for k in range(1, PATH_STEPS[porosity] + 1)]
     # A path that breaks the sample down ends early (the master stops at the refused step).
-    return run_rve_fmu(["size_factor=0.6", "porosity=%g" % porosity, "correlated_material=1", "sigma_v0_MPa=35",
-                        "sigma_h0_MPa=22", "threads=1"] + CONTROLS[control], eps, out, check=False)
+    return run_rve_fmu(point_settings(porosity, control), path(porosity), out, check=False)
 
 
 def main():

@@ -22,10 +22,9 @@ import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.normpath(os.path.join(HERE, "..", "..", ".."))
 sys.path.insert(0, os.path.join(HERE, ".."))
-from study_tools import code_version, cpu_model  # noqa: E402
-from affine_lateral import CONTROLS, PATH_STEPS, POROSITIES, STEP  # noqa: E402
+from study_tools import code_version, cpu_model, rve_fmu_command  # noqa: E402
+from affine_lateral import CONTROLS, POROSITIES, path, point_settings  # noqa: E402
 
 REPORTED = (1e-3, 3e-3, 6.9e-3, 8.6e-3)  # 6.9e-3, 8.6e-3: the peaks at 26.4 and 30 % (affine_lateral.py)
 STEP_LINE = re.compile(r"^\[(\d+)/\d+\] eps_zz = (\S+): sigma_zz = (\S+) MPa")
@@ -43,12 +42,8 @@ def parse_microstate(line):
 
 
 def run(porosity, control, tmp):
-    eps = [STEP * k for k in range(1, PATH_STEPS[porosity] + 1)]
-    cmd = [os.path.join(ROOT, "build/bin/sscm-fmu-run"), os.path.join(ROOT, "build/fmu/sscm_rve.fmu"), "--verbose",
-           "--out", os.path.join(tmp, "out.csv"), "--eps", ",".join("%.10g" % e for e in eps)]
-    for s in ["size_factor=0.6", "porosity=%g" % porosity, "correlated_material=1", "sigma_v0_MPa=35",
-              "sigma_h0_MPa=22", "threads=1", "log_microstate=1"] + CONTROLS[control]:
-        cmd += ["--set", s]
+    cmd = rve_fmu_command(point_settings(porosity, control) + ["log_microstate=1"], path(porosity),
+                          os.path.join(tmp, "out.csv")) + ["--verbose"]
     # A path that breaks the sample down ends at the refused step (exit status non-zero).
     text = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True).stdout
     steps, last = [], None
