@@ -10,15 +10,21 @@
 namespace dem::test {
 namespace {
 
-// The damped stress-controlled lattice of both tests below, its engine made and its walls set.
-LinearEngine make_engine(int threads) {
+// A damped lattice of per_side^3 spheres (radii 60-120 um, random velocities) at `spacing` of the
+// largest diameter, in a cube that fits it, on `threads` slices.
+LinearEngine lattice_engine(int threads, int per_side, double spacing, std::uint64_t seed) {
   const double r_min = 6e-5, r_max = 1.2e-4, k = 1e5;
-  Particles p = lattice_particles(8, r_min, r_max, 0.99, 0.3, 21);
-  const double side = 8 * 2.0 * r_max * 0.99;
+  Particles p = lattice_particles(per_side, r_min, r_max, spacing, 0.3, seed);
+  const double side = per_side * 2.0 * r_max * spacing;
   const double m_min = p.mass[0] * std::pow(r_min / p.radius[0], 3);
   LinearParams law{k, k / 2.5, 1e-3, 0.3};
-  LinearEngine e(std::move(p), cube_box(0.0, side), law, law,
-                 settings(0.1 * std::sqrt(m_min / k), 0.2 * r_min, threads, 0.3));
+  return LinearEngine(std::move(p), cube_box(0.0, side), law, law,
+                      settings(0.1 * std::sqrt(m_min / k), 0.2 * r_min, threads, 0.3));
+}
+
+// The stress-controlled lattice of the trajectory tests below, its engine made and its walls set.
+LinearEngine make_engine(int threads) {
+  LinearEngine e = lattice_engine(threads, 8, 0.99, 21);
   for (int axis = 0; axis < 3; ++axis) {
     AxisControl c;
     c.mode = WallControl::stress;
@@ -83,13 +89,7 @@ TEST(Determinism, ContactForceSumIsTheTouchingContactsForces) {
   for (int threads : {1, 2, 3}) {
     // A lattice packed closer than its largest diameter, with random velocities: contacts open
     // and close between the checks.
-    const double r_min = 6e-5, r_max = 1.2e-4, k = 1e5;
-    Particles p = lattice_particles(6, r_min, r_max, 0.85, 0.3, 5);
-    const double side = 6 * 2.0 * r_max * 0.85;
-    const double m_min = p.mass[0] * std::pow(r_min / p.radius[0], 3);
-    LinearParams law{k, k / 2.5, 1e-3, 0.3};
-    LinearEngine e(std::move(p), cube_box(0.0, side), law, law,
-                   settings(0.1 * std::sqrt(m_min / k), 0.2 * r_min, threads, 0.3));
+    LinearEngine e = lattice_engine(threads, 6, 0.85, 5);
     for (int check = 0; check < 6; ++check) {
       e.run(97);
       double sum = 0.0;
