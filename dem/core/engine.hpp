@@ -404,9 +404,6 @@ class Engine {
   /// The threads that run the force slices (worker_governor.hpp): how many run them now, and
   /// how many steps ran on fewer threads than slices.
   const WorkerGovernor& governor() const { return governor_; }
-  /// Fixes the thread count at settings().threads (false) or lets it follow the machine's load
-  /// (true, the default); the results are the same either way.
-  void set_thread_adaptation(bool on) { governor_ = WorkerGovernor(settings_.threads, on); }
   /// Runs the slices on `workers` threads from now on (clamped to [1, threads]), without adapting.
   void pin_threads(int workers) { governor_.pin(workers); }
   /// Contacts whose compacted clay film (Law::carries_film) has been erased since the start:
