@@ -150,8 +150,8 @@ inline constexpr PointField kPointFields[] = {
     {{&fields::point::lateral_mode, fields::kLateral}, PointRole::point, false},
     {{&fields::point::time_step_safety, &fields::P::time_step_safety}, PointRole::numerics},
     {{&fields::numerics::density_scaling, &fields::P::density_scaling}, PointRole::numerics},
-    {{&fields::numerics::strain_rate_per_s, &fields::P::strain_rate_per_s}, PointRole::numerics},
-    {{&fields::numerics::max_inertial_number, &fields::P::max_inertial_number}, PointRole::numerics},
+    {{&fields::point::strain_rate_per_s, &fields::P::strain_rate_per_s}, PointRole::numerics},
+    {{&fields::point::max_inertial_number, &fields::P::max_inertial_number}, PointRole::numerics},
     {{&fields::numerics::equilibrium_unbalanced_ratio, &fields::P::equilibrium_unbalanced_ratio},
      PointRole::numerics},
     {{&fields::numerics::breakdown_removed_fraction, &fields::P::breakdown_removed_fraction},
@@ -174,7 +174,7 @@ inline constexpr PointField kPointFields[] = {
     {{&fields::numerics::failure_check_every_steps, &fields::P::failure_check_every_steps},
      PointRole::numerics},
     {{&fields::numerics::hold_after_removal, &fields::P::hold_after_removal}, PointRole::numerics},
-    {{&fields::numerics::affine_flow, &fields::P::affine_flow}, PointRole::numerics},
+    {{&fields::point::affine_flow, &fields::P::affine_flow}, PointRole::numerics},
     {{&fields::sample::density_kg_m3, &fields::P::density_kg_m3}, PointRole::sample},
     {{&fields::material::clay_reference_stress_MPa,
       fields::in_material<&fields::PaperParams::clay_reference_stress_MPa>()},
@@ -192,6 +192,7 @@ inline constexpr PointField kPointFields[] = {
      -1.0},
     {{&fields::point::condition_strain, &fields::P::condition_strain}, PointRole::point},
     {{&fields::point::log_microstate, &fields::P::log_microstate}, PointRole::point},
+    {{&fields::point::step_strain_rate_per_s, &fields::P::step_strain_rate_per_s}, PointRole::step},
 };
 
 /// The entry named `name`, or nullptr.

@@ -223,11 +223,13 @@ RvePoint::RvePoint(const PointSettings& s, PointLog log) : settings_(s), log_(st
   // The strain steps' control is not part of the case: checked here, against the same ranges.
   for (const auto& [p, value] :
        {std::pair{&parameter::step_max_inertial_number, s.step_max_inertial_number},
+        std::pair{&parameter::step_strain_rate_per_s, s.step_strain_rate_per_s},
         std::pair{&parameter::step_equilibrium_unbalanced_ratio, s.step_equilibrium_unbalanced_ratio},
         std::pair{&dem::rve::parameter::wall_ramp_steps, static_cast<double>(s.wall_ramp_steps)}})
     if (const auto bad = dem::check(*p, value)) throw dem::ParameterError(*bad, "RVE point");
   step_rc_ = rc_;
   step_rc_.numerics.max_inertial_number = s.step_max_inertial_number;
+  step_rc_.numerics.strain_rate = s.step_strain_rate_per_s;
   step_rc_.numerics.equilibrium_unbalanced_ratio = s.step_equilibrium_unbalanced_ratio;
   step_rc_.numerics.wall_ramp_steps = s.wall_ramp_steps;
   step_rc_.numerics.affine_flow = s.step_affine_flow;
@@ -248,9 +250,9 @@ std::string RvePoint::cache_key() const {
                   SSCM_VERSION, kProbeStrain, static_cast<int>(settings_.lateral));
   if (settings_.condition_strain > 0.0)
     key += fmt::format(
-        "conditioning {:.17g}: step_max_inertial_number {:.17g}, step_equilibrium_unbalanced_ratio "
-        "{:.17g}, wall_ramp_steps {}, step_affine_flow {}\n",
-        settings_.condition_strain, settings_.step_max_inertial_number,
+        "conditioning {:.17g}: step_max_inertial_number {:.17g}, step_strain_rate_per_s {:.17g}, "
+        "step_equilibrium_unbalanced_ratio {:.17g}, wall_ramp_steps {}, step_affine_flow {}\n",
+        settings_.condition_strain, settings_.step_max_inertial_number, settings_.step_strain_rate_per_s,
         settings_.step_equilibrium_unbalanced_ratio, settings_.wall_ramp_steps,
         settings_.step_affine_flow ? 1 : 0);
   return key;

@@ -4,9 +4,10 @@
 // rve_fmu.cpp). Built from a default case
 // (default_case.toml) whose values the settings override; consolidated once to the in-situ
 // effective stresses (sigma_v0 axial on z, sigma_h0 on x and y), optionally conditioned by a
-// uniaxial shortening (parameter::condition_strain: the contacts the stress servo left a little
-// below their largest force back on their loading curve, so that the first step does not read a
-// stiff reload), then driven by total strain targets measured from that in-situ state.
+// uniaxial shortening (parameter::condition_strain: after a consolidation without the affine flow,
+// the contacts the stress servo left a little below their largest force back on their loading
+// curve, so that the first step does not read a stiff reload), then driven by total strain
+// targets measured from that in-situ state.
 //
 // Consolidation is the expensive part (minutes), so the consolidated state is cached (one file
 // per key, dem/rve/consolidation_cache.hpp: a sealed blob holding the key text, the complete case
@@ -34,11 +35,12 @@
 // condition, then rolled back exactly) gives an initial secant d sigma_zz / d eps_zz; after every
 // step the secant of that step replaces it (when the step changed eps_zz by more than 1e-9).
 //
-// Control: the consolidation and the probe use the case's numerics (max_inertial_number,
-// equilibrium_unbalanced_ratio, and equilibrium_stress_tolerance for the in-situ stresses); the
-// conditioning and the strain steps use their own, tighter (step_max_inertial_number,
-// step_equilibrium_unbalanced_ratio, wall_ramp_steps, step_affine_flow), which the cache key does
-// not include.
+// Control: the consolidation and the probe use the case's numerics (affine_flow,
+// max_inertial_number, strain_rate_per_s, equilibrium_unbalanced_ratio, and
+// equilibrium_stress_tolerance for the in-situ stresses; the point's defaults of the first three
+// are its own, parameter namespace); the conditioning and the strain steps use their own, tighter
+// (step_max_inertial_number, step_strain_rate_per_s, step_equilibrium_unbalanced_ratio,
+// wall_ramp_steps, step_affine_flow), which the cache key does not include.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -71,15 +73,47 @@ namespace parameter {
 inline constexpr dem::Parameter time_step_safety{dem::rve::parameter::time_step_safety.name, "1", 0.7,
                                                  dem::rve::parameter::time_step_safety.range,
                                                  dem::rve::parameter::time_step_safety.description};
+// The consolidation (and the probe after it) runs with the affine background flow: every grain
+// follows the walls' homogeneous strain, so the whole sample compacts at once, and the stress
+// servos approach their targets from below (with the flow a wall's response is nearer the
+// sample's than the wall contacts' stiffness the servo assumes). Without the flow the walls alone
+// compact the sample from its faces, the servos overshoot and back off, and the sample leaves
+// with 30-50 % of its contacts a little below the largest force they carried, so that its first
+// 1e-5 of strain reloads them elastically and reads stiff: on 0.6-size samples (three seeds at
+// 21.5 %, one at 13.5 and 26.4 %, 35 / 22 MPa) the secant of a 2.5e-5 step from the in-situ state
+// is 1.10-1.20x that of a 1e-4 step walls-only and 0.98-1.00x with the flow
+// (cases/study/point/consolidation.csv). With the flow the consolidation's speed hardly matters:
+// at max_inertial_number 1e-3 (strain rate up to 30 /s) it takes 2.8x fewer time steps than at
+// 3e-4 (10 /s), and the tangent over a later 1e-3..2e-3 of uniaxial strain moves by 0.02-0.05 %;
+// walls-only consolidations lie 0.2-0.3 % stiffer, and move toward the flow's as they are slowed.
+inline constexpr dem::Parameter affine_flow{
+    dem::rve::parameter::affine_flow.name, "", 1.0, dem::rve::parameter::affine_flow.range,
+    "true: the consolidation and the probe move every grain with the walls' homogeneous strain (the strain "
+    "steps follow step_affine_flow)"};
+inline constexpr dem::Parameter max_inertial_number{dem::rve::parameter::max_inertial_number.name, "1", 1e-3,
+                                                    dem::rve::parameter::max_inertial_number.range,
+                                                    "quasi-static threshold of the consolidation and the "
+                                                    "probe (the strain steps use step_max_inertial_number)"};
+inline constexpr dem::Parameter strain_rate_per_s{
+    dem::rve::parameter::strain_rate_per_s.name, dem::rve::parameter::strain_rate_per_s.unit, 30.0,
+    dem::rve::parameter::strain_rate_per_s.range,
+    "largest wall strain rate of the consolidation and the probe (the strain steps use "
+    "step_strain_rate_per_s)"};
+// The strain steps' largest wall strain rate: at the in-situ mean stress of the Zeerijp column
+// (26 MPa) their inertial-number limit allows 12 /s, so this cap sets their speed.
+inline constexpr dem::Parameter step_strain_rate_per_s{
+    "step_strain_rate_per_s", dem::rve::parameter::strain_rate_per_s.unit,
+    dem::rve::parameter::strain_rate_per_s.default_value, dem::rve::parameter::strain_rate_per_s.range,
+    "largest wall strain rate of the strain steps (the consolidation uses strain_rate_per_s)"};
 // The in-situ state: each stress within this fraction of its target (35 kPa at 35 MPa, a
 // quarter of the 0.14 MPa DSS window; the lab cases' default is 1 %).
 inline constexpr dem::Parameter equilibrium_stress_tolerance{
     "equilibrium_stress_tolerance", "1", 1e-3, dem::rve::parameter::equilibrium_stress_tolerance.range,
     "relative stress error that counts as on target (the in-situ state)"};
-// Strain steps (step()) run with the affine background flow (step_affine_flow), and then at the
-// consolidation's speed. On the full-size 21.5 % sample, a step of 2e-4 from the in-situ state
-// (1.5676 MPa at max_inertial_number 3e-6 without the flow, in 10 steps) comes out within 0.06 %
-// with the flow at 3e-4, in 1 or 10 steps, in 1,359 time steps for one step
+// Strain steps (step()) run with the affine background flow (step_affine_flow), at the lab's
+// consolidation speed (3e-4, up to step_strain_rate_per_s). On the full-size 21.5 % sample, a step of 2e-4
+// from the in-situ state (1.5676 MPa at max_inertial_number 3e-6 without the flow, in 10 steps) comes out
+// within 0.06 % with the flow at 3e-4, in 1 or 10 steps, in 1,359 time steps for one step
 // (cases/study/point/README.md). Without the flow the walls alone strain the sample and a step
 // must be slow: 29 % low at 3e-4 unramped, within 0.4 % at 1e-5 (7,858 time steps). Not part of
 // the consolidation, so not of its cache key.
@@ -105,17 +139,18 @@ inline constexpr dem::Parameter step_equilibrium_unbalanced_ratio{
 // to 1.7 %. Those are time steps of the lab's time_step_safety 0.35; at the point's 0.7 a time
 // step is twice as long, and 500 of them give the walls the same ramp in time as 1000 did. The
 // ramp is a count of time steps, so a larger sample, slower to follow its walls, needs a longer one.
-// The conditioning step after the consolidation (PointSettings::condition_strain). The stress
-// servo leaves its equilibrium with 30-50 % of the contacts 0.01-1 % below the largest normal
-// force they carried (its approach overshoots the target and backs off: the sample is a little
-// overconsolidated); below it a contact reloads elastically, without compacting its film, so the
-// first 1e-5 of strain from the consolidated state reads stiff: on the 21.5 % sample, 35 / 22
-// MPa, a 2.5e-5 step's tangent is 1.19x (size 0.5) and 1.20x (size 1.0) a 1e-4 step's. After a
-// uniaxial shortening of 1e-5 the two agree within 0.1 % (0.5) and 1.3 % (1.0), as they do after
-// a depletion path (1.000 and 1.003 after 1e-3); 5e-6 leaves 0.5 and 3.0 %, 2.5e-5 0.0 and 1.1 %.
+// The conditioning step after the consolidation (PointSettings::condition_strain), for a
+// consolidation without the affine flow (affine_flow false). Its stress servo leaves its
+// equilibrium with 30-50 % of the contacts 0.01-1 % below the largest normal force they carried
+// (its approach overshoots the target and backs off: the sample is a little overconsolidated);
+// below it a contact reloads elastically, without compacting its film, so the first 1e-5 of
+// strain from the consolidated state reads stiff: on the 21.5 % sample, 35 / 22 MPa, a 2.5e-5
+// step's tangent is 1.19x (size 0.5) and 1.20x (size 1.0) a 1e-4 step's. After a uniaxial
+// shortening of 1e-5 the two agree within 0.1 % (0.5) and 1.3 % (1.0), as they do after a
+// depletion path (1.000 and 1.003 after 1e-3); 5e-6 leaves 0.5 and 3.0 %, 2.5e-5 0.0 and 1.1 %.
 // The shortening raises the in-situ stresses by 0.2-0.3 % (0.1 MPa at full size), above the
-// in-situ tolerance of 0.1 %, so it is off by default (cases/study/point/README.md, "The first
-// step"); a consolidation whose servo does not overshoot would need none.
+// in-situ tolerance of 0.1 % (cases/study/point/README.md, "The first step"). The default
+// consolidation, with the flow, needs none.
 inline constexpr dem::Parameter condition_strain{
     "condition_strain", "1", 0.0, dem::Interval{0.0, 1e-3, false, false},
     "uniaxial shortening after the consolidation, with the strain steps' control, whose end is the in-situ "
@@ -143,19 +178,20 @@ struct PointSettings {
   // Quasi-static numerics (dem::rve::Numerics defaults)
   double time_step_safety = parameter::time_step_safety.default_value,
          density_scaling = dem::rve::Numerics{}.density_scaling,
-         strain_rate_per_s = dem::rve::Numerics{}.strain_rate,
-         max_inertial_number = dem::rve::Numerics{}.max_inertial_number,
+         strain_rate_per_s = parameter::strain_rate_per_s.default_value,
+         max_inertial_number = parameter::max_inertial_number.default_value,
          equilibrium_unbalanced_ratio = dem::rve::Numerics{}.equilibrium_unbalanced_ratio,
          breakdown_removed_fraction = dem::rve::Numerics{}.breakdown_removed_fraction,
          mass_scaling_max = dem::rve::Numerics{}.mass_scaling_max;
   double equilibrium_stress_tolerance = parameter::equilibrium_stress_tolerance.default_value;
   double step_max_inertial_number = parameter::step_max_inertial_number.default_value;
+  double step_strain_rate_per_s = parameter::step_strain_rate_per_s.default_value;
   double step_equilibrium_unbalanced_ratio = parameter::step_equilibrium_unbalanced_ratio.default_value;
   std::int64_t wall_ramp_steps = static_cast<std::int64_t>(parameter::step_wall_ramp_steps.default_value);
   // The strain steps with the affine background flow ([numerics] affine_flow, dem/core/engine.hpp):
   // every grain follows the walls' homogeneous strain, so the whole sample strains from the first
-  // time step (see step_max_inertial_number). Not part of the cache key (the consolidation runs
-  // without it). With it off, give step_max_inertial_number 1e-5 or less (full size).
+  // time step (see step_max_inertial_number). Not part of the cache key (the consolidation has
+  // its own, affine_flow). With it off, give step_max_inertial_number 1e-5 or less (full size).
   bool step_affine_flow = true;
   std::int64_t threads = dem::rve::Numerics{}.threads;
   bool use_cache = true;
@@ -167,14 +203,14 @@ struct PointSettings {
   // One info line with the contact microstate after each strain step (step()); changes no result.
   bool log_microstate = false;
   // The rest of the case's [numerics] and [sample] (the defaults of dem::rve::Numerics and
-  // dem/packing/parameters.hpp); the consolidation's affine flow stays off by default.
+  // dem/packing/parameters.hpp), save the consolidation's affine flow (parameter::affine_flow).
   double local_damping = dem::rve::Numerics{}.local_damping,
          skin_fraction = dem::rve::Numerics{}.skin_fraction;
   std::int64_t max_steps_per_stage = dem::rve::Numerics{}.max_steps_per_stage,
                output_every_steps = dem::rve::Numerics{}.output_every,
                failure_check_every_steps = dem::rve::Numerics{}.failure_check_every;
   bool hold_after_removal = dem::rve::Numerics{}.hold_after_removal;
-  bool affine_flow = false;
+  bool affine_flow = parameter::affine_flow.default_value != 0.0;
   double density_kg_m3 = dem::packing::parameter::density_kg_m3.default_value;
   // The lab keys with derived defaults, at their sentinels by default (point_fields.hpp): 0 s, no
   // fixed time step; 0 MPa, the protocol's stress floor; -1 um, the retention T_c_um.

@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""The first step from the consolidated state, with and without the conditioning shortening
-(coupling/rve_fmu/rve_point.hpp, parameter::condition_strain).
+"""The first step from a walls-only consolidated state, with and without the conditioning
+shortening (coupling/rve_fmu/rve_point.hpp, parameter::condition_strain).
 
 Runs the sscm_rve FMU (build/fmu/sscm_rve.fmu through build/bin/sscm-fmu-run; 21.5 %, 35 / 22
-MPa, correlated material, one thread) at sizes 0.5 and 1.0 and conditioning strains 0, 5e-6,
+MPa, correlated material, one thread; the consolidation walls-only at the lab's control,
+affine_flow 0, max_inertial_number 3e-4, up to 10 /s: the point's default, with the flow, needs
+no conditioning, consolidation.py) at sizes 0.5 and 1.0 and conditioning strains 0, 5e-6,
 1e-5 and 2.5e-5: one step of 2.5e-5 and, from the same in-situ state, one of 1e-4; writes each
 step's secant, their ratio and the in-situ sigma_zz to first_step.csv beside this file (with the
 CPU model) unless --out says otherwise. The consolidations are cached (~/.cache/sscm), so the
@@ -11,7 +13,7 @@ second step of each pair starts from the same state.
 
     /usr/bin/python3 cases/study/point/first_step.py [--out FILE]      # about 4 min, cold cache
 
-Not a test: the ratio's test is RvePoint.ConditioningRemovesTheStiffFirstStep (size 0.4).
+Not a test: the ratio's test is RvePoint.FirstStepFromTheConsolidatedStateIsNotStiff (size 0.4).
 """
 import argparse
 import csv
@@ -31,7 +33,8 @@ from study_tools import code_version, cpu_model, run_rve_fmu  # noqa: E402
 
 def step(size, condition, eps, out):
     rows = run_rve_fmu(["size_factor=%g" % size, "porosity=0.215", "correlated_material=1", "sigma_v0_MPa=35",
-                        "sigma_h0_MPa=22", "threads=1", "condition_strain=%g" % condition], [eps], out)
+                        "sigma_h0_MPa=22", "threads=1", "affine_flow=0", "max_inertial_number=3e-4",
+                        "strain_rate_per_s=10", "condition_strain=%g" % condition], [eps], out)
     s0, s1 = float(rows[0]["sigma_zz_MPa"]), float(rows[-1]["sigma_zz_MPa"])
     return s0, (s1 - s0) / eps
 

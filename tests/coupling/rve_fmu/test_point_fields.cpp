@@ -36,9 +36,12 @@ const std::set<std::string> kDerivedDefaults = {"time_step_s", "auto_rate_stress
 // Lab keys whose default the point sets otherwise (rve_point.hpp, parameter namespace): the
 // in-situ state within 0.1 % (the lab's 1 %).
 // wall_ramp_steps is the strain steps' ramp there (500 time steps; the consolidation keeps the
-// lab's 0); time_step_safety 0.7 of the critical estimate (the lab's 0.35).
-const std::set<std::string> kPointDefaults = {"equilibrium_stress_tolerance", "wall_ramp_steps",
-                                              "time_step_safety"};
+// lab's 0); time_step_safety 0.7 of the critical estimate (the lab's 0.35); the consolidation with
+// the affine flow (the lab's default for its targets cases is off) at max_inertial_number 1e-3 and
+// up to 30 /s (the lab's 3e-4 and 10 /s).
+const std::set<std::string> kPointDefaults = {
+    "equilibrium_stress_tolerance", "wall_ramp_steps",  "time_step_safety", "affine_flow",
+    "max_inertial_number",          "strain_rate_per_s"};
 
 bool same_interval(const dem::Interval& a, const dem::Interval& b) {
   return a.lo == b.lo && a.hi == b.hi && a.lo_open == b.lo_open && a.hi_open == b.hi_open;

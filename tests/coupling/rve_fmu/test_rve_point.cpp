@@ -12,12 +12,15 @@
 //   step_affine_flow and step_max_inertial_number;
 // - in-situ stresses within the point's tolerance (0.1 %);
 // - strain steps are quasi-static: the same 2e-4 in one step and in 40 steps gives the same stress
-//   change within 1 %, where the consolidation's faster control (max_inertial_number 3e-4) comes
-//   out more than 2 % low in one step (the rate effect the slower step control removes; measured
-//   -5 % on this sample, cases/study/point, walls unramped); with the affine flow for the strain
-//   steps, one step at that faster control is within 2 % of the 40 slow ones (-1.0 % measured);
+//   change within 1 %, where the walls alone at the lab's consolidation control
+//   (max_inertial_number 3e-4) come out more than 2 % low in one step (the rate effect the flow
+//   removes; measured -5 % on this sample, cases/study/point, walls unramped); with the affine
+//   flow for the strain steps, one step at that control is within 2 % of the 40 slow ones (-1.0 %
+//   measured);
 // - a step does not read the size of the one before it (the wall ramp against the step effect,
-//   cases/study/point/README.md).
+//   cases/study/point/README.md);
+// - the first step from the consolidated state is not stiff with the default consolidation (the
+//   affine flow), and is walls-only unless conditioned.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -269,25 +272,25 @@ TEST(RvePoint, StrainStepsAreQuasiStaticWhateverTheirNumber) {
   ASSERT_GT(fine, 0.0);
   EXPECT_NEAR(stress_change(s, 1) / fine, 1.0, 0.01);
   PointSettings fast = small();
-  fast.step_affine_flow = false;                             // the walls alone strain the sample
-  fast.step_max_inertial_number = fast.max_inertial_number;  // 3e-4, the consolidation's
+  fast.step_affine_flow = false;  // the walls alone strain the sample
+  fast.step_max_inertial_number = dem::rve::parameter::max_inertial_number.default_value;  // the lab's 3e-4
   fast.wall_ramp_steps = 0;  // walls at full speed from the start (with the default ramp: within 0.1 % here)
   EXPECT_LT(stress_change(fast, 1) / fine, 0.98);
 }
 
 // With the affine background flow (step_affine_flow) every grain follows the walls' strain from
-// the first time step, so the sample-scale lag of a wall-driven step goes: at the consolidation's
-// control, walls unramped, where the wall-driven step above comes out more than 2 % low (-5.0 %
-// on this sample), one step with the flow is within 2 % of the slow control's 40 steps (-1.0 %
-// measured: what is left is the grains' own inertia at that speed, which the default wall ramp
+// the first time step, so the sample-scale lag of a wall-driven step goes: at the lab's
+// consolidation control (3e-4, up to 10 /s), walls unramped, where the wall-driven step above comes out more
+// than 2 % low (-5.0 % on this sample), one step with the flow is within 2 % of the slow control's 40 steps
+// (-1.0 % measured: what is left is the grains' own inertia at that speed, which the default wall ramp
 // removes, -0.04 %). On the full-size sample the flow at that speed is within 0.06 % in 1,359
 // time steps, against 7,858 for the walls alone at 1e-5 (cases/study/point/README.md).
-TEST(RvePoint, StrainStepsWithTheAffineFlowAreQuasiStaticAtTheConsolidationsSpeed) {
+TEST(RvePoint, StrainStepsWithTheAffineFlowAreQuasiStaticAtTheLabsConsolidationSpeed) {
   const double fine = stress_change(small(), 40);
   ASSERT_GT(fine, 0.0);
   PointSettings flow = small();
   flow.step_affine_flow = true;
-  flow.step_max_inertial_number = flow.max_inertial_number;  // 3e-4
+  flow.step_max_inertial_number = dem::rve::parameter::max_inertial_number.default_value;  // 3e-4
   flow.wall_ramp_steps = 0;
   EXPECT_NEAR(stress_change(flow, 1) / fine, 1.0, 0.02);
 }
@@ -335,13 +338,19 @@ TEST(RvePoint, AStepDoesNotFeelTheSizeOfTheOneBefore) {
   EXPECT_LT(abrupt, 0.95) << "walls alone and unramped: the effect should show (7-13 % measured)";
 }
 
-// The first step from the consolidated state (parameter::condition_strain): the stress servo
-// leaves part of the contacts a little below the largest force they carried, so a small first
-// step reloads them elastically and reads stiff; a conditioning shortening of 1e-5 puts them back
-// on their loading curve. Secant of a 2.5e-5 step over that of a 1e-4 step, both from the in-situ
-// state (the 21.5 % sample at 35 / 22 MPa, size 0.4): well above 1 without the conditioning
-// (1.19-1.20 measured at sizes 0.5 and 1.0), within 3 % of 1 with it (0.1 and 1.3 % measured).
-double first_step_ratio(double condition) {
+// The first step from the consolidated state (rve_point.hpp: parameter::affine_flow and
+// parameter::condition_strain). Without the affine flow the consolidation's stress servo leaves
+// part of the contacts a little below the largest force they carried, so a small first step
+// reloads them elastically and reads stiff; a conditioning shortening of 1e-5 puts them back on
+// their loading curve; with the flow (the default) the servo approaches from below and leaves
+// none. Secant of a 2.5e-5 step over that of a 1e-4 step, both from the in-situ state (the 21.5 %
+// sample at 35 / 22 MPa, size 0.4): well above 1 walls-only (1.10-1.20 measured at sizes 0.5-1.0),
+// within 3 % of 1 with the flow (0.98-1.00 at size 0.6) or the conditioning (0.1 and 1.3 %).
+struct Consolidation {
+  bool flow = true;
+  double condition = 0.0;
+};
+double first_step_ratio(Consolidation c) {
   PointSettings s;
   s.size_factor = 0.4;
   s.porosity = 0.215;
@@ -349,11 +358,19 @@ double first_step_ratio(double condition) {
   s.sigma_h0_MPa = 22.0;
   s.correlated_material = true;
   s.use_cache = false;
-  s.condition_strain = condition;
+  s.condition_strain = c.condition;
+  if (!c.flow) {  // the lab's consolidation control: walls alone at 3e-4, up to 10 /s
+    s.affine_flow = false;
+    s.max_inertial_number = 3e-4;
+    s.strain_rate_per_s = 10.0;
+  }
   RvePoint p(s);
   EXPECT_TRUE(p.initialize()) << p.reason();
   const std::vector<std::byte> in_situ = p.save();
   const double s0 = p.outputs().sigma_Pa[2];
+  if (c.condition == 0.0) {  // (the conditioning raises it)
+    EXPECT_NEAR(s0, 35e6, 35e6 * s.equilibrium_stress_tolerance);
+  }
   auto secant = [&](double de) {
     p.restore(in_situ);
     PointTargets t;
@@ -362,14 +379,15 @@ double first_step_ratio(double condition) {
     return (p.outputs().sigma_Pa[2] - s0) / de;
   };
   const double small_step = secant(2.5e-5), large_step = secant(1e-4);
-  std::printf("condition_strain %g: secant 2.5e-5 %.0f MPa, 1e-4 %.0f MPa\n", condition, small_step * 1e-6,
-              large_step * 1e-6);
+  std::printf("flow %d, condition_strain %g: secant 2.5e-5 %.0f MPa, 1e-4 %.0f MPa\n", c.flow ? 1 : 0,
+              c.condition, small_step * 1e-6, large_step * 1e-6);
   return small_step / large_step;
 }
 
-TEST(RvePoint, ConditioningRemovesTheStiffFirstStep) {
-  EXPECT_GT(first_step_ratio(0.0), 1.08);
-  EXPECT_NEAR(first_step_ratio(1e-5), 1.0, 0.03);
+TEST(RvePoint, FirstStepFromTheConsolidatedStateIsNotStiff) {
+  EXPECT_NEAR(first_step_ratio({}), 1.0, 0.03);
+  EXPECT_GT(first_step_ratio({.flow = false}), 1.08) << "walls-only: the stiff first step should show";
+  EXPECT_NEAR(first_step_ratio({.flow = false, .condition = 1e-5}), 1.0, 0.03);
 }
 
 }  // namespace
