@@ -77,7 +77,7 @@ def main():
         out_rows.append([blocks[i], refs[0][0][i]["porosity"]] + ["%.5g" % r for r in rates] +
                         ["%.5g" % mean, "%.5g" % median, "%.3f" % (100 * sd / mean)] + [int(b[i]) if b[i] == b[i] else "nan" for b in broken] +
                         ["%.5g" % rate, "%.3f" % (100 * err1[-1]), "%.3f" % (100 * errm[-1]),
-                         "%.3f" % (100 * serr1[-1]), "%.3f" % (100 * serrm[-1])])
+                         "%.3f" % (100 * errmed[-1]), "%.3f" % (100 * serr1[-1]), "%.3f" % (100 * serrm[-1])])
     seeds = len(refs)
     lines = [
         f"window rate: the run against the seed-1 reference RMS {100 * rms(err1):.1f} %, against the {seeds}-seed mean "
