@@ -84,28 +84,38 @@ def rel_errors(rows, ref, key):
 def solvers_first_steps(out):
     """The four solvers on the DEM column over its first 30 steps (1960-1978), each from a fresh
     consolidation: iterations, material-point steps (trials), the trials' seconds, wall seconds and
-    the largest difference of a block's cumulative strain from the tangent run's."""
+    the largest difference of the column's mean strain (total compaction over the column's
+    thickness) from the tangent run's, over the dates both converged (a solver that cuts a step
+    ends its 30 steps at another date, so the last states do not compare)."""
     names = [('dem_w004_30', 'Newton, trial tangents'), ('dem_w004_fd', 'Newton, finite-difference tangents'),
              ('dem_w004_qn', 'quasi-Newton (L-BFGS)'), ('dem_w004_decoupled_30', 'decoupled per-cell update')]
     have = [(n, l) for n, l in names if (out / n / 'summary.json').exists()]
     if not have or have[0][0] != 'dem_w004_30':
         return
     base = read_log(out / 'dem_w004_30')
+    thickness = sum(float(r['depth_bottom_m']) - float(r['depth_top_m']) for r in base)
+
+    def compaction_by_day(folder):
+        with open(folder / 'time_series.csv') as f:
+            return {r['day']: float(r['total_compaction_m']) for r in csv.DictReader(l for l in f if not l.startswith('#'))}
+
+    base_series = compaction_by_day(out / 'dem_w004_30')
     print('| solver (DEM, 4 % classes, first 30 steps) | status | iterations | material-point steps | trials, all points (s) '
-          '| wall (s) | largest strain difference from Newton-tangent |')
+          '| wall (s) | largest mean-strain difference from Newton-tangent |')
     print('|---|---|---|---|---|---|---|')
     rows = []
     for n, l in have:
         s = json.loads((out / n / 'summary.json').read_text())
-        log = read_log(out / n)
-        diff = max(abs(float(a['cumulative_strain']) - float(b['cumulative_strain'])) for a, b in zip(log, base))
+        series = compaction_by_day(out / n)
+        common = [d for d in series if d in base_series]
+        diff = max(abs(series[d] - base_series[d]) for d in common) / thickness
         rows.append((n, l, s['status'], s['steps'], s['newton_iterations'], s['material_point_steps'],
                      s['time_split']['trials_all_points_s'], s['wall_seconds'], diff))
         print(f"| {l} | {s['status']} ({s['steps']} steps) | {s['newton_iterations']} | {s['material_point_steps']} | "
               f"{s['time_split']['trials_all_points_s']:.0f} | {s['wall_seconds']:.0f} | {diff:.2e} |")
     with open(HERE / 'study_solvers.csv', 'w') as f:
         f.write('# analyse.py: the solvers on the DEM column (4 % classes) over its first 30 steps; strain_difference: '
-                'the largest |cumulative strain - the Newton-tangent run\'s| over the blocks\n')
+                'the largest |mean strain of the column - the Newton-tangent run\'s| over the dates both converged\n')
         f.write(f'# caption: the first 30 steps (1960-1978) of the 4 % classes, unscaled; code {s["version"]}, '
                 f'{s["cpu"]}, {s["ranks"]} rank(s), analysed {datetime.date.today()}.\n')
         w = csv.writer(f, lineterminator='\n')
