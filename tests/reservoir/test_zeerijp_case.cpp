@@ -221,6 +221,32 @@ TEST(ZeerijpCase, RticmWindowRateEqualsASinglePointAlongTheBlockStressPath) {
   }
 }
 
+// The full-size reference (column_reference.toml): the main job's case with one size-1.0 DEM
+// sample per block, so 31 points, each of one block at its own porosity, none scaled; the rest of
+// its point settings are the main job's.
+TEST(ZeerijpCase, TheReferenceHasOneFullSizeSamplePerBlock) {
+  const ColumnCase ref = read_column_case(kCase.parent_path() / "column_reference.toml");
+  const ColumnCase main_job = read_column_case(kCase);
+  ASSERT_EQ(ref.material.kind, coupling::PointKind::rve);
+  ColumnGeometry g = build_column(ref, PressureHistory::read(ref.history_path));
+  const std::vector<PointClass> points = group_cells(ref, g, 2);
+  ASSERT_EQ(ref.blocks.size(), 31u);
+  ASSERT_EQ(points.size(), ref.blocks.size());
+  EXPECT_TRUE(ref.class_scaling_table.empty());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    SCOPED_TRACE(points[k].spec.name);
+    ASSERT_EQ(points[k].cells.size(), 1u);
+    EXPECT_EQ(points[k].cells.front(), static_cast<int>(k));
+    EXPECT_EQ(points[k].spec.rve.size_factor, 1.0);
+    EXPECT_EQ(points[k].porosity, ref.blocks[k].porosity);
+  }
+  EXPECT_EQ(ref.material.rve.seed, main_job.material.rve.seed);
+  EXPECT_EQ(ref.material.rve.step_affine_flow, main_job.material.rve.step_affine_flow);
+  EXPECT_EQ(ref.material.rve.step_max_inertial_number, main_job.material.rve.step_max_inertial_number);
+  EXPECT_EQ(ref.residual_atol_Pa, main_job.residual_atol_Pa);
+  EXPECT_EQ(ref.method, main_job.method);
+}
+
 // [material.rve] step_affine_flow reaches every class's point; a value that is not a boolean is
 // refused naming the key.
 TEST(ZeerijpCase, StepAffineFlowKeyReachesEveryClass) {
