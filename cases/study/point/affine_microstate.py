@@ -41,11 +41,9 @@ def parse_microstate(line):
     return out
 
 
-def run(porosity, control, tmp):
-    cmd = rve_fmu_command(point_settings(porosity, control) + ["log_microstate=1"], path(porosity),
-                          os.path.join(tmp, "out.csv")) + ["--verbose"]
-    # A path that breaks the sample down ends at the refused step (exit status non-zero).
-    text = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True).stdout
+def microstate_steps(text):
+    """(eps_zz, sigma_zz in MPa, microstate) of each step in an sscm-fmu-run --verbose log of a
+    point with log_microstate on."""
     steps, last = [], None
     for line in text.splitlines():
         if "microstate:" in line:
@@ -54,6 +52,14 @@ def run(porosity, control, tmp):
         if m and last is not None:
             steps.append((float(m.group(2)), float(m.group(3)), last))
     return steps
+
+
+def run(porosity, control, tmp):
+    cmd = rve_fmu_command(point_settings(porosity, control) + ["log_microstate=1"], path(porosity),
+                          os.path.join(tmp, "out.csv")) + ["--verbose"]
+    # A path that breaks the sample down ends at the refused step (exit status non-zero).
+    text = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True).stdout
+    return microstate_steps(text)
 
 
 def main():

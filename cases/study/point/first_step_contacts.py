@@ -24,7 +24,7 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
 from study_tools import code_version, cpu_model, rve_fmu_command  # noqa: E402
-from affine_microstate import STEP_LINE, parse_microstate  # noqa: E402
+from affine_microstate import microstate_steps  # noqa: E402
 from consolidation import CONTROLS  # noqa: E402
 
 RUN_CONTROLS = ("walls, I 3e-4", "flow, I 1e-3 (the default)")
@@ -37,14 +37,7 @@ def run(size, control, tmp):
                 "sigma_h0_MPa=22", "threads=1", "log_microstate=1"] + CONTROLS[control]
     cmd = rve_fmu_command(settings, STRAINS, os.path.join(tmp, "out.csv")) + ["--verbose"]
     text = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, check=True).stdout
-    steps, last = [], None
-    for line in text.splitlines():
-        if "microstate:" in line:
-            last = parse_microstate(line)
-        m = STEP_LINE.match(line)
-        if m and last is not None:
-            steps.append((float(m.group(2)), last))
-    return steps
+    return [(eps, m) for eps, _, m in microstate_steps(text)]
 
 
 def main():
