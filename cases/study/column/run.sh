@@ -6,7 +6,7 @@
 # Env: SSCM_COLUMN (build/bin/sscm-column), SSCM_MPI_RANKS (2), SSCM_STUDY_ONLY (names to run, e.g.
 #      "dem_w004 linear_secant"; default all), FORCE.
 # The reference (reference_full: cases/zeerijp3a/column_reference.toml, one full-size sample per
-# block) takes about 20 min on 2 cores of an AMD EPYC, the other DEM runs together about as long;
+# block) takes 11-15 min on 2 cores of an AMD EPYC, the other DEM runs together about 10 min;
 # the quasi-Newton and finite-difference DEM runs stop after 30 steps (1960-1978): their cost per
 # step against the tangent run's first 30 (analyse.py compares them there);
 # column.toml's class_scaling_table (the main job's) is switched off for every DEM run but the
