@@ -124,8 +124,9 @@ inline constexpr dem::Parameter step_max_inertial_number{
 // of a 0.4 sample, as a function of the step's strain, scatters by +-3 to 5 kPa about a straight
 // line over +-6e-7 (a floor for Newton at the column's 1 kPa tolerance), at 1e-5 by +-0.04 kPa;
 // with the flow the 0.6 sample scatters by 0.08 kPa at 3e-5 and 0.01 kPa at 1e-5. From the
-// in-situ state to a strain of 1e-3 the stress comes out within 0.5-2.2 kPa (0.03 % of its
-// change) of steps ending at 3e-6, for 0.8x the time steps of 1e-5 (cases/study/point/step_cost.csv).
+// in-situ state to a strain of 1e-3 the stress comes out within 0.15-0.53 kPa (0.008 % of its
+// change) of steps ending at 3e-6 and ramped over 1000 time steps, for 0.7-0.9x the time steps of
+// 1e-5 (cases/study/point/step_cost.csv).
 inline constexpr dem::Parameter step_equilibrium_unbalanced_ratio{
     "step_equilibrium_unbalanced_ratio", "1", 3e-5, dem::rve::parameter::equilibrium_unbalanced_ratio.range,
     "unbalanced-force ratio that ends a strain step"};
