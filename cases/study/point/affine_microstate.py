@@ -7,7 +7,9 @@ against walls alone at step_max_inertial_number 1e-5 (walls).
 The point logs its microstate after every step (log_microstate, dem/rve/microstate.hpp): over the
 touching grain pairs the deciles of F_max / F_n, dT / T_c and crack length / indented radius, the
 share reloading below F_max, the broken grains and their distance to the nearest wall in mean
-grain diameters, beside the same distance of every grain present. Writes, at strains 1e-3, 3e-3, 6.9e-3 and 8.6e-3 (the peaks at 26.4 and 30 %)
+grain diameters, beside the same distance of every grain present. Writes, at strains 1e-3, 3e-3, 6.8e-3 and
+6.9e-3 (the last step before the 26.4 % sample's first cascade of grain failures under the walls and
+under the flow) and 8.6e-3 (the 30 % sample's peak, the same step under both)
 and at each path's last step, the 10, 50 and 90 % deciles to affine_microstate.csv beside this
 file (with the CPU).
 
@@ -26,7 +28,7 @@ sys.path.insert(0, os.path.join(HERE, ".."))
 from study_tools import code_version, cpu_model, rve_fmu_command  # noqa: E402
 from affine_lateral import CONTROLS, POROSITIES, path, point_settings  # noqa: E402
 
-REPORTED = (1e-3, 3e-3, 6.9e-3, 8.6e-3)  # 6.9e-3, 8.6e-3: the peaks at 26.4 and 30 % (affine_lateral.py)
+REPORTED = (1e-3, 3e-3, 6.8e-3, 6.9e-3, 8.6e-3)  # the steps before the cascades at 26.4 and 30 % (affine_lateral.py)
 STEP_LINE = re.compile(r"^\[(\d+)/\d+\] eps_zz = (\S+): sigma_zz = (\S+) MPa")
 
 
