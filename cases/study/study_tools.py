@@ -1,10 +1,11 @@
 """What the study scripts share: the CPU model and code version their results files name, the
-rows of an sscm output CSV, a column run's log and summary, and one run of the sscm_rve FMU
-through sscm-fmu-run.
+writing of such a results file, the rows of an sscm output CSV, a column run's log and summary,
+and one run of the sscm_rve FMU through sscm-fmu-run.
 
     sys.path.insert(0, <cases/study>); import study_tools
 """
 import csv
+import datetime
 import json
 import os
 import subprocess
@@ -31,6 +32,19 @@ def code_version():
                               text=True, check=True).stdout.strip() or "unknown"
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+
+
+def write_results(path, description, caption, header, rows):
+    """A study's results CSV: '# <description>', '# caption: <caption>. <CPU model>, code <code
+    version>, run <today>.' (the line cases/tables.py prints under a README table), the header row
+    and the rows."""
+    with open(path, "w", newline="") as f:
+        f.write("# %s\n" % description)
+        f.write("# caption: %s. %s, code %s, run %s.\n"
+                % (caption, cpu_model(), code_version(), datetime.date.today().isoformat()))
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
 
 
 def csv_rows(path):

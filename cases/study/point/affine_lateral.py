@@ -33,7 +33,7 @@ CONTROLS = {"flow": ["step_affine_flow=1", "step_max_inertial_number=3e-4"],
 STEP = 1e-4
 
 sys.path.insert(0, os.path.join(HERE, ".."))
-from study_tools import code_version, cpu_model, run_rve_fmu  # noqa: E402
+from study_tools import code_version, cpu_model, run_rve_fmu, write_results  # noqa: E402
 
 
 def path(porosity):
@@ -80,18 +80,14 @@ def main():
             summary.append([phi, "%.4f" % f[0], "%.4f" % w[0], "%.3f" % (100 * (f[0] / w[0] - 1)),
                             "%.4f" % f[1], "%.4f" % w[1], "%.3f" % (100 * (f[1] / w[1] - 1)),
                             "%.4f" % f[2], "%.4f" % w[2], f[3], w[3], "%.0f" % f[4], "%.0f" % w[4], f[5], w[5]])
-    with open(a.out, "w", newline="") as fo:
-        fo.write("# cases/study/point/affine_lateral.py: the end of a uniaxial path (steps of 1e-4 from 35 / 22 MPa: "
-                 "30 at 21.5 %, 100 at 26.4 and 30 %, or to the step the sample refused), size 0.6, seed 1, with the affine flow (flow) against walls alone at "
-                 "step_max_inertial_number 1e-5 (walls); sigma_h: the mean of sigma_xx and sigma_yy; K0: "
-                 "d sigma_h / d sigma_zz over the path; time_steps: over the path\n")
-        fo.write("# caption: the affine flow against a slow walls-only reference beyond sigma_zz. %s, code %s, run %s.\n"
-                 % (cpu_model(), code_version(), datetime.date.today().isoformat()))
-        wr = csv.writer(fo)
-        wr.writerow(["porosity", "sigma_zz_flow_MPa", "sigma_zz_walls_MPa", "sigma_zz_diff_pct", "sigma_h_flow_MPa",
-                     "sigma_h_walls_MPa", "sigma_h_diff_pct", "K0_flow", "K0_walls", "broken_flow", "broken_walls",
-                     "time_steps_flow", "time_steps_walls", "eps_end_flow", "eps_end_walls"])
-        wr.writerows(summary)
+    write_results(a.out, "cases/study/point/affine_lateral.py: the end of a uniaxial path (steps of 1e-4 from 35 / 22 "
+                  "MPa: 30 at 21.5 %, 100 at 26.4 and 30 %, or to the step the sample refused), size 0.6, seed 1, with "
+                  "the affine flow (flow) against walls alone at step_max_inertial_number 1e-5 (walls); sigma_h: the "
+                  "mean of sigma_xx and sigma_yy; K0: d sigma_h / d sigma_zz over the path; time_steps: over the path",
+                  "the affine flow against a slow walls-only reference beyond sigma_zz",
+                  ["porosity", "sigma_zz_flow_MPa", "sigma_zz_walls_MPa", "sigma_zz_diff_pct", "sigma_h_flow_MPa",
+                   "sigma_h_walls_MPa", "sigma_h_diff_pct", "K0_flow", "K0_walls", "broken_flow", "broken_walls",
+                   "time_steps_flow", "time_steps_walls", "eps_end_flow", "eps_end_walls"], summary)
     steps_file = os.path.splitext(a.out)[0] + "_steps.csv"
     with open(steps_file, "w", newline="") as fo:
         fo.write("# cases/study/point/affine_lateral.py: every step of both paths (MPa; broken grains; cumulative "

@@ -15,8 +15,6 @@ file (with the CPU).
 
     /usr/bin/python3 cases/study/point/affine_microstate.py     # about 6 min
 """
-import csv
-import datetime
 import os
 import re
 import subprocess
@@ -25,7 +23,7 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
-from study_tools import code_version, cpu_model, rve_fmu_command  # noqa: E402
+from study_tools import rve_fmu_command, write_results  # noqa: E402
 from affine_lateral import CONTROLS, POROSITIES, path, point_settings  # noqa: E402
 
 REPORTED = (1e-3, 3e-3, 6.8e-3, 6.9e-3, 8.6e-3)  # the steps before the cascades at 26.4 and 30 % (affine_lateral.py)
@@ -82,20 +80,16 @@ def main():
                                  int(m["broken"]), "" if d[4] != d[4] else "%.3g" % d[4],
                                  "%.3g" % m["grain_wall_distance_d"][4]])
     out = os.path.join(HERE, "affine_microstate.csv")
-    with open(out, "w", newline="") as f:
-        f.write("# cases/study/point/affine_microstate.py: the contact microstate along the paths of affine_lateral.py "
-                "(size 0.6, seed 1, 35 / 22 MPa), the affine flow (flow) against walls alone at "
-                "step_max_inertial_number 1e-5 (walls); deciles 10 / 50 / 90 % over the touching grain pairs; "
-                "reloading: the share with F_n < 0.99 F_max; broken_wall_d50: the median distance of the broken "
-                "grains to the nearest wall, in mean grain diameters; grain_wall_d50: the same of every grain present\n")
-        f.write("# caption: the contact microstate, the affine flow against walls alone. %s, code %s, run %s.\n"
-                % (cpu_model(), code_version(), datetime.date.today().isoformat()))
-        w = csv.writer(f)
-        w.writerow(["porosity", "control", "eps_zz", "sigma_zz_MPa", "contacts", "reloading",
-                    "fmax_over_fn_d10", "fmax_over_fn_d50", "fmax_over_fn_d90", "dT_over_Tc_d10", "dT_over_Tc_d50",
-                    "dT_over_Tc_d90", "crack_over_radius_d10", "crack_over_radius_d50", "crack_over_radius_d90",
-                    "broken", "broken_wall_d50", "grain_wall_d50"])
-        w.writerows(rows)
+    write_results(out, "cases/study/point/affine_microstate.py: the contact microstate along the paths of "
+                  "affine_lateral.py (size 0.6, seed 1, 35 / 22 MPa), the affine flow (flow) against walls alone at "
+                  "step_max_inertial_number 1e-5 (walls); deciles 10 / 50 / 90 % over the touching grain pairs; "
+                  "reloading: the share with F_n < 0.99 F_max; broken_wall_d50: the median distance of the broken "
+                  "grains to the nearest wall, in mean grain diameters; grain_wall_d50: the same of every grain present",
+                  "the contact microstate, the affine flow against walls alone",
+                  ["porosity", "control", "eps_zz", "sigma_zz_MPa", "contacts", "reloading", "fmax_over_fn_d10",
+                   "fmax_over_fn_d50", "fmax_over_fn_d90", "dT_over_Tc_d10", "dT_over_Tc_d50", "dT_over_Tc_d90",
+                   "crack_over_radius_d10", "crack_over_radius_d50", "crack_over_radius_d90", "broken",
+                   "broken_wall_d50", "grain_wall_d50"], rows)
     print(open(out).read())
 
 

@@ -18,7 +18,6 @@ Not a test: the first-step test is RvePoint.FirstStepFromTheConsolidatedStateIsN
 import argparse
 import concurrent.futures
 import csv
-import datetime
 import os
 import statistics
 import sys
@@ -27,7 +26,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
-from study_tools import code_version, cpu_model, csv_rows, run_rve_fmu  # noqa: E402
+from study_tools import csv_rows, run_rve_fmu, write_results  # noqa: E402
 
 # name: the consolidation's settings (every one given, whatever the point's defaults)
 CONTROLS = {
@@ -97,21 +96,17 @@ def main():
         # One process per run (the cache folder is an environment variable of its FMU run).
         with concurrent.futures.ProcessPoolExecutor(max_workers=a.jobs) as pool:
             rows = list(pool.map(one, todo, [tmp] * len(todo)))
-    with open(a.out, "w", newline="") as f:
-        f.write("# cases/study/point/consolidation.py: the consolidation's control (walls alone or the affine flow, "
-                "at a largest inertial number I and wall strain rate) against what the point reads after it; 35 / 22 "
-                "MPa, correlated material; then the strain steps' default control. consolidation_time_steps: "
-                "particle-steps / grains (the packing's relaxation not counted); consolidation_s: wall time of the "
-                "generation and the consolidation; first_step_ratio: secant of 2.5e-5 over that of 1e-4 from the "
-                "in-situ state; tangent_1e-3_2e-3_MPa: d sigma_zz / d eps_zz over that part of 20 steps of 1e-4; "
-                "dK0_path: d sigma_h / d sigma_zz over them\n")
-        f.write("# caption: the consolidation's control and what the point reads after it. %s, code %s, run %s.\n"
-                % (cpu_model(), code_version(), datetime.date.today().isoformat()))
-        w = csv.writer(f)
-        w.writerow(["size_factor", "porosity", "seed", "control", "grains", "consolidation_time_steps",
-                    "consolidation_s", "sigma_zz_in_situ_MPa", "sigma_h_in_situ_MPa", "first_step_ratio",
-                    "tangent_1e-3_2e-3_MPa", "dK0_path", "broken_grains"])
-        w.writerows(rows)
+    write_results(a.out, "cases/study/point/consolidation.py: the consolidation's control (walls alone or the affine "
+                  "flow, at a largest inertial number I and wall strain rate) against what the point reads after it; "
+                  "35 / 22 MPa, correlated material; then the strain steps' default control. consolidation_time_steps: "
+                  "particle-steps / grains (the packing's relaxation not counted); consolidation_s: wall time of the "
+                  "generation and the consolidation; first_step_ratio: secant of 2.5e-5 over that of 1e-4 from the "
+                  "in-situ state; tangent_1e-3_2e-3_MPa: d sigma_zz / d eps_zz over that part of 20 steps of 1e-4; "
+                  "dK0_path: d sigma_h / d sigma_zz over them",
+                  "the consolidation's control and what the point reads after it",
+                  ["size_factor", "porosity", "seed", "control", "grains", "consolidation_time_steps",
+                   "consolidation_s", "sigma_zz_in_situ_MPa", "sigma_h_in_situ_MPa", "first_step_ratio",
+                   "tangent_1e-3_2e-3_MPa", "dK0_path", "broken_grains"], rows)
     print("->", a.out)
     summarise(a.out, summary)
 

@@ -16,8 +16,6 @@ second step of each pair starts from the same state.
 Not a test: the ratio's test is RvePoint.FirstStepFromTheConsolidatedStateIsNotStiff (size 0.4).
 """
 import argparse
-import csv
-import datetime
 import os
 import sys
 import tempfile
@@ -28,13 +26,16 @@ CONDITIONS = (0.0, 5e-6, 1e-5, 2.5e-5)
 STEPS = (2.5e-5, 1e-4)
 
 sys.path.insert(0, os.path.join(HERE, ".."))
-from study_tools import code_version, cpu_model, run_rve_fmu  # noqa: E402
+from study_tools import run_rve_fmu, write_results  # noqa: E402
+from consolidation import CONTROLS  # noqa: E402
+
+WALLS = "walls, I 3e-4"  # the lab's consolidation control (consolidation.py)
 
 
 def step(size, condition, eps, out):
     rows = run_rve_fmu(["size_factor=%g" % size, "porosity=0.215", "correlated_material=1", "sigma_v0_MPa=35",
-                        "sigma_h0_MPa=22", "threads=1", "affine_flow=0", "max_inertial_number=3e-4",
-                        "strain_rate_per_s=10", "condition_strain=%g" % condition], [eps], out)
+                        "sigma_h0_MPa=22", "threads=1", "condition_strain=%g" % condition] + CONTROLS[WALLS],
+                       [eps], out)
     s0, s1 = float(rows[0]["sigma_zz_MPa"]), float(rows[-1]["sigma_zz_MPa"])
     return s0, (s1 - s0) / eps
 
@@ -52,16 +53,12 @@ def main():
                 rows.append([size, c, "%.4f" % s0, "%.0f" % small, "%.0f" % large, "%.3f" % (small / large)])
                 print("size %g, conditioning %g: in-situ sigma_zz %.4f MPa, secants %.0f / %.0f MPa, ratio %.3f"
                       % (size, c, s0, small, large, small / large))
-    with open(a.out, "w", newline="") as f:
-        f.write("# cases/study/point/first_step.py: the secant of a 2.5e-5 step over that of a 1e-4 step from the "
-                "in-situ state, by the conditioning shortening after the consolidation; 21.5 %, 35 / 22 MPa, "
-                "correlated material; sigma_zz_in_situ_MPa: the in-situ state's axial stress\n")
-        f.write("# caption: the first step's stiffness against the conditioning. %s, code %s, run %s.\n"
-                % (cpu_model(), code_version(), datetime.date.today().isoformat()))
-        w = csv.writer(f)
-        w.writerow(["size_factor", "condition_strain", "sigma_zz_in_situ_MPa", "secant_2.5e-5_MPa",
-                    "secant_1e-4_MPa", "ratio"])
-        w.writerows(rows)
+    write_results(a.out, "cases/study/point/first_step.py: the secant of a 2.5e-5 step over that of a 1e-4 step from "
+                  "the in-situ state, by the conditioning shortening after the consolidation; 21.5 %, 35 / 22 MPa, "
+                  "correlated material; sigma_zz_in_situ_MPa: the in-situ state's axial stress",
+                  "the first step's stiffness against the conditioning",
+                  ["size_factor", "condition_strain", "sigma_zz_in_situ_MPa", "secant_2.5e-5_MPa", "secant_1e-4_MPa",
+                   "ratio"], rows)
     print("->", a.out)
 
 

@@ -14,8 +14,6 @@ touching grain pairs reloading (F_n < 0.99 F_max) and the deciles of F_max / F_n
     /usr/bin/python3 cases/study/point/first_step_contacts.py [--out FILE]    # about 2 min
 """
 import argparse
-import csv
-import datetime
 import os
 import subprocess
 import sys
@@ -23,7 +21,7 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
-from study_tools import code_version, cpu_model, rve_fmu_command  # noqa: E402
+from study_tools import rve_fmu_command, write_results  # noqa: E402
 from affine_microstate import microstate_steps  # noqa: E402
 from consolidation import CONTROLS  # noqa: E402
 
@@ -53,17 +51,13 @@ def main():
                     rows.append([size, control, "%g" % eps, int(m["contacts"]), "%.4f" % m["reloading"]]
                                 + ["%.6f" % d[k] for k in (0, 2, 4, 6, 8)])
                     print(rows[-1], flush=True)
-    with open(a.out, "w", newline="") as f:
-        f.write("# cases/study/point/first_step_contacts.py: the touching grain pairs after the consolidation "
-                "(walls-only at the lab's control, or the point's default with the affine flow) and after the "
-                "first steps; 21.5 %, 35 / 22 MPa, seed 1; reloading_share: F_n < 0.99 F_max; fmax_over_fn_dK: "
-                "the K-th percentile of F_max / F_n (1: on the loading curve)\n")
-        f.write("# caption: how far below their largest force the contacts sit, by the consolidation's control. "
-                "%s, code %s, run %s.\n" % (cpu_model(), code_version(), datetime.date.today().isoformat()))
-        w = csv.writer(f)
-        w.writerow(["size_factor", "control", "strain", "contacts", "reloading_share", "fmax_over_fn_d10",
-                    "fmax_over_fn_d30", "fmax_over_fn_d50", "fmax_over_fn_d70", "fmax_over_fn_d90"])
-        w.writerows(rows)
+    write_results(a.out, "cases/study/point/first_step_contacts.py: the touching grain pairs after the consolidation "
+                  "(walls-only at the lab's control, or the point's default with the affine flow) and after the "
+                  "first steps; 21.5 %, 35 / 22 MPa, seed 1; reloading_share: F_n < 0.99 F_max; fmax_over_fn_dK: "
+                  "the K-th percentile of F_max / F_n (1: on the loading curve)",
+                  "how far below their largest force the contacts sit, by the consolidation's control",
+                  ["size_factor", "control", "strain", "contacts", "reloading_share", "fmax_over_fn_d10",
+                   "fmax_over_fn_d30", "fmax_over_fn_d50", "fmax_over_fn_d70", "fmax_over_fn_d90"], rows)
     print("->", a.out)
 
 
