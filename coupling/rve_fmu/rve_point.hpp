@@ -78,14 +78,16 @@ inline constexpr dem::Parameter time_step_safety{dem::rve::parameter::time_step_
 // servos approach their targets from below (with the flow a wall's response is nearer the
 // sample's than the wall contacts' stiffness the servo assumes). Without the flow the walls alone
 // compact the sample from its faces, the servos overshoot and back off, and the sample leaves
-// with 30-50 % of its contacts a little below the largest force they carried, so that its first
-// 1e-5 of strain reloads them elastically and reads stiff: on 0.6-size samples (three seeds at
-// 21.5 %, one at 13.5 and 26.4 %, 35 / 22 MPa) the secant of a 2.5e-5 step from the in-situ state
-// is 1.10-1.20x that of a 1e-4 step walls-only and 0.98-1.00x with the flow
-// (cases/study/point/consolidation.csv). With the flow the consolidation's speed hardly matters:
-// at max_inertial_number 1e-3 (strain rate up to 30 /s) it takes 2.8x fewer time steps than at
-// 3e-4 (10 /s), and the tangent over a later 1e-3..2e-3 of uniaxial strain moves by 0.02-0.05 %;
-// walls-only consolidations lie 0.2-0.3 % stiffer, and move toward the flow's as they are slowed.
+// with its contacts a little below the largest force they carried (the median 0.08-0.15 % below,
+// against 0.014-0.036 % with the flow; cases/study/point/first_step_contacts.csv), so that its
+// first 1e-5 of strain reloads them elastically and reads stiff: on 0.6-size samples (13.5, 21.5
+// and 26.4 %, seeds 1-3, 35 / 22 MPa) the secant of a 2.5e-5 step from the in-situ state is
+// 1.08-1.20x that of a 1e-4 step walls-only and 0.98-1.00x with the flow
+// (cases/study/point/consolidation_summary.csv). With the flow the consolidation's speed hardly
+// matters: at max_inertial_number 1e-3 (strain rate up to 30 /s) it takes 2.8x fewer time steps
+// than at 3e-4 (10 /s), and the tangent over a later 1e-3..2e-3 of uniaxial strain moves by
+// 0.02-0.03 %; walls-only consolidations lie 0.26-0.36 % stiffer (0.47 % at full size), and move
+// toward the flow's as they are slowed.
 inline constexpr dem::Parameter affine_flow{
     dem::rve::parameter::affine_flow.name, "", 1.0, dem::rve::parameter::affine_flow.range,
     "true: the consolidation and the probe move every grain with the walls' homogeneous strain (the strain "
@@ -142,15 +144,16 @@ inline constexpr dem::Parameter step_equilibrium_unbalanced_ratio{
 // ramp is a count of time steps, so a larger sample, slower to follow its walls, needs a longer one.
 // The conditioning step after the consolidation (PointSettings::condition_strain), for a
 // consolidation without the affine flow (affine_flow false). Its stress servo leaves its
-// equilibrium with 30-50 % of the contacts 0.01-1 % below the largest normal force they carried
-// (its approach overshoots the target and backs off: the sample is a little overconsolidated);
+// equilibrium with more than half of the contacts 0.01-1 % below the largest normal force they carried (its
+// approach overshoots the target and backs off: the sample is a little overconsolidated);
 // below it a contact reloads elastically, without compacting its film, so the first 1e-5 of
 // strain from the consolidated state reads stiff: on the 21.5 % sample, 35 / 22 MPa, a 2.5e-5
 // step's tangent is 1.19x (size 0.5) and 1.20x (size 1.0) a 1e-4 step's. After a uniaxial
 // shortening of 1e-5 the two agree within 0.1 % (0.5) and 1.3 % (1.0), as they do after a
 // depletion path (1.000 and 1.003 after 1e-3); 5e-6 leaves 0.5 and 3.0 %, 2.5e-5 0.0 and 1.1 %.
 // The shortening raises the in-situ stresses by 0.2-0.3 % (0.1 MPa at full size), above the
-// in-situ tolerance of 0.1 % (cases/study/point/README.md, "The first step"). The default
+// in-situ tolerance of 0.1 % (cases/study/point/README.md, "The consolidation and the first
+// step"). The default
 // consolidation, with the flow, needs none.
 inline constexpr dem::Parameter condition_strain{
     "condition_strain", "1", 0.0, dem::Interval{0.0, 1e-3, false, false},

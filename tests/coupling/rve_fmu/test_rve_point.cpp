@@ -360,9 +360,9 @@ double first_step_ratio(Consolidation c) {
   s.use_cache = false;
   s.condition_strain = c.condition;
   if (!c.flow) {  // the lab's consolidation control: walls alone at 3e-4, up to 10 /s
-    s.affine_flow = false;
-    s.max_inertial_number = 3e-4;
-    s.strain_rate_per_s = 10.0;
+    s.affine_flow = dem::rve::parameter::affine_flow.default_value != 0.0;
+    s.max_inertial_number = dem::rve::parameter::max_inertial_number.default_value;
+    s.strain_rate_per_s = dem::rve::parameter::strain_rate_per_s.default_value;
   }
   RvePoint p(s);
   EXPECT_TRUE(p.initialize()) << p.reason();
